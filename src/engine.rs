@@ -1,0 +1,64 @@
+//! The batch engine: a batch is many plant jobs over shared arrival tables; a backend runs it.
+//! The CPU backend (rayon over jobs) and the GPU backend consume the same flat buffers.
+
+use rayon::prelude::*;
+
+use crate::error::Result;
+use crate::layout::*;
+use crate::plant::run_job;
+
+/// Jobs and the arrival tables they read, laid out flat for either backend.
+#[derive(Clone, Debug, Default)]
+pub struct Batch {
+    pub params: PlantParams,
+    pub tables: Vec<ArrivalTable>,
+    pub entries: Vec<u32>,
+    pub jobs: Vec<Job>,
+}
+
+impl Batch {
+    pub fn new(params: PlantParams) -> Batch {
+        Batch { params, ..Batch::default() }
+    }
+
+    /// Append a table whose lane `l` holds `lane(l)`; returns its index for `Job::table`.
+    pub fn add_table<'a>(&mut self, lane: impl Fn(usize) -> &'a [u32]) -> u32 {
+        let mut table = ArrivalTable::default();
+        for l in 0..LANES {
+            let entries = lane(l);
+            table.offset[l] = self.entries.len() as u32;
+            table.len[l] = entries.len() as u32;
+            self.entries.extend_from_slice(entries);
+        }
+        self.tables.push(table);
+        self.tables.len() as u32 - 1
+    }
+
+    /// Simulated intersection-seconds in the batch.
+    pub fn isec(&self) -> u64 {
+        self.jobs.iter().map(|j| j.horizon as u64).sum()
+    }
+}
+
+/// Something that runs batches. Results come back in job order.
+pub trait Backend: Send + Sync {
+    fn name(&self) -> String;
+    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>>;
+}
+
+/// rayon over jobs; each job is the scalar plant of `plant.rs`.
+pub struct CpuBackend;
+
+impl Backend for CpuBackend {
+    fn name(&self) -> String {
+        format!("cpu (rayon, {} threads)", rayon::current_num_threads())
+    }
+
+    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
+        Ok(batch
+            .jobs
+            .par_iter()
+            .map(|job| run_job(&batch.params, &batch.tables, &batch.entries, job))
+            .collect())
+    }
+}

@@ -1,0 +1,154 @@
+//! Buffer layouts shared by the CPU plant and the WGSL plant.
+//!
+//! Every type here is `#[repr(C)]`, made only of `u32` scalars and `u32` arrays, so that the
+//! same bytes are a valid WGSL storage-buffer struct (stride 4, no implicit padding). The CPU
+//! backend reads these structs directly; the GPU backend uploads them with `bytemuck`.
+//! Change a field here and in `shaders/plant.wgsl` together.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Approaches 1..4 (N, E, S, W) are indices 0..3; approach `i` is opposed by `i ^ 2`.
+pub const APPROACHES: usize = 4;
+/// Lanes per approach: L (left + through), M (through), R (right + through).
+pub const LANES_PER_APPROACH: usize = 3;
+pub const LANES: usize = APPROACHES * LANES_PER_APPROACH;
+pub const LANE_L: usize = 0;
+pub const LANE_M: usize = 1;
+pub const LANE_R: usize = 2;
+
+/// Movement codes stored in the low bits of an arrival entry.
+pub const THROUGH: u32 = 0;
+pub const LEFT: u32 = 1;
+pub const RIGHT: u32 = 2;
+const MOVEMENT_BITS: u32 = 2;
+
+/// Ages are capped so that a long-idle counter never wraps (WGSL u32 arithmetic wraps silently).
+pub const AGE_CAP: u32 = 1 << 20;
+
+/// Global index of lane `lane` (LANE_L/M/R) of approach `approach`.
+pub const fn lane_index(approach: usize, lane: usize) -> usize {
+    approach * LANES_PER_APPROACH + lane
+}
+
+/// One arrival: the second (relative to the job start) at which a vehicle joins the stop-line
+/// queue of its lane, and its movement. Packed into one u32: `time << 2 | movement`.
+pub const fn pack_arrival(time: u32, movement: u32) -> u32 {
+    (time << MOVEMENT_BITS) | movement
+}
+pub const fn arrival_time(entry: u32) -> u32 {
+    entry >> MOVEMENT_BITS
+}
+pub const fn arrival_movement(entry: u32) -> u32 {
+    entry & ((1 << MOVEMENT_BITS) - 1)
+}
+
+/// Plant parameters, one set per batch (a GPU uniform).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct PlantParams {
+    pub yellow: u32,
+    pub saturation_headway: u32,
+    pub left_gap: u32,
+    pub sneakers: u32,
+    pub vehicle_spacing: u32,
+    pub detector_distance: u32,
+    pub _pad: [u32; 2],
+}
+
+/// Where one arrival table's lanes sit in the batch's flat `entries` buffer.
+/// Lane `l` owns `entries[offset[l] .. offset[l] + len[l]]`, sorted by time.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct ArrivalTable {
+    pub offset: [u32; LANES],
+    pub len: [u32; LANES],
+}
+
+/// Everything the plant carries from one second to the next (and one job to the next).
+///
+/// The first `queue[l]` entries of lane `l` in the job's arrival table are the vehicles already
+/// queued at the start: the table carries the queue's movements, the state only its length.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct PlantState {
+    /// Seconds into the cycle in progress.
+    pub cycle_pos: u32,
+    /// Cycle length and phase-A green of the cycle in progress.
+    pub cycle: u32,
+    pub green_a: u32,
+    pub _pad: u32,
+    pub queue: [u32; LANES],
+    /// Seconds until the lane may discharge again (saturation headway).
+    pub wait: [u32; LANES],
+    /// Seconds since a through or right vehicle of the approach last crossed (capped).
+    pub cross_age: [u32; APPROACHES],
+    /// Sneakers already cleared in the current yellow, per approach.
+    pub sneaked: [u32; APPROACHES],
+}
+
+/// One job: simulate `horizon` seconds from `state` over arrival table `table`. The cycle in
+/// progress keeps its plan; every cycle that starts later runs `(next_cycle, next_green_a)`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct Job {
+    pub table: u32,
+    pub horizon: u32,
+    pub next_cycle: u32,
+    pub next_green_a: u32,
+    pub state: PlantState,
+}
+
+/// What one job measured, and where it left the plant.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct JobResult {
+    /// Area under each lane's queue curve, veh·s.
+    pub delay: [u32; LANES],
+    /// Largest approach queue (sum of its three lanes) seen after departures.
+    pub max_queue: [u32; APPROACHES],
+    /// Vehicles that joined (FIR) and left (FOR) each approach during the job.
+    pub arrived: [u32; APPROACHES],
+    pub departed: [u32; APPROACHES],
+    /// Seconds in which some lane of the approach was longer than the detector distance.
+    pub critical: [u32; APPROACHES],
+    /// Largest intersection queue (SQS).
+    pub max_sqs: u32,
+    pub _pad: [u32; 3],
+    pub end: PlantState,
+}
+
+impl JobResult {
+    pub fn approach_delay(&self, approach: usize) -> u64 {
+        let lanes = &self.delay[approach * LANES_PER_APPROACH..][..LANES_PER_APPROACH];
+        lanes.iter().map(|&d| d as u64).sum()
+    }
+    pub fn total_delay(&self) -> u64 {
+        self.delay.iter().map(|&d| d as u64).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layouts_have_no_padding_surprises() {
+        // WGSL mirrors these sizes; a change here must be mirrored in shaders/plant.wgsl.
+        assert_eq!(std::mem::size_of::<PlantParams>(), 32);
+        assert_eq!(std::mem::size_of::<ArrivalTable>(), 96);
+        assert_eq!(std::mem::size_of::<PlantState>(), 4 * (4 + 12 + 12 + 4 + 4));
+        assert_eq!(std::mem::size_of::<Job>(), 16 + std::mem::size_of::<PlantState>());
+        assert_eq!(
+            std::mem::size_of::<JobResult>(),
+            4 * (12 + 16 + 4) + std::mem::size_of::<PlantState>()
+        );
+    }
+
+    #[test]
+    fn arrival_packing_round_trips() {
+        for &(t, m) in &[(0, THROUGH), (57_599, LEFT), (1 << 29, RIGHT)] {
+            let e = pack_arrival(t, m);
+            assert_eq!((arrival_time(e), arrival_movement(e)), (t, m));
+        }
+    }
+}

@@ -1,0 +1,129 @@
+//! Day summaries, tables and exports. Every file is written to a temporary name beside its
+//! destination and renamed into place, so a reader never sees a half-written result.
+
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+
+use crate::day::PeriodRecord;
+use crate::error::{Error, Result};
+use crate::layout::*;
+use crate::scenario::Scenario;
+
+/// Whole-day figures, the paper's measures of effectiveness.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct DaySummary {
+    /// Area under the intersection queue curve, vehicle-hours.
+    pub total_delay_veh_h: f64,
+    /// Total delay over vehicles arrived, s/veh.
+    pub avg_delay_s_per_veh: f64,
+    /// Largest intersection queue (SQS) in any second, vehicles.
+    pub max_sqs: u32,
+    /// Mean intersection queue over the day's seconds, vehicles.
+    pub mean_sqs: f64,
+    pub arrived: u64,
+    /// Throughput: vehicles discharged during the day.
+    pub departed: u64,
+    /// Vehicles still queued when the day ends.
+    pub residual_queue: u64,
+    /// Per approach: delay (veh·h), max queue, critical seconds.
+    pub approach_delay_veh_h: [f64; APPROACHES],
+    pub approach_max_queue: [u32; APPROACHES],
+    pub approach_critical_s: [u64; APPROACHES],
+}
+
+pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
+    let delay: u64 = day.iter().map(|p| p.result.total_delay()).sum();
+    let sum = |f: fn(&JobResult) -> &[u32; APPROACHES]| -> u64 {
+        day.iter().flat_map(|p| f(&p.result).iter().map(|&x| x as u64)).sum()
+    };
+    let arrived = sum(|r| &r.arrived);
+    let departed = sum(|r| &r.departed);
+    let residual = day.last().map_or(0, |p| p.result.end.queue.iter().map(|&q| q as u64).sum());
+    let mut approach_delay_veh_h = [0.0; APPROACHES];
+    let mut approach_max_queue = [0; APPROACHES];
+    let mut approach_critical_s = [0; APPROACHES];
+    for p in day {
+        for i in 0..APPROACHES {
+            approach_delay_veh_h[i] += p.result.approach_delay(i) as f64 / 3600.0;
+            approach_max_queue[i] = approach_max_queue[i].max(p.result.max_queue[i]);
+            approach_critical_s[i] += p.result.critical[i] as u64;
+        }
+    }
+    DaySummary {
+        total_delay_veh_h: delay as f64 / 3600.0,
+        avg_delay_s_per_veh: if arrived > 0 { delay as f64 / arrived as f64 } else { 0.0 },
+        max_sqs: day.iter().map(|p| p.result.max_sqs).max().unwrap_or(0),
+        mean_sqs: delay as f64 / scn.day_seconds() as f64,
+        arrived,
+        departed,
+        residual_queue: residual,
+        approach_delay_veh_h,
+        approach_max_queue,
+        approach_critical_s,
+    }
+}
+
+/// The per-period table as CSV: one row a period, per-approach columns numbered 1..4.
+pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["period".to_string(), "clock".into(), "green_a_s".into(), "green_b_s".into()];
+    for field in ["arrived", "departed", "delay_veh_s", "max_queue", "end_queue", "critical_s"] {
+        header.extend((1..=APPROACHES).map(|i| format!("{field}_{i}")));
+    }
+    header.extend(["delay_veh_s".into(), "max_sqs".into()]);
+    w.write_record(&header).map_err(csv_error)?;
+    for (k, p) in day.iter().enumerate() {
+        let r = &p.result;
+        let mut row = vec![
+            k.to_string(),
+            scn.period_label(k),
+            p.plan.green_a.to_string(),
+            p.plan.green_b(scn.yellow).to_string(),
+        ];
+        let per_approach: [Vec<u64>; 6] = [
+            r.arrived.map(u64::from).to_vec(),
+            r.departed.map(u64::from).to_vec(),
+            (0..APPROACHES).map(|i| r.approach_delay(i)).collect(),
+            r.max_queue.map(u64::from).to_vec(),
+            (0..APPROACHES).map(|i| approach_queue(&r.end, i) as u64).collect(),
+            r.critical.map(u64::from).to_vec(),
+        ];
+        row.extend(per_approach.iter().flatten().map(u64::to_string));
+        row.extend([r.total_delay().to_string(), r.max_sqs.to_string()]);
+        w.write_record(&row).map_err(csv_error)?;
+    }
+    w.into_inner().map_err(|e| Error::Backend(e.to_string()))
+}
+
+fn csv_error(e: csv::Error) -> Error {
+    Error::Backend(format!("csv: {e}"))
+}
+
+pub fn approach_queue(s: &PlantState, i: usize) -> u32 {
+    s.queue[i * LANES_PER_APPROACH..][..LANES_PER_APPROACH].iter().sum()
+}
+
+/// Write `bytes` to `path` atomically (temporary file in the same folder, then rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let write = || -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    };
+    write().map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io(path, e)
+    })
+}
+
+pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    let mut bytes = serde_json::to_vec_pretty(value).map_err(|e| Error::io(path, e))?;
+    bytes.push(b'\n');
+    write_atomic(path, &bytes)
+}
