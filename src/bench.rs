@@ -28,7 +28,13 @@ pub fn decision_batch(scn: &Scenario, tables: usize, horizon: u32, seed: u64) ->
         for green_a in scn.feasible_greens(scn.cycle) {
             let mut state = initial_state(scn.cycle);
             state.green_a = green_a;
-            batch.jobs.push(Job { table, horizon, next_cycle: scn.cycle, next_green_a: green_a, state });
+            batch.jobs.push(Job {
+                table,
+                horizon,
+                next_cycle: scn.cycle,
+                next_green_a: green_a,
+                state,
+            });
         }
     }
     batch
@@ -55,7 +61,12 @@ impl Measurement {
 }
 
 /// Run `batch` `runs` times on `backend` (after one untimed warm-up run).
-pub fn measure(backend: &dyn Backend, batch: &Batch, runs: usize, mut tick: impl FnMut()) -> Result<Measurement> {
+pub fn measure(
+    backend: &dyn Backend,
+    batch: &Batch,
+    runs: usize,
+    mut tick: impl FnMut(),
+) -> Result<Measurement> {
     backend.run(batch)?;
     let mut seconds = Vec::with_capacity(runs);
     for _ in 0..runs {
@@ -65,5 +76,10 @@ pub fn measure(backend: &dyn Backend, batch: &Batch, runs: usize, mut tick: impl
         std::hint::black_box(results);
         tick();
     }
-    Ok(Measurement { backend: backend.name(), jobs: batch.jobs.len(), isec: batch.isec(), seconds })
+    Ok(Measurement {
+        backend: backend.name(),
+        jobs: batch.jobs.len(),
+        isec: batch.isec(),
+        seconds,
+    })
 }

@@ -78,7 +78,10 @@ pub struct BenchArgs {
 impl Default for SimulateArgs {
     fn default() -> Self {
         SimulateArgs {
-            scenario: ScenarioArgs { config: None, seed: 1 },
+            scenario: ScenarioArgs {
+                config: None,
+                seed: 1,
+            },
             plan: "fixed".into(),
             out: PathBuf::from("results"),
         }
@@ -86,7 +89,10 @@ impl Default for SimulateArgs {
 }
 
 pub fn run(cli: Cli) -> Result<()> {
-    match cli.command.unwrap_or(Command::Simulate(SimulateArgs::default())) {
+    match cli
+        .command
+        .unwrap_or(Command::Simulate(SimulateArgs::default()))
+    {
         Command::Simulate(a) => simulate(&a),
         Command::Bench(a) => bench_cmd(&a),
     }
@@ -96,9 +102,11 @@ fn parse_plan(scn: &Scenario, plan: &str) -> Result<SignalPlan> {
     if plan == "fixed" {
         return Ok(scn.balanced_plan());
     }
-    let green: u32 = plan
-        .parse()
-        .map_err(|_| Error::Usage(format!("--plan: '{plan}' is neither `fixed` nor a whole number of seconds")))?;
+    let green: u32 = plan.parse().map_err(|_| {
+        Error::Usage(format!(
+            "--plan: '{plan}' is neither `fixed` nor a whole number of seconds"
+        ))
+    })?;
     scn.check_green(green)
 }
 
@@ -125,7 +133,9 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     );
     for (k, p) in day.iter().enumerate() {
         let r = &p.result;
-        let q: Vec<String> = (0..APPROACHES).map(|i| approach_queue(&r.end, i).to_string()).collect();
+        let q: Vec<String> = (0..APPROACHES)
+            .map(|i| approach_queue(&r.end, i).to_string())
+            .collect();
         println!(
             "{:>5} {:>5} {:>7} {:>7} {:>10.2} {:>7} {:>18}",
             scn.period_label(k),
@@ -155,7 +165,11 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     });
     write_outputs(&a.out, &[("periods.csv", csv)])?;
     report::write_json(&a.out.join("summary.json"), &json)?;
-    println!("wrote {}/periods.csv and {}/summary.json", a.out.display(), a.out.display());
+    println!(
+        "wrote {}/periods.csv and {}/summary.json",
+        a.out.display(),
+        a.out.display()
+    );
     Ok(())
 }
 
@@ -168,7 +182,9 @@ fn write_outputs(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
 
 fn bench_cmd(a: &BenchArgs) -> Result<()> {
     if a.tables == 0 || a.runs == 0 || a.horizon == 0 {
-        return Err(Error::Usage("bench: --tables, --runs and --horizon must be at least 1".into()));
+        return Err(Error::Usage(
+            "bench: --tables, --runs and --horizon must be at least 1".into(),
+        ));
     }
     let scn = Scenario::load_or_default(a.config.as_deref())?;
     let batch = bench::decision_batch(&scn, a.tables, a.horizon, 1);
@@ -181,7 +197,8 @@ fn bench_cmd(a: &BenchArgs) -> Result<()> {
         batch.isec() as f64
     );
     let bar = ProgressBar::new(a.runs as u64).with_style(
-        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs").expect("valid template"),
+        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs")
+            .expect("valid template"),
     );
     let backend = CpuBackend;
     bar.set_prefix(backend.name());

@@ -17,7 +17,11 @@ pub struct PeriodRecord {
 
 /// The state of the empty intersection at the start of a day, cycle starting now.
 pub fn initial_state(cycle: u32) -> PlantState {
-    PlantState { cycle, cross_age: [AGE_CAP; APPROACHES], ..PlantState::default() }
+    PlantState {
+        cycle,
+        cross_age: [AGE_CAP; APPROACHES],
+        ..PlantState::default()
+    }
 }
 
 /// One day's plant between periods.
@@ -30,7 +34,12 @@ pub struct DayPlant<'a> {
 
 impl<'a> DayPlant<'a> {
     pub fn new(scn: &'a Scenario, arrivals: &'a DayArrivals) -> Self {
-        DayPlant { scn, arrivals, state: initial_state(scn.cycle), period: 0 }
+        DayPlant {
+            scn,
+            arrivals,
+            state: initial_state(scn.cycle),
+            period: 0,
+        }
     }
 
     pub fn period(&self) -> usize {
@@ -41,7 +50,8 @@ impl<'a> DayPlant<'a> {
     /// times no longer matter) followed by the period's arrivals, times made period-relative.
     pub fn period_lane(&self, l: usize) -> Vec<u32> {
         let t0 = self.period as u32 * self.scn.period_s;
-        self.arrivals.window(l, t0, self.scn.period_s, self.state.queue[l])
+        self.arrivals
+            .window(l, t0, self.scn.period_s, self.state.queue[l])
     }
 
     /// The job that runs the coming period under `plan`. A cycle that starts exactly at the

@@ -18,18 +18,32 @@ pub struct Batch {
 
 impl Batch {
     pub fn new(params: PlantParams) -> Batch {
-        Batch { params, ..Batch::default() }
+        Batch {
+            params,
+            ..Batch::default()
+        }
     }
 
     /// Append a table whose lane `l` holds `lane(l)`; returns its index for `Job::table`.
     pub fn add_table<'a>(&mut self, lane: impl Fn(usize) -> &'a [u32]) -> u32 {
         let mut table = ArrivalTable::default();
+        let mut events = Vec::new();
         for l in 0..LANES {
             let entries = lane(l);
             table.offset[l] = self.entries.len() as u32;
             table.len[l] = entries.len() as u32;
             self.entries.extend_from_slice(entries);
+            events.extend(
+                entries
+                    .iter()
+                    .map(|&e| pack_event(arrival_time(e), l as u32)),
+            );
         }
+        // Stable: within a lane, events keep the lane's (FIFO) order.
+        events.sort_by_key(|&e| event_time(e));
+        table.events = self.entries.len() as u32;
+        table.events_len = events.len() as u32;
+        self.entries.extend_from_slice(&events);
         self.tables.push(table);
         self.tables.len() as u32 - 1
     }

@@ -55,19 +55,37 @@ pub struct PlantParams {
     pub _pad: [u32; 2],
 }
 
-/// Where one arrival table's lanes sit in the batch's flat `entries` buffer.
-/// Lane `l` owns `entries[offset[l] .. offset[l] + len[l]]`, sorted by time.
+/// One admission event: at second `time`, lane `lane` gets its next vehicle. Packed into one
+/// u32: `time << 4 | lane`.
+pub const fn pack_event(time: u32, lane: u32) -> u32 {
+    (time << 4) | lane
+}
+pub const fn event_time(event: u32) -> u32 {
+    event >> 4
+}
+pub const fn event_lane(event: u32) -> u32 {
+    event & 0xf
+}
+
+/// Where one arrival table sits in the batch's flat `entries` buffer. Lane `l` owns
+/// `entries[offset[l] .. offset[l] + len[l]]`, sorted by time; the table's events (all lanes
+/// merged in time order, so that a job finds each second's arrivals with one comparison) are
+/// `entries[events .. events + events_len]`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
 pub struct ArrivalTable {
     pub offset: [u32; LANES],
     pub len: [u32; LANES],
+    pub events: u32,
+    pub events_len: u32,
+    pub _pad: [u32; 2],
 }
 
 /// Everything the plant carries from one second to the next (and one job to the next).
 ///
 /// The first `queue[l]` entries of lane `l` in the job's arrival table are the vehicles already
-/// queued at the start: the table carries the queue's movements, the state only its length.
+/// queued at the start: the table carries the queue's movements (with time 0, so that their
+/// delay counts from the job start), the state only its length.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
 pub struct PlantState {
@@ -78,9 +96,9 @@ pub struct PlantState {
     pub green_a: u32,
     pub _pad: u32,
     pub queue: [u32; LANES],
-    /// Seconds until the lane may discharge again (saturation headway).
+    /// Seconds from the job start until the lane may discharge again (0: at once).
     pub wait: [u32; LANES],
-    /// Seconds since a through or right vehicle of the approach last crossed (capped).
+    /// Seconds from the approach's last through/right crossing to the job start (capped).
     pub cross_age: [u32; APPROACHES],
     /// Sneakers already cleared in the current yellow, per approach.
     pub sneaked: [u32; APPROACHES],
@@ -135,9 +153,12 @@ mod tests {
     fn layouts_have_no_padding_surprises() {
         // WGSL mirrors these sizes; a change here must be mirrored in shaders/plant.wgsl.
         assert_eq!(std::mem::size_of::<PlantParams>(), 32);
-        assert_eq!(std::mem::size_of::<ArrivalTable>(), 96);
+        assert_eq!(std::mem::size_of::<ArrivalTable>(), 112);
         assert_eq!(std::mem::size_of::<PlantState>(), 4 * (4 + 12 + 12 + 4 + 4));
-        assert_eq!(std::mem::size_of::<Job>(), 16 + std::mem::size_of::<PlantState>());
+        assert_eq!(
+            std::mem::size_of::<Job>(),
+            16 + std::mem::size_of::<PlantState>()
+        );
         assert_eq!(
             std::mem::size_of::<JobResult>(),
             4 * (12 + 16 + 4) + std::mem::size_of::<PlantState>()

@@ -2,13 +2,13 @@
 //! with a batch plant engine that runs on the CPU (rayon) and, bit for bit alike, on a GPU.
 
 pub mod arrivals;
+pub mod bench;
+pub mod cli;
 pub mod day;
 pub mod engine;
 pub mod error;
 pub mod layout;
 pub mod plant;
+pub mod report;
 pub mod scenario;
 pub mod signal;
-pub mod bench;
-pub mod cli;
-pub mod report;

@@ -2,7 +2,12 @@
 //! intersection model"). This is the Rust mirror of `shaders/plant.wgsl`: the same functions,
 //! in the same order, with the same names, so the two can be read side by side.
 //!
-//! Within one second: age the timers, admit arrivals, discharge, measure, advance the signal.
+//! Within one second: admit arrivals, discharge, measure, advance the signal.
+//!
+//! The model is per second, but the bookkeeping is by event, which is what makes it fast:
+//! timers are stored as the second at which they expire (not counted down every second),
+//! delay is summed per vehicle as (departure - arrival) seconds, which equals the area under
+//! the queue curve exactly, and maxima are only re-examined in seconds with an arrival.
 
 use crate::layout::*;
 
@@ -18,24 +23,53 @@ pub struct Stage {
 pub fn signal_stage(s: &PlantState, yellow: u32) -> Stage {
     let p = s.cycle_pos;
     if p < s.green_a {
-        Stage { phase: 0, green: true }
+        Stage {
+            phase: 0,
+            green: true,
+        }
     } else if p < s.green_a + yellow {
-        Stage { phase: 0, green: false }
+        Stage {
+            phase: 0,
+            green: false,
+        }
     } else if p + yellow < s.cycle {
-        Stage { phase: 1, green: true }
+        Stage {
+            phase: 1,
+            green: true,
+        }
     } else {
-        Stage { phase: 1, green: false }
+        Stage {
+            phase: 1,
+            green: false,
+        }
     }
 }
 
-/// One job in flight: the plant state, each lane's head position in its arrival list, and the
-/// metrics so far. The WGSL kernel keeps the same three things in private variables.
+/// Sentinel "no further arrival" time.
+const NEVER: u32 = u32::MAX;
+
+/// One job in flight. The WGSL kernel keeps the same fields in private variables.
 pub struct Walk<'a> {
     params: &'a PlantParams,
     table: &'a ArrivalTable,
     entries: &'a [u32],
     s: PlantState,
+    /// Index (in the lane's arrival list) of the vehicle at the head of each queue.
     head: [u32; LANES],
+    /// Next admission event of the table, and its time (NEVER when none is left).
+    event: u32,
+    next: u32,
+    /// Second from which each lane may discharge again (saturation headway).
+    free_at: [u32; LANES],
+    /// Second of each approach's last through/right crossing, shifted by AGE_CAP so that a
+    /// crossing before the job stays non-negative.
+    crossed_at: [u32; APPROACHES],
+    /// Vehicles queued at the intersection (SQS), kept up to date by admissions/departures.
+    sqs: u32,
+    /// Lanes per approach whose queue is longer than the detector distance.
+    critical_lanes: [u32; APPROACHES],
+    /// Queue length above which a lane is critical.
+    critical_queue: u32,
     r: JobResult,
 }
 
@@ -48,70 +82,88 @@ impl<'a> Walk<'a> {
         arrival_movement(self.entry(lane, self.head[lane]))
     }
 
-    /// Headway timers count down; crossing ages count up (capped, see AGE_CAP).
-    fn age_timers(&mut self) {
-        for l in 0..LANES {
-            self.s.wait[l] = self.s.wait[l].saturating_sub(1);
-        }
-        for i in 0..APPROACHES {
-            self.s.cross_age[i] = (self.s.cross_age[i] + 1).min(AGE_CAP);
+    /// Time of the table's admission event `index`, or NEVER past the last one.
+    fn event_at(&self, index: u32) -> u32 {
+        if index < self.table.events_len {
+            event_time(self.entries[(self.table.events + index) as usize])
+        } else {
+            NEVER
         }
     }
 
-    /// Vehicles whose time has come join the back of their lane's queue.
-    fn admit_arrivals(&mut self, t: u32) {
-        for l in 0..LANES {
-            let mut tail = self.head[l] + self.s.queue[l];
-            while tail < self.table.len[l] && arrival_time(self.entry(l, tail)) <= t {
-                tail += 1;
-                self.s.queue[l] += 1;
-                self.r.arrived[l / LANES_PER_APPROACH] += 1;
-            }
+    /// A lane's queue grew or shrank by one: keep the critical-lane counts in step.
+    fn queue_changed(&mut self, l: usize, grew: bool) {
+        let q = self.s.queue[l];
+        let i = l / LANES_PER_APPROACH;
+        if grew && q == self.critical_queue + 1 {
+            self.critical_lanes[i] += 1;
+        } else if !grew && q == self.critical_queue {
+            self.critical_lanes[i] -= 1;
         }
+    }
+
+    /// Vehicles whose time has come join the back of their lane's queue. Returns a bit per
+    /// approach that had an arrival.
+    fn admit_arrivals(&mut self, t: u32) -> u32 {
+        let mut arrived = 0;
+        while self.next <= t {
+            let l = event_lane(self.entries[(self.table.events + self.event) as usize]) as usize;
+            self.s.queue[l] += 1;
+            self.sqs += 1;
+            self.queue_changed(l, true);
+            arrived |= 1 << (l / LANES_PER_APPROACH);
+            self.event += 1;
+            self.next = self.event_at(self.event);
+        }
+        arrived
     }
 
     /// A permissive left of approach `i` may go when no opposing through/right vehicle waits at
     /// the stop line and none crossed within the last `left_gap` seconds. An opposing
     /// left-turner at the head of its lane L does not block (the two go together).
-    fn left_clear(&self, i: usize) -> bool {
+    fn left_clear(&self, i: usize, t: u32) -> bool {
         let o = i ^ 2;
         let opp_l = lane_index(o, LANE_L);
         let waiting = self.s.queue[lane_index(o, LANE_M)] > 0
             || self.s.queue[lane_index(o, LANE_R)] > 0
             || (self.s.queue[opp_l] > 0 && self.head_movement(opp_l) != LEFT);
-        !waiting && self.s.cross_age[o] > self.params.left_gap
+        !waiting && t + AGE_CAP - self.crossed_at[o] > self.params.left_gap
     }
 
-    fn depart(&mut self, i: usize, l: usize) {
-        let movement = self.head_movement(l);
+    /// The head vehicle of lane `l` (approach `i`) leaves at second `t`; its delay is the
+    /// seconds it spent queued.
+    fn depart(&mut self, i: usize, l: usize, t: u32) {
+        let e = self.entry(l, self.head[l]);
+        self.r.delay[l] += t - arrival_time(e);
         self.head[l] += 1;
         self.s.queue[l] -= 1;
-        self.s.wait[l] = self.params.saturation_headway;
-        self.r.departed[i] += 1;
-        if movement != LEFT {
-            self.s.cross_age[i] = 0;
+        self.sqs -= 1;
+        self.queue_changed(l, false);
+        self.free_at[l] = t + self.params.saturation_headway;
+        if arrival_movement(e) != LEFT {
+            self.crossed_at[i] = t + AGE_CAP;
         }
     }
 
     /// Green: each lane of the served approaches discharges one vehicle if its headway allows;
     /// a left-turner at the head of lane L needs a clear opposing stream and otherwise blocks
     /// the lane. Yellow: only sneakers (left-turners at the head of lane L) clear.
-    fn discharge(&mut self, stage: Stage) {
+    fn discharge(&mut self, stage: Stage, t: u32) {
         let served = [stage.phase as usize, stage.phase as usize + 2];
         // Clearance is judged on the queues before anyone moves, so lane order does not matter.
-        let clear = [self.left_clear(served[0]), self.left_clear(served[1])];
+        let clear = [self.left_clear(served[0], t), self.left_clear(served[1], t)];
         for (k, &i) in served.iter().enumerate() {
             if stage.green {
                 self.s.sneaked[i] = 0;
                 for lane in 0..LANES_PER_APPROACH {
                     let l = lane_index(i, lane);
-                    if self.s.queue[l] == 0 || self.s.wait[l] > 0 {
+                    if self.s.queue[l] == 0 || t < self.free_at[l] {
                         continue;
                     }
                     if lane == LANE_L && self.head_movement(l) == LEFT && !clear[k] {
                         continue;
                     }
-                    self.depart(i, l);
+                    self.depart(i, l, t);
                 }
             } else {
                 let l = lane_index(i, LANE_L);
@@ -120,30 +172,28 @@ impl<'a> Walk<'a> {
                     && self.s.sneaked[i] < self.params.sneakers
                 {
                     self.s.sneaked[i] += 1;
-                    self.depart(i, l);
+                    self.depart(i, l, t);
                 }
             }
         }
     }
 
-    /// Queues after departures: delay is their area, plus maxima and critical seconds.
-    fn measure(&mut self) {
-        let mut sqs = 0;
-        for i in 0..APPROACHES {
-            let mut q = 0;
-            let mut critical = false;
-            for lane in 0..LANES_PER_APPROACH {
-                let l = lane_index(i, lane);
-                let ql = self.s.queue[l];
-                self.r.delay[l] += ql;
-                q += ql;
-                critical |= ql * self.params.vehicle_spacing > self.params.detector_distance;
+    /// Queues after departures. A queue only grows with an arrival, so maxima need a look only
+    /// in seconds with one; critical seconds count while any lane is critical.
+    fn measure(&mut self, arrived: u32) {
+        if arrived != 0 {
+            for i in 0..APPROACHES {
+                if arrived & (1 << i) != 0 {
+                    let lanes = &self.s.queue[i * LANES_PER_APPROACH..][..LANES_PER_APPROACH];
+                    let q = lanes[0] + lanes[1] + lanes[2];
+                    self.r.max_queue[i] = self.r.max_queue[i].max(q);
+                }
             }
-            self.r.max_queue[i] = self.r.max_queue[i].max(q);
-            self.r.critical[i] += critical as u32;
-            sqs += q;
+            self.r.max_sqs = self.r.max_sqs.max(self.sqs);
         }
-        self.r.max_sqs = self.r.max_sqs.max(sqs);
+        for i in 0..APPROACHES {
+            self.r.critical[i] += (self.critical_lanes[i] > 0) as u32;
+        }
     }
 
     /// A new plan takes effect only when a new cycle starts.
@@ -153,6 +203,36 @@ impl<'a> Walk<'a> {
             self.s.cycle_pos = 0;
             self.s.cycle = job.next_cycle;
             self.s.green_a = job.next_green_a;
+        }
+    }
+
+    /// Job start: timers become absolute seconds. The carried queue (time-0 entries at the
+    /// front of each lane) is admitted by the first second's events like any arrival.
+    fn begin(&mut self) {
+        self.next = self.event_at(0);
+        for l in 0..LANES {
+            self.free_at[l] = self.s.wait[l];
+            self.s.queue[l] = 0;
+        }
+        for i in 0..APPROACHES {
+            self.crossed_at[i] = AGE_CAP - self.s.cross_age[i].min(AGE_CAP);
+        }
+    }
+
+    /// Job end at `horizon`: still-queued vehicles add the seconds they have waited so far,
+    /// FIR/FOR are counted from the lane heads, timers go back to relative form.
+    fn finish(&mut self, start: &PlantState, horizon: u32) {
+        for i in 0..APPROACHES {
+            for lane in 0..LANES_PER_APPROACH {
+                let l = lane_index(i, lane);
+                for k in self.head[l]..self.head[l] + self.s.queue[l] {
+                    self.r.delay[l] += horizon - arrival_time(self.entry(l, k));
+                }
+                self.r.departed[i] += self.head[l];
+                self.r.arrived[i] += self.head[l] + self.s.queue[l] - start.queue[l];
+                self.s.wait[l] = self.free_at[l].saturating_sub(horizon);
+            }
+            self.s.cross_age[i] = (horizon + AGE_CAP - self.crossed_at[i]).min(AGE_CAP);
         }
     }
 }
@@ -170,16 +250,25 @@ pub fn run_job(
         entries,
         s: job.state,
         head: [0; LANES],
+        event: 0,
+        next: NEVER,
+        free_at: [0; LANES],
+        crossed_at: [0; APPROACHES],
+        sqs: 0,
+        critical_lanes: [0; APPROACHES],
+        critical_queue: params.detector_distance / params.vehicle_spacing,
         r: JobResult::default(),
     };
+    w.begin();
     for t in 0..job.horizon {
         let stage = signal_stage(&w.s, params.yellow);
-        w.age_timers();
-        w.admit_arrivals(t);
-        w.discharge(stage);
-        w.measure();
+        // The first second is always measured: the carried queue may be the job's largest.
+        let arrived = w.admit_arrivals(t) | if t == 0 { 0xf } else { 0 };
+        w.discharge(stage, t);
+        w.measure(arrived);
         w.advance_signal(job);
     }
+    w.finish(&job.state, job.horizon);
     w.r.end = w.s;
     w.r
 }

@@ -156,7 +156,10 @@ impl Scenario {
     fn validate(raw: RawScenario, file: &str) -> Result<Scenario> {
         let bad = |field: &str, msg: String| Error::invalid(file, field, msg);
         let start_min = parse_clock(&raw.start).ok_or_else(|| {
-            bad("start", format!("'{}' is not a clock time HH:MM", raw.start))
+            bad(
+                "start",
+                format!("'{}' is not a clock time HH:MM", raw.start),
+            )
         })?;
         if raw.period_s == 0 {
             return Err(bad("period_s", "must be at least 1 second".into()));
@@ -175,23 +178,38 @@ impl Scenario {
             ));
         }
         if raw.plant.saturation_headway_s == 0 {
-            return Err(bad("plant.saturation_headway_s", "must be at least 1 second".into()));
+            return Err(bad(
+                "plant.saturation_headway_s",
+                "must be at least 1 second".into(),
+            ));
         }
         if raw.plant.vehicle_spacing_m == 0 {
-            return Err(bad("plant.vehicle_spacing_m", "must be at least 1 m".into()));
+            return Err(bad(
+                "plant.vehicle_spacing_m",
+                "must be at least 1 m".into(),
+            ));
         }
         if !(raw.arrivals.cv.is_finite() && raw.arrivals.cv >= 0.0) {
-            return Err(bad("arrivals.cv", format!("{} is not a non-negative number", raw.arrivals.cv)));
+            return Err(bad(
+                "arrivals.cv",
+                format!("{} is not a non-negative number", raw.arrivals.cv),
+            ));
         }
         if raw.approach.len() != APPROACHES {
             return Err(bad(
                 "approach",
-                format!("expected {APPROACHES} [[approach]] tables (N, E, S, W), found {}", raw.approach.len()),
+                format!(
+                    "expected {APPROACHES} [[approach]] tables (N, E, S, W), found {}",
+                    raw.approach.len()
+                ),
             ));
         }
         let periods = raw.periods.unwrap_or(raw.approach[0].arrivals.len());
         if periods == 0 {
-            return Err(bad("approach[1].arrivals", "needs at least one period".into()));
+            return Err(bad(
+                "approach[1].arrivals",
+                "needs at least one period".into(),
+            ));
         }
         let mut approaches = Vec::with_capacity(APPROACHES);
         for (i, a) in raw.approach.into_iter().enumerate() {
@@ -236,7 +254,10 @@ impl Scenario {
 
     /// The equal-split plan at the scenario's cycle.
     pub fn balanced_plan(&self) -> SignalPlan {
-        SignalPlan { cycle: self.cycle, green_a: (self.cycle - 2 * self.yellow) / 2 }
+        SignalPlan {
+            cycle: self.cycle,
+            green_a: (self.cycle - 2 * self.yellow) / 2,
+        }
     }
 
     /// Checks a user-given phase-A green against the feasible range.
@@ -250,7 +271,10 @@ impl Scenario {
                 self.origin
             )));
         }
-        Ok(SignalPlan { cycle: self.cycle, green_a })
+        Ok(SignalPlan {
+            cycle: self.cycle,
+            green_a,
+        })
     }
 
     /// Clock label "HH:MM" of the start of period `k`.
@@ -294,8 +318,15 @@ fn validate_approach(a: RawApproach, i: usize, periods: usize, file: &str) -> Re
                 ))
             }
         };
-        if let Some(x) = v.iter().find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x))) {
-            return Err(Error::invalid(file, field(name), format!("share {x} is not within 0..1")));
+        if let Some(x) = v
+            .iter()
+            .find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x)))
+        {
+            return Err(Error::invalid(
+                file,
+                field(name),
+                format!("share {x} is not within 0..1"),
+            ));
         }
         Ok(v)
     };
@@ -312,7 +343,13 @@ fn validate_approach(a: RawApproach, i: usize, periods: usize, file: &str) -> Re
             ));
         }
     }
-    Ok(Approach { name: a.name, arrivals: a.arrivals, left, through, right })
+    Ok(Approach {
+        name: a.name,
+        arrivals: a.arrivals,
+        left,
+        through,
+        right,
+    })
 }
 
 fn parse_clock(s: &str) -> Option<u32> {
