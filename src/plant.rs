@@ -145,27 +145,40 @@ impl<'a> Walk<'a> {
         }
     }
 
+    /// Whether the head of approach `i`'s lane L is a left-turner that may not go at `t`.
+    fn left_blocked(&self, i: usize, t: u32) -> bool {
+        let l = lane_index(i, LANE_L);
+        self.s.queue[l] > 0
+            && t >= self.free_at[l]
+            && self.head_movement(l) == LEFT
+            && !self.left_clear(i, t)
+    }
+
     /// Green: each lane of the served approaches discharges one vehicle if its headway allows;
     /// a left-turner at the head of lane L needs a clear opposing stream and otherwise blocks
     /// the lane. Yellow: only sneakers (left-turners at the head of lane L) clear.
     fn discharge(&mut self, stage: Stage, t: u32) {
         let served = [stage.phase as usize, stage.phase as usize + 2];
-        // Clearance is judged on the queues before anyone moves, so lane order does not matter.
-        let clear = [self.left_clear(served[0], t), self.left_clear(served[1], t)];
-        for (k, &i) in served.iter().enumerate() {
-            if stage.green {
+        if stage.green {
+            // Judged on the queues before anyone moves, so lane order does not matter.
+            let blocked = [
+                self.left_blocked(served[0], t),
+                self.left_blocked(served[1], t),
+            ];
+            for (k, &i) in served.iter().enumerate() {
                 self.s.sneaked[i] = 0;
                 for lane in 0..LANES_PER_APPROACH {
                     let l = lane_index(i, lane);
-                    if self.s.queue[l] == 0 || t < self.free_at[l] {
-                        continue;
+                    if self.s.queue[l] > 0
+                        && t >= self.free_at[l]
+                        && !(lane == LANE_L && blocked[k])
+                    {
+                        self.depart(i, l, t);
                     }
-                    if lane == LANE_L && self.head_movement(l) == LEFT && !clear[k] {
-                        continue;
-                    }
-                    self.depart(i, l, t);
                 }
-            } else {
+            }
+        } else {
+            for &i in &served {
                 let l = lane_index(i, LANE_L);
                 if self.s.queue[l] > 0
                     && self.head_movement(l) == LEFT

@@ -1,0 +1,118 @@
+//! The command line: outputs, and clear one-line errors with exit status 2 on bad input.
+
+use std::path::Path;
+use std::process::Command;
+
+fn sifrc(args: &[&str], dir: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sifrc"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+const DEFAULT: &str = include_str!("../configs/abshar.toml");
+
+/// Write a broken variant of the default scenario, run `simulate` on it, and check the error.
+fn rejects(broken: &str, expect: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.toml"), broken).unwrap();
+    let out = sifrc(
+        &["simulate", "--config", "bad.toml", "--out", "res"],
+        dir.path(),
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(err.contains("bad.toml"), "names the file: {err}");
+    for e in expect {
+        assert!(err.contains(e), "mentions {e:?}: {err}");
+    }
+    assert!(!err.contains("panicked"));
+    assert!(!dir.path().join("res").exists(), "nothing written");
+}
+
+#[test]
+fn malformed_toml() {
+    rejects(
+        &DEFAULT.replace("cycle_s = 120", "cycle_s = = 120"),
+        &["bad.toml:17:"],
+    );
+}
+
+#[test]
+fn unknown_field() {
+    rejects(
+        &DEFAULT.replace("yellow_s = 4", "yellow_s = 4\ncolour = 3"),
+        &["bad.toml:19:", "unknown field `colour`"],
+    );
+}
+
+#[test]
+fn negative_flow() {
+    let broken = DEFAULT.replacen("   180,", "   -180,", 1);
+    assert_ne!(broken, DEFAULT);
+    rejects(&broken, &["approach[", "arrivals[", "non-negative"]);
+}
+
+#[test]
+fn shares_not_summing_to_one() {
+    rejects(
+        &DEFAULT.replace("left = 0.08", "left = 0.18"),
+        &["approach[1].left/through/right", "sum to"],
+    );
+}
+
+#[test]
+fn min_green_that_does_not_fit_the_cycle() {
+    rejects(
+        &DEFAULT.replace("min_green_s = 5", "min_green_s = 57"),
+        &["signal.min_green_s", "do not fit"],
+    );
+}
+
+#[test]
+fn wrong_number_of_periods() {
+    let broken = DEFAULT.replace("name = \"abshar-imitation\"", "name = \"x\"\nperiods = 63");
+    rejects(
+        &broken,
+        &["approach[1].arrivals", "64 periods, expected 63"],
+    );
+}
+
+#[test]
+fn simulate_writes_its_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sifrc(
+        &["simulate", "--seed", "3", "--plan", "60", "--out", "res"],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("res/periods.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 65, "header + 64 periods");
+    assert!(csv.lines().nth(1).unwrap().starts_with("0,06:00,60,52,"));
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("res/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(json["seed"], 3);
+    assert!(json["summary"]["total_delay_veh_h"].as_f64().unwrap() > 0.0);
+    // No temporary files left behind.
+    let names: Vec<_> = std::fs::read_dir(dir.path().join("res"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn infeasible_plan_is_a_usage_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sifrc(&["simulate", "--plan", "108"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("outside the feasible range 5..=107"));
+}

@@ -1,0 +1,105 @@
+//! A day as a sequence of period jobs: carry-over and reproducibility.
+
+use sifrc::arrivals::generate_day;
+use sifrc::day::{initial_state, run_day};
+use sifrc::engine::{Backend, Batch, CpuBackend};
+use sifrc::layout::*;
+use sifrc::scenario::{Headways, Scenario};
+
+#[test]
+fn period_jobs_chain_exactly_like_one_long_job() {
+    let scn = Scenario::builtin();
+    let arrivals = generate_day(&scn, 7);
+    let plan = scn.check_green(50).unwrap();
+    let periods = run_day(&scn, &arrivals, &CpuBackend, |_, _| Ok(plan)).unwrap();
+    // Queues really do carry over: some boundary has vehicles waiting.
+    assert!(periods
+        .iter()
+        .any(|p| p.result.end.queue.iter().sum::<u32>() > 50));
+
+    let day_s = scn.day_seconds() as u32;
+    let lanes: Vec<Vec<u32>> = (0..LANES)
+        .map(|l| arrivals.window(l, 0, day_s, 0))
+        .collect();
+    let mut batch = Batch::new(scn.plant_params());
+    let table = batch.add_table(|l| &lanes[l]);
+    let mut state = initial_state(plan.cycle);
+    state.green_a = plan.green_a;
+    batch.jobs.push(Job {
+        table,
+        horizon: day_s,
+        next_cycle: plan.cycle,
+        next_green_a: plan.green_a,
+        state,
+    });
+    let whole = CpuBackend.run(&batch).unwrap()[0];
+
+    let last = periods.last().unwrap().result;
+    assert_eq!(whole.end, last.end, "end state");
+    for l in 0..LANES {
+        let sum: u32 = periods.iter().map(|p| p.result.delay[l]).sum();
+        assert_eq!(whole.delay[l], sum, "delay of lane {l}");
+    }
+    for i in 0..APPROACHES {
+        let arrived: u32 = periods.iter().map(|p| p.result.arrived[i]).sum();
+        let departed: u32 = periods.iter().map(|p| p.result.departed[i]).sum();
+        let max_queue = periods.iter().map(|p| p.result.max_queue[i]).max().unwrap();
+        let critical: u32 = periods.iter().map(|p| p.result.critical[i]).sum();
+        assert_eq!((whole.arrived[i], whole.departed[i]), (arrived, departed));
+        assert_eq!(
+            (whole.max_queue[i], whole.critical[i]),
+            (max_queue, critical)
+        );
+    }
+    assert_eq!(
+        whole.max_sqs,
+        periods.iter().map(|p| p.result.max_sqs).max().unwrap()
+    );
+}
+
+#[test]
+fn a_new_plan_waits_for_the_next_cycle() {
+    let scn = Scenario::builtin();
+    let arrivals = generate_day(&scn, 1);
+    let (a, b) = (scn.check_green(30).unwrap(), scn.check_green(80).unwrap());
+    let day = run_day(&scn, &arrivals, &CpuBackend, |k, _| {
+        Ok(if k == 0 { a } else { b })
+    })
+    .unwrap();
+    // 900 s = 7.5 cycles: period 1 starts mid-cycle, finishing period 0's plan first.
+    assert_eq!(day[0].result.end.cycle_pos, 60);
+    assert_eq!(day[0].result.end.green_a, 30);
+    assert_eq!(day[1].result.end.green_a, 80);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_day_and_another_seed_another() {
+    for headways in [Headways::Normal, Headways::Poisson, Headways::Uniform] {
+        let mut scn = Scenario::builtin();
+        scn.headways = headways;
+        let a = generate_day(&scn, 42);
+        assert_eq!(a, generate_day(&scn, 42));
+        if headways != Headways::Uniform {
+            assert_ne!(a, generate_day(&scn, 43));
+        }
+        let plan = scn.balanced_plan();
+        let run = |d| run_day(&scn, d, &CpuBackend, |_, _| Ok(plan)).unwrap();
+        let (x, y) = (run(&a), run(&a));
+        assert!(x.iter().zip(&y).all(|(p, q)| p.result == q.result));
+    }
+}
+
+#[test]
+fn generated_counts_follow_the_scenario() {
+    let scn = Scenario::builtin();
+    let day = generate_day(&scn, 3);
+    for (i, a) in scn.approaches.iter().enumerate() {
+        let expected: f64 = a.arrivals.iter().sum();
+        let got = day.count(i, 0, scn.day_seconds() as u32) as f64;
+        // Normal headways redrawn when not positive run slightly long: allow a few percent.
+        assert!(
+            (got - expected).abs() / expected < 0.05,
+            "approach {i}: {got} vs {expected}"
+        );
+    }
+}
