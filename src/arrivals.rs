@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Exp1, StandardNormal};
 
 use crate::layout::*;
-use crate::scenario::{Headways, Scenario};
+use crate::scenario::{Approach, Headways, Scenario};
 
 /// A day's arrivals per lane, as packed entries with times in seconds from the day's start.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -36,7 +36,7 @@ pub fn through_lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_P
 }
 
 /// Which lane a vehicle of `movement` takes; `u` is uniform in [0, 1).
-fn choose_lane(movement: u32, through_shares: &[f64; 3], u: f64) -> usize {
+pub fn choose_lane(movement: u32, through_shares: &[f64; 3], u: f64) -> usize {
     match movement {
         LEFT => LANE_L,
         RIGHT => LANE_R,
@@ -46,7 +46,7 @@ fn choose_lane(movement: u32, through_shares: &[f64; 3], u: f64) -> usize {
     }
 }
 
-fn choose_movement(left: f64, right: f64, u: f64) -> u32 {
+pub fn choose_movement(left: f64, right: f64, u: f64) -> u32 {
     if u < left {
         LEFT
     } else if u < left + right {
@@ -81,47 +81,58 @@ pub fn approach_rng(seed: u64, i: usize) -> ChaCha8Rng {
     rng
 }
 
-/// Generate a whole day of arrivals. The headway in force is the one of the period the
-/// previous vehicle arrived in; a period with no expected arrivals is skipped.
+/// Generate a whole day of arrivals.
 pub fn generate_day(scn: &Scenario, seed: u64) -> DayArrivals {
     let mut lanes = vec![Vec::new(); LANES];
-    let period = scn.period_s as f64;
-    let end = scn.day_seconds() as f64;
     for (i, a) in scn.approaches.iter().enumerate() {
-        let mut rng = approach_rng(seed, i);
-        let mean_at = |k: usize| period / a.arrivals[k];
-        // Start the stream at a random (uniform: half) fraction of the first headway.
-        let mut t = 0.0;
-        let mut first = true;
-        while t < end {
-            let k = (t / period) as usize;
-            if a.arrivals[k] <= 0.0 {
-                t = (k + 1) as f64 * period;
-                first = true;
-                continue;
-            }
-            let h = draw_headway(scn.headways, mean_at(k), scn.cv, &mut rng);
-            if first {
-                let frac = match scn.headways {
-                    Headways::Uniform => 0.5,
-                    _ => rng.random::<f64>(),
-                };
-                t += frac * h;
-                first = false;
-                // The fraction may land in a later, empty period: re-check.
-                if t >= end || a.arrivals[(t / period) as usize] <= 0.0 {
-                    continue;
-                }
-            }
-            let k = (t / period) as usize;
-            let movement = choose_movement(a.left[k], a.right[k], rng.random());
-            let shares = through_lane_shares(a.left[k], a.through[k], a.right[k]);
-            let lane = choose_lane(movement, &shares, rng.random());
-            lanes[lane_index(i, lane)].push(pack_arrival(t as u32, movement));
-            t += h;
-        }
+        generate_approach(scn, a, i, &mut approach_rng(seed, i), &mut lanes);
     }
     DayArrivals { lanes }
+}
+
+/// Append approach `i`'s vehicles over all of `a`'s periods to `lanes` (times in seconds from
+/// the first period's start). The headway in force is the one of the period the previous
+/// vehicle arrived in; a period with no expected arrivals is skipped. Headway kind, CV and
+/// period length come from `scn`.
+pub fn generate_approach(
+    scn: &Scenario,
+    a: &Approach,
+    i: usize,
+    rng: &mut ChaCha8Rng,
+    lanes: &mut [Vec<u32>],
+) {
+    let period = scn.period_s as f64;
+    let end = a.arrivals.len() as f64 * period;
+    // Start the stream at a random (uniform: half) fraction of the first headway.
+    let mut t = 0.0;
+    let mut first = true;
+    while t < end {
+        let k = (t / period) as usize;
+        if a.arrivals[k] <= 0.0 {
+            t = (k + 1) as f64 * period;
+            first = true;
+            continue;
+        }
+        let h = draw_headway(scn.headways, period / a.arrivals[k], scn.cv, rng);
+        if first {
+            let frac = match scn.headways {
+                Headways::Uniform => 0.5,
+                _ => rng.random::<f64>(),
+            };
+            t += frac * h;
+            first = false;
+            // The fraction may land in a later, empty period: re-check.
+            if t >= end || a.arrivals[(t / period) as usize] <= 0.0 {
+                continue;
+            }
+        }
+        let k = (t / period) as usize;
+        let movement = choose_movement(a.left[k], a.right[k], rng.random());
+        let shares = through_lane_shares(a.left[k], a.through[k], a.right[k]);
+        let lane = choose_lane(movement, &shares, rng.random());
+        lanes[lane_index(i, lane)].push(pack_arrival(t as u32, movement));
+        t += h;
+    }
 }
 
 impl DayArrivals {

@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use crate::arrivals::generate_day;
 use crate::bench;
-use crate::day::run_day;
+use crate::controllers::Controller;
+use crate::day::{run_day, Day};
 use crate::engine::{Backend, CpuBackend};
 use crate::error::{Error, Result};
 use crate::layout::APPROACHES;
@@ -114,7 +115,17 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     let scn = Scenario::load_or_default(a.scenario.config.as_deref())?;
     let plan = parse_plan(&scn, &a.plan)?;
     let arrivals = generate_day(&scn, a.scenario.seed);
-    let day = run_day(&scn, &arrivals, &CpuBackend, |_, _| Ok(plan))?;
+    let controller = Controller::constant(&a.plan, plan, scn.periods);
+    let day = run_day(
+        &scn,
+        Day {
+            seed: a.scenario.seed,
+            arrivals: &arrivals,
+        },
+        &controller,
+        &CpuBackend,
+    )?
+    .periods;
     let summary = report::summarize(&scn, &day);
 
     println!(

@@ -1,7 +1,12 @@
-//! A simulated day: the plant advanced one data period at a time, each period one job.
-//! Queues, headway timers and the cycle in progress carry over from period to period.
+//! Simulated days: the plant advanced one data period at a time, each period one job, with
+//! queues, headway timers and the cycle in progress carried over. Many days and methods
+//! advance in lockstep, so that one period's candidate evaluations for all of them form one
+//! batch and their plant periods another.
+
+use std::time::Instant;
 
 use crate::arrivals::DayArrivals;
+use crate::controllers::{Controller, Counts, Observation, Proposal, SearchOutcome};
 use crate::engine::{Backend, Batch};
 use crate::error::Result;
 use crate::layout::*;
@@ -13,6 +18,8 @@ use crate::signal::SignalPlan;
 pub struct PeriodRecord {
     pub plan: SignalPlan,
     pub result: JobResult,
+    /// Candidate splits the controller evaluated for this period (0: no search).
+    pub evaluations: usize,
 }
 
 /// The state of the empty intersection at the start of a day, cycle starting now.
@@ -21,6 +28,22 @@ pub fn initial_state(cycle: u32) -> PlantState {
         cycle,
         cross_age: [AGE_CAP; APPROACHES],
         ..PlantState::default()
+    }
+}
+
+/// The job that runs `horizon` seconds from `state` under `plan`. A cycle that starts exactly
+/// at the boundary takes the new plan; one in progress finishes under the old one.
+pub fn period_job(mut state: PlantState, plan: SignalPlan, table: u32, horizon: u32) -> Job {
+    if state.cycle_pos == 0 {
+        state.cycle = plan.cycle;
+        state.green_a = plan.green_a;
+    }
+    Job {
+        table,
+        horizon,
+        next_cycle: plan.cycle,
+        next_green_a: plan.green_a,
+        state,
     }
 }
 
@@ -42,65 +65,182 @@ impl<'a> DayPlant<'a> {
         }
     }
 
-    pub fn period(&self) -> usize {
-        self.period
-    }
-
-    /// Lane `l`'s entries for the coming period: the vehicles still queued (carried over; their
-    /// times no longer matter) followed by the period's arrivals, times made period-relative.
-    pub fn period_lane(&self, l: usize) -> Vec<u32> {
-        let t0 = self.period as u32 * self.scn.period_s;
-        self.arrivals
-            .window(l, t0, self.scn.period_s, self.state.queue[l])
-    }
-
-    /// The job that runs the coming period under `plan`. A cycle that starts exactly at the
-    /// boundary takes the new plan; one in progress finishes under the old one.
-    pub fn job(&self, plan: SignalPlan, table: u32) -> Job {
-        let mut state = self.state;
-        if state.cycle_pos == 0 {
-            state.cycle = plan.cycle;
-            state.green_a = plan.green_a;
-        }
-        Job {
-            table,
-            horizon: self.scn.period_s,
-            next_cycle: plan.cycle,
-            next_green_a: plan.green_a,
-            state,
-        }
-    }
-
-    /// Add this period's job (and its table) to `batch`.
+    /// Add the coming period's job under `plan` (and its table) to `batch`. Each lane holds
+    /// the vehicles still queued, then the period's arrivals.
     pub fn push_job(&self, batch: &mut Batch, plan: SignalPlan) {
-        let lanes: Vec<Vec<u32>> = (0..LANES).map(|l| self.period_lane(l)).collect();
+        let t0 = self.period as u32 * self.scn.period_s;
+        let lanes: Vec<Vec<u32>> = (0..LANES)
+            .map(|l| {
+                self.arrivals
+                    .window(l, t0, self.scn.period_s, self.state.queue[l])
+            })
+            .collect();
         let table = batch.add_table(|l| &lanes[l]);
-        batch.jobs.push(self.job(plan, table));
+        batch
+            .jobs
+            .push(period_job(self.state, plan, table, self.scn.period_s));
     }
 
     pub fn absorb(&mut self, result: &JobResult) {
         self.state = result.end;
         self.period += 1;
     }
+
+    /// True arrivals of the coming period per approach (for the oracle predictor only).
+    fn coming_arrivals(&self) -> [u32; APPROACHES] {
+        let t0 = self.period as u32 * self.scn.period_s;
+        std::array::from_fn(|i| self.arrivals.count(i, t0, t0 + self.scn.period_s) as u32)
+    }
 }
 
-/// Run a whole day; `decide(k, history)` orders the plan for period `k` from what happened
-/// before it.
+/// One method's day.
+#[derive(Clone, Debug)]
+pub struct MethodRun {
+    pub label: String,
+    pub periods: Vec<PeriodRecord>,
+    /// Candidate-evaluation jobs run for this method (candidates x internal replications).
+    pub jobs: u64,
+    /// Controller compute time: its own work, plus its share (by simulated seconds) of the
+    /// shared evaluation batches.
+    pub compute_s: f64,
+}
+
+impl MethodRun {
+    pub fn evaluations(&self) -> usize {
+        self.periods.iter().map(|p| p.evaluations).sum()
+    }
+}
+
+/// A day (its seed and arrivals) to run every controller on.
+pub struct Day<'a> {
+    pub seed: u64,
+    pub arrivals: &'a DayArrivals,
+}
+
+/// Run every controller on every day, period by period; returns `[day][controller]`.
+/// `on_period(k)` is called after each period (for progress).
+pub fn run_lockstep(
+    scn: &Scenario,
+    days: &[Day],
+    controllers: &[Controller],
+    backend: &dyn Backend,
+    mut on_period: impl FnMut(usize),
+) -> Result<Vec<Vec<MethodRun>>> {
+    struct Run<'a> {
+        plant: DayPlant<'a>,
+        history: Vec<Counts>,
+        out: MethodRun,
+    }
+    let mut runs: Vec<Run> = days
+        .iter()
+        .flat_map(|d| {
+            controllers.iter().map(move |c| Run {
+                plant: DayPlant::new(scn, d.arrivals),
+                history: Vec::with_capacity(scn.periods),
+                out: MethodRun {
+                    label: c.label.clone(),
+                    periods: Vec::with_capacity(scn.periods),
+                    jobs: 0,
+                    compute_s: 0.0,
+                },
+            })
+        })
+        .collect();
+    let controller_of = |r: usize| &controllers[r % controllers.len()];
+    let seed_of = |r: usize| days[r / controllers.len()].seed;
+
+    for k in 0..scn.periods {
+        // Every controller proposes; all searches go into one evaluation batch.
+        let mut searches = Batch::new(scn.plant_params());
+        let mut proposals = Vec::with_capacity(runs.len());
+        for (r, run) in runs.iter_mut().enumerate() {
+            let t = Instant::now();
+            let s = &run.plant.state;
+            let obs = Observation {
+                period: k,
+                history: &run.history,
+                cycle_pos: s.cycle_pos,
+                plan_in_progress: SignalPlan {
+                    cycle: s.cycle,
+                    green_a: s.green_a,
+                },
+                model_seed: seed_of(r),
+                oracle_next: controller_of(r)
+                    .wants_oracle()
+                    .then(|| run.plant.coming_arrivals()),
+            };
+            let proposal = controller_of(r).propose(scn, &obs);
+            let first_job = searches.jobs.len();
+            if let Proposal::Search(search) = &proposal {
+                search.push_jobs(&mut searches);
+                run.out.jobs += search.jobs() as u64;
+            }
+            run.out.compute_s += t.elapsed().as_secs_f64();
+            proposals.push((proposal, first_job..searches.jobs.len()));
+        }
+        let t = Instant::now();
+        let results = if searches.jobs.is_empty() {
+            Vec::new()
+        } else {
+            backend.run(&searches)?
+        };
+        let batch_s = t.elapsed().as_secs_f64();
+        let per_job_s = batch_s / searches.jobs.len().max(1) as f64; // all jobs span one period
+
+        let mut plant = Batch::new(scn.plant_params());
+        let mut evaluations = Vec::with_capacity(runs.len());
+        for (run, (proposal, jobs)) in runs.iter_mut().zip(&proposals) {
+            let t = Instant::now();
+            let (plan, n) = match proposal {
+                Proposal::Plan(p) => (*p, 0),
+                Proposal::Search(s) => {
+                    let SearchOutcome { plan, .. } = s.pick(&results[jobs.clone()]);
+                    (plan, s.greens.len())
+                }
+            };
+            run.out.compute_s += t.elapsed().as_secs_f64() + per_job_s * jobs.len() as f64;
+            run.plant.push_job(&mut plant, plan);
+            evaluations.push((plan, n));
+        }
+        let results = backend.run(&plant)?;
+        for ((run, result), (plan, n)) in runs.iter_mut().zip(&results).zip(evaluations) {
+            run.plant.absorb(result);
+            run.history.push(Counts {
+                fir: result.arrived,
+                exits: result.departed,
+            });
+            run.out.periods.push(PeriodRecord {
+                plan,
+                result: *result,
+                evaluations: n,
+            });
+        }
+        on_period(k);
+    }
+    let per_day = controllers.len();
+    let mut out: Vec<Vec<MethodRun>> = Vec::with_capacity(days.len());
+    for (r, run) in runs.into_iter().enumerate() {
+        if r % per_day == 0 {
+            out.push(Vec::with_capacity(per_day));
+        }
+        out.last_mut().expect("pushed above").push(run.out);
+    }
+    Ok(out)
+}
+
+/// Run one controller on one day.
 pub fn run_day(
     scn: &Scenario,
-    arrivals: &DayArrivals,
+    day: Day,
+    controller: &Controller,
     backend: &dyn Backend,
-    mut decide: impl FnMut(usize, &[PeriodRecord]) -> Result<SignalPlan>,
-) -> Result<Vec<PeriodRecord>> {
-    let mut plant = DayPlant::new(scn, arrivals);
-    let mut history: Vec<PeriodRecord> = Vec::with_capacity(scn.periods);
-    for k in 0..scn.periods {
-        let plan = decide(k, &history)?;
-        let mut batch = Batch::new(scn.plant_params());
-        plant.push_job(&mut batch, plan);
-        let result = backend.run(&batch)?[0];
-        plant.absorb(&result);
-        history.push(PeriodRecord { plan, result });
-    }
-    Ok(history)
+) -> Result<MethodRun> {
+    let mut runs = run_lockstep(
+        scn,
+        &[day],
+        std::slice::from_ref(controller),
+        backend,
+        |_| {},
+    )?;
+    Ok(runs.remove(0).remove(0))
 }

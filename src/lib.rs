@@ -4,9 +4,11 @@
 pub mod arrivals;
 pub mod bench;
 pub mod cli;
+pub mod controllers;
 pub mod day;
 pub mod engine;
 pub mod error;
+pub mod fuzzy;
 pub mod layout;
 pub mod plant;
 pub mod report;

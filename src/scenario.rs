@@ -6,7 +6,7 @@ use std::path::Path;
 
 use crate::error::{line_of, Error, Result};
 use crate::layout::{PlantParams, APPROACHES};
-use crate::signal::SignalPlan;
+use crate::signal::{Demand, SignalPlan};
 
 /// The built-in default scenario (an imitation of the paper's Abshar intersection).
 pub const DEFAULT_NAME: &str = "configs/abshar.toml (built in)";
@@ -54,7 +54,16 @@ pub struct Scenario {
     pub headways: Headways,
     pub cv: f64,
     pub approaches: Vec<Approach>,
+    /// Time-of-day segment of each period (for the `segmented` method), and segment labels.
+    pub segment_of: Vec<usize>,
+    pub segment_starts: Vec<String>,
 }
+
+/// Time-of-day segments used when a scenario names none: early morning, morning peak,
+/// late morning, midday peak, afternoon, evening peak, night.
+pub const DEFAULT_SEGMENTS: [&str; 7] = [
+    "00:00", "07:00", "09:30", "12:00", "14:30", "16:30", "19:30",
+];
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -66,6 +75,8 @@ struct RawScenario {
     period_s: u32,
     /// Optional explicit period count; every approach must then have exactly this many.
     periods: Option<usize>,
+    /// Clock times at which the time-of-day segments of `segmented` begin.
+    segments: Option<Vec<String>>,
     signal: RawSignal,
     plant: RawPlant,
     arrivals: RawArrivals,
@@ -211,6 +222,10 @@ impl Scenario {
                 "needs at least one period".into(),
             ));
         }
+        let segment_starts = raw
+            .segments
+            .unwrap_or_else(|| DEFAULT_SEGMENTS.iter().map(|s| s.to_string()).collect());
+        let segment_of = assign_segments(&segment_starts, start_min, raw.period_s, periods, file)?;
         let mut approaches = Vec::with_capacity(APPROACHES);
         for (i, a) in raw.approach.into_iter().enumerate() {
             approaches.push(validate_approach(a, i, periods, file)?);
@@ -232,6 +247,8 @@ impl Scenario {
             headways: raw.arrivals.headways,
             cv: raw.arrivals.cv,
             approaches,
+            segment_of,
+            segment_starts,
         })
     }
 
@@ -281,6 +298,47 @@ impl Scenario {
     pub fn period_label(&self, k: usize) -> String {
         let min = self.start_min as u64 + (k as u64 * self.period_s as u64) / 60;
         format!("{:02}:{:02}", (min / 60) % 24, min % 60)
+    }
+
+    /// Flow-weighted mean demand of each approach over `periods`.
+    pub fn demand(&self, periods: impl Iterator<Item = usize> + Clone) -> [Demand; APPROACHES] {
+        let hours = self.period_s as f64 / 3600.0;
+        std::array::from_fn(|i| {
+            let a = &self.approaches[i];
+            let (mut n, mut count, mut l, mut t, mut r) = (0.0, 0usize, 0.0, 0.0, 0.0);
+            for k in periods.clone() {
+                let v = a.arrivals[k];
+                n += v;
+                count += 1;
+                l += v * a.left[k];
+                t += v * a.through[k];
+                r += v * a.right[k];
+            }
+            let flow_veh_h = if count > 0 {
+                n / count as f64 / hours
+            } else {
+                0.0
+            };
+            let share = |x: f64| if n > 0.0 { x / n } else { 0.0 };
+            let (left, right) = (share(l), share(r));
+            let through = if n > 0.0 { share(t) } else { 1.0 };
+            Demand {
+                flow_veh_h,
+                left,
+                through,
+                right,
+            }
+        })
+    }
+
+    /// The paper's CR: vehicles one lane discharges in a period of continuous green.
+    pub fn lane_capacity_per_period(&self) -> f64 {
+        self.period_s as f64 / self.saturation_headway as f64
+    }
+
+    /// The paper's 7.5: cycles per data period.
+    pub fn cycles_per_period(&self) -> f64 {
+        self.period_s as f64 / self.cycle as f64
     }
 
     pub fn day_seconds(&self) -> u64 {
@@ -350,6 +408,48 @@ fn validate_approach(a: RawApproach, i: usize, periods: usize, file: &str) -> Re
         through,
         right,
     })
+}
+
+/// Each period belongs to the last segment that starts at or before its start (the first
+/// segment if none does).
+fn assign_segments(
+    starts: &[String],
+    start_min: u32,
+    period_s: u32,
+    periods: usize,
+    file: &str,
+) -> Result<Vec<usize>> {
+    let mut mins = Vec::with_capacity(starts.len());
+    for (k, s) in starts.iter().enumerate() {
+        let m = parse_clock(s).ok_or_else(|| {
+            Error::invalid(
+                file,
+                format!("segments[{k}]"),
+                format!("'{s}' is not a clock time HH:MM"),
+            )
+        })?;
+        if mins.last().is_some_and(|&prev| m <= prev) {
+            return Err(Error::invalid(
+                file,
+                format!("segments[{k}]"),
+                "segment starts must increase".to_string(),
+            ));
+        }
+        mins.push(m);
+    }
+    if mins.is_empty() {
+        return Err(Error::invalid(
+            file,
+            "segments",
+            "needs at least one segment start",
+        ));
+    }
+    Ok((0..periods)
+        .map(|k| {
+            let clock = start_min as u64 + k as u64 * period_s as u64 / 60;
+            mins.iter().rposition(|&m| m as u64 <= clock).unwrap_or(0)
+        })
+        .collect())
 }
 
 fn parse_clock(s: &str) -> Option<u32> {

@@ -13,3 +13,66 @@ impl SignalPlan {
         self.cycle - 2 * yellow - self.green_a
     }
 }
+
+/// Demand of one approach over some periods: flow and turning shares.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Demand {
+    /// Vehicles per hour.
+    pub flow_veh_h: f64,
+    pub left: f64,
+    pub through: f64,
+    pub right: f64,
+}
+
+/// The critical lane flow ratio of an approach: its busiest lane's flow (lefts in L, rights in
+/// R, throughs spread to balance, as the plant assigns them) over the lane saturation flow.
+pub fn critical_ratio(d: &Demand, saturation_headway_s: u32) -> f64 {
+    let t = crate::arrivals::through_lane_shares(d.left, d.through, d.right);
+    let lane_shares = [
+        d.left + d.through * t[0],
+        d.through * t[1],
+        d.right + d.through * t[2],
+    ];
+    let busiest = lane_shares.iter().cloned().fold(0.0, f64::max);
+    let saturation_veh_h = 3600.0 / saturation_headway_s as f64;
+    d.flow_veh_h * busiest / saturation_veh_h
+}
+
+/// Phase flow ratios (y_A, y_B): the larger critical ratio of each phase's two approaches.
+pub fn phase_ratios(demand: &[Demand; 4], saturation_headway_s: u32) -> [f64; 2] {
+    let y = demand.map(|d| critical_ratio(&d, saturation_headway_s));
+    [y[0].max(y[2]), y[1].max(y[3])]
+}
+
+/// Webster's optimal cycle C0 = (1.5 L + 5) / (1 - Y), with L the lost time per cycle.
+/// `None` when the intersection is oversaturated (Y >= 1) and no cycle is optimal.
+pub fn webster_cycle(lost_s: f64, y_total: f64) -> Option<f64> {
+    (y_total < 1.0).then(|| (1.5 * lost_s + 5.0) / (1.0 - y_total))
+}
+
+/// Webster's split: effective green shared in proportion to the phase flow ratios. Yellow
+/// carries all lost time (paper's assumption 7), so effective green = displayed green and the
+/// phase-A green is (C - 2Y) y_A / (y_A + y_B), rounded and clamped to the feasible range.
+pub fn webster_split(
+    ratios: [f64; 2],
+    cycle: u32,
+    yellow: u32,
+    feasible: std::ops::RangeInclusive<u32>,
+) -> SignalPlan {
+    let effective = (cycle - 2 * yellow) as f64;
+    let total = ratios[0] + ratios[1];
+    let green = if total > 0.0 {
+        effective * ratios[0] / total
+    } else {
+        effective / 2.0
+    };
+    SignalPlan {
+        cycle,
+        green_a: round_green(green, feasible),
+    }
+}
+
+/// Round a computed green to whole seconds (half away from zero) within the feasible range.
+pub fn round_green(green: f64, feasible: std::ops::RangeInclusive<u32>) -> u32 {
+    (green.round().max(0.0) as u32).clamp(*feasible.start(), *feasible.end())
+}

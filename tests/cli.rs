@@ -32,19 +32,26 @@ fn rejects(broken: &str, expect: &[&str]) {
     assert!(!dir.path().join("res").exists(), "nothing written");
 }
 
+/// "bad.toml:N:" for the line of `text` that contains `needle`.
+fn at_line_of(text: &str, needle: &str) -> String {
+    format!(
+        "bad.toml:{}:",
+        text.lines().position(|l| l.contains(needle)).unwrap() + 1
+    )
+}
+
 #[test]
 fn malformed_toml() {
-    rejects(
-        &DEFAULT.replace("cycle_s = 120", "cycle_s = = 120"),
-        &["bad.toml:17:"],
-    );
+    let broken = DEFAULT.replace("cycle_s = 120", "cycle_s = = 120");
+    rejects(&broken, &[&at_line_of(&broken, "cycle_s = = 120")]);
 }
 
 #[test]
 fn unknown_field() {
+    let broken = DEFAULT.replace("yellow_s = 4", "yellow_s = 4\ncolour = 3");
     rejects(
-        &DEFAULT.replace("yellow_s = 4", "yellow_s = 4\ncolour = 3"),
-        &["bad.toml:19:", "unknown field `colour`"],
+        &broken,
+        &[&at_line_of(&broken, "colour"), "unknown field `colour`"],
     );
 }
 

@@ -1,17 +1,29 @@
 //! A day as a sequence of period jobs: carry-over and reproducibility.
 
 use sifrc::arrivals::generate_day;
-use sifrc::day::{initial_state, run_day};
+use sifrc::controllers::Controller;
+use sifrc::day::{initial_state, run_day, Day, PeriodRecord};
 use sifrc::engine::{Backend, Batch, CpuBackend};
 use sifrc::layout::*;
 use sifrc::scenario::{Headways, Scenario};
+
+fn fixed_day(
+    scn: &Scenario,
+    arrivals: &sifrc::arrivals::DayArrivals,
+    plan: sifrc::signal::SignalPlan,
+) -> Vec<PeriodRecord> {
+    let controller = Controller::constant("plan", plan, scn.periods);
+    run_day(scn, Day { seed: 0, arrivals }, &controller, &CpuBackend)
+        .unwrap()
+        .periods
+}
 
 #[test]
 fn period_jobs_chain_exactly_like_one_long_job() {
     let scn = Scenario::builtin();
     let arrivals = generate_day(&scn, 7);
     let plan = scn.check_green(50).unwrap();
-    let periods = run_day(&scn, &arrivals, &CpuBackend, |_, _| Ok(plan)).unwrap();
+    let periods = fixed_day(&scn, &arrivals, plan);
     // Queues really do carry over: some boundary has vehicles waiting.
     assert!(periods
         .iter()
@@ -62,10 +74,20 @@ fn a_new_plan_waits_for_the_next_cycle() {
     let scn = Scenario::builtin();
     let arrivals = generate_day(&scn, 1);
     let (a, b) = (scn.check_green(30).unwrap(), scn.check_green(80).unwrap());
-    let day = run_day(&scn, &arrivals, &CpuBackend, |k, _| {
-        Ok(if k == 0 { a } else { b })
-    })
-    .unwrap();
+    let mut plans = vec![b; scn.periods];
+    plans[0] = a;
+    let controller = Controller::schedule("ab", plans);
+    let day = run_day(
+        &scn,
+        Day {
+            seed: 1,
+            arrivals: &arrivals,
+        },
+        &controller,
+        &CpuBackend,
+    )
+    .unwrap()
+    .periods;
     // 900 s = 7.5 cycles: period 1 starts mid-cycle, finishing period 0's plan first.
     assert_eq!(day[0].result.end.cycle_pos, 60);
     assert_eq!(day[0].result.end.green_a, 30);
@@ -83,7 +105,7 @@ fn the_same_seed_gives_the_same_day_and_another_seed_another() {
             assert_ne!(a, generate_day(&scn, 43));
         }
         let plan = scn.balanced_plan();
-        let run = |d| run_day(&scn, d, &CpuBackend, |_, _| Ok(plan)).unwrap();
+        let run = |d| fixed_day(&scn, d, plan);
         let (x, y) = (run(&a), run(&a));
         assert!(x.iter().zip(&y).all(|(p, q)| p.result == q.result));
     }
