@@ -189,11 +189,7 @@ mod tests {
         let day = generate_day(&scn, 1);
         for (i, a) in scn.approaches.iter().enumerate() {
             let n = day.count(i, 0, scn.period_s) as f64;
-            assert!(
-                (n - a.arrivals[0]).abs() <= 1.0,
-                "approach {i}: {n} vs {}",
-                a.arrivals[0]
-            );
+            assert!((n - a.arrivals[0]).abs() <= 1.0, "approach {i}: {n} vs {}", a.arrivals[0]);
         }
     }
 }

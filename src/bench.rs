@@ -28,13 +28,7 @@ pub fn decision_batch(scn: &Scenario, tables: usize, horizon: u32, seed: u64) ->
         for green_a in scn.feasible_greens(scn.cycle) {
             let mut state = initial_state(scn.cycle);
             state.green_a = green_a;
-            batch.jobs.push(Job {
-                table,
-                horizon,
-                next_cycle: scn.cycle,
-                next_green_a: green_a,
-                state,
-            });
+            batch.jobs.push(Job { table, horizon, next_cycle: scn.cycle, next_green_a: green_a, state });
         }
     }
     batch
@@ -76,10 +70,5 @@ pub fn measure(
         std::hint::black_box(results);
         tick();
     }
-    Ok(Measurement {
-        backend: backend.name(),
-        jobs: batch.jobs.len(),
-        isec: batch.isec(),
-        seconds,
-    })
+    Ok(Measurement { backend: backend.name(), jobs: batch.jobs.len(), isec: batch.isec(), seconds })
 }

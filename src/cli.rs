@@ -6,14 +6,22 @@ use std::path::{Path, PathBuf};
 
 use crate::arrivals::generate_day;
 use crate::bench;
-use crate::controllers::Controller;
-use crate::day::{run_day, Day};
+use crate::compare;
+use crate::controllers::{Controller, Method, Prediction, Settings};
+use crate::day::{run_day, run_lockstep, trace_start, Day};
 use crate::engine::{Backend, CpuBackend};
 use crate::error::{Error, Result};
+use crate::fuzzy::{self, RuleBase, STATES};
 use crate::layout::APPROACHES;
 use crate::report::{self, approach_queue};
+use crate::rulebase::{self, BuildSpec, Builder};
 use crate::scenario::Scenario;
 use crate::signal::SignalPlan;
+use std::sync::Arc;
+
+/// The shipped rule base of the built-in scenario (see docs/rulebase.md for how it is made).
+pub const DEFAULT_RULES_NAME: &str = "configs/rulebase-abshar.csv (built in)";
+pub const DEFAULT_RULES_CSV: &str = include_str!("../configs/rulebase-abshar.csv");
 
 #[derive(Parser, Debug)]
 #[command(
@@ -22,8 +30,9 @@ use crate::signal::SignalPlan;
     about = "Optimal control of a signalized intersection (SIFRC, hierarchical fuzzy-real control)",
     long_about = "Simulates a four-approach, two-phase signalized intersection second by second \
                   (integer vertical-queue plant), on the CPU or on a GPU with bit-identical results.\n\n\
-                  With no subcommand, runs `simulate` on the built-in default scenario \
-                  (an imitation of the paper's Abshar intersection, 06:00-22:00)."
+                  With no subcommand, runs `compare` (all six timing methods of the paper) on the \
+                  built-in default scenario (an imitation of the paper's Abshar intersection, \
+                  06:00-22:00)."
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -32,6 +41,10 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// Run the paper's six timing methods on the same day of arrivals and compare them.
+    Compare(CompareArgs),
+    /// Build the 625-state fuzzy rule base by batched simulation, or explain one state.
+    Rulebase(RulebaseArgs),
     /// Simulate one day under one fixed plan; print a per-period table and a day summary.
     Simulate(SimulateArgs),
     /// Measure plant throughput (isec/s) on decision-shaped batches.
@@ -60,6 +73,84 @@ pub struct SimulateArgs {
     pub out: PathBuf,
 }
 
+#[derive(Args, Debug, Clone)]
+pub struct ControlArgs {
+    /// Rule base of `fuzzy` and `fuzzy-real` (CSV: road1..road4 levels 1-5, green_a).
+    /// Default: configs/rulebase-abshar.csv (built in) for the built-in scenario; for another
+    /// scenario, build one with `sifrc rulebase --config FILE`
+    #[arg(long, value_name = "FILE")]
+    pub rules: Option<PathBuf>,
+    /// Prediction of the coming period's arrivals
+    #[arg(long, value_enum, default_value = "persistence")]
+    pub prediction: Prediction,
+    /// Replications of the controllers' internal model per candidate split
+    /// (realtime, fuzzy-real); see docs/model.md for the choice of default
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    pub internal_reps: usize,
+    /// Half-width of the fuzzy-real search window, seconds
+    #[arg(long, default_value_t = 5, value_name = "S")]
+    pub window: u32,
+    /// pretimed/segmented: Webster's optimal cycle C0 = (1.5L+5)/(1-Y) instead of the scenario's
+    #[arg(long)]
+    pub webster_cycle: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Methods to run, comma-separated
+    #[arg(
+        long,
+        short = 'm',
+        value_enum,
+        value_delimiter = ',',
+        default_value = "fixed,pretimed,segmented,fuzzy,realtime,fuzzy-real"
+    )]
+    pub methods: Vec<Method>,
+    #[command(flatten)]
+    pub control: ControlArgs,
+    /// Folder for compare.csv, compare.json and the SVG plots
+    #[arg(long, short = 'o', default_value = "results", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+impl Default for CompareArgs {
+    fn default() -> Self {
+        let cli = Cli::parse_from(["sifrc", "compare"]);
+        match cli.command {
+            Some(Command::Compare(a)) => a,
+            _ => unreachable!("`sifrc compare` parses as Compare"),
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct RulebaseArgs {
+    /// Scenario TOML file (geometry, timing, turning shares) [default: built in]
+    #[arg(long, short = 'c', value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Replications of arrivals per state (the paper used 100)
+    #[arg(long, default_value_t = 100)]
+    pub reps: usize,
+    /// Seed of the replications' arrivals
+    #[arg(long, short = 's', default_value_t = 1)]
+    pub seed: u64,
+    /// Output CSV [default: results/rulebase.csv, or results/explain.csv with --explain]
+    #[arg(long, short = 'o', value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Continue an interrupted build from its checkpoint (OUT.partial) instead of starting over
+    #[arg(long)]
+    pub resume: bool,
+    /// States per batch (and per checkpoint)
+    #[arg(long, default_value_t = 25, value_name = "N")]
+    pub chunk: usize,
+    /// Explain one state instead of building: four levels 1-5 (e.g. 3,1,3,1) or four raw
+    /// densities (e.g. 1.4,0.7,1.2,0.5); prints every split's mean delay with its 95% CI
+    #[arg(long, value_name = "L1,L2,L3,L4")]
+    pub explain: Option<String>,
+}
+
 #[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Scenario whose busiest period feeds the arrival tables [default: built in]
@@ -76,24 +167,10 @@ pub struct BenchArgs {
     pub runs: usize,
 }
 
-impl Default for SimulateArgs {
-    fn default() -> Self {
-        SimulateArgs {
-            scenario: ScenarioArgs {
-                config: None,
-                seed: 1,
-            },
-            plan: "fixed".into(),
-            out: PathBuf::from("results"),
-        }
-    }
-}
-
 pub fn run(cli: Cli) -> Result<()> {
-    match cli
-        .command
-        .unwrap_or(Command::Simulate(SimulateArgs::default()))
-    {
+    match cli.command.unwrap_or_else(|| Command::Compare(CompareArgs::default())) {
+        Command::Compare(a) => compare_cmd(&a),
+        Command::Rulebase(a) => rulebase_cmd(&a),
         Command::Simulate(a) => simulate(&a),
         Command::Bench(a) => bench_cmd(&a),
     }
@@ -104,9 +181,7 @@ fn parse_plan(scn: &Scenario, plan: &str) -> Result<SignalPlan> {
         return Ok(scn.balanced_plan());
     }
     let green: u32 = plan.parse().map_err(|_| {
-        Error::Usage(format!(
-            "--plan: '{plan}' is neither `fixed` nor a whole number of seconds"
-        ))
+        Error::Usage(format!("--plan: '{plan}' is neither `fixed` nor a whole number of seconds"))
     })?;
     scn.check_green(green)
 }
@@ -116,16 +191,8 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     let plan = parse_plan(&scn, &a.plan)?;
     let arrivals = generate_day(&scn, a.scenario.seed);
     let controller = Controller::constant(&a.plan, plan, scn.periods);
-    let day = run_day(
-        &scn,
-        Day {
-            seed: a.scenario.seed,
-            arrivals: &arrivals,
-        },
-        &controller,
-        &CpuBackend,
-    )?
-    .periods;
+    let day =
+        run_day(&scn, Day { seed: a.scenario.seed, arrivals: &arrivals }, &controller, &CpuBackend)?.periods;
     let summary = report::summarize(&scn, &day);
 
     println!(
@@ -144,9 +211,7 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     );
     for (k, p) in day.iter().enumerate() {
         let r = &p.result;
-        let q: Vec<String> = (0..APPROACHES)
-            .map(|i| approach_queue(&r.end, i).to_string())
-            .collect();
+        let q: Vec<String> = (0..APPROACHES).map(|i| approach_queue(&r.end, i).to_string()).collect();
         println!(
             "{:>5} {:>5} {:>7} {:>7} {:>10.2} {:>7} {:>18}",
             scn.period_label(k),
@@ -176,11 +241,215 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     });
     write_outputs(&a.out, &[("periods.csv", csv)])?;
     report::write_json(&a.out.join("summary.json"), &json)?;
+    println!("wrote {}/periods.csv and {}/summary.json", a.out.display(), a.out.display());
+    Ok(())
+}
+
+/// The rule base for `scn`: the given file, or the shipped one for the built-in scenario.
+fn load_rules(scn: &Scenario, path: Option<&Path>) -> Result<Arc<RuleBase>> {
+    let feasible = scn.feasible_greens(scn.cycle);
+    match path {
+        Some(p) => RuleBase::load(p, feasible).map(Arc::new),
+        None if scn.origin == crate::scenario::DEFAULT_NAME => {
+            RuleBase::parse(DEFAULT_RULES_CSV, DEFAULT_RULES_NAME, feasible).map(Arc::new)
+        }
+        None => Err(Error::Usage(format!(
+            "fuzzy methods need a rule base for {}: build one with `sifrc rulebase --config {} --out RULES.csv` and pass --rules RULES.csv",
+            scn.origin, scn.origin
+        ))),
+    }
+}
+
+/// One controller per method, sharing the settings and (if any method needs it) the rules.
+pub fn build_controllers(scn: &Scenario, methods: &[Method], a: &ControlArgs) -> Result<Vec<Controller>> {
+    if a.internal_reps == 0 {
+        return Err(Error::Usage("--internal-reps must be at least 1".into()));
+    }
+    let settings = Settings {
+        prediction: a.prediction,
+        internal_reps: a.internal_reps,
+        window_s: a.window,
+        webster_cycle: a.webster_cycle,
+    };
+    let rules = if methods.iter().any(|m| m.needs_rules()) {
+        Some(load_rules(scn, a.rules.as_deref())?)
+    } else {
+        None
+    };
+    methods.iter().map(|&m| Controller::new(m, scn, &settings, rules.clone())).collect()
+}
+
+fn period_bar(periods: usize, prefix: &str) -> ProgressBar {
+    ProgressBar::new(periods as u64).with_prefix(prefix.to_string()).with_style(
+        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} periods {elapsed}<{eta}")
+            .expect("valid template"),
+    )
+}
+
+fn compare_cmd(a: &CompareArgs) -> Result<()> {
+    let scn = Scenario::load_or_default(a.scenario.config.as_deref())?;
+    let mut methods = a.methods.clone();
+    methods.dedup();
+    let controllers = build_controllers(&scn, &methods, &a.control)?;
+    let arrivals = generate_day(&scn, a.scenario.seed);
+    let backend = CpuBackend;
+    let bar = period_bar(scn.periods, "compare");
+    let day = Day { seed: a.scenario.seed, arrivals: &arrivals };
+    let runs = run_lockstep(&scn, &[day], &controllers, &backend, |_| bar.inc(1))?.remove(0);
+    bar.finish_and_clear();
+
+    let summaries = compare::summarize_methods(&scn, &runs);
+    let improvements = compare::improvements(&summaries);
     println!(
-        "wrote {}/periods.csv and {}/summary.json",
-        a.out.display(),
-        a.out.display()
+        "{}: {} periods from {}, seed {}, prediction {:?}, {} internal reps, backend {}",
+        scn.name,
+        scn.periods,
+        scn.period_label(0),
+        a.scenario.seed,
+        a.control.prediction,
+        a.control.internal_reps,
+        backend.name()
     );
+    compare::print_table(&summaries, &improvements);
+
+    // Everything is computed before anything is written.
+    let trace =
+        trace_start(&scn, &arrivals, scn.balanced_plan(), 300.min(scn.day_seconds() as u32), &backend)?;
+    let mut files = vec![("compare.csv", compare::comparison_csv(&summaries, &improvements)?)];
+    for (name, svg) in compare::day_charts(&scn, &runs)?.into_iter().chain(compare::start_charts(&trace)?) {
+        files.push((name, svg.into_bytes()));
+    }
+    let periods: Vec<_> = runs
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "method": r.label,
+                "green_a": r.periods.iter().map(|p| p.plan.green_a).collect::<Vec<_>>(),
+                "delay_veh_s": r.periods.iter().map(|p| p.result.total_delay()).collect::<Vec<_>>(),
+                "max_sqs": r.periods.iter().map(|p| p.result.max_sqs).collect::<Vec<_>>(),
+                "evaluations": r.periods.iter().map(|p| p.evaluations).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let json = serde_json::json!({
+        "scenario": scn.name, "config": scn.origin, "seed": a.scenario.seed,
+        "prediction": a.control.prediction, "internal_reps": a.control.internal_reps,
+        "window_s": a.control.window, "webster_cycle": a.control.webster_cycle,
+        "methods": summaries, "fuzzy_real_improvement": improvements, "periods": periods,
+    });
+    let mut json_bytes = serde_json::to_vec_pretty(&json).map_err(|e| Error::Backend(e.to_string()))?;
+    json_bytes.push(b'\n');
+    files.push(("compare.json", json_bytes));
+    write_outputs(&a.out, &files)?;
+    let names: Vec<&str> = files.iter().map(|f| f.0).collect();
+    println!("wrote {} under {}", names.join(", "), a.out.display());
+    Ok(())
+}
+
+/// The command line that rebuilds a rule base with these settings (for the file header).
+fn rulebase_command(a: &RulebaseArgs, out: &Path) -> String {
+    let config = a.config.as_ref().map_or(String::new(), |c| format!(" --config {}", c.display()));
+    format!("sifrc rulebase{config} --reps {} --seed {} --out {}", a.reps, a.seed, out.display())
+}
+
+fn rulebase_cmd(a: &RulebaseArgs) -> Result<()> {
+    let scn = Scenario::load_or_default(a.config.as_deref())?;
+    if a.reps == 0 {
+        return Err(Error::Usage("--reps must be at least 1".into()));
+    }
+    let spec = BuildSpec { reps: a.reps, seed: a.seed };
+    let builder = Builder::new(&scn, spec.clone());
+    let backend = CpuBackend;
+    if let Some(state) = &a.explain {
+        return explain(
+            &builder,
+            state,
+            a.out.as_deref().unwrap_or(Path::new("results/explain.csv")),
+            &backend,
+        );
+    }
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("results/rulebase.csv"));
+    let header = rulebase::header(&scn, &spec, &rulebase_command(a, &out));
+    let checkpoint = PathBuf::from(format!("{}.partial", out.display()));
+    let bar = ProgressBar::new(STATES as u64).with_style(
+        ProgressStyle::with_template("rulebase [{bar:30}] {pos}/{len} states {elapsed}<{eta}")
+            .expect("valid template"),
+    );
+    let t = std::time::Instant::now();
+    let rules =
+        rulebase::build(&builder, &header, &checkpoint, a.resume, a.chunk, &backend, |n| bar.inc(n as u64))?;
+    bar.finish_and_clear();
+    report::write_atomic(&out, &rules.to_csv(&header)?)?;
+    let _ = std::fs::remove_file(&checkpoint);
+    let within: f64 = rules.rows.iter().filter_map(|r| r.within_2s).sum::<f64>() / STATES as f64;
+    println!(
+        "built {STATES} rules x {} reps x {} splits on {} in {:.1} s; mean share of replications within 2 s of the mode: {:.1}%",
+        a.reps,
+        scn.feasible_greens(scn.cycle).count(),
+        backend.name(),
+        t.elapsed().as_secs_f64(),
+        100.0 * within
+    );
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+/// Parse "3,1,3,1" (levels) or "1.4,0.7,1.2,0.5" (densities) into a key and four densities.
+fn parse_state(text: &str) -> Result<(u64, [f64; APPROACHES])> {
+    let bad = || Error::Usage(format!("--explain: '{text}' is not four levels 1-5 or four densities"));
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != APPROACHES {
+        return Err(bad());
+    }
+    if parts.iter().all(|p| !p.contains('.')) {
+        let levels: Vec<usize> =
+            parts.iter().map(|p| p.parse::<usize>().map_err(|_| bad())).collect::<Result<_>>()?;
+        if levels.iter().any(|l| !(1..=fuzzy::LEVELS).contains(l)) {
+            return Err(bad());
+        }
+        let index = fuzzy::state_index([levels[0] - 1, levels[1] - 1, levels[2] - 1, levels[3] - 1]);
+        return Ok((index as u64, rulebase::state_densities(index)));
+    }
+    let d: Vec<f64> = parts.iter().map(|p| p.parse::<f64>().map_err(|_| bad())).collect::<Result<_>>()?;
+    if d.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+        return Err(bad());
+    }
+    // Raw densities get keys of their own, away from the 625 states'.
+    let key = d.iter().fold(1u64 << 40, |k, x| k.rotate_left(13) ^ x.to_bits());
+    Ok((key, [d[0], d[1], d[2], d[3]]))
+}
+
+fn explain(builder: &Builder, state: &str, out: &Path, backend: &dyn Backend) -> Result<()> {
+    let (key, densities) = parse_state(state)?;
+    let eval = builder.evaluate(&[(key, densities)], backend)?.remove(0);
+    let curve = eval.delay_curve();
+    let optima = eval.optima(builder.balanced());
+    let mean_optimum = optima.iter().map(|&g| g as f64).sum::<f64>() / optima.len() as f64;
+    let best = curve
+        .iter()
+        .min_by(|a, b| a.mean_delay_veh_h.total_cmp(&b.mean_delay_veh_h))
+        .expect("feasible greens");
+    println!(
+        "densities {densities:?}, arrivals per period {:?}",
+        builder.flows(densities).map(|f| f.round())
+    );
+    println!("{:>8} {:>16} {:>12}", "green_a", "mean delay veh·h", "95% CI ±");
+    for p in &curve {
+        let mark = if p.green_a == best.green_a { "  <- least mean delay" } else { "" };
+        println!("{:>8} {:>16.2} {:>12.2}{mark}", p.green_a, p.mean_delay_veh_h, p.ci95_veh_h);
+    }
+    println!(
+        "rule output (mean of the {} per-replication optima): {:.2} s; least mean delay at {} s",
+        optima.len(),
+        mean_optimum,
+        best.green_a
+    );
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for p in &curve {
+        w.serialize(p).map_err(|e| Error::Backend(format!("csv: {e}")))?;
+    }
+    report::write_atomic(out, &w.into_inner().map_err(|e| Error::Backend(e.to_string()))?)?;
+    println!("wrote {}", out.display());
     Ok(())
 }
 
@@ -193,9 +462,7 @@ fn write_outputs(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
 
 fn bench_cmd(a: &BenchArgs) -> Result<()> {
     if a.tables == 0 || a.runs == 0 || a.horizon == 0 {
-        return Err(Error::Usage(
-            "bench: --tables, --runs and --horizon must be at least 1".into(),
-        ));
+        return Err(Error::Usage("bench: --tables, --runs and --horizon must be at least 1".into()));
     }
     let scn = Scenario::load_or_default(a.config.as_deref())?;
     let batch = bench::decision_batch(&scn, a.tables, a.horizon, 1);
@@ -208,8 +475,7 @@ fn bench_cmd(a: &BenchArgs) -> Result<()> {
         batch.isec() as f64
     );
     let bar = ProgressBar::new(a.runs as u64).with_style(
-        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs")
-            .expect("valid template"),
+        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs").expect("valid template"),
     );
     let backend = CpuBackend;
     bar.set_prefix(backend.name());

@@ -86,12 +86,7 @@ pub struct Settings {
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings {
-            prediction: Prediction::Persistence,
-            internal_reps: 10,
-            window_s: 5,
-            webster_cycle: false,
-        }
+        Settings { prediction: Prediction::Persistence, internal_reps: 10, window_s: 5, webster_cycle: false }
     }
 }
 
@@ -126,9 +121,10 @@ impl Observation<'_> {
     /// Eq. 1: QR = cumulative FIR - cumulative FOR, per approach.
     pub fn queues(&self) -> [u32; APPROACHES] {
         std::array::from_fn(|i| {
-            let (fir, exits) = self.history.iter().fold((0u64, 0u64), |(a, b), c| {
-                (a + c.fir[i] as u64, b + c.exits[i] as u64)
-            });
+            let (fir, exits) = self
+                .history
+                .iter()
+                .fold((0u64, 0u64), |(a, b), c| (a + c.fir[i] as u64, b + c.exits[i] as u64));
             fir.saturating_sub(exits) as u32
         })
     }
@@ -163,10 +159,7 @@ impl Controller {
     ) -> Result<Controller> {
         let rules = || {
             rules.clone().ok_or_else(|| {
-                Error::Usage(format!(
-                    "method {} needs a rule base (--rules FILE)",
-                    method.name()
-                ))
+                Error::Usage(format!("method {} needs a rule base (--rules FILE)", method.name()))
             })
         };
         let policy = match method {
@@ -180,11 +173,7 @@ impl Controller {
             Method::Realtime => Policy::Realtime,
             Method::FuzzyReal => Policy::FuzzyReal(rules()?),
         };
-        Ok(Controller {
-            label: method.name().to_string(),
-            policy,
-            settings: settings.clone(),
-        })
+        Ok(Controller { label: method.name().to_string(), policy, settings: settings.clone() })
     }
 
     /// A controller that runs the given plan every period.
@@ -216,9 +205,7 @@ impl Controller {
             Policy::FuzzyReal(rules) => {
                 let centre = self.fuzzy_plan(scn, obs, rules).green_a;
                 let feasible = scn.feasible_greens(scn.cycle);
-                let lo = centre
-                    .saturating_sub(self.settings.window_s)
-                    .max(*feasible.start());
+                let lo = centre.saturating_sub(self.settings.window_s).max(*feasible.start());
                 let hi = (centre + self.settings.window_s).min(*feasible.end());
                 Proposal::Search(self.search(scn, obs, (lo..=hi).collect()))
             }
@@ -230,10 +217,7 @@ impl Controller {
         let historical = std::array::from_fn(|i| scn.approaches[i].arrivals[obs.period]);
         match self.settings.prediction {
             Prediction::Historical => historical,
-            Prediction::Persistence => obs
-                .history
-                .last()
-                .map_or(historical, |c| c.fir.map(f64::from)),
+            Prediction::Persistence => obs.history.last().map_or(historical, |c| c.fir.map(f64::from)),
             Prediction::Oracle => obs.oracle_next.map_or(historical, |n| n.map(f64::from)),
         }
     }
@@ -249,10 +233,7 @@ impl Controller {
 
     fn fuzzy_plan(&self, scn: &Scenario, obs: &Observation, rules: &RuleBase) -> SignalPlan {
         let green = rules.infer(self.densities(scn, obs));
-        SignalPlan {
-            cycle: scn.cycle,
-            green_a: round_green(green, scn.feasible_greens(scn.cycle)),
-        }
+        SignalPlan { cycle: scn.cycle, green_a: round_green(green, scn.feasible_greens(scn.cycle)) }
     }
 
     /// The internal model: the estimated queue and the predicted arrivals, replicated with the
@@ -283,8 +264,7 @@ fn webster_plan(scn: &Scenario, periods: std::ops::Range<usize>, use_c0: bool) -
     let cycle = if use_c0 {
         let c0 = webster_cycle((2 * scn.yellow) as f64, ratios[0] + ratios[1]);
         let (lo, hi) = (*WEBSTER_CYCLE_RANGE.start(), *WEBSTER_CYCLE_RANGE.end());
-        c0.map_or(hi, |c| (c.ceil() as u32).clamp(lo, hi))
-            .max(2 * scn.yellow + 2 * scn.min_green)
+        c0.map_or(hi, |c| (c.ceil() as u32).clamp(lo, hi)).max(2 * scn.yellow + 2 * scn.min_green)
     } else {
         scn.cycle
     };
@@ -346,14 +326,7 @@ pub fn model_table(
             };
             let movement = if lane == LANE_L { LEFT } else { RIGHT };
             lanes[lane_index(i, lane)].extend((0..n).map(|_| {
-                pack_arrival(
-                    0,
-                    if queue_rng.random::<f64>() < turning {
-                        movement
-                    } else {
-                        THROUGH
-                    },
-                )
+                pack_arrival(0, if queue_rng.random::<f64>() < turning { movement } else { THROUGH })
             }));
         }
         let one_period = Approach {
@@ -363,13 +336,7 @@ pub fn model_table(
             through: vec![t],
             right: vec![r],
         };
-        generate_approach(
-            scn,
-            &one_period,
-            i,
-            &mut model_rng(seed, period, rep, i as u64),
-            &mut lanes,
-        );
+        generate_approach(scn, &one_period, i, &mut model_rng(seed, period, rep, i as u64), &mut lanes);
     }
     ModelRep { lanes, queued }
 }
@@ -412,24 +379,12 @@ impl Search {
     /// Append the jobs, candidate-major (all reps of the first green, then the next ...).
     /// The replications' tables are shared by all candidates.
     pub fn push_jobs(&self, batch: &mut Batch) {
-        let tables: Vec<u32> = self
-            .reps
-            .iter()
-            .map(|rep| batch.add_table(|l| &rep.lanes[l]))
-            .collect();
+        let tables: Vec<u32> = self.reps.iter().map(|rep| batch.add_table(|l| &rep.lanes[l])).collect();
         for &green_a in &self.greens {
-            let plan = SignalPlan {
-                cycle: self.cycle,
-                green_a,
-            };
+            let plan = SignalPlan { cycle: self.cycle, green_a };
             for (rep, &table) in self.reps.iter().zip(&tables) {
-                let start = PlantState {
-                    queue: rep.queued,
-                    ..self.start
-                };
-                batch
-                    .jobs
-                    .push(period_job(start, plan, table, self.horizon));
+                let start = PlantState { queue: rep.queued, ..self.start };
+                batch.jobs.push(period_job(start, plan, table, self.horizon));
             }
         }
     }
@@ -437,25 +392,11 @@ impl Search {
     /// Least total delay wins; ties go to the split nearer the balanced one, then the shorter.
     pub fn pick(&self, results: &[JobResult]) -> SearchOutcome {
         let per_green = self.reps.len();
-        let delays_veh_s: Vec<u64> = results
-            .chunks(per_green)
-            .map(|c| c.iter().map(|r| r.total_delay()).sum())
-            .collect();
+        let delays_veh_s: Vec<u64> =
+            results.chunks(per_green).map(|c| c.iter().map(|r| r.total_delay()).sum()).collect();
         let best = (0..self.greens.len())
-            .min_by_key(|&k| {
-                (
-                    delays_veh_s[k],
-                    self.greens[k].abs_diff(self.balanced),
-                    self.greens[k],
-                )
-            })
+            .min_by_key(|&k| (delays_veh_s[k], self.greens[k].abs_diff(self.balanced), self.greens[k]))
             .expect("a search has at least one candidate");
-        SearchOutcome {
-            plan: SignalPlan {
-                cycle: self.cycle,
-                green_a: self.greens[best],
-            },
-            delays_veh_s,
-        }
+        SearchOutcome { plan: SignalPlan { cycle: self.cycle, green_a: self.greens[best] }, delays_veh_s }
     }
 }

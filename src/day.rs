@@ -24,11 +24,7 @@ pub struct PeriodRecord {
 
 /// The state of the empty intersection at the start of a day, cycle starting now.
 pub fn initial_state(cycle: u32) -> PlantState {
-    PlantState {
-        cycle,
-        cross_age: [AGE_CAP; APPROACHES],
-        ..PlantState::default()
-    }
+    PlantState { cycle, cross_age: [AGE_CAP; APPROACHES], ..PlantState::default() }
 }
 
 /// The job that runs `horizon` seconds from `state` under `plan`. A cycle that starts exactly
@@ -38,13 +34,7 @@ pub fn period_job(mut state: PlantState, plan: SignalPlan, table: u32, horizon: 
         state.cycle = plan.cycle;
         state.green_a = plan.green_a;
     }
-    Job {
-        table,
-        horizon,
-        next_cycle: plan.cycle,
-        next_green_a: plan.green_a,
-        state,
-    }
+    Job { table, horizon, next_cycle: plan.cycle, next_green_a: plan.green_a, state }
 }
 
 /// One day's plant between periods.
@@ -57,28 +47,17 @@ pub struct DayPlant<'a> {
 
 impl<'a> DayPlant<'a> {
     pub fn new(scn: &'a Scenario, arrivals: &'a DayArrivals) -> Self {
-        DayPlant {
-            scn,
-            arrivals,
-            state: initial_state(scn.cycle),
-            period: 0,
-        }
+        DayPlant { scn, arrivals, state: initial_state(scn.cycle), period: 0 }
     }
 
     /// Add the coming period's job under `plan` (and its table) to `batch`. Each lane holds
     /// the vehicles still queued, then the period's arrivals.
     pub fn push_job(&self, batch: &mut Batch, plan: SignalPlan) {
         let t0 = self.period as u32 * self.scn.period_s;
-        let lanes: Vec<Vec<u32>> = (0..LANES)
-            .map(|l| {
-                self.arrivals
-                    .window(l, t0, self.scn.period_s, self.state.queue[l])
-            })
-            .collect();
+        let lanes: Vec<Vec<u32>> =
+            (0..LANES).map(|l| self.arrivals.window(l, t0, self.scn.period_s, self.state.queue[l])).collect();
         let table = batch.add_table(|l| &lanes[l]);
-        batch
-            .jobs
-            .push(period_job(self.state, plan, table, self.scn.period_s));
+        batch.jobs.push(period_job(self.state, plan, table, self.scn.period_s));
     }
 
     pub fn absorb(&mut self, result: &JobResult) {
@@ -160,14 +139,9 @@ pub fn run_lockstep(
                 period: k,
                 history: &run.history,
                 cycle_pos: s.cycle_pos,
-                plan_in_progress: SignalPlan {
-                    cycle: s.cycle,
-                    green_a: s.green_a,
-                },
+                plan_in_progress: SignalPlan { cycle: s.cycle, green_a: s.green_a },
                 model_seed: seed_of(r),
-                oracle_next: controller_of(r)
-                    .wants_oracle()
-                    .then(|| run.plant.coming_arrivals()),
+                oracle_next: controller_of(r).wants_oracle().then(|| run.plant.coming_arrivals()),
             };
             let proposal = controller_of(r).propose(scn, &obs);
             let first_job = searches.jobs.len();
@@ -179,11 +153,7 @@ pub fn run_lockstep(
             proposals.push((proposal, first_job..searches.jobs.len()));
         }
         let t = Instant::now();
-        let results = if searches.jobs.is_empty() {
-            Vec::new()
-        } else {
-            backend.run(&searches)?
-        };
+        let results = if searches.jobs.is_empty() { Vec::new() } else { backend.run(&searches)? };
         let batch_s = t.elapsed().as_secs_f64();
         let per_job_s = batch_s / searches.jobs.len().max(1) as f64; // all jobs span one period
 
@@ -205,15 +175,8 @@ pub fn run_lockstep(
         let results = backend.run(&plant)?;
         for ((run, result), (plan, n)) in runs.iter_mut().zip(&results).zip(evaluations) {
             run.plant.absorb(result);
-            run.history.push(Counts {
-                fir: result.arrived,
-                exits: result.departed,
-            });
-            run.out.periods.push(PeriodRecord {
-                plan,
-                result: *result,
-                evaluations: n,
-            });
+            run.history.push(Counts { fir: result.arrived, exits: result.departed });
+            run.out.periods.push(PeriodRecord { plan, result: *result, evaluations: n });
         }
         on_period(k);
     }
@@ -235,12 +198,23 @@ pub fn run_day(
     controller: &Controller,
     backend: &dyn Backend,
 ) -> Result<MethodRun> {
-    let mut runs = run_lockstep(
-        scn,
-        &[day],
-        std::slice::from_ref(controller),
-        backend,
-        |_| {},
-    )?;
+    let mut runs = run_lockstep(scn, &[day], std::slice::from_ref(controller), backend, |_| {})?;
     Ok(runs.remove(0).remove(0))
+}
+
+/// The first `seconds` of a day under `plan`, second by second: element `t` is the state and
+/// counts after second `t` (one job per horizon 1..=seconds, all in one batch).
+pub fn trace_start(
+    scn: &Scenario,
+    arrivals: &DayArrivals,
+    plan: SignalPlan,
+    seconds: u32,
+    backend: &dyn Backend,
+) -> Result<Vec<JobResult>> {
+    let lanes: Vec<Vec<u32>> = (0..LANES).map(|l| arrivals.window(l, 0, seconds, 0)).collect();
+    let mut batch = Batch::new(scn.plant_params());
+    let table = batch.add_table(|l| &lanes[l]);
+    let start = initial_state(plan.cycle);
+    batch.jobs = (1..=seconds).map(|h| period_job(start, plan, table, h)).collect();
+    backend.run(&batch)
 }

@@ -18,10 +18,7 @@ pub struct Batch {
 
 impl Batch {
     pub fn new(params: PlantParams) -> Batch {
-        Batch {
-            params,
-            ..Batch::default()
-        }
+        Batch { params, ..Batch::default() }
     }
 
     /// Append a table whose lane `l` holds `lane(l)`; returns its index for `Job::table`.
@@ -33,11 +30,7 @@ impl Batch {
             table.offset[l] = self.entries.len() as u32;
             table.len[l] = entries.len() as u32;
             self.entries.extend_from_slice(entries);
-            events.extend(
-                entries
-                    .iter()
-                    .map(|&e| pack_event(arrival_time(e), l as u32)),
-            );
+            events.extend(entries.iter().map(|&e| pack_event(arrival_time(e), l as u32)));
         }
         // Stable: within a lane, events keep the lane's (FIFO) order.
         events.sort_by_key(|&e| event_time(e));

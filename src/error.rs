@@ -7,18 +7,10 @@ use std::path::Path;
 pub enum Error {
     /// The file could not be parsed at all (syntax, unknown or mistyped field).
     #[error("{file}:{line}: {msg}")]
-    Parse {
-        file: String,
-        line: usize,
-        msg: String,
-    },
+    Parse { file: String, line: usize, msg: String },
     /// The file parsed, but a field's value is not acceptable.
     #[error("{file}: {field}: {msg}")]
-    Invalid {
-        file: String,
-        field: String,
-        msg: String,
-    },
+    Invalid { file: String, field: String, msg: String },
     #[error("{path}: {msg}")]
     Io { path: String, msg: String },
     /// A command-line value that is out of range or inconsistent with the scenario.
@@ -33,25 +25,14 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     pub fn invalid(file: &str, field: impl Into<String>, msg: impl Into<String>) -> Self {
-        Error::Invalid {
-            file: file.to_string(),
-            field: field.into(),
-            msg: msg.into(),
-        }
+        Error::Invalid { file: file.to_string(), field: field.into(), msg: msg.into() }
     }
     pub fn io(path: &Path, err: impl std::fmt::Display) -> Self {
-        Error::Io {
-            path: path.display().to_string(),
-            msg: err.to_string(),
-        }
+        Error::Io { path: path.display().to_string(), msg: err.to_string() }
     }
 }
 
 /// 1-based line of a byte offset in `text`.
 pub fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())]
-        .bytes()
-        .filter(|&b| b == b'\n')
-        .count()
-        + 1
+    text[..offset.min(text.len())].bytes().filter(|&b| b == b'\n').count() + 1
 }

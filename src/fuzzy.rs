@@ -89,20 +89,10 @@ impl RuleBase {
 
     /// Parse a rule-base CSV (`#` lines are comments). Every one of the 625 states must appear
     /// exactly once, with a green inside the feasible range.
-    pub fn parse(
-        text: &str,
-        origin: &str,
-        feasible: std::ops::RangeInclusive<u32>,
-    ) -> Result<RuleBase> {
-        let at = |line: u64, msg: String| Error::Parse {
-            file: origin.to_string(),
-            line: line as usize,
-            msg,
-        };
-        let mut reader = csv::ReaderBuilder::new()
-            .comment(Some(b'#'))
-            .trim(csv::Trim::All)
-            .from_reader(text.as_bytes());
+    pub fn parse(text: &str, origin: &str, feasible: std::ops::RangeInclusive<u32>) -> Result<RuleBase> {
+        let at = |line: u64, msg: String| Error::Parse { file: origin.to_string(), line: line as usize, msg };
+        let mut reader =
+            csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_reader(text.as_bytes());
         let mut rows: Vec<Option<RuleRow>> = vec![None; STATES];
         let headers = reader.headers().map_err(|e| at(1, e.to_string()))?.clone();
         let mut record = csv::StringRecord::new();
@@ -111,12 +101,7 @@ impl RuleBase {
             match reader.read_record(&mut record) {
                 Ok(true) => {}
                 Ok(false) => break,
-                Err(e) => {
-                    return Err(at(
-                        e.position().map_or(last_line, |p| p.line()),
-                        e.to_string(),
-                    ))
-                }
+                Err(e) => return Err(at(e.position().map_or(last_line, |p| p.line()), e.to_string())),
             }
             let line = record.position().map_or(last_line, |p| p.line());
             last_line = line;
@@ -135,21 +120,14 @@ impl RuleBase {
                 };
                 at(line, msg)
             })?;
-            if let Some(bad) = row
-                .levels()
-                .iter()
-                .find(|&&l| !(1..=LEVELS as u8).contains(&l))
-            {
+            if let Some(bad) = row.levels().iter().find(|&&l| !(1..=LEVELS as u8).contains(&l)) {
                 return Err(at(line, format!("level {bad} is not within 1..{LEVELS}")));
             }
             let (lo, hi) = (*feasible.start() as f64, *feasible.end() as f64);
             if !(row.green_a.is_finite() && (lo..=hi).contains(&row.green_a)) {
                 return Err(at(
                     line,
-                    format!(
-                        "green_a {} is outside the feasible range {lo}..={hi} s",
-                        row.green_a
-                    ),
+                    format!("green_a {} is outside the feasible range {lo}..={hi} s", row.green_a),
                 ));
             }
             let index = state_index(row.levels().map(|l| l as usize - 1));
@@ -166,10 +144,7 @@ impl RuleBase {
                 format!("{missing} of the {STATES} states are missing, the first {levels:?}"),
             ));
         }
-        Ok(RuleBase {
-            origin: origin.to_string(),
-            rows: rows.into_iter().flatten().collect(),
-        })
+        Ok(RuleBase { origin: origin.to_string(), rows: rows.into_iter().flatten().collect() })
     }
 
     /// Weighted-average inference over the (at most 16) rules that fire.
@@ -177,11 +152,7 @@ impl RuleBase {
         let mu = densities.map(memberships);
         let (mut num, mut den) = (0.0, 0.0);
         for (index, row) in self.rows.iter().enumerate() {
-            let w: f64 = state_levels(index)
-                .iter()
-                .zip(&mu)
-                .map(|(&l, m)| m[l])
-                .product();
+            let w: f64 = state_levels(index).iter().zip(&mu).map(|(&l, m)| m[l]).product();
             if w > 0.0 {
                 num += w * row.green_a;
                 den += w;
@@ -192,14 +163,10 @@ impl RuleBase {
 
     /// The rule base as CSV, with `header` as leading `#` comment lines.
     pub fn to_csv(&self, header: &[String]) -> Result<Vec<u8>> {
-        let mut out: Vec<u8> = header
-            .iter()
-            .flat_map(|h| format!("# {h}\n").into_bytes())
-            .collect();
+        let mut out: Vec<u8> = header.iter().flat_map(|h| format!("# {h}\n").into_bytes()).collect();
         let mut w = csv::Writer::from_writer(&mut out);
         for row in &self.rows {
-            w.serialize(row)
-                .map_err(|e| Error::Backend(format!("csv: {e}")))?;
+            w.serialize(row).map_err(|e| Error::Backend(format!("csv: {e}")))?;
         }
         w.flush().map_err(|e| Error::Backend(format!("csv: {e}")))?;
         drop(w);

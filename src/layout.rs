@@ -155,14 +155,8 @@ mod tests {
         assert_eq!(std::mem::size_of::<PlantParams>(), 32);
         assert_eq!(std::mem::size_of::<ArrivalTable>(), 112);
         assert_eq!(std::mem::size_of::<PlantState>(), 4 * (4 + 12 + 12 + 4 + 4));
-        assert_eq!(
-            std::mem::size_of::<Job>(),
-            16 + std::mem::size_of::<PlantState>()
-        );
-        assert_eq!(
-            std::mem::size_of::<JobResult>(),
-            4 * (12 + 16 + 4) + std::mem::size_of::<PlantState>()
-        );
+        assert_eq!(std::mem::size_of::<Job>(), 16 + std::mem::size_of::<PlantState>());
+        assert_eq!(std::mem::size_of::<JobResult>(), 4 * (12 + 16 + 4) + std::mem::size_of::<PlantState>());
     }
 
     #[test]

@@ -4,6 +4,7 @@
 pub mod arrivals;
 pub mod bench;
 pub mod cli;
+pub mod compare;
 pub mod controllers;
 pub mod day;
 pub mod engine;
@@ -11,6 +12,9 @@ pub mod error;
 pub mod fuzzy;
 pub mod layout;
 pub mod plant;
+pub mod plots;
 pub mod report;
+pub mod rulebase;
 pub mod scenario;
 pub mod signal;
+pub mod stats;

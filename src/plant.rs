@@ -6,8 +6,14 @@
 //!
 //! The model is per second, but the bookkeeping is by event, which is what makes it fast:
 //! timers are stored as the second at which they expire (not counted down every second),
-//! delay is summed per vehicle as (departure - arrival) seconds, which equals the area under
-//! the queue curve exactly, and maxima are only re-examined in seconds with an arrival.
+//! delay is summed per vehicle, and maxima are only re-examined in seconds with an arrival.
+//!
+//! Delay: a vehicle queued from second a to its departure d (or the horizon H) adds one to the
+//! queue after departures in seconds a..d-1, so the area under the queue is the sum of
+//! (d - a) over vehicles. It is kept as "admitted: + (H - t), departed: - (H - t)", which
+//! needs no pass over the remaining queue at the end. The running sum may exceed u32 in a
+//! long job; it is kept modulo 2^32 (wrapping, as WGSL's u32 does) and the final value,
+//! which fits, is exact.
 
 use crate::layout::*;
 
@@ -23,25 +29,13 @@ pub struct Stage {
 pub fn signal_stage(s: &PlantState, yellow: u32) -> Stage {
     let p = s.cycle_pos;
     if p < s.green_a {
-        Stage {
-            phase: 0,
-            green: true,
-        }
+        Stage { phase: 0, green: true }
     } else if p < s.green_a + yellow {
-        Stage {
-            phase: 0,
-            green: false,
-        }
+        Stage { phase: 0, green: false }
     } else if p + yellow < s.cycle {
-        Stage {
-            phase: 1,
-            green: true,
-        }
+        Stage { phase: 1, green: true }
     } else {
-        Stage {
-            phase: 1,
-            green: false,
-        }
+        Stage { phase: 1, green: false }
     }
 }
 
@@ -104,10 +98,11 @@ impl<'a> Walk<'a> {
 
     /// Vehicles whose time has come join the back of their lane's queue. Returns a bit per
     /// approach that had an arrival.
-    fn admit_arrivals(&mut self, t: u32) -> u32 {
+    fn admit_arrivals(&mut self, t: u32, horizon: u32) -> u32 {
         let mut arrived = 0;
         while self.next <= t {
             let l = event_lane(self.entries[(self.table.events + self.event) as usize]) as usize;
+            self.r.delay[l] = self.r.delay[l].wrapping_add(horizon - t);
             self.s.queue[l] += 1;
             self.sqs += 1;
             self.queue_changed(l, true);
@@ -130,17 +125,17 @@ impl<'a> Walk<'a> {
         !waiting && t + AGE_CAP - self.crossed_at[o] > self.params.left_gap
     }
 
-    /// The head vehicle of lane `l` (approach `i`) leaves at second `t`; its delay is the
-    /// seconds it spent queued.
-    fn depart(&mut self, i: usize, l: usize, t: u32) {
-        let e = self.entry(l, self.head[l]);
-        self.r.delay[l] += t - arrival_time(e);
+    /// The head vehicle of lane `l` (approach `i`) leaves at second `t`, so it stops adding to
+    /// the delay from now to the horizon.
+    fn depart(&mut self, i: usize, l: usize, t: u32, horizon: u32) {
+        let movement = self.head_movement(l);
+        self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);
         self.head[l] += 1;
         self.s.queue[l] -= 1;
         self.sqs -= 1;
         self.queue_changed(l, false);
         self.free_at[l] = t + self.params.saturation_headway;
-        if arrival_movement(e) != LEFT {
+        if movement != LEFT {
             self.crossed_at[i] = t + AGE_CAP;
         }
     }
@@ -148,32 +143,23 @@ impl<'a> Walk<'a> {
     /// Whether the head of approach `i`'s lane L is a left-turner that may not go at `t`.
     fn left_blocked(&self, i: usize, t: u32) -> bool {
         let l = lane_index(i, LANE_L);
-        self.s.queue[l] > 0
-            && t >= self.free_at[l]
-            && self.head_movement(l) == LEFT
-            && !self.left_clear(i, t)
+        self.s.queue[l] > 0 && t >= self.free_at[l] && self.head_movement(l) == LEFT && !self.left_clear(i, t)
     }
 
     /// Green: each lane of the served approaches discharges one vehicle if its headway allows;
     /// a left-turner at the head of lane L needs a clear opposing stream and otherwise blocks
     /// the lane. Yellow: only sneakers (left-turners at the head of lane L) clear.
-    fn discharge(&mut self, stage: Stage, t: u32) {
+    fn discharge(&mut self, stage: Stage, t: u32, horizon: u32) {
         let served = [stage.phase as usize, stage.phase as usize + 2];
         if stage.green {
             // Judged on the queues before anyone moves, so lane order does not matter.
-            let blocked = [
-                self.left_blocked(served[0], t),
-                self.left_blocked(served[1], t),
-            ];
+            let blocked = [self.left_blocked(served[0], t), self.left_blocked(served[1], t)];
             for (k, &i) in served.iter().enumerate() {
                 self.s.sneaked[i] = 0;
                 for lane in 0..LANES_PER_APPROACH {
                     let l = lane_index(i, lane);
-                    if self.s.queue[l] > 0
-                        && t >= self.free_at[l]
-                        && !(lane == LANE_L && blocked[k])
-                    {
-                        self.depart(i, l, t);
+                    if self.s.queue[l] > 0 && t >= self.free_at[l] && !(lane == LANE_L && blocked[k]) {
+                        self.depart(i, l, t, horizon);
                     }
                 }
             }
@@ -185,7 +171,7 @@ impl<'a> Walk<'a> {
                     && self.s.sneaked[i] < self.params.sneakers
                 {
                     self.s.sneaked[i] += 1;
-                    self.depart(i, l, t);
+                    self.depart(i, l, t, horizon);
                 }
             }
         }
@@ -232,15 +218,12 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// Job end at `horizon`: still-queued vehicles add the seconds they have waited so far,
-    /// FIR/FOR are counted from the lane heads, timers go back to relative form.
+    /// Job end at `horizon`: FIR/FOR are counted from the lane heads, timers go back to
+    /// relative form.
     fn finish(&mut self, start: &PlantState, horizon: u32) {
         for i in 0..APPROACHES {
             for lane in 0..LANES_PER_APPROACH {
                 let l = lane_index(i, lane);
-                for k in self.head[l]..self.head[l] + self.s.queue[l] {
-                    self.r.delay[l] += horizon - arrival_time(self.entry(l, k));
-                }
                 self.r.departed[i] += self.head[l];
                 self.r.arrived[i] += self.head[l] + self.s.queue[l] - start.queue[l];
                 self.s.wait[l] = self.free_at[l].saturating_sub(horizon);
@@ -251,12 +234,7 @@ impl<'a> Walk<'a> {
 }
 
 /// Simulate one job. The kernel entry point in `plant.wgsl` does the same per invocation.
-pub fn run_job(
-    params: &PlantParams,
-    tables: &[ArrivalTable],
-    entries: &[u32],
-    job: &Job,
-) -> JobResult {
+pub fn run_job(params: &PlantParams, tables: &[ArrivalTable], entries: &[u32], job: &Job) -> JobResult {
     let mut w = Walk {
         params,
         table: &tables[job.table as usize],
@@ -276,8 +254,8 @@ pub fn run_job(
     for t in 0..job.horizon {
         let stage = signal_stage(&w.s, params.yellow);
         // The first second is always measured: the carried queue may be the job's largest.
-        let arrived = w.admit_arrivals(t) | if t == 0 { 0xf } else { 0 };
-        w.discharge(stage, t);
+        let arrived = w.admit_arrivals(t, job.horizon) | if t == 0 { 0xf } else { 0 };
+        w.discharge(stage, t, job.horizon);
         w.measure(arrived);
         w.advance_signal(job);
     }

@@ -35,15 +35,11 @@ pub struct DaySummary {
 pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
     let delay: u64 = day.iter().map(|p| p.result.total_delay()).sum();
     let sum = |f: fn(&JobResult) -> &[u32; APPROACHES]| -> u64 {
-        day.iter()
-            .flat_map(|p| f(&p.result).iter().map(|&x| x as u64))
-            .sum()
+        day.iter().flat_map(|p| f(&p.result).iter().map(|&x| x as u64)).sum()
     };
     let arrived = sum(|r| &r.arrived);
     let departed = sum(|r| &r.departed);
-    let residual = day
-        .last()
-        .map_or(0, |p| p.result.end.queue.iter().map(|&q| q as u64).sum());
+    let residual = day.last().map_or(0, |p| p.result.end.queue.iter().map(|&q| q as u64).sum());
     let mut approach_delay_veh_h = [0.0; APPROACHES];
     let mut approach_max_queue = [0; APPROACHES];
     let mut approach_critical_s = [0; APPROACHES];
@@ -56,11 +52,7 @@ pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
     }
     DaySummary {
         total_delay_veh_h: delay as f64 / 3600.0,
-        avg_delay_s_per_veh: if arrived > 0 {
-            delay as f64 / arrived as f64
-        } else {
-            0.0
-        },
+        avg_delay_s_per_veh: if arrived > 0 { delay as f64 / arrived as f64 } else { 0.0 },
         max_sqs: day.iter().map(|p| p.result.max_sqs).max().unwrap_or(0),
         mean_sqs: delay as f64 / scn.day_seconds() as f64,
         arrived,
@@ -75,20 +67,8 @@ pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
 /// The per-period table as CSV: one row a period, per-approach columns numbered 1..4.
 pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec![
-        "period".to_string(),
-        "clock".into(),
-        "green_a_s".into(),
-        "green_b_s".into(),
-    ];
-    for field in [
-        "arrived",
-        "departed",
-        "delay_veh_s",
-        "max_queue",
-        "end_queue",
-        "critical_s",
-    ] {
+    let mut header = vec!["period".to_string(), "clock".into(), "green_a_s".into(), "green_b_s".into()];
+    for field in ["arrived", "departed", "delay_veh_s", "max_queue", "end_queue", "critical_s"] {
         header.extend((1..=APPROACHES).map(|i| format!("{field}_{i}")));
     }
     header.extend(["delay_veh_s".into(), "max_sqs".into()]);
@@ -106,9 +86,7 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
             r.departed.map(u64::from).to_vec(),
             (0..APPROACHES).map(|i| r.approach_delay(i)).collect(),
             r.max_queue.map(u64::from).to_vec(),
-            (0..APPROACHES)
-                .map(|i| approach_queue(&r.end, i) as u64)
-                .collect(),
+            (0..APPROACHES).map(|i| approach_queue(&r.end, i) as u64).collect(),
             r.critical.map(u64::from).to_vec(),
         ];
         row.extend(per_approach.iter().flatten().map(u64::to_string));
@@ -123,22 +101,14 @@ fn csv_error(e: csv::Error) -> Error {
 }
 
 pub fn approach_queue(s: &PlantState, i: usize) -> u32 {
-    s.queue[i * LANES_PER_APPROACH..][..LANES_PER_APPROACH]
-        .iter()
-        .sum()
+    s.queue[i * LANES_PER_APPROACH..][..LANES_PER_APPROACH].iter().sum()
 }
 
 /// Write `bytes` to `path` atomically (temporary file in the same folder, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let write = || -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;

@@ -61,9 +61,7 @@ pub struct Scenario {
 
 /// Time-of-day segments used when a scenario names none: early morning, morning peak,
 /// late morning, midday peak, afternoon, evening peak, night.
-pub const DEFAULT_SEGMENTS: [&str; 7] = [
-    "00:00", "07:00", "09:30", "12:00", "14:30", "16:30", "19:30",
-];
+pub const DEFAULT_SEGMENTS: [&str; 7] = ["00:00", "07:00", "09:30", "12:00", "14:30", "16:30", "19:30"];
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -166,12 +164,8 @@ impl Scenario {
 
     fn validate(raw: RawScenario, file: &str) -> Result<Scenario> {
         let bad = |field: &str, msg: String| Error::invalid(file, field, msg);
-        let start_min = parse_clock(&raw.start).ok_or_else(|| {
-            bad(
-                "start",
-                format!("'{}' is not a clock time HH:MM", raw.start),
-            )
-        })?;
+        let start_min = parse_clock(&raw.start)
+            .ok_or_else(|| bad("start", format!("'{}' is not a clock time HH:MM", raw.start)))?;
         if raw.period_s == 0 {
             return Err(bad("period_s", "must be at least 1 second".into()));
         }
@@ -189,22 +183,13 @@ impl Scenario {
             ));
         }
         if raw.plant.saturation_headway_s == 0 {
-            return Err(bad(
-                "plant.saturation_headway_s",
-                "must be at least 1 second".into(),
-            ));
+            return Err(bad("plant.saturation_headway_s", "must be at least 1 second".into()));
         }
         if raw.plant.vehicle_spacing_m == 0 {
-            return Err(bad(
-                "plant.vehicle_spacing_m",
-                "must be at least 1 m".into(),
-            ));
+            return Err(bad("plant.vehicle_spacing_m", "must be at least 1 m".into()));
         }
         if !(raw.arrivals.cv.is_finite() && raw.arrivals.cv >= 0.0) {
-            return Err(bad(
-                "arrivals.cv",
-                format!("{} is not a non-negative number", raw.arrivals.cv),
-            ));
+            return Err(bad("arrivals.cv", format!("{} is not a non-negative number", raw.arrivals.cv)));
         }
         if raw.approach.len() != APPROACHES {
             return Err(bad(
@@ -217,14 +202,10 @@ impl Scenario {
         }
         let periods = raw.periods.unwrap_or(raw.approach[0].arrivals.len());
         if periods == 0 {
-            return Err(bad(
-                "approach[1].arrivals",
-                "needs at least one period".into(),
-            ));
+            return Err(bad("approach[1].arrivals", "needs at least one period".into()));
         }
-        let segment_starts = raw
-            .segments
-            .unwrap_or_else(|| DEFAULT_SEGMENTS.iter().map(|s| s.to_string()).collect());
+        let segment_starts =
+            raw.segments.unwrap_or_else(|| DEFAULT_SEGMENTS.iter().map(|s| s.to_string()).collect());
         let segment_of = assign_segments(&segment_starts, start_min, raw.period_s, periods, file)?;
         let mut approaches = Vec::with_capacity(APPROACHES);
         for (i, a) in raw.approach.into_iter().enumerate() {
@@ -271,10 +252,7 @@ impl Scenario {
 
     /// The equal-split plan at the scenario's cycle.
     pub fn balanced_plan(&self) -> SignalPlan {
-        SignalPlan {
-            cycle: self.cycle,
-            green_a: (self.cycle - 2 * self.yellow) / 2,
-        }
+        SignalPlan { cycle: self.cycle, green_a: (self.cycle - 2 * self.yellow) / 2 }
     }
 
     /// Checks a user-given phase-A green against the feasible range.
@@ -288,10 +266,7 @@ impl Scenario {
                 self.origin
             )));
         }
-        Ok(SignalPlan {
-            cycle: self.cycle,
-            green_a,
-        })
+        Ok(SignalPlan { cycle: self.cycle, green_a })
     }
 
     /// Clock label "HH:MM" of the start of period `k`.
@@ -314,20 +289,11 @@ impl Scenario {
                 t += v * a.through[k];
                 r += v * a.right[k];
             }
-            let flow_veh_h = if count > 0 {
-                n / count as f64 / hours
-            } else {
-                0.0
-            };
+            let flow_veh_h = if count > 0 { n / count as f64 / hours } else { 0.0 };
             let share = |x: f64| if n > 0.0 { x / n } else { 0.0 };
             let (left, right) = (share(l), share(r));
             let through = if n > 0.0 { share(t) } else { 1.0 };
-            Demand {
-                flow_veh_h,
-                left,
-                through,
-                right,
-            }
+            Demand { flow_veh_h, left, through, right }
         })
     }
 
@@ -376,15 +342,8 @@ fn validate_approach(a: RawApproach, i: usize, periods: usize, file: &str) -> Re
                 ))
             }
         };
-        if let Some(x) = v
-            .iter()
-            .find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x)))
-        {
-            return Err(Error::invalid(
-                file,
-                field(name),
-                format!("share {x} is not within 0..1"),
-            ));
+        if let Some(x) = v.iter().find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x))) {
+            return Err(Error::invalid(file, field(name), format!("share {x} is not within 0..1")));
         }
         Ok(v)
     };
@@ -401,13 +360,7 @@ fn validate_approach(a: RawApproach, i: usize, periods: usize, file: &str) -> Re
             ));
         }
     }
-    Ok(Approach {
-        name: a.name,
-        arrivals: a.arrivals,
-        left,
-        through,
-        right,
-    })
+    Ok(Approach { name: a.name, arrivals: a.arrivals, left, through, right })
 }
 
 /// Each period belongs to the last segment that starts at or before its start (the first
@@ -422,11 +375,7 @@ fn assign_segments(
     let mut mins = Vec::with_capacity(starts.len());
     for (k, s) in starts.iter().enumerate() {
         let m = parse_clock(s).ok_or_else(|| {
-            Error::invalid(
-                file,
-                format!("segments[{k}]"),
-                format!("'{s}' is not a clock time HH:MM"),
-            )
+            Error::invalid(file, format!("segments[{k}]"), format!("'{s}' is not a clock time HH:MM"))
         })?;
         if mins.last().is_some_and(|&prev| m <= prev) {
             return Err(Error::invalid(
@@ -438,11 +387,7 @@ fn assign_segments(
         mins.push(m);
     }
     if mins.is_empty() {
-        return Err(Error::invalid(
-            file,
-            "segments",
-            "needs at least one segment start",
-        ));
+        return Err(Error::invalid(file, "segments", "needs at least one segment start"));
     }
     Ok((0..periods)
         .map(|k| {

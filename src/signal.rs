@@ -28,11 +28,7 @@ pub struct Demand {
 /// R, throughs spread to balance, as the plant assigns them) over the lane saturation flow.
 pub fn critical_ratio(d: &Demand, saturation_headway_s: u32) -> f64 {
     let t = crate::arrivals::through_lane_shares(d.left, d.through, d.right);
-    let lane_shares = [
-        d.left + d.through * t[0],
-        d.through * t[1],
-        d.right + d.through * t[2],
-    ];
+    let lane_shares = [d.left + d.through * t[0], d.through * t[1], d.right + d.through * t[2]];
     let busiest = lane_shares.iter().cloned().fold(0.0, f64::max);
     let saturation_veh_h = 3600.0 / saturation_headway_s as f64;
     d.flow_veh_h * busiest / saturation_veh_h
@@ -61,15 +57,8 @@ pub fn webster_split(
 ) -> SignalPlan {
     let effective = (cycle - 2 * yellow) as f64;
     let total = ratios[0] + ratios[1];
-    let green = if total > 0.0 {
-        effective * ratios[0] / total
-    } else {
-        effective / 2.0
-    };
-    SignalPlan {
-        cycle,
-        green_a: round_green(green, feasible),
-    }
+    let green = if total > 0.0 { effective * ratios[0] / total } else { effective / 2.0 };
+    SignalPlan { cycle, green_a: round_green(green, feasible) }
 }
 
 /// Round a computed green to whole seconds (half away from zero) within the feasible range.

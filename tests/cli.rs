@@ -4,11 +4,7 @@ use std::path::Path;
 use std::process::Command;
 
 fn sifrc(args: &[&str], dir: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sifrc"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
+    Command::new(env!("CARGO_BIN_EXE_sifrc")).args(args).current_dir(dir).output().unwrap()
 }
 
 const DEFAULT: &str = include_str!("../configs/abshar.toml");
@@ -17,10 +13,7 @@ const DEFAULT: &str = include_str!("../configs/abshar.toml");
 fn rejects(broken: &str, expect: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("bad.toml"), broken).unwrap();
-    let out = sifrc(
-        &["simulate", "--config", "bad.toml", "--out", "res"],
-        dir.path(),
-    );
+    let out = sifrc(&["simulate", "--config", "bad.toml", "--out", "res"], dir.path());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "stderr: {err}");
     assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
@@ -34,10 +27,7 @@ fn rejects(broken: &str, expect: &[&str]) {
 
 /// "bad.toml:N:" for the line of `text` that contains `needle`.
 fn at_line_of(text: &str, needle: &str) -> String {
-    format!(
-        "bad.toml:{}:",
-        text.lines().position(|l| l.contains(needle)).unwrap() + 1
-    )
+    format!("bad.toml:{}:", text.lines().position(|l| l.contains(needle)).unwrap() + 1)
 }
 
 #[test]
@@ -49,10 +39,7 @@ fn malformed_toml() {
 #[test]
 fn unknown_field() {
     let broken = DEFAULT.replace("yellow_s = 4", "yellow_s = 4\ncolour = 3");
-    rejects(
-        &broken,
-        &[&at_line_of(&broken, "colour"), "unknown field `colour`"],
-    );
+    rejects(&broken, &[&at_line_of(&broken, "colour"), "unknown field `colour`"]);
 }
 
 #[test]
@@ -64,55 +51,35 @@ fn negative_flow() {
 
 #[test]
 fn shares_not_summing_to_one() {
-    rejects(
-        &DEFAULT.replace("left = 0.08", "left = 0.18"),
-        &["approach[1].left/through/right", "sum to"],
-    );
+    rejects(&DEFAULT.replace("left = 0.08", "left = 0.18"), &["approach[1].left/through/right", "sum to"]);
 }
 
 #[test]
 fn min_green_that_does_not_fit_the_cycle() {
-    rejects(
-        &DEFAULT.replace("min_green_s = 5", "min_green_s = 57"),
-        &["signal.min_green_s", "do not fit"],
-    );
+    rejects(&DEFAULT.replace("min_green_s = 5", "min_green_s = 57"), &["signal.min_green_s", "do not fit"]);
 }
 
 #[test]
 fn wrong_number_of_periods() {
     let broken = DEFAULT.replace("name = \"abshar-imitation\"", "name = \"x\"\nperiods = 63");
-    rejects(
-        &broken,
-        &["approach[1].arrivals", "64 periods, expected 63"],
-    );
+    rejects(&broken, &["approach[1].arrivals", "64 periods, expected 63"]);
 }
 
 #[test]
 fn simulate_writes_its_outputs() {
     let dir = tempfile::tempdir().unwrap();
-    let out = sifrc(
-        &["simulate", "--seed", "3", "--plan", "60", "--out", "res"],
-        dir.path(),
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = sifrc(&["simulate", "--seed", "3", "--plan", "60", "--out", "res"], dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let csv = std::fs::read_to_string(dir.path().join("res/periods.csv")).unwrap();
     assert_eq!(csv.lines().count(), 65, "header + 64 periods");
     assert!(csv.lines().nth(1).unwrap().starts_with("0,06:00,60,52,"));
-    let json: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("res/summary.json")).unwrap(),
-    )
-    .unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("res/summary.json")).unwrap()).unwrap();
     assert_eq!(json["seed"], 3);
     assert!(json["summary"]["total_delay_veh_h"].as_f64().unwrap() > 0.0);
     // No temporary files left behind.
-    let names: Vec<_> = std::fs::read_dir(dir.path().join("res"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    let names: Vec<_> =
+        std::fs::read_dir(dir.path().join("res")).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 2, "{names:?}");
 }
 

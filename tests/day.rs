@@ -13,9 +13,7 @@ fn fixed_day(
     plan: sifrc::signal::SignalPlan,
 ) -> Vec<PeriodRecord> {
     let controller = Controller::constant("plan", plan, scn.periods);
-    run_day(scn, Day { seed: 0, arrivals }, &controller, &CpuBackend)
-        .unwrap()
-        .periods
+    run_day(scn, Day { seed: 0, arrivals }, &controller, &CpuBackend).unwrap().periods
 }
 
 #[test]
@@ -25,25 +23,15 @@ fn period_jobs_chain_exactly_like_one_long_job() {
     let plan = scn.check_green(50).unwrap();
     let periods = fixed_day(&scn, &arrivals, plan);
     // Queues really do carry over: some boundary has vehicles waiting.
-    assert!(periods
-        .iter()
-        .any(|p| p.result.end.queue.iter().sum::<u32>() > 50));
+    assert!(periods.iter().any(|p| p.result.end.queue.iter().sum::<u32>() > 50));
 
     let day_s = scn.day_seconds() as u32;
-    let lanes: Vec<Vec<u32>> = (0..LANES)
-        .map(|l| arrivals.window(l, 0, day_s, 0))
-        .collect();
+    let lanes: Vec<Vec<u32>> = (0..LANES).map(|l| arrivals.window(l, 0, day_s, 0)).collect();
     let mut batch = Batch::new(scn.plant_params());
     let table = batch.add_table(|l| &lanes[l]);
     let mut state = initial_state(plan.cycle);
     state.green_a = plan.green_a;
-    batch.jobs.push(Job {
-        table,
-        horizon: day_s,
-        next_cycle: plan.cycle,
-        next_green_a: plan.green_a,
-        state,
-    });
+    batch.jobs.push(Job { table, horizon: day_s, next_cycle: plan.cycle, next_green_a: plan.green_a, state });
     let whole = CpuBackend.run(&batch).unwrap()[0];
 
     let last = periods.last().unwrap().result;
@@ -58,15 +46,9 @@ fn period_jobs_chain_exactly_like_one_long_job() {
         let max_queue = periods.iter().map(|p| p.result.max_queue[i]).max().unwrap();
         let critical: u32 = periods.iter().map(|p| p.result.critical[i]).sum();
         assert_eq!((whole.arrived[i], whole.departed[i]), (arrived, departed));
-        assert_eq!(
-            (whole.max_queue[i], whole.critical[i]),
-            (max_queue, critical)
-        );
+        assert_eq!((whole.max_queue[i], whole.critical[i]), (max_queue, critical));
     }
-    assert_eq!(
-        whole.max_sqs,
-        periods.iter().map(|p| p.result.max_sqs).max().unwrap()
-    );
+    assert_eq!(whole.max_sqs, periods.iter().map(|p| p.result.max_sqs).max().unwrap());
 }
 
 #[test]
@@ -77,17 +59,7 @@ fn a_new_plan_waits_for_the_next_cycle() {
     let mut plans = vec![b; scn.periods];
     plans[0] = a;
     let controller = Controller::schedule("ab", plans);
-    let day = run_day(
-        &scn,
-        Day {
-            seed: 1,
-            arrivals: &arrivals,
-        },
-        &controller,
-        &CpuBackend,
-    )
-    .unwrap()
-    .periods;
+    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend).unwrap().periods;
     // 900 s = 7.5 cycles: period 1 starts mid-cycle, finishing period 0's plan first.
     assert_eq!(day[0].result.end.cycle_pos, 60);
     assert_eq!(day[0].result.end.green_a, 30);
@@ -119,9 +91,6 @@ fn generated_counts_follow_the_scenario() {
         let expected: f64 = a.arrivals.iter().sum();
         let got = day.count(i, 0, scn.day_seconds() as u32) as f64;
         // Normal headways redrawn when not positive run slightly long: allow a few percent.
-        assert!(
-            (got - expected).abs() / expected < 0.05,
-            "approach {i}: {got} vs {expected}"
-        );
+        assert!((got - expected).abs() / expected < 0.05, "approach {i}: {got} vs {expected}");
     }
 }

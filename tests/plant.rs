@@ -39,13 +39,7 @@ fn one_job(
     let table = batch.add_table(|l| &lanes[l]);
     let mut state = initial_state(cycle);
     state.green_a = green_a;
-    let job = Job {
-        table,
-        horizon,
-        next_cycle: cycle,
-        next_green_a: green_a,
-        state,
-    };
+    let job = Job { table, horizon, next_cycle: cycle, next_green_a: green_a, state };
     batch.jobs.push(job);
     (batch, lanes, job)
 }
@@ -62,11 +56,7 @@ fn vehicles_are_conserved_every_second() {
                 departed += s.departed.iter().sum::<u32>();
                 let queued: u32 = s.queue.iter().sum();
                 let arrived = s.admitted.iter().sum::<u32>() - carried;
-                assert_eq!(
-                    carried + arrived,
-                    departed + queued,
-                    "seed {seed}, second {t}"
-                );
+                assert_eq!(carried + arrived, departed + queued, "seed {seed}, second {t}");
             }
         }
     }
@@ -90,11 +80,7 @@ fn only_sneakers_leave_on_yellow_and_nobody_on_red() {
                     assert!(served, "lane {l} discharged on red");
                     assert_eq!(s.departed[l], 1, "at most one vehicle per lane per second");
                     if !s.stage.green {
-                        assert_eq!(
-                            l % LANES_PER_APPROACH,
-                            LANE_L,
-                            "only lane L moves on yellow"
-                        );
+                        assert_eq!(l % LANES_PER_APPROACH, LANE_L, "only lane L moves on yellow");
                         let e = lanes[l][s.first_index[l] as usize];
                         assert_eq!(arrival_movement(e), LEFT, "only left-turners sneak");
                         sneaked[i] += 1;
@@ -105,11 +91,7 @@ fn only_sneakers_leave_on_yellow_and_nobody_on_red() {
                         sneaked[i] = 0;
                     }
                     // The job may start inside a yellow that already let some through.
-                    assert!(
-                        sneaked[i] <= p.sneakers,
-                        "more than {} sneakers",
-                        p.sneakers
-                    );
+                    assert!(sneaked[i] <= p.sneakers, "more than {} sneakers", p.sneakers);
                 }
             }
         }
@@ -128,10 +110,7 @@ fn no_lane_beats_its_saturation_headway_on_green() {
                 for l in 0..LANES {
                     if s.departed[l] > 0 && s.stage.green {
                         if let Some(prev) = last[l] {
-                            assert!(
-                                t - prev >= h,
-                                "lane {l}: departures at {prev} and {t}, headway {h}"
-                            );
+                            assert!(t - prev >= h, "lane {l}: departures at {prev} and {t}, headway {h}");
                         }
                         last[l] = Some(t);
                     }
@@ -151,16 +130,10 @@ fn left_turner_waits_for_the_opposing_queue_then_goes() {
     v.extend((0..5).map(|_| (s_m, 0, THROUGH)));
     let (batch, lanes, job) = one_job(params(), &v, 120, 60, 40);
     let tr = trace(&batch, &lanes, &job);
-    let left_went = tr
-        .iter()
-        .position(|s| s.departed[n_l] > 0)
-        .expect("the left-turner leaves");
+    let left_went = tr.iter().position(|s| s.departed[n_l] > 0).expect("the left-turner leaves");
     let last_opposing = tr.iter().rposition(|s| s.departed[s_m] > 0).unwrap();
     assert_eq!(last_opposing, 8, "5 vehicles at 2 s headway: 0, 2, 4, 6, 8");
-    assert!(
-        tr[..left_went].iter().all(|s| s.queue[n_l] == 1),
-        "it waits while the queue discharges"
-    );
+    assert!(tr[..left_went].iter().all(|s| s.queue[n_l] == 1), "it waits while the queue discharges");
     // The gap rule: no opposing crossing in the last 3 s, so the earliest second is 8 + 3 + 1.
     assert_eq!(left_went, last_opposing + 3 + 1);
 }
@@ -187,10 +160,7 @@ fn blocked_left_turner_holds_back_the_through_vehicles_behind_it() {
     // sneakers: at the yellow (50..54) the left-turner at the head clears.
     let (batch, lanes, job) = one_job(params(), &v, 120, 50, 60);
     let tr = trace(&batch, &lanes, &job);
-    assert_eq!(
-        tr[50].departed[n_l], 1,
-        "the blocked left sneaks at the start of yellow"
-    );
+    assert_eq!(tr[50].departed[n_l], 1, "the blocked left sneaks at the start of yellow");
 }
 
 #[test]
@@ -199,26 +169,16 @@ fn delay_is_the_area_under_the_queue() {
         let case = random_batch(seed, 2, 2, 200);
         for job in &case.batch.jobs {
             let lanes = &case.lanes[job.table as usize];
-            let r = run_job(
-                &case.batch.params,
-                &case.batch.tables,
-                &case.batch.entries,
-                job,
-            );
+            let r = run_job(&case.batch.params, &case.batch.tables, &case.batch.entries, job);
             let tr = trace(&case.batch, lanes, job);
             for l in 0..LANES {
                 let area: u32 = tr.iter().map(|s| s.queue[l]).sum();
                 assert_eq!(r.delay[l], area, "seed {seed}, lane {l}");
             }
-            let max_sqs = tr
-                .iter()
-                .map(|s| s.queue.iter().sum::<u32>())
-                .max()
-                .unwrap();
+            let max_sqs = tr.iter().map(|s| s.queue.iter().sum::<u32>()).max().unwrap();
             assert_eq!(r.max_sqs, max_sqs);
             for i in 0..APPROACHES {
-                let q =
-                    |s: &common::Second| s.queue[i * 3] + s.queue[i * 3 + 1] + s.queue[i * 3 + 2];
+                let q = |s: &common::Second| s.queue[i * 3] + s.queue[i * 3 + 1] + s.queue[i * 3 + 2];
                 assert_eq!(r.max_queue[i], tr.iter().map(q).max().unwrap());
                 let crit = tr
                     .iter()
@@ -250,16 +210,10 @@ fn a_vehicle_arriving_on_green_at_an_empty_lane_leaves_at_once() {
 /// N = ceil(R / (a - h)) vehicles, and the delay is N·R - (a - h)·N(N - 1)/2.
 #[test]
 fn uniform_undersaturated_delay_matches_the_discrete_triangle() {
-    for &(cycle, green_a, a, h) in &[
-        (120u32, 60u32, 5u32, 2u32),
-        (90, 60, 6, 2),
-        (100, 70, 4, 1),
-        (60, 26, 6, 2),
-    ] {
-        let p = PlantParams {
-            saturation_headway: h,
-            ..params()
-        };
+    for &(cycle, green_a, a, h) in
+        &[(120u32, 60u32, 5u32, 2u32), (90, 60, 6, 2), (100, 70, 4, 1), (60, 26, 6, 2)]
+    {
+        let p = PlantParams { saturation_headway: h, ..params() };
         let red = cycle - green_a; // yellow of A, green and yellow of B
         let n = red.div_ceil(a - h);
         assert!(red + n * h <= cycle, "case must be undersaturated");
@@ -268,15 +222,9 @@ fn uniform_undersaturated_delay_matches_the_discrete_triangle() {
         let n_m = lane_index(0, LANE_M);
         // Arrivals every a seconds starting at the first second of red; cycle divisible by a.
         assert_eq!(cycle % a, 0);
-        let v: Vec<_> = (0..cycles * cycle / a)
-            .map(|k| (n_m, green_a + k * a, THROUGH))
-            .collect();
+        let v: Vec<_> = (0..cycles * cycle / a).map(|k| (n_m, green_a + k * a, THROUGH)).collect();
         let (batch, _, job) = one_job(p, &v, cycle, green_a, green_a + cycles * cycle);
         let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
-        assert_eq!(
-            r.delay[n_m],
-            cycles * expected,
-            "C={cycle} g={green_a} a={a} h={h}"
-        );
+        assert_eq!(r.delay[n_m], cycles * expected, "C={cycle} g={green_a} a={a} h={h}");
     }
 }

@@ -23,9 +23,7 @@ pub fn random_lane(
         LANE_R if rng.random::<f64>() < 0.5 => RIGHT,
         _ => THROUGH,
     };
-    let mut v: Vec<u32> = (0..carried)
-        .map(|_| pack_arrival(0, movement(rng)))
-        .collect();
+    let mut v: Vec<u32> = (0..carried).map(|_| pack_arrival(0, movement(rng))).collect();
     for t in 0..horizon {
         // Up to two arrivals in one second, to exercise bunching.
         for _ in 0..2 {
@@ -45,12 +43,7 @@ pub struct RandomCase {
 
 /// A random batch: random plant parameters, tables (some oversaturated, some with long
 /// left-turn blockages), start states, plans and horizons.
-pub fn random_batch(
-    seed: u64,
-    tables: usize,
-    jobs_per_table: usize,
-    max_horizon: u32,
-) -> RandomCase {
+pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: u32) -> RandomCase {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let yellow = rng.random_range(2..=5);
     let params = PlantParams {
@@ -67,35 +60,14 @@ pub fn random_batch(
     for _ in 0..tables {
         let horizon = rng.random_range(1..=max_horizon);
         let oversaturated = rng.random::<f64>() < 0.3;
-        let left_share = if rng.random::<f64>() < 0.3 {
-            0.9
-        } else {
-            rng.random_range(0.0..0.4)
-        };
-        let carried: Vec<u32> = (0..LANES)
-            .map(|_| {
-                if rng.random::<f64>() < 0.5 {
-                    rng.random_range(0..40)
-                } else {
-                    0
-                }
-            })
-            .collect();
+        let left_share = if rng.random::<f64>() < 0.3 { 0.9 } else { rng.random_range(0.0..0.4) };
+        let carried: Vec<u32> =
+            (0..LANES).map(|_| if rng.random::<f64>() < 0.5 { rng.random_range(0..40) } else { 0 }).collect();
         let lanes: Vec<Vec<u32>> = (0..LANES)
             .map(|l| {
-                let rate = if oversaturated {
-                    rng.random_range(0.2..0.7)
-                } else {
-                    rng.random_range(0.0..0.2)
-                };
-                random_lane(
-                    &mut rng,
-                    l % LANES_PER_APPROACH,
-                    carried[l],
-                    rate,
-                    horizon,
-                    left_share,
-                )
+                let rate =
+                    if oversaturated { rng.random_range(0.2..0.7) } else { rng.random_range(0.0..0.2) };
+                random_lane(&mut rng, l % LANES_PER_APPROACH, carried[l], rate, horizon, left_share)
             })
             .collect();
         let table = batch.add_table(|l| &lanes[l]);
@@ -112,11 +84,8 @@ pub fn random_batch(
             state.sneaked[i] = rng.random_range(0..=params.sneakers);
         }
         for _ in 0..jobs_per_table {
-            let next_cycle = if rng.random::<bool>() {
-                cycle
-            } else {
-                rng.random_range(2 * yellow + 10..=150)
-            };
+            let next_cycle =
+                if rng.random::<bool>() { cycle } else { rng.random_range(2 * yellow + 10..=150) };
             batch.jobs.push(Job {
                 table,
                 horizon,
@@ -127,10 +96,7 @@ pub fn random_batch(
         }
         all_lanes.push(lanes);
     }
-    RandomCase {
-        batch,
-        lanes: all_lanes,
-    }
+    RandomCase { batch, lanes: all_lanes }
 }
 
 /// What happened in one second of a job.
@@ -153,12 +119,7 @@ pub fn trace(batch: &Batch, lanes: &[Vec<u32>], job: &Job) -> Vec<Second> {
     let mut prev_departed = [0u32; LANES];
     for h in 1..=job.horizon {
         let stage = signal_stage(&state, batch.params.yellow);
-        let r = run_job(
-            &batch.params,
-            &batch.tables,
-            &batch.entries,
-            &Job { horizon: h, ..*job },
-        );
+        let r = run_job(&batch.params, &batch.tables, &batch.entries, &Job { horizon: h, ..*job });
         let mut second = Second {
             stage,
             departed: [0; LANES],

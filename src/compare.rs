@@ -1,0 +1,230 @@
+//! `sifrc compare`: every method on the same day of arrivals, with the paper's measures and
+//! its way of reporting the fuzzy-real improvement (Figs. 11 and 12).
+
+use serde::Serialize;
+
+use crate::day::MethodRun;
+use crate::error::{Error, Result};
+use crate::layout::JobResult;
+use crate::plots::{line_chart, Chart, Series};
+use crate::report::{approach_queue, summarize, DaySummary};
+use crate::scenario::Scenario;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct MethodSummary {
+    pub method: String,
+    #[serde(flatten)]
+    pub day: DaySummary,
+    /// Candidate splits evaluated per decision (mean over the day's periods) and in total.
+    pub evaluations_per_decision: f64,
+    pub evaluations_total: usize,
+    /// Candidate-evaluation jobs (candidates x internal replications).
+    pub evaluation_jobs: u64,
+    pub compute_s: f64,
+}
+
+/// How much better fuzzy-real is than another method, in percent of that method's figure.
+#[derive(Clone, Debug, Serialize)]
+pub struct Improvement {
+    pub over: String,
+    pub delay_pct: f64,
+    pub max_sqs_pct: f64,
+}
+
+pub fn summarize_methods(scn: &Scenario, runs: &[MethodRun]) -> Vec<MethodSummary> {
+    runs.iter()
+        .map(|r| MethodSummary {
+            method: r.label.clone(),
+            day: summarize(scn, &r.periods),
+            evaluations_per_decision: r.evaluations() as f64 / r.periods.len().max(1) as f64,
+            evaluations_total: r.evaluations(),
+            evaluation_jobs: r.jobs,
+            compute_s: r.compute_s,
+        })
+        .collect()
+}
+
+/// Fuzzy-real's improvement over every other method (empty if fuzzy-real did not run).
+pub fn improvements(methods: &[MethodSummary]) -> Vec<Improvement> {
+    let Some(fr) = methods.iter().find(|m| m.method == "fuzzy-real") else {
+        return Vec::new();
+    };
+    let pct = |other: f64, ours: f64| {
+        if other > 0.0 {
+            100.0 * (other - ours) / other
+        } else {
+            0.0
+        }
+    };
+    methods
+        .iter()
+        .filter(|m| m.method != fr.method)
+        .map(|m| Improvement {
+            over: m.method.clone(),
+            delay_pct: pct(m.day.total_delay_veh_h, fr.day.total_delay_veh_h),
+            max_sqs_pct: pct(m.day.max_sqs as f64, fr.day.max_sqs as f64),
+        })
+        .collect()
+}
+
+pub fn print_table(methods: &[MethodSummary], improvements: &[Improvement]) {
+    println!(
+        "{:<11} {:>11} {:>9} {:>8} {:>9} {:>10} {:>9} {:>9} {:>10}",
+        "method",
+        "delay veh·h",
+        "s/veh",
+        "max SQS",
+        "mean SQS",
+        "throughput",
+        "eval/dec",
+        "evals",
+        "compute s"
+    );
+    for m in methods {
+        println!(
+            "{:<11} {:>11.1} {:>9.1} {:>8} {:>9.1} {:>10} {:>9.1} {:>9} {:>10.3}",
+            m.method,
+            m.day.total_delay_veh_h,
+            m.day.avg_delay_s_per_veh,
+            m.day.max_sqs,
+            m.day.mean_sqs,
+            m.day.departed,
+            m.evaluations_per_decision,
+            m.evaluations_total,
+            m.compute_s
+        );
+    }
+    if !improvements.is_empty() {
+        println!("fuzzy-real improvement (positive = fuzzy-real better):");
+        for i in improvements {
+            println!(
+                "  over {:<11} delay {:>+7.1}%   max queue (SQS) {:>+7.1}%",
+                i.over, i.delay_pct, i.max_sqs_pct
+            );
+        }
+    }
+}
+
+pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let fail = |e: csv::Error| Error::Backend(format!("csv: {e}"));
+    w.write_record([
+        "method",
+        "total_delay_veh_h",
+        "avg_delay_s_per_veh",
+        "max_sqs",
+        "mean_sqs",
+        "arrived",
+        "throughput",
+        "residual_queue",
+        "evaluations_per_decision",
+        "evaluations_total",
+        "evaluation_jobs",
+        "compute_s",
+        "fuzzy_real_delay_improvement_pct",
+        "fuzzy_real_max_sqs_improvement_pct",
+    ])
+    .map_err(fail)?;
+    for m in methods {
+        let imp = improvements.iter().find(|i| i.over == m.method);
+        let opt = |f: fn(&Improvement) -> f64| imp.map_or(String::new(), |i| format!("{:.3}", f(i)));
+        w.write_record([
+            m.method.clone(),
+            format!("{:.4}", m.day.total_delay_veh_h),
+            format!("{:.4}", m.day.avg_delay_s_per_veh),
+            m.day.max_sqs.to_string(),
+            format!("{:.4}", m.day.mean_sqs),
+            m.day.arrived.to_string(),
+            m.day.departed.to_string(),
+            m.day.residual_queue.to_string(),
+            format!("{:.3}", m.evaluations_per_decision),
+            m.evaluations_total.to_string(),
+            m.evaluation_jobs.to_string(),
+            format!("{:.6}", m.compute_s),
+            opt(|i| i.delay_pct),
+            opt(|i| i.max_sqs_pct),
+        ])
+        .map_err(fail)?;
+    }
+    w.into_inner().map_err(|e| Error::Backend(e.to_string()))
+}
+
+/// Clock hour of the middle of period `k`.
+fn period_hour(scn: &Scenario, k: usize) -> f64 {
+    scn.start_min as f64 / 60.0 + (k as f64 + 0.5) * scn.period_s as f64 / 3600.0
+}
+
+/// Fig. 11 (mean SQS per period) and Fig. 12 (delay per period), one line per method.
+pub fn day_charts(scn: &Scenario, runs: &[MethodRun]) -> Result<[(&'static str, String); 2]> {
+    let per_period = |f: &dyn Fn(&JobResult) -> f64| -> Vec<Series> {
+        runs.iter()
+            .map(|r| Series {
+                label: r.label.clone(),
+                points: r
+                    .periods
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| (period_hour(scn, k), f(&p.result)))
+                    .collect(),
+            })
+            .collect()
+    };
+    let period_s = scn.period_s as f64;
+    let sqs = Chart {
+        title: "Intersection queue (SQS), mean per 15-min period",
+        x_label: "clock (h)",
+        y_label: "vehicles queued",
+        series: per_period(&|r| r.total_delay() as f64 / period_s),
+    };
+    let delay = Chart {
+        title: "Delay per 15-min period",
+        x_label: "clock (h)",
+        y_label: "delay (veh·h)",
+        series: per_period(&|r| r.total_delay() as f64 / 3600.0),
+    };
+    Ok([("sqs_by_period.svg", line_chart(&sqs)?), ("delay_by_period.svg", line_chart(&delay)?)])
+}
+
+/// Figs. 3-5 for the fixed plan: queues of streets 1 and 2 second by second, and their
+/// cumulative arrivals and departures. `trace[t]` is the plant after second t.
+pub fn start_charts(trace: &[JobResult]) -> Result<[(&'static str, String); 2]> {
+    let streets = [0usize, 1];
+    let t = |k: usize| (k + 1) as f64;
+    let queue = Chart {
+        title: "Queue of streets 1 and 2, fixed plan (Fig. 5)",
+        x_label: "time (s)",
+        y_label: "vehicles queued",
+        series: streets
+            .iter()
+            .map(|&i| Series {
+                label: format!("street {}", i + 1),
+                points: trace
+                    .iter()
+                    .enumerate()
+                    .map(|(k, r)| (t(k), approach_queue(&r.end, i) as f64))
+                    .collect(),
+            })
+            .collect(),
+    };
+    let mut cumulative = Vec::new();
+    for &i in &streets {
+        cumulative.push(Series {
+            label: format!("FIR{} (arrived)", i + 1),
+            points: trace.iter().enumerate().map(|(k, r)| (t(k), r.arrived[i] as f64)).collect(),
+        });
+        cumulative.push(Series {
+            label: format!("FOR{} (departed)", i + 1),
+            points: trace.iter().enumerate().map(|(k, r)| (t(k), r.departed[i] as f64)).collect(),
+        });
+    }
+    let cumulative = Chart {
+        title: "Cumulative arrivals and departures, streets 1 and 2, fixed plan (Figs. 3-4)",
+        x_label: "time (s)",
+        y_label: "vehicles",
+        series: cumulative,
+    };
+    Ok([
+        ("queue_fixed_first_300s.svg", line_chart(&queue)?),
+        ("cumulative_fixed_first_300s.svg", line_chart(&cumulative)?),
+    ])
+}

@@ -1,0 +1,274 @@
+//! Building the 625-state fuzzy rule base offline by batched simulation (paper sections 2 and
+//! 4.1). For each state: the flows that give its four densities with no initial queue, R
+//! replications of arrivals, every feasible split simulated for every replication, and the
+//! mean of the per-replication optima as the rule's green.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::arrivals::generate_approach;
+use crate::day::{initial_state, period_job};
+use crate::engine::{Backend, Batch};
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::fuzzy::{state_levels, RuleBase, RuleRow, CENTRES, STATES};
+use crate::layout::*;
+use crate::report::write_atomic;
+use crate::scenario::{Approach, Scenario};
+use crate::signal::{Demand, SignalPlan};
+
+/// What a build depends on; printed in the file header and checked on resume.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BuildSpec {
+    pub reps: usize,
+    pub seed: u64,
+}
+
+/// One state's simulated delays: `delays[rep][k]` for the k-th feasible green.
+pub struct StateEval {
+    pub greens: Vec<u32>,
+    pub delays: Vec<Vec<u64>>,
+}
+
+pub struct Builder<'a> {
+    scn: &'a Scenario,
+    spec: BuildSpec,
+    /// Day-average turning shares per approach, used for every state.
+    shares: [Demand; APPROACHES],
+}
+
+impl<'a> Builder<'a> {
+    pub fn new(scn: &'a Scenario, spec: BuildSpec) -> Self {
+        Builder { scn, spec, shares: scn.demand(0..scn.periods) }
+    }
+
+    /// Expected arrivals per period of each approach at these densities with no queue:
+    /// Eq. 2 with QR = 0 gives FIR = DeR * CR.
+    pub fn flows(&self, densities: [f64; APPROACHES]) -> [f64; APPROACHES] {
+        densities.map(|d| d * self.scn.lane_capacity_per_period())
+    }
+
+    /// Replication `rep` of state `key`'s arrivals: one period per approach.
+    fn replication(&self, flows: &[f64; APPROACHES], key: u64, rep: usize) -> Vec<Vec<u32>> {
+        let mut lanes = vec![Vec::new(); LANES];
+        for i in 0..APPROACHES {
+            let d = &self.shares[i];
+            let one_period = Approach {
+                name: String::new(),
+                arrivals: vec![flows[i]],
+                left: vec![d.left],
+                through: vec![d.through],
+                right: vec![d.right],
+            };
+            let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed ^ key.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            rng.set_stream((rep * APPROACHES + i) as u64);
+            generate_approach(self.scn, &one_period, i, &mut rng, &mut lanes);
+        }
+        lanes
+    }
+
+    /// Simulate every feasible split over every replication of each `(key, densities)` state,
+    /// all in one batch.
+    pub fn evaluate(
+        &self,
+        states: &[(u64, [f64; APPROACHES])],
+        backend: &dyn Backend,
+    ) -> Result<Vec<StateEval>> {
+        let scn = self.scn;
+        let greens: Vec<u32> = scn.feasible_greens(scn.cycle).collect();
+        // Drawing arrivals is serial per stream but independent across streams: do it in parallel.
+        let replications: Vec<Vec<Vec<u32>>> = states
+            .par_iter()
+            .flat_map_iter(|&(key, densities)| {
+                let flows = self.flows(densities);
+                (0..self.spec.reps).map(move |rep| self.replication(&flows, key, rep))
+            })
+            .collect();
+        let mut batch = Batch::new(scn.plant_params());
+        for (k, lanes) in replications.iter().enumerate() {
+            let table = batch.add_table(|l| &lanes[l]);
+            let cycle_pos = self.start_position(k % self.spec.reps);
+            for &green_a in &greens {
+                let plan = SignalPlan { cycle: scn.cycle, green_a };
+                let start = PlantState { cycle_pos, green_a, ..initial_state(scn.cycle) };
+                batch.jobs.push(period_job(start, plan, table, scn.period_s));
+            }
+        }
+        let results = backend.run(&batch)?;
+        let per_state = self.spec.reps * greens.len();
+        Ok(results
+            .chunks(per_state)
+            .map(|state| StateEval {
+                greens: greens.clone(),
+                delays: state
+                    .chunks(greens.len())
+                    .map(|rep| rep.iter().map(JobResult::total_delay).collect())
+                    .collect(),
+            })
+            .collect())
+    }
+
+    /// Where in the cycle replication `rep` starts: where the rep-th period boundary of a day
+    /// falls (0 and C/2 alternately with the defaults, as 900 s is 7.5 cycles). Starting all
+    /// replications at a cycle start would favour phase A, which would then get the extra
+    /// half cycle of every period.
+    pub fn start_position(&self, rep: usize) -> u32 {
+        ((rep as u64 * self.scn.period_s as u64) % self.scn.cycle as u64) as u32
+    }
+
+    pub fn balanced(&self) -> u32 {
+        self.scn.balanced_plan().green_a
+    }
+}
+
+/// Densities of state `index` (the centres of its four levels).
+pub fn state_densities(index: usize) -> [f64; APPROACHES] {
+    state_levels(index).map(|l| CENTRES[l])
+}
+
+impl StateEval {
+    /// Each replication's least-delay green (ties to the balanced split, then the shorter).
+    pub fn optima(&self, balanced: u32) -> Vec<u32> {
+        self.delays
+            .iter()
+            .map(|d| {
+                let k = (0..self.greens.len())
+                    .min_by_key(|&k| (d[k], self.greens[k].abs_diff(balanced), self.greens[k]))
+                    .expect("at least one feasible green");
+                self.greens[k]
+            })
+            .collect()
+    }
+
+    /// The rule row: mean of the optima, their spread, and the share within 2 s of the mode.
+    pub fn row(&self, index: usize, balanced: u32) -> RuleRow {
+        let optima = self.optima(balanced);
+        let n = optima.len() as f64;
+        let mean = optima.iter().map(|&g| g as f64).sum::<f64>() / n;
+        let var = optima.iter().map(|&g| (g as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        let mode = mode(&optima);
+        let within = optima.iter().filter(|&&g| g.abs_diff(mode) <= 2).count() as f64 / n;
+        let levels = state_levels(index).map(|l| l as u8 + 1);
+        RuleRow {
+            road1: levels[0],
+            road2: levels[1],
+            road3: levels[2],
+            road4: levels[3],
+            green_a: round3(mean),
+            green_std: Some(round3(var.sqrt())),
+            within_2s: Some(round3(within)),
+            reps: Some(optima.len() as u32),
+        }
+    }
+
+    /// Per green: mean delay over the replications (veh·h) and the half-width of its 95%
+    /// confidence interval (Student t).
+    pub fn delay_curve(&self) -> Vec<DelayPoint> {
+        let reps = self.delays.len();
+        (0..self.greens.len())
+            .map(|k| {
+                let xs: Vec<f64> = self.delays.iter().map(|d| d[k] as f64 / 3600.0).collect();
+                let (mean, half) = crate::stats::mean_ci95(&xs);
+                DelayPoint { green_a: self.greens[k], mean_delay_veh_h: mean, ci95_veh_h: half, reps }
+            })
+            .collect()
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct DelayPoint {
+    pub green_a: u32,
+    pub mean_delay_veh_h: f64,
+    pub ci95_veh_h: f64,
+    pub reps: usize,
+}
+
+fn mode(values: &[u32]) -> u32 {
+    let mut sorted = values.to_vec();
+    sorted.sort_unstable();
+    let mut best = (0, sorted[0]);
+    let mut k = 0;
+    while k < sorted.len() {
+        let run = sorted[k..].iter().take_while(|&&v| v == sorted[k]).count();
+        if run > best.0 {
+            best = (run, sorted[k]);
+        }
+        k += run;
+    }
+    best.1
+}
+
+fn round3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}
+
+/// All states in order, as `(key, densities)` for `Builder::evaluate`.
+pub fn all_states() -> impl Iterator<Item = (u64, [f64; APPROACHES])> {
+    (0..STATES).map(|s| (s as u64, state_densities(s)))
+}
+
+/// The `#` header of a rule-base file: what it is and the command that makes it again.
+pub fn header(scn: &Scenario, spec: &BuildSpec, command: &str) -> Vec<String> {
+    vec![
+        format!("sifrc fuzzy rule base for scenario '{}' ({})", scn.name, scn.origin),
+        format!("made by: {command}"),
+        format!("reps = {}, seed = {}", spec.reps, spec.seed),
+        "road1..road4: density level 1-5 of each approach (set centres 0.3 0.9 1.5 2.1 2.7, Eq. 2)".into(),
+        "green_a: mean over the replications of the least-delay phase-A green (s); green_std: their \
+         standard deviation; within_2s: share of replications within 2 s of the most frequent optimum"
+            .into(),
+    ]
+}
+
+/// Read a checkpoint: the rows already built, if it was made with the same header.
+fn read_checkpoint(path: &Path, header: &[String]) -> Result<Vec<RuleRow>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let theirs: Vec<&str> = text.lines().take_while(|l| l.starts_with('#')).map(|l| l[1..].trim()).collect();
+    if theirs != header.iter().map(String::as_str).collect::<Vec<_>>() {
+        return Err(Error::Usage(format!(
+            "{}: checkpoint was made with other settings; delete it or run without --resume",
+            path.display()
+        )));
+    }
+    let mut reader = csv::ReaderBuilder::new().comment(Some(b'#')).from_reader(text.as_bytes());
+    let mut rows = Vec::new();
+    for (k, row) in reader.deserialize::<RuleRow>().enumerate() {
+        rows.push(row.map_err(|e| Error::Parse {
+            file: path.display().to_string(),
+            line: e.position().map_or(k + 2, |p| p.line() as usize),
+            msg: e.to_string(),
+        })?);
+    }
+    Ok(rows)
+}
+
+/// Build all 625 rows, `chunk` states per batch. After each batch the rows so far are saved to
+/// `checkpoint` (atomically); with `resume`, a matching checkpoint's rows are kept.
+pub fn build(
+    builder: &Builder,
+    header: &[String],
+    checkpoint: &Path,
+    resume: bool,
+    chunk: usize,
+    backend: &dyn Backend,
+    mut on_states: impl FnMut(usize),
+) -> Result<RuleBase> {
+    let mut rows =
+        if resume && checkpoint.exists() { read_checkpoint(checkpoint, header)? } else { Vec::new() };
+    on_states(rows.len());
+    let states: Vec<_> = all_states().collect();
+    while rows.len() < STATES {
+        let todo = &states[rows.len()..(rows.len() + chunk.max(1)).min(STATES)];
+        let evals = builder.evaluate(todo, backend)?;
+        for ((key, _), eval) in todo.iter().zip(&evals) {
+            rows.push(eval.row(*key as usize, builder.balanced()));
+        }
+        let partial = RuleBase { origin: checkpoint.display().to_string(), rows: rows.clone() };
+        write_atomic(checkpoint, &partial.to_csv(header)?)?;
+        on_states(todo.len());
+    }
+    Ok(RuleBase { origin: "built".into(), rows })
+}

@@ -1,0 +1,222 @@
+//! The six timing methods: Webster, fuzzy inference, the real-time search and what
+//! controllers may see.
+
+use std::sync::Arc;
+
+use sifrc::arrivals::{generate_day, DayArrivals};
+use sifrc::controllers::{
+    model_table, Controller, Counts, Method, Observation, Prediction, Proposal, Settings,
+};
+use sifrc::day::{initial_state, period_job, run_lockstep, Day};
+use sifrc::engine::{Backend, Batch, CpuBackend};
+use sifrc::fuzzy::{memberships, state_index, state_levels, RuleBase, CENTRES, STATES};
+use sifrc::layout::*;
+use sifrc::plant::run_job;
+use sifrc::scenario::Scenario;
+use sifrc::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
+
+/// A complete 625-row rule file whose green is `f(levels)`.
+fn rule_csv(f: impl Fn([usize; 4]) -> f64) -> String {
+    let mut s = String::from("# hand-made test rules\nroad1,road2,road3,road4,green_a\n");
+    for index in 0..STATES {
+        let l = state_levels(index);
+        s += &format!("{},{},{},{},{}\n", l[0] + 1, l[1] + 1, l[2] + 1, l[3] + 1, f(l));
+    }
+    s
+}
+
+fn rules(f: impl Fn([usize; 4]) -> f64) -> Arc<RuleBase> {
+    Arc::new(RuleBase::parse(&rule_csv(f), "test.csv", 5..=107).unwrap())
+}
+
+#[test]
+fn webster_against_a_worked_example() {
+    // Street 1: 900 veh/h, 50% left, 40% through, 10% right. Lanes: L takes all lefts (0.5);
+    // the throughs fill M and R up to the same level, (0.4 + 0.1) / 2 = 0.25 each. Busiest
+    // lane 0.5 x 900 = 450 veh/h over 1800 veh/h saturation: y1 = 0.25.
+    // Street 3: 600 veh/h, 10/80/10: lanes balance at 1/3, 200 veh/h: y3 = 0.111. y_A = 0.25.
+    // Street 2: 540 veh/h, 30/50/20: balance at 1/3 (0.3 < 1/3), 180 veh/h: y2 = 0.1.
+    // Street 4: 360 veh/h, 30/50/20: 120 veh/h: y4 = 0.0667. y_B = 0.1.
+    let d = |flow, left, through, right| Demand { flow_veh_h: flow, left, through, right };
+    let demand =
+        [d(900.0, 0.5, 0.4, 0.1), d(540.0, 0.3, 0.5, 0.2), d(600.0, 0.1, 0.8, 0.1), d(360.0, 0.3, 0.5, 0.2)];
+    let y = phase_ratios(&demand, 2);
+    assert!((y[0] - 0.25).abs() < 1e-12 && (y[1] - 0.1).abs() < 1e-12, "{y:?}");
+    // Split of C = 120, Y = 4: effective green 112 shared 0.25 : 0.1, phase A 80 s.
+    assert_eq!(webster_split(y, 120, 4, 5..=107), SignalPlan { cycle: 120, green_a: 80 });
+    // C0 = (1.5 x 8 + 5) / (1 - 0.35) = 17 / 0.65 = 26.154 s.
+    assert!((webster_cycle(8.0, 0.35).unwrap() - 26.153_846).abs() < 1e-5);
+    assert_eq!(webster_cycle(8.0, 1.0), None);
+}
+
+#[test]
+fn memberships_sum_to_one_and_clamp() {
+    for k in 0..=350 {
+        let d = k as f64 / 100.0;
+        let mu = memberships(d);
+        assert!((mu.iter().sum::<f64>() - 1.0).abs() < 1e-12, "d = {d}");
+        assert!(mu.iter().all(|&m| (0.0..=1.0).contains(&m)));
+    }
+    assert_eq!(memberships(-1.0), memberships(0.3));
+    assert_eq!(memberships(9.0), memberships(2.7));
+}
+
+#[test]
+fn inference_hits_centres_interpolates_between_and_clamps() {
+    let g = |l: [usize; 4]| 10.0 + (state_index(l) % 90) as f64;
+    let rb = rules(g);
+    for index in [0, 1, 77, 312, 624] {
+        let l = state_levels(index);
+        assert!((rb.infer(l.map(|k| CENTRES[k])) - g(l)).abs() < 1e-9);
+    }
+    // Halfway between levels 1 and 2 of road 1 (others at level 3).
+    let mid = rb.infer([0.6, 1.5, 1.5, 1.5]);
+    assert!((mid - (g([0, 2, 2, 2]) + g([1, 2, 2, 2])) / 2.0).abs() < 1e-9);
+    // A quarter of the way between levels 4 and 5 of road 4.
+    let q = rb.infer([0.3, 0.3, 0.3, 2.25]);
+    assert!((q - (0.75 * g([0, 0, 0, 3]) + 0.25 * g([0, 0, 0, 4]))).abs() < 1e-9);
+    assert_eq!(rb.infer([-3.0, 0.3, 0.3, 7.0]), rb.infer([0.3, 0.3, 0.3, 2.7]));
+}
+
+fn observation(history: &[Counts], period: usize) -> Observation<'_> {
+    Observation {
+        period,
+        history,
+        cycle_pos: 60,
+        plan_in_progress: SignalPlan { cycle: 120, green_a: 56 },
+        model_seed: 9,
+        oracle_next: None,
+    }
+}
+
+fn run_search(scn: &Scenario, proposal: Proposal) -> (Vec<u32>, usize, SignalPlan, Vec<u64>) {
+    let Proposal::Search(search) = proposal else { panic!("expected a search") };
+    let mut batch = Batch::new(scn.plant_params());
+    search.push_jobs(&mut batch);
+    let results = CpuBackend.run(&batch).unwrap();
+    let outcome = search.pick(&results);
+    (search.greens.clone(), batch.jobs.len(), outcome.plan, outcome.delays_veh_s)
+}
+
+#[test]
+fn realtime_returns_the_true_argmin() {
+    let scn = Scenario::builtin();
+    let settings = Settings { internal_reps: 3, ..Settings::default() };
+    let controller = Controller::new(Method::Realtime, &scn, &settings, None).unwrap();
+    let history = [Counts { fir: [500, 200, 450, 150], exits: [430, 190, 400, 150] }];
+    let obs = observation(&history, 1);
+    let (greens, jobs, plan, delays) = run_search(&scn, controller.propose(&scn, &obs));
+    assert_eq!(greens, (5..=107).collect::<Vec<_>>());
+    assert_eq!(jobs, 103 * 3);
+
+    // Brute force: each candidate on its own, job by job, over the same model replications.
+    let queues = obs.queues();
+    assert_eq!(queues, [70, 10, 50, 0]);
+    let predicted = [500.0, 200.0, 450.0, 150.0];
+    let reps: Vec<_> = (0..3).map(|r| model_table(&scn, 1, &queues, &predicted, 9, r)).collect();
+    let mut best = (u64::MAX, 0);
+    for (k, &g) in greens.iter().enumerate() {
+        let mut total = 0;
+        for rep in &reps {
+            let mut batch = Batch::new(scn.plant_params());
+            let table = batch.add_table(|l| &rep.lanes[l]);
+            let mut start = initial_state(120);
+            start.cycle_pos = 60;
+            start.green_a = 56;
+            start.queue = rep.queued;
+            let job = period_job(start, SignalPlan { cycle: 120, green_a: g }, table, 900);
+            total += run_job(&batch.params, &batch.tables, &batch.entries, &job).total_delay();
+        }
+        assert_eq!(delays[k], total, "green {g}");
+        if total < best.0 {
+            best = (total, g);
+        }
+    }
+    assert_eq!(plan.green_a, best.1);
+}
+
+#[test]
+fn fuzzy_real_window_clamps_and_evaluates_what_it_reports() {
+    let scn = Scenario::builtin();
+    let settings = Settings { internal_reps: 2, ..Settings::default() };
+    let history = [Counts { fir: [300, 300, 300, 300], exits: [300, 300, 300, 300] }];
+    for (fixed_green, expect) in [(6.0, 5..=11), (106.0, 101..=107), (50.4, 45..=55)] {
+        let c = Controller::new(Method::FuzzyReal, &scn, &settings, Some(rules(|_| fixed_green))).unwrap();
+        let (greens, jobs, plan, delays) = run_search(&scn, c.propose(&scn, &observation(&history, 1)));
+        assert_eq!(greens, expect.clone().collect::<Vec<_>>());
+        assert_eq!(jobs, greens.len() * 2);
+        assert_eq!(delays.len(), greens.len());
+        assert!(expect.contains(&plan.green_a));
+    }
+}
+
+/// Arrivals of period `k` moved to other seconds of the same period, lane and movement kept.
+fn reshuffle_period(day: &DayArrivals, k: u32, period_s: u32) -> DayArrivals {
+    let mut out = day.clone();
+    for lane in &mut out.lanes {
+        let (from, to) = (k * period_s, (k + 1) * period_s);
+        let mut n = 0u32;
+        for e in lane.iter_mut().filter(|e| (from..to).contains(&arrival_time(**e))) {
+            // A deterministic, different spread: every vehicle lands at an odd offset.
+            *e = pack_arrival(from + (n * 37 + 11) % period_s, arrival_movement(*e));
+            n += 1;
+        }
+        lane.sort_by_key(|&e| arrival_time(e));
+    }
+    out
+}
+
+#[test]
+fn controllers_see_counts_not_arrivals() {
+    let scn = Scenario::builtin();
+    let day = generate_day(&scn, 5);
+    let shuffled = reshuffle_period(&day, 1, scn.period_s);
+    assert_ne!(day, shuffled);
+    for i in 0..APPROACHES {
+        assert_eq!(day.count(i, 900, 1800), shuffled.count(i, 900, 1800));
+    }
+    let rb = rules(|l| 50.0 + 6.0 * (l[0] + l[2]) as f64 - 5.0 * (l[1] + l[3]) as f64);
+    for prediction in [Prediction::Persistence, Prediction::Oracle] {
+        let settings = Settings { prediction, internal_reps: 2, ..Settings::default() };
+        let controllers: Vec<Controller> = Method::ALL
+            .iter()
+            .map(|&m| Controller::new(m, &scn, &settings, Some(rb.clone())).unwrap())
+            .collect();
+        let mut scn2 = scn.clone();
+        scn2.periods = 3;
+        let run = |d| {
+            run_lockstep(&scn2, &[Day { seed: 5, arrivals: d }], &controllers, &CpuBackend, |_| {}).unwrap()
+        };
+        let (a, b) = (run(&day), run(&shuffled));
+        for (x, y) in a[0].iter().zip(&b[0]) {
+            // Period 1's plan is decided from period 0's counts only; the shuffle inside period 1
+            // (same counts) is invisible to it.
+            assert_eq!(x.periods[0].plan, y.periods[0].plan, "{}", x.label);
+            assert_eq!(x.periods[1].plan, y.periods[1].plan, "{}", x.label);
+            assert_ne!(x.periods[1].result, y.periods[1].result, "the plant did see the shuffle");
+        }
+    }
+}
+
+#[test]
+fn rule_files_with_defects_are_rejected_with_their_line() {
+    let good = rule_csv(|_| 50.0);
+    let cases: [(String, &str); 5] = [
+        (
+            good.lines().filter(|l| !l.starts_with("3,3,3,3,")).collect::<Vec<_>>().join("\n"),
+            "1 of the 625 states are missing, the first [3, 3, 3, 3]",
+        ),
+        (good.replace("1,1,1,2,50\n", "1,1,1,1,50\n"), "test.csv:4: state [1, 1, 1, 1] appears twice"),
+        (good.replace("1,1,2,1,50\n", "1,1,2,1,fifty\n"), "test.csv:8: column 5 (green_a)"),
+        (
+            good.replace("1,1,1,3,50\n", "1,1,1,3,108\n"),
+            "test.csv:5: green_a 108 is outside the feasible range 5..=107",
+        ),
+        (good.replace("1,1,1,4,50\n", "1,1,1,6,50\n"), "test.csv:6: level 6 is not within 1..5"),
+    ];
+    for (text, expect) in cases {
+        let err = RuleBase::parse(&text, "test.csv", 5..=107).unwrap_err().to_string();
+        assert!(err.contains(expect), "{err:?} should contain {expect:?}");
+    }
+    assert_eq!(RuleBase::parse(&good, "test.csv", 5..=107).unwrap().rows.len(), STATES);
+}

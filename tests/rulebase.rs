@@ -1,0 +1,137 @@
+//! The 625-state rule base: the shipped file is reproducible, and a reduced build behaves as a
+//! traffic engineer expects.
+
+use sifrc::engine::CpuBackend;
+use sifrc::fuzzy::{state_index, state_levels, RuleBase, RuleRow, STATES};
+use sifrc::rulebase::{self, state_densities, BuildSpec, Builder};
+use sifrc::scenario::Scenario;
+
+const SHIPPED: &str = include_str!("../configs/rulebase-abshar.csv");
+
+fn shipped() -> RuleBase {
+    RuleBase::parse(SHIPPED, "configs/rulebase-abshar.csv", 5..=107).unwrap()
+}
+
+fn rows(builder: &Builder, indices: &[usize]) -> Vec<RuleRow> {
+    let states: Vec<_> = indices.iter().map(|&s| (s as u64, state_densities(s))).collect();
+    let evals = builder.evaluate(&states, &CpuBackend).unwrap();
+    indices.iter().zip(&evals).map(|(&s, e)| e.row(s, builder.balanced())).collect()
+}
+
+#[test]
+fn shipped_rows_regenerate_exactly() {
+    let rb = shipped();
+    assert!(
+        SHIPPED.contains("# made by: sifrc rulebase --reps 100 --seed 1 --out configs/rulebase-abshar.csv")
+    );
+    let scn = Scenario::builtin();
+    let builder = Builder::new(&scn, BuildSpec { reps: 100, seed: 1 });
+    let sample = [0, 131, 312, 499, 624];
+    for (s, row) in sample.iter().zip(rows(&builder, &sample)) {
+        assert_eq!(rb.rows[*s], row, "state {:?}", state_levels(*s));
+    }
+}
+
+#[test]
+fn shipped_table_covers_every_state_once() {
+    let rb = shipped();
+    assert_eq!(rb.rows.len(), STATES);
+    for (index, row) in rb.rows.iter().enumerate() {
+        let levels = row.levels().map(|l| l as usize - 1);
+        assert_eq!(state_index(levels), index);
+        assert_eq!(row.reps, Some(100));
+    }
+}
+
+/// The built-in scenario with the same turning shares on every approach, so that swapping the
+/// phases' densities is a true symmetry.
+fn symmetric_scenario() -> Scenario {
+    let mut scn = Scenario::builtin();
+    for a in &mut scn.approaches {
+        a.left.fill(0.1);
+        a.through.fill(0.8);
+        a.right.fill(0.1);
+    }
+    scn
+}
+
+#[test]
+fn symmetric_states_get_a_balanced_split() {
+    let scn = symmetric_scenario();
+    let builder = Builder::new(&scn, BuildSpec { reps: 100, seed: 3 });
+    // Phase A (roads 1, 3) and phase B (roads 2, 4) see the same pair of densities.
+    let states: Vec<usize> =
+        [[1, 1, 1, 1], [2, 2, 2, 2], [3, 3, 3, 3], [1, 1, 3, 3], [2, 3, 3, 2], [0, 2, 2, 0]]
+            .iter()
+            .map(|&l| state_index(l))
+            .collect();
+    for (s, row) in states.iter().zip(rows(&builder, &states)) {
+        assert!(
+            (row.green_a - 56.0).abs() <= 2.0,
+            "state {:?}: green {} not within 2 s of 56",
+            state_levels(*s),
+            row.green_a
+        );
+    }
+}
+
+#[test]
+fn more_phase_a_demand_never_means_much_less_phase_a_green() {
+    let scn = Scenario::builtin();
+    let reps = 12;
+    let builder = Builder::new(&scn, BuildSpec { reps, seed: 4 });
+    for (b2, b4) in [(0, 0), (1, 2), (3, 1)] {
+        for road3 in [0, 2] {
+            let states: Vec<usize> = (0..5).map(|l1| state_index([l1, b2, road3, b4])).collect();
+            let r = rows(&builder, &states);
+            for w in r.windows(2) {
+                let se = ((w[0].green_std.unwrap().powi(2) + w[1].green_std.unwrap().powi(2)) / reps as f64)
+                    .sqrt();
+                assert!(
+                    w[1].green_a >= w[0].green_a - 3.0 * se - 1e-9,
+                    "{:?} -> {:?}: {} then {} (noise {se:.2})",
+                    w[0].levels(),
+                    w[1].levels(),
+                    w[0].green_a,
+                    w[1].green_a
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn an_interrupted_build_resumes_to_the_same_table() {
+    let scn = Scenario::builtin();
+    let spec = BuildSpec { reps: 1, seed: 8 };
+    let builder = Builder::new(&scn, spec.clone());
+    let header = rulebase::header(&scn, &spec, "test");
+    let dir = tempfile::tempdir().unwrap();
+    let (full_ckpt, ckpt) = (dir.path().join("full.partial"), dir.path().join("x.partial"));
+    let full = rulebase::build(&builder, &header, &full_ckpt, false, 150, &CpuBackend, |_| {}).unwrap();
+
+    // Interrupt after the second batch of 150 states (the checkpoint is saved by then).
+    let mut seen = 0;
+    let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        rulebase::build(&builder, &header, &ckpt, false, 150, &CpuBackend, |n| {
+            seen += n;
+            assert!(seen < 300, "interrupted");
+        })
+    }));
+    assert!(interrupted.is_err());
+    let saved = std::fs::read_to_string(&ckpt).unwrap();
+    assert_eq!(saved.lines().filter(|l| !l.starts_with('#')).count(), 1 + 300);
+
+    let mut resumed_from = None;
+    let resumed = rulebase::build(&builder, &header, &ckpt, true, 150, &CpuBackend, |n| {
+        resumed_from.get_or_insert(n);
+    })
+    .unwrap();
+    assert_eq!(resumed_from, Some(300), "it started from the checkpoint");
+    assert_eq!(resumed.rows, full.rows);
+
+    // A checkpoint from other settings is refused.
+    let other = rulebase::header(&scn, &BuildSpec { reps: 2, seed: 8 }, "test");
+    let err = rulebase::build(&builder, &other, &ckpt, true, 150, &CpuBackend, |_| {}).unwrap_err();
+    assert!(err.to_string().contains("other settings"), "{err}");
+}
