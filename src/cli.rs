@@ -9,9 +9,10 @@ use crate::bench;
 use crate::compare;
 use crate::controllers::{Controller, Method, Prediction, Settings};
 use crate::day::{run_day, run_lockstep, trace_start, Day};
-use crate::engine::{Backend, CpuBackend};
+use crate::engine::{open_backend, Backend, BackendChoice, CpuBackend};
 use crate::error::{Error, Result};
 use crate::fuzzy::{self, RuleBase, STATES};
+use crate::gpu::{Adapters, GpuBackend};
 use crate::layout::APPROACHES;
 use crate::report::{self, approach_queue};
 use crate::rulebase::{self, BuildSpec, Builder};
@@ -52,6 +53,25 @@ pub enum Command {
 }
 
 #[derive(Args, Debug, Clone)]
+pub struct BackendArg {
+    /// Where the plant runs: auto picks a real GPU when there is one, else the CPU; cpu and
+    /// gpu give bit-identical results
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: BackendChoice,
+}
+
+impl BackendArg {
+    /// Open the backend, saying on stderr why `auto` fell back to the CPU.
+    fn open(&self) -> Result<Box<dyn Backend>> {
+        let (backend, note) = open_backend(self.backend)?;
+        if let Some(note) = note {
+            eprintln!("sifrc: {note}");
+        }
+        Ok(backend)
+    }
+}
+
+#[derive(Args, Debug, Clone)]
 pub struct ScenarioArgs {
     /// Scenario TOML file [default: the built-in configs/abshar.toml]
     #[arg(long, short = 'c', value_name = "FILE")]
@@ -68,6 +88,8 @@ pub struct SimulateArgs {
     /// `fixed` (equal greens) or the green of phase A in seconds
     #[arg(long, default_value = "fixed", value_name = "fixed|SECONDS")]
     pub plan: String,
+    #[command(flatten)]
+    pub backend: BackendArg,
     /// Folder for periods.csv and summary.json
     #[arg(long, short = 'o', default_value = "results", value_name = "DIR")]
     pub out: PathBuf,
@@ -110,6 +132,8 @@ pub struct CompareArgs {
     pub methods: Vec<Method>,
     #[command(flatten)]
     pub control: ControlArgs,
+    #[command(flatten)]
+    pub backend: BackendArg,
     /// Folder for compare.csv, compare.json and the SVG plots
     #[arg(long, short = 'o', default_value = "results", value_name = "DIR")]
     pub out: PathBuf,
@@ -142,6 +166,8 @@ pub struct RulebaseArgs {
     /// Continue an interrupted build from its checkpoint (OUT.partial) instead of starting over
     #[arg(long)]
     pub resume: bool,
+    #[command(flatten)]
+    pub backend: BackendArg,
     /// States per batch (and per checkpoint)
     #[arg(long, default_value_t = 25, value_name = "N")]
     pub chunk: usize,
@@ -165,6 +191,10 @@ pub struct BenchArgs {
     /// Timed runs; the median is reported
     #[arg(long, default_value_t = 5)]
     pub runs: usize,
+    /// auto: the CPU, and also a real GPU when there is one (with the ratio); cpu or gpu: that
+    /// one only (gpu accepts software Vulkan)
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: BackendChoice,
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -191,8 +221,13 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
     let plan = parse_plan(&scn, &a.plan)?;
     let arrivals = generate_day(&scn, a.scenario.seed);
     let controller = Controller::constant(&a.plan, plan, scn.periods);
-    let day =
-        run_day(&scn, Day { seed: a.scenario.seed, arrivals: &arrivals }, &controller, &CpuBackend)?.periods;
+    let day = run_day(
+        &scn,
+        Day { seed: a.scenario.seed, arrivals: &arrivals },
+        &controller,
+        a.backend.open()?.as_ref(),
+    )?
+    .periods;
     let summary = report::summarize(&scn, &day);
 
     println!(
@@ -292,10 +327,11 @@ fn compare_cmd(a: &CompareArgs) -> Result<()> {
     methods.dedup();
     let controllers = build_controllers(&scn, &methods, &a.control)?;
     let arrivals = generate_day(&scn, a.scenario.seed);
-    let backend = CpuBackend;
+    let backend = a.backend.open()?;
+    let backend = backend.as_ref();
     let bar = period_bar(scn.periods, "compare");
     let day = Day { seed: a.scenario.seed, arrivals: &arrivals };
-    let runs = run_lockstep(&scn, &[day], &controllers, &backend, |_| bar.inc(1))?.remove(0);
+    let runs = run_lockstep(&scn, &[day], &controllers, backend, |_| bar.inc(1))?.remove(0);
     bar.finish_and_clear();
 
     let summaries = compare::summarize_methods(&scn, &runs);
@@ -314,7 +350,7 @@ fn compare_cmd(a: &CompareArgs) -> Result<()> {
 
     // Everything is computed before anything is written.
     let trace =
-        trace_start(&scn, &arrivals, scn.balanced_plan(), 300.min(scn.day_seconds() as u32), &backend)?;
+        trace_start(&scn, &arrivals, scn.balanced_plan(), 300.min(scn.day_seconds() as u32), backend)?;
     let mut files = vec![("compare.csv", compare::comparison_csv(&summaries, &improvements)?)];
     for (name, svg) in compare::day_charts(&scn, &runs)?.into_iter().chain(compare::start_charts(&trace)?) {
         files.push((name, svg.into_bytes()));
@@ -359,14 +395,11 @@ fn rulebase_cmd(a: &RulebaseArgs) -> Result<()> {
     }
     let spec = BuildSpec { reps: a.reps, seed: a.seed };
     let builder = Builder::new(&scn, spec.clone());
-    let backend = CpuBackend;
+    let backend = a.backend.open()?;
+    let backend = backend.as_ref();
     if let Some(state) = &a.explain {
-        return explain(
-            &builder,
-            state,
-            a.out.as_deref().unwrap_or(Path::new("results/explain.csv")),
-            &backend,
-        );
+        let out = a.out.as_deref().unwrap_or(Path::new("results/explain.csv"));
+        return explain(&builder, state, out, backend);
     }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("results/rulebase.csv"));
     let header = rulebase::header(&scn, &spec, &rulebase_command(a, &out));
@@ -377,7 +410,7 @@ fn rulebase_cmd(a: &RulebaseArgs) -> Result<()> {
     );
     let t = std::time::Instant::now();
     let rules =
-        rulebase::build(&builder, &header, &checkpoint, a.resume, a.chunk, &backend, |n| bar.inc(n as u64))?;
+        rulebase::build(&builder, &header, &checkpoint, a.resume, a.chunk, backend, |n| bar.inc(n as u64))?;
     bar.finish_and_clear();
     report::write_atomic(&out, &rules.to_csv(&header)?)?;
     let _ = std::fs::remove_file(&checkpoint);
@@ -474,14 +507,30 @@ fn bench_cmd(a: &BenchArgs) -> Result<()> {
         a.horizon,
         batch.isec() as f64
     );
-    let bar = ProgressBar::new(a.runs as u64).with_style(
-        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs").expect("valid template"),
-    );
-    let backend = CpuBackend;
-    bar.set_prefix(backend.name());
-    let m = bench::measure(&backend, &batch, a.runs, || bar.inc(1))?;
-    bar.finish_and_clear();
-    print_measurement(&m);
+    let backends: Vec<Box<dyn Backend>> = match a.backend {
+        BackendChoice::Auto => {
+            let mut v: Vec<Box<dyn Backend>> = vec![Box::new(CpuBackend)];
+            match GpuBackend::new(Adapters::Hardware) {
+                Ok(gpu) => v.push(Box::new(gpu)),
+                Err(e) => eprintln!("sifrc: GPU not measured: {e}"),
+            }
+            v
+        }
+        choice => vec![open_backend(choice)?.0],
+    };
+    let mut measured = Vec::new();
+    for backend in &backends {
+        let bar = ProgressBar::new(a.runs as u64).with_prefix(backend.name()).with_style(
+            ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs").expect("valid template"),
+        );
+        let m = bench::measure(backend.as_ref(), &batch, a.runs, || bar.inc(1))?;
+        bar.finish_and_clear();
+        print_measurement(&m);
+        measured.push(m);
+    }
+    if let [cpu, gpu] = &measured[..] {
+        println!("gpu / cpu: {:.1}x", gpu.isec_per_s() / cpu.isec_per_s());
+    }
     Ok(())
 }
 

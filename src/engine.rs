@@ -69,3 +69,31 @@ impl Backend for CpuBackend {
             .collect())
     }
 }
+
+/// `--backend` on every command that simulates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendChoice {
+    /// A real GPU when one exists, else the CPU (software Vulkan is never picked: rayon is faster)
+    Auto,
+    /// rayon on the CPU cores
+    Cpu,
+    /// wgpu on any adapter, software Vulkan included; an error if there is none
+    Gpu,
+}
+
+/// Open the backend asked for. With `auto`, a GPU that cannot be had is not an error: the
+/// reason is returned beside the CPU backend so the caller can say why.
+pub fn open_backend(choice: BackendChoice) -> Result<(Box<dyn Backend>, Option<String>)> {
+    use crate::gpu::{Adapters, GpuBackend};
+    match choice {
+        BackendChoice::Cpu => Ok((Box::new(CpuBackend), None)),
+        BackendChoice::Gpu => match GpuBackend::new(Adapters::Any) {
+            Ok(gpu) => Ok((Box::new(gpu), None)),
+            Err(e) => Err(crate::error::Error::Backend(e)),
+        },
+        BackendChoice::Auto => match GpuBackend::new(Adapters::Hardware) {
+            Ok(gpu) => Ok((Box::new(gpu), None)),
+            Err(e) => Ok((Box::new(CpuBackend), Some(format!("no GPU backend ({e}); using the CPU")))),
+        },
+    }
+}

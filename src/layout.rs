@@ -145,6 +145,17 @@ impl JobResult {
     }
 }
 
+/// GPU only: jobs `first .. first + count` of a dispatch share arrival table `table`, and
+/// `horizon` is the longest of their horizons (the first job's). One workgroup runs one group.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct Group {
+    pub first: u32,
+    pub count: u32,
+    pub table: u32,
+    pub horizon: u32,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

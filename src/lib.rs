@@ -10,6 +10,7 @@ pub mod day;
 pub mod engine;
 pub mod error;
 pub mod fuzzy;
+pub mod gpu;
 pub mod layout;
 pub mod plant;
 pub mod plots;

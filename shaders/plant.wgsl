@@ -1,0 +1,369 @@
+// The intersection plant on the GPU: one invocation per job. This is the WGSL twin of
+// src/plant.rs: the same functions, in the same order, with the same names. The buffer
+// structs mirror src/layout.rs field for field (all u32, so storage layout = repr(C)).
+//
+// WGSL differs from Rust where it matters here:
+// - no 64-bit integers: every sum is u32; the delay running sum wraps modulo 2^32 exactly as
+//   the Rust side's wrapping_add/wrapping_sub do, and its final value fits;
+// - u32 arithmetic wraps silently (Rust's release builds wrap too, debug builds would panic):
+//   the plant never relies on wrapping except in the delay sum above, and ages are capped;
+// - division by zero yields the dividend instead of panicking: the only division,
+//   detector_distance / vehicle_spacing, has spacing >= 1 by scenario validation;
+// - shifts take the shift count modulo 32; ours are below 4;
+// - there is no saturating_sub: select() spells it out.
+//
+// Candidates of one decision share one arrival table. A workgroup takes jobs of one table
+// (the host groups them), so the admission events, identical for all of them, are streamed
+// once into workgroup memory and read from there by every invocation.
+
+const APPROACHES: u32 = 4u;
+const LANES_PER_APPROACH: u32 = 3u;
+const LANES: u32 = 12u;
+const LANE_L: u32 = 0u;
+const LANE_M: u32 = 1u;
+const LANE_R: u32 = 2u;
+const LEFT: u32 = 1u;
+const AGE_CAP: u32 = 1048576u; // 1 << 20, as layout::AGE_CAP
+const NEVER: u32 = 0xffffffffu;
+
+const WORKGROUP: u32 = 32u;
+const CACHE: u32 = 2048u;
+// Refill the event cache when fewer than this many cached events are left.
+const MARGIN: u32 = 256u;
+
+struct PlantParams {
+    yellow: u32,
+    saturation_headway: u32,
+    left_gap: u32,
+    sneakers: u32,
+    vehicle_spacing: u32,
+    detector_distance: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+struct ArrivalTable {
+    offset: array<u32, 12>,
+    len: array<u32, 12>,
+    events: u32,
+    events_len: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+struct PlantState {
+    cycle_pos: u32,
+    cycle: u32,
+    green_a: u32,
+    _pad: u32,
+    queue: array<u32, 12>,
+    wait: array<u32, 12>,
+    cross_age: array<u32, 4>,
+    sneaked: array<u32, 4>,
+}
+
+struct Job {
+    table: u32,
+    horizon: u32,
+    next_cycle: u32,
+    next_green_a: u32,
+    state: PlantState,
+}
+
+struct JobResult {
+    delay: array<u32, 12>,
+    max_queue: array<u32, 4>,
+    arrived: array<u32, 4>,
+    departed: array<u32, 4>,
+    critical: array<u32, 4>,
+    max_sqs: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    end: PlantState,
+}
+
+// Jobs jobs[first .. first + count] share table `table`; the first has the longest horizon.
+struct Group {
+    first: u32,
+    count: u32,
+    table: u32,
+    horizon: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: PlantParams;
+@group(0) @binding(1) var<storage, read> tables: array<ArrivalTable>;
+@group(0) @binding(2) var<storage, read> entries: array<u32>;
+@group(0) @binding(3) var<storage, read> jobs: array<Job>;
+@group(0) @binding(4) var<storage, read> groups: array<Group>;
+@group(0) @binding(5) var<storage, read_write> results: array<JobResult>;
+
+var<workgroup> cache: array<u32, 2048>;
+var<workgroup> wg_cursor: u32;
+
+// The Walk of src/plant.rs, one per invocation.
+var<private> table: ArrivalTable;
+var<private> s: PlantState;
+var<private> head: array<u32, 12>;
+var<private> event: u32;
+var<private> next: u32;
+var<private> free_at: array<u32, 12>;
+var<private> crossed_at: array<u32, 4>;
+var<private> sqs: u32;
+var<private> critical_lanes: array<u32, 4>;
+var<private> critical_queue: u32;
+var<private> r: JobResult;
+// First event index held in `cache` (the same in every invocation of the workgroup).
+var<private> cache_base: u32;
+
+fn lane_index(approach: u32, lane: u32) -> u32 {
+    return approach * LANES_PER_APPROACH + lane;
+}
+
+fn arrival_time(entry: u32) -> u32 {
+    return entry >> 2u;
+}
+
+fn arrival_movement(entry: u32) -> u32 {
+    return entry & 3u;
+}
+
+fn event_time(e: u32) -> u32 {
+    return e >> 4u;
+}
+
+fn event_lane(e: u32) -> u32 {
+    return e & 0xfu;
+}
+
+struct Stage {
+    phase: u32,
+    green: bool,
+}
+
+fn signal_stage(yellow: u32) -> Stage {
+    let p = s.cycle_pos;
+    if p < s.green_a {
+        return Stage(0u, true);
+    } else if p < s.green_a + yellow {
+        return Stage(0u, false);
+    } else if p + yellow < s.cycle {
+        return Stage(1u, true);
+    }
+    return Stage(1u, false);
+}
+
+fn entry(lane: u32, index: u32) -> u32 {
+    return entries[table.offset[lane] + index];
+}
+
+fn head_movement(lane: u32) -> u32 {
+    return arrival_movement(entry(lane, head[lane]));
+}
+
+// Event `index` of the table, from the workgroup cache when it holds it.
+fn event_entry(index: u32) -> u32 {
+    let k = index - cache_base;
+    if index >= cache_base && k < CACHE {
+        return cache[k];
+    }
+    return entries[table.events + index];
+}
+
+fn event_at(index: u32) -> u32 {
+    if index < table.events_len {
+        return event_time(event_entry(index));
+    }
+    return NEVER;
+}
+
+fn queue_changed(l: u32, grew: bool) {
+    let q = s.queue[l];
+    let i = l / LANES_PER_APPROACH;
+    if grew && q == critical_queue + 1u {
+        critical_lanes[i] += 1u;
+    } else if !grew && q == critical_queue {
+        critical_lanes[i] -= 1u;
+    }
+}
+
+fn admit_arrivals(t: u32, horizon: u32) -> u32 {
+    var arrived = 0u;
+    while next <= t {
+        let l = event_lane(event_entry(event));
+        r.delay[l] = r.delay[l] + (horizon - t); // wraps like Rust's wrapping_add
+        s.queue[l] += 1u;
+        sqs += 1u;
+        queue_changed(l, true);
+        arrived |= 1u << (l / LANES_PER_APPROACH);
+        event += 1u;
+        next = event_at(event);
+    }
+    return arrived;
+}
+
+fn left_clear(i: u32, t: u32) -> bool {
+    let o = i ^ 2u;
+    let opp_l = lane_index(o, LANE_L);
+    let waiting = s.queue[lane_index(o, LANE_M)] > 0u
+        || s.queue[lane_index(o, LANE_R)] > 0u
+        || (s.queue[opp_l] > 0u && head_movement(opp_l) != LEFT);
+    return !waiting && t + AGE_CAP - crossed_at[o] > params.left_gap;
+}
+
+fn depart(i: u32, l: u32, t: u32, horizon: u32) {
+    let movement = head_movement(l);
+    r.delay[l] = r.delay[l] - (horizon - t); // wraps like Rust's wrapping_sub
+    head[l] += 1u;
+    s.queue[l] -= 1u;
+    sqs -= 1u;
+    queue_changed(l, false);
+    free_at[l] = t + params.saturation_headway;
+    if movement != LEFT {
+        crossed_at[i] = t + AGE_CAP;
+    }
+}
+
+fn left_blocked(i: u32, t: u32) -> bool {
+    let l = lane_index(i, LANE_L);
+    return s.queue[l] > 0u && t >= free_at[l] && head_movement(l) == LEFT && !left_clear(i, t);
+}
+
+fn discharge(stage: Stage, t: u32, horizon: u32) {
+    var served = array<u32, 2>(stage.phase, stage.phase + 2u);
+    if stage.green {
+        // Judged on the queues before anyone moves, so lane order does not matter.
+        var blocked = array<bool, 2>(left_blocked(served[0], t), left_blocked(served[1], t));
+        for (var k = 0u; k < 2u; k++) {
+            let i = served[k];
+            s.sneaked[i] = 0u;
+            for (var lane = 0u; lane < LANES_PER_APPROACH; lane++) {
+                let l = lane_index(i, lane);
+                if s.queue[l] > 0u && t >= free_at[l] && !(lane == LANE_L && blocked[k]) {
+                    depart(i, l, t, horizon);
+                }
+            }
+        }
+    } else {
+        for (var k = 0u; k < 2u; k++) {
+            let i = served[k];
+            let l = lane_index(i, LANE_L);
+            if s.queue[l] > 0u && head_movement(l) == LEFT && s.sneaked[i] < params.sneakers {
+                s.sneaked[i] += 1u;
+                depart(i, l, t, horizon);
+            }
+        }
+    }
+}
+
+fn measure(arrived: u32) {
+    if arrived != 0u {
+        for (var i = 0u; i < APPROACHES; i++) {
+            if (arrived & (1u << i)) != 0u {
+                let b = i * LANES_PER_APPROACH;
+                let q = s.queue[b] + s.queue[b + 1u] + s.queue[b + 2u];
+                r.max_queue[i] = max(r.max_queue[i], q);
+            }
+        }
+        r.max_sqs = max(r.max_sqs, sqs);
+    }
+    for (var i = 0u; i < APPROACHES; i++) {
+        r.critical[i] += select(0u, 1u, critical_lanes[i] > 0u);
+    }
+}
+
+fn advance_signal(job: Job) {
+    s.cycle_pos += 1u;
+    if s.cycle_pos >= s.cycle {
+        s.cycle_pos = 0u;
+        s.cycle = job.next_cycle;
+        s.green_a = job.next_green_a;
+    }
+}
+
+fn begin() {
+    next = event_at(0u);
+    for (var l = 0u; l < LANES; l++) {
+        free_at[l] = s.wait[l];
+        s.queue[l] = 0u;
+    }
+    for (var i = 0u; i < APPROACHES; i++) {
+        crossed_at[i] = AGE_CAP - min(s.cross_age[i], AGE_CAP);
+    }
+}
+
+fn finish(start: PlantState, horizon: u32) {
+    for (var i = 0u; i < APPROACHES; i++) {
+        for (var lane = 0u; lane < LANES_PER_APPROACH; lane++) {
+            let l = lane_index(i, lane);
+            r.departed[i] += head[l];
+            r.arrived[i] += head[l] + s.queue[l] - start.queue[l];
+            s.wait[l] = select(0u, free_at[l] - horizon, free_at[l] > horizon);
+        }
+        s.cross_age[i] = min(horizon + AGE_CAP - crossed_at[i], AGE_CAP);
+    }
+}
+
+// Load events [first, first + CACHE) of the table into the cache; every invocation helps.
+fn fill_cache(first: u32, lid: u32) {
+    for (var k = lid; k < CACHE; k += WORKGROUP) {
+        let index = first + k;
+        if index < table.events_len {
+            cache[k] = entries[table.events + index];
+        }
+    }
+}
+
+@compute @workgroup_size(32)
+fn run_jobs(
+    @builtin(workgroup_id) wid: vec3<u32>,
+    @builtin(num_workgroups) nwg: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+) {
+    let group_index = wid.x + wid.y * nwg.x;
+    if group_index >= arrayLength(&groups) {
+        return; // the grid was rounded up
+    }
+    let g = groups[group_index];
+    // Invocations past the group's jobs walk its first job too (their result is not written),
+    // so that every invocation reaches every barrier.
+    let live = lid < g.count;
+    let job_index = g.first + select(0u, lid, live);
+    let job = jobs[job_index];
+    table = tables[g.table];
+    s = job.state;
+    critical_queue = params.detector_distance / params.vehicle_spacing;
+    // `base` decides refills in uniform control flow; `cache_base` is its copy that the
+    // plant functions read.
+    var base = 0u;
+    cache_base = base;
+    fill_cache(base, lid);
+    workgroupBarrier();
+    begin();
+    for (var t = 0u; t < g.horizon; t++) {
+        // The first invocation has the longest horizon; its event cursor is everybody's.
+        if lid == 0u {
+            wg_cursor = event;
+        }
+        let cursor = workgroupUniformLoad(&wg_cursor);
+        if cursor + MARGIN > base + CACHE {
+            workgroupBarrier();
+            base = cursor;
+            cache_base = base;
+            fill_cache(base, lid);
+            workgroupBarrier();
+        }
+        if t < job.horizon {
+            let stage = signal_stage(params.yellow);
+            let arrived = admit_arrivals(t, job.horizon) | select(0u, 0xfu, t == 0u);
+            discharge(stage, t, job.horizon);
+            measure(arrived);
+            advance_signal(job);
+        }
+    }
+    finish(job.state, job.horizon);
+    r.end = s;
+    if live {
+        results[job_index] = r;
+    }
+}

@@ -1,0 +1,93 @@
+//! The GPU backend against the CPU backend, bit for bit. Without an adapter these tests skip
+//! with the reason, unless SIFRC_REQUIRE_GPU=1 (as in CI, on software Vulkan) makes that a
+//! failure.
+
+mod common;
+
+use std::process::Command;
+
+use common::random_batch;
+use sifrc::engine::{Backend, CpuBackend};
+use sifrc::gpu::{partition, Adapters, GpuBackend};
+
+fn gpu() -> Option<GpuBackend> {
+    match GpuBackend::new(Adapters::Any) {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var("SIFRC_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("SIFRC_REQUIRE_GPU=1 but no GPU backend: {e}")
+        }
+        Err(e) => {
+            eprintln!("skipping GPU test: {e}");
+            None
+        }
+    }
+}
+
+#[test]
+fn random_batches_are_bit_identical_on_cpu_and_gpu() {
+    let Some(gpu) = gpu() else { return };
+    eprintln!("GPU backend: {}", gpu.name());
+    for seed in 0..12 {
+        // Random scenarios, states, plans and horizons; about a third oversaturated, some with
+        // lane L full of left-turners; table sizes not multiples of the workgroup.
+        let case = random_batch(1000 + seed, 1 + seed as usize % 5, 1 + (seed as usize * 7) % 45, 1200);
+        let cpu = CpuBackend.run(&case.batch).unwrap();
+        let on_gpu = gpu.run(&case.batch).unwrap();
+        assert_eq!(cpu.len(), on_gpu.len());
+        for (k, (c, g)) in cpu.iter().zip(&on_gpu).enumerate() {
+            assert_eq!(c, g, "seed {seed}, job {k}");
+        }
+    }
+}
+
+#[test]
+fn a_batch_split_into_many_parts_gives_the_same_results() {
+    let Some(gpu) = gpu() else { return };
+    let case = random_batch(77, 9, 40, 600);
+    // Parts of at most ~20 KB force one or two tables per part.
+    let parts = partition(&case.batch, 20_000);
+    assert!(parts.len() > 3, "{} parts", parts.len());
+    let mut seen: Vec<usize> = parts.iter().flat_map(|p| p.ids.iter().copied()).collect();
+    seen.sort();
+    assert_eq!(seen, (0..case.batch.jobs.len()).collect::<Vec<_>>(), "every job exactly once");
+    let small = gpu.with_part_bytes(20_000);
+    assert_eq!(small.run(&case.batch).unwrap(), CpuBackend.run(&case.batch).unwrap());
+}
+
+fn sifrc(args: &[&str], dir: &std::path::Path) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sifrc")).args(args).current_dir(dir).output().unwrap();
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn reduced_rule_base_and_compare_match_byte_for_byte() {
+    if gpu().is_none() {
+        return;
+    }
+    let dirs = [tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap()];
+    for (dir, backend) in dirs.iter().zip(["cpu", "gpu"]) {
+        sifrc(
+            &["rulebase", "--reps", "1", "--chunk", "625", "--backend", backend, "--out", "rb.csv"],
+            dir.path(),
+        );
+        let methods = "fixed,realtime,fuzzy-real";
+        sifrc(
+            &["compare", "--methods", methods, "--internal-reps", "2", "--backend", backend, "-o", "c"],
+            dir.path(),
+        );
+    }
+    let read = |k: usize, f: &str| std::fs::read(dirs[k].path().join(f)).unwrap();
+    assert_eq!(read(0, "rb.csv"), read(1, "rb.csv"), "rule base");
+    for f in ["c/delay_by_period.svg", "c/sqs_by_period.svg", "c/queue_fixed_first_300s.svg"] {
+        assert_eq!(read(0, f), read(1, f), "{f}");
+    }
+    // compare.json: everything but the (timed) compute seconds must agree.
+    let json = |k: usize| {
+        let mut v: serde_json::Value = serde_json::from_slice(&read(k, "c/compare.json")).unwrap();
+        for m in v["methods"].as_array_mut().unwrap() {
+            m.as_object_mut().unwrap().remove("compute_s");
+        }
+        v
+    };
+    assert_eq!(json(0), json(1));
+}
