@@ -18,6 +18,7 @@ use crate::report::{self, approach_queue};
 use crate::rulebase::{self, BuildSpec, Builder};
 use crate::scenario::Scenario;
 use crate::signal::SignalPlan;
+use crate::sweep::{self, SweepSpec};
 use std::sync::Arc;
 
 /// The shipped rule base of the built-in scenario (see docs/rulebase.md for how it is made).
@@ -46,6 +47,8 @@ pub enum Command {
     Compare(CompareArgs),
     /// Build the 625-state fuzzy rule base by batched simulation, or explain one state.
     Rulebase(RulebaseArgs),
+    /// Monte-Carlo sweep: many simulated days per method (and per demand level), with 95% CIs.
+    Sweep(SweepArgs),
     /// Simulate one day under one fixed plan; print a per-period table and a day summary.
     Simulate(SimulateArgs),
     /// Measure plant throughput (isec/s) on decision-shaped batches.
@@ -178,6 +181,45 @@ pub struct RulebaseArgs {
 }
 
 #[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// Scenario TOML file [default: the built-in configs/abshar.toml]
+    #[arg(long, short = 'c', value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Independent simulated days per method (day 0 has the seed itself, as `compare`)
+    #[arg(long, default_value_t = 100)]
+    pub days: usize,
+    /// Seed from which the days' seeds are derived
+    #[arg(long, short = 's', default_value_t = 1)]
+    pub seed: u64,
+    /// Methods to run, comma-separated
+    #[arg(
+        long,
+        short = 'm',
+        value_enum,
+        value_delimiter = ',',
+        default_value = "fixed,pretimed,segmented,fuzzy,realtime,fuzzy-real"
+    )]
+    pub methods: Vec<Method>,
+    /// Demand levels A:B:STEP, multiplying every expected count (e.g. 0.8:1.3:0.1) [default: 1]
+    #[arg(long, value_name = "A:B:STEP", default_value = "1")]
+    pub demand_scale: String,
+    /// Days per lockstep block: one evaluation batch per period covers a block's days and all
+    /// methods; the checkpoint is written after each block
+    #[arg(long, default_value_t = 25, value_name = "N")]
+    pub block: usize,
+    /// Continue an interrupted sweep from its checkpoint (OUT/sweep.partial.jsonl)
+    #[arg(long)]
+    pub resume: bool,
+    #[command(flatten)]
+    pub control: ControlArgs,
+    #[command(flatten)]
+    pub backend: BackendArg,
+    /// Folder for sweep_days.csv, sweep_summary.csv, sweep.json and delay_vs_demand.svg
+    #[arg(long, short = 'o', default_value = "results/sweep", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Scenario whose busiest period feeds the arrival tables [default: built in]
     #[arg(long, short = 'c', value_name = "FILE")]
@@ -201,6 +243,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command.unwrap_or_else(|| Command::Compare(CompareArgs::default())) {
         Command::Compare(a) => compare_cmd(&a),
         Command::Rulebase(a) => rulebase_cmd(&a),
+        Command::Sweep(a) => sweep_cmd(&a),
         Command::Simulate(a) => simulate(&a),
         Command::Bench(a) => bench_cmd(&a),
     }
@@ -483,6 +526,76 @@ fn explain(builder: &Builder, state: &str, out: &Path, backend: &dyn Backend) ->
     }
     report::write_atomic(out, &w.into_inner().map_err(|e| Error::Backend(e.to_string()))?)?;
     println!("wrote {}", out.display());
+    Ok(())
+}
+
+fn sweep_cmd(a: &SweepArgs) -> Result<()> {
+    let scn = Scenario::load_or_default(a.config.as_deref())?;
+    if a.days == 0 {
+        return Err(Error::Usage("--days must be at least 1".into()));
+    }
+    let mut methods = a.methods.clone();
+    methods.dedup();
+    let controllers = build_controllers(&scn, &methods, &a.control)?;
+    let names: Vec<String> = controllers.iter().map(|c| c.label.clone()).collect();
+    let spec = SweepSpec {
+        scn: &scn,
+        seed: a.seed,
+        days: a.days,
+        scales: sweep::parse_scales(&a.demand_scale)?,
+        block: a.block,
+    };
+    let c = &a.control;
+    let settings = format!(
+        "prediction {:?}, internal reps {}, window {}, webster cycle {}, rules {}",
+        c.prediction,
+        c.internal_reps,
+        c.window,
+        c.webster_cycle,
+        c.rules.as_ref().map_or(DEFAULT_RULES_NAME.to_string(), |r| r.display().to_string())
+    );
+    let fingerprint = spec.fingerprint(&controllers, &settings);
+    let backend = a.backend.open()?;
+    let checkpoint = a.out.join("sweep.partial.jsonl");
+    let total = (spec.scales.len() * a.days.div_ceil(a.block.max(1)) * scn.periods) as u64;
+    let bar = ProgressBar::new(total).with_style(
+        ProgressStyle::with_template("sweep [{bar:30}] {pos}/{len} block-periods {elapsed}<{eta}")
+            .expect("valid template"),
+    );
+    let t = std::time::Instant::now();
+    let days =
+        sweep::run(&spec, &controllers, &fingerprint, &checkpoint, a.resume, backend.as_ref(), || {
+            bar.inc(1)
+        })?;
+    bar.finish_and_clear();
+    let stats = sweep::statistics(&days, &spec.scales, &names);
+    println!("{fingerprint}");
+    println!(
+        "{} days x {} methods x {} demand levels on {} in {:.1} s (95% CIs: Student t; differences: paired t)",
+        a.days,
+        names.len(),
+        spec.scales.len(),
+        backend.name(),
+        t.elapsed().as_secs_f64()
+    );
+    sweep::print_table(&stats);
+    let json = serde_json::json!({ "sweep": fingerprint, "statistics": stats, "days": days });
+    let mut json_bytes = serde_json::to_vec_pretty(&json).map_err(|e| Error::Backend(e.to_string()))?;
+    json_bytes.push(b'\n');
+    write_outputs(
+        &a.out,
+        &[
+            ("sweep_days.csv", sweep::days_csv(&days)?),
+            ("sweep_summary.csv", sweep::summary_csv(&stats)?),
+            ("sweep.json", json_bytes),
+            ("delay_vs_demand.svg", sweep::demand_chart(&stats, &names)?.into_bytes()),
+        ],
+    )?;
+    let _ = std::fs::remove_file(&checkpoint);
+    println!(
+        "wrote sweep_days.csv, sweep_summary.csv, sweep.json, delay_vs_demand.svg under {}",
+        a.out.display()
+    );
     Ok(())
 }
 

@@ -19,3 +19,4 @@ pub mod rulebase;
 pub mod scenario;
 pub mod signal;
 pub mod stats;
+pub mod sweep;

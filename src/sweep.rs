@@ -1,0 +1,370 @@
+//! Monte-Carlo sweeps: many independent days for every method on common random numbers, in
+//! lockstep (one evaluation batch per period for a whole block of days and all methods), with
+//! means, 95% confidence intervals and paired differences against fuzzy-real.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use crate::arrivals::generate_day;
+use crate::controllers::Controller;
+use crate::day::{run_lockstep, Day};
+use crate::engine::Backend;
+use crate::error::{Error, Result};
+use crate::plots::{line_chart, Chart, Series};
+use crate::report::{summarize, write_atomic};
+use crate::scenario::Scenario;
+use crate::stats::mean_ci95;
+
+/// Seed of day `d` of a sweep with seed `seed`: day 0 is the seed itself (so it reproduces
+/// `sifrc compare --seed S`), later days are mixed so that sweeps with nearby seeds do not
+/// share days.
+pub fn day_seed(seed: u64, d: usize) -> u64 {
+    if d == 0 {
+        return seed;
+    }
+    let mut z = seed ^ (d as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The scenario with every expected arrival count multiplied by `scale` (plant and history
+/// alike: each scale is another demand level of the same intersection).
+pub fn scaled(scn: &Scenario, scale: f64) -> Scenario {
+    let mut s = scn.clone();
+    for a in &mut s.approaches {
+        for n in &mut a.arrivals {
+            *n *= scale;
+        }
+    }
+    s
+}
+
+/// One method on one day at one demand scale.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DayStats {
+    pub scale: f64,
+    pub day: usize,
+    pub seed: u64,
+    pub method: String,
+    pub total_delay_veh_h: f64,
+    pub avg_delay_s_per_veh: f64,
+    pub max_sqs: u32,
+    pub mean_sqs: f64,
+    pub evaluations: usize,
+    pub evaluation_jobs: u64,
+    /// Controller compute time; the only field that differs between two runs of a sweep.
+    pub compute_s: f64,
+}
+
+/// Mean and 95% CI half-width.
+#[derive(Clone, Debug, Serialize)]
+pub struct Estimate {
+    pub mean: f64,
+    pub ci95: f64,
+}
+
+impl Estimate {
+    fn of(xs: &[f64]) -> Estimate {
+        let (mean, ci95) = mean_ci95(xs);
+        Estimate { mean, ci95 }
+    }
+}
+
+/// A method at one demand scale, over the sweep's days.
+#[derive(Clone, Debug, Serialize)]
+pub struct MethodStats {
+    pub scale: f64,
+    pub method: String,
+    pub days: usize,
+    pub total_delay_veh_h: Estimate,
+    pub avg_delay_s_per_veh: Estimate,
+    pub max_sqs: Estimate,
+    pub mean_sqs: Estimate,
+    /// Paired differences (this method - fuzzy-real, day by day), paired-t 95% CI; absent for
+    /// fuzzy-real itself or when it did not run.
+    pub delay_minus_fuzzy_real_veh_h: Option<Estimate>,
+    pub max_sqs_minus_fuzzy_real: Option<Estimate>,
+    pub evaluations: usize,
+    pub compute_s: f64,
+}
+
+pub struct SweepSpec<'a> {
+    pub scn: &'a Scenario,
+    pub seed: u64,
+    pub days: usize,
+    pub scales: Vec<f64>,
+    /// Days per lockstep block (and per checkpoint).
+    pub block: usize,
+}
+
+impl SweepSpec<'_> {
+    /// A line that identifies the sweep, so a checkpoint from another one is not resumed.
+    pub fn fingerprint(&self, methods: &[Controller], settings: &str) -> String {
+        let names: Vec<&str> = methods.iter().map(|c| c.label.as_str()).collect();
+        format!(
+            "sifrc sweep: scenario {} ({}), seed {}, days {}, scales {:?}, block {}, methods {}, {}",
+            self.scn.name,
+            self.scn.origin,
+            self.seed,
+            self.days,
+            self.scales,
+            self.block,
+            names.join(","),
+            settings
+        )
+    }
+
+    /// Blocks of work, in order: (scale index, first day, end day).
+    pub fn blocks(&self) -> Vec<(usize, usize, usize)> {
+        let block = self.block.max(1);
+        (0..self.scales.len())
+            .flat_map(|s| (0..self.days).step_by(block).map(move |d| (s, d, (d + block).min(self.days))))
+            .collect()
+    }
+}
+
+/// Run the sweep, block by block, appending each finished block's days to the checkpoint
+/// (a JSON-lines file whose first line is the fingerprint). With `resume`, blocks already in a
+/// matching checkpoint are skipped. `on_period` is called after every simulated period.
+pub fn run(
+    spec: &SweepSpec,
+    controllers: &[Controller],
+    fingerprint: &str,
+    checkpoint: &Path,
+    resume: bool,
+    backend: &dyn Backend,
+    mut on_period: impl FnMut(),
+) -> Result<Vec<DayStats>> {
+    let mut done =
+        if resume && checkpoint.exists() { read_checkpoint(checkpoint, fingerprint)? } else { Vec::new() };
+    let per_block = |b: &(usize, usize, usize)| (b.2 - b.1) * controllers.len();
+    let mut skip = done.len();
+    for block in spec.blocks() {
+        if skip >= per_block(&block) {
+            skip -= per_block(&block);
+            for _ in 0..spec.scn.periods {
+                on_period();
+            }
+            continue;
+        }
+        let (s, first, end) = block;
+        let scale = spec.scales[s];
+        let scn = scaled(spec.scn, scale);
+        let seeds: Vec<u64> = (first..end).map(|d| day_seed(spec.seed, d)).collect();
+        let arrivals: Vec<_> = seeds.iter().map(|&seed| generate_day(&scn, seed)).collect();
+        let days: Vec<Day> =
+            seeds.iter().zip(&arrivals).map(|(&seed, a)| Day { seed, arrivals: a }).collect();
+        let runs = run_lockstep(&scn, &days, controllers, backend, |_| on_period())?;
+        for (k, day_runs) in runs.iter().enumerate() {
+            for run in day_runs {
+                let summary = summarize(&scn, &run.periods);
+                done.push(DayStats {
+                    scale,
+                    day: first + k,
+                    seed: seeds[k],
+                    method: run.label.clone(),
+                    total_delay_veh_h: summary.total_delay_veh_h,
+                    avg_delay_s_per_veh: summary.avg_delay_s_per_veh,
+                    max_sqs: summary.max_sqs,
+                    mean_sqs: summary.mean_sqs,
+                    evaluations: run.evaluations(),
+                    evaluation_jobs: run.jobs,
+                    compute_s: run.compute_s,
+                });
+            }
+        }
+        write_checkpoint(checkpoint, fingerprint, &done)?;
+    }
+    Ok(done)
+}
+
+fn write_checkpoint(path: &Path, fingerprint: &str, days: &[DayStats]) -> Result<()> {
+    let mut text = serde_json::to_string(fingerprint).map_err(|e| Error::io(path, e))?;
+    text.push('\n');
+    for d in days {
+        text += &serde_json::to_string(d).map_err(|e| Error::io(path, e))?;
+        text.push('\n');
+    }
+    write_atomic(path, text.as_bytes())
+}
+
+fn read_checkpoint(path: &Path, fingerprint: &str) -> Result<Vec<DayStats>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut lines = text.lines().enumerate();
+    let theirs: Option<String> = lines.next().and_then(|(_, l)| serde_json::from_str(l).ok());
+    if theirs.as_deref() != Some(fingerprint) {
+        return Err(Error::Usage(format!(
+            "{}: checkpoint belongs to another sweep; delete it or run without --resume",
+            path.display()
+        )));
+    }
+    lines
+        .map(|(k, l)| {
+            serde_json::from_str(l).map_err(|e| Error::Parse {
+                file: path.display().to_string(),
+                line: k + 1,
+                msg: e.to_string(),
+            })
+        })
+        .collect()
+}
+
+/// Per scale and method: estimates over the days, and paired differences against fuzzy-real.
+pub fn statistics(days: &[DayStats], scales: &[f64], methods: &[String]) -> Vec<MethodStats> {
+    let mut out = Vec::new();
+    for &scale in scales {
+        let of = |m: &str| -> Vec<&DayStats> {
+            let mut v: Vec<&DayStats> = days.iter().filter(|d| d.scale == scale && d.method == m).collect();
+            v.sort_by_key(|d| d.day);
+            v
+        };
+        let fr = of("fuzzy-real");
+        for m in methods {
+            let mine = of(m);
+            let col = |f: fn(&DayStats) -> f64| mine.iter().map(|d| f(d)).collect::<Vec<f64>>();
+            let paired = |f: fn(&DayStats) -> f64| {
+                (m != "fuzzy-real" && fr.len() == mine.len() && !fr.is_empty()).then(|| {
+                    Estimate::of(&mine.iter().zip(&fr).map(|(a, b)| f(a) - f(b)).collect::<Vec<f64>>())
+                })
+            };
+            out.push(MethodStats {
+                scale,
+                method: m.clone(),
+                days: mine.len(),
+                total_delay_veh_h: Estimate::of(&col(|d| d.total_delay_veh_h)),
+                avg_delay_s_per_veh: Estimate::of(&col(|d| d.avg_delay_s_per_veh)),
+                max_sqs: Estimate::of(&col(|d| d.max_sqs as f64)),
+                mean_sqs: Estimate::of(&col(|d| d.mean_sqs)),
+                delay_minus_fuzzy_real_veh_h: paired(|d| d.total_delay_veh_h),
+                max_sqs_minus_fuzzy_real: paired(|d| d.max_sqs as f64),
+                evaluations: mine.iter().map(|d| d.evaluations).sum(),
+                compute_s: mine.iter().map(|d| d.compute_s).sum(),
+            });
+        }
+    }
+    out
+}
+
+pub fn print_table(stats: &[MethodStats]) {
+    println!(
+        "{:>6} {:<11} {:>22} {:>16} {:>16} {:>24} {:>10}",
+        "scale",
+        "method",
+        "delay veh·h (95% CI)",
+        "s/veh",
+        "max SQS",
+        "delay - fuzzy-real veh·h",
+        "compute s"
+    );
+    for m in stats {
+        let pm = |e: &Estimate, p: usize| format!("{:.p$} ± {:.p$}", e.mean, e.ci95);
+        println!(
+            "{:>6.2} {:<11} {:>22} {:>16} {:>16} {:>24} {:>10.2}",
+            m.scale,
+            m.method,
+            pm(&m.total_delay_veh_h, 1),
+            pm(&m.avg_delay_s_per_veh, 1),
+            pm(&m.max_sqs, 0),
+            m.delay_minus_fuzzy_real_veh_h.as_ref().map_or("-".into(), |e| pm(e, 1)),
+            m.compute_s
+        );
+    }
+}
+
+pub fn days_csv(days: &[DayStats]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for d in days {
+        w.serialize(d).map_err(|e| Error::Backend(format!("csv: {e}")))?;
+    }
+    w.into_inner().map_err(|e| Error::Backend(e.to_string()))
+}
+
+pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let fail = |e: csv::Error| Error::Backend(format!("csv: {e}"));
+    w.write_record([
+        "scale",
+        "method",
+        "days",
+        "total_delay_veh_h",
+        "total_delay_ci95",
+        "avg_delay_s_per_veh",
+        "avg_delay_ci95",
+        "max_sqs",
+        "max_sqs_ci95",
+        "mean_sqs",
+        "mean_sqs_ci95",
+        "delay_minus_fuzzy_real_veh_h",
+        "delay_minus_fuzzy_real_ci95",
+        "max_sqs_minus_fuzzy_real",
+        "max_sqs_minus_fuzzy_real_ci95",
+        "evaluations",
+        "compute_s",
+    ])
+    .map_err(fail)?;
+    let e = |x: &Estimate| [format!("{:.4}", x.mean), format!("{:.4}", x.ci95)];
+    let opt = |x: &Option<Estimate>| x.as_ref().map_or([String::new(), String::new()], e);
+    for m in stats {
+        let mut row = vec![format!("{}", m.scale), m.method.clone(), m.days.to_string()];
+        for x in [&m.total_delay_veh_h, &m.avg_delay_s_per_veh, &m.max_sqs, &m.mean_sqs] {
+            row.extend(e(x));
+        }
+        row.extend(opt(&m.delay_minus_fuzzy_real_veh_h));
+        row.extend(opt(&m.max_sqs_minus_fuzzy_real));
+        row.extend([m.evaluations.to_string(), format!("{:.4}", m.compute_s)]);
+        w.write_record(&row).map_err(fail)?;
+    }
+    w.into_inner().map_err(|e| Error::Backend(e.to_string()))
+}
+
+/// Average delay against demand scale, one line per method (where does each break down?).
+pub fn demand_chart(stats: &[MethodStats], methods: &[String]) -> Result<String> {
+    let series = methods
+        .iter()
+        .map(|m| Series {
+            label: m.clone(),
+            points: stats
+                .iter()
+                .filter(|s| &s.method == m)
+                .map(|s| (s.scale, s.avg_delay_s_per_veh.mean))
+                .collect(),
+        })
+        .collect();
+    line_chart(&Chart {
+        title: "Average delay against demand (mean over days)",
+        x_label: "demand scale (x the scenario's counts)",
+        y_label: "average delay (s/veh)",
+        series,
+    })
+}
+
+/// Parse `A:B:STEP` (inclusive of B, within rounding) or a single scale `A`.
+pub fn parse_scales(text: &str) -> Result<Vec<f64>> {
+    let bad = |why: &str| {
+        Error::Usage(format!("--demand-scale '{text}': {why} (expected A:B:STEP, e.g. 0.8:1.2:0.1)"))
+    };
+    let parts: Vec<f64> = text
+        .split(':')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| bad("not numbers"))?;
+    let scales = match parts[..] {
+        [a] => vec![a],
+        [a, b, step] => {
+            if !(step > 0.0) || b < a {
+                return Err(bad("STEP must be positive and B at least A"));
+            }
+            let n = ((b - a) / step + 1e-9).floor() as usize;
+            if n > 1000 {
+                return Err(bad("more than 1000 levels"));
+            }
+            (0..=n).map(|k| ((a + k as f64 * step) * 1e9).round() / 1e9).collect()
+        }
+        _ => return Err(bad("wrong number of parts")),
+    };
+    if scales.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(bad("scales must be positive"));
+    }
+    Ok(scales)
+}

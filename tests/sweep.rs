@@ -1,0 +1,132 @@
+//! Sweeps: day 0 is `compare`, an interrupted sweep resumes to the same answer, and the
+//! statistics are the textbook ones.
+
+use sifrc::arrivals::generate_day;
+use sifrc::compare::summarize_methods;
+use sifrc::controllers::{Controller, Method, Settings};
+use sifrc::day::{run_lockstep, Day};
+use sifrc::engine::CpuBackend;
+use sifrc::fuzzy::RuleBase;
+use sifrc::scenario::Scenario;
+use sifrc::sweep::{self, day_seed, DayStats, SweepSpec};
+use std::sync::Arc;
+
+/// The first three hours of the built-in day, to keep the tests short.
+fn short_scenario() -> Scenario {
+    let mut scn = Scenario::builtin();
+    scn.periods = 12;
+    scn
+}
+
+fn controllers(scn: &Scenario) -> Vec<Controller> {
+    let rules = Arc::new(
+        RuleBase::parse(
+            include_str!("../configs/rulebase-abshar.csv"),
+            "rules",
+            scn.feasible_greens(scn.cycle),
+        )
+        .unwrap(),
+    );
+    let settings = Settings { internal_reps: 2, ..Settings::default() };
+    Method::ALL.iter().map(|&m| Controller::new(m, scn, &settings, Some(rules.clone())).unwrap()).collect()
+}
+
+fn strip_time(mut days: Vec<DayStats>) -> Vec<DayStats> {
+    days.iter_mut().for_each(|d| d.compute_s = 0.0);
+    days
+}
+
+#[test]
+fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
+    let scn = short_scenario();
+    let cs = controllers(&scn);
+    let arrivals = generate_day(&scn, 11);
+    let compare =
+        run_lockstep(&scn, &[Day { seed: 11, arrivals: &arrivals }], &cs, &CpuBackend, |_| {}).unwrap();
+    let compare = summarize_methods(&scn, &compare[0]);
+
+    let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0], block: 3 };
+    let dir = tempfile::tempdir().unwrap();
+    let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend, || {}).unwrap();
+    assert_eq!(days.len(), 3 * cs.len());
+    for m in &compare {
+        let d0 = days.iter().find(|d| d.day == 0 && d.method == m.method).unwrap();
+        assert_eq!(d0.seed, 11);
+        assert_eq!(d0.total_delay_veh_h, m.day.total_delay_veh_h, "{}", m.method);
+        assert_eq!((d0.max_sqs, d0.mean_sqs), (m.day.max_sqs, m.day.mean_sqs));
+        assert_eq!(d0.evaluations, m.evaluations_total);
+    }
+    // Later days are other days.
+    assert_ne!(days.iter().find(|d| d.day == 1).unwrap().total_delay_veh_h, days[0].total_delay_veh_h);
+    assert_ne!(day_seed(11, 1), day_seed(12, 0));
+}
+
+#[test]
+fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
+    let scn = short_scenario();
+    let cs = controllers(&scn);
+    let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1], block: 2 };
+    let dir = tempfile::tempdir().unwrap();
+    let whole = sweep::run(&spec, &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend, || {}).unwrap();
+
+    let ckpt = dir.path().join("b.jsonl");
+    let mut periods = 0;
+    // Stop in the middle of the third block (two blocks, 4 days x 6 methods, are saved).
+    let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        sweep::run(&spec, &cs, "fp", &ckpt, false, &CpuBackend, || {
+            periods += 1;
+            assert!(periods < 2 * 12 + 5, "interrupted");
+        })
+    }));
+    assert!(stopped.is_err());
+    let saved = std::fs::read_to_string(&ckpt).unwrap();
+    assert_eq!(saved.lines().count(), 1 + 4 * cs.len());
+
+    let resumed = sweep::run(&spec, &cs, "fp", &ckpt, true, &CpuBackend, || {}).unwrap();
+    assert_eq!(strip_time(resumed), strip_time(whole));
+    let refused = sweep::run(&spec, &cs, "other", &ckpt, true, &CpuBackend, || {});
+    assert!(refused.unwrap_err().to_string().contains("another sweep"));
+}
+
+fn stats_row(day: usize, method: &str, delay: f64) -> DayStats {
+    DayStats {
+        scale: 1.0,
+        day,
+        seed: day as u64,
+        method: method.into(),
+        total_delay_veh_h: delay,
+        avg_delay_s_per_veh: delay,
+        max_sqs: 10,
+        mean_sqs: 1.0,
+        evaluations: 0,
+        evaluation_jobs: 0,
+        compute_s: 0.0,
+    }
+}
+
+#[test]
+fn paired_differences_use_the_paired_t_interval() {
+    // fuzzy-real 10, 20, 30, 40; fixed 12, 21, 33, 44: differences 2, 1, 3, 4, mean 2.5,
+    // s = 1.290994, t(3) = 3.182446, half-width = 3.182446 x 1.290994 / 2 = 2.054260.
+    let fr = [10.0, 20.0, 30.0, 40.0];
+    let fixed = [12.0, 21.0, 33.0, 44.0];
+    let mut days: Vec<DayStats> =
+        fr.iter().enumerate().map(|(d, &x)| stats_row(d, "fuzzy-real", x)).collect();
+    days.extend(fixed.iter().enumerate().map(|(d, &x)| stats_row(d, "fixed", x)));
+    let stats = sweep::statistics(&days, &[1.0], &["fixed".into(), "fuzzy-real".into()]);
+    let diff = stats[0].delay_minus_fuzzy_real_veh_h.as_ref().unwrap();
+    assert!((diff.mean - 2.5).abs() < 1e-12);
+    assert!((diff.ci95 - 2.054_260).abs() < 1e-5, "{}", diff.ci95);
+    // The unpaired interval of fixed's own delays is much wider than the paired one.
+    assert!(stats[0].total_delay_veh_h.ci95 > 10.0 * diff.ci95);
+    assert!(stats[1].delay_minus_fuzzy_real_veh_h.is_none());
+}
+
+#[test]
+fn demand_scales_parse() {
+    assert_eq!(sweep::parse_scales("0.8:1.2:0.1").unwrap(), vec![0.8, 0.9, 1.0, 1.1, 1.2]);
+    assert_eq!(sweep::parse_scales("1").unwrap(), vec![1.0]);
+    for bad in ["1:0.5:0.1", "a:b:c", "1:2", "0.5:1:0", "-1"] {
+        assert!(sweep::parse_scales(bad).is_err(), "{bad}");
+    }
+}
