@@ -187,19 +187,16 @@ fn queue_changed(l: u32, grew: bool) {
     }
 }
 
-fn admit_arrivals(t: u32, horizon: u32) -> u32 {
-    var arrived = 0u;
+fn admit_arrivals(t: u32, horizon: u32) {
     while next <= t {
         let l = event_lane(event_entry(event));
         r.delay[l] = r.delay[l] + (horizon - t); // wraps like Rust's wrapping_add
         s.queue[l] += 1u;
         sqs += 1u;
         queue_changed(l, true);
-        arrived |= 1u << (l / LANES_PER_APPROACH);
         event += 1u;
         next = event_at(event);
     }
-    return arrived;
 }
 
 fn left_clear(i: u32, t: u32) -> bool {
@@ -256,20 +253,14 @@ fn discharge(stage: Stage, t: u32, horizon: u32) {
     }
 }
 
-fn measure(arrived: u32) {
-    if arrived != 0u {
-        for (var i = 0u; i < APPROACHES; i++) {
-            if (arrived & (1u << i)) != 0u {
-                let b = i * LANES_PER_APPROACH;
-                let q = s.queue[b] + s.queue[b + 1u] + s.queue[b + 2u];
-                r.max_queue[i] = max(r.max_queue[i], q);
-            }
-        }
-        r.max_sqs = max(r.max_sqs, sqs);
-    }
+fn measure() {
     for (var i = 0u; i < APPROACHES; i++) {
+        let b = i * LANES_PER_APPROACH;
+        let q = s.queue[b] + s.queue[b + 1u] + s.queue[b + 2u];
+        r.max_queue[i] = max(r.max_queue[i], q);
         r.critical[i] += select(0u, 1u, critical_lanes[i] > 0u);
     }
+    r.max_sqs = max(r.max_sqs, sqs);
 }
 
 fn advance_signal(job: Job) {
@@ -355,9 +346,9 @@ fn run_jobs(
         }
         if t < job.horizon {
             let stage = signal_stage(params.yellow);
-            let arrived = admit_arrivals(t, job.horizon) | select(0u, 0xfu, t == 0u);
+            admit_arrivals(t, job.horizon);
             discharge(stage, t, job.horizon);
-            measure(arrived);
+            measure();
             advance_signal(job);
         }
     }

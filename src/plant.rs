@@ -6,7 +6,7 @@
 //!
 //! The model is per second, but the bookkeeping is by event, which is what makes it fast:
 //! timers are stored as the second at which they expire (not counted down every second),
-//! delay is summed per vehicle, and maxima are only re-examined in seconds with an arrival.
+//! and delay is summed per vehicle.
 //!
 //! Delay: a vehicle queued from second a to its departure d (or the horizon H) adds one to the
 //! queue after departures in seconds a..d-1, so the area under the queue is the sum of
@@ -96,21 +96,17 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// Vehicles whose time has come join the back of their lane's queue. Returns a bit per
-    /// approach that had an arrival.
-    fn admit_arrivals(&mut self, t: u32, horizon: u32) -> u32 {
-        let mut arrived = 0;
+    /// Vehicles whose time has come join the back of their lane's queue.
+    fn admit_arrivals(&mut self, t: u32, horizon: u32) {
         while self.next <= t {
             let l = event_lane(self.entries[(self.table.events + self.event) as usize]) as usize;
             self.r.delay[l] = self.r.delay[l].wrapping_add(horizon - t);
             self.s.queue[l] += 1;
             self.sqs += 1;
             self.queue_changed(l, true);
-            arrived |= 1 << (l / LANES_PER_APPROACH);
             self.event += 1;
             self.next = self.event_at(self.event);
         }
-        arrived
     }
 
     /// A permissive left of approach `i` may go when no opposing through/right vehicle waits at
@@ -177,22 +173,16 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// Queues after departures. A queue only grows with an arrival, so maxima need a look only
-    /// in seconds with one; critical seconds count while any lane is critical.
-    fn measure(&mut self, arrived: u32) {
-        if arrived != 0 {
-            for i in 0..APPROACHES {
-                if arrived & (1 << i) != 0 {
-                    let lanes = &self.s.queue[i * LANES_PER_APPROACH..][..LANES_PER_APPROACH];
-                    let q = lanes[0] + lanes[1] + lanes[2];
-                    self.r.max_queue[i] = self.r.max_queue[i].max(q);
-                }
-            }
-            self.r.max_sqs = self.r.max_sqs.max(self.sqs);
-        }
+    /// Queues after departures: maxima and critical seconds. (Branch-free: a test per approach
+    /// for "did it grow" costs more in mispredictions than the sums it would save.)
+    fn measure(&mut self) {
         for i in 0..APPROACHES {
+            let b = i * LANES_PER_APPROACH;
+            let q = self.s.queue[b] + self.s.queue[b + 1] + self.s.queue[b + 2];
+            self.r.max_queue[i] = self.r.max_queue[i].max(q);
             self.r.critical[i] += (self.critical_lanes[i] > 0) as u32;
         }
+        self.r.max_sqs = self.r.max_sqs.max(self.sqs);
     }
 
     /// A new plan takes effect only when a new cycle starts.
@@ -253,10 +243,9 @@ pub fn run_job(params: &PlantParams, tables: &[ArrivalTable], entries: &[u32], j
     w.begin();
     for t in 0..job.horizon {
         let stage = signal_stage(&w.s, params.yellow);
-        // The first second is always measured: the carried queue may be the job's largest.
-        let arrived = w.admit_arrivals(t, job.horizon) | if t == 0 { 0xf } else { 0 };
+        w.admit_arrivals(t, job.horizon);
         w.discharge(stage, t, job.horizon);
-        w.measure(arrived);
+        w.measure();
         w.advance_signal(job);
     }
     w.finish(&job.state, job.horizon);
