@@ -203,11 +203,8 @@ pub struct SweepArgs {
     /// Demand levels A:B:STEP, multiplying every expected count (e.g. 0.8:1.3:0.1) [default: 1]
     #[arg(long, value_name = "A:B:STEP", default_value = "1")]
     pub demand_scale: String,
-    /// Days per lockstep block: one evaluation batch per period covers a block's days and all
-    /// methods; the checkpoint is written after each block
-    #[arg(long, default_value_t = 25, value_name = "N")]
-    pub block: usize,
-    /// Continue an interrupted sweep from its checkpoint (OUT/sweep.partial.jsonl)
+    /// Continue an interrupted sweep from its checkpoint (OUT/sweep.partial.jsonl, written after
+    /// every period)
     #[arg(long)]
     pub resume: bool,
     #[command(flatten)]
@@ -374,7 +371,11 @@ fn compare_cmd(a: &CompareArgs) -> Result<()> {
     let backend = backend.as_ref();
     let bar = period_bar(scn.periods, "compare");
     let day = Day { seed: a.scenario.seed, arrivals: &arrivals };
-    let runs = run_lockstep(&scn, &[day], &controllers, backend, |_| bar.inc(1))?.remove(0);
+    let runs = run_lockstep(&scn, &[day], &controllers, backend, &[], |_, _| {
+        bar.inc(1);
+        Ok(())
+    })?
+    .remove(0);
     bar.finish_and_clear();
 
     let summaries = compare::summarize_methods(&scn, &runs);
@@ -538,13 +539,8 @@ fn sweep_cmd(a: &SweepArgs) -> Result<()> {
     methods.dedup();
     let controllers = build_controllers(&scn, &methods, &a.control)?;
     let names: Vec<String> = controllers.iter().map(|c| c.label.clone()).collect();
-    let spec = SweepSpec {
-        scn: &scn,
-        seed: a.seed,
-        days: a.days,
-        scales: sweep::parse_scales(&a.demand_scale)?,
-        block: a.block,
-    };
+    let spec =
+        SweepSpec { scn: &scn, seed: a.seed, days: a.days, scales: sweep::parse_scales(&a.demand_scale)? };
     let c = &a.control;
     let settings = format!(
         "prediction {:?}, internal reps {}, window {}, webster cycle {}, rules {}",
@@ -557,9 +553,9 @@ fn sweep_cmd(a: &SweepArgs) -> Result<()> {
     let fingerprint = spec.fingerprint(&controllers, &settings);
     let backend = a.backend.open()?;
     let checkpoint = a.out.join("sweep.partial.jsonl");
-    let total = (spec.scales.len() * a.days.div_ceil(a.block.max(1)) * scn.periods) as u64;
+    let total = (spec.scales.len() * scn.periods) as u64;
     let bar = ProgressBar::new(total).with_style(
-        ProgressStyle::with_template("sweep [{bar:30}] {pos}/{len} block-periods {elapsed}<{eta}")
+        ProgressStyle::with_template("sweep [{bar:30}] {pos}/{len} periods {elapsed}<{eta}")
             .expect("valid template"),
     );
     let t = std::time::Instant::now();

@@ -8,7 +8,9 @@ use std::time::Instant;
 use crate::arrivals::DayArrivals;
 use crate::controllers::{Controller, Counts, Observation, Proposal, SearchOutcome};
 use crate::engine::{Backend, Batch};
-use crate::error::Result;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
 use crate::layout::*;
 use crate::scenario::Scenario;
 use crate::signal::SignalPlan;
@@ -79,8 +81,8 @@ pub struct MethodRun {
     pub periods: Vec<PeriodRecord>,
     /// Candidate-evaluation jobs run for this method (candidates x internal replications).
     pub jobs: u64,
-    /// Controller compute time: its own work, plus its share (by simulated seconds) of the
-    /// shared evaluation batches.
+    /// Controller compute time: its own work, plus its share (by jobs) of the shared
+    /// evaluation batches.
     pub compute_s: f64,
 }
 
@@ -90,26 +92,92 @@ impl MethodRun {
     }
 }
 
+/// What one controller decided at one boundary, and what deciding cost. Enough to replay a
+/// period without deciding again: the plant is deterministic given the plans.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Decision {
+    pub plan: SignalPlan,
+    pub evaluations: usize,
+    pub jobs: u64,
+    pub compute_s: f64,
+}
+
 /// A day (its seed and arrivals) to run every controller on.
 pub struct Day<'a> {
     pub seed: u64,
     pub arrivals: &'a DayArrivals,
 }
 
+/// One controller on one day, between periods.
+struct Run<'a> {
+    plant: DayPlant<'a>,
+    history: Vec<Counts>,
+    out: MethodRun,
+}
+
+/// Every run's decision for period `k`. All searches go into one evaluation batch; its time is
+/// shared out by jobs (all of them simulate one period).
+fn decide(
+    scn: &Scenario,
+    k: usize,
+    runs: &[Run],
+    days: &[Day],
+    controllers: &[Controller],
+    backend: &dyn Backend,
+) -> Result<Vec<Decision>> {
+    let controller_of = |r: usize| &controllers[r % controllers.len()];
+    let seed_of = |r: usize| days[r / controllers.len()].seed;
+    let mut searches = Batch::new(scn.plant_params());
+    let mut proposals = Vec::with_capacity(runs.len());
+    for (r, run) in runs.iter().enumerate() {
+        let t = Instant::now();
+        let s = &run.plant.state;
+        let obs = Observation {
+            period: k,
+            history: &run.history,
+            cycle_pos: s.cycle_pos,
+            plan_in_progress: SignalPlan { cycle: s.cycle, green_a: s.green_a },
+            model_seed: seed_of(r),
+            oracle_next: controller_of(r).wants_oracle().then(|| run.plant.coming_arrivals()),
+        };
+        let proposal = controller_of(r).propose(scn, &obs);
+        let first_job = searches.jobs.len();
+        if let Proposal::Search(search) = &proposal {
+            search.push_jobs(&mut searches);
+        }
+        proposals.push((proposal, first_job..searches.jobs.len(), t.elapsed().as_secs_f64()));
+    }
+    let t = Instant::now();
+    let results = if searches.jobs.is_empty() { Vec::new() } else { backend.run(&searches)? };
+    let per_job_s = t.elapsed().as_secs_f64() / searches.jobs.len().max(1) as f64;
+    Ok(proposals
+        .into_iter()
+        .map(|(proposal, jobs, own_s)| {
+            let t = Instant::now();
+            let (plan, evaluations) = match &proposal {
+                Proposal::Plan(p) => (*p, 0),
+                Proposal::Search(s) => {
+                    let SearchOutcome { plan, .. } = s.pick(&results[jobs.clone()]);
+                    (plan, s.greens.len())
+                }
+            };
+            let compute_s = own_s + t.elapsed().as_secs_f64() + per_job_s * jobs.len() as f64;
+            Decision { plan, evaluations, jobs: jobs.len() as u64, compute_s }
+        })
+        .collect())
+}
+
 /// Run every controller on every day, period by period; returns `[day][controller]`.
-/// `on_period(k)` is called after each period (for progress).
+/// The first `replay.len()` periods take their decisions from `replay` instead of deciding
+/// (to resume from a checkpoint); `on_period(k, decisions)` is called after each period.
 pub fn run_lockstep(
     scn: &Scenario,
     days: &[Day],
     controllers: &[Controller],
     backend: &dyn Backend,
-    mut on_period: impl FnMut(usize),
+    replay: &[Vec<Decision>],
+    mut on_period: impl FnMut(usize, &[Decision]) -> Result<()>,
 ) -> Result<Vec<Vec<MethodRun>>> {
-    struct Run<'a> {
-        plant: DayPlant<'a>,
-        history: Vec<Counts>,
-        out: MethodRun,
-    }
     let mut runs: Vec<Run> = days
         .iter()
         .flat_map(|d| {
@@ -125,60 +193,31 @@ pub fn run_lockstep(
             })
         })
         .collect();
-    let controller_of = |r: usize| &controllers[r % controllers.len()];
-    let seed_of = |r: usize| days[r / controllers.len()].seed;
-
     for k in 0..scn.periods {
-        // Every controller proposes; all searches go into one evaluation batch.
-        let mut searches = Batch::new(scn.plant_params());
-        let mut proposals = Vec::with_capacity(runs.len());
-        for (r, run) in runs.iter_mut().enumerate() {
-            let t = Instant::now();
-            let s = &run.plant.state;
-            let obs = Observation {
-                period: k,
-                history: &run.history,
-                cycle_pos: s.cycle_pos,
-                plan_in_progress: SignalPlan { cycle: s.cycle, green_a: s.green_a },
-                model_seed: seed_of(r),
-                oracle_next: controller_of(r).wants_oracle().then(|| run.plant.coming_arrivals()),
-            };
-            let proposal = controller_of(r).propose(scn, &obs);
-            let first_job = searches.jobs.len();
-            if let Proposal::Search(search) = &proposal {
-                search.push_jobs(&mut searches);
-                run.out.jobs += search.jobs() as u64;
+        let decisions = match replay.get(k) {
+            Some(d) if d.len() == runs.len() => d.clone(),
+            Some(d) => {
+                return Err(Error::Usage(format!(
+                    "checkpoint has {} decisions for period {k}, expected {}",
+                    d.len(),
+                    runs.len()
+                )))
             }
-            run.out.compute_s += t.elapsed().as_secs_f64();
-            proposals.push((proposal, first_job..searches.jobs.len()));
-        }
-        let t = Instant::now();
-        let results = if searches.jobs.is_empty() { Vec::new() } else { backend.run(&searches)? };
-        let batch_s = t.elapsed().as_secs_f64();
-        let per_job_s = batch_s / searches.jobs.len().max(1) as f64; // all jobs span one period
-
+            None => decide(scn, k, &runs, days, controllers, backend)?,
+        };
         let mut plant = Batch::new(scn.plant_params());
-        let mut evaluations = Vec::with_capacity(runs.len());
-        for (run, (proposal, jobs)) in runs.iter_mut().zip(&proposals) {
-            let t = Instant::now();
-            let (plan, n) = match proposal {
-                Proposal::Plan(p) => (*p, 0),
-                Proposal::Search(s) => {
-                    let SearchOutcome { plan, .. } = s.pick(&results[jobs.clone()]);
-                    (plan, s.greens.len())
-                }
-            };
-            run.out.compute_s += t.elapsed().as_secs_f64() + per_job_s * jobs.len() as f64;
-            run.plant.push_job(&mut plant, plan);
-            evaluations.push((plan, n));
+        for (run, d) in runs.iter().zip(&decisions) {
+            run.plant.push_job(&mut plant, d.plan);
         }
         let results = backend.run(&plant)?;
-        for ((run, result), (plan, n)) in runs.iter_mut().zip(&results).zip(evaluations) {
+        for ((run, result), d) in runs.iter_mut().zip(&results).zip(&decisions) {
             run.plant.absorb(result);
             run.history.push(Counts { fir: result.arrived, exits: result.departed });
-            run.out.periods.push(PeriodRecord { plan, result: *result, evaluations: n });
+            run.out.periods.push(PeriodRecord { plan: d.plan, result: *result, evaluations: d.evaluations });
+            run.out.jobs += d.jobs;
+            run.out.compute_s += d.compute_s;
         }
-        on_period(k);
+        on_period(k, &decisions)?;
     }
     let per_day = controllers.len();
     let mut out: Vec<Vec<MethodRun>> = Vec::with_capacity(days.len());
@@ -198,7 +237,7 @@ pub fn run_day(
     controller: &Controller,
     backend: &dyn Backend,
 ) -> Result<MethodRun> {
-    let mut runs = run_lockstep(scn, &[day], std::slice::from_ref(controller), backend, |_| {})?;
+    let mut runs = run_lockstep(scn, &[day], std::slice::from_ref(controller), backend, &[], |_, _| Ok(()))?;
     Ok(runs.remove(0).remove(0))
 }
 

@@ -2,6 +2,7 @@
 //! The CPU backend (rayon over jobs) and the GPU backend consume the same flat buffers.
 
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::Result;
 use crate::layout::*;
@@ -92,8 +93,38 @@ pub fn open_backend(choice: BackendChoice) -> Result<(Box<dyn Backend>, Option<S
             Err(e) => Err(crate::error::Error::Backend(e)),
         },
         BackendChoice::Auto => match GpuBackend::new(Adapters::Hardware) {
-            Ok(gpu) => Ok((Box::new(gpu), None)),
+            Ok(gpu) => Ok((Box::new(Fallback { gpu, failed: AtomicBool::new(false) }), None)),
             Err(e) => Ok((Box::new(CpuBackend), Some(format!("no GPU backend ({e}); using the CPU")))),
         },
+    }
+}
+
+/// `auto` with a GPU: if the GPU fails (device lost, out of memory), say so once and carry on
+/// with the CPU, which gives the same results bit for bit.
+struct Fallback {
+    gpu: crate::gpu::GpuBackend,
+    failed: AtomicBool,
+}
+
+impl Backend for Fallback {
+    fn name(&self) -> String {
+        if self.failed.load(Ordering::Relaxed) {
+            CpuBackend.name()
+        } else {
+            self.gpu.name()
+        }
+    }
+
+    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
+        if !self.failed.load(Ordering::Relaxed) {
+            match self.gpu.run(batch) {
+                Ok(results) => return Ok(results),
+                Err(e) => {
+                    eprintln!("sifrc: {e}; continuing on the CPU");
+                    self.failed.store(true, Ordering::Relaxed);
+                }
+            }
+        }
+        CpuBackend.run(batch)
     }
 }

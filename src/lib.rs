@@ -1,6 +1,9 @@
 //! sifrc: optimal control of a signalized intersection (Shahgholian & Gharavian's SIFRC),
 //! with a batch plant engine that runs on the CPU (rayon) and, bit for bit alike, on a GPU.
 
+// Index loops over lanes and approaches are kept on purpose: they read like the WGSL twin.
+#![allow(clippy::needless_range_loop)]
+
 pub mod arrivals;
 pub mod bench;
 pub mod cli;

@@ -1,8 +1,8 @@
 //! Signal plans: a cycle and the green of phase A; phase B gets the rest after two yellows.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SignalPlan {
     pub cycle: u32,
     pub green_a: u32,

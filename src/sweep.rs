@@ -1,5 +1,5 @@
 //! Monte-Carlo sweeps: many independent days for every method on common random numbers, in
-//! lockstep (one evaluation batch per period for a whole block of days and all methods), with
+//! lockstep (one evaluation batch per period for all days and all methods), with
 //! means, 95% confidence intervals and paired differences against fuzzy-real.
 
 use serde::{Deserialize, Serialize};
@@ -7,7 +7,7 @@ use std::path::Path;
 
 use crate::arrivals::generate_day;
 use crate::controllers::Controller;
-use crate::day::{run_lockstep, Day};
+use crate::day::{run_lockstep, Day, Decision};
 use crate::engine::Backend;
 use crate::error::{Error, Result};
 use crate::plots::{line_chart, Chart, Series};
@@ -94,8 +94,6 @@ pub struct SweepSpec<'a> {
     pub seed: u64,
     pub days: usize,
     pub scales: Vec<f64>,
-    /// Days per lockstep block (and per checkpoint).
-    pub block: usize,
 }
 
 impl SweepSpec<'_> {
@@ -103,30 +101,32 @@ impl SweepSpec<'_> {
     pub fn fingerprint(&self, methods: &[Controller], settings: &str) -> String {
         let names: Vec<&str> = methods.iter().map(|c| c.label.as_str()).collect();
         format!(
-            "sifrc sweep: scenario {} ({}), seed {}, days {}, scales {:?}, block {}, methods {}, {}",
+            "sifrc sweep: scenario {} ({}), seed {}, days {}, scales {:?}, methods {}, {}",
             self.scn.name,
             self.scn.origin,
             self.seed,
             self.days,
             self.scales,
-            self.block,
             names.join(","),
             settings
         )
     }
-
-    /// Blocks of work, in order: (scale index, first day, end day).
-    pub fn blocks(&self) -> Vec<(usize, usize, usize)> {
-        let block = self.block.max(1);
-        (0..self.scales.len())
-            .flat_map(|s| (0..self.days).step_by(block).map(move |d| (s, d, (d + block).min(self.days))))
-            .collect()
-    }
 }
 
-/// Run the sweep, block by block, appending each finished block's days to the checkpoint
-/// (a JSON-lines file whose first line is the fingerprint). With `resume`, blocks already in a
-/// matching checkpoint are skipped. `on_period` is called after every simulated period.
+/// One checkpoint line: every run's decision at one period of one demand level.
+#[derive(Serialize, Deserialize)]
+struct Checkpointed {
+    scale: usize,
+    period: usize,
+    decisions: Vec<Decision>,
+}
+
+/// Run the sweep: per demand level, all days and methods in lockstep, so each period's
+/// candidate evaluations form one batch. After every period the decisions so far are saved
+/// to `checkpoint` (JSON lines after a fingerprint line); with `resume`, a matching
+/// checkpoint's periods are replayed from their recorded decisions (only the plant is
+/// re-simulated) and the sweep goes on from the first period not recorded, with results
+/// identical to an uninterrupted run. `on_period` is called after every period.
 pub fn run(
     spec: &SweepSpec,
     controllers: &[Controller],
@@ -136,33 +136,32 @@ pub fn run(
     backend: &dyn Backend,
     mut on_period: impl FnMut(),
 ) -> Result<Vec<DayStats>> {
-    let mut done =
+    let mut saved =
         if resume && checkpoint.exists() { read_checkpoint(checkpoint, fingerprint)? } else { Vec::new() };
-    let per_block = |b: &(usize, usize, usize)| (b.2 - b.1) * controllers.len();
-    let mut skip = done.len();
-    for block in spec.blocks() {
-        if skip >= per_block(&block) {
-            skip -= per_block(&block);
-            for _ in 0..spec.scn.periods {
-                on_period();
-            }
-            continue;
-        }
-        let (s, first, end) = block;
-        let scale = spec.scales[s];
+    let mut out = Vec::new();
+    for (s, &scale) in spec.scales.iter().enumerate() {
         let scn = scaled(spec.scn, scale);
-        let seeds: Vec<u64> = (first..end).map(|d| day_seed(spec.seed, d)).collect();
+        let seeds: Vec<u64> = (0..spec.days).map(|d| day_seed(spec.seed, d)).collect();
         let arrivals: Vec<_> = seeds.iter().map(|&seed| generate_day(&scn, seed)).collect();
         let days: Vec<Day> =
             seeds.iter().zip(&arrivals).map(|(&seed, a)| Day { seed, arrivals: a }).collect();
-        let runs = run_lockstep(&scn, &days, controllers, backend, |_| on_period())?;
-        for (k, day_runs) in runs.iter().enumerate() {
+        let replay: Vec<Vec<Decision>> =
+            saved.iter().filter(|c| c.scale == s).map(|c| c.decisions.clone()).collect();
+        let runs = run_lockstep(&scn, &days, controllers, backend, &replay, |k, decisions| {
+            if k >= replay.len() {
+                saved.push(Checkpointed { scale: s, period: k, decisions: decisions.to_vec() });
+                write_checkpoint(checkpoint, fingerprint, &saved)?;
+            }
+            on_period();
+            Ok(())
+        })?;
+        for (d, day_runs) in runs.iter().enumerate() {
             for run in day_runs {
                 let summary = summarize(&scn, &run.periods);
-                done.push(DayStats {
+                out.push(DayStats {
                     scale,
-                    day: first + k,
-                    seed: seeds[k],
+                    day: d,
+                    seed: seeds[d],
                     method: run.label.clone(),
                     total_delay_veh_h: summary.total_delay_veh_h,
                     avg_delay_s_per_veh: summary.avg_delay_s_per_veh,
@@ -174,22 +173,21 @@ pub fn run(
                 });
             }
         }
-        write_checkpoint(checkpoint, fingerprint, &done)?;
     }
-    Ok(done)
+    Ok(out)
 }
 
-fn write_checkpoint(path: &Path, fingerprint: &str, days: &[DayStats]) -> Result<()> {
+fn write_checkpoint(path: &Path, fingerprint: &str, saved: &[Checkpointed]) -> Result<()> {
     let mut text = serde_json::to_string(fingerprint).map_err(|e| Error::io(path, e))?;
     text.push('\n');
-    for d in days {
-        text += &serde_json::to_string(d).map_err(|e| Error::io(path, e))?;
+    for c in saved {
+        text += &serde_json::to_string(c).map_err(|e| Error::io(path, e))?;
         text.push('\n');
     }
     write_atomic(path, text.as_bytes())
 }
 
-fn read_checkpoint(path: &Path, fingerprint: &str) -> Result<Vec<DayStats>> {
+fn read_checkpoint(path: &Path, fingerprint: &str) -> Result<Vec<Checkpointed>> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut lines = text.lines().enumerate();
     let theirs: Option<String> = lines.next().and_then(|(_, l)| serde_json::from_str(l).ok());
@@ -352,7 +350,7 @@ pub fn parse_scales(text: &str) -> Result<Vec<f64>> {
     let scales = match parts[..] {
         [a] => vec![a],
         [a, b, step] => {
-            if !(step > 0.0) || b < a {
+            if step.is_nan() || step <= 0.0 || b < a {
                 return Err(bad("STEP must be positive and B at least A"));
             }
             let n = ((b - a) / step + 1e-9).floor() as usize;

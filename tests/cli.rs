@@ -90,3 +90,48 @@ fn infeasible_plan_is_a_usage_error() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("outside the feasible range 5..=107"));
 }
+
+#[test]
+fn the_default_job_compares_the_six_methods() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sifrc(&[], dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for m in ["fixed", "pretimed", "segmented", "fuzzy", "realtime", "fuzzy-real", "improvement"] {
+        assert!(stdout.contains(m), "{m} missing from:\n{stdout}");
+    }
+    let res = dir.path().join("results");
+    let csv = std::fs::read_to_string(res.join("compare.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 7, "header + six methods");
+    for svg in [
+        "sqs_by_period.svg",
+        "delay_by_period.svg",
+        "queue_fixed_first_300s.svg",
+        "cumulative_fixed_first_300s.svg",
+    ] {
+        assert!(std::fs::read_to_string(res.join(svg)).unwrap().starts_with("<svg"), "{svg}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(res.join("compare.json")).unwrap()).unwrap();
+    assert_eq!(json["methods"].as_array().unwrap().len(), 6);
+    assert_eq!(
+        json["periods"][4]["evaluations"].as_array().unwrap()[10],
+        103,
+        "realtime searches all splits"
+    );
+}
+
+#[test]
+fn sweep_writes_its_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let args =
+        ["sweep", "--days", "2", "--methods", "fixed,fuzzy-real", "--demand-scale", "0.9:1.0:0.1", "-o", "s"];
+    let out = sifrc(&args, dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = dir.path().join("s");
+    let summary = std::fs::read_to_string(s.join("sweep_summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 2 * 2, "two methods at two demand levels");
+    assert_eq!(std::fs::read_to_string(s.join("sweep_days.csv")).unwrap().lines().count(), 1 + 2 * 2 * 2);
+    assert!(s.join("delay_vs_demand.svg").exists() && s.join("sweep.json").exists());
+    assert!(!s.join("sweep.partial.jsonl").exists(), "checkpoint removed once done");
+}

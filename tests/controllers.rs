@@ -185,7 +185,15 @@ fn controllers_see_counts_not_arrivals() {
         let mut scn2 = scn.clone();
         scn2.periods = 3;
         let run = |d| {
-            run_lockstep(&scn2, &[Day { seed: 5, arrivals: d }], &controllers, &CpuBackend, |_| {}).unwrap()
+            run_lockstep(
+                &scn2,
+                &[Day { seed: 5, arrivals: d }],
+                &controllers,
+                &CpuBackend,
+                &[],
+                |_, _| Ok(()),
+            )
+            .unwrap()
         };
         let (a, b) = (run(&day), run(&shuffled));
         for (x, y) in a[0].iter().zip(&b[0]) {

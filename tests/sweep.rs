@@ -5,10 +5,12 @@ use sifrc::arrivals::generate_day;
 use sifrc::compare::summarize_methods;
 use sifrc::controllers::{Controller, Method, Settings};
 use sifrc::day::{run_lockstep, Day};
-use sifrc::engine::CpuBackend;
+use sifrc::engine::{Backend, Batch, CpuBackend};
 use sifrc::fuzzy::RuleBase;
+use sifrc::layout::JobResult;
 use sifrc::scenario::Scenario;
 use sifrc::sweep::{self, day_seed, DayStats, SweepSpec};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 /// The first three hours of the built-in day, to keep the tests short.
@@ -31,6 +33,22 @@ fn controllers(scn: &Scenario) -> Vec<Controller> {
     Method::ALL.iter().map(|&m| Controller::new(m, scn, &settings, Some(rules.clone())).unwrap()).collect()
 }
 
+/// The CPU backend, counting the jobs it runs.
+#[derive(Default)]
+struct Counting {
+    jobs: AtomicUsize,
+}
+
+impl Backend for Counting {
+    fn name(&self) -> String {
+        "counting cpu".into()
+    }
+    fn run(&self, batch: &Batch) -> sifrc::error::Result<Vec<JobResult>> {
+        self.jobs.fetch_add(batch.jobs.len(), Ordering::Relaxed);
+        CpuBackend.run(batch)
+    }
+}
+
 fn strip_time(mut days: Vec<DayStats>) -> Vec<DayStats> {
     days.iter_mut().for_each(|d| d.compute_s = 0.0);
     days
@@ -42,10 +60,11 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
     let cs = controllers(&scn);
     let arrivals = generate_day(&scn, 11);
     let compare =
-        run_lockstep(&scn, &[Day { seed: 11, arrivals: &arrivals }], &cs, &CpuBackend, |_| {}).unwrap();
+        run_lockstep(&scn, &[Day { seed: 11, arrivals: &arrivals }], &cs, &CpuBackend, &[], |_, _| Ok(()))
+            .unwrap();
     let compare = summarize_methods(&scn, &compare[0]);
 
-    let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0], block: 3 };
+    let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0] };
     let dir = tempfile::tempdir().unwrap();
     let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend, || {}).unwrap();
     assert_eq!(days.len(), 3 * cs.len());
@@ -65,25 +84,33 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
 fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let scn = short_scenario();
     let cs = controllers(&scn);
-    let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1], block: 2 };
+    let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1] };
     let dir = tempfile::tempdir().unwrap();
     let whole = sweep::run(&spec, &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend, || {}).unwrap();
 
     let ckpt = dir.path().join("b.jsonl");
     let mut periods = 0;
-    // Stop in the middle of the third block (two blocks, 4 days x 6 methods, are saved).
+    // Stop in the middle of the second demand level: its first 5 periods are saved.
     let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         sweep::run(&spec, &cs, "fp", &ckpt, false, &CpuBackend, || {
             periods += 1;
-            assert!(periods < 2 * 12 + 5, "interrupted");
+            assert!(periods < 12 + 5, "interrupted");
         })
     }));
     assert!(stopped.is_err());
     let saved = std::fs::read_to_string(&ckpt).unwrap();
-    assert_eq!(saved.lines().count(), 1 + 4 * cs.len());
+    assert_eq!(saved.lines().count(), 1 + 12 + 5, "fingerprint + one line per period done");
 
-    let resumed = sweep::run(&spec, &cs, "fp", &ckpt, true, &CpuBackend, || {}).unwrap();
+    let counting = Counting::default();
+    let resumed = sweep::run(&spec, &cs, "fp", &ckpt, true, &counting, || {}).unwrap();
     assert_eq!(strip_time(resumed), strip_time(whole));
+    // Replayed periods re-run only the plant (one job per day and method), not the searches.
+    let first_level_plant_jobs = 12 * 5 * cs.len();
+    let jobs = counting.jobs.load(Ordering::Relaxed);
+    let whole_counting = Counting::default();
+    sweep::run(&spec, &cs, "fp", &dir.path().join("c.jsonl"), false, &whole_counting, || {}).unwrap();
+    let whole_jobs = whole_counting.jobs.load(Ordering::Relaxed);
+    assert!(jobs < whole_jobs / 2 + first_level_plant_jobs, "resumed {jobs} jobs, whole {whole_jobs}");
     let refused = sweep::run(&spec, &cs, "other", &ckpt, true, &CpuBackend, || {});
     assert!(refused.unwrap_err().to_string().contains("another sweep"));
 }
