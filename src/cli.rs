@@ -100,6 +100,15 @@ pub struct SimulateArgs {
 
 #[derive(Args, Debug, Clone)]
 pub struct ControlArgs {
+    /// Methods to run, comma-separated
+    #[arg(
+        long,
+        short = 'm',
+        value_enum,
+        value_delimiter = ',',
+        default_value = "fixed,pretimed,segmented,fuzzy,realtime,fuzzy-real"
+    )]
+    pub methods: Vec<Method>,
     /// Rule base of `fuzzy` and `fuzzy-real` (CSV: road1..road4 levels 1-5, green_a).
     /// Default: configs/rulebase-abshar.csv (built in) for the built-in scenario; for another
     /// scenario, build one with `sifrc rulebase --config FILE`
@@ -124,15 +133,6 @@ pub struct ControlArgs {
 pub struct CompareArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Methods to run, comma-separated
-    #[arg(
-        long,
-        short = 'm',
-        value_enum,
-        value_delimiter = ',',
-        default_value = "fixed,pretimed,segmented,fuzzy,realtime,fuzzy-real"
-    )]
-    pub methods: Vec<Method>,
     #[command(flatten)]
     pub control: ControlArgs,
     #[command(flatten)]
@@ -191,15 +191,6 @@ pub struct SweepArgs {
     /// Seed from which the days' seeds are derived
     #[arg(long, short = 's', default_value_t = 1)]
     pub seed: u64,
-    /// Methods to run, comma-separated
-    #[arg(
-        long,
-        short = 'm',
-        value_enum,
-        value_delimiter = ',',
-        default_value = "fixed,pretimed,segmented,fuzzy,realtime,fuzzy-real"
-    )]
-    pub methods: Vec<Method>,
     /// Demand levels A:B:STEP, multiplying every expected count (e.g. 0.8:1.3:0.1) [default: 1]
     #[arg(long, value_name = "A:B:STEP", default_value = "1")]
     pub demand_scale: String,
@@ -336,7 +327,13 @@ fn load_rules(scn: &Scenario, path: Option<&Path>) -> Result<Arc<RuleBase>> {
 }
 
 /// One controller per method, sharing the settings and (if any method needs it) the rules.
-pub fn build_controllers(scn: &Scenario, methods: &[Method], a: &ControlArgs) -> Result<Vec<Controller>> {
+pub fn build_controllers(scn: &Scenario, a: &ControlArgs) -> Result<Vec<Controller>> {
+    let mut methods: Vec<Method> = Vec::new();
+    for &m in &a.methods {
+        if !methods.contains(&m) {
+            methods.push(m);
+        }
+    }
     if a.internal_reps == 0 {
         return Err(Error::Usage("--internal-reps must be at least 1".into()));
     }
@@ -363,9 +360,7 @@ fn period_bar(periods: usize, prefix: &str) -> ProgressBar {
 
 fn compare_cmd(a: &CompareArgs) -> Result<()> {
     let scn = Scenario::load_or_default(a.scenario.config.as_deref())?;
-    let mut methods = a.methods.clone();
-    methods.dedup();
-    let controllers = build_controllers(&scn, &methods, &a.control)?;
+    let controllers = build_controllers(&scn, &a.control)?;
     let arrivals = generate_day(&scn, a.scenario.seed);
     let backend = a.backend.open()?;
     let backend = backend.as_ref();
@@ -535,9 +530,7 @@ fn sweep_cmd(a: &SweepArgs) -> Result<()> {
     if a.days == 0 {
         return Err(Error::Usage("--days must be at least 1".into()));
     }
-    let mut methods = a.methods.clone();
-    methods.dedup();
-    let controllers = build_controllers(&scn, &methods, &a.control)?;
+    let controllers = build_controllers(&scn, &a.control)?;
     let names: Vec<String> = controllers.iter().map(|c| c.label.clone()).collect();
     let spec =
         SweepSpec { scn: &scn, seed: a.seed, days: a.days, scales: sweep::parse_scales(&a.demand_scale)? };
