@@ -372,10 +372,6 @@ impl Search {
         self.greens.len() * self.reps.len()
     }
 
-    pub fn reps(&self) -> usize {
-        self.reps.len()
-    }
-
     /// Append the jobs, candidate-major (all reps of the first green, then the next ...).
     /// The replications' tables are shared by all candidates.
     pub fn push_jobs(&self, batch: &mut Batch) {

@@ -112,10 +112,6 @@ impl GpuBackend {
         self
     }
 
-    pub fn is_software(&self) -> bool {
-        self.info.device_type == wgpu::DeviceType::Cpu
-    }
-
     fn check(&self) -> Result<()> {
         match self.failure.lock().expect("not poisoned").take() {
             Some(e) => Err(Error::Backend(format!("GPU {}: {e}", self.info.name))),
