@@ -1,6 +1,7 @@
 //! `sifrc bench`: throughput of a backend on decision-shaped batches (many candidate plans over
 //! few shared arrival tables), in simulated intersection-seconds per second (isec/s).
 
+use rayon::prelude::*;
 use std::time::Instant;
 
 use crate::arrivals::generate_day;
@@ -20,10 +21,19 @@ pub fn decision_batch(scn: &Scenario, tables: usize, horizon: u32, seed: u64) ->
             load(a).total_cmp(&load(b))
         })
         .unwrap_or(0);
-    let t0 = peak as u32 * scn.period_s;
-    for n in 0..tables {
-        let day = generate_day(scn, seed + n as u64);
-        let lanes: Vec<Vec<u32>> = (0..LANES).map(|l| day.window(l, t0, horizon, 0)).collect();
+    // Only the periods the horizon covers, from the peak on (later ones repeat the last).
+    let mut window = scn.clone();
+    let periods = horizon.div_ceil(scn.period_s) as usize;
+    let k = |j: usize| (peak + j).min(scn.periods - 1);
+    for a in &mut window.approaches {
+        for v in [&mut a.arrivals, &mut a.left, &mut a.through, &mut a.right] {
+            *v = (0..periods).map(|j| v[k(j)]).collect();
+        }
+    }
+    window.periods = periods;
+    let days: Vec<_> = (0..tables as u64).into_par_iter().map(|n| generate_day(&window, seed + n)).collect();
+    for day in &days {
+        let lanes: Vec<Vec<u32>> = (0..LANES).map(|l| day.window(l, 0, horizon, 0)).collect();
         let table = batch.add_table(|l| &lanes[l]);
         for green_a in scn.feasible_greens(scn.cycle) {
             let mut state = initial_state(scn.cycle);
