@@ -11,7 +11,7 @@ use crate::controllers::{Controller, Method, Prediction, Settings};
 use crate::day::{run_day, run_lockstep, trace_start, Day};
 use crate::engine::{open_backend, Backend, BackendChoice, CpuBackend};
 use crate::error::{Error, Result};
-use crate::fuzzy::{self, RuleBase, STATES};
+use crate::fuzzy::{RuleBase, STATES};
 use crate::gpu::{Adapters, GpuBackend};
 use crate::layout::APPROACHES;
 use crate::report::{self, approach_queue};
@@ -394,27 +394,14 @@ fn compare_cmd(a: &CompareArgs) -> Result<()> {
     for (name, svg) in compare::day_charts(&scn, &runs)?.into_iter().chain(compare::start_charts(&trace)?) {
         files.push((name, svg.into_bytes()));
     }
-    let periods: Vec<_> = runs
-        .iter()
-        .map(|r| {
-            serde_json::json!({
-                "method": r.label,
-                "green_a": r.periods.iter().map(|p| p.plan.green_a).collect::<Vec<_>>(),
-                "delay_veh_s": r.periods.iter().map(|p| p.result.total_delay()).collect::<Vec<_>>(),
-                "max_sqs": r.periods.iter().map(|p| p.result.max_sqs).collect::<Vec<_>>(),
-                "evaluations": r.periods.iter().map(|p| p.evaluations).collect::<Vec<_>>(),
-            })
-        })
-        .collect();
     let json = serde_json::json!({
         "scenario": scn.name, "config": scn.origin, "seed": a.scenario.seed,
         "prediction": a.control.prediction, "internal_reps": a.control.internal_reps,
         "window_s": a.control.window, "webster_cycle": a.control.webster_cycle,
-        "methods": summaries, "fuzzy_real_improvement": improvements, "periods": periods,
+        "methods": summaries, "fuzzy_real_improvement": improvements,
+        "periods": compare::periods_json(&runs),
     });
-    let mut json_bytes = serde_json::to_vec_pretty(&json).map_err(|e| Error::Backend(e.to_string()))?;
-    json_bytes.push(b'\n');
-    files.push(("compare.json", json_bytes));
+    files.push(("compare.json", report::json_bytes(&json)?));
     write_outputs(&a.out, &files)?;
     let names: Vec<&str> = files.iter().map(|f| f.0).collect();
     println!("wrote {} under {}", names.join(", "), a.out.display());
@@ -466,33 +453,8 @@ fn rulebase_cmd(a: &RulebaseArgs) -> Result<()> {
     Ok(())
 }
 
-/// Parse "3,1,3,1" (levels) or "1.4,0.7,1.2,0.5" (densities) into a key and four densities.
-fn parse_state(text: &str) -> Result<(u64, [f64; APPROACHES])> {
-    let bad = || Error::Usage(format!("--explain: '{text}' is not four levels 1-5 or four densities"));
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if parts.len() != APPROACHES {
-        return Err(bad());
-    }
-    if parts.iter().all(|p| !p.contains('.')) {
-        let levels: Vec<usize> =
-            parts.iter().map(|p| p.parse::<usize>().map_err(|_| bad())).collect::<Result<_>>()?;
-        if levels.iter().any(|l| !(1..=fuzzy::LEVELS).contains(l)) {
-            return Err(bad());
-        }
-        let index = fuzzy::state_index([levels[0] - 1, levels[1] - 1, levels[2] - 1, levels[3] - 1]);
-        return Ok((index as u64, rulebase::state_densities(index)));
-    }
-    let d: Vec<f64> = parts.iter().map(|p| p.parse::<f64>().map_err(|_| bad())).collect::<Result<_>>()?;
-    if d.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
-        return Err(bad());
-    }
-    // Raw densities get keys of their own, away from the 625 states'.
-    let key = d.iter().fold(1u64 << 40, |k, x| k.rotate_left(13) ^ x.to_bits());
-    Ok((key, [d[0], d[1], d[2], d[3]]))
-}
-
 fn explain(builder: &Builder, state: &str, out: &Path, backend: &dyn Backend) -> Result<()> {
-    let (key, densities) = parse_state(state)?;
+    let (key, densities) = rulebase::parse_state(state)?;
     let eval = builder.evaluate(&[(key, densities)], backend)?.remove(0);
     let curve = eval.delay_curve();
     let optima = eval.optima(builder.balanced());
@@ -569,8 +531,7 @@ fn sweep_cmd(a: &SweepArgs) -> Result<()> {
     );
     sweep::print_table(&stats);
     let json = serde_json::json!({ "sweep": fingerprint, "statistics": stats, "days": days });
-    let mut json_bytes = serde_json::to_vec_pretty(&json).map_err(|e| Error::Backend(e.to_string()))?;
-    json_bytes.push(b'\n');
+    let json_bytes = report::json_bytes(&json)?;
     write_outputs(
         &a.out,
         &[

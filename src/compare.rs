@@ -149,6 +149,21 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
     w.into_inner().map_err(|e| Error::Backend(e.to_string()))
 }
 
+/// Per method, the period-by-period plan, delay, max SQS and candidates evaluated.
+pub fn periods_json(runs: &[MethodRun]) -> serde_json::Value {
+    runs.iter()
+        .map(|r| {
+            serde_json::json!({
+                "method": r.label,
+                "green_a": r.periods.iter().map(|p| p.plan.green_a).collect::<Vec<_>>(),
+                "delay_veh_s": r.periods.iter().map(|p| p.result.total_delay()).collect::<Vec<_>>(),
+                "max_sqs": r.periods.iter().map(|p| p.result.max_sqs).collect::<Vec<_>>(),
+                "evaluations": r.periods.iter().map(|p| p.evaluations).collect::<Vec<_>>(),
+            })
+        })
+        .collect()
+}
+
 /// Clock hour of the middle of period `k`.
 fn period_hour(scn: &Scenario, k: usize) -> f64 {
     scn.start_min as f64 / 60.0 + (k as f64 + 0.5) * scn.period_s as f64 / 3600.0

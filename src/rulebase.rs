@@ -14,7 +14,7 @@ use crate::engine::{Backend, Batch};
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::fuzzy::{state_levels, RuleBase, RuleRow, CENTRES, STATES};
+use crate::fuzzy::{state_index, state_levels, RuleBase, RuleRow, CENTRES, LEVELS, STATES};
 use crate::layout::*;
 use crate::report::write_atomic;
 use crate::scenario::{Approach, Scenario};
@@ -203,6 +203,31 @@ fn mode(values: &[u32]) -> u32 {
 
 fn round3(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
+}
+
+/// Parse "3,1,3,1" (levels) or "1.4,0.7,1.2,0.5" (densities) into a key and four densities.
+pub fn parse_state(text: &str) -> Result<(u64, [f64; APPROACHES])> {
+    let bad = || Error::Usage(format!("--explain: '{text}' is not four levels 1-5 or four densities"));
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != APPROACHES {
+        return Err(bad());
+    }
+    if parts.iter().all(|p| !p.contains('.')) {
+        let levels: Vec<usize> =
+            parts.iter().map(|p| p.parse::<usize>().map_err(|_| bad())).collect::<Result<_>>()?;
+        if levels.iter().any(|l| !(1..=LEVELS).contains(l)) {
+            return Err(bad());
+        }
+        let index = state_index([levels[0] - 1, levels[1] - 1, levels[2] - 1, levels[3] - 1]);
+        return Ok((index as u64, state_densities(index)));
+    }
+    let d: Vec<f64> = parts.iter().map(|p| p.parse::<f64>().map_err(|_| bad())).collect::<Result<_>>()?;
+    if d.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+        return Err(bad());
+    }
+    // Raw densities get keys of their own, away from the 625 states'.
+    let key = d.iter().fold(1u64 << 40, |k, x| k.rotate_left(13) ^ x.to_bits());
+    Ok((key, [d[0], d[1], d[2], d[3]]))
 }
 
 /// All states in order, as `(key, densities)` for `Builder::evaluate`.
