@@ -478,11 +478,7 @@ fn explain(builder: &Builder, state: &str, out: &Path, backend: &dyn Backend) ->
         mean_optimum,
         best.green_a
     );
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for p in &curve {
-        w.serialize(p).map_err(|e| Error::Backend(format!("csv: {e}")))?;
-    }
-    report::write_atomic(out, &w.into_inner().map_err(|e| Error::Backend(e.to_string()))?)?;
+    report::write_atomic(out, &report::rows_csv(&curve)?)?;
     println!("wrote {}", out.display());
     Ok(())
 }

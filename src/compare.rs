@@ -4,10 +4,10 @@
 use serde::Serialize;
 
 use crate::day::MethodRun;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::layout::JobResult;
 use crate::plots::{line_chart, Chart, Series};
-use crate::report::{approach_queue, summarize, DaySummary};
+use crate::report::{approach_queue, csv_error, finish_csv, summarize, DaySummary};
 use crate::scenario::Scenario;
 
 #[derive(Clone, Debug, Serialize)]
@@ -107,7 +107,6 @@ pub fn print_table(methods: &[MethodSummary], improvements: &[Improvement]) {
 
 pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let fail = |e: csv::Error| Error::Backend(format!("csv: {e}"));
     w.write_record([
         "method",
         "total_delay_veh_h",
@@ -124,7 +123,7 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
         "fuzzy_real_delay_improvement_pct",
         "fuzzy_real_max_sqs_improvement_pct",
     ])
-    .map_err(fail)?;
+    .map_err(csv_error)?;
     for m in methods {
         let imp = improvements.iter().find(|i| i.over == m.method);
         let opt = |f: fn(&Improvement) -> f64| imp.map_or(String::new(), |i| format!("{:.3}", f(i)));
@@ -144,9 +143,9 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
             opt(|i| i.delay_pct),
             opt(|i| i.max_sqs_pct),
         ])
-        .map_err(fail)?;
+        .map_err(csv_error)?;
     }
-    w.into_inner().map_err(|e| Error::Backend(e.to_string()))
+    finish_csv(w)
 }
 
 /// Per method, the period-by-period plan, delay, max SQS and candidates evaluated.

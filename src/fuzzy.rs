@@ -164,12 +164,7 @@ impl RuleBase {
     /// The rule base as CSV, with `header` as leading `#` comment lines.
     pub fn to_csv(&self, header: &[String]) -> Result<Vec<u8>> {
         let mut out: Vec<u8> = header.iter().flat_map(|h| format!("# {h}\n").into_bytes()).collect();
-        let mut w = csv::Writer::from_writer(&mut out);
-        for row in &self.rows {
-            w.serialize(row).map_err(|e| Error::Backend(format!("csv: {e}")))?;
-        }
-        w.flush().map_err(|e| Error::Backend(format!("csv: {e}")))?;
-        drop(w);
+        out.extend(crate::report::rows_csv(&self.rows)?);
         Ok(out)
     }
 }

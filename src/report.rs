@@ -99,11 +99,25 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
         row.extend([r.total_delay().to_string(), r.max_sqs.to_string()]);
         w.write_record(&row).map_err(csv_error)?;
     }
-    w.into_inner().map_err(|e| Error::Backend(e.to_string()))
+    finish_csv(w)
 }
 
-fn csv_error(e: csv::Error) -> Error {
+pub fn csv_error(e: impl std::fmt::Display) -> Error {
     Error::Backend(format!("csv: {e}"))
+}
+
+/// The bytes of a CSV writer that wrote to memory.
+pub fn finish_csv(w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>> {
+    w.into_inner().map_err(csv_error)
+}
+
+/// Rows as CSV, with a header row from their field names.
+pub fn rows_csv<T: Serialize>(rows: impl IntoIterator<Item = T>) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for row in rows {
+        w.serialize(row).map_err(csv_error)?;
+    }
+    finish_csv(w)
 }
 
 pub fn approach_queue(s: &PlantState, i: usize) -> u32 {

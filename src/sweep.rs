@@ -11,7 +11,7 @@ use crate::day::{run_lockstep, Day, Decision};
 use crate::engine::Backend;
 use crate::error::{Error, Result};
 use crate::plots::{line_chart, Chart, Series};
-use crate::report::{summarize, write_atomic};
+use crate::report::{csv_error, finish_csv, rows_csv, summarize, write_atomic};
 use crate::scenario::Scenario;
 use crate::stats::mean_ci95;
 
@@ -271,16 +271,11 @@ pub fn print_table(stats: &[MethodStats]) {
 }
 
 pub fn days_csv(days: &[DayStats]) -> Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for d in days {
-        w.serialize(d).map_err(|e| Error::Backend(format!("csv: {e}")))?;
-    }
-    w.into_inner().map_err(|e| Error::Backend(e.to_string()))
+    rows_csv(days)
 }
 
 pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let fail = |e: csv::Error| Error::Backend(format!("csv: {e}"));
     w.write_record([
         "scale",
         "method",
@@ -300,7 +295,7 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
         "evaluations",
         "compute_s",
     ])
-    .map_err(fail)?;
+    .map_err(csv_error)?;
     let e = |x: &Estimate| [format!("{:.4}", x.mean), format!("{:.4}", x.ci95)];
     let opt = |x: &Option<Estimate>| x.as_ref().map_or([String::new(), String::new()], e);
     for m in stats {
@@ -311,9 +306,9 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
         row.extend(opt(&m.delay_minus_fuzzy_real_veh_h));
         row.extend(opt(&m.max_sqs_minus_fuzzy_real));
         row.extend([m.evaluations.to_string(), format!("{:.4}", m.compute_s)]);
-        w.write_record(&row).map_err(fail)?;
+        w.write_record(&row).map_err(csv_error)?;
     }
-    w.into_inner().map_err(|e| Error::Backend(e.to_string()))
+    finish_csv(w)
 }
 
 /// Average delay against demand scale, one line per method (where does each break down?).
