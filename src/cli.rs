@@ -305,8 +305,7 @@ fn simulate(a: &SimulateArgs) -> Result<()> {
         "scenario": scn.name, "config": scn.origin, "seed": a.scenario.seed, "plan": plan,
         "summary": summary,
     });
-    write_outputs(&a.out, &[("periods.csv", csv)])?;
-    report::write_json(&a.out.join("summary.json"), &json)?;
+    write_outputs(&a.out, &[("periods.csv", csv), ("summary.json", report::json_bytes(&json)?)])?;
     println!("wrote {}/periods.csv and {}/summary.json", a.out.display(), a.out.display());
     Ok(())
 }

@@ -148,7 +148,3 @@ pub fn json_bytes(value: &impl Serialize) -> Result<Vec<u8>> {
     bytes.push(b'\n');
     Ok(bytes)
 }
-
-pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
-    write_atomic(path, &json_bytes(value)?)
-}
