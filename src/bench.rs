@@ -8,6 +8,7 @@ use crate::arrivals::generate_day;
 use crate::day::initial_state;
 use crate::engine::{Backend, Batch};
 use crate::error::Result;
+use crate::gpu::GpuBackend;
 use crate::layout::*;
 use crate::scenario::Scenario;
 
@@ -64,7 +65,8 @@ impl Measurement {
     }
 }
 
-/// Run `batch` `runs` times on `backend` (after one untimed warm-up run).
+/// Run `batch` `runs` times on `backend` (after one untimed warm-up run), end to end: packing,
+/// uploads, the plant, readbacks.
 pub fn measure(
     backend: &dyn Backend,
     batch: &Batch,
@@ -81,4 +83,20 @@ pub fn measure(
         tick();
     }
     Ok(Measurement { backend: backend.name(), jobs: batch.jobs.len(), isec: batch.isec(), seconds })
+}
+
+/// The GPU plant kernel alone on `batch`, its data resident on the device: what the plant
+/// costs without the host-device traffic that `measure` includes.
+pub fn measure_kernel(
+    gpu: &GpuBackend,
+    batch: &Batch,
+    runs: usize,
+    tick: impl FnMut(),
+) -> Result<Measurement> {
+    Ok(Measurement {
+        backend: format!("{}, kernel only (data resident on the GPU)", gpu.name()),
+        jobs: batch.jobs.len(),
+        isec: batch.isec(),
+        seconds: gpu.kernel_seconds(batch, runs, tick)?,
+    })
 }

@@ -565,28 +565,38 @@ fn bench_cmd(a: &BenchArgs) -> Result<()> {
         a.horizon,
         batch.isec() as f64
     );
-    let backends: Vec<Box<dyn Backend>> = match a.backend {
-        BackendChoice::Auto => {
-            let mut v: Vec<Box<dyn Backend>> = vec![Box::new(CpuBackend)];
-            match GpuBackend::new(Adapters::Hardware) {
-                Ok(gpu) => v.push(Box::new(gpu)),
-                Err(e) => eprintln!("sifrc: GPU not measured: {e}"),
+    let (cpu, gpu) = match a.backend {
+        BackendChoice::Auto => match GpuBackend::new(Adapters::Hardware) {
+            Ok(gpu) => (true, Some(gpu)),
+            Err(e) => {
+                eprintln!("sifrc: GPU not measured: {e}");
+                (true, None)
             }
-            v
-        }
-        choice => vec![open_backend(choice)?.0],
+        },
+        BackendChoice::Cpu => (true, None),
+        BackendChoice::Gpu => (false, Some(GpuBackend::new(Adapters::Any).map_err(Error::Backend)?)),
     };
-    let mut measured = Vec::new();
-    for backend in &backends {
-        let bar = ProgressBar::new(a.runs as u64).with_prefix(backend.name()).with_style(
+    let progress = |name: String| {
+        ProgressBar::new(a.runs as u64).with_prefix(name).with_style(
             ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs").expect("valid template"),
-        );
-        let m = bench::measure(backend.as_ref(), &batch, a.runs, || bar.inc(1))?;
+        )
+    };
+    let mut end_to_end = Vec::new();
+    let backends: [Option<&dyn Backend>; 2] = [cpu.then_some(&CpuBackend), gpu.as_ref().map(|g| g as _)];
+    for backend in backends.into_iter().flatten() {
+        let bar = progress(backend.name());
+        let m = bench::measure(backend, &batch, a.runs, || bar.inc(1))?;
         bar.finish_and_clear();
         print_measurement(&m);
-        measured.push(m);
+        end_to_end.push(m);
     }
-    if let [cpu, gpu] = &measured[..] {
+    if let Some(gpu) = &gpu {
+        let bar = progress(format!("{}, kernel only", gpu.name()));
+        let m = bench::measure_kernel(gpu, &batch, a.runs, || bar.inc(1))?;
+        bar.finish_and_clear();
+        print_measurement(&m);
+    }
+    if let [cpu, gpu] = &end_to_end[..] {
         println!("gpu / cpu: {:.1}x", gpu.isec_per_s() / cpu.isec_per_s());
     }
     Ok(())

@@ -8,7 +8,9 @@ use crate::error::Result;
 use crate::layout::*;
 use crate::plant::run_job;
 
-/// Jobs and the arrival tables they read, laid out flat for either backend.
+/// Jobs and the arrival tables they read, laid out flat for either backend. Tables are made
+/// only by `add_table`, so each table's lanes and events are one block of `entries`, right
+/// after the previous table's (the GPU backend uploads blocks of consecutive tables).
 #[derive(Clone, Debug, Default)]
 pub struct Batch {
     pub params: PlantParams,

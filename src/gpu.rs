@@ -1,12 +1,17 @@
 //! The wgpu backend: `shaders/plant.wgsl`, one invocation per job, over the very buffers of
 //! the CPU backend (`layout.rs`). Jobs are grouped by arrival table, 32 to a workgroup, so a
 //! workgroup streams its table's admission events through workgroup memory once for all of
-//! them. Batches larger than the device's limits are split into parts; each part is re-packed
-//! with only the tables it uses, and the next part is prepared and submitted while the GPU
-//! still runs the previous one.
+//! them. Batches larger than the device's limits are split into parts, each with the block of
+//! tables it reads, and the next part is uploaded and submitted while the GPU still runs the
+//! previous one. A batch already in walk order (jobs table by table, as every command makes
+//! them) goes up as it is, without a host-side copy.
 
+use std::borrow::Cow;
 use std::collections::VecDeque;
+use std::ops::Range;
 use std::sync::{Arc, Mutex};
+
+use rayon::prelude::*;
 
 use crate::engine::{Backend, Batch};
 use crate::error::{Error, Result};
@@ -130,78 +135,122 @@ impl GpuBackend {
         })
     }
 
-    /// Upload one part, dispatch it and queue the copy of its results to a mappable buffer.
-    fn submit(&self, params: &PlantParams, part: &Part) -> wgpu::Buffer {
+    /// Put one part's tables, entries, jobs and groups on the GPU, with room for its results.
+    fn upload(&self, batch: &Batch, schedule: &Schedule, part: &Part) -> Resident {
         use wgpu::util::DeviceExt;
-        let result_bytes = (part.jobs.len() * std::mem::size_of::<JobResult>()) as u64;
-        let uniform = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        let params = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
-            contents: bytemuck::bytes_of(params),
+            contents: bytemuck::bytes_of(&batch.params),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let tables = self.storage("tables", bytemuck::cast_slice(&part.tables));
-        let entries = self.storage("entries", bytemuck::cast_slice(&part.entries));
-        let jobs = self.storage("jobs", bytemuck::cast_slice(&part.jobs));
+        let tables = self.storage("tables", bytemuck::cast_slice(&part.rebased_tables(batch)));
+        let entries = self.storage("entries", bytemuck::cast_slice(&batch.entries[part.entries.clone()]));
+        let jobs = self.storage("jobs", bytemuck::cast_slice(&schedule.jobs(batch, part)));
         let groups = self.storage("groups", bytemuck::cast_slice(&part.groups));
+        let result_bytes = (part.span.len() * std::mem::size_of::<JobResult>()) as u64;
         let results = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("results"),
             size: result_bytes,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: result_bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
         let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("plant"),
             layout: &self.pipeline.get_bind_group_layout(0),
-            entries: &[&uniform, &tables, &entries, &jobs, &groups, &results]
+            entries: &[&params, &tables, &entries, &jobs, &groups, &results]
                 .iter()
                 .enumerate()
                 .map(|(k, b)| wgpu::BindGroupEntry { binding: k as u32, resource: b.as_entire_binding() })
                 .collect::<Vec<_>>(),
         });
-        let n = part.groups.len() as u32;
-        let x = n.min(self.max_groups_per_dim);
+        Resident { bind, groups: part.groups.len() as u32, results, result_bytes }
+    }
+
+    fn dispatch(&self, encoder: &mut wgpu::CommandEncoder, part: &Resident) {
+        let x = part.groups.min(self.max_groups_per_dim);
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &part.bind, &[]);
+        pass.dispatch_workgroups(x, part.groups.div_ceil(x), 1);
+    }
+
+    /// Run a resident part and queue the copy of its results to a mappable buffer.
+    fn submit(&self, part: &Resident) -> wgpu::Buffer {
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: part.result_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let mut encoder = self.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = encoder.begin_compute_pass(&Default::default());
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups(x, n.div_ceil(x), 1);
-        }
-        encoder.copy_buffer_to_buffer(&results, 0, &staging, 0, result_bytes);
+        self.dispatch(&mut encoder, part);
+        encoder.copy_buffer_to_buffer(&part.results, 0, &staging, 0, part.result_bytes);
         self.queue.submit([encoder.finish()]);
         staging
     }
 
-    /// Wait for a part's results and scatter them to their jobs' places in `out`.
-    fn collect(&self, staging: wgpu::Buffer, ids: &[usize], out: &mut [JobResult]) -> Result<()> {
+    fn error(&self, what: &str, e: impl std::fmt::Display) -> Error {
+        Error::Backend(format!("GPU {}: {what}: {e}", self.info.name))
+    }
+
+    fn wait(&self) -> Result<()> {
+        self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| self.error("waiting", e))?;
+        self.check()
+    }
+
+    /// Wait for a part's results and copy them to `out` (the part's span of the walk order).
+    fn collect(&self, staging: wgpu::Buffer, out: &mut [JobResult]) -> Result<()> {
         let slice = staging.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Backend(format!("GPU {}: {e}", self.info.name)))?;
-        self.check()?;
+        self.wait()?;
         rx.recv()
-            .map_err(|e| Error::Backend(e.to_string()))?
-            .map_err(|e| Error::Backend(format!("GPU {}: reading results: {e}", self.info.name)))?;
+            .map_err(|e| self.error("reading results", e))?
+            .map_err(|e| self.error("reading results", e))?;
         {
-            let bytes = slice.get_mapped_range().map_err(|e| Error::Backend(format!("GPU: {e}")))?;
+            let bytes = slice.get_mapped_range().map_err(|e| self.error("reading results", e))?;
             let results: &[JobResult] = bytemuck::cast_slice(&bytes);
-            for (&id, r) in ids.iter().zip(results) {
-                out[id] = *r;
-            }
+            out.par_chunks_mut(1 << 12)
+                .zip(results.par_chunks(1 << 12))
+                .for_each(|(o, r)| o.copy_from_slice(r));
         }
         staging.unmap();
         Ok(())
     }
+
+    /// Wall seconds of the plant kernel alone on `batch`, its data already resident on the GPU
+    /// (no packing, uploads or readbacks), for each of `runs` runs after one warm-up run.
+    pub fn kernel_seconds(&self, batch: &Batch, runs: usize, mut tick: impl FnMut()) -> Result<Vec<f64>> {
+        self.check()?;
+        let schedule = Schedule::new(batch, self.max_binding);
+        let resident: Vec<Resident> =
+            schedule.parts.iter().map(|p| self.upload(batch, &schedule, p)).collect();
+        let mut seconds = Vec::with_capacity(runs);
+        for run in 0..=runs {
+            let t = std::time::Instant::now();
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            for part in &resident {
+                self.dispatch(&mut encoder, part);
+            }
+            self.queue.submit([encoder.finish()]);
+            self.wait()?;
+            if run > 0 {
+                seconds.push(t.elapsed().as_secs_f64());
+                tick();
+            }
+        }
+        Ok(seconds)
+    }
+}
+
+/// One part of a batch on the GPU, bound and ready to dispatch.
+struct Resident {
+    bind: wgpu::BindGroup,
+    groups: u32,
+    results: wgpu::Buffer,
+    result_bytes: u64,
 }
 
 impl Backend for GpuBackend {
@@ -211,89 +260,148 @@ impl Backend for GpuBackend {
 
     fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
         self.check()?;
-        let mut out = vec![JobResult::default(); batch.jobs.len()];
+        let schedule = Schedule::new(batch, self.max_binding);
+        // Results in walk order; the next part is uploaded and submitted before the previous
+        // one is waited for, so packing overlaps the GPU's work.
+        let mut walked = vec![JobResult::default(); batch.jobs.len()];
+        let mut rest = walked.as_mut_slice();
         let mut in_flight = VecDeque::new();
-        for part in partition(batch, self.max_binding) {
-            in_flight.push_back((self.submit(&batch.params, &part), part.ids));
+        for part in &schedule.parts {
+            let staging = self.submit(&self.upload(batch, &schedule, part));
+            let (out, tail) = std::mem::take(&mut rest).split_at_mut(part.span.len());
+            rest = tail;
+            in_flight.push_back((staging, out));
             if in_flight.len() >= IN_FLIGHT {
-                let (staging, ids) = in_flight.pop_front().expect("non-empty");
-                self.collect(staging, &ids, &mut out)?;
+                let (staging, out) = in_flight.pop_front().expect("non-empty");
+                self.collect(staging, out)?;
             }
         }
-        for (staging, ids) in in_flight {
-            self.collect(staging, &ids, &mut out)?;
+        for (staging, out) in in_flight {
+            self.collect(staging, out)?;
         }
-        Ok(out)
+        Ok(schedule.into_job_order(walked))
     }
 }
 
-/// A self-contained piece of a batch: its own tables (re-indexed), jobs in group order, and
-/// where each job came from.
-#[derive(Default)]
-pub struct Part {
-    pub tables: Vec<ArrivalTable>,
-    pub entries: Vec<u32>,
-    pub jobs: Vec<Job>,
-    pub groups: Vec<Group>,
-    pub ids: Vec<usize>,
+/// How a batch is laid out on the GPU: its jobs in walk order (by table, and within a table
+/// the longest horizon first, so that a workgroup's first job is its longest), cut into parts
+/// whose buffers each stay under the device's limits.
+pub struct Schedule {
+    /// Job indices in walk order; `None` when the batch is in walk order already (the usual
+    /// case: jobs are added table by table), which spares a gather on the way up and down.
+    order: Option<Vec<u32>>,
+    pub parts: Vec<Part>,
 }
 
-/// Bytes of table `t`'s lanes and events.
-fn table_words(t: &ArrivalTable) -> usize {
-    t.len.iter().map(|&n| n as usize).sum::<usize>() + t.events_len as usize
+/// A self-contained piece of a batch: a span of the walk order, and the batch tables (with
+/// their block of entries) that its jobs read.
+pub struct Part {
+    /// Positions in the walk order.
+    pub span: Range<usize>,
+    /// Batch tables; a job's table `t` is the part's table `t - tables.start`.
+    pub tables: Range<usize>,
+    /// The block of `batch.entries` that holds those tables' lanes and events.
+    pub entries: Range<usize>,
+    /// `WORKGROUP` jobs or fewer of one table each; `first` is relative to the span.
+    pub groups: Vec<Group>,
+}
+
+/// Where table `t`'s block of entries (its lanes, then its events) begins and ends.
+fn table_block(t: &ArrivalTable) -> Range<usize> {
+    t.offset[0] as usize..(t.events + t.events_len) as usize
 }
 
 impl Part {
-    /// Copy table `t` of `batch` into this part; returns its new index.
-    fn add_table(&mut self, batch: &Batch, t: &ArrivalTable) -> u32 {
-        let mut table = *t;
-        for l in 0..LANES {
-            table.offset[l] = self.entries.len() as u32;
-            let from = t.offset[l] as usize;
-            self.entries.extend_from_slice(&batch.entries[from..from + t.len[l] as usize]);
-        }
-        table.events = self.entries.len() as u32;
-        let from = t.events as usize;
-        self.entries.extend_from_slice(&batch.entries[from..from + t.events_len as usize]);
-        self.tables.push(table);
-        self.tables.len() as u32 - 1
+    /// The part's tables, their offsets made relative to its block of entries.
+    fn rebased_tables(&self, batch: &Batch) -> Vec<ArrivalTable> {
+        let base = self.entries.start as u32;
+        batch.tables[self.tables.clone()]
+            .iter()
+            .map(|t| ArrivalTable { offset: t.offset.map(|o| o - base), events: t.events - base, ..*t })
+            .collect()
+    }
+
+    /// Bytes on the GPU of a part reaching from `first` to `last` table with `jobs` jobs.
+    fn bytes(batch: &Batch, first: usize, last: usize, jobs: usize) -> u64 {
+        let words = table_block(&batch.tables[last]).end - table_block(&batch.tables[first]).start;
+        let job_bytes = std::mem::size_of::<Job>() + std::mem::size_of::<JobResult>();
+        (4 * words + (last + 1 - first) * std::mem::size_of::<ArrivalTable>() + jobs * job_bytes) as u64
     }
 }
 
-/// Group jobs by table (longest horizon first within a table), `WORKGROUP` to a group, and cut
-/// the groups into parts whose buffers each stay under `max_bytes`.
-pub fn partition(batch: &Batch, max_bytes: u64) -> Vec<Part> {
-    let mut order: Vec<usize> = (0..batch.jobs.len()).collect();
-    order.sort_by_key(|&j| (batch.jobs[j].table, std::cmp::Reverse(batch.jobs[j].horizon)));
-    let job_bytes = std::mem::size_of::<Job>().max(std::mem::size_of::<JobResult>()) as u64;
-    let mut parts = vec![Part::default()];
-    let mut k = 0;
-    while k < order.len() {
-        let table = batch.jobs[order[k]].table;
-        let run = order[k..].iter().take_while(|&&j| batch.jobs[j].table == table).count();
-        let t = &batch.tables[table as usize];
-        let needs = 4 * table_words(t) as u64 + run as u64 * job_bytes;
-        let part = parts.last_mut().expect("one part at least");
-        let used = 4 * part.entries.len() as u64 + part.jobs.len() as u64 * job_bytes;
-        if !part.jobs.is_empty() && used + needs > max_bytes {
-            parts.push(Part::default());
-        }
-        let part = parts.last_mut().expect("one part at least");
-        let new_table = part.add_table(batch, t);
-        for chunk in order[k..k + run].chunks(WORKGROUP) {
-            part.groups.push(Group {
-                first: part.jobs.len() as u32,
-                count: chunk.len() as u32,
-                table: new_table,
-                horizon: batch.jobs[chunk[0]].horizon,
+impl Schedule {
+    /// Group the jobs by table, `WORKGROUP` to a group, and cut the groups into parts of at
+    /// most `max_bytes` each (a part never has less than one group).
+    pub fn new(batch: &Batch, max_bytes: u64) -> Schedule {
+        // Batch::add_table lays the tables out one after the other, each in one block.
+        debug_assert!(batch.tables.windows(2).all(|w| table_block(&w[0]).end == table_block(&w[1]).start));
+        let key = |j: &Job| (j.table, std::cmp::Reverse(j.horizon));
+        let order = (!batch.jobs.is_sorted_by_key(key)).then(|| {
+            let mut order: Vec<u32> = (0..batch.jobs.len() as u32).collect();
+            order.par_sort_by_key(|&j| key(&batch.jobs[j as usize]));
+            order
+        });
+        let mut schedule = Schedule { order, parts: Vec::new() };
+        let n = batch.jobs.len();
+        let mut part: Option<Part> = None;
+        let mut p = 0;
+        while p < n {
+            let job = schedule.job(batch, p);
+            let table = job.table as usize;
+            let count =
+                (p..n.min(p + WORKGROUP)).take_while(|&q| schedule.job(batch, q).table == job.table).count();
+            if let Some(full) = part.take_if(|part| {
+                Part::bytes(batch, part.tables.start, table, p + count - part.span.start) > max_bytes
+            }) {
+                schedule.parts.push(full);
+            }
+            let part = part.get_or_insert_with(|| Part {
+                span: p..p,
+                tables: table..table,
+                entries: table_block(&batch.tables[table]).start..0,
+                groups: Vec::new(),
             });
-            for &j in chunk {
-                part.jobs.push(Job { table: new_table, ..batch.jobs[j] });
-                part.ids.push(j);
+            part.groups.push(Group {
+                first: (p - part.span.start) as u32,
+                count: count as u32,
+                table: (table - part.tables.start) as u32,
+                horizon: job.horizon,
+            });
+            part.span.end = p + count;
+            part.tables.end = table + 1;
+            part.entries.end = table_block(&batch.tables[table]).end;
+            p += count;
+        }
+        schedule.parts.extend(part);
+        schedule
+    }
+
+    fn job<'b>(&self, batch: &'b Batch, position: usize) -> &'b Job {
+        &batch.jobs[self.order.as_ref().map_or(position, |o| o[position] as usize)]
+    }
+
+    /// The jobs of `part`, in walk order.
+    fn jobs<'b>(&self, batch: &'b Batch, part: &Part) -> Cow<'b, [Job]> {
+        match &self.order {
+            None => Cow::Borrowed(&batch.jobs[part.span.clone()]),
+            Some(order) => {
+                Cow::Owned(order[part.span.clone()].par_iter().map(|&j| batch.jobs[j as usize]).collect())
             }
         }
-        k += run;
     }
-    parts.retain(|p| !p.jobs.is_empty());
-    parts
+
+    /// The batch's job indices of `part`, in walk order.
+    pub fn job_ids(&self, part: &Part) -> Vec<usize> {
+        part.span.clone().map(|p| self.order.as_ref().map_or(p, |o| o[p] as usize)).collect()
+    }
+
+    /// Results in walk order, put back in job order.
+    fn into_job_order(self, walked: Vec<JobResult>) -> Vec<JobResult> {
+        let Some(order) = self.order else { return walked };
+        let mut position = vec![0u32; order.len()];
+        for (p, &j) in order.iter().enumerate() {
+            position[j as usize] = p as u32;
+        }
+        position.par_iter().map(|&p| walked[p as usize]).collect()
+    }
 }

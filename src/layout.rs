@@ -147,6 +147,8 @@ impl JobResult {
 
 /// GPU only: jobs `first .. first + count` of a dispatch share arrival table `table`, and
 /// `horizon` is the longest of their horizons (the first job's). One workgroup runs one group.
+/// The shader takes the table from here, not from `Job::table`, which keeps the batch's
+/// numbering when a part of the batch is uploaded with only some of its tables.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
 pub struct Group {

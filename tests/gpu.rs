@@ -8,7 +8,7 @@ use std::process::Command;
 
 use common::random_batch;
 use sifrc::engine::{Backend, CpuBackend};
-use sifrc::gpu::{partition, Adapters, GpuBackend};
+use sifrc::gpu::{Adapters, GpuBackend, Schedule};
 
 fn gpu() -> Option<GpuBackend> {
     match GpuBackend::new(Adapters::Any) {
@@ -43,15 +43,25 @@ fn random_batches_are_bit_identical_on_cpu_and_gpu() {
 #[test]
 fn a_batch_split_into_many_parts_gives_the_same_results() {
     let Some(gpu) = gpu() else { return };
-    let case = random_batch(77, 9, 40, 600);
-    // Parts of at most ~20 KB force one or two tables per part.
-    let parts = partition(&case.batch, 20_000);
-    assert!(parts.len() > 3, "{} parts", parts.len());
-    let mut seen: Vec<usize> = parts.iter().flat_map(|p| p.ids.iter().copied()).collect();
-    seen.sort();
-    assert_eq!(seen, (0..case.batch.jobs.len()).collect::<Vec<_>>(), "every job exactly once");
     let small = gpu.with_part_bytes(20_000);
-    assert_eq!(small.run(&case.batch).unwrap(), CpuBackend.run(&case.batch).unwrap());
+    let mut case = random_batch(77, 9, 40, 600);
+    for walk_ordered in [false, true] {
+        if walk_ordered {
+            // The usual layout (jobs table by table, longest first), which is uploaded as is.
+            case.batch.jobs.sort_by_key(|j| (j.table, std::cmp::Reverse(j.horizon)));
+        }
+        // Parts of at most ~20 KB hold one or two tables, and cut some tables' jobs in two.
+        let schedule = Schedule::new(&case.batch, 20_000);
+        assert!(schedule.parts.len() > 3, "{} parts", schedule.parts.len());
+        assert!(
+            schedule.parts.windows(2).any(|w| w[0].tables.end > w[1].tables.start),
+            "a table in two parts"
+        );
+        let mut seen: Vec<usize> = schedule.parts.iter().flat_map(|p| schedule.job_ids(p)).collect();
+        seen.sort();
+        assert_eq!(seen, (0..case.batch.jobs.len()).collect::<Vec<_>>(), "every job exactly once");
+        assert_eq!(small.run(&case.batch).unwrap(), CpuBackend.run(&case.batch).unwrap(), "{walk_ordered}");
+    }
 }
 
 fn sifrc(args: &[&str], dir: &std::path::Path) {
