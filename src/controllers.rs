@@ -372,14 +372,14 @@ impl Search {
         self.greens.len() * self.reps.len()
     }
 
-    /// Append the jobs, candidate-major (all reps of the first green, then the next ...).
-    /// The replications' tables are shared by all candidates.
+    /// Append the jobs table by table (every candidate on the first replication, then on the
+    /// next ...): the order the GPU walks them in, so the batch goes up as it is.
     pub fn push_jobs(&self, batch: &mut Batch) {
-        let tables: Vec<u32> = self.reps.iter().map(|rep| batch.add_table(|l| &rep.lanes[l])).collect();
-        for &green_a in &self.greens {
-            let plan = SignalPlan { cycle: self.cycle, green_a };
-            for (rep, &table) in self.reps.iter().zip(&tables) {
-                let start = PlantState { queue: rep.queued, ..self.start };
+        for rep in &self.reps {
+            let table = batch.add_table(|l| &rep.lanes[l]);
+            let start = PlantState { queue: rep.queued, ..self.start };
+            for &green_a in &self.greens {
+                let plan = SignalPlan { cycle: self.cycle, green_a };
                 batch.jobs.push(period_job(start, plan, table, self.horizon));
             }
         }
@@ -387,9 +387,12 @@ impl Search {
 
     /// Least total delay wins; ties go to the split nearer the balanced one, then the shorter.
     pub fn pick(&self, results: &[JobResult]) -> SearchOutcome {
-        let per_green = self.reps.len();
-        let delays_veh_s: Vec<u64> =
-            results.chunks(per_green).map(|c| c.iter().map(|r| r.total_delay()).sum()).collect();
+        let mut delays_veh_s = vec![0u64; self.greens.len()];
+        for rep in results.chunks(self.greens.len()) {
+            for (total, r) in delays_veh_s.iter_mut().zip(rep) {
+                *total += r.total_delay();
+            }
+        }
         let best = (0..self.greens.len())
             .min_by_key(|&k| (delays_veh_s[k], self.greens[k].abs_diff(self.balanced), self.greens[k]))
             .expect("a search has at least one candidate");

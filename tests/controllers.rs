@@ -155,11 +155,9 @@ fn reshuffle_period(day: &DayArrivals, k: u32, period_s: u32) -> DayArrivals {
     let mut out = day.clone();
     for lane in &mut out.lanes {
         let (from, to) = (k * period_s, (k + 1) * period_s);
-        let mut n = 0u32;
-        for e in lane.iter_mut().filter(|e| (from..to).contains(&arrival_time(**e))) {
+        for (n, e) in lane.iter_mut().filter(|e| (from..to).contains(&arrival_time(**e))).enumerate() {
             // A deterministic, different spread: every vehicle lands at an odd offset.
-            *e = pack_arrival(from + (n * 37 + 11) % period_s, arrival_movement(*e));
-            n += 1;
+            *e = pack_arrival(from + (n as u32 * 37 + 11) % period_s, arrival_movement(*e));
         }
         lane.sort_by_key(|&e| arrival_time(e));
     }

@@ -7,7 +7,7 @@ mod common;
 use std::process::Command;
 
 use common::random_batch;
-use sifrc::engine::{Backend, CpuBackend};
+use sifrc::engine::{Backend, Batch, CpuBackend};
 use sifrc::gpu::{Adapters, GpuBackend, Schedule};
 
 fn gpu() -> Option<GpuBackend> {
@@ -62,6 +62,7 @@ fn a_batch_split_into_many_parts_gives_the_same_results() {
         assert_eq!(seen, (0..case.batch.jobs.len()).collect::<Vec<_>>(), "every job exactly once");
         assert_eq!(small.run(&case.batch).unwrap(), CpuBackend.run(&case.batch).unwrap(), "{walk_ordered}");
     }
+    assert!(small.run(&Batch::new(case.batch.params)).unwrap().is_empty(), "an empty batch");
 }
 
 fn sifrc(args: &[&str], dir: &std::path::Path) {

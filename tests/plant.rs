@@ -86,12 +86,12 @@ fn only_sneakers_leave_on_yellow_and_nobody_on_red() {
                         sneaked[i] += 1;
                     }
                 }
-                for i in 0..APPROACHES {
+                for (i, n) in sneaked.iter_mut().enumerate() {
                     if s.stage.green && (i as u32 & 1) == s.stage.phase {
-                        sneaked[i] = 0;
+                        *n = 0;
                     }
                     // The job may start inside a yellow that already let some through.
-                    assert!(sneaked[i] <= p.sneakers, "more than {} sneakers", p.sneakers);
+                    assert!(*n <= p.sneakers, "more than {} sneakers", p.sneakers);
                 }
             }
         }
@@ -107,12 +107,12 @@ fn no_lane_beats_its_saturation_headway_on_green() {
             let lanes = &case.lanes[job.table as usize];
             let mut last = [None::<usize>; LANES];
             for (t, s) in trace(&case.batch, lanes, job).iter().enumerate() {
-                for l in 0..LANES {
+                for (l, last) in last.iter_mut().enumerate() {
                     if s.departed[l] > 0 && s.stage.green {
-                        if let Some(prev) = last[l] {
+                        if let Some(prev) = *last {
                             assert!(t - prev >= h, "lane {l}: departures at {prev} and {t}, headway {h}");
                         }
-                        last[l] = Some(t);
+                        *last = Some(t);
                     }
                 }
             }

@@ -75,9 +75,9 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
         let mut state = initial_state(cycle);
         state.cycle_pos = rng.random_range(0..cycle);
         state.green_a = rng.random_range(5..=cycle - 2 * yellow - 5);
-        for l in 0..LANES {
-            state.queue[l] = carried[l];
-            state.wait[l] = rng.random_range(0..=params.saturation_headway);
+        state.queue.copy_from_slice(&carried);
+        for wait in &mut state.wait {
+            *wait = rng.random_range(0..=params.saturation_headway);
         }
         for i in 0..APPROACHES {
             state.cross_age[i] = rng.random_range(0..=AGE_CAP);
