@@ -21,7 +21,7 @@ use crate::layout::*;
 pub const WORKGROUP: usize = 32;
 /// Parts in flight at once (one being read back while the next runs).
 const IN_FLIGHT: usize = 2;
-/// No part buffer is made larger than this, whatever the device allows.
+/// No part (its buffers together) is made larger than this, whatever the device allows.
 const MAX_PART_BYTES: u64 = 256 << 20;
 
 pub const SHADER: &str = include_str!("../shaders/plant.wgsl");
