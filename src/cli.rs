@@ -51,7 +51,8 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Simulate one day under one fixed plan; print a per-period table and a day summary.
     Simulate(SimulateArgs),
-    /// Measure plant throughput (isec/s) on decision-shaped batches.
+    /// Measure plant throughput (isec/s) on decision-shaped batches; for a GPU, end to end
+    /// (uploads and readbacks included) and the kernel alone (data already on the device).
     Bench(BenchArgs),
 }
 
