@@ -14,7 +14,8 @@
 //
 // Candidates of one decision share one arrival table. A workgroup takes jobs of one table
 // (the host groups them), so the admission events, identical for all of them, are streamed
-// once into workgroup memory and read from there by every invocation.
+// once into workgroup memory and read from there by every invocation. The few jobs a table
+// leaves over go to mixed workgroups, whose invocations read their own tables from storage.
 
 const APPROACHES: u32 = 4u;
 const LANES_PER_APPROACH: u32 = 3u;
@@ -25,6 +26,7 @@ const LANE_R: u32 = 2u;
 const LEFT: u32 = 1u;
 const AGE_CAP: u32 = 1048576u; // 1 << 20, as layout::AGE_CAP
 const NEVER: u32 = 0xffffffffu;
+const MIXED: u32 = 0xffffffffu; // layout::MIXED
 
 const WORKGROUP: u32 = 32u;
 const CACHE: u32 = 2048u;
@@ -83,12 +85,15 @@ struct JobResult {
     end: PlantState,
 }
 
-// Jobs jobs[first .. first + count] share table `table`; the first has the longest horizon.
+// As layout::Group: jobs jobs[first .. first + count] share table `table` (the first has the
+// longest horizon), or, in a mixed group (table == MIXED), jobs jobs[slots[first + k]] each
+// read their own table, jobs[..].table - table_base.
 struct Group {
     first: u32,
     count: u32,
     table: u32,
     horizon: u32,
+    table_base: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: PlantParams;
@@ -97,6 +102,7 @@ struct Group {
 @group(0) @binding(3) var<storage, read> jobs: array<Job>;
 @group(0) @binding(4) var<storage, read> groups: array<Group>;
 @group(0) @binding(5) var<storage, read_write> results: array<JobResult>;
+@group(0) @binding(6) var<storage, read> slots: array<u32>;
 
 var<workgroup> cache: array<u32, 2048>;
 var<workgroup> wg_cursor: u32;
@@ -316,33 +322,42 @@ fn run_jobs(
         return; // the grid was rounded up
     }
     let g = groups[group_index];
+    let mixed = g.table == MIXED;
     // Invocations past the group's jobs walk its first job too (their result is not written),
     // so that every invocation reaches every barrier.
     let live = lid < g.count;
-    let job_index = g.first + select(0u, lid, live);
+    var job_index = g.first + select(0u, lid, live);
+    if mixed {
+        job_index = slots[job_index];
+    }
     let job = jobs[job_index];
-    table = tables[g.table];
+    table = tables[select(g.table, job.table - g.table_base, mixed)];
     s = job.state;
     critical_queue = params.detector_distance / params.vehicle_spacing;
     // `base` decides refills in uniform control flow; `cache_base` is its copy that the
-    // plant functions read.
-    var base = 0u;
+    // plant functions read. A mixed group leaves the cache empty: NEVER is past every event.
+    var base = NEVER;
+    if !mixed {
+        base = 0u;
+        fill_cache(base, lid);
+    }
     cache_base = base;
-    fill_cache(base, lid);
     workgroupBarrier();
     begin();
     for (var t = 0u; t < g.horizon; t++) {
         // The first invocation has the longest horizon; its event cursor is everybody's.
-        if lid == 0u {
-            wg_cursor = event;
-        }
-        let cursor = workgroupUniformLoad(&wg_cursor);
-        if cursor + MARGIN > base + CACHE {
-            workgroupBarrier();
-            base = cursor;
-            cache_base = base;
-            fill_cache(base, lid);
-            workgroupBarrier();
+        if !mixed {
+            if lid == 0u {
+                wg_cursor = event;
+            }
+            let cursor = workgroupUniformLoad(&wg_cursor);
+            if cursor + MARGIN > base + CACHE {
+                workgroupBarrier();
+                base = cursor;
+                cache_base = base;
+                fill_cache(base, lid);
+                workgroupBarrier();
+            }
         }
         if t < job.horizon {
             let stage = signal_stage(params.yellow);

@@ -1,10 +1,11 @@
 //! The wgpu backend: `shaders/plant.wgsl`, one invocation per job, over the very buffers of
 //! the CPU backend (`layout.rs`). Jobs are grouped by arrival table, 32 to a workgroup, so a
 //! workgroup streams its table's admission events through workgroup memory once for all of
-//! them. Batches larger than the device's limits are split into parts, each with the block of
-//! tables it reads, and the next part is uploaded and submitted while the GPU still runs the
-//! previous one. A batch already in walk order (jobs table by table, as every command makes
-//! them) goes up as it is, without a host-side copy.
+//! them; what a table leaves over (103 splits are 3 x 32 + 7) goes to mixed workgroups, so
+//! that no invocation idles. Batches larger than the device's limits are split into parts,
+//! each with the block of tables it reads, and the next part is uploaded and submitted while
+//! the GPU still runs the previous one. A batch already in walk order (jobs table by table, as
+//! every command makes them) goes up as it is, without a host-side copy.
 
 use std::borrow::Cow;
 use std::collections::VecDeque;
@@ -147,6 +148,7 @@ impl GpuBackend {
         let entries = self.storage("entries", bytemuck::cast_slice(&batch.entries[part.entries.clone()]));
         let jobs = self.storage("jobs", bytemuck::cast_slice(&schedule.jobs(batch, part)));
         let groups = self.storage("groups", bytemuck::cast_slice(&part.groups));
+        let slots = self.storage("slots", bytemuck::cast_slice(&part.slots));
         let result_bytes = (part.span.len() * std::mem::size_of::<JobResult>()) as u64;
         let results = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("results"),
@@ -157,7 +159,7 @@ impl GpuBackend {
         let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("plant"),
             layout: &self.pipeline.get_bind_group_layout(0),
-            entries: &[&params, &tables, &entries, &jobs, &groups, &results]
+            entries: &[&params, &tables, &entries, &jobs, &groups, &results, &slots]
                 .iter()
                 .enumerate()
                 .map(|(k, b)| wgpu::BindGroupEntry { binding: k as u32, resource: b.as_entire_binding() })
@@ -302,8 +304,10 @@ pub struct Part {
     pub tables: Range<usize>,
     /// The block of `batch.entries` that holds those tables' lanes and events.
     pub entries: Range<usize>,
-    /// `WORKGROUP` jobs or fewer of one table each; `first` is relative to the span.
+    /// `WORKGROUP` jobs of one table each, and mixed groups of the jobs that tables leave over.
     pub groups: Vec<Group>,
+    /// The mixed groups' jobs: positions relative to the span.
+    pub slots: Vec<u32>,
 }
 
 /// Where table `t`'s block of entries (its lanes, then its events) begins and ends.
@@ -324,14 +328,16 @@ impl Part {
     /// Bytes on the GPU of a part reaching from `first` to `last` table with `jobs` jobs.
     fn bytes(batch: &Batch, first: usize, last: usize, jobs: usize) -> u64 {
         let words = table_block(&batch.tables[last]).end - table_block(&batch.tables[first]).start;
-        let job_bytes = std::mem::size_of::<Job>() + std::mem::size_of::<JobResult>();
+        // A job, its result, and its slot if it is in a mixed group.
+        let job_bytes = std::mem::size_of::<Job>() + std::mem::size_of::<JobResult>() + 4;
         (4 * words + (last + 1 - first) * std::mem::size_of::<ArrivalTable>() + jobs * job_bytes) as u64
     }
 }
 
 impl Schedule {
-    /// Group the jobs by table, `WORKGROUP` to a group, and cut the groups into parts of at
-    /// most `max_bytes` each (a part never has less than one group).
+    /// Group the jobs by table, `WORKGROUP` to a group, gather what each table leaves over into
+    /// mixed groups, and cut the groups into parts of at most `max_bytes` each (a part has one
+    /// group at least).
     pub fn new(batch: &Batch, max_bytes: u64) -> Schedule {
         // Batch::add_table lays the tables out one after the other, each in one block.
         debug_assert!(batch.tables.windows(2).all(|w| table_block(&w[0]).end == table_block(&w[1]).start));
@@ -342,37 +348,22 @@ impl Schedule {
             order
         });
         let mut schedule = Schedule { order, parts: Vec::new() };
+        let mut cut = Cut { batch, max_bytes, parts: Vec::new(), open: None, pending: 0, pending_horizon: 0 };
         let n = batch.jobs.len();
-        let mut part: Option<Part> = None;
         let mut p = 0;
         while p < n {
-            let job = schedule.job(batch, p);
-            let table = job.table as usize;
-            let count =
-                (p..n.min(p + WORKGROUP)).take_while(|&q| schedule.job(batch, q).table == job.table).count();
-            if let Some(full) = part.take_if(|part| {
-                Part::bytes(batch, part.tables.start, table, p + count - part.span.start) > max_bytes
-            }) {
-                schedule.parts.push(full);
+            let table = schedule.job(batch, p).table;
+            let run = (p..n).take_while(|&q| schedule.job(batch, q).table == table).count();
+            let whole = run - run % WORKGROUP;
+            for first in (p..p + whole).step_by(WORKGROUP) {
+                cut.group(first, table as usize, schedule.job(batch, first).horizon);
             }
-            let part = part.get_or_insert_with(|| Part {
-                span: p..p,
-                tables: table..table,
-                entries: table_block(&batch.tables[table]).start..0,
-                groups: Vec::new(),
-            });
-            part.groups.push(Group {
-                first: (p - part.span.start) as u32,
-                count: count as u32,
-                table: (table - part.tables.start) as u32,
-                horizon: job.horizon,
-            });
-            part.span.end = p + count;
-            part.tables.end = table + 1;
-            part.entries.end = table_block(&batch.tables[table]).end;
-            p += count;
+            for q in p + whole..p + run {
+                cut.leftover(q, table as usize, schedule.job(batch, q).horizon);
+            }
+            p += run;
         }
-        schedule.parts.extend(part);
+        schedule.parts = cut.finish();
         schedule
     }
 
@@ -403,5 +394,88 @@ impl Schedule {
             position[j as usize] = p as u32;
         }
         position.par_iter().map(|&p| walked[p as usize]).collect()
+    }
+}
+
+/// Cuts the walk order into parts as `Schedule::new` goes along it.
+struct Cut<'b> {
+    batch: &'b Batch,
+    max_bytes: u64,
+    parts: Vec<Part>,
+    open: Option<Part>,
+    /// The open part's last slots, not yet in a mixed group, and their longest horizon.
+    pending: usize,
+    pending_horizon: u32,
+}
+
+impl Cut<'_> {
+    /// The open part, stretched to walk position `end` and batch table `table`; a new part
+    /// from `start` on if that would make the open one too big.
+    fn reach(&mut self, start: usize, end: usize, table: usize) -> &mut Part {
+        let (batch, max_bytes) = (self.batch, self.max_bytes);
+        let overflows =
+            |part: &Part| Part::bytes(batch, part.tables.start, table, end - part.span.start) > max_bytes;
+        if self.open.as_ref().is_some_and(overflows) {
+            self.close();
+        }
+        let block = table_block(&batch.tables[table]);
+        let part = self.open.get_or_insert_with(|| Part {
+            span: start..start,
+            tables: table..table,
+            entries: block.start..block.start,
+            groups: Vec::new(),
+            slots: Vec::new(),
+        });
+        part.span.end = end;
+        part.tables.end = table + 1;
+        part.entries.end = block.end;
+        part
+    }
+
+    /// A group of `WORKGROUP` jobs of one table from walk position `first` on.
+    fn group(&mut self, first: usize, table: usize, horizon: u32) {
+        let part = self.reach(first, first + WORKGROUP, table);
+        part.groups.push(Group {
+            first: (first - part.span.start) as u32,
+            count: WORKGROUP as u32,
+            table: (table - part.tables.start) as u32,
+            horizon,
+            table_base: part.tables.start as u32,
+        });
+    }
+
+    /// A job that its table leaves over, for a mixed group.
+    fn leftover(&mut self, p: usize, table: usize, horizon: u32) {
+        let part = self.reach(p, p + 1, table);
+        part.slots.push((p - part.span.start) as u32);
+        self.pending += 1;
+        self.pending_horizon = self.pending_horizon.max(horizon);
+        if self.pending == WORKGROUP {
+            self.mix();
+        }
+    }
+
+    /// Gather the pending slots into a mixed group.
+    fn mix(&mut self) {
+        let Some(part) = self.open.as_mut().filter(|_| self.pending > 0) else { return };
+        part.groups.push(Group {
+            first: (part.slots.len() - self.pending) as u32,
+            count: self.pending as u32,
+            table: MIXED,
+            horizon: self.pending_horizon,
+            table_base: part.tables.start as u32,
+        });
+        self.pending = 0;
+        self.pending_horizon = 0;
+    }
+
+    fn close(&mut self) {
+        self.mix();
+        self.parts.extend(self.open.take());
+    }
+
+    fn finish(mut self) -> Vec<Part> {
+        self.close();
+        self.parts
     }
 }

@@ -145,10 +145,16 @@ impl JobResult {
     }
 }
 
-/// GPU only: jobs `first .. first + count` of a dispatch share arrival table `table`, and
-/// `horizon` is the longest of their horizons (the first job's). One workgroup runs one group.
-/// The shader takes the table from here, not from `Job::table`, which keeps the batch's
-/// numbering when a part of the batch is uploaded with only some of its tables.
+/// `Group::table` of a mixed group.
+pub const MIXED: u32 = u32::MAX;
+
+/// GPU only: the jobs of one workgroup. A group of one table holds the part's jobs
+/// `first .. first + count`, all reading the part's table `table`, and `horizon` is the longest
+/// of their horizons (the first job's); the workgroup streams that table's events through its
+/// cache. A mixed group (`table == MIXED`) gathers jobs that their tables leave over (fewer than
+/// a workgroup), so that no invocation idles: its jobs are `slots[first .. first + count]`, each
+/// reading its own table without the cache. Jobs keep the batch's table numbers, so the part's
+/// table of a job is `Job::table - table_base`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
 pub struct Group {
@@ -156,6 +162,7 @@ pub struct Group {
     pub count: u32,
     pub table: u32,
     pub horizon: u32,
+    pub table_base: u32,
 }
 
 #[cfg(test)]
@@ -170,6 +177,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<PlantState>(), 4 * (4 + 12 + 12 + 4 + 4));
         assert_eq!(std::mem::size_of::<Job>(), 16 + std::mem::size_of::<PlantState>());
         assert_eq!(std::mem::size_of::<JobResult>(), 4 * (12 + 16 + 4) + std::mem::size_of::<PlantState>());
+        assert_eq!(std::mem::size_of::<Group>(), 20);
     }
 
     #[test]

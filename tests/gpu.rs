@@ -8,7 +8,8 @@ use std::process::Command;
 
 use common::random_batch;
 use sifrc::engine::{Backend, Batch, CpuBackend};
-use sifrc::gpu::{Adapters, GpuBackend, Schedule};
+use sifrc::gpu::{Adapters, GpuBackend, Part, Schedule};
+use sifrc::layout::MIXED;
 
 fn gpu() -> Option<GpuBackend> {
     match GpuBackend::new(Adapters::Any) {
@@ -57,6 +58,10 @@ fn a_batch_split_into_many_parts_gives_the_same_results() {
             schedule.parts.windows(2).any(|w| w[0].tables.end > w[1].tables.start),
             "a table in two parts"
         );
+        // 40 jobs a table: 32 in a group of their own, 8 left over for mixed groups.
+        let mixed = |p: &Part| p.groups.iter().filter(|g| g.table == MIXED).count();
+        assert!(schedule.parts.iter().any(|p| mixed(p) > 0), "mixed groups in parts");
+        assert_eq!(Schedule::new(&case.batch, u64::MAX).parts.iter().map(mixed).collect::<Vec<_>>(), [3]);
         let mut seen: Vec<usize> = schedule.parts.iter().flat_map(|p| schedule.job_ids(p)).collect();
         seen.sort();
         assert_eq!(seen, (0..case.batch.jobs.len()).collect::<Vec<_>>(), "every job exactly once");
