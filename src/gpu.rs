@@ -367,8 +367,13 @@ impl Schedule {
         schedule
     }
 
+    /// The batch's index of the job at `position` in the walk order.
+    fn job_index(&self, position: usize) -> usize {
+        self.order.as_ref().map_or(position, |o| o[position] as usize)
+    }
+
     fn job<'b>(&self, batch: &'b Batch, position: usize) -> &'b Job {
-        &batch.jobs[self.order.as_ref().map_or(position, |o| o[position] as usize)]
+        &batch.jobs[self.job_index(position)]
     }
 
     /// The jobs of `part`, in walk order.
@@ -383,7 +388,7 @@ impl Schedule {
 
     /// The batch's job indices of `part`, in walk order.
     pub fn job_ids(&self, part: &Part) -> Vec<usize> {
-        part.span.clone().map(|p| self.order.as_ref().map_or(p, |o| o[p] as usize)).collect()
+        part.span.clone().map(|p| self.job_index(p)).collect()
     }
 
     /// Results in walk order, put back in job order.
