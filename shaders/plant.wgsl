@@ -1,15 +1,16 @@
 // The intersection plant on the GPU: one invocation per job. This is the WGSL twin of
 // src/plant.rs: the same functions, in the same order, with the same names. The buffer
-// structs mirror src/layout.rs field for field (all u32, so storage layout = repr(C)).
+// structs and constants are those of src/layout.rs, under the same names (all u32, so storage
+// layout = repr(C)); tests/shader_layout.rs checks them against it with naga.
 //
 // WGSL differs from Rust where it matters here:
 // - no 64-bit integers: every sum is u32; the delay running sum wraps modulo 2^32 exactly as
 //   the Rust side's wrapping_add/wrapping_sub do, and its final value fits;
 // - u32 arithmetic wraps silently (Rust's release builds wrap too, debug builds would panic):
 //   the plant never relies on wrapping except in the delay sum above, and ages are capped;
-// - division by zero yields the dividend instead of panicking: the only division,
-//   detector_distance / vehicle_spacing, has spacing >= 1 by scenario validation;
-// - shifts take the shift count modulo 32; ours are below 4;
+// - division by zero yields the dividend instead of panicking: the divisions are by
+//   LANES_PER_APPROACH and by vehicle_spacing, which scenario validation keeps >= 1;
+// - shifts take the shift count modulo 32; ours are MOVEMENT_BITS and LANE_BITS (2 and 4);
 // - there is no saturating_sub: select() spells it out.
 //
 // Candidates of one decision share one arrival table. A workgroup takes jobs of one table
@@ -24,14 +25,16 @@ const LANE_L: u32 = 0u;
 const LANE_M: u32 = 1u;
 const LANE_R: u32 = 2u;
 const LEFT: u32 = 1u;
-const AGE_CAP: u32 = 1048576u; // 1 << 20, as layout::AGE_CAP
+const MOVEMENT_BITS: u32 = 2u;
+const LANE_BITS: u32 = 4u;
+const AGE_CAP: u32 = 1048576u; // 1 << 20
 const NEVER: u32 = 0xffffffffu;
-const MIXED: u32 = 0xffffffffu; // layout::MIXED
+const MIXED: u32 = 0xffffffffu;
 
 const WORKGROUP: u32 = 32u;
-const CACHE: u32 = 2048u;
+const EVENT_CACHE: u32 = 2048u;
 // Refill the event cache when fewer than this many cached events are left.
-const MARGIN: u32 = 256u;
+const CACHE_MARGIN: u32 = 256u;
 
 struct PlantParams {
     yellow: u32,
@@ -45,8 +48,8 @@ struct PlantParams {
 }
 
 struct ArrivalTable {
-    offset: array<u32, 12>,
-    len: array<u32, 12>,
+    offset: array<u32, LANES>,
+    len: array<u32, LANES>,
     events: u32,
     events_len: u32,
     _pad0: u32,
@@ -58,10 +61,10 @@ struct PlantState {
     cycle: u32,
     green_a: u32,
     _pad: u32,
-    queue: array<u32, 12>,
-    wait: array<u32, 12>,
-    cross_age: array<u32, 4>,
-    sneaked: array<u32, 4>,
+    queue: array<u32, LANES>,
+    wait: array<u32, LANES>,
+    cross_age: array<u32, APPROACHES>,
+    sneaked: array<u32, APPROACHES>,
 }
 
 struct Job {
@@ -73,11 +76,11 @@ struct Job {
 }
 
 struct JobResult {
-    delay: array<u32, 12>,
-    max_queue: array<u32, 4>,
-    arrived: array<u32, 4>,
-    departed: array<u32, 4>,
-    critical: array<u32, 4>,
+    delay: array<u32, LANES>,
+    max_queue: array<u32, APPROACHES>,
+    arrived: array<u32, APPROACHES>,
+    departed: array<u32, APPROACHES>,
+    critical: array<u32, APPROACHES>,
     max_sqs: u32,
     _pad0: u32,
     _pad1: u32,
@@ -104,19 +107,19 @@ struct Group {
 @group(0) @binding(5) var<storage, read_write> results: array<JobResult>;
 @group(0) @binding(6) var<storage, read> slots: array<u32>;
 
-var<workgroup> cache: array<u32, 2048>;
+var<workgroup> cache: array<u32, EVENT_CACHE>;
 var<workgroup> wg_cursor: u32;
 
 // The Walk of src/plant.rs, one per invocation.
 var<private> table: ArrivalTable;
 var<private> s: PlantState;
-var<private> head: array<u32, 12>;
+var<private> head: array<u32, LANES>;
 var<private> event: u32;
 var<private> next: u32;
-var<private> free_at: array<u32, 12>;
-var<private> crossed_at: array<u32, 4>;
+var<private> free_at: array<u32, LANES>;
+var<private> crossed_at: array<u32, APPROACHES>;
 var<private> sqs: u32;
-var<private> critical_lanes: array<u32, 4>;
+var<private> critical_lanes: array<u32, APPROACHES>;
 var<private> critical_queue: u32;
 var<private> r: JobResult;
 // First event index held in `cache` (the same in every invocation of the workgroup).
@@ -127,19 +130,19 @@ fn lane_index(approach: u32, lane: u32) -> u32 {
 }
 
 fn arrival_time(entry: u32) -> u32 {
-    return entry >> 2u;
+    return entry >> MOVEMENT_BITS;
 }
 
 fn arrival_movement(entry: u32) -> u32 {
-    return entry & 3u;
+    return entry & ((1u << MOVEMENT_BITS) - 1u);
 }
 
 fn event_time(e: u32) -> u32 {
-    return e >> 4u;
+    return e >> LANE_BITS;
 }
 
 fn event_lane(e: u32) -> u32 {
-    return e & 0xfu;
+    return e & ((1u << LANE_BITS) - 1u);
 }
 
 struct Stage {
@@ -170,7 +173,7 @@ fn head_movement(lane: u32) -> u32 {
 // Event `index` of the table, from the workgroup cache when it holds it.
 fn event_entry(index: u32) -> u32 {
     let k = index - cache_base;
-    if index >= cache_base && k < CACHE {
+    if index >= cache_base && k < EVENT_CACHE {
         return cache[k];
     }
     return entries[table.events + index];
@@ -301,9 +304,9 @@ fn finish(start: PlantState, horizon: u32) {
     }
 }
 
-// Load events [first, first + CACHE) of the table into the cache; every invocation helps.
+// Load events [first, first + EVENT_CACHE) of the table into the cache; every invocation helps.
 fn fill_cache(first: u32, lid: u32) {
-    for (var k = lid; k < CACHE; k += WORKGROUP) {
+    for (var k = lid; k < EVENT_CACHE; k += WORKGROUP) {
         let index = first + k;
         if index < table.events_len {
             cache[k] = entries[table.events + index];
@@ -311,7 +314,7 @@ fn fill_cache(first: u32, lid: u32) {
     }
 }
 
-@compute @workgroup_size(32)
+@compute @workgroup_size(WORKGROUP)
 fn run_jobs(
     @builtin(workgroup_id) wid: vec3<u32>,
     @builtin(num_workgroups) nwg: vec3<u32>,
@@ -351,7 +354,7 @@ fn run_jobs(
                 wg_cursor = event;
             }
             let cursor = workgroupUniformLoad(&wg_cursor);
-            if cursor + MARGIN > base + CACHE {
+            if cursor + CACHE_MARGIN > base + EVENT_CACHE {
                 workgroupBarrier();
                 base = cursor;
                 cache_base = base;

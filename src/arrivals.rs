@@ -2,37 +2,19 @@
 //! lane) from its own ChaCha stream, so a day is reproducible from the scenario and the seed
 //! and every method sees the same arrivals (common random numbers).
 
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Exp1, StandardNormal};
 
 use crate::layout::*;
 use crate::scenario::{Approach, Headways, Scenario};
+use crate::signal::through_lane_shares;
+use crate::streams;
 
 /// A day's arrivals per lane, as packed entries with times in seconds from the day's start.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DayArrivals {
     pub lanes: Vec<Vec<u32>>,
-}
-
-/// Probability that a through vehicle takes lane L, M, R: water-filling, so that the expected
-/// lane flows (lefts in L, rights in R, throughs anywhere) are as equal as the shares allow.
-pub fn through_lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_PER_APPROACH] {
-    if through <= 0.0 {
-        return [0.0, 1.0, 0.0];
-    }
-    let fixed = [left, 0.0, right];
-    // Find the level T with sum(max(0, T - fixed_j)) = through, over the lanes below T.
-    let mut sorted = fixed;
-    sorted.sort_by(|a, b| a.total_cmp(b));
-    let mut level = 0.0;
-    for n in (1..=LANES_PER_APPROACH).rev() {
-        level = (through + sorted[..n].iter().sum::<f64>()) / n as f64;
-        if level >= sorted[n - 1] {
-            break;
-        }
-    }
-    fixed.map(|f| (level - f).max(0.0) / through)
 }
 
 /// Which lane a vehicle of `movement` takes; `u` is uniform in [0, 1).
@@ -74,18 +56,11 @@ fn draw_headway(kind: Headways, mean: f64, cv: f64, rng: &mut ChaCha8Rng) -> f64
     }
 }
 
-/// The seeded stream of approach `i` for day seed `seed`.
-pub fn approach_rng(seed: u64, i: usize) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(i as u64 + 1);
-    rng
-}
-
 /// Generate a whole day of arrivals.
 pub fn generate_day(scn: &Scenario, seed: u64) -> DayArrivals {
     let mut lanes = vec![Vec::new(); LANES];
     for (i, a) in scn.approaches.iter().enumerate() {
-        generate_approach(scn, a, i, &mut approach_rng(seed, i), &mut lanes);
+        generate_approach(scn, a, i, &mut streams::approach(seed, i), &mut lanes);
     }
     DayArrivals { lanes }
 }
@@ -167,20 +142,6 @@ impl DayArrivals {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn water_filling_balances_lanes() {
-        let s = through_lane_shares(0.1, 0.8, 0.1);
-        let flows = [0.1 + 0.8 * s[0], 0.8 * s[1], 0.1 + 0.8 * s[2]];
-        for f in flows {
-            assert!((f - 1.0 / 3.0).abs() < 1e-12, "{flows:?}");
-        }
-        // Too many lefts to balance: lane L gets no through vehicles.
-        let s = through_lane_shares(0.5, 0.4, 0.1);
-        assert_eq!(s[0], 0.0);
-        assert!((0.4 * s[1] - (0.1 + 0.4 * s[2])).abs() < 1e-12);
-        assert!((s.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-    }
 
     #[test]
     fn uniform_arrivals_are_evenly_spaced_and_counted() {

@@ -2,15 +2,75 @@
 //! few shared arrival tables), in simulated intersection-seconds per second (isec/s).
 
 use rayon::prelude::*;
+use serde::Serialize;
 use std::time::Instant;
 
 use crate::arrivals::generate_day;
-use crate::day::initial_state;
-use crate::engine::{Backend, Batch};
-use crate::error::Result;
-use crate::gpu::GpuBackend;
+use crate::common::CommonArgs;
+use crate::engine::{initial_state, Backend, Batch, CpuBackend};
+use crate::error::{Error, Result};
 use crate::layout::*;
+use crate::output::{json_bytes, progress, write_files};
 use crate::scenario::Scenario;
+
+/// A GPU backend is measured end to end and kernel only, and against the CPU in the same run.
+#[derive(clap::Args, Debug)]
+#[command(mut_arg("config", |a| a.help("Scenario whose busiest period feeds the arrival tables [default: built in]")))]
+#[command(mut_arg("seed", |a| a.help("Seed of the first arrival table (table n has seed + n)")))]
+#[command(mut_arg("out", |a| a.help("Folder for bench.json [default: results]")))]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Arrival tables; each is walked by every feasible split (103 with the defaults)
+    #[arg(long, default_value_t = 100)]
+    pub tables: usize,
+    /// Simulated seconds per job
+    #[arg(long, default_value_t = 900)]
+    pub horizon: u32,
+    /// Timed runs; the median is reported
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+}
+
+pub fn run(a: &BenchArgs) -> Result<()> {
+    if a.tables == 0 || a.runs == 0 || a.horizon == 0 {
+        return Err(Error::Usage("bench: --tables, --runs and --horizon must be at least 1".into()));
+    }
+    let scn = a.common.scenario()?;
+    let backend = a.common.open_backend()?;
+    let batch = decision_batch(&scn, a.tables, a.horizon, a.common.seed);
+    println!(
+        "batch: {} jobs ({} tables x {} splits) x {} s = {:.3e} isec",
+        batch.jobs.len(),
+        a.tables,
+        scn.feasible_greens(scn.cycle).count(),
+        a.horizon,
+        batch.isec() as f64
+    );
+    let timed = |name: String, time: &mut dyn FnMut(&mut dyn FnMut()) -> Option<Result<Vec<f64>>>| {
+        let bar = progress(a.runs, &name, "runs");
+        let seconds = time(&mut || bar.inc(1)).transpose();
+        bar.finish_and_clear();
+        let m = seconds?.map(|seconds| Measurement { backend: name, isec: batch.isec(), seconds });
+        m.iter().for_each(Measurement::print);
+        Ok::<_, Error>(m)
+    };
+    let end_to_end = |b: &dyn Backend| timed(b.name(), &mut |tick| Some(measure(b, &batch, a.runs, tick)));
+    let mut measured: Vec<Measurement> = end_to_end(backend.as_ref())?.into_iter().collect();
+    let kernel_name = format!("{}, kernel only (data resident on the GPU)", backend.name());
+    // A device backend is also timed without traffic, and against the CPU in the same run.
+    if let Some(kernel) = timed(kernel_name, &mut |tick| backend.kernel_seconds(&batch, a.runs, tick))? {
+        measured.push(kernel);
+        let cpu = end_to_end(&CpuBackend)?.expect("timed");
+        println!("gpu / cpu: {:.1}x", measured[0].isec_per_s() / cpu.isec_per_s());
+        measured.push(cpu);
+    }
+    let json = serde_json::json!({
+        "config": scn.origin, "seed": a.common.seed, "tables": a.tables, "horizon_s": a.horizon,
+        "jobs": batch.jobs.len(), "isec": batch.isec(), "measurements": measured,
+    });
+    write_files(a.common.out_or("results"), &[("bench.json", json_bytes(&json)?)])
+}
 
 /// `tables` peak-period arrival tables (one per seed), each walked by every feasible split.
 pub fn decision_batch(scn: &Scenario, tables: usize, horizon: u32, seed: u64) -> Batch {
@@ -45,16 +105,29 @@ pub fn decision_batch(scn: &Scenario, tables: usize, horizon: u32, seed: u64) ->
     batch
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize)]
 pub struct Measurement {
     pub backend: String,
-    pub jobs: usize,
     pub isec: u64,
     /// Wall seconds of each run, in run order.
     pub seconds: Vec<f64>,
 }
 
 impl Measurement {
+    fn print(&self) {
+        let isec = self.isec_per_s();
+        let runs: Vec<String> = self.seconds.iter().map(|s| format!("{:.3}", s)).collect();
+        println!(
+            "{}: median {:.3} s over {} runs [{}]: {:.3e} isec/s, {:.3e} lane-steps/s",
+            self.backend,
+            self.median_seconds(),
+            self.seconds.len(),
+            runs.join(", "),
+            isec,
+            isec * LANES as f64
+        );
+    }
+
     pub fn median_seconds(&self) -> f64 {
         let mut s = self.seconds.clone();
         s.sort_by(f64::total_cmp);
@@ -65,14 +138,14 @@ impl Measurement {
     }
 }
 
-/// Run `batch` `runs` times on `backend` (after one untimed warm-up run), end to end: packing,
-/// uploads, the plant, readbacks.
+/// Wall seconds of `runs` runs of `batch` on `backend` (after one untimed warm-up run), end to
+/// end: packing, uploads, the plant, readbacks.
 pub fn measure(
     backend: &dyn Backend,
     batch: &Batch,
     runs: usize,
-    mut tick: impl FnMut(),
-) -> Result<Measurement> {
+    tick: &mut dyn FnMut(),
+) -> Result<Vec<f64>> {
     backend.run(batch)?;
     let mut seconds = Vec::with_capacity(runs);
     for _ in 0..runs {
@@ -82,21 +155,5 @@ pub fn measure(
         std::hint::black_box(results);
         tick();
     }
-    Ok(Measurement { backend: backend.name(), jobs: batch.jobs.len(), isec: batch.isec(), seconds })
-}
-
-/// The GPU plant kernel alone on `batch`, its data resident on the device: what the plant
-/// costs without the host-device traffic that `measure` includes.
-pub fn measure_kernel(
-    gpu: &GpuBackend,
-    batch: &Batch,
-    runs: usize,
-    tick: impl FnMut(),
-) -> Result<Measurement> {
-    Ok(Measurement {
-        backend: format!("{}, kernel only (data resident on the GPU)", gpu.name()),
-        jobs: batch.jobs.len(),
-        isec: batch.isec(),
-        seconds: gpu.kernel_seconds(batch, runs, tick)?,
-    })
+    Ok(seconds)
 }

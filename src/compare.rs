@@ -3,16 +3,77 @@
 
 use serde::Serialize;
 
-use crate::day::MethodRun;
+use crate::arrivals::generate_day;
+use crate::common::CommonArgs;
+use crate::controllers::{Lineup, Method};
+use crate::day::{run_lockstep, trace_start, Day, MethodRun};
 use crate::error::Result;
 use crate::layout::JobResult;
+use crate::output::{csv_error, finish_csv, json_bytes, progress, write_files};
 use crate::plots::{line_chart, Chart, Series};
-use crate::report::{approach_queue, csv_error, finish_csv, summarize, DaySummary};
+use crate::report::{approach_queue, summarize, DaySummary};
 use crate::scenario::Scenario;
+
+#[derive(clap::Args, Debug)]
+#[command(mut_arg("out", |a| a.help("Folder for compare.csv, compare.json and the SVG plots [default: results]")))]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub lineup: Lineup,
+}
+
+pub fn run(a: &CompareArgs) -> Result<()> {
+    let scn = a.common.scenario()?;
+    let controllers = a.lineup.controllers(&scn)?;
+    let seed = a.common.seed;
+    let arrivals = generate_day(&scn, seed);
+    let backend = a.common.open_backend()?;
+    let backend = backend.as_ref();
+    let bar = progress(scn.periods, "compare", "periods");
+    let day = Day { seed, arrivals: &arrivals };
+    let runs = run_lockstep(&scn, &[day], &controllers, backend, &[], |_, _| {
+        bar.inc(1);
+        Ok(())
+    })?
+    .remove(0);
+    bar.finish_and_clear();
+
+    let summaries = summarize_methods(&scn, &runs);
+    let improvements = improvements(&summaries);
+    let settings = &a.lineup.settings;
+    println!(
+        "{}: {} periods from {}, seed {seed}, prediction {:?}, {} internal reps, backend {}",
+        scn.name,
+        scn.periods,
+        scn.period_label(0),
+        settings.prediction,
+        settings.internal_reps,
+        backend.name()
+    );
+    print_table(&summaries, &improvements);
+
+    // Everything is computed before anything is written.
+    let trace =
+        trace_start(&scn, &arrivals, scn.balanced_plan(), 300.min(scn.day_seconds() as u32), backend)?;
+    let mut files = vec![("compare.csv", comparison_csv(&summaries, &improvements)?)];
+    for (name, svg) in day_charts(&scn, &runs)?.into_iter().chain(start_charts(&trace)?) {
+        files.push((name, svg.into_bytes()));
+    }
+    let json = serde_json::json!({
+        "scenario": scn.name, "config": scn.origin, "seed": seed,
+        "prediction": settings.prediction, "internal_reps": settings.internal_reps,
+        "window_s": settings.window_s, "webster_cycle": settings.webster_cycle,
+        "methods": summaries, "fuzzy_real_improvement": improvements,
+        "periods": periods_json(&runs),
+    });
+    files.push(("compare.json", json_bytes(&json)?));
+    write_files(a.common.out_or("results"), &files)
+}
 
 #[derive(Clone, Debug, Serialize)]
 pub struct MethodSummary {
-    pub method: String,
+    pub method: Option<Method>,
     #[serde(flatten)]
     pub day: DaySummary,
     /// Candidate splits evaluated per decision (mean over the day's periods) and in total.
@@ -26,7 +87,7 @@ pub struct MethodSummary {
 /// How much better fuzzy-real is than another method, in percent of that method's figure.
 #[derive(Clone, Debug, Serialize)]
 pub struct Improvement {
-    pub over: String,
+    pub over: &'static str,
     pub delay_pct: f64,
     pub max_sqs_pct: f64,
 }
@@ -34,7 +95,7 @@ pub struct Improvement {
 pub fn summarize_methods(scn: &Scenario, runs: &[MethodRun]) -> Vec<MethodSummary> {
     runs.iter()
         .map(|r| MethodSummary {
-            method: r.label.clone(),
+            method: r.method,
             day: summarize(scn, &r.periods),
             evaluations_per_decision: r.evaluations() as f64 / r.periods.len().max(1) as f64,
             evaluations_total: r.evaluations(),
@@ -46,7 +107,7 @@ pub fn summarize_methods(scn: &Scenario, runs: &[MethodRun]) -> Vec<MethodSummar
 
 /// Fuzzy-real's improvement over every other method (empty if fuzzy-real did not run).
 pub fn improvements(methods: &[MethodSummary]) -> Vec<Improvement> {
-    let Some(fr) = methods.iter().find(|m| m.method == "fuzzy-real") else {
+    let Some(fr) = methods.iter().find(|m| m.method == Some(Method::FuzzyReal)) else {
         return Vec::new();
     };
     let pct = |other: f64, ours: f64| {
@@ -60,7 +121,7 @@ pub fn improvements(methods: &[MethodSummary]) -> Vec<Improvement> {
         .iter()
         .filter(|m| m.method != fr.method)
         .map(|m| Improvement {
-            over: m.method.clone(),
+            over: Method::label(m.method),
             delay_pct: pct(m.day.total_delay_veh_h, fr.day.total_delay_veh_h),
             max_sqs_pct: pct(m.day.max_sqs as f64, fr.day.max_sqs as f64),
         })
@@ -83,7 +144,7 @@ pub fn print_table(methods: &[MethodSummary], improvements: &[Improvement]) {
     for m in methods {
         println!(
             "{:<11} {:>11.1} {:>9.1} {:>8} {:>9.1} {:>10} {:>9.1} {:>9} {:>10.3}",
-            m.method,
+            Method::label(m.method),
             m.day.total_delay_veh_h,
             m.day.avg_delay_s_per_veh,
             m.day.max_sqs,
@@ -125,10 +186,10 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
     ])
     .map_err(csv_error)?;
     for m in methods {
-        let imp = improvements.iter().find(|i| i.over == m.method);
+        let imp = improvements.iter().find(|i| i.over == Method::label(m.method));
         let opt = |f: fn(&Improvement) -> f64| imp.map_or(String::new(), |i| format!("{:.3}", f(i)));
         w.write_record([
-            m.method.clone(),
+            Method::label(m.method).to_string(),
             format!("{:.4}", m.day.total_delay_veh_h),
             format!("{:.4}", m.day.avg_delay_s_per_veh),
             m.day.max_sqs.to_string(),
@@ -153,7 +214,7 @@ pub fn periods_json(runs: &[MethodRun]) -> serde_json::Value {
     runs.iter()
         .map(|r| {
             serde_json::json!({
-                "method": r.label,
+                "method": r.label(),
                 "green_a": r.periods.iter().map(|p| p.plan.green_a).collect::<Vec<_>>(),
                 "delay_veh_s": r.periods.iter().map(|p| p.result.total_delay()).collect::<Vec<_>>(),
                 "max_sqs": r.periods.iter().map(|p| p.result.max_sqs).collect::<Vec<_>>(),
@@ -173,7 +234,7 @@ pub fn day_charts(scn: &Scenario, runs: &[MethodRun]) -> Result<[(&'static str, 
     let per_period = |f: &dyn Fn(&JobResult) -> f64| -> Vec<Series> {
         runs.iter()
             .map(|r| Series {
-                label: r.label.clone(),
+                label: r.label().to_string(),
                 points: r
                     .periods
                     .iter()

@@ -4,21 +4,23 @@
 //! set of candidate splits for the batch engine to evaluate on the controller's own internal
 //! model, after which the least-delay candidate wins.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 use std::sync::Arc;
 
-use crate::arrivals::{generate_approach, through_lane_shares};
-use crate::day::{initial_state, period_job};
-use crate::engine::Batch;
+use crate::arrivals::generate_approach;
+use crate::engine::{initial_state, period_job, Batch};
 use crate::error::{Error, Result};
 use crate::fuzzy::RuleBase;
 use crate::layout::*;
 use crate::scenario::{Approach, Scenario};
-use crate::signal::{phase_ratios, round_green, webster_cycle, webster_split, SignalPlan};
+use crate::signal::{
+    lane_shares, least_delay, phase_ratios, round_green, webster_cycle, webster_split, SignalPlan,
+};
+use crate::streams;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// One plan all day, equal greens.
@@ -59,6 +61,11 @@ impl Method {
     pub fn needs_rules(self) -> bool {
         matches!(self, Method::Fuzzy | Method::FuzzyReal)
     }
+
+    /// The name of a controller's method, or "plan" for a schedule given outright.
+    pub fn label(method: Option<Method>) -> &'static str {
+        method.map_or("plan", Method::name)
+    }
 }
 
 /// How a controller predicts the coming period's arrivals per approach.
@@ -73,20 +80,71 @@ pub enum Prediction {
     Oracle,
 }
 
-#[derive(Clone, Debug)]
+/// How the controllers decide; the defaults here are the command line's.
+#[derive(Clone, Debug, clap::Args)]
 pub struct Settings {
+    /// Prediction of the coming period's arrivals
+    #[arg(long, value_enum, default_value_t = Prediction::Persistence)]
     pub prediction: Prediction,
-    /// Replications of the internal model per candidate split.
+    /// Replications of the controllers' internal model per candidate split
+    /// (realtime, fuzzy-real); see docs/model.md for the choice of default
+    #[arg(long, default_value_t = 10, value_name = "N")]
     pub internal_reps: usize,
-    /// Half-width of the fuzzy-real search window, seconds.
+    /// Half-width of the fuzzy-real search window, seconds
+    #[arg(long = "window", default_value_t = 5, value_name = "S")]
     pub window_s: u32,
-    /// `pretimed`/`segmented`: use Webster's optimal cycle C0 instead of the scenario's cycle.
+    /// pretimed/segmented: Webster's optimal cycle C0 = (1.5L+5)/(1-Y) instead of the scenario's
+    #[arg(long)]
     pub webster_cycle: bool,
 }
 
 impl Default for Settings {
+    /// The command line's defaults.
     fn default() -> Self {
-        Settings { prediction: Prediction::Persistence, internal_reps: 10, window_s: 5, webster_cycle: false }
+        use clap::{Args, FromArgMatches};
+        let matches = Settings::augment_args(clap::Command::new("settings")).get_matches_from(["settings"]);
+        Settings::from_arg_matches(&matches).expect("the defaults parse")
+    }
+}
+
+/// The methods a command runs, and the rule base of the fuzzy ones.
+#[derive(Clone, Debug, clap::Args)]
+pub struct Lineup {
+    /// Methods to run, comma-separated
+    #[arg(long, short = 'm', value_enum, value_delimiter = ',', default_values_t = Method::ALL)]
+    pub methods: Vec<Method>,
+    /// Rule base of `fuzzy` and `fuzzy-real` (CSV: road1..road4 levels 1-5, green_a).
+    /// Default: configs/rulebase-abshar.csv (built in) for the built-in scenario; for another
+    /// scenario, build one with `sifrc rulebase --config FILE`
+    #[arg(long, value_name = "FILE")]
+    pub rules: Option<PathBuf>,
+    #[command(flatten)]
+    pub settings: Settings,
+}
+
+impl Lineup {
+    /// The methods in order, each once.
+    pub fn methods(&self) -> Vec<Method> {
+        let mut methods: Vec<Method> = Vec::new();
+        for &m in &self.methods {
+            if !methods.contains(&m) {
+                methods.push(m);
+            }
+        }
+        methods
+    }
+
+    /// One controller per method, sharing the settings and (if any method needs it) the rules.
+    pub fn controllers(&self, scn: &Scenario) -> Result<Vec<Controller>> {
+        if self.settings.internal_reps == 0 {
+            return Err(Error::Usage("--internal-reps must be at least 1".into()));
+        }
+        let methods = self.methods();
+        let rules = match methods.iter().any(|m| m.needs_rules()) {
+            true => Some(Arc::new(RuleBase::for_scenario(scn, self.rules.as_deref())?)),
+            false => None,
+        };
+        methods.iter().map(|&m| Controller::new(m, scn, &self.settings, rules.clone())).collect()
     }
 }
 
@@ -145,7 +203,8 @@ enum Policy {
 }
 
 pub struct Controller {
-    pub label: String,
+    /// The method, or none for a schedule given outright (`sifrc simulate`).
+    pub method: Option<Method>,
     policy: Policy,
     settings: Settings,
 }
@@ -173,20 +232,16 @@ impl Controller {
             Method::Realtime => Policy::Realtime,
             Method::FuzzyReal => Policy::FuzzyReal(rules()?),
         };
-        Ok(Controller { label: method.name().to_string(), policy, settings: settings.clone() })
+        Ok(Controller { method: Some(method), policy, settings: settings.clone() })
     }
 
     /// A controller that runs the given plan every period.
-    pub fn constant(label: &str, plan: SignalPlan, periods: usize) -> Controller {
-        Controller::schedule(label, vec![plan; periods])
+    pub fn constant(plan: SignalPlan, periods: usize) -> Controller {
+        Controller::schedule(vec![plan; periods])
     }
 
-    pub fn schedule(label: &str, plans: Vec<SignalPlan>) -> Controller {
-        Controller {
-            label: label.to_string(),
-            policy: Policy::Schedule(plans),
-            settings: Settings::default(),
-        }
+    pub fn schedule(plans: Vec<SignalPlan>) -> Controller {
+        Controller { method: None, policy: Policy::Schedule(plans), settings: Settings::default() }
     }
 
     /// Whether the runner must hand this controller the true coming arrivals.
@@ -283,17 +338,6 @@ fn segment_plans(scn: &Scenario, use_c0: bool) -> Vec<SignalPlan> {
         .collect()
 }
 
-/// Seeded stream `stream` of replication `rep` of the internal model at `period`.
-fn model_rng(seed: u64, period: usize, rep: usize, stream: u64) -> ChaCha8Rng {
-    // Mixed so that internal-model streams never coincide with the plant's day streams.
-    let key = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ (period as u64 + 1).wrapping_mul(0xD1B5_4A32_D192_ED03)
-        ^ 0x5EED_1A7E;
-    let mut rng = ChaCha8Rng::seed_from_u64(key);
-    rng.set_stream((rep as u64) * 8 + stream);
-    rng
-}
-
 /// One replication of the internal model: per lane, the estimated queue (time-0 vehicles,
 /// spread over the lanes by the expected lane shares) followed by one period of arrivals at
 /// the predicted rate, with the scenario's turning shares and headway model.
@@ -307,11 +351,10 @@ pub fn model_table(
 ) -> ModelRep {
     let mut lanes = vec![Vec::new(); LANES];
     let mut queued = [0; LANES];
-    let mut queue_rng = model_rng(seed, period, rep, APPROACHES as u64);
+    let mut queue_rng = streams::internal_model(seed, period, rep, APPROACHES);
     for (i, a) in scn.approaches.iter().enumerate() {
         let (l, t, r) = (a.left[period], a.through[period], a.right[period]);
-        let s = through_lane_shares(l, t, r);
-        let share = [l + t * s[0], t * s[1], r + t * s[2]];
+        let share = lane_shares(l, t, r);
         let q = queues[i];
         let n_l = ((q as f64 * share[0]).round() as u32).min(q);
         let n_r = ((q as f64 * share[2]).round() as u32).min(q - n_l);
@@ -329,14 +372,14 @@ pub fn model_table(
                 pack_arrival(0, if queue_rng.random::<f64>() < turning { movement } else { THROUGH })
             }));
         }
-        let one_period = Approach {
-            name: a.name.clone(),
-            arrivals: vec![predicted[i].max(0.0)],
-            left: vec![l],
-            through: vec![t],
-            right: vec![r],
-        };
-        generate_approach(scn, &one_period, i, &mut model_rng(seed, period, rep, i as u64), &mut lanes);
+        let one_period = Approach::one_period(predicted[i].max(0.0), l, t, r);
+        generate_approach(
+            scn,
+            &one_period,
+            i,
+            &mut streams::internal_model(seed, period, rep, i),
+            &mut lanes,
+        );
     }
     ModelRep { lanes, queued }
 }
@@ -385,7 +428,7 @@ impl Search {
         }
     }
 
-    /// Least total delay wins; ties go to the split nearer the balanced one, then the shorter.
+    /// Least total delay over the replications wins (`signal::least_delay`).
     pub fn pick(&self, results: &[JobResult]) -> SearchOutcome {
         let mut delays_veh_s = vec![0u64; self.greens.len()];
         for rep in results.chunks(self.greens.len()) {
@@ -393,9 +436,7 @@ impl Search {
                 *total += r.total_delay();
             }
         }
-        let best = (0..self.greens.len())
-            .min_by_key(|&k| (delays_veh_s[k], self.greens[k].abs_diff(self.balanced), self.greens[k]))
-            .expect("a search has at least one candidate");
+        let best = least_delay(&delays_veh_s, &self.greens, self.balanced);
         SearchOutcome { plan: SignalPlan { cycle: self.cycle, green_a: self.greens[best] }, delays_veh_s }
     }
 }

@@ -5,11 +5,11 @@
 
 use std::time::Instant;
 
-use crate::arrivals::DayArrivals;
-use crate::controllers::{Controller, Counts, Observation, Proposal, SearchOutcome};
-use crate::engine::{Backend, Batch};
 use serde::{Deserialize, Serialize};
 
+use crate::arrivals::DayArrivals;
+use crate::controllers::{Controller, Counts, Method, Observation, Proposal, SearchOutcome};
+use crate::engine::{initial_state, period_job, Backend, Batch};
 use crate::error::{Error, Result};
 use crate::layout::*;
 use crate::scenario::Scenario;
@@ -22,21 +22,6 @@ pub struct PeriodRecord {
     pub result: JobResult,
     /// Candidate splits the controller evaluated for this period (0: no search).
     pub evaluations: usize,
-}
-
-/// The state of the empty intersection at the start of a day, cycle starting now.
-pub fn initial_state(cycle: u32) -> PlantState {
-    PlantState { cycle, cross_age: [AGE_CAP; APPROACHES], ..PlantState::default() }
-}
-
-/// The job that runs `horizon` seconds from `state` under `plan`. A cycle that starts exactly
-/// at the boundary takes the new plan; one in progress finishes under the old one.
-pub fn period_job(mut state: PlantState, plan: SignalPlan, table: u32, horizon: u32) -> Job {
-    if state.cycle_pos == 0 {
-        state.cycle = plan.cycle;
-        state.green_a = plan.green_a;
-    }
-    Job { table, horizon, next_cycle: plan.cycle, next_green_a: plan.green_a, state }
 }
 
 /// One day's plant between periods.
@@ -77,7 +62,8 @@ impl<'a> DayPlant<'a> {
 /// One method's day.
 #[derive(Clone, Debug)]
 pub struct MethodRun {
-    pub label: String,
+    /// The controller's method (none for a schedule given outright).
+    pub method: Option<Method>,
     pub periods: Vec<PeriodRecord>,
     /// Candidate-evaluation jobs run for this method (candidates x internal replications).
     pub jobs: u64,
@@ -87,6 +73,11 @@ pub struct MethodRun {
 }
 
 impl MethodRun {
+    /// The method's name, or "plan" for a schedule given outright.
+    pub fn label(&self) -> &'static str {
+        Method::label(self.method)
+    }
+
     pub fn evaluations(&self) -> usize {
         self.periods.iter().map(|p| p.evaluations).sum()
     }
@@ -185,7 +176,7 @@ pub fn run_lockstep(
                 plant: DayPlant::new(scn, d.arrivals),
                 history: Vec::with_capacity(scn.periods),
                 out: MethodRun {
-                    label: c.label.clone(),
+                    method: c.method,
                     periods: Vec::with_capacity(scn.periods),
                     jobs: 0,
                     compute_s: 0.0,

@@ -2,11 +2,11 @@
 //! The CPU backend (rayon over jobs) and the GPU backend consume the same flat buffers.
 
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::Result;
 use crate::layout::*;
 use crate::plant::run_job;
+use crate::signal::SignalPlan;
 
 /// Jobs and the arrival tables they read, laid out flat for either backend. Tables are made
 /// only by `add_table`, so each table's lanes and events are one block of `entries`, right
@@ -50,10 +50,35 @@ impl Batch {
     }
 }
 
+/// The state of the empty intersection at the start of a day, cycle starting now.
+pub fn initial_state(cycle: u32) -> PlantState {
+    PlantState { cycle, cross_age: [AGE_CAP; APPROACHES], ..PlantState::default() }
+}
+
+/// The job that runs `horizon` seconds from `state` under `plan`. A cycle that starts exactly
+/// at the boundary takes the new plan; one in progress finishes under the old one.
+pub fn period_job(mut state: PlantState, plan: SignalPlan, table: u32, horizon: u32) -> Job {
+    if state.cycle_pos == 0 {
+        state.cycle = plan.cycle;
+        state.green_a = plan.green_a;
+    }
+    Job { table, horizon, next_cycle: plan.cycle, next_green_a: plan.green_a, state }
+}
+
 /// Something that runs batches. Results come back in job order.
 pub trait Backend: Send + Sync {
     fn name(&self) -> String;
     fn run(&self, batch: &Batch) -> Result<Vec<JobResult>>;
+    /// Wall seconds of the plant kernel alone on `batch`, its data already resident on the
+    /// device, for each of `runs` runs: `None` for a backend with no device to keep data on.
+    fn kernel_seconds(
+        &self,
+        _batch: &Batch,
+        _runs: usize,
+        _tick: &mut dyn FnMut(),
+    ) -> Option<Result<Vec<f64>>> {
+        None
+    }
 }
 
 /// rayon over jobs; each job is the scalar plant of `plant.rs`.
@@ -70,63 +95,5 @@ impl Backend for CpuBackend {
             .par_iter()
             .map(|job| run_job(&batch.params, &batch.tables, &batch.entries, job))
             .collect())
-    }
-}
-
-/// `--backend` on every command that simulates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum BackendChoice {
-    /// A real GPU when one exists, else the CPU (software Vulkan is never picked: rayon is faster)
-    Auto,
-    /// rayon on the CPU cores
-    Cpu,
-    /// wgpu on any adapter, software Vulkan included; an error if there is none
-    Gpu,
-}
-
-/// Open the backend asked for. With `auto`, a GPU that cannot be had is not an error: the
-/// reason is returned beside the CPU backend so the caller can say why.
-pub fn open_backend(choice: BackendChoice) -> Result<(Box<dyn Backend>, Option<String>)> {
-    use crate::gpu::{Adapters, GpuBackend};
-    match choice {
-        BackendChoice::Cpu => Ok((Box::new(CpuBackend), None)),
-        BackendChoice::Gpu => match GpuBackend::new(Adapters::Any) {
-            Ok(gpu) => Ok((Box::new(gpu), None)),
-            Err(e) => Err(crate::error::Error::Backend(e)),
-        },
-        BackendChoice::Auto => match GpuBackend::new(Adapters::Hardware) {
-            Ok(gpu) => Ok((Box::new(Fallback { gpu, failed: AtomicBool::new(false) }), None)),
-            Err(e) => Ok((Box::new(CpuBackend), Some(format!("no GPU backend ({e}); using the CPU")))),
-        },
-    }
-}
-
-/// `auto` with a GPU: if the GPU fails (device lost, out of memory), say so once and carry on
-/// with the CPU, which gives the same results bit for bit.
-struct Fallback {
-    gpu: crate::gpu::GpuBackend,
-    failed: AtomicBool,
-}
-
-impl Backend for Fallback {
-    fn name(&self) -> String {
-        if self.failed.load(Ordering::Relaxed) {
-            CpuBackend.name()
-        } else {
-            self.gpu.name()
-        }
-    }
-
-    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
-        if !self.failed.load(Ordering::Relaxed) {
-            match self.gpu.run(batch) {
-                Ok(results) => return Ok(results),
-                Err(e) => {
-                    eprintln!("sifrc: {e}; continuing on the CPU");
-                    self.failed.store(true, Ordering::Relaxed);
-                }
-            }
-        }
-        CpuBackend.run(batch)
     }
 }

@@ -19,6 +19,9 @@ pub enum Error {
     /// A backend failed (device lost, out of memory, ...).
     #[error("backend: {0}")]
     Backend(String),
+    /// An output (CSV, JSON, plot) could not be rendered.
+    #[error("output: {0}")]
+    Output(String),
 }
 
 pub type Result<T> = std::result::Result<T, Error>;

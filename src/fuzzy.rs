@@ -7,6 +7,12 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::layout::APPROACHES;
+use crate::output::rows_csv;
+use crate::scenario::{Scenario, DEFAULT_NAME};
+
+/// The shipped rule base of the built-in scenario (docs/rulebase.md says how it is made).
+pub const DEFAULT_RULES_NAME: &str = "configs/rulebase-abshar.csv (built in)";
+pub const DEFAULT_RULES_CSV: &str = include_str!("../configs/rulebase-abshar.csv");
 
 pub const LEVELS: usize = 5;
 /// Centres of the five sets. The paper prints the first as "0.03"; its own interval list
@@ -82,6 +88,19 @@ pub struct RuleBase {
 }
 
 impl RuleBase {
+    /// The rule base for `scn`: the given file, or the shipped one for the built-in scenario.
+    pub fn for_scenario(scn: &Scenario, path: Option<&Path>) -> Result<RuleBase> {
+        let feasible = scn.feasible_greens(scn.cycle);
+        match path {
+            Some(p) => RuleBase::load(p, feasible),
+            None if scn.origin == DEFAULT_NAME => RuleBase::parse(DEFAULT_RULES_CSV, DEFAULT_RULES_NAME, feasible),
+            None => Err(Error::Usage(format!(
+                "fuzzy methods need a rule base for {}: build one with `sifrc rulebase --config {} --out RULES.csv` and pass --rules RULES.csv",
+                scn.origin, scn.origin
+            ))),
+        }
+    }
+
     pub fn load(path: &Path, feasible: std::ops::RangeInclusive<u32>) -> Result<RuleBase> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         RuleBase::parse(&text, &path.display().to_string(), feasible)
@@ -164,7 +183,7 @@ impl RuleBase {
     /// The rule base as CSV, with `header` as leading `#` comment lines.
     pub fn to_csv(&self, header: &[String]) -> Result<Vec<u8>> {
         let mut out: Vec<u8> = header.iter().flat_map(|h| format!("# {h}\n").into_bytes()).collect();
-        out.extend(crate::report::rows_csv(&self.rows)?);
+        out.extend(rows_csv(&self.rows)?);
         Ok(out)
     }
 }

@@ -1,9 +1,12 @@
-//! Buffer layouts shared by the CPU plant and the WGSL plant.
+//! Buffer layouts and constants shared by the CPU plant and the WGSL plant, declared once.
 //!
-//! Every type here is `#[repr(C)]`, made only of `u32` scalars and `u32` arrays, so that the
-//! same bytes are a valid WGSL storage-buffer struct (stride 4, no implicit padding). The CPU
-//! backend reads these structs directly; the GPU backend uploads them with `bytemuck`.
-//! Change a field here and in `shaders/plant.wgsl` together.
+//! Every struct here is `#[repr(C)]`, made only of `u32` scalars, `u32` arrays and other
+//! structs of this file, so that the same bytes are a valid WGSL storage-buffer struct (stride
+//! 4, no implicit padding). The CPU backend reads these structs directly; the GPU backend
+//! uploads them with `bytemuck`. `shaders/plant.wgsl` declares the same structs and constants
+//! under the same names; `tests/shader_layout.rs` parses the shader with naga and checks every
+//! struct it binds (size, field names, offsets, types) and every constant it declares against
+//! `MIRRORED` and `SHADER_CONSTANTS` below.
 
 use bytemuck::{Pod, Zeroable};
 
@@ -20,10 +23,84 @@ pub const LANE_R: usize = 2;
 pub const THROUGH: u32 = 0;
 pub const LEFT: u32 = 1;
 pub const RIGHT: u32 = 2;
-const MOVEMENT_BITS: u32 = 2;
+pub const MOVEMENT_BITS: u32 = 2;
+/// Bits of an admission event that hold the lane (LANES <= 16).
+pub const LANE_BITS: u32 = 4;
 
 /// Ages are capped so that a long-idle counter never wraps (WGSL u32 arithmetic wraps silently).
 pub const AGE_CAP: u32 = 1 << 20;
+/// Sentinel "no further arrival" time.
+pub const NEVER: u32 = u32::MAX;
+
+/// `Group::table` of a mixed group.
+pub const MIXED: u32 = u32::MAX;
+/// Jobs per GPU workgroup.
+pub const WORKGROUP: u32 = 32;
+/// Admission events a GPU workgroup holds in its shared cache, and how few cached events may
+/// be left before it refills.
+pub const EVENT_CACHE: u32 = 2048;
+pub const CACHE_MARGIN: u32 = 256;
+
+/// Every constant that `plant.wgsl` declares, with its value here.
+pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
+    ("APPROACHES", APPROACHES as u32),
+    ("LANES_PER_APPROACH", LANES_PER_APPROACH as u32),
+    ("LANES", LANES as u32),
+    ("LANE_L", LANE_L as u32),
+    ("LANE_M", LANE_M as u32),
+    ("LANE_R", LANE_R as u32),
+    ("LEFT", LEFT),
+    ("MOVEMENT_BITS", MOVEMENT_BITS),
+    ("LANE_BITS", LANE_BITS),
+    ("AGE_CAP", AGE_CAP),
+    ("NEVER", NEVER),
+    ("MIXED", MIXED),
+    ("WORKGROUP", WORKGROUP),
+    ("EVENT_CACHE", EVENT_CACHE),
+    ("CACHE_MARGIN", CACHE_MARGIN),
+];
+
+/// One field of a mirrored struct, as the layout test compares it with the shader's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Field {
+    pub name: &'static str,
+    pub offset: usize,
+    pub size: usize,
+    /// The Rust type, e.g. `u32`, `[u32; 12]`, `sifrc::layout::PlantState`.
+    pub ty: &'static str,
+}
+
+/// A struct the shader binds, as the layout test sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct Mirrored {
+    pub name: &'static str,
+    pub size: usize,
+    pub fields: fn() -> Vec<Field>,
+}
+
+/// Declares a struct shared with the shader: `#[repr(C)]`, plain old data, and its entry for
+/// the layout test (names, offsets and sizes taken from the compiler, not written by hand).
+macro_rules! mirrored {
+    ($(#[$meta:meta])* pub struct $name:ident { $($(#[$fmeta:meta])* pub $field:ident: $ty:ty,)* }) => {
+        $(#[$meta])*
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+        pub struct $name { $($(#[$fmeta])* pub $field: $ty,)* }
+
+        impl $name {
+            pub const MIRRORED: Mirrored = Mirrored {
+                name: stringify!($name),
+                size: std::mem::size_of::<$name>(),
+                fields: || vec![$(Field {
+                    name: stringify!($field),
+                    offset: std::mem::offset_of!($name, $field),
+                    size: std::mem::size_of::<$ty>(),
+                    ty: std::any::type_name::<$ty>(),
+                },)*],
+            };
+        }
+    };
+}
 
 /// Global index of lane `lane` (LANE_L/M/R) of approach `approach`.
 pub const fn lane_index(approach: usize, lane: usize) -> usize {
@@ -42,97 +119,102 @@ pub const fn arrival_movement(entry: u32) -> u32 {
     entry & ((1 << MOVEMENT_BITS) - 1)
 }
 
-/// Plant parameters, one set per batch (a GPU uniform).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
-pub struct PlantParams {
-    pub yellow: u32,
-    pub saturation_headway: u32,
-    pub left_gap: u32,
-    pub sneakers: u32,
-    pub vehicle_spacing: u32,
-    pub detector_distance: u32,
-    pub _pad: [u32; 2],
-}
-
 /// One admission event: at second `time`, lane `lane` gets its next vehicle. Packed into one
 /// u32: `time << 4 | lane`.
 pub const fn pack_event(time: u32, lane: u32) -> u32 {
-    (time << 4) | lane
+    (time << LANE_BITS) | lane
 }
 pub const fn event_time(event: u32) -> u32 {
-    event >> 4
+    event >> LANE_BITS
 }
 pub const fn event_lane(event: u32) -> u32 {
-    event & 0xf
+    event & ((1 << LANE_BITS) - 1)
 }
 
-/// Where one arrival table sits in the batch's flat `entries` buffer. Lane `l` owns
-/// `entries[offset[l] .. offset[l] + len[l]]`, sorted by time; the table's events (all lanes
-/// merged in time order, so that a job finds each second's arrivals with one comparison) are
-/// `entries[events .. events + events_len]`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
-pub struct ArrivalTable {
-    pub offset: [u32; LANES],
-    pub len: [u32; LANES],
-    pub events: u32,
-    pub events_len: u32,
-    pub _pad: [u32; 2],
+mirrored! {
+    /// Plant parameters, one set per batch (a GPU uniform).
+    pub struct PlantParams {
+        pub yellow: u32,
+        pub saturation_headway: u32,
+        pub left_gap: u32,
+        pub sneakers: u32,
+        pub vehicle_spacing: u32,
+        pub detector_distance: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
+    }
 }
 
-/// Everything the plant carries from one second to the next (and one job to the next).
-///
-/// The first `queue[l]` entries of lane `l` in the job's arrival table are the vehicles already
-/// queued at the start: the table carries the queue's movements (with time 0, so that their
-/// delay counts from the job start), the state only its length.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
-pub struct PlantState {
-    /// Seconds into the cycle in progress.
-    pub cycle_pos: u32,
-    /// Cycle length and phase-A green of the cycle in progress.
-    pub cycle: u32,
-    pub green_a: u32,
-    pub _pad: u32,
-    pub queue: [u32; LANES],
-    /// Seconds from the job start until the lane may discharge again (0: at once).
-    pub wait: [u32; LANES],
-    /// Seconds from the approach's last through/right crossing to the job start (capped).
-    pub cross_age: [u32; APPROACHES],
-    /// Sneakers already cleared in the current yellow, per approach.
-    pub sneaked: [u32; APPROACHES],
+mirrored! {
+    /// Where one arrival table sits in the batch's flat `entries` buffer. Lane `l` owns
+    /// `entries[offset[l] .. offset[l] + len[l]]`, sorted by time; the table's events (all
+    /// lanes merged in time order, so that a job finds each second's arrivals with one
+    /// comparison) are `entries[events .. events + events_len]`.
+    pub struct ArrivalTable {
+        pub offset: [u32; LANES],
+        pub len: [u32; LANES],
+        pub events: u32,
+        pub events_len: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
+    }
 }
 
-/// One job: simulate `horizon` seconds from `state` over arrival table `table`. The cycle in
-/// progress keeps its plan; every cycle that starts later runs `(next_cycle, next_green_a)`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
-pub struct Job {
-    pub table: u32,
-    pub horizon: u32,
-    pub next_cycle: u32,
-    pub next_green_a: u32,
-    pub state: PlantState,
+mirrored! {
+    /// Everything the plant carries from one second to the next (and one job to the next).
+    ///
+    /// The first `queue[l]` entries of lane `l` in the job's arrival table are the vehicles
+    /// already queued at the start: the table carries the queue's movements (with time 0, so
+    /// that their delay counts from the job start), the state only its length.
+    pub struct PlantState {
+        /// Seconds into the cycle in progress.
+        pub cycle_pos: u32,
+        /// Cycle length and phase-A green of the cycle in progress.
+        pub cycle: u32,
+        pub green_a: u32,
+        pub _pad: u32,
+        pub queue: [u32; LANES],
+        /// Seconds from the job start until the lane may discharge again (0: at once).
+        pub wait: [u32; LANES],
+        /// Seconds from the approach's last through/right crossing to the job start (capped).
+        pub cross_age: [u32; APPROACHES],
+        /// Sneakers already cleared in the current yellow, per approach.
+        pub sneaked: [u32; APPROACHES],
+    }
 }
 
-/// What one job measured, and where it left the plant.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
-pub struct JobResult {
-    /// Area under each lane's queue curve, veh·s.
-    pub delay: [u32; LANES],
-    /// Largest approach queue (sum of its three lanes) seen after departures.
-    pub max_queue: [u32; APPROACHES],
-    /// Vehicles that joined (FIR) and left (FOR) each approach during the job.
-    pub arrived: [u32; APPROACHES],
-    pub departed: [u32; APPROACHES],
-    /// Seconds in which some lane of the approach was longer than the detector distance.
-    pub critical: [u32; APPROACHES],
-    /// Largest intersection queue (SQS).
-    pub max_sqs: u32,
-    pub _pad: [u32; 3],
-    pub end: PlantState,
+mirrored! {
+    /// One job: simulate `horizon` seconds from `state` over arrival table `table`. The cycle
+    /// in progress keeps its plan; every cycle that starts later runs
+    /// `(next_cycle, next_green_a)`.
+    pub struct Job {
+        pub table: u32,
+        pub horizon: u32,
+        pub next_cycle: u32,
+        pub next_green_a: u32,
+        pub state: PlantState,
+    }
+}
+
+mirrored! {
+    /// What one job measured, and where it left the plant.
+    pub struct JobResult {
+        /// Area under each lane's queue curve, veh·s.
+        pub delay: [u32; LANES],
+        /// Largest approach queue (sum of its three lanes) seen after departures.
+        pub max_queue: [u32; APPROACHES],
+        /// Vehicles that joined (FIR) and left (FOR) each approach during the job.
+        pub arrived: [u32; APPROACHES],
+        pub departed: [u32; APPROACHES],
+        /// Seconds in which some lane of the approach was longer than the detector distance.
+        pub critical: [u32; APPROACHES],
+        /// Largest intersection queue (SQS).
+        pub max_sqs: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
+        pub _pad2: u32,
+        pub end: PlantState,
+    }
 }
 
 impl JobResult {
@@ -145,40 +227,36 @@ impl JobResult {
     }
 }
 
-/// `Group::table` of a mixed group.
-pub const MIXED: u32 = u32::MAX;
-
-/// GPU only: the jobs of one workgroup. A group of one table holds the part's jobs
-/// `first .. first + count`, all reading the part's table `table`, and `horizon` is the longest
-/// of their horizons (the first job's); the workgroup streams that table's events through its
-/// cache. A mixed group (`table == MIXED`) gathers jobs that their tables leave over (fewer than
-/// a workgroup), so that no invocation idles: its jobs are `slots[first .. first + count]`, each
-/// reading its own table without the cache. Jobs keep the batch's table numbers, so the part's
-/// table of a job is `Job::table - table_base`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
-pub struct Group {
-    pub first: u32,
-    pub count: u32,
-    pub table: u32,
-    pub horizon: u32,
-    pub table_base: u32,
+mirrored! {
+    /// GPU only: the jobs of one workgroup. A group of one table holds the part's jobs
+    /// `first .. first + count`, all reading the part's table `table`, and `horizon` is the
+    /// longest of their horizons (the first job's); the workgroup streams that table's events
+    /// through its cache. A mixed group (`table == MIXED`) gathers jobs that their tables leave
+    /// over (fewer than a workgroup), so that no invocation idles: its jobs are
+    /// `slots[first .. first + count]`, each reading its own table without the cache. Jobs keep
+    /// the batch's table numbers, so the part's table of a job is `Job::table - table_base`.
+    pub struct Group {
+        pub first: u32,
+        pub count: u32,
+        pub table: u32,
+        pub horizon: u32,
+        pub table_base: u32,
+    }
 }
+
+/// Every struct the shader binds.
+pub const MIRRORED: [Mirrored; 6] = [
+    PlantParams::MIRRORED,
+    ArrivalTable::MIRRORED,
+    PlantState::MIRRORED,
+    Job::MIRRORED,
+    JobResult::MIRRORED,
+    Group::MIRRORED,
+];
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn layouts_have_no_padding_surprises() {
-        // WGSL mirrors these sizes; a change here must be mirrored in shaders/plant.wgsl.
-        assert_eq!(std::mem::size_of::<PlantParams>(), 32);
-        assert_eq!(std::mem::size_of::<ArrivalTable>(), 112);
-        assert_eq!(std::mem::size_of::<PlantState>(), 4 * (4 + 12 + 12 + 4 + 4));
-        assert_eq!(std::mem::size_of::<Job>(), 16 + std::mem::size_of::<PlantState>());
-        assert_eq!(std::mem::size_of::<JobResult>(), 4 * (12 + 16 + 4) + std::mem::size_of::<PlantState>());
-        assert_eq!(std::mem::size_of::<Group>(), 20);
-    }
 
     #[test]
     fn arrival_packing_round_trips() {

@@ -1,12 +1,18 @@
 //! sifrc: optimal control of a signalized intersection (Shahgholian & Gharavian's SIFRC),
 //! with a batch plant engine that runs on the CPU (rayon) and, bit for bit alike, on a GPU.
+//!
+//! The modules form layers, from `error` and `layout` at the bottom to `cli` at the top;
+//! `tests/architecture.rs` declares the order and fails on any import against it.
 
 // Index loops over lanes and approaches are kept on purpose: they read like the WGSL twin.
 #![allow(clippy::needless_range_loop)]
 
 pub mod arrivals;
+pub mod backend;
 pub mod bench;
+pub mod checkpoint;
 pub mod cli;
+pub mod common;
 pub mod compare;
 pub mod controllers;
 pub mod day;
@@ -15,11 +21,15 @@ pub mod error;
 pub mod fuzzy;
 pub mod gpu;
 pub mod layout;
+pub mod output;
 pub mod plant;
 pub mod plots;
 pub mod report;
 pub mod rulebase;
 pub mod scenario;
+pub mod schedule;
 pub mod signal;
+pub mod simulate;
 pub mod stats;
+pub mod streams;
 pub mod sweep;

@@ -1,4 +1,4 @@
-//! The intersection plant: an integer, 1-second, vertical-queue model (SPEC.md, "The
+//! The intersection plant: an integer, 1-second, vertical-queue model (docs/model.md, "The
 //! intersection model"). This is the Rust mirror of `shaders/plant.wgsl`: the same functions,
 //! in the same order, with the same names, so the two can be read side by side.
 //!
@@ -38,9 +38,6 @@ pub fn signal_stage(s: &PlantState, yellow: u32) -> Stage {
         Stage { phase: 1, green: false }
     }
 }
-
-/// Sentinel "no further arrival" time.
-const NEVER: u32 = u32::MAX;
 
 /// One job in flight. The WGSL kernel keeps the same fields in private variables.
 pub struct Walk<'a> {

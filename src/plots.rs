@@ -43,7 +43,7 @@ fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
 /// Render `chart` as an SVG document.
 pub fn line_chart(chart: &Chart) -> Result<String> {
     let mut svg = String::new();
-    let fail = |e: String| Error::Backend(format!("plot '{}': {e}", chart.title));
+    let fail = |e: String| Error::Output(format!("plot '{}': {e}", chart.title));
     {
         let root = SVGBackend::with_string(&mut svg, (960, 540)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;

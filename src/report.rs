@@ -1,13 +1,11 @@
-//! Day summaries, tables and exports. Every file is written to a temporary name beside its
-//! destination and renamed into place, so a reader never sees a half-written result.
+//! Day summaries: the paper's measures of a simulated day, and its per-period table.
 
 use serde::Serialize;
-use std::io::Write;
-use std::path::Path;
 
 use crate::day::PeriodRecord;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::layout::*;
+use crate::output::{csv_error, finish_csv};
 use crate::scenario::Scenario;
 
 /// Whole-day figures, the paper's measures of effectiveness.
@@ -102,49 +100,6 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
     finish_csv(w)
 }
 
-pub fn csv_error(e: impl std::fmt::Display) -> Error {
-    Error::Backend(format!("csv: {e}"))
-}
-
-/// The bytes of a CSV writer that wrote to memory.
-pub fn finish_csv(w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>> {
-    w.into_inner().map_err(csv_error)
-}
-
-/// Rows as CSV, with a header row from their field names.
-pub fn rows_csv<T: Serialize>(rows: impl IntoIterator<Item = T>) -> Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for row in rows {
-        w.serialize(row).map_err(csv_error)?;
-    }
-    finish_csv(w)
-}
-
 pub fn approach_queue(s: &PlantState, i: usize) -> u32 {
     s.queue[i * LANES_PER_APPROACH..][..LANES_PER_APPROACH].iter().sum()
-}
-
-/// Write `bytes` to `path` atomically (temporary file in the same folder, then rename).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    };
-    write().map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io(path, e)
-    })
-}
-
-/// Pretty JSON with a final newline.
-pub fn json_bytes(value: &impl Serialize) -> Result<Vec<u8>> {
-    let mut bytes = serde_json::to_vec_pretty(value).map_err(|e| Error::Backend(format!("json: {e}")))?;
-    bytes.push(b'\n');
-    Ok(bytes)
 }

@@ -3,22 +3,109 @@
 //! replications of arrivals, every feasible split simulated for every replication, and the
 //! mean of the per-replication optima as the rule's green.
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 
 use crate::arrivals::generate_approach;
-use crate::day::{initial_state, period_job};
-use crate::engine::{Backend, Batch};
-use std::path::Path;
-
+use crate::checkpoint::Checkpoint;
+use crate::common::CommonArgs;
+use crate::engine::{initial_state, period_job, Backend, Batch};
 use crate::error::{Error, Result};
 use crate::fuzzy::{state_index, state_levels, RuleBase, RuleRow, CENTRES, LEVELS, STATES};
 use crate::layout::*;
-use crate::report::write_atomic;
+use crate::output::{progress, rows_csv, write_atomic};
 use crate::scenario::{Approach, Scenario};
-use crate::signal::{Demand, SignalPlan};
+use crate::signal::{least_delay, Demand, SignalPlan};
+use crate::streams;
+
+#[derive(clap::Args, Debug)]
+#[command(mut_arg("out", |a| a.help("Output CSV [default: results/rulebase.csv, or results/explain.csv with --explain]")))]
+pub struct RulebaseArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Replications of arrivals per state (the paper used 100); --seed seeds them
+    #[arg(long, default_value_t = 100)]
+    pub reps: usize,
+    /// Continue an interrupted build from its checkpoint (OUT.partial) instead of starting over
+    #[arg(long)]
+    pub resume: bool,
+    /// States per batch (and per checkpoint)
+    #[arg(long, default_value_t = 25, value_name = "N")]
+    pub chunk: usize,
+    /// Explain one state instead of building: four levels 1-5 (e.g. 3,1,3,1) or four raw
+    /// densities (e.g. 1.4,0.7,1.2,0.5); prints every split's mean delay with its 95% CI
+    #[arg(long, value_name = "L1,L2,L3,L4")]
+    pub explain: Option<String>,
+}
+
+pub fn run(a: &RulebaseArgs) -> Result<()> {
+    let scn = a.common.scenario()?;
+    if a.reps == 0 {
+        return Err(Error::Usage("--reps must be at least 1".into()));
+    }
+    let spec = BuildSpec { reps: a.reps, seed: a.common.seed };
+    let builder = Builder::new(&scn, spec.clone());
+    let backend = a.common.open_backend()?;
+    let backend = backend.as_ref();
+    if let Some(state) = &a.explain {
+        return explain(&builder, state, a.common.out_or("results/explain.csv"), backend);
+    }
+    let out = a.common.out_or("results/rulebase.csv");
+    let config = a.common.config.as_ref().map_or(String::new(), |c| format!(" --config {}", c.display()));
+    let command =
+        format!("sifrc rulebase{config} --reps {} --seed {} --out {}", a.reps, spec.seed, out.display());
+    let header = header(&scn, &spec, &command);
+    let checkpoint = PathBuf::from(format!("{}.partial", out.display()));
+    let bar = progress(STATES, "rulebase", "states");
+    let t = std::time::Instant::now();
+    let rules = build(&builder, &header, &checkpoint, a.resume, a.chunk, backend, |n| bar.inc(n as u64))?;
+    bar.finish_and_clear();
+    write_atomic(out, &rules.to_csv(&header)?)?;
+    Checkpoint::discard(&checkpoint);
+    let within: f64 = rules.rows.iter().filter_map(|r| r.within_2s).sum::<f64>() / STATES as f64;
+    println!(
+        "built {STATES} rules x {} reps x {} splits on {} in {:.1} s; mean share of replications within 2 s of the mode: {:.1}%",
+        a.reps,
+        scn.feasible_greens(scn.cycle).count(),
+        backend.name(),
+        t.elapsed().as_secs_f64(),
+        100.0 * within
+    );
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+/// One state's whole delay curve, with 95% CIs, and the rule output it gives.
+fn explain(builder: &Builder, state: &str, out: &Path, backend: &dyn Backend) -> Result<()> {
+    let (key, densities) = parse_state(state)?;
+    let eval = builder.evaluate(&[(key, densities)], backend)?.remove(0);
+    let curve = eval.delay_curve();
+    let optima = eval.optima(builder.balanced());
+    let mean_optimum = optima.iter().map(|&g| g as f64).sum::<f64>() / optima.len() as f64;
+    let best = curve
+        .iter()
+        .min_by(|a, b| a.mean_delay_veh_h.total_cmp(&b.mean_delay_veh_h))
+        .expect("feasible greens");
+    println!(
+        "densities {densities:?}, arrivals per period {:?}",
+        builder.flows(densities).map(|f| f.round())
+    );
+    println!("{:>8} {:>16} {:>12}", "green_a", "mean delay veh·h", "95% CI ±");
+    for p in &curve {
+        let mark = if p.green_a == best.green_a { "  <- least mean delay" } else { "" };
+        println!("{:>8} {:>16.2} {:>12.2}{mark}", p.green_a, p.mean_delay_veh_h, p.ci95_veh_h);
+    }
+    println!(
+        "rule output (mean of the {} per-replication optima): {:.2} s; least mean delay at {} s",
+        optima.len(),
+        mean_optimum,
+        best.green_a
+    );
+    write_atomic(out, &rows_csv(&curve)?)?;
+    println!("wrote {}", out.display());
+    Ok(())
+}
 
 /// What a build depends on; printed in the file header and checked on resume.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,15 +143,8 @@ impl<'a> Builder<'a> {
         let mut lanes = vec![Vec::new(); LANES];
         for i in 0..APPROACHES {
             let d = &self.shares[i];
-            let one_period = Approach {
-                name: String::new(),
-                arrivals: vec![flows[i]],
-                left: vec![d.left],
-                through: vec![d.through],
-                right: vec![d.right],
-            };
-            let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed ^ key.wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            rng.set_stream((rep * APPROACHES + i) as u64);
+            let one_period = Approach::one_period(flows[i], d.left, d.through, d.right);
+            let mut rng = streams::rule_state(self.spec.seed, key, rep, i);
             generate_approach(self.scn, &one_period, i, &mut rng, &mut lanes);
         }
         lanes
@@ -130,17 +210,9 @@ pub fn state_densities(index: usize) -> [f64; APPROACHES] {
 }
 
 impl StateEval {
-    /// Each replication's least-delay green (ties to the balanced split, then the shorter).
+    /// Each replication's least-delay green (`signal::least_delay`).
     pub fn optima(&self, balanced: u32) -> Vec<u32> {
-        self.delays
-            .iter()
-            .map(|d| {
-                let k = (0..self.greens.len())
-                    .min_by_key(|&k| (d[k], self.greens[k].abs_diff(balanced), self.greens[k]))
-                    .expect("at least one feasible green");
-                self.greens[k]
-            })
-            .collect()
+        self.delays.iter().map(|d| self.greens[least_delay(d, &self.greens, balanced)]).collect()
     }
 
     /// The rule row: mean of the optima, their spread, and the share within 2 s of the mode.
@@ -248,30 +320,8 @@ pub fn header(scn: &Scenario, spec: &BuildSpec, command: &str) -> Vec<String> {
     ]
 }
 
-/// Read a checkpoint: the rows already built, if it was made with the same header.
-fn read_checkpoint(path: &Path, header: &[String]) -> Result<Vec<RuleRow>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let theirs: Vec<&str> = text.lines().take_while(|l| l.starts_with('#')).map(|l| l[1..].trim()).collect();
-    if theirs != header.iter().map(String::as_str).collect::<Vec<_>>() {
-        return Err(Error::Usage(format!(
-            "{}: checkpoint was made with other settings; delete it or run without --resume",
-            path.display()
-        )));
-    }
-    let mut reader = csv::ReaderBuilder::new().comment(Some(b'#')).from_reader(text.as_bytes());
-    let mut rows = Vec::new();
-    for (k, row) in reader.deserialize::<RuleRow>().enumerate() {
-        rows.push(row.map_err(|e| Error::Parse {
-            file: path.display().to_string(),
-            line: e.position().map_or(k + 2, |p| p.line() as usize),
-            msg: e.to_string(),
-        })?);
-    }
-    Ok(rows)
-}
-
 /// Build all 625 rows, `chunk` states per batch. After each batch the rows so far are saved to
-/// `checkpoint` (atomically); with `resume`, a matching checkpoint's rows are kept.
+/// `checkpoint`; with `resume`, the rows of a checkpoint with the same header are kept.
 pub fn build(
     builder: &Builder,
     header: &[String],
@@ -281,8 +331,9 @@ pub fn build(
     backend: &dyn Backend,
     mut on_states: impl FnMut(usize),
 ) -> Result<RuleBase> {
-    let mut rows =
-        if resume && checkpoint.exists() { read_checkpoint(checkpoint, header)? } else { Vec::new() };
+    let fingerprint = header.join("\n");
+    let checkpoint = Checkpoint { path: checkpoint, fingerprint: &fingerprint };
+    let mut rows: Vec<RuleRow> = checkpoint.load(resume)?;
     on_states(rows.len());
     let states: Vec<_> = all_states().collect();
     while rows.len() < STATES {
@@ -291,8 +342,7 @@ pub fn build(
         for ((key, _), eval) in todo.iter().zip(&evals) {
             rows.push(eval.row(*key as usize, builder.balanced()));
         }
-        let partial = RuleBase { origin: checkpoint.display().to_string(), rows: rows.clone() };
-        write_atomic(checkpoint, &partial.to_csv(header)?)?;
+        checkpoint.save(&rows)?;
         on_states(todo.len());
     }
     Ok(RuleBase { origin: "built".into(), rows })

@@ -25,7 +25,6 @@ pub enum Headways {
 
 #[derive(Clone, Debug)]
 pub struct Approach {
-    pub name: String,
     /// Expected arrivals per period.
     pub arrivals: Vec<f64>,
     /// Turning shares per period; left + through + right = 1.
@@ -54,9 +53,8 @@ pub struct Scenario {
     pub headways: Headways,
     pub cv: f64,
     pub approaches: Vec<Approach>,
-    /// Time-of-day segment of each period (for the `segmented` method), and segment labels.
+    /// Time-of-day segment of each period (for the `segmented` method).
     pub segment_of: Vec<usize>,
-    pub segment_starts: Vec<String>,
 }
 
 /// Time-of-day segments used when a scenario names none: early morning, morning peak,
@@ -133,6 +131,13 @@ struct RawApproach {
     through: Share,
     right: Share,
     arrivals: Vec<f64>,
+}
+
+impl Approach {
+    /// An approach of one period: `expected` arrivals with these turning shares.
+    pub fn one_period(expected: f64, left: f64, through: f64, right: f64) -> Approach {
+        Approach { arrivals: vec![expected], left: vec![left], through: vec![through], right: vec![right] }
+    }
 }
 
 impl Scenario {
@@ -229,7 +234,6 @@ impl Scenario {
             cv: raw.arrivals.cv,
             approaches,
             segment_of,
-            segment_starts,
         })
     }
 
@@ -241,7 +245,7 @@ impl Scenario {
             sneakers: self.sneakers,
             vehicle_spacing: self.vehicle_spacing_m,
             detector_distance: self.detector_distance_m,
-            _pad: [0; 2],
+            ..PlantParams::default()
         }
     }
 
@@ -314,17 +318,14 @@ impl Scenario {
 
 fn validate_approach(a: RawApproach, i: usize, periods: usize, file: &str) -> Result<Approach> {
     let field = |name: &str| format!("approach[{}].{name}", i + 1);
+    // Messages name the approach as the file does, e.g. "(N) has 63 periods".
+    let bad = |field: String, msg: String| Error::invalid(file, field, format!("({}) {msg}", a.name));
     if a.arrivals.len() != periods {
-        return Err(Error::invalid(
-            file,
-            field("arrivals"),
-            format!("has {} periods, expected {periods}", a.arrivals.len()),
-        ));
+        return Err(bad(field("arrivals"), format!("has {} periods, expected {periods}", a.arrivals.len())));
     }
     for (k, &n) in a.arrivals.iter().enumerate() {
         if !(n.is_finite() && n >= 0.0) {
-            return Err(Error::invalid(
-                file,
+            return Err(bad(
                 format!("{}[{k}]", field("arrivals")),
                 format!("expected arrivals must be a non-negative number, got {n}"),
             ));
@@ -335,15 +336,11 @@ fn validate_approach(a: RawApproach, i: usize, periods: usize, file: &str) -> Re
             Share::Constant(x) => vec![x; periods],
             Share::PerPeriod(v) if v.len() == periods => v,
             Share::PerPeriod(v) => {
-                return Err(Error::invalid(
-                    file,
-                    field(name),
-                    format!("has {} periods, expected {periods}", v.len()),
-                ))
+                return Err(bad(field(name), format!("has {} periods, expected {periods}", v.len())))
             }
         };
         if let Some(x) = v.iter().find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x))) {
-            return Err(Error::invalid(file, field(name), format!("share {x} is not within 0..1")));
+            return Err(bad(field(name), format!("share {x} is not within 0..1")));
         }
         Ok(v)
     };
@@ -353,14 +350,13 @@ fn validate_approach(a: RawApproach, i: usize, periods: usize, file: &str) -> Re
     for k in 0..periods {
         let sum = left[k] + through[k] + right[k];
         if (sum - 1.0).abs() > 1e-6 {
-            return Err(Error::invalid(
-                file,
+            return Err(bad(
                 field("left/through/right"),
                 format!("turning shares of period {k} sum to {sum}, not 1"),
             ));
         }
     }
-    Ok(Approach { name: a.name, arrivals: a.arrivals, left, through, right })
+    Ok(Approach { arrivals: a.arrivals, left, through, right })
 }
 
 /// Each period belongs to the last segment that starts at or before its start (the first

@@ -1,6 +1,10 @@
 //! Signal plans: a cycle and the green of phase A; phase B gets the rest after two yellows.
+//! Also what plans are computed from: an approach's demand, how it spreads over the lanes, and
+//! Webster's method.
 
 use serde::{Deserialize, Serialize};
+
+use crate::layout::LANES_PER_APPROACH;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SignalPlan {
@@ -24,12 +28,37 @@ pub struct Demand {
     pub right: f64,
 }
 
+/// Probability that a through vehicle takes lane L, M, R: water-filling, so that the expected
+/// lane flows (lefts in L, rights in R, throughs anywhere) are as equal as the shares allow.
+pub fn through_lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_PER_APPROACH] {
+    if through <= 0.0 {
+        return [0.0, 1.0, 0.0];
+    }
+    let fixed = [left, 0.0, right];
+    // Find the level T with sum(max(0, T - fixed_j)) = through, over the lanes below T.
+    let mut sorted = fixed;
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let mut level = 0.0;
+    for n in (1..=LANES_PER_APPROACH).rev() {
+        level = (through + sorted[..n].iter().sum::<f64>()) / n as f64;
+        if level >= sorted[n - 1] {
+            break;
+        }
+    }
+    fixed.map(|f| (level - f).max(0.0) / through)
+}
+
+/// Share of the approach's traffic that each lane L, M, R carries: lefts in L, rights in R,
+/// throughs by `through_lane_shares`.
+pub fn lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_PER_APPROACH] {
+    let t = through_lane_shares(left, through, right);
+    [left + through * t[0], through * t[1], right + through * t[2]]
+}
+
 /// The critical lane flow ratio of an approach: its busiest lane's flow (lefts in L, rights in
 /// R, throughs spread to balance, as the plant assigns them) over the lane saturation flow.
 pub fn critical_ratio(d: &Demand, saturation_headway_s: u32) -> f64 {
-    let t = crate::arrivals::through_lane_shares(d.left, d.through, d.right);
-    let lane_shares = [d.left + d.through * t[0], d.through * t[1], d.right + d.through * t[2]];
-    let busiest = lane_shares.iter().cloned().fold(0.0, f64::max);
+    let busiest = lane_shares(d.left, d.through, d.right).into_iter().fold(0.0, f64::max);
     let saturation_veh_h = 3600.0 / saturation_headway_s as f64;
     d.flow_veh_h * busiest / saturation_veh_h
 }
@@ -64,4 +93,29 @@ pub fn webster_split(
 /// Round a computed green to whole seconds (half away from zero) within the feasible range.
 pub fn round_green(green: f64, feasible: std::ops::RangeInclusive<u32>) -> u32 {
     (green.round().max(0.0) as u32).clamp(*feasible.start(), *feasible.end())
+}
+
+/// The candidate split of least delay: ties go to the split nearer the balanced one, then to
+/// the shorter. `delays[k]` belongs to `greens[k]`; returns the index.
+pub fn least_delay(delays: &[u64], greens: &[u32], balanced: u32) -> usize {
+    (0..greens.len())
+        .min_by_key(|&k| (delays[k], greens[k].abs_diff(balanced), greens[k]))
+        .expect("a search has at least one candidate")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn water_filling_balances_lanes() {
+        for f in lane_shares(0.1, 0.8, 0.1) {
+            assert!((f - 1.0 / 3.0).abs() < 1e-12, "{f}");
+        }
+        // Too many lefts to balance: lane L gets no through vehicles.
+        let s = through_lane_shares(0.5, 0.4, 0.1);
+        assert_eq!(s[0], 0.0);
+        assert!((0.4 * s[1] - (0.1 + 0.4 * s[2])).abs() < 1e-12);
+        assert!((s.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    }
 }

@@ -6,26 +6,80 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use crate::arrivals::generate_day;
-use crate::controllers::Controller;
+use crate::checkpoint::Checkpoint;
+use crate::common::CommonArgs;
+use crate::controllers::{Controller, Lineup, Method};
 use crate::day::{run_lockstep, Day, Decision};
 use crate::engine::Backend;
 use crate::error::{Error, Result};
+use crate::fuzzy::DEFAULT_RULES_NAME;
+use crate::output::{csv_error, finish_csv, json_bytes, progress, rows_csv, write_files};
 use crate::plots::{line_chart, Chart, Series};
-use crate::report::{csv_error, finish_csv, rows_csv, summarize, write_atomic};
+use crate::report::summarize;
 use crate::scenario::Scenario;
 use crate::stats::mean_ci95;
+use crate::streams::day_seed;
 
-/// Seed of day `d` of a sweep with seed `seed`: day 0 is the seed itself (so it reproduces
-/// `sifrc compare --seed S`), later days are mixed so that sweeps with nearby seeds do not
-/// share days.
-pub fn day_seed(seed: u64, d: usize) -> u64 {
-    if d == 0 {
-        return seed;
+#[derive(clap::Args, Debug)]
+#[command(mut_arg("out", |a| a.help("Folder for sweep_days.csv, sweep_summary.csv, sweep.json and delay_vs_demand.svg [default: results/sweep]")))]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Independent simulated days per method (day 0 has the seed itself, as `compare`)
+    #[arg(long, default_value_t = 100)]
+    pub days: usize,
+    /// Demand levels A:B:STEP, multiplying every expected count (e.g. 0.8:1.3:0.1)
+    #[arg(long, value_name = "A:B:STEP", default_value = "1")]
+    pub demand_scale: String,
+    /// Continue an interrupted sweep from its checkpoint (OUT/sweep.partial.jsonl, written after
+    /// every period)
+    #[arg(long)]
+    pub resume: bool,
+    #[command(flatten)]
+    pub lineup: Lineup,
+}
+
+pub fn run_command(a: &SweepArgs) -> Result<()> {
+    let scn = a.common.scenario()?;
+    if a.days == 0 {
+        return Err(Error::Usage("--days must be at least 1".into()));
     }
-    let mut z = seed ^ (d as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    let controllers = a.lineup.controllers(&scn)?;
+    let methods: Vec<Option<Method>> = controllers.iter().map(|c| c.method).collect();
+    let spec =
+        SweepSpec { scn: &scn, seed: a.common.seed, days: a.days, scales: parse_scales(&a.demand_scale)? };
+    let fingerprint = spec.fingerprint(&a.lineup);
+    let backend = a.common.open_backend()?;
+    let out = a.common.out_or("results/sweep");
+    let checkpoint = out.join("sweep.partial.jsonl");
+    let bar = progress(spec.scales.len() * scn.periods, "sweep", "periods");
+    let t = std::time::Instant::now();
+    let days =
+        run(&spec, &controllers, &fingerprint, &checkpoint, a.resume, backend.as_ref(), || bar.inc(1))?;
+    bar.finish_and_clear();
+    let stats = statistics(&days, &spec.scales, &methods);
+    println!("{fingerprint}");
+    println!(
+        "{} days x {} methods x {} demand levels on {} in {:.1} s (95% CIs: Student t; differences: paired t)",
+        a.days,
+        methods.len(),
+        spec.scales.len(),
+        backend.name(),
+        t.elapsed().as_secs_f64()
+    );
+    print_table(&stats);
+    let json = serde_json::json!({ "sweep": fingerprint, "statistics": stats, "days": days });
+    write_files(
+        out,
+        &[
+            ("sweep_days.csv", rows_csv(&days)?),
+            ("sweep_summary.csv", summary_csv(&stats)?),
+            ("sweep.json", json_bytes(&json)?),
+            ("delay_vs_demand.svg", demand_chart(&stats, &methods)?.into_bytes()),
+        ],
+    )?;
+    Checkpoint::discard(&checkpoint);
+    Ok(())
 }
 
 /// The scenario with every expected arrival count multiplied by `scale` (plant and history
@@ -46,7 +100,7 @@ pub struct DayStats {
     pub scale: f64,
     pub day: usize,
     pub seed: u64,
-    pub method: String,
+    pub method: Option<Method>,
     pub total_delay_veh_h: f64,
     pub avg_delay_s_per_veh: f64,
     pub max_sqs: u32,
@@ -75,7 +129,7 @@ impl Estimate {
 #[derive(Clone, Debug, Serialize)]
 pub struct MethodStats {
     pub scale: f64,
-    pub method: String,
+    pub method: Option<Method>,
     pub days: usize,
     pub total_delay_veh_h: Estimate,
     pub avg_delay_s_per_veh: Estimate,
@@ -98,17 +152,23 @@ pub struct SweepSpec<'a> {
 
 impl SweepSpec<'_> {
     /// A line that identifies the sweep, so a checkpoint from another one is not resumed.
-    pub fn fingerprint(&self, methods: &[Controller], settings: &str) -> String {
-        let names: Vec<&str> = methods.iter().map(|c| c.label.as_str()).collect();
+    pub fn fingerprint(&self, lineup: &Lineup) -> String {
+        let names: Vec<&str> = lineup.methods().into_iter().map(Method::name).collect();
+        let s = &lineup.settings;
         format!(
-            "sifrc sweep: scenario {} ({}), seed {}, days {}, scales {:?}, methods {}, {}",
+            "sifrc sweep: scenario {} ({}), seed {}, days {}, scales {:?}, methods {}, prediction {:?}, \
+             internal reps {}, window {}, webster cycle {}, rules {}",
             self.scn.name,
             self.scn.origin,
             self.seed,
             self.days,
             self.scales,
             names.join(","),
-            settings
+            s.prediction,
+            s.internal_reps,
+            s.window_s,
+            s.webster_cycle,
+            lineup.rules.as_ref().map_or(DEFAULT_RULES_NAME.to_string(), |r| r.display().to_string())
         )
     }
 }
@@ -136,8 +196,8 @@ pub fn run(
     backend: &dyn Backend,
     mut on_period: impl FnMut(),
 ) -> Result<Vec<DayStats>> {
-    let mut saved =
-        if resume && checkpoint.exists() { read_checkpoint(checkpoint, fingerprint)? } else { Vec::new() };
+    let checkpoint = Checkpoint { path: checkpoint, fingerprint };
+    let mut saved: Vec<Checkpointed> = checkpoint.load(resume)?;
     let mut out = Vec::new();
     for (s, &scale) in spec.scales.iter().enumerate() {
         let scn = scaled(spec.scn, scale);
@@ -150,7 +210,7 @@ pub fn run(
         let runs = run_lockstep(&scn, &days, controllers, backend, &replay, |k, decisions| {
             if k >= replay.len() {
                 saved.push(Checkpointed { scale: s, period: k, decisions: decisions.to_vec() });
-                write_checkpoint(checkpoint, fingerprint, &saved)?;
+                checkpoint.save(&saved)?;
             }
             on_period();
             Ok(())
@@ -162,7 +222,7 @@ pub fn run(
                     scale,
                     day: d,
                     seed: seeds[d],
-                    method: run.label.clone(),
+                    method: run.method,
                     total_delay_veh_h: summary.total_delay_veh_h,
                     avg_delay_s_per_veh: summary.avg_delay_s_per_veh,
                     max_sqs: summary.max_sqs,
@@ -177,58 +237,27 @@ pub fn run(
     Ok(out)
 }
 
-fn write_checkpoint(path: &Path, fingerprint: &str, saved: &[Checkpointed]) -> Result<()> {
-    let mut text = serde_json::to_string(fingerprint).map_err(|e| Error::io(path, e))?;
-    text.push('\n');
-    for c in saved {
-        text += &serde_json::to_string(c).map_err(|e| Error::io(path, e))?;
-        text.push('\n');
-    }
-    write_atomic(path, text.as_bytes())
-}
-
-fn read_checkpoint(path: &Path, fingerprint: &str) -> Result<Vec<Checkpointed>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let mut lines = text.lines().enumerate();
-    let theirs: Option<String> = lines.next().and_then(|(_, l)| serde_json::from_str(l).ok());
-    if theirs.as_deref() != Some(fingerprint) {
-        return Err(Error::Usage(format!(
-            "{}: checkpoint belongs to another sweep; delete it or run without --resume",
-            path.display()
-        )));
-    }
-    lines
-        .map(|(k, l)| {
-            serde_json::from_str(l).map_err(|e| Error::Parse {
-                file: path.display().to_string(),
-                line: k + 1,
-                msg: e.to_string(),
-            })
-        })
-        .collect()
-}
-
 /// Per scale and method: estimates over the days, and paired differences against fuzzy-real.
-pub fn statistics(days: &[DayStats], scales: &[f64], methods: &[String]) -> Vec<MethodStats> {
+pub fn statistics(days: &[DayStats], scales: &[f64], methods: &[Option<Method>]) -> Vec<MethodStats> {
     let mut out = Vec::new();
     for &scale in scales {
-        let of = |m: &str| -> Vec<&DayStats> {
+        let of = |m: Option<Method>| -> Vec<&DayStats> {
             let mut v: Vec<&DayStats> = days.iter().filter(|d| d.scale == scale && d.method == m).collect();
             v.sort_by_key(|d| d.day);
             v
         };
-        let fr = of("fuzzy-real");
-        for m in methods {
+        let fr = of(Some(Method::FuzzyReal));
+        for &m in methods {
             let mine = of(m);
             let col = |f: fn(&DayStats) -> f64| mine.iter().map(|d| f(d)).collect::<Vec<f64>>();
             let paired = |f: fn(&DayStats) -> f64| {
-                (m != "fuzzy-real" && fr.len() == mine.len() && !fr.is_empty()).then(|| {
+                (m != Some(Method::FuzzyReal) && fr.len() == mine.len() && !fr.is_empty()).then(|| {
                     Estimate::of(&mine.iter().zip(&fr).map(|(a, b)| f(a) - f(b)).collect::<Vec<f64>>())
                 })
             };
             out.push(MethodStats {
                 scale,
-                method: m.clone(),
+                method: m,
                 days: mine.len(),
                 total_delay_veh_h: Estimate::of(&col(|d| d.total_delay_veh_h)),
                 avg_delay_s_per_veh: Estimate::of(&col(|d| d.avg_delay_s_per_veh)),
@@ -260,7 +289,7 @@ pub fn print_table(stats: &[MethodStats]) {
         println!(
             "{:>6.2} {:<11} {:>22} {:>16} {:>16} {:>24} {:>10.2}",
             m.scale,
-            m.method,
+            Method::label(m.method),
             pm(&m.total_delay_veh_h, 1),
             pm(&m.avg_delay_s_per_veh, 1),
             pm(&m.max_sqs, 0),
@@ -268,10 +297,6 @@ pub fn print_table(stats: &[MethodStats]) {
             m.compute_s
         );
     }
-}
-
-pub fn days_csv(days: &[DayStats]) -> Result<Vec<u8>> {
-    rows_csv(days)
 }
 
 pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
@@ -299,7 +324,7 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
     let e = |x: &Estimate| [format!("{:.4}", x.mean), format!("{:.4}", x.ci95)];
     let opt = |x: &Option<Estimate>| x.as_ref().map_or([String::new(), String::new()], e);
     for m in stats {
-        let mut row = vec![format!("{}", m.scale), m.method.clone(), m.days.to_string()];
+        let mut row = vec![format!("{}", m.scale), Method::label(m.method).to_string(), m.days.to_string()];
         for x in [&m.total_delay_veh_h, &m.avg_delay_s_per_veh, &m.max_sqs, &m.mean_sqs] {
             row.extend(e(x));
         }
@@ -312,14 +337,14 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
 }
 
 /// Average delay against demand scale, one line per method (where does each break down?).
-pub fn demand_chart(stats: &[MethodStats], methods: &[String]) -> Result<String> {
+pub fn demand_chart(stats: &[MethodStats], methods: &[Option<Method>]) -> Result<String> {
     let series = methods
         .iter()
-        .map(|m| Series {
-            label: m.clone(),
+        .map(|&m| Series {
+            label: Method::label(m).to_string(),
             points: stats
                 .iter()
-                .filter(|s| &s.method == m)
+                .filter(|s| s.method == m)
                 .map(|s| (s.scale, s.avg_delay_s_per_veh.mean))
                 .collect(),
         })

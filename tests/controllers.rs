@@ -7,8 +7,8 @@ use sifrc::arrivals::{generate_day, DayArrivals};
 use sifrc::controllers::{
     model_table, Controller, Counts, Method, Observation, Prediction, Proposal, Settings,
 };
-use sifrc::day::{initial_state, period_job, run_lockstep, Day};
-use sifrc::engine::{Backend, Batch, CpuBackend};
+use sifrc::day::{run_lockstep, Day};
+use sifrc::engine::{initial_state, period_job, Backend, Batch, CpuBackend};
 use sifrc::fuzzy::{memberships, state_index, state_levels, RuleBase, CENTRES, STATES};
 use sifrc::layout::*;
 use sifrc::plant::run_job;
@@ -197,8 +197,8 @@ fn controllers_see_counts_not_arrivals() {
         for (x, y) in a[0].iter().zip(&b[0]) {
             // Period 1's plan is decided from period 0's counts only; the shuffle inside period 1
             // (same counts) is invisible to it.
-            assert_eq!(x.periods[0].plan, y.periods[0].plan, "{}", x.label);
-            assert_eq!(x.periods[1].plan, y.periods[1].plan, "{}", x.label);
+            assert_eq!(x.periods[0].plan, y.periods[0].plan, "{}", x.label());
+            assert_eq!(x.periods[1].plan, y.periods[1].plan, "{}", x.label());
             assert_ne!(x.periods[1].result, y.periods[1].result, "the plant did see the shuffle");
         }
     }

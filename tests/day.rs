@@ -2,8 +2,8 @@
 
 use sifrc::arrivals::generate_day;
 use sifrc::controllers::Controller;
-use sifrc::day::{initial_state, run_day, Day, PeriodRecord};
-use sifrc::engine::{Backend, Batch, CpuBackend};
+use sifrc::day::{run_day, Day, PeriodRecord};
+use sifrc::engine::{initial_state, Backend, Batch, CpuBackend};
 use sifrc::layout::*;
 use sifrc::scenario::{Headways, Scenario};
 
@@ -12,7 +12,7 @@ fn fixed_day(
     arrivals: &sifrc::arrivals::DayArrivals,
     plan: sifrc::signal::SignalPlan,
 ) -> Vec<PeriodRecord> {
-    let controller = Controller::constant("plan", plan, scn.periods);
+    let controller = Controller::constant(plan, scn.periods);
     run_day(scn, Day { seed: 0, arrivals }, &controller, &CpuBackend).unwrap().periods
 }
 
@@ -58,7 +58,7 @@ fn a_new_plan_waits_for_the_next_cycle() {
     let (a, b) = (scn.check_green(30).unwrap(), scn.check_green(80).unwrap());
     let mut plans = vec![b; scn.periods];
     plans[0] = a;
-    let controller = Controller::schedule("ab", plans);
+    let controller = Controller::schedule(plans);
     let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend).unwrap().periods;
     // 900 s = 7.5 cycles: period 1 starts mid-cycle, finishing period 0's plan first.
     assert_eq!(day[0].result.end.cycle_pos, 60);

@@ -8,8 +8,8 @@ use std::process::Command;
 
 use common::random_batch;
 use sifrc::engine::{Backend, Batch, CpuBackend};
-use sifrc::gpu::{Adapters, GpuBackend, Part, Schedule};
-use sifrc::layout::MIXED;
+use sifrc::gpu::{Adapters, GpuBackend};
+use sifrc::schedule::Schedule;
 
 fn gpu() -> Option<GpuBackend> {
     match GpuBackend::new(Adapters::Any) {
@@ -51,20 +51,8 @@ fn a_batch_split_into_many_parts_gives_the_same_results() {
             // The usual layout (jobs table by table, longest first), which is uploaded as is.
             case.batch.jobs.sort_by_key(|j| (j.table, std::cmp::Reverse(j.horizon)));
         }
-        // Parts of at most ~20 KB hold one or two tables, and cut some tables' jobs in two.
-        let schedule = Schedule::new(&case.batch, 20_000);
-        assert!(schedule.parts.len() > 3, "{} parts", schedule.parts.len());
-        assert!(
-            schedule.parts.windows(2).any(|w| w[0].tables.end > w[1].tables.start),
-            "a table in two parts"
-        );
-        // 40 jobs a table: 32 in a group of their own, 8 left over for mixed groups.
-        let mixed = |p: &Part| p.groups.iter().filter(|g| g.table == MIXED).count();
-        assert!(schedule.parts.iter().any(|p| mixed(p) > 0), "mixed groups in parts");
-        assert_eq!(Schedule::new(&case.batch, u64::MAX).parts.iter().map(mixed).collect::<Vec<_>>(), [3]);
-        let mut seen: Vec<usize> = schedule.parts.iter().flat_map(|p| schedule.job_ids(p)).collect();
-        seen.sort();
-        assert_eq!(seen, (0..case.batch.jobs.len()).collect::<Vec<_>>(), "every job exactly once");
+        // Parts of at most ~20 KB (tests/schedule.rs checks how this batch is cut).
+        assert!(Schedule::new(&case.batch, 20_000).parts.len() > 3);
         assert_eq!(small.run(&case.batch).unwrap(), CpuBackend.run(&case.batch).unwrap(), "{walk_ordered}");
     }
     assert!(small.run(&Batch::new(case.batch.params)).unwrap().is_empty(), "an empty batch");

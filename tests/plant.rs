@@ -3,8 +3,7 @@
 mod common;
 
 use common::{random_batch, trace};
-use sifrc::day::initial_state;
-use sifrc::engine::Batch;
+use sifrc::engine::{initial_state, Batch};
 use sifrc::layout::*;
 use sifrc::plant::run_job;
 
@@ -16,7 +15,7 @@ fn params() -> PlantParams {
         sneakers: 2,
         vehicle_spacing: 7,
         detector_distance: 150,
-        _pad: [0; 2],
+        ..PlantParams::default()
     }
 }
 

@@ -9,7 +9,8 @@ use sifrc::engine::{Backend, Batch, CpuBackend};
 use sifrc::fuzzy::RuleBase;
 use sifrc::layout::JobResult;
 use sifrc::scenario::Scenario;
-use sifrc::sweep::{self, day_seed, DayStats, SweepSpec};
+use sifrc::streams::day_seed;
+use sifrc::sweep::{self, DayStats, SweepSpec};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
@@ -71,7 +72,7 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
     for m in &compare {
         let d0 = days.iter().find(|d| d.day == 0 && d.method == m.method).unwrap();
         assert_eq!(d0.seed, 11);
-        assert_eq!(d0.total_delay_veh_h, m.day.total_delay_veh_h, "{}", m.method);
+        assert_eq!(d0.total_delay_veh_h, m.day.total_delay_veh_h, "{:?}", m.method);
         assert_eq!((d0.max_sqs, d0.mean_sqs), (m.day.max_sqs, m.day.mean_sqs));
         assert_eq!(d0.evaluations, m.evaluations_total);
     }
@@ -112,15 +113,15 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let whole_jobs = whole_counting.jobs.load(Ordering::Relaxed);
     assert!(jobs < whole_jobs / 2 + first_level_plant_jobs, "resumed {jobs} jobs, whole {whole_jobs}");
     let refused = sweep::run(&spec, &cs, "other", &ckpt, true, &CpuBackend, || {});
-    assert!(refused.unwrap_err().to_string().contains("another sweep"));
+    assert!(refused.unwrap_err().to_string().contains("other settings"));
 }
 
-fn stats_row(day: usize, method: &str, delay: f64) -> DayStats {
+fn stats_row(day: usize, method: Method, delay: f64) -> DayStats {
     DayStats {
         scale: 1.0,
         day,
         seed: day as u64,
-        method: method.into(),
+        method: Some(method),
         total_delay_veh_h: delay,
         avg_delay_s_per_veh: delay,
         max_sqs: 10,
@@ -138,9 +139,9 @@ fn paired_differences_use_the_paired_t_interval() {
     let fr = [10.0, 20.0, 30.0, 40.0];
     let fixed = [12.0, 21.0, 33.0, 44.0];
     let mut days: Vec<DayStats> =
-        fr.iter().enumerate().map(|(d, &x)| stats_row(d, "fuzzy-real", x)).collect();
-    days.extend(fixed.iter().enumerate().map(|(d, &x)| stats_row(d, "fixed", x)));
-    let stats = sweep::statistics(&days, &[1.0], &["fixed".into(), "fuzzy-real".into()]);
+        fr.iter().enumerate().map(|(d, &x)| stats_row(d, Method::FuzzyReal, x)).collect();
+    days.extend(fixed.iter().enumerate().map(|(d, &x)| stats_row(d, Method::Fixed, x)));
+    let stats = sweep::statistics(&days, &[1.0], &[Some(Method::Fixed), Some(Method::FuzzyReal)]);
     let diff = stats[0].delay_minus_fuzzy_real_veh_h.as_ref().unwrap();
     assert!((diff.mean - 2.5).abs() < 1e-12);
     assert!((diff.ci95 - 2.054_260).abs() < 1e-5, "{}", diff.ci95);

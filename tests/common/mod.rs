@@ -3,8 +3,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sifrc::day::initial_state;
-use sifrc::engine::Batch;
+use sifrc::engine::{initial_state, Batch};
 use sifrc::layout::*;
 use sifrc::plant::{run_job, signal_stage, Stage};
 
@@ -53,7 +52,7 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
         sneakers: rng.random_range(0..=3),
         vehicle_spacing: rng.random_range(5..=8),
         detector_distance: rng.random_range(50..=150),
-        _pad: [0; 2],
+        ..PlantParams::default()
     };
     let mut batch = Batch::new(params);
     let mut all_lanes = Vec::new();
