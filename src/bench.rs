@@ -6,18 +6,20 @@ use serde::Serialize;
 use std::time::Instant;
 
 use crate::arrivals::generate_day;
+use crate::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::common::CommonArgs;
 use crate::engine::{initial_state, Backend, Batch, CpuBackend};
 use crate::error::{Error, Result};
 use crate::layout::*;
-use crate::output::{json_bytes, progress, write_files};
-use crate::scenario::Scenario;
+use crate::output::{json_bytes, progress};
+use crate::scenario::MAX_DAY_S;
+use crate::scenario::{Scenario, MAX_ARRIVALS_PER_S};
 
 /// A GPU backend is measured end to end and kernel only, and against the CPU in the same run.
 #[derive(clap::Args, Debug)]
 #[command(mut_arg("config", |a| a.help("Scenario whose busiest period feeds the arrival tables [default: built in]")))]
 #[command(mut_arg("seed", |a| a.help("Seed of the first arrival table (table n has seed + n)")))]
-#[command(mut_arg("out", |a| a.help("Folder for bench.json [default: results]")))]
+#[command(mut_arg("out", |a| a.help("Folder for bench.json [default: results/bench]")))]
 pub struct BenchArgs {
     #[command(flatten)]
     pub common: CommonArgs,
@@ -33,10 +35,24 @@ pub struct BenchArgs {
 }
 
 pub fn run(a: &BenchArgs) -> Result<()> {
-    if a.tables == 0 || a.runs == 0 || a.horizon == 0 {
-        return Err(Error::Usage("bench: --tables, --runs and --horizon must be at least 1".into()));
+    if a.tables == 0 || !(1..=1000).contains(&a.runs) || !(1..=MAX_DAY_S).contains(&a.horizon) {
+        return Err(Error::Usage(format!(
+            "bench: --tables must be at least 1, --runs within 1..=1000, --horizon within 1..={MAX_DAY_S} s"
+        )));
     }
     let scn = a.common.scenario()?;
+    let out = a.common.output("results/bench")?;
+    out.check_folder()?;
+    let splits = scn.feasible_greens(scn.cycle).count() as f64;
+    let (tables, horizon) = (a.tables as f64, a.horizon as f64);
+    let peak_per_s = MAX_ARRIVALS_PER_S.min(scn.expected_vehicles() / scn.day_seconds() as f64 * 3.0);
+    let jobs = tables * splits;
+    let cost = Cost {
+        bytes: jobs * JOB_BYTES * 2.0 + tables * (112.0 + 1.2 * peak_per_s * horizon * ENTRY_BYTES),
+        jobs: jobs * (a.runs + 1) as f64,
+        isec: jobs * horizon * (a.runs + 1) as f64,
+    };
+    a.common.afford(&cost, "bench", "--tables or --horizon")?;
     let backend = a.common.open_backend()?;
     let batch = decision_batch(&scn, a.tables, a.horizon, a.common.seed);
     println!(
@@ -69,7 +85,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         "config": scn.origin, "seed": a.common.seed, "tables": a.tables, "horizon_s": a.horizon,
         "jobs": batch.jobs.len(), "isec": batch.isec(), "measurements": measured,
     });
-    write_files(a.common.out_or("results"), &[("bench.json", json_bytes(&json)?)])
+    out.commit_folder("bench", &[("bench.json", json_bytes(&json)?)])
 }
 
 /// `tables` peak-period arrival tables (one per seed), each walked by every feasible split.

@@ -1,6 +1,8 @@
 //! Checkpoints of long commands (`rulebase`, `sweep`): JSON lines, the first the fingerprint of
-//! the run that wrote them (every setting its results depend on), then one record per unit
-//! of work done. Rewritten atomically after every unit, so a kill leaves the last one whole.
+//! the run that wrote them (every setting its results depend on, the scenario's and rule
+//! base's contents by digest), then one record per unit of work done. Rewritten atomically
+//! after every unit, so a kill leaves the last one whole. Read back as untrusted input: every
+//! record is checked as a fresh input would be, and an error names the file and line.
 
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -16,8 +18,13 @@ pub struct Checkpoint<'a> {
 
 impl Checkpoint<'_> {
     /// The records saved so far: none without `resume` or without a file; an error for a file
-    /// written by a run with another fingerprint.
-    pub fn load<T: DeserializeOwned>(&self, resume: bool) -> Result<Vec<T>> {
+    /// written by a run with another fingerprint, or with a record that `check(index, record)`
+    /// rejects.
+    pub fn load<T: DeserializeOwned>(
+        &self,
+        resume: bool,
+        check: impl Fn(usize, &T) -> std::result::Result<(), String>,
+    ) -> Result<Vec<T>> {
         if !resume || !self.path.exists() {
             return Ok(Vec::new());
         }
@@ -30,15 +37,15 @@ impl Checkpoint<'_> {
                 self.path.display()
             )));
         }
-        lines
-            .map(|(k, l)| {
-                serde_json::from_str(l).map_err(|e| Error::Parse {
-                    file: self.path.display().to_string(),
-                    line: k + 1,
-                    msg: e.to_string(),
-                })
-            })
-            .collect()
+        let at =
+            |k: usize, msg: String| Error::Parse { file: self.path.display().to_string(), line: k + 1, msg };
+        let mut records = Vec::new();
+        for (k, l) in lines {
+            let record: T = serde_json::from_str(l).map_err(|e| at(k, e.to_string()))?;
+            check(records.len(), &record).map_err(|msg| at(k, msg))?;
+            records.push(record);
+        }
+        Ok(records)
     }
 
     pub fn save<T: Serialize>(&self, records: &[T]) -> Result<()> {

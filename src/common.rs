@@ -3,8 +3,10 @@
 use std::path::{Path, PathBuf};
 
 use crate::backend::{self, BackendChoice};
+use crate::budget::{self, Cost};
 use crate::engine::Backend;
-use crate::error::Result;
+use crate::error::{Error, Result};
+use crate::output::Output;
 use crate::scenario::Scenario;
 
 #[derive(clap::Args, Debug, Clone)]
@@ -22,19 +24,47 @@ pub struct CommonArgs {
     /// Where the outputs go (each command's help gives its default)
     #[arg(long, short = 'o', value_name = "PATH")]
     pub out: Option<PathBuf>,
+    /// Refuse to start a command estimated to need more memory than this (e.g. 512M, 8G)
+    /// [default: the memory free when it starts]
+    #[arg(long, value_name = "SIZE", value_parser = budget::parse_size)]
+    pub max_memory: Option<u64>,
 }
 
 impl CommonArgs {
     pub fn scenario(&self) -> Result<Scenario> {
+        if let Some(config) = &self.config {
+            plain_path("--config", config)?;
+        }
         Scenario::load_or_default(self.config.as_deref())
+    }
+
+    /// Refuse `command` if `cost` would not fit (`budget::Cost::check`).
+    pub fn afford(&self, cost: &Cost, command: &str, flags: &str) -> Result<()> {
+        cost.check(command, flags, self.max_memory)
     }
 
     pub fn open_backend(&self) -> Result<Box<dyn Backend>> {
         backend::open(self.backend)
     }
 
-    /// `--out`, or the command's default.
-    pub fn out_or<'a>(&'a self, default: &'a str) -> &'a Path {
-        self.out.as_deref().unwrap_or(Path::new(default))
+    /// `--out` (or the command's default), locked for this run.
+    pub fn output(&self, default: &str) -> Result<Output> {
+        let out = self.out.as_deref().unwrap_or(Path::new(default));
+        plain_path("--out", out)?;
+        let command_line: Vec<String> = std::env::args().collect();
+        Output::lock(out, &command_line.join(" "))
     }
+}
+
+/// Paths are written into headers and manifests: one with a control character (a newline)
+/// would make a file the tool cannot read back.
+fn plain_path(flag: &str, path: &Path) -> Result<()> {
+    let text = path.to_string_lossy();
+    if text.is_empty() || text.chars().any(char::is_control) {
+        return Err(Error::Usage(format!(
+            "{flag} '{}': a path must be non-empty, with no control characters",
+            text.escape_debug()
+        )));
+    }
+    Ok(())
 }

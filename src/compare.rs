@@ -6,16 +6,16 @@ use serde::Serialize;
 use crate::arrivals::generate_day;
 use crate::common::CommonArgs;
 use crate::controllers::{Lineup, Method};
-use crate::day::{run_lockstep, trace_start, Day, MethodRun};
+use crate::day::{lockstep_cost, run_lockstep, trace_start, Day, MethodRun};
 use crate::error::Result;
 use crate::layout::JobResult;
-use crate::output::{csv_error, finish_csv, json_bytes, progress, write_files};
+use crate::output::{csv_error, finish_csv, json_bytes, progress};
 use crate::plots::{line_chart, Chart, Series};
 use crate::report::{approach_queue, summarize, DaySummary};
 use crate::scenario::Scenario;
 
 #[derive(clap::Args, Debug)]
-#[command(mut_arg("out", |a| a.help("Folder for compare.csv, compare.json and the SVG plots [default: results]")))]
+#[command(mut_arg("out", |a| a.help("Folder for compare.csv, compare.json and the SVG plots [default: results/compare]")))]
 pub struct CompareArgs {
     #[command(flatten)]
     pub common: CommonArgs,
@@ -26,6 +26,9 @@ pub struct CompareArgs {
 pub fn run(a: &CompareArgs) -> Result<()> {
     let scn = a.common.scenario()?;
     let controllers = a.lineup.controllers(&scn)?;
+    let out = a.common.output("results/compare")?;
+    out.check_folder()?;
+    a.common.afford(&lockstep_cost(&scn, &controllers, 1, 1, 1.0), "compare", "--internal-reps")?;
     let seed = a.common.seed;
     let arrivals = generate_day(&scn, seed);
     let backend = a.common.open_backend()?;
@@ -68,7 +71,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         "periods": periods_json(&runs),
     });
     files.push(("compare.json", json_bytes(&json)?));
-    write_files(a.common.out_or("results"), &files)
+    out.commit_folder("compare", &files)
 }
 
 #[derive(Clone, Debug, Serialize)]

@@ -136,8 +136,15 @@ impl Lineup {
 
     /// One controller per method, sharing the settings and (if any method needs it) the rules.
     pub fn controllers(&self, scn: &Scenario) -> Result<Vec<Controller>> {
-        if self.settings.internal_reps == 0 {
-            return Err(Error::Usage("--internal-reps must be at least 1".into()));
+        let s = &self.settings;
+        if !(1..=MAX_INTERNAL_REPS).contains(&s.internal_reps) {
+            return Err(Error::Usage(format!("--internal-reps must be within 1..={MAX_INTERNAL_REPS}")));
+        }
+        if s.window_s > scn.cycle {
+            return Err(Error::Usage(format!(
+                "--window {} s is longer than the {} s cycle",
+                s.window_s, scn.cycle
+            )));
         }
         let methods = self.methods();
         let rules = match methods.iter().any(|m| m.needs_rules()) {
@@ -147,6 +154,9 @@ impl Lineup {
         methods.iter().map(|&m| Controller::new(m, scn, &self.settings, rules.clone())).collect()
     }
 }
+
+/// Most replications of the internal model per candidate.
+pub const MAX_INTERNAL_REPS: usize = 1000;
 
 /// Webster's C0 is clamped to this range (a cycle outside it is not a credible plan).
 pub const WEBSTER_CYCLE_RANGE: std::ops::RangeInclusive<u32> = 40..=180;
@@ -244,6 +254,37 @@ impl Controller {
         Controller { method: None, policy: Policy::Schedule(plans), settings: Settings::default() }
     }
 
+    /// The most candidate splits one decision evaluates (each on every internal replication).
+    pub fn candidates(&self, scn: &Scenario) -> usize {
+        let feasible = scn.feasible_greens(scn.cycle).count();
+        match self.policy {
+            Policy::Schedule(_) | Policy::Fuzzy(_) => 0,
+            Policy::Realtime => feasible,
+            Policy::FuzzyReal(_) => feasible.min(2 * self.settings.window_s as usize + 1),
+        }
+    }
+
+    /// The digest of the rule base it uses, if it uses one.
+    pub fn rules_digest(&self) -> Option<u64> {
+        match &self.policy {
+            Policy::Fuzzy(rules) | Policy::FuzzyReal(rules) => Some(rules.digest),
+            Policy::Schedule(_) | Policy::Realtime => None,
+        }
+    }
+
+    /// The plan of `period` if it is fixed in advance (fixed, pretimed, segmented, schedules).
+    pub fn scheduled(&self, period: usize) -> Option<SignalPlan> {
+        match &self.policy {
+            Policy::Schedule(plans) => plans.get(period).copied(),
+            _ => None,
+        }
+    }
+
+    /// Replications of the internal model per candidate.
+    pub fn internal_reps(&self) -> usize {
+        self.settings.internal_reps
+    }
+
     /// Whether the runner must hand this controller the true coming arrivals.
     pub fn wants_oracle(&self) -> bool {
         self.settings.prediction == Prediction::Oracle
@@ -261,7 +302,7 @@ impl Controller {
                 let centre = self.fuzzy_plan(scn, obs, rules).green_a;
                 let feasible = scn.feasible_greens(scn.cycle);
                 let lo = centre.saturating_sub(self.settings.window_s).max(*feasible.start());
-                let hi = (centre + self.settings.window_s).min(*feasible.end());
+                let hi = centre.saturating_add(self.settings.window_s).min(*feasible.end());
                 Proposal::Search(self.search(scn, obs, (lo..=hi).collect()))
             }
         }

@@ -8,6 +8,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::arrivals::DayArrivals;
+use crate::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::controllers::{Controller, Counts, Method, Observation, Proposal, SearchOutcome};
 use crate::engine::{initial_state, period_job, Backend, Batch};
 use crate::error::{Error, Result};
@@ -156,6 +157,69 @@ fn decide(
             Decision { plan, evaluations, jobs: jobs.len() as u64, compute_s }
         })
         .collect())
+}
+
+/// Why `d` cannot be `c`'s decision at `period` (a checkpoint is read as untrusted input).
+pub fn check_decision(
+    scn: &Scenario,
+    c: &Controller,
+    period: usize,
+    d: &Decision,
+) -> std::result::Result<(), String> {
+    let label = Method::label(c.method);
+    let plan = d.plan;
+    if !scn.is_feasible(plan) {
+        return Err(format!(
+            "{label}: plan of cycle {} s, green {} s is not feasible",
+            plan.cycle, plan.green_a
+        ));
+    }
+    if c.scheduled(period).is_some_and(|p| p != plan) {
+        return Err(format!(
+            "{label}: plan of cycle {} s, green {} s is not its schedule",
+            plan.cycle, plan.green_a
+        ));
+    }
+    if d.evaluations > c.candidates(scn) || d.jobs != (d.evaluations * c.internal_reps()) as u64 {
+        return Err(format!(
+            "{label}: {} evaluations in {} jobs is not one of its searches",
+            d.evaluations, d.jobs
+        ));
+    }
+    if !(d.compute_s.is_finite() && d.compute_s >= 0.0) {
+        return Err(format!("{label}: compute_s {} is not a time", d.compute_s));
+    }
+    Ok(())
+}
+
+/// What `run_lockstep` needs for `days` days of every controller, `levels` times over (one
+/// demand level after another, at most `max_scale` times the scenario's counts).
+pub fn lockstep_cost(
+    scn: &Scenario,
+    controllers: &[Controller],
+    days: usize,
+    levels: usize,
+    max_scale: f64,
+) -> Cost {
+    let (days, periods) = (days as f64, scn.periods as f64);
+    // Expected vehicles of a day, with room for chance; a period's table also carries a queue.
+    let vehicles = scn.expected_vehicles() * max_scale * 1.2 + 100.0;
+    let table_bytes = 112.0 + 4.0 * vehicles / periods * ENTRY_BYTES;
+    let methods = controllers.len() as f64;
+    let searches: f64 =
+        controllers.iter().filter(|c| c.candidates(scn) > 0).map(|c| c.internal_reps() as f64).sum();
+    let candidates: f64 = controllers.iter().map(|c| (c.candidates(scn) * c.internal_reps()) as f64).sum();
+    // Per period: the searches of every day and method, then one plant job each.
+    let period_jobs = days * (candidates + methods);
+    let record_bytes = std::mem::size_of::<PeriodRecord>() as f64 + 200.0; // and its checkpoint line
+    Cost {
+        bytes: days * vehicles * 4.0
+            + period_jobs * JOB_BYTES
+            + days * (searches + methods) * table_bytes
+            + days * methods * periods * record_bytes,
+        jobs: levels as f64 * periods * period_jobs,
+        isec: levels as f64 * periods * period_jobs * scn.period_s as f64,
+    }
 }
 
 /// Run every controller on every day, period by period; returns `[day][controller]`.

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::layout::APPROACHES;
-use crate::output::rows_csv;
+use crate::output::{digest, rows_csv};
 use crate::scenario::{Scenario, DEFAULT_NAME};
 
 /// The shipped rule base of the built-in scenario (docs/rulebase.md says how it is made).
@@ -83,6 +83,8 @@ impl RuleRow {
 pub struct RuleBase {
     /// Where it came from, for messages.
     pub origin: String,
+    /// `output::digest` of its text (0 for one built in memory).
+    pub digest: u64,
     /// Rows in state order.
     pub rows: Vec<RuleRow>,
 }
@@ -163,7 +165,11 @@ impl RuleBase {
                 format!("{missing} of the {STATES} states are missing, the first {levels:?}"),
             ));
         }
-        Ok(RuleBase { origin: origin.to_string(), rows: rows.into_iter().flatten().collect() })
+        Ok(RuleBase {
+            origin: origin.to_string(),
+            digest: digest(text.as_bytes()),
+            rows: rows.into_iter().flatten().collect(),
+        })
     }
 
     /// Weighted-average inference over the (at most 16) rules that fire.

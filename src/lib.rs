@@ -10,6 +10,7 @@
 pub mod arrivals;
 pub mod backend;
 pub mod bench;
+pub mod budget;
 pub mod checkpoint;
 pub mod cli;
 pub mod common;

@@ -1,13 +1,34 @@
+use clap::error::ErrorKind;
 use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = sifrc::cli::Cli::parse();
+    let cli = match sifrc::cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
+            println!("{}", e.to_string().trim_end());
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => return fail(&one_line(&e.to_string())),
+    };
     match sifrc::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("sifrc: error: {e}");
-            ExitCode::from(2)
-        }
+        Err(e) => fail(&e.to_string()),
     }
+}
+
+/// Every error is one line on stderr and exit status 2.
+fn fail(msg: &str) -> ExitCode {
+    eprintln!("sifrc: error: {msg}");
+    ExitCode::from(2)
+}
+
+/// clap's message in one line: its first line, with its tip or possible values if it gives them.
+fn one_line(rendered: &str) -> String {
+    let mut lines = rendered.lines().map(str::trim).filter(|l| !l.is_empty());
+    let first = lines.next().unwrap_or("bad arguments").trim_start_matches("error: ").to_string();
+    let hints: Vec<&str> =
+        lines.filter(|l| l.starts_with("tip:") || l.starts_with("[possible values")).collect();
+    let hints = hints.iter().map(|h| h.trim_matches(['[', ']'])).chain(["see --help"]).collect::<Vec<_>>();
+    format!("{first} ({})", hints.join("; "))
 }

@@ -5,17 +5,18 @@
 
 use rayon::prelude::*;
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::arrivals::generate_approach;
+use crate::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::checkpoint::Checkpoint;
 use crate::common::CommonArgs;
 use crate::engine::{initial_state, period_job, Backend, Batch};
 use crate::error::{Error, Result};
 use crate::fuzzy::{state_index, state_levels, RuleBase, RuleRow, CENTRES, LEVELS, STATES};
 use crate::layout::*;
-use crate::output::{progress, rows_csv, write_atomic};
-use crate::scenario::{Approach, Scenario};
+use crate::output::{progress, rows_csv, Output};
+use crate::scenario::{check_arrivals, Approach, Scenario};
 use crate::signal::{least_delay, Demand, SignalPlan};
 use crate::streams;
 
@@ -27,7 +28,8 @@ pub struct RulebaseArgs {
     /// Replications of arrivals per state (the paper used 100); --seed seeds them
     #[arg(long, default_value_t = 100)]
     pub reps: usize,
-    /// Continue an interrupted build from its checkpoint (OUT.partial) instead of starting over
+    /// Continue an interrupted build from its checkpoint (OUT.partial.jsonl) instead of starting
+    /// over
     #[arg(long)]
     pub resume: bool,
     /// States per batch (and per checkpoint)
@@ -44,25 +46,35 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
     if a.reps == 0 {
         return Err(Error::Usage("--reps must be at least 1".into()));
     }
+    if !(1..=STATES).contains(&a.chunk) {
+        return Err(Error::Usage(format!("--chunk must be within 1..={STATES} states")));
+    }
     let spec = BuildSpec { reps: a.reps, seed: a.common.seed };
     let builder = Builder::new(&scn, spec.clone());
+    if let Some(state) = &a.explain {
+        let state = parse_state(state)?;
+        builder.check_flows(state.1)?;
+        let out = a.common.output("results/explain.csv")?;
+        a.common.afford(&builder.cost(1, 1), "rulebase --explain", "--reps")?;
+        return explain(&builder, state, out, a.common.open_backend()?.as_ref());
+    }
+    let out = a.common.output("results/rulebase.csv")?;
+    a.common.afford(&builder.cost(a.chunk, STATES), "rulebase", "--reps or --chunk")?;
     let backend = a.common.open_backend()?;
     let backend = backend.as_ref();
-    if let Some(state) = &a.explain {
-        return explain(&builder, state, a.common.out_or("results/explain.csv"), backend);
-    }
-    let out = a.common.out_or("results/rulebase.csv");
     let config = a.common.config.as_ref().map_or(String::new(), |c| format!(" --config {}", c.display()));
-    let command =
-        format!("sifrc rulebase{config} --reps {} --seed {} --out {}", a.reps, spec.seed, out.display());
+    let command = format!(
+        "sifrc rulebase{config} --reps {} --seed {} --out {}",
+        a.reps,
+        spec.seed,
+        out.path().display()
+    );
     let header = header(&scn, &spec, &command);
-    let checkpoint = PathBuf::from(format!("{}.partial", out.display()));
+    let checkpoint = out.checkpoint();
     let bar = progress(STATES, "rulebase", "states");
     let t = std::time::Instant::now();
     let rules = build(&builder, &header, &checkpoint, a.resume, a.chunk, backend, |n| bar.inc(n as u64))?;
     bar.finish_and_clear();
-    write_atomic(out, &rules.to_csv(&header)?)?;
-    Checkpoint::discard(&checkpoint);
     let within: f64 = rules.rows.iter().filter_map(|r| r.within_2s).sum::<f64>() / STATES as f64;
     println!(
         "built {STATES} rules x {} reps x {} splits on {} in {:.1} s; mean share of replications within 2 s of the mode: {:.1}%",
@@ -72,13 +84,19 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
         t.elapsed().as_secs_f64(),
         100.0 * within
     );
-    println!("wrote {}", out.display());
+    out.commit_file(&rules.to_csv(&header)?)?;
+    Checkpoint::discard(&checkpoint);
     Ok(())
 }
 
 /// One state's whole delay curve, with 95% CIs, and the rule output it gives.
-fn explain(builder: &Builder, state: &str, out: &Path, backend: &dyn Backend) -> Result<()> {
-    let (key, densities) = parse_state(state)?;
+fn explain(
+    builder: &Builder,
+    state: (u64, [f64; APPROACHES]),
+    out: Output,
+    backend: &dyn Backend,
+) -> Result<()> {
+    let (key, densities) = state;
     let eval = builder.evaluate(&[(key, densities)], backend)?.remove(0);
     let curve = eval.delay_curve();
     let optima = eval.optima(builder.balanced());
@@ -102,9 +120,7 @@ fn explain(builder: &Builder, state: &str, out: &Path, backend: &dyn Backend) ->
         mean_optimum,
         best.green_a
     );
-    write_atomic(out, &rows_csv(&curve)?)?;
-    println!("wrote {}", out.display());
-    Ok(())
+    out.commit_file(&rows_csv(&curve)?)
 }
 
 /// What a build depends on; printed in the file header and checked on resume.
@@ -201,6 +217,54 @@ impl<'a> Builder<'a> {
 
     pub fn balanced(&self) -> u32 {
         self.scn.balanced_plan().green_a
+    }
+
+    /// Densities the arrival generator can draw (`scenario::check_arrivals`).
+    pub fn check_flows(&self, densities: [f64; APPROACHES]) -> Result<()> {
+        for (i, f) in self.flows(densities).into_iter().enumerate() {
+            check_arrivals(f, self.scn.period_s).map_err(|msg| {
+                Error::Usage(format!("--explain: density {} of approach {}: {msg}", densities[i], i + 1))
+            })?;
+        }
+        Ok(())
+    }
+
+    /// What building `states` states needs, `chunk` states per batch.
+    pub fn cost(&self, chunk: usize, states: usize) -> Cost {
+        let splits = self.scn.feasible_greens(self.scn.cycle).count() as f64;
+        let reps = self.spec.reps as f64;
+        // The densest state's arrivals, four approaches, with room for chance.
+        let vehicles = 1.2 * self.flows([CENTRES[LEVELS - 1]; APPROACHES]).iter().sum::<f64>() + 100.0;
+        let tables = chunk as f64 * reps;
+        Cost {
+            bytes: tables * (112.0 + 2.0 * vehicles * ENTRY_BYTES) + tables * splits * JOB_BYTES,
+            jobs: states as f64 * reps * splits,
+            isec: states as f64 * reps * splits * self.scn.period_s as f64,
+        }
+    }
+
+    /// Why `row` cannot be row `index` of this build (a checkpoint is untrusted input).
+    fn check_row(&self, index: usize, row: &RuleRow) -> std::result::Result<(), String> {
+        let expected = state_levels(index).map(|l| l as u8 + 1);
+        if index >= STATES || row.levels() != expected {
+            return Err(format!("row {} is state {:?}, expected {:?}", index + 1, row.levels(), expected));
+        }
+        let feasible = self.scn.feasible_greens(self.scn.cycle);
+        let (lo, hi) = (*feasible.start() as f64, *feasible.end() as f64);
+        let green_ok = row.green_a.is_finite() && (lo..=hi).contains(&row.green_a);
+        let std_ok = row.green_std.is_some_and(|s| s.is_finite() && (0.0..=hi).contains(&s));
+        let within_ok = row.within_2s.is_some_and(|w| (0.0..=1.0).contains(&w));
+        if !(green_ok && std_ok && within_ok && row.reps == Some(self.spec.reps as u32)) {
+            return Err(format!(
+                "row {} (state {:?}) is not one this build makes: green_a {} within {lo}..={hi}, green_std, \
+                 within_2s in 0..1 and reps {} expected",
+                index + 1,
+                row.levels(),
+                row.green_a,
+                self.spec.reps
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -331,9 +395,9 @@ pub fn build(
     backend: &dyn Backend,
     mut on_states: impl FnMut(usize),
 ) -> Result<RuleBase> {
-    let fingerprint = header.join("\n");
+    let fingerprint = format!("{}\nscenario digest {:016x}", header.join("\n"), builder.scn.digest);
     let checkpoint = Checkpoint { path: checkpoint, fingerprint: &fingerprint };
-    let mut rows: Vec<RuleRow> = checkpoint.load(resume)?;
+    let mut rows: Vec<RuleRow> = checkpoint.load(resume, |i, row| builder.check_row(i, row))?;
     on_states(rows.len());
     let states: Vec<_> = all_states().collect();
     while rows.len() < STATES {
@@ -345,5 +409,5 @@ pub fn build(
         checkpoint.save(&rows)?;
         on_states(todo.len());
     }
-    Ok(RuleBase { origin: "built".into(), rows })
+    Ok(RuleBase { origin: "built".into(), digest: 0, rows })
 }

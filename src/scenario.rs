@@ -2,11 +2,25 @@
 //! period the expected arrivals and turning shares. Read from TOML and validated before use.
 
 use serde::Deserialize;
+use std::ops::RangeInclusive;
 use std::path::Path;
 
 use crate::error::{line_of, Error, Result};
 use crate::layout::{PlantParams, APPROACHES};
+use crate::output::digest;
 use crate::signal::{Demand, SignalPlan};
+
+/// Bounds of what the model means. They also keep every time, count and sum of the plant
+/// within its packed u32 formats with room to spare (arrival and event times below 2^28 s).
+pub const MAX_CYCLE_S: u32 = 3600;
+pub const MAX_YELLOW_S: u32 = 60;
+pub const MAX_PERIOD_S: u32 = 86_400;
+/// The longest scenario: 31 days.
+pub const MAX_DAY_S: u32 = 31 * 86_400;
+pub const MAX_CV: f64 = 5.0;
+/// Expected arrivals per approach and second: three vehicles a second is six times what three
+/// saturated lanes discharge, far past any real demand.
+pub const MAX_ARRIVALS_PER_S: f64 = 3.0;
 
 /// The built-in default scenario (an imitation of the paper's Abshar intersection).
 pub const DEFAULT_NAME: &str = "configs/abshar.toml (built in)";
@@ -37,6 +51,8 @@ pub struct Approach {
 pub struct Scenario {
     /// Where the scenario came from, for error messages.
     pub origin: String,
+    /// `output::digest` of its text, for the fingerprints of checkpoints.
+    pub digest: u64,
     pub name: String,
     /// Clock time of the first period, minutes after midnight.
     pub start_min: u32,
@@ -117,7 +133,7 @@ fn default_cv() -> f64 {
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "a share (a number from 0 to 1) or one share per period (an array of numbers)")]
 enum Share {
     Constant(f64),
     PerPeriod(Vec<f64>),
@@ -164,21 +180,36 @@ impl Scenario {
             line: e.span().map_or(1, |s| line_of(text, s.start)),
             msg: e.message().trim().replace('\n', " "),
         })?;
-        Scenario::validate(raw, origin)
+        let mut scn = Scenario::validate(raw, origin)?;
+        scn.digest = digest(text.as_bytes());
+        Ok(scn)
     }
 
     fn validate(raw: RawScenario, file: &str) -> Result<Scenario> {
         let bad = |field: &str, msg: String| Error::invalid(file, field, msg);
-        let start_min = parse_clock(&raw.start)
-            .ok_or_else(|| bad("start", format!("'{}' is not a clock time HH:MM", raw.start)))?;
-        if raw.period_s == 0 {
-            return Err(bad("period_s", "must be at least 1 second".into()));
+        let within = |field: &str, value: u32, range: RangeInclusive<u32>, unit: &str| {
+            if range.contains(&value) {
+                Ok(())
+            } else {
+                Err(bad(
+                    field,
+                    format!("{value} {unit} is outside {}..={} {unit}", range.start(), range.end()),
+                ))
+            }
+        };
+        if raw.name.is_empty() || raw.name.chars().count() > 200 || raw.name.chars().any(char::is_control) {
+            return Err(bad("name", "must be 1 to 200 characters with no control characters".into()));
         }
+        let start_min = parse_clock(&raw.start).ok_or_else(|| {
+            bad("start", format!("'{}' is not a clock time HH:MM", raw.start.escape_debug()))
+        })?;
+        within("period_s", raw.period_s, 1..=MAX_PERIOD_S, "s")?;
         let s = &raw.signal;
-        if s.cycle_s == 0 {
-            return Err(bad("signal.cycle_s", "must be at least 1 second".into()));
-        }
-        if 2 * s.yellow_s + 2 * s.min_green_s > s.cycle_s {
+        within("signal.cycle_s", s.cycle_s, 1..=MAX_CYCLE_S, "s")?;
+        within("signal.yellow_s", s.yellow_s, 0..=MAX_YELLOW_S, "s")?;
+        within("signal.min_green_s", s.min_green_s, 1..=MAX_CYCLE_S, "s")?;
+        // In u64: no sum of u32 fields may wrap.
+        if 2 * (s.yellow_s as u64 + s.min_green_s as u64) > s.cycle_s as u64 {
             return Err(bad(
                 "signal.min_green_s",
                 format!(
@@ -187,14 +218,17 @@ impl Scenario {
                 ),
             ));
         }
-        if raw.plant.saturation_headway_s == 0 {
-            return Err(bad("plant.saturation_headway_s", "must be at least 1 second".into()));
-        }
-        if raw.plant.vehicle_spacing_m == 0 {
-            return Err(bad("plant.vehicle_spacing_m", "must be at least 1 m".into()));
-        }
-        if !(raw.arrivals.cv.is_finite() && raw.arrivals.cv >= 0.0) {
-            return Err(bad("arrivals.cv", format!("{} is not a non-negative number", raw.arrivals.cv)));
+        let p = &raw.plant;
+        within("plant.saturation_headway_s", p.saturation_headway_s, 1..=60, "s")?;
+        within("plant.left_gap_s", p.left_gap_s, 0..=60, "s")?;
+        within("plant.sneakers", p.sneakers, 0..=10, "vehicles")?;
+        within("plant.vehicle_spacing_m", p.vehicle_spacing_m, 1..=100, "m")?;
+        within("plant.detector_distance_m", p.detector_distance_m, 0..=10_000, "m")?;
+        if !(raw.arrivals.cv.is_finite() && (0.0..=MAX_CV).contains(&raw.arrivals.cv)) {
+            return Err(bad(
+                "arrivals.cv",
+                format!("{} is not a number within 0..={MAX_CV}", raw.arrivals.cv),
+            ));
         }
         if raw.approach.len() != APPROACHES {
             return Err(bad(
@@ -205,19 +239,32 @@ impl Scenario {
                 ),
             ));
         }
-        let periods = raw.periods.unwrap_or(raw.approach[0].arrivals.len());
-        if periods == 0 {
-            return Err(bad("approach[1].arrivals", "needs at least one period".into()));
+        let max_periods = (MAX_DAY_S / raw.period_s) as usize;
+        let periods = match raw.periods {
+            Some(0) => return Err(bad("periods", "must be at least 1".into())),
+            Some(n) if n > max_periods => {
+                return Err(bad(
+                    "periods",
+                    format!("{n} periods of {} s exceed the longest day, {MAX_DAY_S} s", raw.period_s),
+                ))
+            }
+            Some(n) => n,
+            None => raw.approach[0].arrivals.len(),
+        };
+        // Lengths first, so that nothing is allocated for a period count the arrays belie.
+        for (i, a) in raw.approach.iter().enumerate() {
+            a.check_length(i, periods, max_periods, raw.period_s, file)?;
         }
         let segment_starts =
             raw.segments.unwrap_or_else(|| DEFAULT_SEGMENTS.iter().map(|s| s.to_string()).collect());
         let segment_of = assign_segments(&segment_starts, start_min, raw.period_s, periods, file)?;
         let mut approaches = Vec::with_capacity(APPROACHES);
         for (i, a) in raw.approach.into_iter().enumerate() {
-            approaches.push(validate_approach(a, i, periods, file)?);
+            approaches.push(validate_approach(a, i, periods, raw.period_s, file)?);
         }
-        Ok(Scenario {
+        let scn = Scenario {
             origin: file.to_string(),
+            digest: 0,
             name: raw.name,
             start_min,
             period_s: raw.period_s,
@@ -234,7 +281,45 @@ impl Scenario {
             cv: raw.arrivals.cv,
             approaches,
             segment_of,
-        })
+        };
+        scn.check_delay_fits().map_err(|(field, msg)| bad(&field, msg))?;
+        Ok(scn)
+    }
+
+    /// The plant sums a lane's delay over a period in u32: even if every vehicle an approach
+    /// expects in the day (twice over, for chance) waited the whole period, it must fit.
+    fn check_delay_fits(&self) -> std::result::Result<(), (String, String)> {
+        for (i, a) in self.approaches.iter().enumerate() {
+            let vehicles: f64 = a.arrivals.iter().sum();
+            if (2.0 * vehicles + 1000.0) * self.period_s as f64 > u32::MAX as f64 {
+                return Err((
+                    format!("approach[{}].arrivals", i + 1),
+                    format!(
+                        "{vehicles:.0} vehicles a day with {} s periods: a period's delay could overflow the plant's \
+                         32-bit sums; use shorter periods or fewer vehicles",
+                        self.period_s
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The scenario with every expected arrival count multiplied by `scale` (plant and history
+    /// alike: another demand level of the same intersection), checked as a fresh one would be.
+    pub fn scaled(&self, scale: f64) -> Result<Scenario> {
+        let mut s = self.clone();
+        for (i, a) in s.approaches.iter_mut().enumerate() {
+            for (k, n) in a.arrivals.iter_mut().enumerate() {
+                *n *= scale;
+                check_arrivals(*n, self.period_s).map_err(|msg| {
+                    Error::Usage(format!("--demand-scale {scale}: approach {} period {k}: {msg}", i + 1))
+                })?;
+            }
+        }
+        s.check_delay_fits()
+            .map_err(|(field, msg)| Error::Usage(format!("--demand-scale {scale}: {field}: {msg}")))?;
+        Ok(s)
     }
 
     pub fn plant_params(&self) -> PlantParams {
@@ -257,6 +342,14 @@ impl Scenario {
     /// The equal-split plan at the scenario's cycle.
     pub fn balanced_plan(&self) -> SignalPlan {
         SignalPlan { cycle: self.cycle, green_a: (self.cycle - 2 * self.yellow) / 2 }
+    }
+
+    /// Whether `plan` is one this scenario can run: a cycle that fits two minimum greens and two
+    /// yellows (and at most `MAX_CYCLE_S`), and a feasible green.
+    pub fn is_feasible(&self, plan: SignalPlan) -> bool {
+        let shortest = 2 * (self.yellow + self.min_green);
+        (shortest..=MAX_CYCLE_S).contains(&plan.cycle)
+            && self.feasible_greens(plan.cycle).contains(&plan.green_a)
     }
 
     /// Checks a user-given phase-A green against the feasible range.
@@ -311,25 +404,64 @@ impl Scenario {
         self.period_s as f64 / self.cycle as f64
     }
 
+    /// Vehicles the scenario expects in its whole day, all approaches.
+    pub fn expected_vehicles(&self) -> f64 {
+        self.approaches.iter().flat_map(|a| a.arrivals.iter()).sum()
+    }
+
     pub fn day_seconds(&self) -> u64 {
         self.periods as u64 * self.period_s as u64
     }
 }
 
-fn validate_approach(a: RawApproach, i: usize, periods: usize, file: &str) -> Result<Approach> {
+impl RawApproach {
+    /// The arrival array has `periods` entries (of at most `max_periods`).
+    fn check_length(
+        &self,
+        i: usize,
+        periods: usize,
+        max_periods: usize,
+        period_s: u32,
+        file: &str,
+    ) -> Result<()> {
+        let n = self.arrivals.len();
+        let msg = match n {
+            0 => "needs at least one period".to_string(),
+            _ if n > max_periods => {
+                format!("{n} periods of {period_s} s exceed the longest day, {MAX_DAY_S} s")
+            }
+            _ if n != periods => format!("has {n} periods, expected {periods}"),
+            _ => return Ok(()),
+        };
+        Err(Error::invalid(file, format!("approach[{}].arrivals", i + 1), format!("({}) {msg}", self.name)))
+    }
+}
+
+/// Expected arrivals of one approach in one period of `period_s` seconds: a number from 0 to
+/// `MAX_ARRIVALS_PER_S` a second, or why not.
+pub fn check_arrivals(n: f64, period_s: u32) -> std::result::Result<(), String> {
+    let max = MAX_ARRIVALS_PER_S * period_s as f64;
+    if n.is_finite() && (0.0..=max).contains(&n) {
+        Ok(())
+    } else {
+        Err(format!(
+            "expected arrivals must be a number within 0..={max} ({MAX_ARRIVALS_PER_S} a second), got {n}"
+        ))
+    }
+}
+
+fn validate_approach(
+    a: RawApproach,
+    i: usize,
+    periods: usize,
+    period_s: u32,
+    file: &str,
+) -> Result<Approach> {
     let field = |name: &str| format!("approach[{}].{name}", i + 1);
     // Messages name the approach as the file does, e.g. "(N) has 63 periods".
     let bad = |field: String, msg: String| Error::invalid(file, field, format!("({}) {msg}", a.name));
-    if a.arrivals.len() != periods {
-        return Err(bad(field("arrivals"), format!("has {} periods, expected {periods}", a.arrivals.len())));
-    }
     for (k, &n) in a.arrivals.iter().enumerate() {
-        if !(n.is_finite() && n >= 0.0) {
-            return Err(bad(
-                format!("{}[{k}]", field("arrivals")),
-                format!("expected arrivals must be a non-negative number, got {n}"),
-            ));
-        }
+        check_arrivals(n, period_s).map_err(|msg| bad(format!("{}[{k}]", field("arrivals")), msg))?;
     }
     let expand = |name: &str, s: Share| -> Result<Vec<f64>> {
         let v = match s {
@@ -393,8 +525,14 @@ fn assign_segments(
         .collect())
 }
 
+/// "HH:MM" (or "H:MM"), digits only, 00:00 to 23:59.
 fn parse_clock(s: &str) -> Option<u32> {
     let (h, m) = s.split_once(':')?;
+    let digits =
+        |x: &str, max_len: usize| (1..=max_len).contains(&x.len()) && x.bytes().all(|b| b.is_ascii_digit());
+    if !(digits(h, 2) && digits(m, 2) && m.len() == 2) {
+        return None;
+    }
     let (h, m): (u32, u32) = (h.parse().ok()?, m.parse().ok()?);
     (h < 24 && m < 60).then_some(h * 60 + m)
 }

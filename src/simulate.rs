@@ -6,13 +6,13 @@ use crate::controllers::Controller;
 use crate::day::{run_day, Day};
 use crate::error::{Error, Result};
 use crate::layout::APPROACHES;
-use crate::output::{json_bytes, write_files};
+use crate::output::json_bytes;
 use crate::report::{self, approach_queue};
 use crate::scenario::Scenario;
 use crate::signal::SignalPlan;
 
 #[derive(clap::Args, Debug)]
-#[command(mut_arg("out", |a| a.help("Folder for periods.csv and summary.json [default: results]")))]
+#[command(mut_arg("out", |a| a.help("Folder for periods.csv and summary.json [default: results/simulate]")))]
 pub struct SimulateArgs {
     #[command(flatten)]
     pub common: CommonArgs,
@@ -34,6 +34,8 @@ fn parse_plan(scn: &Scenario, plan: &str) -> Result<SignalPlan> {
 pub fn run(a: &SimulateArgs) -> Result<()> {
     let scn = a.common.scenario()?;
     let plan = parse_plan(&scn, &a.plan)?;
+    let out = a.common.output("results/simulate")?;
+    out.check_folder()?;
     let seed = a.common.seed;
     let arrivals = generate_day(&scn, seed);
     let controller = Controller::constant(plan, scn.periods);
@@ -83,5 +85,5 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     let json = serde_json::json!({
         "scenario": scn.name, "config": scn.origin, "seed": seed, "plan": plan, "summary": summary,
     });
-    write_files(a.common.out_or("results"), &[("periods.csv", csv), ("summary.json", json_bytes(&json)?)])
+    out.commit_folder("simulate", &[("periods.csv", csv), ("summary.json", json_bytes(&json)?)])
 }

@@ -9,11 +9,11 @@ use crate::arrivals::generate_day;
 use crate::checkpoint::Checkpoint;
 use crate::common::CommonArgs;
 use crate::controllers::{Controller, Lineup, Method};
-use crate::day::{run_lockstep, Day, Decision};
+use crate::day::{check_decision, lockstep_cost, run_lockstep, Day, Decision};
 use crate::engine::Backend;
 use crate::error::{Error, Result};
 use crate::fuzzy::DEFAULT_RULES_NAME;
-use crate::output::{csv_error, finish_csv, json_bytes, progress, rows_csv, write_files};
+use crate::output::{csv_error, finish_csv, json_bytes, progress, rows_csv};
 use crate::plots::{line_chart, Chart, Series};
 use crate::report::summarize;
 use crate::scenario::Scenario;
@@ -31,8 +31,8 @@ pub struct SweepArgs {
     /// Demand levels A:B:STEP, multiplying every expected count (e.g. 0.8:1.3:0.1)
     #[arg(long, value_name = "A:B:STEP", default_value = "1")]
     pub demand_scale: String,
-    /// Continue an interrupted sweep from its checkpoint (OUT/sweep.partial.jsonl, written after
-    /// every period)
+    /// Continue an interrupted sweep from its checkpoint (OUT.partial.jsonl beside the output
+    /// folder, written after every period)
     #[arg(long)]
     pub resume: bool,
     #[command(flatten)]
@@ -48,10 +48,18 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     let methods: Vec<Option<Method>> = controllers.iter().map(|c| c.method).collect();
     let spec =
         SweepSpec { scn: &scn, seed: a.common.seed, days: a.days, scales: parse_scales(&a.demand_scale)? };
-    let fingerprint = spec.fingerprint(&a.lineup);
+    let mut max_scale: f64 = 0.0;
+    for &scale in &spec.scales {
+        scn.scaled(scale)?;
+        max_scale = max_scale.max(scale);
+    }
+    let out = a.common.output("results/sweep")?;
+    out.check_folder()?;
+    let cost = lockstep_cost(&scn, &controllers, a.days, spec.scales.len(), max_scale);
+    a.common.afford(&cost, "sweep", "--days, --internal-reps or the --demand-scale levels")?;
+    let fingerprint = spec.fingerprint(&a.lineup, &controllers);
     let backend = a.common.open_backend()?;
-    let out = a.common.out_or("results/sweep");
-    let checkpoint = out.join("sweep.partial.jsonl");
+    let checkpoint = out.checkpoint();
     let bar = progress(spec.scales.len() * scn.periods, "sweep", "periods");
     let t = std::time::Instant::now();
     let days =
@@ -69,8 +77,8 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     );
     print_table(&stats);
     let json = serde_json::json!({ "sweep": fingerprint, "statistics": stats, "days": days });
-    write_files(
-        out,
+    out.commit_folder(
+        "sweep",
         &[
             ("sweep_days.csv", rows_csv(&days)?),
             ("sweep_summary.csv", summary_csv(&stats)?),
@@ -80,18 +88,6 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     )?;
     Checkpoint::discard(&checkpoint);
     Ok(())
-}
-
-/// The scenario with every expected arrival count multiplied by `scale` (plant and history
-/// alike: each scale is another demand level of the same intersection).
-pub fn scaled(scn: &Scenario, scale: f64) -> Scenario {
-    let mut s = scn.clone();
-    for a in &mut s.approaches {
-        for n in &mut a.arrivals {
-            *n *= scale;
-        }
-    }
-    s
 }
 
 /// One method on one day at one demand scale.
@@ -151,15 +147,18 @@ pub struct SweepSpec<'a> {
 }
 
 impl SweepSpec<'_> {
-    /// A line that identifies the sweep, so a checkpoint from another one is not resumed.
-    pub fn fingerprint(&self, lineup: &Lineup) -> String {
+    /// A line that identifies the sweep, so a checkpoint from another one is not resumed: every
+    /// setting, and the scenario's and the rule base's contents by digest.
+    pub fn fingerprint(&self, lineup: &Lineup, controllers: &[Controller]) -> String {
+        let rules = controllers.iter().find_map(Controller::rules_digest);
         let names: Vec<&str> = lineup.methods().into_iter().map(Method::name).collect();
         let s = &lineup.settings;
         format!(
-            "sifrc sweep: scenario {} ({}), seed {}, days {}, scales {:?}, methods {}, prediction {:?}, \
-             internal reps {}, window {}, webster cycle {}, rules {}",
+            "sifrc sweep: scenario {} ({}, digest {:016x}), seed {}, days {}, scales {:?}, methods {}, \
+             prediction {:?}, internal reps {}, window {}, webster cycle {}, rules {}{}",
             self.scn.name,
             self.scn.origin,
+            self.scn.digest,
             self.seed,
             self.days,
             self.scales,
@@ -168,8 +167,47 @@ impl SweepSpec<'_> {
             s.internal_reps,
             s.window_s,
             s.webster_cycle,
-            lineup.rules.as_ref().map_or(DEFAULT_RULES_NAME.to_string(), |r| r.display().to_string())
+            lineup.rules.as_ref().map_or(DEFAULT_RULES_NAME.to_string(), |r| r.display().to_string()),
+            rules.map_or(String::new(), |d| format!(" (digest {d:016x})"))
         )
+    }
+}
+
+impl SweepSpec<'_> {
+    /// Why `c` cannot be record `i` of this sweep's checkpoint: records come level by level,
+    /// period by period, each with one valid decision per day and method.
+    fn check_record(
+        &self,
+        controllers: &[Controller],
+        i: usize,
+        c: &Checkpointed,
+    ) -> std::result::Result<(), String> {
+        let periods = self.scn.periods;
+        if (c.scale, c.period) != (i / periods, i % periods) || c.scale >= self.scales.len() {
+            return Err(format!(
+                "record {} is for demand level {} period {}, expected level {} period {} of {} levels",
+                i + 1,
+                c.scale,
+                c.period,
+                i / periods,
+                i % periods,
+                self.scales.len()
+            ));
+        }
+        if c.decisions.len() != self.days * controllers.len() {
+            return Err(format!(
+                "{} decisions, expected {} ({} days x {} methods)",
+                c.decisions.len(),
+                self.days * controllers.len(),
+                self.days,
+                controllers.len()
+            ));
+        }
+        for (r, d) in c.decisions.iter().enumerate() {
+            check_decision(self.scn, &controllers[r % controllers.len()], c.period, d)
+                .map_err(|msg| format!("day {}: {msg}", r / controllers.len()))?;
+        }
+        Ok(())
     }
 }
 
@@ -197,10 +235,11 @@ pub fn run(
     mut on_period: impl FnMut(),
 ) -> Result<Vec<DayStats>> {
     let checkpoint = Checkpoint { path: checkpoint, fingerprint };
-    let mut saved: Vec<Checkpointed> = checkpoint.load(resume)?;
+    let mut saved: Vec<Checkpointed> =
+        checkpoint.load(resume, |i, c| spec.check_record(controllers, i, c))?;
     let mut out = Vec::new();
     for (s, &scale) in spec.scales.iter().enumerate() {
-        let scn = scaled(spec.scn, scale);
+        let scn = spec.scn.scaled(scale)?;
         let seeds: Vec<u64> = (0..spec.days).map(|d| day_seed(spec.seed, d)).collect();
         let arrivals: Vec<_> = seeds.iter().map(|&seed| generate_day(&scn, seed)).collect();
         let days: Vec<Day> =

@@ -11,7 +11,7 @@ const LAYERS: &[&[&str]] = &[
     // Leaves that know nothing of the domain.
     &["output", "plots", "stats", "layout"],
     // The plant, the arithmetic of signal plans, the random streams.
-    &["plant", "signal", "streams"],
+    &["plant", "signal", "streams", "budget"],
     &["scenario"],
     &["arrivals"],
     // Jobs and batches, and the backends that run them.

@@ -46,7 +46,7 @@ fn unknown_field() {
 fn negative_flow() {
     let broken = DEFAULT.replacen("   180,", "   -180,", 1);
     assert_ne!(broken, DEFAULT);
-    rejects(&broken, &["approach[", "arrivals[", "non-negative"]);
+    rejects(&broken, &["approach[", "arrivals[", "within 0..="]);
 }
 
 #[test]
@@ -77,10 +77,15 @@ fn simulate_writes_its_outputs() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("res/summary.json")).unwrap()).unwrap();
     assert_eq!(json["seed"], 3);
     assert!(json["summary"]["total_delay_veh_h"].as_f64().unwrap() > 0.0);
-    // No temporary files left behind.
-    let names: Vec<_> =
-        std::fs::read_dir(dir.path().join("res")).unwrap().map(|e| e.unwrap().file_name()).collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    // Its two files and their manifest; no temporary files left behind beside it either.
+    let names = |d: &Path| -> Vec<String> {
+        let mut v: Vec<String> =
+            std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&dir.path().join("res")), ["manifest.json", "periods.csv", "summary.json"]);
+    assert_eq!(names(dir.path()), [".res.lock", "res"]);
 }
 
 #[test]
@@ -100,7 +105,7 @@ fn the_default_job_compares_the_six_methods() {
     for m in ["fixed", "pretimed", "segmented", "fuzzy", "realtime", "fuzzy-real", "improvement"] {
         assert!(stdout.contains(m), "{m} missing from:\n{stdout}");
     }
-    let res = dir.path().join("results");
+    let res = dir.path().join("results/compare");
     let csv = std::fs::read_to_string(res.join("compare.csv")).unwrap();
     assert_eq!(csv.lines().count(), 7, "header + six methods");
     for svg in [
@@ -133,5 +138,5 @@ fn sweep_writes_its_outputs() {
     assert_eq!(summary.lines().count(), 1 + 2 * 2, "two methods at two demand levels");
     assert_eq!(std::fs::read_to_string(s.join("sweep_days.csv")).unwrap().lines().count(), 1 + 2 * 2 * 2);
     assert!(s.join("delay_vs_demand.svg").exists() && s.join("sweep.json").exists());
-    assert!(!s.join("sweep.partial.jsonl").exists(), "checkpoint removed once done");
+    assert!(!dir.path().join("s.partial.jsonl").exists(), "checkpoint removed once done");
 }
