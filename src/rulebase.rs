@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 use crate::fuzzy::{state_index, state_levels, RuleBase, RuleRow, CENTRES, LEVELS, STATES};
 use crate::layout::*;
 use crate::output::{progress, rows_csv, Output};
-use crate::scenario::{check_arrivals, Approach, Scenario};
+use crate::scenario::{check_arrivals, short, Approach, Scenario};
 use crate::signal::{least_delay, Demand, SignalPlan};
 use crate::streams;
 
@@ -223,7 +223,11 @@ impl<'a> Builder<'a> {
     pub fn check_flows(&self, densities: [f64; APPROACHES]) -> Result<()> {
         for (i, f) in self.flows(densities).into_iter().enumerate() {
             check_arrivals(f, self.scn.period_s).map_err(|msg| {
-                Error::Usage(format!("--explain: density {} of approach {}: {msg}", densities[i], i + 1))
+                Error::Usage(format!(
+                    "--explain: density {} of approach {}: {msg}",
+                    short(densities[i]),
+                    i + 1
+                ))
             })?;
         }
         Ok(())

@@ -133,7 +133,10 @@ fn default_cv() -> f64 {
 }
 
 #[derive(Deserialize)]
-#[serde(untagged, expecting = "a share (a number from 0 to 1) or one share per period (an array of numbers)")]
+#[serde(
+    untagged,
+    expecting = "expected a share (a number from 0 to 1) or one share per period (an array of numbers)"
+)]
 enum Share {
     Constant(f64),
     PerPeriod(Vec<f64>),
@@ -313,12 +316,17 @@ impl Scenario {
             for (k, n) in a.arrivals.iter_mut().enumerate() {
                 *n *= scale;
                 check_arrivals(*n, self.period_s).map_err(|msg| {
-                    Error::Usage(format!("--demand-scale {scale}: approach {} period {k}: {msg}", i + 1))
+                    Error::Usage(format!(
+                        "--demand-scale {}: approach {} period {k}: {msg}",
+                        short(scale),
+                        i + 1
+                    ))
                 })?;
             }
         }
-        s.check_delay_fits()
-            .map_err(|(field, msg)| Error::Usage(format!("--demand-scale {scale}: {field}: {msg}")))?;
+        s.check_delay_fits().map_err(|(field, msg)| {
+            Error::Usage(format!("--demand-scale {}: {field}: {msg}", short(scale)))
+        })?;
         Ok(s)
     }
 
@@ -445,7 +453,8 @@ pub fn check_arrivals(n: f64, period_s: u32) -> std::result::Result<(), String> 
         Ok(())
     } else {
         Err(format!(
-            "expected arrivals must be a number within 0..={max} ({MAX_ARRIVALS_PER_S} a second), got {n}"
+            "expected arrivals must be a number within 0..={max} ({MAX_ARRIVALS_PER_S} a second), got {}",
+            short(n)
         ))
     }
 }
@@ -523,6 +532,15 @@ fn assign_segments(
             mins.iter().rposition(|&m| m as u64 <= clock).unwrap_or(0)
         })
         .collect())
+}
+
+/// A number for a message: as it is, or in scientific notation when it is huge or tiny.
+pub fn short(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:.3e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 /// "HH:MM" (or "H:MM"), digits only, 00:00 to 23:59.

@@ -412,10 +412,11 @@ pub fn parse_scales(text: &str) -> Result<Vec<f64>> {
             if step.is_nan() || step <= 0.0 || b < a {
                 return Err(bad("STEP must be positive and B at least A"));
             }
-            let n = ((b - a) / step + 1e-9).floor() as usize;
-            if n > 1000 {
+            let n = ((b - a) / step + 1e-9).floor();
+            if !(n < 1000.0) {
                 return Err(bad("more than 1000 levels"));
             }
+            let n = n as usize;
             (0..=n).map(|k| ((a + k as f64 * step) * 1e9).round() / 1e9).collect()
         }
         _ => return Err(bad("wrong number of parts")),

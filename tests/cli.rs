@@ -79,8 +79,10 @@ fn simulate_writes_its_outputs() {
     assert!(json["summary"]["total_delay_veh_h"].as_f64().unwrap() > 0.0);
     // Its two files and their manifest; no temporary files left behind beside it either.
     let names = |d: &Path| -> Vec<String> {
-        let mut v: Vec<String> =
-            std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
         v.sort();
         v
     };
