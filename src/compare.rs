@@ -7,7 +7,8 @@ use crate::arrivals::generate_day;
 use crate::common::CommonArgs;
 use crate::controllers::{Lineup, Method};
 use crate::day::{lockstep_cost, run_lockstep, trace_start, Day, MethodRun};
-use crate::error::Result;
+use crate::error::{Error, Result};
+use crate::faults::Faults;
 use crate::layout::JobResult;
 use crate::output::{csv_error, finish_csv, json_bytes, progress};
 use crate::plots::{line_chart, Chart, Series};
@@ -21,10 +22,17 @@ pub struct CompareArgs {
     pub common: CommonArgs,
     #[command(flatten)]
     pub lineup: Lineup,
+    /// Detector faults in what the controllers are told: `none`, or `key=value` pairs of the
+    /// [faults] table (e.g. drop=0.05,stuck=0.05) [default: the scenario's]
+    #[arg(long, value_name = "SPEC")]
+    pub faults: Option<String>,
 }
 
 pub fn run(a: &CompareArgs) -> Result<()> {
-    let scn = a.common.scenario()?;
+    let mut scn = a.common.scenario()?;
+    if let Some(spec) = &a.faults {
+        scn.faults = Faults::parse(spec).map_err(|e| Error::Usage(format!("--faults {e}")))?;
+    }
     let controllers = a.lineup.controllers(&scn)?;
     let out = a.common.output("results/compare")?;
     out.check_folder()?;
@@ -64,7 +72,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         files.push((name, svg.into_bytes()));
     }
     let json = serde_json::json!({
-        "scenario": scn.name, "config": scn.origin, "seed": seed,
+        "scenario": scn.name, "config": scn.origin, "seed": seed, "faults": scn.faults,
         "prediction": settings.prediction, "internal_reps": settings.internal_reps,
         "window_s": settings.window_s, "webster_cycle": settings.webster_cycle,
         "methods": summaries, "fuzzy_real_improvement": improvements,
@@ -84,6 +92,8 @@ pub struct MethodSummary {
     pub evaluations_total: usize,
     /// Candidate-evaluation jobs (candidates x internal replications).
     pub evaluation_jobs: u64,
+    /// Approach-periods whose counts the controller distrusted (and replaced by the profile).
+    pub distrusted: usize,
     pub compute_s: f64,
 }
 
@@ -103,6 +113,7 @@ pub fn summarize_methods(scn: &Scenario, runs: &[MethodRun]) -> Vec<MethodSummar
             evaluations_per_decision: r.evaluations() as f64 / r.periods.len().max(1) as f64,
             evaluations_total: r.evaluations(),
             evaluation_jobs: r.jobs,
+            distrusted: r.distrusted(),
             compute_s: r.compute_s,
         })
         .collect()
@@ -183,6 +194,7 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
         "evaluations_per_decision",
         "evaluations_total",
         "evaluation_jobs",
+        "distrusted",
         "compute_s",
         "fuzzy_real_delay_improvement_pct",
         "fuzzy_real_max_sqs_improvement_pct",
@@ -203,6 +215,7 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
             format!("{:.3}", m.evaluations_per_decision),
             m.evaluations_total.to_string(),
             m.evaluation_jobs.to_string(),
+            m.distrusted.to_string(),
             format!("{:.6}", m.compute_s),
             opt(|i| i.delay_pct),
             opt(|i| i.max_sqs_pct),
@@ -222,6 +235,7 @@ pub fn periods_json(runs: &[MethodRun]) -> serde_json::Value {
                 "delay_veh_s": r.periods.iter().map(|p| p.result.total_delay()).collect::<Vec<_>>(),
                 "max_sqs": r.periods.iter().map(|p| p.result.max_sqs).collect::<Vec<_>>(),
                 "evaluations": r.periods.iter().map(|p| p.evaluations).collect::<Vec<_>>(),
+                "distrusted": r.periods.iter().map(|p| p.distrusted).collect::<Vec<_>>(),
             })
         })
         .collect()

@@ -9,9 +9,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::arrivals::DayArrivals;
 use crate::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
-use crate::controllers::{Controller, Counts, Method, Observation, Proposal, SearchOutcome};
+use crate::controllers::{Controller, DataFault, Estimate, Method, Observation, Proposal, SearchOutcome};
 use crate::engine::{initial_state, period_job, Backend, Batch};
 use crate::error::{Error, Result};
+use crate::faults::{Detectors, Report};
 use crate::layout::*;
 use crate::scenario::Scenario;
 use crate::signal::SignalPlan;
@@ -23,6 +24,9 @@ pub struct PeriodRecord {
     pub result: JobResult,
     /// Candidate splits the controller evaluated for this period (0: no search).
     pub evaluations: usize,
+    /// Approaches whose last counts the controller did not trust when it decided, and why
+    /// (it fell back to the historical profile for them).
+    pub distrusted: [Option<DataFault>; APPROACHES],
 }
 
 /// One day's plant between periods.
@@ -82,6 +86,11 @@ impl MethodRun {
     pub fn evaluations(&self) -> usize {
         self.periods.iter().map(|p| p.evaluations).sum()
     }
+
+    /// Approach-periods whose counts the controller distrusted.
+    pub fn distrusted(&self) -> usize {
+        self.periods.iter().flat_map(|p| p.distrusted).filter(Option::is_some).count()
+    }
 }
 
 /// What one controller decided at one boundary, and what deciding cost. Enough to replay a
@@ -92,6 +101,7 @@ pub struct Decision {
     pub evaluations: usize,
     pub jobs: u64,
     pub compute_s: f64,
+    pub distrusted: [Option<DataFault>; APPROACHES],
 }
 
 /// A day (its seed and arrivals) to run every controller on.
@@ -103,7 +113,9 @@ pub struct Day<'a> {
 /// One controller on one day, between periods.
 struct Run<'a> {
     plant: DayPlant<'a>,
-    history: Vec<Counts>,
+    detectors: Detectors,
+    /// What the detectors reported, period by period.
+    history: Vec<Report>,
     out: MethodRun,
 }
 
@@ -124,9 +136,11 @@ fn decide(
     for (r, run) in runs.iter().enumerate() {
         let t = Instant::now();
         let s = &run.plant.state;
+        let plans: Vec<SignalPlan> = run.out.periods.iter().map(|p| p.plan).collect();
         let obs = Observation {
             period: k,
             history: &run.history,
+            estimate: Estimate::of(scn, &run.history, &plans),
             cycle_pos: s.cycle_pos,
             plan_in_progress: SignalPlan { cycle: s.cycle, green_a: s.green_a },
             model_seed: seed_of(r),
@@ -137,14 +151,15 @@ fn decide(
         if let Proposal::Search(search) = &proposal {
             search.push_jobs(&mut searches);
         }
-        proposals.push((proposal, first_job..searches.jobs.len(), t.elapsed().as_secs_f64()));
+        let distrusted = obs.estimate.distrusted;
+        proposals.push((proposal, first_job..searches.jobs.len(), t.elapsed().as_secs_f64(), distrusted));
     }
     let t = Instant::now();
     let results = if searches.jobs.is_empty() { Vec::new() } else { backend.run(&searches)? };
     let per_job_s = t.elapsed().as_secs_f64() / searches.jobs.len().max(1) as f64;
     Ok(proposals
         .into_iter()
-        .map(|(proposal, jobs, own_s)| {
+        .map(|(proposal, jobs, own_s, distrusted)| {
             let t = Instant::now();
             let (plan, evaluations) = match &proposal {
                 Proposal::Plan(p) => (*p, 0),
@@ -154,7 +169,7 @@ fn decide(
                 }
             };
             let compute_s = own_s + t.elapsed().as_secs_f64() + per_job_s * jobs.len() as f64;
-            Decision { plan, evaluations, jobs: jobs.len() as u64, compute_s }
+            Decision { plan, evaluations, jobs: jobs.len() as u64, compute_s, distrusted }
         })
         .collect())
 }
@@ -238,6 +253,7 @@ pub fn run_lockstep(
         .flat_map(|d| {
             controllers.iter().map(move |c| Run {
                 plant: DayPlant::new(scn, d.arrivals),
+                detectors: Detectors::new(scn.faults, d.seed),
                 history: Vec::with_capacity(scn.periods),
                 out: MethodRun {
                     method: c.method,
@@ -267,8 +283,13 @@ pub fn run_lockstep(
         let results = backend.run(&plant)?;
         for ((run, result), d) in runs.iter_mut().zip(&results).zip(&decisions) {
             run.plant.absorb(result);
-            run.history.push(Counts { fir: result.arrived, exits: result.departed });
-            run.out.periods.push(PeriodRecord { plan: d.plan, result: *result, evaluations: d.evaluations });
+            run.history.push(run.detectors.report(k, result.arrived, result.departed));
+            run.out.periods.push(PeriodRecord {
+                plan: d.plan,
+                result: *result,
+                evaluations: d.evaluations,
+                distrusted: d.distrusted,
+            });
             run.out.jobs += d.jobs;
             run.out.compute_s += d.compute_s;
         }

@@ -19,6 +19,7 @@ pub mod controllers;
 pub mod day;
 pub mod engine;
 pub mod error;
+pub mod faults;
 pub mod fuzzy;
 pub mod gpu;
 pub mod layout;

@@ -6,6 +6,7 @@ use std::ops::RangeInclusive;
 use std::path::Path;
 
 use crate::error::{line_of, Error, Result};
+use crate::faults::Faults;
 use crate::layout::{PlantParams, APPROACHES};
 use crate::output::digest;
 use crate::signal::{Demand, SignalPlan};
@@ -71,6 +72,8 @@ pub struct Scenario {
     pub approaches: Vec<Approach>,
     /// Time-of-day segment of each period (for the `segmented` method).
     pub segment_of: Vec<usize>,
+    /// What the detectors get wrong in what the controllers are told.
+    pub faults: Faults,
 }
 
 /// Time-of-day segments used when a scenario names none: early morning, morning peak,
@@ -92,6 +95,8 @@ struct RawScenario {
     signal: RawSignal,
     plant: RawPlant,
     arrivals: RawArrivals,
+    /// Faulty detectors (none by default).
+    faults: Option<Faults>,
     approach: Vec<RawApproach>,
 }
 
@@ -242,6 +247,8 @@ impl Scenario {
                 ),
             ));
         }
+        let faults = raw.faults.unwrap_or(Faults::NONE);
+        faults.check().map_err(|msg| bad("faults", msg))?;
         let max_periods = (MAX_DAY_S / raw.period_s) as usize;
         let periods = match raw.periods {
             Some(0) => return Err(bad("periods", "must be at least 1".into())),
@@ -284,6 +291,7 @@ impl Scenario {
             cv: raw.arrivals.cv,
             approaches,
             segment_of,
+            faults,
         };
         scn.check_delay_fits().map_err(|(field, msg)| bad(&field, msg))?;
         Ok(scn)

@@ -48,3 +48,10 @@ pub fn internal_model(seed: u64, period: usize, rep: usize, which: usize) -> Cha
 pub fn rule_state(seed: u64, key: u64, rep: usize, i: usize) -> ChaCha8Rng {
     stream(seed ^ key.wrapping_mul(GOLDEN), (rep * APPROACHES + i) as u64)
 }
+
+/// Counter `counter` (0 FIR, 1 FOR) of approach `i` at `period` on the day with seed `seed`:
+/// the detector faults' draws, apart from every stream above.
+pub fn detector(seed: u64, period: usize, i: usize, counter: usize) -> ChaCha8Rng {
+    let key = seed.wrapping_mul(GOLDEN) ^ (period as u64 + 1).wrapping_mul(0xA24B_AED4_963E_E407) ^ 0xDE7E_C7;
+    stream(key, (i * 2 + counter) as u64)
+}

@@ -12,6 +12,7 @@ use crate::controllers::{Controller, Lineup, Method};
 use crate::day::{check_decision, lockstep_cost, run_lockstep, Day, Decision};
 use crate::engine::Backend;
 use crate::error::{Error, Result};
+use crate::faults::Faults;
 use crate::fuzzy::DEFAULT_RULES_NAME;
 use crate::output::{csv_error, finish_csv, json_bytes, progress, rows_csv};
 use crate::plots::{line_chart, Chart, Series};
@@ -31,6 +32,11 @@ pub struct SweepArgs {
     /// Demand levels A:B:STEP, multiplying every expected count (e.g. 0.8:1.3:0.1)
     #[arg(long, value_name = "A:B:STEP", default_value = "1")]
     pub demand_scale: String,
+    /// Detector faults, each another level of the sweep: settings separated by ';', each
+    /// `none` or `key=value` pairs of the [faults] table (e.g. "none;drop=0.05;over=0.2")
+    /// [default: the scenario's]
+    #[arg(long, value_name = "LIST")]
+    pub faults: Option<String>,
     /// Continue an interrupted sweep from its checkpoint (OUT.partial.jsonl beside the output
     /// folder, written after every period)
     #[arg(long)]
@@ -46,8 +52,20 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     }
     let controllers = a.lineup.controllers(&scn)?;
     let methods: Vec<Option<Method>> = controllers.iter().map(|c| c.method).collect();
-    let spec =
-        SweepSpec { scn: &scn, seed: a.common.seed, days: a.days, scales: parse_scales(&a.demand_scale)? };
+    let faults = match &a.faults {
+        Some(list) => list
+            .split(';')
+            .map(|f| Faults::parse(f).map_err(|e| Error::Usage(format!("--faults {e}"))))
+            .collect::<Result<_>>()?,
+        None => vec![scn.faults],
+    };
+    let spec = SweepSpec {
+        scn: &scn,
+        seed: a.common.seed,
+        days: a.days,
+        scales: parse_scales(&a.demand_scale)?,
+        faults,
+    };
     let mut max_scale: f64 = 0.0;
     for &scale in &spec.scales {
         scn.scaled(scale)?;
@@ -55,23 +73,23 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     }
     let out = a.common.output("results/sweep")?;
     out.check_folder()?;
-    let cost = lockstep_cost(&scn, &controllers, a.days, spec.scales.len(), max_scale);
-    a.common.afford(&cost, "sweep", "--days, --internal-reps or the --demand-scale levels")?;
+    let cost = lockstep_cost(&scn, &controllers, a.days, spec.levels().count(), max_scale);
+    a.common.afford(&cost, "sweep", "--days, --internal-reps, the --demand-scale levels or --faults")?;
     let fingerprint = spec.fingerprint(&a.lineup, &controllers);
     let backend = a.common.open_backend()?;
     let checkpoint = out.checkpoint();
-    let bar = progress(spec.scales.len() * scn.periods, "sweep", "periods");
+    let bar = progress(spec.levels().count() * scn.periods, "sweep", "periods");
     let t = std::time::Instant::now();
     let days =
         run(&spec, &controllers, &fingerprint, &checkpoint, a.resume, backend.as_ref(), || bar.inc(1))?;
     bar.finish_and_clear();
-    let stats = statistics(&days, &spec.scales, &methods);
+    let stats = statistics(&days, &spec.level_labels(), &methods);
     println!("{fingerprint}");
     println!(
-        "{} days x {} methods x {} demand levels on {} in {:.1} s (95% CIs: Student t; differences: paired t)",
+        "{} days x {} methods x {} levels (demand x faults) on {} in {:.1} s (95% CIs: Student t; differences: paired t)",
         a.days,
         methods.len(),
-        spec.scales.len(),
+        spec.levels().count(),
         backend.name(),
         t.elapsed().as_secs_f64()
     );
@@ -90,10 +108,11 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     Ok(())
 }
 
-/// One method on one day at one demand scale.
+/// One method on one day at one level (demand scale and detector faults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DayStats {
     pub scale: f64,
+    pub faults: String,
     pub day: usize,
     pub seed: u64,
     pub method: Option<Method>,
@@ -103,6 +122,8 @@ pub struct DayStats {
     pub mean_sqs: f64,
     pub evaluations: usize,
     pub evaluation_jobs: u64,
+    /// Approach-periods whose counts the controller distrusted (and replaced by the profile).
+    pub distrusted: usize,
     /// Controller compute time; the only field that differs between two runs of a sweep.
     pub compute_s: f64,
 }
@@ -121,10 +142,11 @@ impl Estimate {
     }
 }
 
-/// A method at one demand scale, over the sweep's days.
+/// A method at one level, over the sweep's days.
 #[derive(Clone, Debug, Serialize)]
 pub struct MethodStats {
     pub scale: f64,
+    pub faults: String,
     pub method: Option<Method>,
     pub days: usize,
     pub total_delay_veh_h: Estimate,
@@ -135,6 +157,10 @@ pub struct MethodStats {
     /// fuzzy-real itself or when it did not run.
     pub delay_minus_fuzzy_real_veh_h: Option<Estimate>,
     pub max_sqs_minus_fuzzy_real: Option<Estimate>,
+    /// Paired differences against the same method with honest detectors (same demand scale,
+    /// same days); absent at the no-fault level or when it did not run.
+    pub delay_minus_no_fault_veh_h: Option<Estimate>,
+    pub distrusted: usize,
     pub evaluations: usize,
     pub compute_s: f64,
 }
@@ -144,6 +170,19 @@ pub struct SweepSpec<'a> {
     pub seed: u64,
     pub days: usize,
     pub scales: Vec<f64>,
+    /// Detector faults; every demand scale is run with each.
+    pub faults: Vec<Faults>,
+}
+
+impl SweepSpec<'_> {
+    /// The levels in order: every demand scale with every fault setting.
+    pub fn levels(&self) -> impl Iterator<Item = (f64, Faults)> + '_ {
+        self.scales.iter().flat_map(|&s| self.faults.iter().map(move |&f| (s, f)))
+    }
+
+    fn level_labels(&self) -> Vec<(f64, String)> {
+        self.levels().map(|(s, f)| (s, f.label())).collect()
+    }
 }
 
 impl SweepSpec<'_> {
@@ -154,14 +193,15 @@ impl SweepSpec<'_> {
         let names: Vec<&str> = lineup.methods().into_iter().map(Method::name).collect();
         let s = &lineup.settings;
         format!(
-            "sifrc sweep: scenario {} ({}, digest {:016x}), seed {}, days {}, scales {:?}, methods {}, \
-             prediction {:?}, internal reps {}, window {}, webster cycle {}, rules {}{}",
+            "sifrc sweep: scenario {} ({}, digest {:016x}), seed {}, days {}, scales {:?}, faults {:?}, \
+             methods {}, prediction {:?}, internal reps {}, window {}, webster cycle {}, rules {}{}",
             self.scn.name,
             self.scn.origin,
             self.scn.digest,
             self.seed,
             self.days,
             self.scales,
+            self.faults.iter().map(Faults::label).collect::<Vec<_>>(),
             names.join(","),
             s.prediction,
             s.internal_reps,
@@ -182,16 +222,15 @@ impl SweepSpec<'_> {
         i: usize,
         c: &Checkpointed,
     ) -> std::result::Result<(), String> {
-        let periods = self.scn.periods;
-        if (c.scale, c.period) != (i / periods, i % periods) || c.scale >= self.scales.len() {
+        let (periods, levels) = (self.scn.periods, self.levels().count());
+        if (c.level, c.period) != (i / periods, i % periods) || c.level >= levels {
             return Err(format!(
-                "record {} is for demand level {} period {}, expected level {} period {} of {} levels",
+                "record {} is for level {} period {}, expected level {} period {} of {levels} levels",
                 i + 1,
-                c.scale,
+                c.level,
                 c.period,
                 i / periods,
                 i % periods,
-                self.scales.len()
             ));
         }
         if c.decisions.len() != self.days * controllers.len() {
@@ -214,7 +253,7 @@ impl SweepSpec<'_> {
 /// One checkpoint line: every run's decision at one period of one demand level.
 #[derive(Serialize, Deserialize)]
 struct Checkpointed {
-    scale: usize,
+    level: usize,
     period: usize,
     decisions: Vec<Decision>,
 }
@@ -238,17 +277,18 @@ pub fn run(
     let mut saved: Vec<Checkpointed> =
         checkpoint.load(resume, |i, c| spec.check_record(controllers, i, c))?;
     let mut out = Vec::new();
-    for (s, &scale) in spec.scales.iter().enumerate() {
-        let scn = spec.scn.scaled(scale)?;
+    for (level, (scale, faults)) in spec.levels().enumerate() {
+        let mut scn = spec.scn.scaled(scale)?;
+        scn.faults = faults;
         let seeds: Vec<u64> = (0..spec.days).map(|d| day_seed(spec.seed, d)).collect();
         let arrivals: Vec<_> = seeds.iter().map(|&seed| generate_day(&scn, seed)).collect();
         let days: Vec<Day> =
             seeds.iter().zip(&arrivals).map(|(&seed, a)| Day { seed, arrivals: a }).collect();
         let replay: Vec<Vec<Decision>> =
-            saved.iter().filter(|c| c.scale == s).map(|c| c.decisions.clone()).collect();
+            saved.iter().filter(|c| c.level == level).map(|c| c.decisions.clone()).collect();
         let runs = run_lockstep(&scn, &days, controllers, backend, &replay, |k, decisions| {
             if k >= replay.len() {
-                saved.push(Checkpointed { scale: s, period: k, decisions: decisions.to_vec() });
+                saved.push(Checkpointed { level, period: k, decisions: decisions.to_vec() });
                 checkpoint.save(&saved)?;
             }
             on_period();
@@ -259,6 +299,7 @@ pub fn run(
                 let summary = summarize(&scn, &run.periods);
                 out.push(DayStats {
                     scale,
+                    faults: faults.label(),
                     day: d,
                     seed: seeds[d],
                     method: run.method,
@@ -268,6 +309,7 @@ pub fn run(
                     mean_sqs: summary.mean_sqs,
                     evaluations: run.evaluations(),
                     evaluation_jobs: run.jobs,
+                    distrusted: run.distrusted(),
                     compute_s: run.compute_s,
                 });
             }
@@ -276,26 +318,35 @@ pub fn run(
     Ok(out)
 }
 
-/// Per scale and method: estimates over the days, and paired differences against fuzzy-real.
-pub fn statistics(days: &[DayStats], scales: &[f64], methods: &[Option<Method>]) -> Vec<MethodStats> {
+/// Per level (demand scale, faults label) and method: estimates over the days, and paired
+/// differences against fuzzy-real and against the same method without faults.
+pub fn statistics(
+    days: &[DayStats],
+    levels: &[(f64, String)],
+    methods: &[Option<Method>],
+) -> Vec<MethodStats> {
     let mut out = Vec::new();
-    for &scale in scales {
-        let of = |m: Option<Method>| -> Vec<&DayStats> {
-            let mut v: Vec<&DayStats> = days.iter().filter(|d| d.scale == scale && d.method == m).collect();
+    for (scale, faults) in levels {
+        let of = |faults: &str, m: Option<Method>| -> Vec<&DayStats> {
+            let mut v: Vec<&DayStats> =
+                days.iter().filter(|d| d.scale == *scale && d.faults == faults && d.method == m).collect();
             v.sort_by_key(|d| d.day);
             v
         };
-        let fr = of(Some(Method::FuzzyReal));
+        let fr = of(faults, Some(Method::FuzzyReal));
         for &m in methods {
-            let mine = of(m);
+            let mine = of(faults, m);
             let col = |f: fn(&DayStats) -> f64| mine.iter().map(|d| f(d)).collect::<Vec<f64>>();
-            let paired = |f: fn(&DayStats) -> f64| {
-                (m != Some(Method::FuzzyReal) && fr.len() == mine.len() && !fr.is_empty()).then(|| {
-                    Estimate::of(&mine.iter().zip(&fr).map(|(a, b)| f(a) - f(b)).collect::<Vec<f64>>())
+            let against = |other: &[&DayStats], f: fn(&DayStats) -> f64| {
+                (other.len() == mine.len() && !other.is_empty()).then(|| {
+                    Estimate::of(&mine.iter().zip(other).map(|(a, b)| f(a) - f(b)).collect::<Vec<f64>>())
                 })
             };
+            let paired = |f: fn(&DayStats) -> f64| against(&fr, f).filter(|_| m != Some(Method::FuzzyReal));
+            let honest = of("none", m);
             out.push(MethodStats {
-                scale,
+                scale: *scale,
+                faults: faults.clone(),
                 method: m,
                 days: mine.len(),
                 total_delay_veh_h: Estimate::of(&col(|d| d.total_delay_veh_h)),
@@ -304,6 +355,9 @@ pub fn statistics(days: &[DayStats], scales: &[f64], methods: &[Option<Method>])
                 mean_sqs: Estimate::of(&col(|d| d.mean_sqs)),
                 delay_minus_fuzzy_real_veh_h: paired(|d| d.total_delay_veh_h),
                 max_sqs_minus_fuzzy_real: paired(|d| d.max_sqs as f64),
+                delay_minus_no_fault_veh_h: against(&honest, |d| d.total_delay_veh_h)
+                    .filter(|_| faults != "none"),
+                distrusted: mine.iter().map(|d| d.distrusted).sum(),
                 evaluations: mine.iter().map(|d| d.evaluations).sum(),
                 compute_s: mine.iter().map(|d| d.compute_s).sum(),
             });
@@ -314,25 +368,30 @@ pub fn statistics(days: &[DayStats], scales: &[f64], methods: &[Option<Method>])
 
 pub fn print_table(stats: &[MethodStats]) {
     println!(
-        "{:>6} {:<11} {:>22} {:>16} {:>16} {:>24} {:>10}",
+        "{:>6} {:<18} {:<11} {:>22} {:>16} {:>16} {:>24} {:>22} {:>10}",
         "scale",
+        "faults",
         "method",
         "delay veh·h (95% CI)",
         "s/veh",
         "max SQS",
         "delay - fuzzy-real veh·h",
+        "delay - no fault veh·h",
         "compute s"
     );
     for m in stats {
         let pm = |e: &Estimate, p: usize| format!("{:.p$} ± {:.p$}", e.mean, e.ci95);
+        let opt = |e: &Option<Estimate>| e.as_ref().map_or("-".into(), |e| pm(e, 1));
         println!(
-            "{:>6.2} {:<11} {:>22} {:>16} {:>16} {:>24} {:>10.2}",
+            "{:>6.2} {:<18} {:<11} {:>22} {:>16} {:>16} {:>24} {:>22} {:>10.2}",
             m.scale,
+            m.faults,
             Method::label(m.method),
             pm(&m.total_delay_veh_h, 1),
             pm(&m.avg_delay_s_per_veh, 1),
             pm(&m.max_sqs, 0),
-            m.delay_minus_fuzzy_real_veh_h.as_ref().map_or("-".into(), |e| pm(e, 1)),
+            opt(&m.delay_minus_fuzzy_real_veh_h),
+            opt(&m.delay_minus_no_fault_veh_h),
             m.compute_s
         );
     }
@@ -342,6 +401,7 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "scale",
+        "faults",
         "method",
         "days",
         "total_delay_veh_h",
@@ -356,6 +416,9 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
         "delay_minus_fuzzy_real_ci95",
         "max_sqs_minus_fuzzy_real",
         "max_sqs_minus_fuzzy_real_ci95",
+        "delay_minus_no_fault_veh_h",
+        "delay_minus_no_fault_ci95",
+        "distrusted",
         "evaluations",
         "compute_s",
     ])
@@ -363,27 +426,35 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
     let e = |x: &Estimate| [format!("{:.4}", x.mean), format!("{:.4}", x.ci95)];
     let opt = |x: &Option<Estimate>| x.as_ref().map_or([String::new(), String::new()], e);
     for m in stats {
-        let mut row = vec![format!("{}", m.scale), Method::label(m.method).to_string(), m.days.to_string()];
+        let mut row = vec![
+            format!("{}", m.scale),
+            m.faults.clone(),
+            Method::label(m.method).to_string(),
+            m.days.to_string(),
+        ];
         for x in [&m.total_delay_veh_h, &m.avg_delay_s_per_veh, &m.max_sqs, &m.mean_sqs] {
             row.extend(e(x));
         }
         row.extend(opt(&m.delay_minus_fuzzy_real_veh_h));
         row.extend(opt(&m.max_sqs_minus_fuzzy_real));
-        row.extend([m.evaluations.to_string(), format!("{:.4}", m.compute_s)]);
+        row.extend(opt(&m.delay_minus_no_fault_veh_h));
+        row.extend([m.distrusted.to_string(), m.evaluations.to_string(), format!("{:.4}", m.compute_s)]);
         w.write_record(&row).map_err(csv_error)?;
     }
     finish_csv(w)
 }
 
-/// Average delay against demand scale, one line per method (where does each break down?).
+/// Average delay against demand scale, one line per method (where does each break down?), at
+/// the first detector-fault setting of the sweep.
 pub fn demand_chart(stats: &[MethodStats], methods: &[Option<Method>]) -> Result<String> {
+    let faults = stats.first().map(|s| s.faults.as_str());
     let series = methods
         .iter()
         .map(|&m| Series {
             label: Method::label(m).to_string(),
             points: stats
                 .iter()
-                .filter(|s| s.method == m)
+                .filter(|s| s.method == m && Some(s.faults.as_str()) == faults)
                 .map(|s| (s.scale, s.avg_delay_s_per_veh.mean))
                 .collect(),
         })

@@ -12,6 +12,7 @@ const LAYERS: &[&[&str]] = &[
     &["output", "plots", "stats", "layout"],
     // The plant, the arithmetic of signal plans, the random streams.
     &["plant", "signal", "streams", "budget"],
+    &["faults"],
     &["scenario"],
     &["arrivals"],
     // Jobs and batches, and the backends that run them.

@@ -5,10 +5,11 @@ use std::sync::Arc;
 
 use sifrc::arrivals::{generate_day, DayArrivals};
 use sifrc::controllers::{
-    model_table, Controller, Counts, Method, Observation, Prediction, Proposal, Settings,
+    model_table, Controller, Estimate, Method, Observation, Prediction, Proposal, Settings,
 };
 use sifrc::day::{run_lockstep, Day};
 use sifrc::engine::{initial_state, period_job, Backend, Batch, CpuBackend};
+use sifrc::faults::Report;
 use sifrc::fuzzy::{memberships, state_index, state_levels, RuleBase, CENTRES, STATES};
 use sifrc::layout::*;
 use sifrc::plant::run_job;
@@ -78,10 +79,17 @@ fn inference_hits_centres_interpolates_between_and_clamps() {
     assert_eq!(rb.infer([-3.0, 0.3, 0.3, 7.0]), rb.infer([0.3, 0.3, 0.3, 2.7]));
 }
 
-fn observation(history: &[Counts], period: usize) -> Observation<'_> {
+/// Honest counts of one period.
+fn counts(fir: [u32; 4], exits: [u32; 4]) -> Report {
+    Report { fir: fir.map(Some), exits: exits.map(Some) }
+}
+
+fn observation(history: &[Report], period: usize) -> Observation<'_> {
+    let plans = vec![SignalPlan { cycle: 120, green_a: 56 }; history.len()];
     Observation {
         period,
         history,
+        estimate: Estimate::of(&Scenario::builtin(), history, &plans),
         cycle_pos: 60,
         plan_in_progress: SignalPlan { cycle: 120, green_a: 56 },
         model_seed: 9,
@@ -103,7 +111,7 @@ fn realtime_returns_the_true_argmin() {
     let scn = Scenario::builtin();
     let settings = Settings { internal_reps: 3, ..Settings::default() };
     let controller = Controller::new(Method::Realtime, &scn, &settings, None).unwrap();
-    let history = [Counts { fir: [500, 200, 450, 150], exits: [430, 190, 400, 150] }];
+    let history = [counts([200, 80, 160, 50], [130, 70, 110, 50])];
     let obs = observation(&history, 1);
     let (greens, jobs, plan, delays) = run_search(&scn, controller.propose(&scn, &obs));
     assert_eq!(greens, (5..=107).collect::<Vec<_>>());
@@ -112,7 +120,7 @@ fn realtime_returns_the_true_argmin() {
     // Brute force: each candidate on its own, job by job, over the same model replications.
     let queues = obs.queues();
     assert_eq!(queues, [70, 10, 50, 0]);
-    let predicted = [500.0, 200.0, 450.0, 150.0];
+    let predicted = [200.0, 80.0, 160.0, 50.0];
     let reps: Vec<_> = (0..3).map(|r| model_table(&scn, 1, &queues, &predicted, 9, r)).collect();
     let mut best = (u64::MAX, 0);
     for (k, &g) in greens.iter().enumerate() {
@@ -139,7 +147,7 @@ fn realtime_returns_the_true_argmin() {
 fn fuzzy_real_window_clamps_and_evaluates_what_it_reports() {
     let scn = Scenario::builtin();
     let settings = Settings { internal_reps: 2, ..Settings::default() };
-    let history = [Counts { fir: [300, 300, 300, 300], exits: [300, 300, 300, 300] }];
+    let history = [counts([180, 76, 146, 50], [180, 76, 146, 50])];
     for (fixed_green, expect) in [(6.0, 5..=11), (106.0, 101..=107), (50.4, 45..=55)] {
         let c = Controller::new(Method::FuzzyReal, &scn, &settings, Some(rules(|_| fixed_green))).unwrap();
         let (greens, jobs, plan, delays) = run_search(&scn, c.propose(&scn, &observation(&history, 1)));

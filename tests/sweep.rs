@@ -6,6 +6,7 @@ use sifrc::compare::summarize_methods;
 use sifrc::controllers::{Controller, Method, Settings};
 use sifrc::day::{run_lockstep, Day};
 use sifrc::engine::{Backend, Batch, CpuBackend};
+use sifrc::faults::Faults;
 use sifrc::fuzzy::RuleBase;
 use sifrc::layout::JobResult;
 use sifrc::scenario::Scenario;
@@ -65,7 +66,7 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
             .unwrap();
     let compare = summarize_methods(&scn, &compare[0]);
 
-    let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0] };
+    let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
     let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend, || {}).unwrap();
     assert_eq!(days.len(), 3 * cs.len());
@@ -85,7 +86,7 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
 fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let scn = short_scenario();
     let cs = controllers(&scn);
-    let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1] };
+    let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
     let whole = sweep::run(&spec, &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend, || {}).unwrap();
 
@@ -119,6 +120,7 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
 fn stats_row(day: usize, method: Method, delay: f64) -> DayStats {
     DayStats {
         scale: 1.0,
+        faults: "none".into(),
         day,
         seed: day as u64,
         method: Some(method),
@@ -128,6 +130,7 @@ fn stats_row(day: usize, method: Method, delay: f64) -> DayStats {
         mean_sqs: 1.0,
         evaluations: 0,
         evaluation_jobs: 0,
+        distrusted: 0,
         compute_s: 0.0,
     }
 }
@@ -141,7 +144,8 @@ fn paired_differences_use_the_paired_t_interval() {
     let mut days: Vec<DayStats> =
         fr.iter().enumerate().map(|(d, &x)| stats_row(d, Method::FuzzyReal, x)).collect();
     days.extend(fixed.iter().enumerate().map(|(d, &x)| stats_row(d, Method::Fixed, x)));
-    let stats = sweep::statistics(&days, &[1.0], &[Some(Method::Fixed), Some(Method::FuzzyReal)]);
+    let stats =
+        sweep::statistics(&days, &[(1.0, "none".into())], &[Some(Method::Fixed), Some(Method::FuzzyReal)]);
     let diff = stats[0].delay_minus_fuzzy_real_veh_h.as_ref().unwrap();
     assert!((diff.mean - 2.5).abs() < 1e-12);
     assert!((diff.ci95 - 2.054_260).abs() < 1e-5, "{}", diff.ci95);
