@@ -76,6 +76,9 @@ impl Faults {
         if text == "none" {
             return Ok(Faults::NONE);
         }
+        if text.is_empty() {
+            return Err("'': an empty setting (write `none` for honest detectors)".into());
+        }
         let table: String = text.split(',').map(|kv| format!("{}\n", kv.trim())).collect();
         let faults: Faults =
             toml::from_str(&table).map_err(|e| format!("'{text}': {}", e.message().trim()))?;

@@ -149,12 +149,13 @@ impl Output {
 
     /// Fail now, not after the work, if the folder holds files sifrc did not write.
     pub fn check_folder(&self) -> Result<()> {
-        let foreign = match std::fs::read_dir(&self.path) {
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
-            Err(e) => return Err(Error::io(&self.path, e)),
-            Ok(mut entries) => entries.next().is_some() && !self.path.join(MANIFEST).is_file(),
-        };
-        if foreign || self.path.is_file() {
+        let foreign = self.path.is_file()
+            || match std::fs::read_dir(&self.path) {
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
+                Err(e) => return Err(Error::io(&self.path, e)),
+                Ok(mut entries) => entries.next().is_some() && !self.path.join(MANIFEST).is_file(),
+            };
+        if foreign {
             return Err(Error::Usage(format!(
                 "--out {}: holds files sifrc did not write (no {MANIFEST}); choose a new or empty folder",
                 self.path.display()

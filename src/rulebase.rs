@@ -388,6 +388,11 @@ pub fn header(scn: &Scenario, spec: &BuildSpec, command: &str) -> Vec<String> {
     ]
 }
 
+/// What a build's checkpoint must have been made with: its header, and the scenario's content.
+pub fn fingerprint(header: &[String], scn: &Scenario) -> String {
+    format!("{}\nscenario digest {:016x}", header.join("\n"), scn.digest)
+}
+
 /// Build all 625 rows, `chunk` states per batch. After each batch the rows so far are saved to
 /// `checkpoint`; with `resume`, the rows of a checkpoint with the same header are kept.
 pub fn build(
@@ -399,7 +404,7 @@ pub fn build(
     backend: &dyn Backend,
     mut on_states: impl FnMut(usize),
 ) -> Result<RuleBase> {
-    let fingerprint = format!("{}\nscenario digest {:016x}", header.join("\n"), builder.scn.digest);
+    let fingerprint = fingerprint(header, builder.scn);
     let checkpoint = Checkpoint { path: checkpoint, fingerprint: &fingerprint };
     let mut rows: Vec<RuleRow> = checkpoint.load(resume, |i, row| builder.check_row(i, row))?;
     on_states(rows.len());

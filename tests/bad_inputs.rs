@@ -1,0 +1,193 @@
+//! The bad-input corpus of tests/data/bad (made by its make.py): scenarios, rule bases,
+//! checkpoints and command lines, each with one defect and the text its error must contain.
+//! Every one must give exit status 2, one line on stderr naming the file (or the option) and
+//! what is wrong, no panic, nothing written, and all in a few seconds.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use sifrc::controllers::{Controller, Method, Settings};
+use sifrc::scenario::Scenario;
+
+fn corpus(sub: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad").join(sub)
+}
+
+fn sifrc(args: &[&str], dir: &Path) -> (Output, Duration) {
+    let t = Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_sifrc")).args(args).current_dir(dir).output().unwrap();
+    (out, t.elapsed())
+}
+
+/// The error of `args` in `dir` is one line with all of `expect`, and nothing else happened.
+fn rejected(case: &str, args: &[&str], dir: &Path, expect: &[&str], failures: &mut Vec<String>) {
+    let (out, took) = sifrc(args, dir);
+    let err = String::from_utf8_lossy(&out.stderr).trim().to_string();
+    let mut wrong = Vec::new();
+    if out.status.code() != Some(2) {
+        wrong.push(format!("exit {:?}", out.status.code()));
+    }
+    if err.lines().count() != 1 || !err.starts_with("sifrc: error: ") {
+        wrong.push("not one error line".into());
+    }
+    if err.contains("panicked") {
+        wrong.push("a panic".into());
+    }
+    for e in expect {
+        if !err.contains(e) {
+            wrong.push(format!("no {e:?}"));
+        }
+    }
+    if took > Duration::from_secs(5) {
+        wrong.push(format!("took {took:?}"));
+    }
+    if dir.join("res").exists() {
+        wrong.push("wrote res/".into());
+    }
+    if !wrong.is_empty() {
+        failures.push(format!("{case}: {} -- stderr: {err}", wrong.join(", ")));
+    }
+}
+
+/// Files of `sub` with their `# expect: ...` first line.
+fn expectations(sub: &str) -> Vec<(PathBuf, String)> {
+    let mut cases: Vec<(PathBuf, String)> = std::fs::read_dir(corpus(sub))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| {
+            let text = std::fs::read(&p).unwrap();
+            let first = String::from_utf8_lossy(&text).lines().next().unwrap_or("").to_string();
+            let expect =
+                first.strip_prefix("# expect: ").unwrap_or_else(|| panic!("{}: no expect line", p.display()));
+            (p, expect.to_string())
+        })
+        .collect();
+    cases.sort();
+    cases
+}
+
+fn finish(kind: &str, cases: usize, failures: Vec<String>, at_least: usize) {
+    assert!(cases >= at_least, "{kind}: only {cases} cases");
+    assert!(
+        failures.is_empty(),
+        "{} of {cases} {kind} cases failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn bad_scenarios() {
+    let cases = expectations("config");
+    let mut failures = Vec::new();
+    for (path, expect) in &cases {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::copy(path, dir.path().join("bad.toml")).unwrap();
+        let name = path.file_name().unwrap().to_string_lossy();
+        let args = ["simulate", "--config", "bad.toml", "--out", "res"];
+        rejected(&name, &args, dir.path(), &["bad.toml", expect], &mut failures);
+    }
+    finish("scenario", cases.len(), failures, 90);
+}
+
+#[test]
+fn bad_rule_bases() {
+    let cases = expectations("rules");
+    let mut failures = Vec::new();
+    for (path, expect) in &cases {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::copy(path, dir.path().join("rules.csv")).unwrap();
+        let name = path.file_name().unwrap().to_string_lossy();
+        let args = ["compare", "--methods", "fuzzy", "--rules", "rules.csv", "--out", "res"];
+        rejected(&name, &args, dir.path(), &["rules.csv", expect], &mut failures);
+    }
+    finish("rule-base", cases.len(), failures, 20);
+}
+
+/// `name<TAB>expect` lines of a .tsv file.
+fn table(path: &Path) -> Vec<(String, String)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let (a, b) = l.split_once('\t').unwrap();
+            (a.to_string(), b.to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn bad_checkpoints() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::copy(corpus("checkpoints/small.toml"), d.join("small.toml")).unwrap();
+    // The fingerprints of the two runs the checkpoints pretend to come from, from real runs.
+    let sweep = ["sweep", "--config", "small.toml", "--days", "2", "--methods", "fixed,pretimed,realtime"];
+    let sweep: Vec<&str> =
+        sweep.iter().copied().chain(["--internal-reps", "1", "--backend", "cpu", "--out", "sw"]).collect();
+    let rules = ["rulebase", "--reps", "1", "--chunk", "625", "--backend", "cpu", "--out", "rb"];
+    let (out, _) = sifrc(&sweep, d);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("sw/sweep.json")).unwrap()).unwrap();
+    let sweep_fingerprint = json["sweep"].as_str().unwrap().to_string();
+    std::fs::remove_dir_all(d.join("sw")).unwrap();
+    let (out, _) = sifrc(&rules, d);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let header: Vec<String> = std::fs::read_to_string(d.join("rb"))
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("# ").map(String::from))
+        .collect();
+    let rules_fingerprint = sifrc::rulebase::fingerprint(&header, &Scenario::builtin());
+    let small = Scenario::load(&d.join("small.toml")).unwrap();
+    let pretimed = Controller::new(Method::Pretimed, &small, &Settings::default(), None).unwrap();
+    let pretimed_green = pretimed.scheduled(0).unwrap().green_a.to_string();
+
+    let cases = table(&corpus("checkpoints/expect.tsv"));
+    let mut failures = Vec::new();
+    for (name, expect) in &cases {
+        let text = std::fs::read_to_string(corpus("checkpoints").join(name)).unwrap();
+        let (fingerprint, args, checkpoint) = match name.starts_with("sweep") {
+            true => (&sweep_fingerprint, &sweep, "sw.partial.jsonl"),
+            false => (&rules_fingerprint, &rules.to_vec(), "rb.partial.jsonl"),
+        };
+        let text = text
+            .replacen("\"FINGERPRINT\"", &serde_json::to_string(fingerprint).unwrap(), 1)
+            .replace("\"PRETIMED\"", &pretimed_green);
+        std::fs::write(d.join(checkpoint), text).unwrap();
+        let _ = std::fs::remove_dir_all(d.join("sw"));
+        let resume: Vec<&str> = args.iter().copied().chain(["--resume"]).collect();
+        rejected(name, &resume, d, &[checkpoint, expect], &mut failures);
+    }
+    finish("checkpoint", cases.len(), failures, 30);
+}
+
+/// A command line of args.tsv: words split at spaces; `''` is an empty word and `$'...'` one
+/// with `\n` escapes.
+fn words(line: &str) -> Vec<String> {
+    line.split(' ')
+        .map(|w| match w.strip_prefix("$'").and_then(|w| w.strip_suffix('\'')) {
+            Some(w) => w.replace("\\n", "\n"),
+            None if w == "''" => String::new(),
+            None => w.to_string(),
+        })
+        .collect()
+}
+
+#[test]
+fn bad_command_lines() {
+    let cases = table(&corpus("args.tsv"));
+    let mut failures = Vec::new();
+    for (expect, line) in &cases {
+        let dir = tempfile::tempdir().unwrap();
+        let args = words(line);
+        let mut args: Vec<&str> = args.iter().map(String::as_str).collect();
+        if !args.contains(&"--out") {
+            args.extend(["--out", "res"]);
+        }
+        rejected(line, &args, dir.path(), &[expect], &mut failures);
+    }
+    finish("command-line", cases.len(), failures, 40);
+}

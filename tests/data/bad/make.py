@@ -1,0 +1,322 @@
+#!/usr/bin/env python3
+"""Writes the bad-input corpus of tests/bad_inputs.rs: python3 tests/data/bad/make.py
+
+Every case is one defect in an otherwise good input, with the text its one-line error must
+contain. config/*.toml and rules/*.csv carry it in their first line ("# expect: ..."); the
+checkpoints and the command lines list it in expect.tsv and args.tsv.
+"""
+import os, shutil
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.join(HERE, "..", "..", "..")
+DEFAULT = open(os.path.join(ROOT, "configs", "abshar.toml")).read()
+RULES = open(os.path.join(ROOT, "configs", "rulebase-abshar.csv")).read()
+
+
+def fresh(sub):
+    d = os.path.join(HERE, sub)
+    shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d)
+    return d
+
+
+def once(text, old, new):
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+# ---------------------------------------------------------------- scenarios (config/)
+C = []  # (name, text, expect)
+
+
+def case(name, old, new, expect):
+    C.append((name, once(DEFAULT, old, new), expect))
+
+
+for field, old in [("cycle_s", "cycle_s = 120"), ("yellow_s", "yellow_s = 4 "), ("min_green_s", "min_green_s = 5 "),
+                   ("period_s", "period_s = 900 "), ("saturation_headway_s", "saturation_headway_s = 2 "),
+                   ("left_gap_s", "left_gap_s = 3 "), ("sneakers", "sneakers = 2 "),
+                   ("vehicle_spacing_m", "vehicle_spacing_m = 7 "), ("detector_distance_m", "detector_distance_m = 150 ")]:
+    key = old.split(" = ")[0]
+    for label, value, expect in [("negative", "-1", "bad.toml:"), ("float", "1.5", "bad.toml:"),
+                                 ("string", '"x"', "bad.toml:"), ("huge", "4294967296", "bad.toml:"),
+                                 ("u32max", "4294967295", "is outside")]:
+        case(f"{key}-{label}", old, f"{key} = {value} ", expect)
+case("cycle-zero", "cycle_s = 120", "cycle_s = 0", "signal.cycle_s")
+case("cycle-hour-and-a-second", "cycle_s = 120", "cycle_s = 3601", "signal.cycle_s")
+case("min-green-zero", "min_green_s = 5 ", "min_green_s = 0 ", "signal.min_green_s")
+case("greens-do-not-fit", "min_green_s = 5 ", "min_green_s = 57 ", "do not fit")
+case("yellow-wraps", "yellow_s = 4 ", "yellow_s = 2147483648 ", "signal.yellow_s")
+case("yellow-61", "yellow_s = 4 ", "yellow_s = 61 ", "signal.yellow_s")
+case("period-zero", "period_s = 900 ", "period_s = 0 ", "period_s")
+case("period-over-a-day", "period_s = 900 ", "period_s = 270000000 ", "period_s")
+case("headway-zero", "saturation_headway_s = 2 ", "saturation_headway_s = 0 ", "plant.saturation_headway_s")
+case("spacing-zero", "vehicle_spacing_m = 7 ", "vehicle_spacing_m = 0 ", "plant.vehicle_spacing_m")
+case("sneakers-11", "sneakers = 2 ", "sneakers = 11 ", "plant.sneakers")
+case("cv-negative", "cv = 0.5", "cv = -0.5", "arrivals.cv")
+case("cv-nan", "cv = 0.5", "cv = nan", "arrivals.cv")
+case("cv-inf", "cv = 0.5", "cv = inf", "arrivals.cv")
+case("cv-huge", "cv = 0.5", "cv = 50", "arrivals.cv")
+case("headways-unknown", 'headways = "normal"', 'headways = "gamma"', "bad.toml:")
+case("start-signs", 'start = "06:00"', 'start = "+6:+0"', "start")
+case("start-hour-24", 'start = "06:00"', 'start = "24:00"', "start")
+case("start-minute-60", 'start = "06:00"', 'start = "06:60"', "start")
+case("start-no-colon", 'start = "06:00"', 'start = "0600"', "start")
+case("start-spaces", 'start = "06:00"', 'start = " 6:00"', "start")
+case("start-number", 'start = "06:00"', "start = 6", "bad.toml:")
+case("name-newline", 'name = "abshar-imitation"', 'name = "a\\nb"', "name")
+case("name-empty", 'name = "abshar-imitation"', 'name = ""', "name")
+case("name-long", 'name = "abshar-imitation"', f'name = "{"x" * 201}"', "name")
+case("unknown-top-key", 'name = "abshar-imitation"', 'name = "abshar-imitation"\ncolour = 3', "unknown field `colour`")
+case("unknown-signal-key", "cycle_s = 120", "cycle_s = 120\noffset_s = 3", "unknown field `offset_s`")
+case("syntax-double-equals", "cycle_s = 120", "cycle_s = = 120", "bad.toml:")
+case("syntax-unclosed-array", "segments = [", "segments = [[", "bad.toml:")
+case("periods-zero", 'name = "abshar-imitation"', 'name = "abshar-imitation"\nperiods = 0', "periods")
+case("periods-wrap", 'name = "abshar-imitation"', 'name = "abshar-imitation"\nperiods = 18446744073709551615', "bad.toml:")
+case("periods-too-many", 'name = "abshar-imitation"', 'name = "abshar-imitation"\nperiods = 1000000', "periods")
+case("periods-63", 'name = "abshar-imitation"', 'name = "abshar-imitation"\nperiods = 63', "64 periods, expected 63")
+case("segments-decreasing", 'segments = ["06:00", "07:00"', 'segments = ["07:00", "06:00"', "segments[1]")
+case("segments-bad-clock", 'segments = ["06:00"', 'segments = ["6h"', "segments[0]")
+case("segments-empty", 'segments = ["06:00", "07:00", "09:30", "12:00", "14:30", "16:30", "19:30"]', "segments = []", "segments")
+case("left-share-negative", "left = 0.08", "left = -0.08", "approach[1].left")
+case("left-share-string", "left = 0.08", 'left = "x"', "expected a share")
+case("left-share-nan", "left = 0.08", "left = nan", "approach[1].left")
+case("shares-sum", "left = 0.08", "left = 0.18", "approach[1].left/through/right")
+case("share-array-short", "left = 0.08", "left = [0.08, 0.08]", "approach[1].left")
+case("arrivals-negative", "   180,", "   -180,", "approach[1].arrivals[0]")
+case("arrivals-huge", "   180,", "   1e20,", "approach[1].arrivals[0]")
+case("arrivals-inf", "   180,", "   inf,", "approach[1].arrivals[0]")
+case("arrivals-nan", "   180,", "   nan,", "approach[1].arrivals[0]")
+case("arrivals-string", "   180,", '   "180",', "bad.toml:")
+case("arrivals-above-3-per-s", "   180,", "   2701,", "approach[1].arrivals[0]")
+for name, table, expect in [("faults-rate", "drop = 2", "faults"), ("faults-unknown", "flicker = 0.1", "bad.toml:"),
+                            ("faults-sum", "drop = 0.6\nover = 0.6", "faults"),
+                            ("faults-factor", "over = 0.1\nover_factor = 0.5", "faults"),
+                            ("faults-stuck-periods", "stuck = 0.1\nstuck_periods = 0", "faults"),
+                            ("faults-string", 'drop = "often"', "bad.toml:")]:
+    C.append((name, DEFAULT + "\n[faults]\n" + table + "\n", expect))
+first_approach = DEFAULT.index("[[approach]]")
+second_approach = DEFAULT.index("[[approach]]", first_approach + 1)
+C.append(("three-approaches", DEFAULT[:first_approach] + DEFAULT[second_approach:], "approach"))
+C.append(("five-approaches", DEFAULT + DEFAULT[first_approach:second_approach], "approach"))
+C.append(("no-signal-table", DEFAULT.replace("[signal]", "[signals]", 1), "bad.toml:"))
+C.append(("empty-file", "", "bad.toml:"))
+C.append(("not-toml", "\x00\x01binary", "bad.toml"))
+lines = DEFAULT.split("\n")
+C.append(("truncated", "\n".join(lines[: len(lines) // 2]), "bad.toml:"))
+C.append(("delay-overflow",
+          once(once(DEFAULT, "period_s = 900 ", "period_s = 40000 "), "   180,", "   120000,"),
+          "32-bit"))
+
+d = fresh("config")
+for name, text, expect in C:
+    with open(os.path.join(d, f"{name}.toml"), "w") as f:
+        f.write(f"# expect: {expect}\n{text}")
+
+# ---------------------------------------------------------------- rule bases (rules/)
+R = []
+head, body = RULES[: RULES.index("road1,")], RULES[RULES.index("road1,"):]
+rows = body.strip("\n").split("\n")
+hdr, data = rows[0], rows[1:]
+
+
+def rules_case(name, new_rows, expect, header=hdr):
+    R.append((name, head + "\n".join([header] + new_rows) + "\n", expect))
+
+
+def with_row(k, row):
+    return data[:k] + [row] + data[k + 1:]
+
+
+cols = data[0].split(",")
+rules_case("missing-row", data[1:], "states are missing")
+rules_case("duplicate-row", data + [data[0]], "appears twice")
+rules_case("level-0", with_row(0, ",".join(["0"] + cols[1:])), "level 0")
+rules_case("level-9", with_row(0, ",".join(["9"] + cols[1:])), "level 9")
+rules_case("green-above", with_row(0, ",".join(cols[:4] + ["9999"] + cols[5:])), "outside the feasible range")
+rules_case("green-below", with_row(0, ",".join(cols[:4] + ["1"] + cols[5:])), "outside the feasible range")
+rules_case("green-nan", with_row(0, ",".join(cols[:4] + ["NaN"] + cols[5:])), "outside the feasible range")
+rules_case("green-inf", with_row(0, ",".join(cols[:4] + ["inf"] + cols[5:])), "outside the feasible range")
+rules_case("green-text", with_row(0, ",".join(cols[:4] + ["fifty"] + cols[5:])), "green_a")
+rules_case("green-empty", with_row(0, ",".join(cols[:4] + [""] + cols[5:])), "green_a")
+rules_case("level-text", with_row(0, ",".join(["one"] + cols[1:])), "road1")
+rules_case("level-negative", with_row(0, ",".join(["-1"] + cols[1:])), "road1")
+rules_case("level-huge", with_row(0, ",".join(["300"] + cols[1:])), "road1")
+rules_case("too-few-columns", with_row(3, ",".join(cols[:3])), "line")
+rules_case("too-many-columns", with_row(3, data[3] + ",1,2"), "line")
+rules_case("no-header", data, "road1", header=data[0])
+rules_case("header-only", [], "states are missing")
+rules_case("wrong-header", data, "missing field", header=hdr.replace("green_a", "green"))
+rules_case("reps-negative", with_row(0, ",".join(cols[:7] + ["-3"])), "reps")
+rules_case("reps-float", with_row(0, ",".join(cols[:7] + ["2.5"])), "reps")
+rules_case("std-text", with_row(0, ",".join(cols[:5] + ["wide"] + cols[6:])), "green_std")
+rules_case("quote-unclosed", with_row(0, '"' + data[0]), "line")
+R.append(("empty-file", "", "states are missing"))
+R.append(("binary", "\x00\x01\x02", "rules.csv"))
+
+d = fresh("rules")
+for name, text, expect in R:
+    with open(os.path.join(d, f"{name}.csv"), "w") as f:
+        f.write(f"# expect: {expect}\n{text}")
+
+# ---------------------------------------------------------------- checkpoints (checkpoints/)
+# The first line of each is replaced by the real fingerprint before the test resumes from it.
+import json
+
+d = fresh("checkpoints")
+small = once(DEFAULT, 'name = "abshar-imitation"', 'name = "small"\nperiods = 3')
+for k in range(4):  # keep three periods of every array
+    pass
+import re
+
+
+def first_three(m):
+    nums = [x for x in re.findall(r"-?[\d.]+", m.group(1))][:3]
+    return "arrivals = [" + ", ".join(nums) + "]"
+
+
+small = re.sub(r"arrivals = \[(.*?)\]", first_three, small, flags=re.S)
+small = small.replace('segments = ["06:00", "07:00", "09:30", "12:00", "14:30", "16:30", "19:30"]', 'segments = ["06:00"]')
+with open(os.path.join(d, "small.toml"), "w") as f:
+    f.write(small)
+
+FP = '"FINGERPRINT"'
+E = []
+
+
+def ckpt(name, lines, expect):
+    with open(os.path.join(d, name + ".jsonl"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    E.append((name, expect))
+
+
+# sweep: 2 days x (fixed, pretimed, realtime), 3 periods, internal reps 1.
+FIXED = {"cycle": 120, "green_a": 56}
+
+
+def decision(plan=None, evaluations=0, jobs=0, compute_s=0.0):
+    return {"plan": plan or FIXED, "evaluations": evaluations, "jobs": jobs, "compute_s": compute_s,
+            "distrusted": [None, None, None, None]}
+
+
+def record(level, period, decisions):
+    return json.dumps({"level": level, "period": period, "decisions": decisions})
+
+
+def day(realtime=None, pretimed=None):
+    return [decision(), decision(pretimed or PRETIMED), realtime or decision(FIXED, 103, 103)]
+
+
+# The pretimed plan of small.toml is computed by the tool; the test fills it in for "PRETIMED".
+PRETIMED = {"cycle": 120, "green_a": "PRETIMED"}
+good = day() + day()
+ckpt("sweep-level-out-of-range", [FP, record(0, 0, good), record(1, 0, good)], "record 2 is for level 1 period 0")
+ckpt("sweep-period-swapped", [FP, record(0, 1, good)], "record 1 is for level 0 period 1")
+ckpt("sweep-period-repeated", [FP, record(0, 0, good), record(0, 0, good)], "expected level 0 period 1")
+ckpt("sweep-too-few-decisions", [FP, record(0, 0, good[:5])], "5 decisions, expected 6")
+ckpt("sweep-too-many-decisions", [FP, record(0, 0, good + good[:1])], "7 decisions, expected 6")
+ckpt("sweep-green-119", [FP, record(0, 0, day(decision({"cycle": 120, "green_a": 119}, 103, 103)) + day())], "not feasible")
+ckpt("sweep-cycle-0", [FP, record(0, 0, day(decision({"cycle": 0, "green_a": 50}, 103, 103)) + day())], "not feasible")
+ckpt("sweep-cycle-huge", [FP, record(0, 0, day(decision({"cycle": 100000, "green_a": 50}, 103, 103)) + day())], "not feasible")
+ckpt("sweep-fixed-not-schedule", [FP, record(0, 0, [decision({"cycle": 120, "green_a": 50})] + good[1:])], "not its schedule")
+ckpt("sweep-evaluations-too-many", [FP, record(0, 0, day(decision(FIXED, 500, 500)) + day())], "not one of its searches")
+ckpt("sweep-jobs-mismatch", [FP, record(0, 0, day(decision(FIXED, 103, 7)) + day())], "not one of its searches")
+ckpt("sweep-fixed-searched", [FP, record(0, 0, [decision(FIXED, 3, 3)] + good[1:])], "not one of its searches")
+ckpt("sweep-compute-negative", [FP, record(0, 0, day(decision(FIXED, 103, 103, -1.0)) + day())], "is not a time")
+ckpt("sweep-nan", [FP, record(0, 0, good).replace('"compute_s": 0.0', '"compute_s": NaN', 1)], "partial.jsonl:2")
+ckpt("sweep-truncated", [FP, record(0, 0, good)[:-20]], "partial.jsonl:2")
+ckpt("sweep-not-json", [FP, "hello"], "partial.jsonl:2")
+ckpt("sweep-missing-field", [FP, record(0, 0, good).replace('"level": 0, ', "")], "missing field `level`")
+ckpt("sweep-wrong-type", [FP, record(0, 0, good).replace('"period": 0', '"period": "zero"')], "partial.jsonl:2")
+ckpt("sweep-unknown-fault", [FP, record(0, 0, good).replace("null", '"gremlins"', 1)], "partial.jsonl:2")
+ckpt("sweep-other-fingerprint", ['"sifrc sweep: something else"', record(0, 0, good)], "other settings")
+ckpt("sweep-no-fingerprint", [record(0, 0, good)], "other settings")
+ckpt("sweep-negative-green", [FP, record(0, 0, day(decision({"cycle": 120, "green_a": -5}, 103, 103)) + day())], "partial.jsonl:2")
+
+# rule base: reps 1, seed 1, the built-in scenario.
+def rule(k, green=56.0, std=0.0, within=1.0, reps=1):
+    levels = [(k // 125) % 5 + 1, (k // 25) % 5 + 1, (k // 5) % 5 + 1, k % 5 + 1]
+    return json.dumps({"road1": levels[0], "road2": levels[1], "road3": levels[2], "road4": levels[3],
+                       "green_a": green, "green_std": std, "within_2s": within, "reps": reps})
+
+
+good_rules = [rule(k) for k in range(3)]
+ckpt("rules-700-rows", [FP] + [rule(k % 625) for k in range(700)], "row 626")
+ckpt("rules-duplicate-state", [FP, rule(0), rule(0)], "row 2 is state [1, 1, 1, 1], expected [1, 1, 1, 2]")
+ckpt("rules-out-of-order", [FP, rule(1)], "row 1 is state [1, 1, 1, 2]")
+ckpt("rules-level-9", [FP, rule(0).replace('"road4": 1', '"road4": 9')], "row 1 is state [1, 1, 1, 9]")
+ckpt("rules-green-9999", [FP, rule(0, green=9999)], "green_a 9999")
+ckpt("rules-green-negative", [FP, rule(0, green=-3)], "green_a -3")
+ckpt("rules-green-nan", [FP, rule(0).replace('"green_a": 56.0', '"green_a": NaN')], "partial.jsonl:2")
+ckpt("rules-green-null", [FP, rule(0).replace('"green_a": 56.0', '"green_a": null')], "partial.jsonl:2")
+ckpt("rules-reps-mismatch", [FP, rule(0, reps=100)], "reps 1 expected")
+ckpt("rules-within-above-1", [FP, rule(0, within=1.5)], "within_2s")
+ckpt("rules-std-negative", [FP, rule(0, std=-1)], "green_std")
+ckpt("rules-truncated", [FP] + good_rules[:2] + [good_rules[2][:30]], "partial.jsonl:4")
+ckpt("rules-other-fingerprint", ['"another header"'] + good_rules, "other settings")
+ckpt("rules-level-text", [FP, rule(0).replace('"road1": 1', '"road1": "one"')], "partial.jsonl:2")
+
+with open(os.path.join(d, "expect.tsv"), "w") as f:
+    for name, expect in E:
+        f.write(f"{name}.jsonl\t{expect}\n")
+
+# ---------------------------------------------------------------- command lines (args.tsv)
+A = [
+    ("--window 4294967241 s is longer", "compare --methods fuzzy-real --window 4294967241"),
+    ("--window", "compare --window=-1"),
+    ("--internal-reps must be within", "compare --internal-reps 0"),
+    ("--internal-reps must be within", "compare --internal-reps 1000000000"),
+    ("--internal-reps", "compare --internal-reps many"),
+    ("--methods", "compare --methods fuzzy,magic"),
+    ("--prediction", "compare --prediction psychic"),
+    ("--backend", "compare --backend tpu"),
+    ("--seed", "compare --seed=-1"),
+    ("--seed", "compare --seed 18446744073709551616"),
+    ("--faults 'drop=2'", "compare --faults drop=2"),
+    ("--faults", "compare --faults gremlins=0.1"),
+    ("--faults", "compare --faults drop"),
+    ("--max-memory", "compare --max-memory lots"),
+    ("--max-memory", "compare --max-memory 0"),
+    ("would need about", "compare --max-memory 1K"),
+    ("--out", "compare --out ''"),
+    ("a path must be non-empty, with no control characters", "compare --out $'a\\nb'"),
+    ("--config", "compare --config $'a\\nb.toml'"),
+    ("missing.toml", "compare --config missing.toml"),
+    ("unexpected argument", "compare --colour red"),
+    ("unrecognized subcommand", "optimise"),
+    ("--days must be at least 1", "sweep --days 0"),
+    ("would need about", "sweep --days 1000000000000"),
+    ("--days", "sweep --days 1e3"),
+    ("more than 1000 levels", "sweep --demand-scale 0.001:1.001:0.001"),
+    ("STEP must be positive", "sweep --demand-scale 1:2:0"),
+    ("STEP must be positive", "sweep --demand-scale 2:1:0.1"),
+    ("not numbers", "sweep --demand-scale a:b:c"),
+    ("wrong number of parts", "sweep --demand-scale 1:2"),
+    ("scales must be positive", "sweep --demand-scale=-1"),
+    ("1.000e300", "sweep --demand-scale 1e300"),
+    ("an empty setting", "sweep --faults none;drop=0.1;"),
+    ("--reps must be at least 1", "rulebase --reps 0"),
+    ("would need about", "rulebase --reps 1000000000000"),
+    ("--chunk must be within", "rulebase --chunk 0"),
+    ("--chunk must be within", "rulebase --resume --chunk 18446744073709551615"),
+    ("not four levels", "rulebase --explain 1,2,3"),
+    ("not four levels", "rulebase --explain 0,1,1,1"),
+    ("not four levels", "rulebase --explain 6,1,1,1"),
+    ("not four levels", "rulebase --explain 1e308,1,1,1"),
+    ("density 1.000e308", "rulebase --explain 1e308,1.0,1,1"),
+    ("not four levels", "rulebase --explain=-1.0,1,1,1"),
+    ("not four levels", "rulebase --explain NaN,1.0,1,1"),
+    ("neither `fixed` nor", "simulate --plan sixty"),
+    ("outside the feasible range", "simulate --plan 108"),
+    ("outside the feasible range", "simulate --plan 0"),
+    ("neither `fixed` nor", "simulate --plan=-5"),
+    ("--horizon within", "bench --horizon 4294967295"),
+    ("--tables must be at least 1", "bench --tables 0"),
+    ("--runs within", "bench --runs 0"),
+    ("would need about", "bench --tables 100000000"),
+]
+with open(os.path.join(HERE, "args.tsv"), "w") as f:
+    for expect, args in A:
+        f.write(f"{expect}\t{args}\n")
+print(len(C), "configs,", len(R), "rule bases,", len(E), "checkpoints,", len(A), "command lines:",
+      len(C) + len(R) + len(E) + len(A))
