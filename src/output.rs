@@ -187,18 +187,14 @@ impl Output {
     }
 }
 
+/// What a folder holds and what made it; nothing that differs between two runs of the same
+/// command (no times, no sizes, which compute times change).
 #[derive(Serialize)]
 struct Manifest<'a> {
     tool: &'static str,
     version: &'static str,
     command: &'a str,
-    files: Vec<ManifestFile<'a>>,
-}
-
-#[derive(Serialize)]
-struct ManifestFile<'a> {
-    name: &'a str,
-    bytes: usize,
+    files: Vec<&'a str>,
 }
 
 fn write_folder(tmp: &Path, command: &str, files: &[(&str, Vec<u8>)]) -> Result<()> {
@@ -207,7 +203,7 @@ fn write_folder(tmp: &Path, command: &str, files: &[(&str, Vec<u8>)]) -> Result<
         tool: "sifrc",
         version: env!("CARGO_PKG_VERSION"),
         command,
-        files: files.iter().map(|(name, bytes)| ManifestFile { name, bytes: bytes.len() }).collect(),
+        files: files.iter().map(|(name, _)| *name).collect(),
     };
     let manifest = json_bytes(&manifest)?;
     for (name, bytes) in files.iter().map(|(n, b)| (*n, b)).chain([(MANIFEST, &manifest)]) {
