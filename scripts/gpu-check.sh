@@ -53,9 +53,9 @@ run() {
         SIFRC_REQUIRE_GPU=1 .device/gpu-tests --nocapture
         # 2,000 tables x 103 splits x 900 s = 1.9e8 isec (206,000 jobs, one part);
         # 8,000 tables: 7.4e8 isec, more than one part, so parts overlap.
-        .device/sifrc bench --tables 2000 --runs 5 --out "$out"
-        .device/sifrc bench --tables 8000 --runs 3 --out "$out"
-        .device/sifrc bench --backend gpu --runs 5 --out "$out"
+        .device/sifrc bench --tables 2000 --runs 5 --out "$out/bench-2000"
+        .device/sifrc bench --tables 8000 --runs 3 --out "$out/bench-8000"
+        .device/sifrc bench --backend gpu --runs 5 --out "$out/bench-gpu"
     } 2>&1 | grep -Ev '^\s*$' | tee "$out/gpu-check.log"
 }
 

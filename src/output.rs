@@ -179,6 +179,17 @@ impl Output {
         Ok(())
     }
 
+    /// Fail now, not after the work, if a one-file output's place is taken by a folder.
+    pub fn check_file(&self) -> Result<()> {
+        if self.path.is_dir() {
+            return Err(Error::Usage(format!(
+                "--out {}: is a folder; give a file name",
+                self.path.display()
+            )));
+        }
+        Ok(())
+    }
+
     /// The output as one file, renamed into place.
     pub fn commit_file(self, bytes: &[u8]) -> Result<()> {
         write_atomic(&self.path, bytes)?;

@@ -55,10 +55,12 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
         let state = parse_state(state)?;
         builder.check_flows(state.1)?;
         let out = a.common.output("results/explain.csv")?;
+        out.check_file()?;
         a.common.afford(&builder.cost(1, 1), "rulebase --explain", "--reps")?;
         return explain(&builder, state, out, a.common.open_backend()?.as_ref());
     }
     let out = a.common.output("results/rulebase.csv")?;
+    out.check_file()?;
     a.common.afford(&builder.cost(a.chunk, STATES), "rulebase", "--reps or --chunk")?;
     let backend = a.common.open_backend()?;
     let backend = backend.as_ref();

@@ -296,6 +296,7 @@ A = [
     ("1.000e300", "sweep --demand-scale 1e300"),
     ("an empty setting", "sweep --faults none;drop=0.1;"),
     ("--reps must be at least 1", "rulebase --reps 0"),
+    ("is a folder; give a file name", "rulebase --out ."),
     ("would need about", "rulebase --reps 1000000000000"),
     ("--chunk must be within", "rulebase --chunk 0"),
     ("--chunk must be within", "rulebase --resume --chunk 18446744073709551615"),
