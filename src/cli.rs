@@ -8,6 +8,7 @@ use crate::compare::{self, CompareArgs};
 use crate::error::Result;
 use crate::rulebase::{self, RulebaseArgs};
 use crate::simulate::{self, SimulateArgs};
+use crate::sumo::{self, ExportArgs};
 use crate::sweep::{self, SweepArgs};
 
 #[derive(Parser, Debug)]
@@ -36,6 +37,9 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Simulate one day under one fixed plan; print a per-period table and a day summary.
     Simulate(SimulateArgs),
+    /// Export one method's day as an Eclipse SUMO scenario (network, the very vehicles, the
+    /// signal plans) that SUMO runs as it is.
+    ExportSumo(ExportArgs),
     /// Measure plant throughput (isec/s) on decision-shaped batches; for a GPU, end to end
     /// (uploads and readbacks included), the kernel alone (data already on the device), and
     /// the CPU in the same run for the ratio.
@@ -53,6 +57,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Rulebase(a) => rulebase::run(&a),
         Command::Sweep(a) => sweep::run_command(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::ExportSumo(a) => sumo::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

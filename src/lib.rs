@@ -34,4 +34,5 @@ pub mod signal;
 pub mod simulate;
 pub mod stats;
 pub mod streams;
+pub mod sumo;
 pub mod sweep;

@@ -26,7 +26,7 @@ const LAYERS: &[&[&str]] = &[
     &["day"],
     &["report"],
     // Commands, each owning its options and its output.
-    &["rulebase", "compare", "sweep", "simulate", "bench"],
+    &["rulebase", "compare", "sweep", "simulate", "bench", "sumo"],
     &["cli"],
 ];
 
