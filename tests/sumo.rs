@@ -47,6 +47,9 @@ fn an_exported_day_runs_in_sumo_and_every_vehicle_arrives() {
         assert!(vehicles > 500, "{vehicles} vehicles");
         assert_eq!(trips.matches("<tripinfo id=").count(), vehicles, "{method}: every vehicle arrives");
         // The signal really holds vehicles back: some lose time.
-        assert!(trips.split("waitingTime=\"").skip(1).any(|w| !w.starts_with("0.00\"")), "{method}: nobody waited");
+        assert!(
+            trips.split("waitingTime=\"").skip(1).any(|w| !w.starts_with("0.00\"")),
+            "{method}: nobody waited"
+        );
     }
 }
