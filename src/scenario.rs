@@ -368,6 +368,17 @@ impl Scenario {
             && self.feasible_greens(plan.cycle).contains(&plan.green_a)
     }
 
+    /// `--plan`: `fixed` (the equal split) or a phase-A green in whole seconds.
+    pub fn parse_plan(&self, plan: &str) -> Result<SignalPlan> {
+        if plan == "fixed" {
+            return Ok(self.balanced_plan());
+        }
+        let green: u32 = plan.parse().map_err(|_| {
+            Error::Usage(format!("--plan: '{plan}' is neither `fixed` nor a whole number of seconds"))
+        })?;
+        self.check_green(green)
+    }
+
     /// Checks a user-given phase-A green against the feasible range.
     pub fn check_green(&self, green_a: u32) -> Result<SignalPlan> {
         let range = self.feasible_greens(self.cycle);

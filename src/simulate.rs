@@ -4,12 +4,10 @@ use crate::arrivals::generate_day;
 use crate::common::CommonArgs;
 use crate::controllers::Controller;
 use crate::day::{run_day, Day};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::layout::APPROACHES;
 use crate::output::json_bytes;
 use crate::report::{self, approach_queue};
-use crate::scenario::Scenario;
-use crate::signal::SignalPlan;
 
 #[derive(clap::Args, Debug)]
 #[command(mut_arg("out", |a| a.help("Folder for periods.csv and summary.json [default: results/simulate]")))]
@@ -21,19 +19,9 @@ pub struct SimulateArgs {
     pub plan: String,
 }
 
-fn parse_plan(scn: &Scenario, plan: &str) -> Result<SignalPlan> {
-    if plan == "fixed" {
-        return Ok(scn.balanced_plan());
-    }
-    let green: u32 = plan.parse().map_err(|_| {
-        Error::Usage(format!("--plan: '{plan}' is neither `fixed` nor a whole number of seconds"))
-    })?;
-    scn.check_green(green)
-}
-
 pub fn run(a: &SimulateArgs) -> Result<()> {
     let scn = a.common.scenario()?;
-    let plan = parse_plan(&scn, &a.plan)?;
+    let plan = scn.parse_plan(&a.plan)?;
     let out = a.common.output("results/simulate")?;
     out.check_folder()?;
     let seed = a.common.seed;

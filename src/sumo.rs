@@ -28,6 +28,10 @@ pub struct ExportArgs {
     /// The method whose day (signal plans) is exported
     #[arg(long, value_enum, default_value_t = Method::FuzzyReal)]
     pub method: Method,
+    /// Instead of a method's plans, one plan all day: `fixed` (equal greens) or the green of
+    /// phase A in seconds (as `sifrc simulate --plan`)
+    #[arg(long, value_name = "fixed|SECONDS", conflicts_with = "method")]
+    pub plan: Option<String>,
     /// Rule base of `fuzzy` and `fuzzy-real` [default: the shipped one, for the built-in scenario]
     #[arg(long, value_name = "FILE")]
     pub rules: Option<std::path::PathBuf>,
@@ -112,11 +116,16 @@ pub fn run(a: &ExportArgs) -> Result<()> {
             "--approach-m must be within 10..=10000 m and --tail-s at most 86400 s".into(),
         ));
     }
-    let rules = match a.method.needs_rules() {
-        true => Some(std::sync::Arc::new(RuleBase::for_scenario(&scn, a.rules.as_deref())?)),
-        false => None,
+    let controller = match &a.plan {
+        Some(plan) => Controller::constant(scn.parse_plan(plan)?, scn.periods),
+        None => {
+            let rules = match a.method.needs_rules() {
+                true => Some(std::sync::Arc::new(RuleBase::for_scenario(&scn, a.rules.as_deref())?)),
+                false => None,
+            };
+            Controller::new(a.method, &scn, &a.settings, rules)?
+        }
     };
-    let controller = Controller::new(a.method, &scn, &a.settings, rules)?;
     let out = a.common.output("results/sumo")?;
     out.check_folder()?;
     let seed = a.common.seed;
@@ -130,7 +139,8 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     files.push(("sifrc.tll.xml", program(&scn, &run, travel_s, end).into_bytes()));
     files.push(("sifrc.rou.xml", vehicles.0.into_bytes()));
     files.push(("sifrc.sumocfg", config(end + travel_s as u64).into_bytes()));
-    files.push(("README.md", readme(&scn, a, travel_s, vehicles.1).into_bytes()));
+    let label = a.plan.as_ref().map_or(a.method.name().to_string(), |p| format!("plan {p}"));
+    files.push(("README.md", readme(&scn, a, &label, travel_s, vehicles.1).into_bytes()));
     if let Some(net) = netconvert(&files)? {
         files.push(("sifrc.net.xml", net));
     }
@@ -257,9 +267,9 @@ fn config(end: u64) -> String {
 const NETCONVERT: &str = "netconvert --node-files sifrc.nod.xml --edge-files sifrc.edg.xml \
 --connection-files sifrc.con.xml --tllogic-files sifrc.tll.xml --output-file sifrc.net.xml";
 
-fn readme(scn: &Scenario, a: &ExportArgs, travel_s: u32, vehicles: usize) -> String {
+fn readme(scn: &Scenario, a: &ExportArgs, label: &str, travel_s: u32, vehicles: usize) -> String {
     format!(
-        "# SUMO export of sifrc\n\nScenario '{}' ({}), seed {}, method {}, {} periods of {} s, {vehicles} vehicles.\n\n\
+        "# SUMO export of sifrc\n\nScenario '{}' ({}), seed {}, {label}, {} periods of {} s, {vehicles} vehicles.\n\n\
          Build the network (if sifrc.net.xml is not here) and run:\n\n    {NETCONVERT}\n    sumo -c sifrc.sumocfg\n\n\
          Each approach is {} m long, {travel_s} s at free flow; a vehicle departs its upstream end when sifrc has it join \
          the stop-line queue, and the signal program starts after {travel_s} s of all red, so SUMO time = sifrc time + {travel_s} s \
@@ -270,7 +280,6 @@ fn readme(scn: &Scenario, a: &ExportArgs, travel_s: u32, vehicles: usize) -> Str
         scn.name,
         scn.origin,
         a.common.seed,
-        a.method.name(),
         scn.periods,
         scn.period_s,
         a.approach_m,
