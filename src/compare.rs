@@ -7,7 +7,7 @@ use crate::arrivals::generate_day;
 use crate::common::CommonArgs;
 use crate::controllers::{Lineup, Method};
 use crate::day::{lockstep_cost, run_lockstep, trace_start, Day, MethodRun};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::faults::Faults;
 use crate::layout::JobResult;
 use crate::output::{csv_error, finish_csv, json_bytes, progress};
@@ -31,7 +31,7 @@ pub struct CompareArgs {
 pub fn run(a: &CompareArgs) -> Result<()> {
     let mut scn = a.common.scenario()?;
     if let Some(spec) = &a.faults {
-        scn.faults = Faults::parse(spec).map_err(|e| Error::Usage(format!("--faults {e}")))?;
+        scn.faults = Faults::parse(spec)?;
     }
     let controllers = a.lineup.controllers(&scn)?;
     let out = a.common.output("results/compare")?;

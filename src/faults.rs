@@ -7,6 +7,7 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
 use crate::layout::APPROACHES;
 use crate::streams;
 
@@ -71,18 +72,18 @@ impl Faults {
 
     /// `--faults`: `none`, or `key=value` pairs of the `[faults]` table, comma-separated
     /// (e.g. `drop=0.05` or `over=0.2,over_factor=2`).
-    pub fn parse(text: &str) -> std::result::Result<Faults, String> {
+    pub fn parse(text: &str) -> Result<Faults> {
         let text = text.trim();
+        let bad = |msg: &str| Error::Usage(format!("--faults '{text}': {msg}"));
         if text == "none" {
             return Ok(Faults::NONE);
         }
         if text.is_empty() {
-            return Err("'': an empty setting (write `none` for honest detectors)".into());
+            return Err(bad("an empty setting (write `none` for honest detectors)"));
         }
         let table: String = text.split(',').map(|kv| format!("{}\n", kv.trim())).collect();
-        let faults: Faults =
-            toml::from_str(&table).map_err(|e| format!("'{text}': {}", e.message().trim()))?;
-        faults.check().map_err(|e| format!("'{text}': {e}"))?;
+        let faults: Faults = toml::from_str(&table).map_err(|e| bad(e.message().trim()))?;
+        faults.check().map_err(|e| bad(&e))?;
         Ok(faults)
     }
 

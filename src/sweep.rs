@@ -53,10 +53,7 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     let controllers = a.lineup.controllers(&scn)?;
     let methods: Vec<Option<Method>> = controllers.iter().map(|c| c.method).collect();
     let faults = match &a.faults {
-        Some(list) => list
-            .split(';')
-            .map(|f| Faults::parse(f).map_err(|e| Error::Usage(format!("--faults {e}"))))
-            .collect::<Result<_>>()?,
+        Some(list) => list.split(';').map(Faults::parse).collect::<Result<_>>()?,
         None => vec![scn.faults],
     };
     let spec = SweepSpec {

@@ -77,32 +77,28 @@ fn finish(kind: &str, cases: usize, failures: Vec<String>, at_least: usize) {
     );
 }
 
-#[test]
-fn bad_scenarios() {
-    let cases = expectations("config");
+/// Every file of `sub`, copied into a fresh folder as `copy_as` and given to `args`.
+fn file_cases(sub: &str, copy_as: &str, args: &[&str], kind: &str, at_least: usize) {
+    let cases = expectations(sub);
     let mut failures = Vec::new();
     for (path, expect) in &cases {
         let dir = tempfile::tempdir().unwrap();
-        std::fs::copy(path, dir.path().join("bad.toml")).unwrap();
+        std::fs::copy(path, dir.path().join(copy_as)).unwrap();
         let name = path.file_name().unwrap().to_string_lossy();
-        let args = ["simulate", "--config", "bad.toml", "--out", "res"];
-        rejected(&name, &args, dir.path(), &["bad.toml", expect], &mut failures);
+        rejected(&name, args, dir.path(), &[copy_as, expect], &mut failures);
     }
-    finish("scenario", cases.len(), failures, 90);
+    finish(kind, cases.len(), failures, at_least);
+}
+
+#[test]
+fn bad_scenarios() {
+    file_cases("config", "bad.toml", &["simulate", "--config", "bad.toml", "--out", "res"], "scenario", 90);
 }
 
 #[test]
 fn bad_rule_bases() {
-    let cases = expectations("rules");
-    let mut failures = Vec::new();
-    for (path, expect) in &cases {
-        let dir = tempfile::tempdir().unwrap();
-        std::fs::copy(path, dir.path().join("rules.csv")).unwrap();
-        let name = path.file_name().unwrap().to_string_lossy();
-        let args = ["compare", "--methods", "fuzzy", "--rules", "rules.csv", "--out", "res"];
-        rejected(&name, &args, dir.path(), &["rules.csv", expect], &mut failures);
-    }
-    finish("rule-base", cases.len(), failures, 20);
+    let args = ["compare", "--methods", "fuzzy", "--rules", "rules.csv", "--out", "res"];
+    file_cases("rules", "rules.csv", &args, "rule-base", 20);
 }
 
 /// `name<TAB>expect` lines of a .tsv file.
