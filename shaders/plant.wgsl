@@ -10,7 +10,7 @@
 //   the plant never relies on wrapping except in the delay sum above, and ages are capped;
 // - division by zero yields the dividend instead of panicking: the divisions are by
 //   LANES_PER_APPROACH and by vehicle_spacing, which scenario validation keeps >= 1;
-// - shifts take the shift count modulo 32; ours are MOVEMENT_BITS and LANE_BITS (2 and 4);
+// - shifts take the shift count modulo 32; ours are at most TIME_SHIFT (6);
 // - there is no saturating_sub: select() spells it out.
 //
 // Candidates of one decision share one arrival table. A workgroup takes jobs of one table
@@ -25,8 +25,12 @@ const LANE_L: u32 = 0u;
 const LANE_M: u32 = 1u;
 const LANE_R: u32 = 2u;
 const LEFT: u32 = 1u;
+const RIGHT: u32 = 2u;
 const MOVEMENT_BITS: u32 = 2u;
-const LANE_BITS: u32 = 4u;
+const LANE_SHIFT: u32 = 2u;
+const APPROACH_SHIFT: u32 = 4u;
+const TIME_SHIFT: u32 = 6u;
+const LANE_CHOICE_FIXED: u32 = 0u;
 const AGE_CAP: u32 = 1048576u; // 1 << 20
 const NEVER: u32 = 0xffffffffu;
 const MIXED: u32 = 0xffffffffu;
@@ -43,13 +47,17 @@ struct PlantParams {
     sneakers: u32,
     vehicle_spacing: u32,
     detector_distance: u32,
+    lane_choice: u32,
+    critical_gap: u32,
+    follow_up: u32,
     _pad0: u32,
     _pad1: u32,
+    _pad2: u32,
 }
 
 struct ArrivalTable {
-    offset: array<u32, LANES>,
-    len: array<u32, LANES>,
+    conflicts: array<u32, APPROACHES>,
+    lane_l: array<u32, APPROACHES>,
     events: u32,
     events_len: u32,
     _pad0: u32,
@@ -62,6 +70,7 @@ struct PlantState {
     green_a: u32,
     _pad: u32,
     queue: array<u32, LANES>,
+    lefts: array<u32, APPROACHES>,
     wait: array<u32, LANES>,
     cross_age: array<u32, APPROACHES>,
     sneaked: array<u32, APPROACHES>,
@@ -116,6 +125,7 @@ var<private> s: PlantState;
 var<private> head: array<u32, LANES>;
 var<private> event: u32;
 var<private> next: u32;
+var<private> conflict: array<u32, APPROACHES>;
 var<private> free_at: array<u32, LANES>;
 var<private> crossed_at: array<u32, APPROACHES>;
 var<private> sqs: u32;
@@ -129,20 +139,20 @@ fn lane_index(approach: u32, lane: u32) -> u32 {
     return approach * LANES_PER_APPROACH + lane;
 }
 
-fn arrival_time(entry: u32) -> u32 {
-    return entry >> MOVEMENT_BITS;
+fn vehicle_time(v: u32) -> u32 {
+    return v >> TIME_SHIFT;
 }
 
-fn arrival_movement(entry: u32) -> u32 {
-    return entry & ((1u << MOVEMENT_BITS) - 1u);
+fn vehicle_approach(v: u32) -> u32 {
+    return (v >> APPROACH_SHIFT) & 3u;
 }
 
-fn event_time(e: u32) -> u32 {
-    return e >> LANE_BITS;
+fn vehicle_lane(v: u32) -> u32 {
+    return (v >> LANE_SHIFT) & 3u;
 }
 
-fn event_lane(e: u32) -> u32 {
-    return e & ((1u << LANE_BITS) - 1u);
+fn vehicle_movement(v: u32) -> u32 {
+    return v & ((1u << MOVEMENT_BITS) - 1u);
 }
 
 struct Stage {
@@ -162,12 +172,12 @@ fn signal_stage(yellow: u32) -> Stage {
     return Stage(1u, false);
 }
 
-fn entry(lane: u32, index: u32) -> u32 {
-    return entries[table.offset[lane] + index];
-}
-
-fn head_movement(lane: u32) -> u32 {
-    return arrival_movement(entry(lane, head[lane]));
+fn head_is_left(i: u32) -> bool {
+    if params.lane_choice == LANE_CHOICE_FIXED {
+        let l = lane_index(i, LANE_L);
+        return entries[table.lane_l[i] + head[l]] == LEFT;
+    }
+    return s.queue[lane_index(i, LANE_L)] == s.lefts[i];
 }
 
 // Event `index` of the table, from the workgroup cache when it holds it.
@@ -181,7 +191,7 @@ fn event_entry(index: u32) -> u32 {
 
 fn event_at(index: u32) -> u32 {
     if index < table.events_len {
-        return event_time(event_entry(index));
+        return vehicle_time(event_entry(index));
     }
     return NEVER;
 }
@@ -196,11 +206,39 @@ fn queue_changed(l: u32, grew: bool) {
     }
 }
 
+fn join_lane(v: u32) -> u32 {
+    let i = vehicle_approach(v);
+    let movement = vehicle_movement(v);
+    if params.lane_choice == LANE_CHOICE_FIXED {
+        return vehicle_lane(v);
+    }
+    if movement == LEFT {
+        return LANE_L;
+    }
+    if movement == RIGHT {
+        return LANE_R;
+    }
+    let b = lane_index(i, 0u);
+    var lane = LANE_M;
+    if s.queue[b + LANE_R] < s.queue[b + LANE_M] {
+        lane = LANE_R;
+    }
+    if s.lefts[i] == 0u && s.queue[b + LANE_L] < s.queue[b + lane] {
+        lane = LANE_L;
+    }
+    return lane;
+}
+
 fn admit_arrivals(t: u32, horizon: u32) {
     while next <= t {
-        let l = event_lane(event_entry(event));
+        let v = event_entry(event);
+        let i = vehicle_approach(v);
+        let l = lane_index(i, join_lane(v));
         r.delay[l] = r.delay[l] + (horizon - t); // wraps like Rust's wrapping_add
         s.queue[l] += 1u;
+        if vehicle_movement(v) == LEFT {
+            s.lefts[i] += 1u;
+        }
         sqs += 1u;
         queue_changed(l, true);
         event += 1u;
@@ -208,31 +246,44 @@ fn admit_arrivals(t: u32, horizon: u32) {
     }
 }
 
-fn left_clear(i: u32, t: u32) -> bool {
-    let o = i ^ 2u;
-    let opp_l = lane_index(o, LANE_L);
-    let waiting = s.queue[lane_index(o, LANE_M)] > 0u
-        || s.queue[lane_index(o, LANE_R)] > 0u
-        || (s.queue[opp_l] > 0u && head_movement(opp_l) != LEFT);
-    return !waiting && t + AGE_CAP - crossed_at[o] > params.left_gap;
+fn next_conflict(o: u32, t: u32) -> u32 {
+    let list = table.conflicts[o];
+    while entries[list + conflict[o]] <= t {
+        conflict[o] += 1u;
+    }
+    return entries[list + conflict[o]];
 }
 
-fn depart(i: u32, l: u32, t: u32, horizon: u32) {
-    let movement = head_movement(l);
+fn left_clear(i: u32, t: u32) -> bool {
+    let o = i ^ 2u;
+    let waiting = s.queue[lane_index(o, LANE_M)] > 0u
+        || s.queue[lane_index(o, LANE_R)] > 0u
+        || (s.queue[lane_index(o, LANE_L)] > 0u && !head_is_left(o));
+    return !waiting
+        && t + AGE_CAP - crossed_at[o] > params.left_gap
+        && next_conflict(o, t) >= t + params.critical_gap;
+}
+
+fn depart(i: u32, lane: u32, t: u32, horizon: u32) {
+    let l = lane_index(i, lane);
+    let left = lane == LANE_L && head_is_left(i);
     r.delay[l] = r.delay[l] - (horizon - t); // wraps like Rust's wrapping_sub
     head[l] += 1u;
     s.queue[l] -= 1u;
     sqs -= 1u;
     queue_changed(l, false);
-    free_at[l] = t + params.saturation_headway;
-    if movement != LEFT {
+    if left {
+        s.lefts[i] -= 1u;
+        free_at[l] = t + params.follow_up;
+    } else {
+        free_at[l] = t + params.saturation_headway;
         crossed_at[i] = t + AGE_CAP;
     }
 }
 
 fn left_blocked(i: u32, t: u32) -> bool {
     let l = lane_index(i, LANE_L);
-    return s.queue[l] > 0u && t >= free_at[l] && head_movement(l) == LEFT && !left_clear(i, t);
+    return s.queue[l] > 0u && t >= free_at[l] && head_is_left(i) && !left_clear(i, t);
 }
 
 fn discharge(stage: Stage, t: u32, horizon: u32) {
@@ -246,7 +297,7 @@ fn discharge(stage: Stage, t: u32, horizon: u32) {
             for (var lane = 0u; lane < LANES_PER_APPROACH; lane++) {
                 let l = lane_index(i, lane);
                 if s.queue[l] > 0u && t >= free_at[l] && !(lane == LANE_L && blocked[k]) {
-                    depart(i, l, t, horizon);
+                    depart(i, lane, t, horizon);
                 }
             }
         }
@@ -254,9 +305,9 @@ fn discharge(stage: Stage, t: u32, horizon: u32) {
         for (var k = 0u; k < 2u; k++) {
             let i = served[k];
             let l = lane_index(i, LANE_L);
-            if s.queue[l] > 0u && head_movement(l) == LEFT && s.sneaked[i] < params.sneakers {
+            if s.queue[l] > 0u && head_is_left(i) && s.sneaked[i] < params.sneakers {
                 s.sneaked[i] += 1u;
-                depart(i, l, t, horizon);
+                depart(i, LANE_L, t, horizon);
             }
         }
     }
@@ -281,11 +332,14 @@ fn advance_signal(job: Job) {
     }
 }
 
-fn begin() {
+fn begin(horizon: u32) {
     next = event_at(0u);
     for (var l = 0u; l < LANES; l++) {
         free_at[l] = s.wait[l];
-        s.queue[l] = 0u;
+        let q = s.queue[l];
+        r.delay[l] = q * horizon; // wraps like Rust's wrapping_mul
+        sqs += q;
+        critical_lanes[l / LANES_PER_APPROACH] += select(0u, 1u, q > critical_queue);
     }
     for (var i = 0u; i < APPROACHES; i++) {
         crossed_at[i] = AGE_CAP - min(s.cross_age[i], AGE_CAP);
@@ -346,7 +400,7 @@ fn run_jobs(
     }
     cache_base = base;
     workgroupBarrier();
-    begin();
+    begin(job.horizon);
     for (var t = 0u; t < g.horizon; t++) {
         // The first invocation has the longest horizon; its event cursor is everybody's.
         if !mixed {

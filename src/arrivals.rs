@@ -11,13 +11,16 @@ use crate::scenario::{Approach, Headways, Scenario};
 use crate::signal::through_lane_shares;
 use crate::streams;
 
-/// A day's arrivals per lane, as packed entries with times in seconds from the day's start.
+/// A day's vehicles per approach in arrival order, packed (`layout::pack_vehicle`) with
+/// times in seconds from the day's start.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DayArrivals {
-    pub lanes: Vec<Vec<u32>>,
+    pub approaches: Vec<Vec<u32>>,
 }
 
-/// Which lane a vehicle of `movement` takes; `u` is uniform in [0, 1).
+/// Which lane a vehicle of `movement` takes under the fixed assignment; `u` is uniform in
+/// [0, 1). (It is drawn under the shortest-queue choice too, so that both see the same
+/// vehicles.)
 pub fn choose_lane(movement: u32, through_shares: &[f64; 3], u: f64) -> usize {
     match movement {
         LEFT => LANE_L,
@@ -58,14 +61,17 @@ fn draw_headway(kind: Headways, mean: f64, cv: f64, rng: &mut ChaCha8Rng) -> f64
 
 /// Generate a whole day of arrivals.
 pub fn generate_day(scn: &Scenario, seed: u64) -> DayArrivals {
-    let mut lanes = vec![Vec::new(); LANES];
-    for (i, a) in scn.approaches.iter().enumerate() {
-        generate_approach(scn, a, i, &mut streams::approach(seed, i), &mut lanes);
-    }
-    DayArrivals { lanes }
+    let approaches = (scn.approaches.iter().enumerate())
+        .map(|(i, a)| {
+            let mut vehicles = Vec::new();
+            generate_approach(scn, a, i, &mut streams::approach(seed, i), &mut vehicles);
+            vehicles
+        })
+        .collect();
+    DayArrivals { approaches }
 }
 
-/// Append approach `i`'s vehicles over all of `a`'s periods to `lanes` (times in seconds from
+/// Append approach `i`'s vehicles over all of `a`'s periods to `vehicles` (times in seconds from
 /// the first period's start). The headway in force is the one of the period the previous
 /// vehicle arrived in; a period with no expected arrivals is skipped. Headway kind, CV and
 /// period length come from `scn`.
@@ -74,7 +80,7 @@ pub fn generate_approach(
     a: &Approach,
     i: usize,
     rng: &mut ChaCha8Rng,
-    lanes: &mut [Vec<u32>],
+    vehicles: &mut Vec<u32>,
 ) {
     let period = scn.period_s as f64;
     let end = a.arrivals.len() as f64 * period;
@@ -105,37 +111,44 @@ pub fn generate_approach(
         let movement = choose_movement(a.left[k], a.right[k], rng.random());
         let shares = through_lane_shares(a.left[k], a.through[k], a.right[k]);
         let lane = choose_lane(movement, &shares, rng.random());
-        lanes[lane_index(i, lane)].push(pack_arrival(t as u32, movement));
+        vehicles.push(pack_vehicle(t as u32, i, lane, movement));
         t += h;
     }
 }
 
 impl DayArrivals {
-    /// Index of the first entry of each lane at or after second `t`.
-    pub fn first_at_or_after(&self, lane: usize, t: u32) -> usize {
-        self.lanes[lane].partition_point(|&e| arrival_time(e) < t)
+    /// Index of approach `i`'s first vehicle at or after second `t`.
+    pub fn first_at_or_after(&self, i: usize, t: u32) -> usize {
+        self.approaches[i].partition_point(|&v| vehicle_time(v) < t)
     }
 
-    /// Lane `l`'s entries for a window of `len` seconds from `t0`, preceded by the `queued`
-    /// vehicles that arrived before it and still wait (their times clamp to 0), with times made
-    /// relative to `t0`: the lane of an arrival table for a job that starts at `t0`.
-    pub fn window(&self, l: usize, t0: u32, len: u32, queued: u32) -> Vec<u32> {
-        let from = self.first_at_or_after(l, t0) - queued as usize;
-        let to = self.first_at_or_after(l, t0 + len);
-        self.lanes[l][from..to]
-            .iter()
-            .map(|&e| pack_arrival(arrival_time(e).saturating_sub(t0), arrival_movement(e)))
-            .collect()
+    /// Approach `i`'s vehicles in the `len` seconds from `t0`, times made relative to `t0`.
+    pub fn window(&self, i: usize, t0: u32, len: u32) -> Vec<u32> {
+        let vehicles = &self.approaches[i][self.first_at_or_after(i, t0)..self.first_at_or_after(i, t0 + len)];
+        vehicles.iter().map(|&v| retimed(v, vehicle_time(v) - t0)).collect()
+    }
+
+    /// Every approach's `window`: the vehicles of an arrival table for a job from `t0`.
+    pub fn windows(&self, t0: u32, len: u32) -> Vec<Vec<u32>> {
+        (0..self.approaches.len()).map(|i| self.window(i, t0, len)).collect()
+    }
+
+    /// Under the fixed lane assignment: the movements of the `queued` vehicles still waiting in
+    /// approach `i`'s lane L at second `t0` (the last ones to join it before `t0`), in order.
+    pub fn lane_l_queue(&self, i: usize, t0: u32, queued: u32) -> Vec<u32> {
+        let before = &self.approaches[i][..self.first_at_or_after(i, t0)];
+        let mut queue: Vec<u32> = (before.iter().rev())
+            .filter(|&&v| vehicle_lane(v) == LANE_L)
+            .take(queued as usize)
+            .map(|&v| vehicle_movement(v))
+            .collect();
+        queue.reverse();
+        queue
     }
 
     /// Vehicles that arrive on approach `i` in seconds [from, to).
     pub fn count(&self, i: usize, from: u32, to: u32) -> usize {
-        (0..LANES_PER_APPROACH)
-            .map(|l| {
-                let lane = lane_index(i, l);
-                self.first_at_or_after(lane, to) - self.first_at_or_after(lane, from)
-            })
-            .sum()
+        self.first_at_or_after(i, to) - self.first_at_or_after(i, from)
     }
 }
 

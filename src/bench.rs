@@ -110,8 +110,7 @@ pub fn decision_batch(scn: &Scenario, tables: usize, horizon: u32, seed: u64) ->
     window.periods = periods;
     let days: Vec<_> = (0..tables as u64).into_par_iter().map(|n| generate_day(&window, seed + n)).collect();
     for day in &days {
-        let lanes: Vec<Vec<u32>> = (0..LANES).map(|l| day.window(l, 0, horizon, 0)).collect();
-        let table = batch.add_table(|l| &lanes[l]);
+        let table = batch.add_table(&day.windows(0, horizon));
         for green_a in scn.feasible_greens(scn.cycle) {
             let mut state = initial_state(scn.cycle);
             state.green_a = green_a;

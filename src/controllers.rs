@@ -499,9 +499,10 @@ fn segment_plans(scn: &Scenario, use_c0: bool) -> Vec<SignalPlan> {
         .collect()
 }
 
-/// One replication of the internal model: per lane, the estimated queue (time-0 vehicles,
-/// spread over the lanes by the expected lane shares) followed by one period of arrivals at
-/// the predicted rate, with the scenario's turning shares and headway model.
+/// One replication of the internal model: per approach, the estimated queue (time-0 vehicles,
+/// given lanes by the expected lane shares, which the shortest-queue choice revises) followed
+/// by one period of arrivals at the predicted rate, with the scenario's turning shares and
+/// headway model.
 pub fn model_table(
     scn: &Scenario,
     period: usize,
@@ -509,19 +510,17 @@ pub fn model_table(
     predicted: &[f64; APPROACHES],
     seed: u64,
     rep: usize,
-) -> ModelRep {
-    let mut lanes = vec![Vec::new(); LANES];
-    let mut queued = [0; LANES];
+) -> Vec<Vec<u32>> {
     let mut queue_rng = streams::internal_model(seed, period, rep, APPROACHES);
+    let mut model = Vec::with_capacity(APPROACHES);
     for (i, a) in scn.approaches.iter().enumerate() {
         let (l, t, r) = (a.left[period], a.through[period], a.right[period]);
         let share = lane_shares(l, t, r);
         let q = queues[i];
         let n_l = ((q as f64 * share[0]).round() as u32).min(q);
         let n_r = ((q as f64 * share[2]).round() as u32).min(q - n_l);
-        let counts = [n_l, q - n_l - n_r, n_r];
-        for (lane, &n) in counts.iter().enumerate() {
-            queued[lane_index(i, lane)] = n;
+        let mut vehicles = Vec::new();
+        for (lane, n) in [n_l, q - n_l - n_r, n_r].into_iter().enumerate() {
             // The turning vehicles' share of this lane's traffic.
             let turning = match lane {
                 LANE_L if share[0] > 0.0 => l / share[0],
@@ -529,8 +528,9 @@ pub fn model_table(
                 _ => 0.0,
             };
             let movement = if lane == LANE_L { LEFT } else { RIGHT };
-            lanes[lane_index(i, lane)].extend((0..n).map(|_| {
-                pack_arrival(0, if queue_rng.random::<f64>() < turning { movement } else { THROUGH })
+            vehicles.extend((0..n).map(|_| {
+                let m = if queue_rng.random::<f64>() < turning { movement } else { THROUGH };
+                pack_vehicle(0, i, lane, m)
             }));
         }
         let one_period = Approach::one_period(predicted[i].max(0.0), l, t, r);
@@ -539,10 +539,11 @@ pub fn model_table(
             &one_period,
             i,
             &mut streams::internal_model(seed, period, rep, i),
-            &mut lanes,
+            &mut vehicles,
         );
+        model.push(vehicles);
     }
-    ModelRep { lanes, queued }
+    model
 }
 
 /// Candidate splits, each simulated over every replication of the internal model.
@@ -551,16 +552,9 @@ pub struct Search {
     cycle: u32,
     balanced: u32,
     start: PlantState,
-    reps: Vec<ModelRep>,
+    /// Per replication of the internal model, its vehicles per approach (`model_table`).
+    reps: Vec<Vec<Vec<u32>>>,
     horizon: u32,
-}
-
-/// One replication of the internal model.
-pub struct ModelRep {
-    /// Per lane: the queued vehicles (time 0), then the period's arrivals.
-    pub lanes: Vec<Vec<u32>>,
-    /// How many of each lane's first entries are the queue.
-    pub queued: [u32; LANES],
 }
 
 /// The outcome of a search: the chosen plan and each candidate's total delay over the reps.
@@ -580,11 +574,10 @@ impl Search {
     /// next ...): the order the GPU walks them in, so the batch goes up as it is.
     pub fn push_jobs(&self, batch: &mut Batch) {
         for rep in &self.reps {
-            let table = batch.add_table(|l| &rep.lanes[l]);
-            let start = PlantState { queue: rep.queued, ..self.start };
+            let table = batch.add_table(rep);
             for &green_a in &self.greens {
                 let plan = SignalPlan { cycle: self.cycle, green_a };
-                batch.jobs.push(period_job(start, plan, table, self.horizon));
+                batch.jobs.push(period_job(self.start, plan, table, self.horizon));
             }
         }
     }

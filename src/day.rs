@@ -42,13 +42,19 @@ impl<'a> DayPlant<'a> {
         DayPlant { scn, arrivals, state: initial_state(scn.cycle), period: 0 }
     }
 
-    /// Add the coming period's job under `plan` (and its table) to `batch`. Each lane holds
-    /// the vehicles still queued, then the period's arrivals.
+    /// Add the coming period's job under `plan` (and its table) to `batch`: the period's
+    /// arrivals, after the vehicles still queued (which the state carries), and those of the
+    /// next `critical_gap` seconds, which lefts near the end look ahead to (a job never admits
+    /// vehicles past its horizon).
     pub fn push_job(&self, batch: &mut Batch, plan: SignalPlan) {
         let t0 = self.period as u32 * self.scn.period_s;
-        let lanes: Vec<Vec<u32>> =
-            (0..LANES).map(|l| self.arrivals.window(l, t0, self.scn.period_s, self.state.queue[l])).collect();
-        let table = batch.add_table(|l| &lanes[l]);
+        let queued = |i: usize| self.state.queue[lane_index(i, LANE_L)];
+        let lane_l: Vec<Vec<u32>> = match batch.params.lane_choice {
+            LANE_CHOICE_FIXED => (0..APPROACHES).map(|i| self.arrivals.lane_l_queue(i, t0, queued(i))).collect(),
+            _ => Vec::new(),
+        };
+        let len = self.scn.period_s + batch.params.critical_gap;
+        let table = batch.add_queued_table(&lane_l, &self.arrivals.windows(t0, len));
         batch.jobs.push(period_job(self.state, plan, table, self.scn.period_s));
     }
 
@@ -326,9 +332,8 @@ pub fn trace_start(
     seconds: u32,
     backend: &dyn Backend,
 ) -> Result<Vec<JobResult>> {
-    let lanes: Vec<Vec<u32>> = (0..LANES).map(|l| arrivals.window(l, 0, seconds, 0)).collect();
     let mut batch = Batch::new(scn.plant_params());
-    let table = batch.add_table(|l| &lanes[l]);
+    let table = batch.add_table(&arrivals.windows(0, seconds + batch.params.critical_gap));
     let start = initial_state(plan.cycle);
     batch.jobs = (1..=seconds).map(|h| period_job(start, plan, table, h)).collect();
     backend.run(&batch)

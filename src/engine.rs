@@ -24,19 +24,36 @@ impl Batch {
         Batch { params, ..Batch::default() }
     }
 
-    /// Append a table whose lane `l` holds `lane(l)`; returns its index for `Job::table`.
-    pub fn add_table<'a>(&mut self, lane: impl Fn(usize) -> &'a [u32]) -> u32 {
+    /// Append a table of `vehicles` (per approach, in arrival order, times from the job
+    /// start); returns its index for `Job::table`.
+    pub fn add_table(&mut self, vehicles: &[Vec<u32>]) -> u32 {
+        self.add_queued_table(&[], vehicles)
+    }
+
+    /// As `add_table`, for a job that starts with vehicles queued: under the fixed lane
+    /// assignment lane L's list must begin with the movements of those queued in it,
+    /// `lane_l_queue[i]` for approach `i` (empty when nothing is queued).
+    pub fn add_queued_table(&mut self, lane_l_queue: &[Vec<u32>], vehicles: &[Vec<u32>]) -> u32 {
         let mut table = ArrivalTable::default();
-        let mut events = Vec::new();
-        for l in 0..LANES {
-            let entries = lane(l);
-            table.offset[l] = self.entries.len() as u32;
-            table.len[l] = entries.len() as u32;
-            self.entries.extend_from_slice(entries);
-            events.extend(entries.iter().map(|&e| pack_event(arrival_time(e), l as u32)));
+        for (i, approach) in vehicles.iter().enumerate() {
+            table.conflicts[i] = self.entries.len() as u32;
+            let conflicting = approach.iter().filter(|&&v| vehicle_movement(v) != LEFT);
+            self.entries.extend(conflicting.map(|&v| vehicle_time(v)));
+            self.entries.push(NEVER);
         }
-        // Stable: within a lane, events keep the lane's (FIFO) order.
-        events.sort_by_key(|&e| event_time(e));
+        let fixed = self.params.lane_choice == LANE_CHOICE_FIXED;
+        for (i, approach) in vehicles.iter().enumerate() {
+            // Under the shortest-queue choice the lists stay empty (the state knows lane L).
+            table.lane_l[i] = self.entries.len() as u32;
+            if fixed {
+                self.entries.extend(lane_l_queue.get(i).into_iter().flatten());
+                let lane_l = approach.iter().filter(|&&v| vehicle_lane(v) == LANE_L);
+                self.entries.extend(lane_l.map(|&v| vehicle_movement(v)));
+            }
+        }
+        let mut events: Vec<u32> = vehicles.iter().flatten().copied().collect();
+        // Stable: each approach's vehicles keep their arrival order.
+        events.sort_by_key(|&v| vehicle_time(v));
         table.events = self.entries.len() as u32;
         table.events_len = events.len() as u32;
         self.entries.extend_from_slice(&events);

@@ -19,13 +19,22 @@ pub const LANE_L: usize = 0;
 pub const LANE_M: usize = 1;
 pub const LANE_R: usize = 2;
 
-/// Movement codes stored in the low bits of an arrival entry.
+/// Movement codes stored in the low bits of a vehicle.
 pub const THROUGH: u32 = 0;
 pub const LEFT: u32 = 1;
 pub const RIGHT: u32 = 2;
+/// A vehicle packed into one u32: `time << TIME_SHIFT | approach << APPROACH_SHIFT |
+/// lane << LANE_SHIFT | movement`, two bits each (the lane is the one `lane_choice = "fixed"`
+/// assigns; the shortest-queue choice ignores it).
 pub const MOVEMENT_BITS: u32 = 2;
-/// Bits of an admission event that hold the lane (LANES <= 16).
-pub const LANE_BITS: u32 = 4;
+pub const LANE_SHIFT: u32 = 2;
+pub const APPROACH_SHIFT: u32 = 4;
+pub const TIME_SHIFT: u32 = 6;
+
+/// `PlantParams::lane_choice`: throughs keep the lane drawn with the arrival, or join the
+/// shortest permitted lane on arrival.
+pub const LANE_CHOICE_FIXED: u32 = 0;
+pub const LANE_CHOICE_SHORTEST: u32 = 1;
 
 /// Ages are capped so that a long-idle counter never wraps (WGSL u32 arithmetic wraps silently).
 pub const AGE_CAP: u32 = 1 << 20;
@@ -50,8 +59,12 @@ pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
     ("LANE_M", LANE_M as u32),
     ("LANE_R", LANE_R as u32),
     ("LEFT", LEFT),
+    ("RIGHT", RIGHT),
     ("MOVEMENT_BITS", MOVEMENT_BITS),
-    ("LANE_BITS", LANE_BITS),
+    ("LANE_SHIFT", LANE_SHIFT),
+    ("APPROACH_SHIFT", APPROACH_SHIFT),
+    ("TIME_SHIFT", TIME_SHIFT),
+    ("LANE_CHOICE_FIXED", LANE_CHOICE_FIXED),
     ("AGE_CAP", AGE_CAP),
     ("NEVER", NEVER),
     ("MIXED", MIXED),
@@ -107,28 +120,26 @@ pub const fn lane_index(approach: usize, lane: usize) -> usize {
     approach * LANES_PER_APPROACH + lane
 }
 
-/// One arrival: the second (relative to the job start) at which a vehicle joins the stop-line
-/// queue of its lane, and its movement. Packed into one u32: `time << 2 | movement`.
-pub const fn pack_arrival(time: u32, movement: u32) -> u32 {
-    (time << MOVEMENT_BITS) | movement
+/// One vehicle: the second (from the day's or the job's start) at which it joins the stop-line
+/// queue, its approach, the lane a fixed assignment gives it, and its movement.
+pub const fn pack_vehicle(time: u32, approach: usize, lane: usize, movement: u32) -> u32 {
+    (time << TIME_SHIFT) | ((approach as u32) << APPROACH_SHIFT) | ((lane as u32) << LANE_SHIFT) | movement
 }
-pub const fn arrival_time(entry: u32) -> u32 {
-    entry >> MOVEMENT_BITS
+pub const fn vehicle_time(v: u32) -> u32 {
+    v >> TIME_SHIFT
 }
-pub const fn arrival_movement(entry: u32) -> u32 {
-    entry & ((1 << MOVEMENT_BITS) - 1)
+pub const fn vehicle_approach(v: u32) -> usize {
+    ((v >> APPROACH_SHIFT) & 3) as usize
 }
-
-/// One admission event: at second `time`, lane `lane` gets its next vehicle. Packed into one
-/// u32: `time << 4 | lane`.
-pub const fn pack_event(time: u32, lane: u32) -> u32 {
-    (time << LANE_BITS) | lane
+pub const fn vehicle_lane(v: u32) -> usize {
+    ((v >> LANE_SHIFT) & 3) as usize
 }
-pub const fn event_time(event: u32) -> u32 {
-    event >> LANE_BITS
+pub const fn vehicle_movement(v: u32) -> u32 {
+    v & ((1 << MOVEMENT_BITS) - 1)
 }
-pub const fn event_lane(event: u32) -> u32 {
-    event & ((1 << LANE_BITS) - 1)
+/// The same vehicle at another time.
+pub const fn retimed(v: u32, time: u32) -> u32 {
+    (time << TIME_SHIFT) | (v & ((1 << TIME_SHIFT) - 1))
 }
 
 mirrored! {
@@ -140,19 +151,30 @@ mirrored! {
         pub sneakers: u32,
         pub vehicle_spacing: u32,
         pub detector_distance: u32,
+        /// LANE_CHOICE_FIXED or LANE_CHOICE_SHORTEST.
+        pub lane_choice: u32,
+        /// A permissive left goes only if no opposing through/right vehicle reaches the stop
+        /// line within this many seconds (0: no look ahead).
+        pub critical_gap: u32,
+        /// Headway after a left-turner leaves lane L (instead of the saturation headway).
+        pub follow_up: u32,
         pub _pad0: u32,
         pub _pad1: u32,
+        pub _pad2: u32,
     }
 }
 
 mirrored! {
-    /// Where one arrival table sits in the batch's flat `entries` buffer. Lane `l` owns
-    /// `entries[offset[l] .. offset[l] + len[l]]`, sorted by time; the table's events (all
-    /// lanes merged in time order, so that a job finds each second's arrivals with one
-    /// comparison) are `entries[events .. events + events_len]`.
+    /// Where one arrival table sits in the batch's flat `entries` buffer, which holds, per
+    /// table: per approach the arrival times of its through and right vehicles (the stream
+    /// that opposing lefts must gap), each ended by NEVER, from `conflicts[i]`; under
+    /// `lane_choice = "fixed"` per approach the movements of the vehicles of lane L in queue
+    /// order (those queued at the job start first), from `lane_l[i]`; and the vehicles of all
+    /// approaches merged in time order, `entries[events .. events + events_len]`, so that a
+    /// job finds each second's arrivals with one comparison.
     pub struct ArrivalTable {
-        pub offset: [u32; LANES],
-        pub len: [u32; LANES],
+        pub conflicts: [u32; APPROACHES],
+        pub lane_l: [u32; APPROACHES],
         pub events: u32,
         pub events_len: u32,
         pub _pad0: u32,
@@ -162,10 +184,9 @@ mirrored! {
 
 mirrored! {
     /// Everything the plant carries from one second to the next (and one job to the next).
-    ///
-    /// The first `queue[l]` entries of lane `l` in the job's arrival table are the vehicles
-    /// already queued at the start: the table carries the queue's movements (with time 0, so
-    /// that their delay counts from the job start), the state only its length.
+    /// Lane L holds its through vehicles ahead of its left-turners under the shortest-queue
+    /// choice (no through joins behind a waiting left), so `lefts` says what its head is;
+    /// under the fixed assignment the table lists lane L's movements.
     pub struct PlantState {
         /// Seconds into the cycle in progress.
         pub cycle_pos: u32,
@@ -174,6 +195,8 @@ mirrored! {
         pub green_a: u32,
         pub _pad: u32,
         pub queue: [u32; LANES],
+        /// Left-turners queued in lane L, per approach.
+        pub lefts: [u32; APPROACHES],
         /// Seconds from the job start until the lane may discharge again (0: at once).
         pub wait: [u32; LANES],
         /// Seconds from the approach's last through/right crossing to the job start (capped).
@@ -259,10 +282,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn arrival_packing_round_trips() {
-        for &(t, m) in &[(0, THROUGH), (57_599, LEFT), (1 << 29, RIGHT)] {
-            let e = pack_arrival(t, m);
-            assert_eq!((arrival_time(e), arrival_movement(e)), (t, m));
+    fn vehicle_packing_round_trips() {
+        for &(t, i, l, m) in &[(0, 0, LANE_L, THROUGH), (57_599, 3, LANE_R, LEFT), ((1 << 26) - 1, 2, LANE_M, RIGHT)] {
+            let v = pack_vehicle(t, i, l, m);
+            assert_eq!((vehicle_time(v), vehicle_approach(v), vehicle_lane(v), vehicle_movement(v)), (t, i, l, m));
+            assert_eq!(vehicle_time(retimed(v, 7)), 7);
+            assert_eq!(retimed(retimed(v, 7), t), v);
         }
     }
 }

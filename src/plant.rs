@@ -45,12 +45,16 @@ pub struct Walk<'a> {
     table: &'a ArrivalTable,
     entries: &'a [u32],
     s: PlantState,
-    /// Index (in the lane's arrival list) of the vehicle at the head of each queue.
+    /// Vehicles that left each lane in this job (under the fixed assignment, also the index of
+    /// lane L's head in its movement list).
     head: [u32; LANES],
-    /// Next admission event of the table, and its time (NEVER when none is left).
+    /// Next vehicle of the table's events, and its time (NEVER when none is left).
     event: u32,
     next: u32,
-    /// Second from which each lane may discharge again (saturation headway).
+    /// Per approach, the index of its first conflicting (through/right) arrival not yet
+    /// admitted, in its conflict list.
+    conflict: [u32; APPROACHES],
+    /// Second from which each lane may discharge again (saturation or follow-up headway).
     free_at: [u32; LANES],
     /// Second of each approach's last through/right crossing, shifted by AGE_CAP so that a
     /// crossing before the job stays non-negative.
@@ -65,18 +69,24 @@ pub struct Walk<'a> {
 }
 
 impl<'a> Walk<'a> {
-    fn entry(&self, lane: usize, index: u32) -> u32 {
-        self.entries[(self.table.offset[lane] + index) as usize]
+    /// Whether the head of approach `i`'s (non-empty) lane L is a left-turner.
+    fn head_is_left(&self, i: usize) -> bool {
+        if self.params.lane_choice == LANE_CHOICE_FIXED {
+            let l = lane_index(i, LANE_L);
+            self.entries[(self.table.lane_l[i] + self.head[l]) as usize] == LEFT
+        } else {
+            self.s.queue[lane_index(i, LANE_L)] == self.s.lefts[i]
+        }
     }
 
-    fn head_movement(&self, lane: usize) -> u32 {
-        arrival_movement(self.entry(lane, self.head[lane]))
+    /// Table event `index` (a vehicle), and its time or NEVER past the last one.
+    fn event_entry(&self, index: u32) -> u32 {
+        self.entries[(self.table.events + index) as usize]
     }
 
-    /// Time of the table's admission event `index`, or NEVER past the last one.
     fn event_at(&self, index: u32) -> u32 {
         if index < self.table.events_len {
-            event_time(self.entries[(self.table.events + index) as usize])
+            vehicle_time(self.event_entry(index))
         } else {
             NEVER
         }
@@ -93,12 +103,43 @@ impl<'a> Walk<'a> {
         }
     }
 
+    /// The lane an arriving vehicle joins: its drawn lane under the fixed assignment; else
+    /// lefts take L, rights R, and a through vehicle the shortest of M, R and L (L only while
+    /// no left-turner waits in it), ties in that order.
+    fn join_lane(&self, v: u32) -> usize {
+        let i = vehicle_approach(v);
+        let movement = vehicle_movement(v);
+        if self.params.lane_choice == LANE_CHOICE_FIXED {
+            return vehicle_lane(v);
+        }
+        if movement == LEFT {
+            return LANE_L;
+        }
+        if movement == RIGHT {
+            return LANE_R;
+        }
+        let q = &self.s.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
+        let mut lane = LANE_M;
+        if q[LANE_R] < q[LANE_M] {
+            lane = LANE_R;
+        }
+        if self.s.lefts[i] == 0 && q[LANE_L] < q[lane] {
+            lane = LANE_L;
+        }
+        lane
+    }
+
     /// Vehicles whose time has come join the back of their lane's queue.
     fn admit_arrivals(&mut self, t: u32, horizon: u32) {
         while self.next <= t {
-            let l = event_lane(self.entries[(self.table.events + self.event) as usize]) as usize;
+            let v = self.event_entry(self.event);
+            let i = vehicle_approach(v);
+            let l = lane_index(i, self.join_lane(v));
             self.r.delay[l] = self.r.delay[l].wrapping_add(horizon - t);
             self.s.queue[l] += 1;
+            if vehicle_movement(v) == LEFT {
+                self.s.lefts[i] += 1;
+            }
             self.sqs += 1;
             self.queue_changed(l, true);
             self.event += 1;
@@ -106,37 +147,52 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// A permissive left of approach `i` may go when no opposing through/right vehicle waits at
-    /// the stop line and none crossed within the last `left_gap` seconds. An opposing
-    /// left-turner at the head of its lane L does not block (the two go together).
-    fn left_clear(&self, i: usize, t: u32) -> bool {
-        let o = i ^ 2;
-        let opp_l = lane_index(o, LANE_L);
-        let waiting = self.s.queue[lane_index(o, LANE_M)] > 0
-            || self.s.queue[lane_index(o, LANE_R)] > 0
-            || (self.s.queue[opp_l] > 0 && self.head_movement(opp_l) != LEFT);
-        !waiting && t + AGE_CAP - self.crossed_at[o] > self.params.left_gap
+    /// Time of approach `o`'s first through/right arrival after second `t` (NEVER if none).
+    fn next_conflict(&mut self, o: usize, t: u32) -> u32 {
+        let list = self.table.conflicts[o] as usize;
+        while self.entries[list + self.conflict[o] as usize] <= t {
+            self.conflict[o] += 1;
+        }
+        self.entries[list + self.conflict[o] as usize]
     }
 
-    /// The head vehicle of lane `l` (approach `i`) leaves at second `t`, so it stops adding to
-    /// the delay from now to the horizon.
-    fn depart(&mut self, i: usize, l: usize, t: u32, horizon: u32) {
-        let movement = self.head_movement(l);
+    /// A permissive left of approach `i` may go when no opposing through/right vehicle waits at
+    /// the stop line, none crossed within the last `left_gap` seconds and none arrives within
+    /// the next `critical_gap`. An opposing left-turner at the head of its lane L does not
+    /// block (the two go together).
+    fn left_clear(&mut self, i: usize, t: u32) -> bool {
+        let o = i ^ 2;
+        let waiting = self.s.queue[lane_index(o, LANE_M)] > 0
+            || self.s.queue[lane_index(o, LANE_R)] > 0
+            || (self.s.queue[lane_index(o, LANE_L)] > 0 && !self.head_is_left(o));
+        !waiting
+            && t + AGE_CAP - self.crossed_at[o] > self.params.left_gap
+            && self.next_conflict(o, t) >= t + self.params.critical_gap
+    }
+
+    /// The head vehicle of lane `lane` of approach `i` leaves at second `t`, so it stops adding
+    /// to the delay from now to the horizon.
+    fn depart(&mut self, i: usize, lane: usize, t: u32, horizon: u32) {
+        let l = lane_index(i, lane);
+        let left = lane == LANE_L && self.head_is_left(i);
         self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);
         self.head[l] += 1;
         self.s.queue[l] -= 1;
         self.sqs -= 1;
         self.queue_changed(l, false);
-        self.free_at[l] = t + self.params.saturation_headway;
-        if movement != LEFT {
+        if left {
+            self.s.lefts[i] -= 1;
+            self.free_at[l] = t + self.params.follow_up;
+        } else {
+            self.free_at[l] = t + self.params.saturation_headway;
             self.crossed_at[i] = t + AGE_CAP;
         }
     }
 
     /// Whether the head of approach `i`'s lane L is a left-turner that may not go at `t`.
-    fn left_blocked(&self, i: usize, t: u32) -> bool {
+    fn left_blocked(&mut self, i: usize, t: u32) -> bool {
         let l = lane_index(i, LANE_L);
-        self.s.queue[l] > 0 && t >= self.free_at[l] && self.head_movement(l) == LEFT && !self.left_clear(i, t)
+        self.s.queue[l] > 0 && t >= self.free_at[l] && self.head_is_left(i) && !self.left_clear(i, t)
     }
 
     /// Green: each lane of the served approaches discharges one vehicle if its headway allows;
@@ -152,19 +208,16 @@ impl<'a> Walk<'a> {
                 for lane in 0..LANES_PER_APPROACH {
                     let l = lane_index(i, lane);
                     if self.s.queue[l] > 0 && t >= self.free_at[l] && !(lane == LANE_L && blocked[k]) {
-                        self.depart(i, l, t, horizon);
+                        self.depart(i, lane, t, horizon);
                     }
                 }
             }
         } else {
             for &i in &served {
                 let l = lane_index(i, LANE_L);
-                if self.s.queue[l] > 0
-                    && self.head_movement(l) == LEFT
-                    && self.s.sneaked[i] < self.params.sneakers
-                {
+                if self.s.queue[l] > 0 && self.head_is_left(i) && self.s.sneaked[i] < self.params.sneakers {
                     self.s.sneaked[i] += 1;
-                    self.depart(i, l, t, horizon);
+                    self.depart(i, LANE_L, t, horizon);
                 }
             }
         }
@@ -192,21 +245,23 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// Job start: timers become absolute seconds. The carried queue (time-0 entries at the
-    /// front of each lane) is admitted by the first second's events like any arrival.
-    fn begin(&mut self) {
+    /// Job start: timers become absolute seconds; the queue carried in waits from the start.
+    fn begin(&mut self, horizon: u32) {
         self.next = self.event_at(0);
         for l in 0..LANES {
             self.free_at[l] = self.s.wait[l];
-            self.s.queue[l] = 0;
+            let q = self.s.queue[l];
+            self.r.delay[l] = q.wrapping_mul(horizon);
+            self.sqs += q;
+            self.critical_lanes[l / LANES_PER_APPROACH] += (q > self.critical_queue) as u32;
         }
         for i in 0..APPROACHES {
             self.crossed_at[i] = AGE_CAP - self.s.cross_age[i].min(AGE_CAP);
         }
     }
 
-    /// Job end at `horizon`: FIR/FOR are counted from the lane heads, timers go back to
-    /// relative form.
+    /// Job end at `horizon`: FIR/FOR are counted from the lanes, timers go back to relative
+    /// form.
     fn finish(&mut self, start: &PlantState, horizon: u32) {
         for i in 0..APPROACHES {
             for lane in 0..LANES_PER_APPROACH {
@@ -230,6 +285,7 @@ pub fn run_job(params: &PlantParams, tables: &[ArrivalTable], entries: &[u32], j
         head: [0; LANES],
         event: 0,
         next: NEVER,
+        conflict: [0; APPROACHES],
         free_at: [0; LANES],
         crossed_at: [0; APPROACHES],
         sqs: 0,
@@ -237,7 +293,7 @@ pub fn run_job(params: &PlantParams, tables: &[ArrivalTable], entries: &[u32], j
         critical_queue: params.detector_distance / params.vehicle_spacing,
         r: JobResult::default(),
     };
-    w.begin();
+    w.begin(job.horizon);
     for t in 0..job.horizon {
         let stage = signal_stage(&w.s, params.yellow);
         w.admit_arrivals(t, job.horizon);

@@ -158,14 +158,16 @@ impl<'a> Builder<'a> {
 
     /// Replication `rep` of state `key`'s arrivals: one period per approach.
     fn replication(&self, flows: &[f64; APPROACHES], key: u64, rep: usize) -> Vec<Vec<u32>> {
-        let mut lanes = vec![Vec::new(); LANES];
-        for i in 0..APPROACHES {
-            let d = &self.shares[i];
-            let one_period = Approach::one_period(flows[i], d.left, d.through, d.right);
-            let mut rng = streams::rule_state(self.spec.seed, key, rep, i);
-            generate_approach(self.scn, &one_period, i, &mut rng, &mut lanes);
-        }
-        lanes
+        (0..APPROACHES)
+            .map(|i| {
+                let d = &self.shares[i];
+                let one_period = Approach::one_period(flows[i], d.left, d.through, d.right);
+                let mut vehicles = Vec::new();
+                let mut rng = streams::rule_state(self.spec.seed, key, rep, i);
+                generate_approach(self.scn, &one_period, i, &mut rng, &mut vehicles);
+                vehicles
+            })
+            .collect()
     }
 
     /// Simulate every feasible split over every replication of each `(key, densities)` state,
@@ -186,8 +188,8 @@ impl<'a> Builder<'a> {
             })
             .collect();
         let mut batch = Batch::new(scn.plant_params());
-        for (k, lanes) in replications.iter().enumerate() {
-            let table = batch.add_table(|l| &lanes[l]);
+        for (k, vehicles) in replications.iter().enumerate() {
+            let table = batch.add_table(vehicles);
             let cycle_pos = self.start_position(k % self.spec.reps);
             for &green_a in &greens {
                 let plan = SignalPlan { cycle: scn.cycle, green_a };

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use crate::error::{line_of, Error, Result};
 use crate::faults::Faults;
-use crate::layout::{PlantParams, APPROACHES};
+use crate::layout::{PlantParams, APPROACHES, LANE_CHOICE_FIXED, LANE_CHOICE_SHORTEST};
 use crate::output::digest;
 use crate::signal::{Demand, SignalPlan};
 
@@ -38,6 +38,17 @@ pub enum Headways {
     Uniform,
 }
 
+/// How a through vehicle picks its lane (`[plant] lane_choice`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LaneChoice {
+    /// The lane drawn on arrival with fixed probabilities (water-filling of the lane flows).
+    Fixed,
+    /// The permitted lane with the shortest queue on arrival (lane L only while no
+    /// left-turner waits in it).
+    Shortest,
+}
+
 #[derive(Clone, Debug)]
 pub struct Approach {
     /// Expected arrivals per period.
@@ -64,6 +75,9 @@ pub struct Scenario {
     pub min_green: u32,
     pub saturation_headway: u32,
     pub left_gap: u32,
+    pub lane_choice: LaneChoice,
+    pub critical_gap: u32,
+    pub follow_up: u32,
     pub sneakers: u32,
     pub vehicle_spacing_m: u32,
     pub detector_distance_m: u32,
@@ -120,9 +134,28 @@ struct RawSignal {
 struct RawPlant {
     saturation_headway_s: u32,
     left_gap_s: u32,
+    #[serde(default = "default_lane_choice")]
+    lane_choice: LaneChoice,
+    #[serde(default = "default_critical_gap")]
+    critical_gap_s: u32,
+    #[serde(default = "default_follow_up")]
+    follow_up_s: u32,
     sneakers: u32,
     vehicle_spacing_m: u32,
     detector_distance_m: u32,
+}
+
+fn default_lane_choice() -> LaneChoice {
+    LaneChoice::Shortest
+}
+/// HCM 6th ed., permitted left turn: critical headway 4.5 s, follow-up headway 2.5 s. On the
+/// plant's 1-s grid a gap of 4.5 s accepts gaps of 5 s and rejects 4 s; the follow-up is
+/// rounded up to 3 s (docs/model.md).
+fn default_critical_gap() -> u32 {
+    5
+}
+fn default_follow_up() -> u32 {
+    3
 }
 
 #[derive(Deserialize)]
@@ -229,6 +262,8 @@ impl Scenario {
         let p = &raw.plant;
         within("plant.saturation_headway_s", p.saturation_headway_s, 1..=60, "s")?;
         within("plant.left_gap_s", p.left_gap_s, 0..=60, "s")?;
+        within("plant.critical_gap_s", p.critical_gap_s, 0..=60, "s")?;
+        within("plant.follow_up_s", p.follow_up_s, 1..=60, "s")?;
         within("plant.sneakers", p.sneakers, 0..=10, "vehicles")?;
         within("plant.vehicle_spacing_m", p.vehicle_spacing_m, 1..=100, "m")?;
         within("plant.detector_distance_m", p.detector_distance_m, 0..=10_000, "m")?;
@@ -284,6 +319,9 @@ impl Scenario {
             min_green: s.min_green_s,
             saturation_headway: raw.plant.saturation_headway_s,
             left_gap: raw.plant.left_gap_s,
+            lane_choice: raw.plant.lane_choice,
+            critical_gap: raw.plant.critical_gap_s,
+            follow_up: raw.plant.follow_up_s,
             sneakers: raw.plant.sneakers,
             vehicle_spacing_m: raw.plant.vehicle_spacing_m,
             detector_distance_m: raw.plant.detector_distance_m,
@@ -343,6 +381,12 @@ impl Scenario {
             yellow: self.yellow,
             saturation_headway: self.saturation_headway,
             left_gap: self.left_gap,
+            lane_choice: match self.lane_choice {
+                LaneChoice::Fixed => LANE_CHOICE_FIXED,
+                LaneChoice::Shortest => LANE_CHOICE_SHORTEST,
+            },
+            critical_gap: self.critical_gap,
+            follow_up: self.follow_up,
             sneakers: self.sneakers,
             vehicle_spacing: self.vehicle_spacing_m,
             detector_distance: self.detector_distance_m,

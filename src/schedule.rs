@@ -38,9 +38,9 @@ pub struct Part {
     pub slots: Vec<u32>,
 }
 
-/// Where table `t`'s block of entries (its lanes, then its events) begins and ends.
+/// Where table `t`'s block of entries (conflict lists, lane-L lists, events) begins and ends.
 fn table_block(t: &ArrivalTable) -> Range<usize> {
-    t.offset[0] as usize..(t.events + t.events_len) as usize
+    t.conflicts[0] as usize..(t.events + t.events_len) as usize
 }
 
 impl Part {
@@ -49,7 +49,12 @@ impl Part {
         let base = self.entries.start as u32;
         batch.tables[self.tables.clone()]
             .iter()
-            .map(|t| ArrivalTable { offset: t.offset.map(|o| o - base), events: t.events - base, ..*t })
+            .map(|t| ArrivalTable {
+                conflicts: t.conflicts.map(|o| o - base),
+                lane_l: t.lane_l.map(|o| o - base),
+                events: t.events - base,
+                ..*t
+            })
             .collect()
     }
 

@@ -208,13 +208,10 @@ fn program(scn: &Scenario, run: &MethodRun, travel_s: u32, end: u64) -> String {
 
 /// The vehicles sifrc simulated, in departure order, and how many.
 fn routes(scn: &Scenario, arrivals: &crate::arrivals::DayArrivals) -> (String, usize) {
-    let mut vehicles: Vec<(u32, usize, u32)> = Vec::new();
-    for (l, lane) in arrivals.lanes.iter().enumerate() {
-        let i = l / LANES_PER_APPROACH;
-        for &e in lane.iter().take_while(|&&e| (arrival_time(e) as u64) < scn.day_seconds()) {
-            vehicles.push((arrival_time(e), i, arrival_movement(e)));
-        }
-    }
+    let mut vehicles: Vec<(u32, usize, u32)> = (arrivals.approaches.iter().flatten())
+        .filter(|&&v| (vehicle_time(v) as u64) < scn.day_seconds())
+        .map(|&v| (vehicle_time(v), vehicle_approach(v), vehicle_movement(v)))
+        .collect();
     vehicles.sort();
     let name = |m: u32| match m {
         LEFT => "left",

@@ -127,11 +127,10 @@ fn realtime_returns_the_true_argmin() {
         let mut total = 0;
         for rep in &reps {
             let mut batch = Batch::new(scn.plant_params());
-            let table = batch.add_table(|l| &rep.lanes[l]);
+            let table = batch.add_table(rep);
             let mut start = initial_state(120);
             start.cycle_pos = 60;
             start.green_a = 56;
-            start.queue = rep.queued;
             let job = period_job(start, SignalPlan { cycle: 120, green_a: g }, table, 900);
             total += run_job(&batch.params, &batch.tables, &batch.entries, &job).total_delay();
         }
@@ -161,13 +160,13 @@ fn fuzzy_real_window_clamps_and_evaluates_what_it_reports() {
 /// Arrivals of period `k` moved to other seconds of the same period, lane and movement kept.
 fn reshuffle_period(day: &DayArrivals, k: u32, period_s: u32) -> DayArrivals {
     let mut out = day.clone();
-    for lane in &mut out.lanes {
+    for approach in &mut out.approaches {
         let (from, to) = (k * period_s, (k + 1) * period_s);
-        for (n, e) in lane.iter_mut().filter(|e| (from..to).contains(&arrival_time(**e))).enumerate() {
+        for (n, v) in approach.iter_mut().filter(|v| (from..to).contains(&vehicle_time(**v))).enumerate() {
             // A deterministic, different spread: every vehicle lands at an odd offset.
-            *e = pack_arrival(from + (n as u32 * 37 + 11) % period_s, arrival_movement(*e));
+            *v = retimed(*v, from + (n as u32 * 37 + 11) % period_s);
         }
-        lane.sort_by_key(|&e| arrival_time(e));
+        approach.sort_by_key(|&v| vehicle_time(v));
     }
     out
 }

@@ -5,7 +5,7 @@ use sifrc::controllers::Controller;
 use sifrc::day::{run_day, Day, PeriodRecord};
 use sifrc::engine::{initial_state, Backend, Batch, CpuBackend};
 use sifrc::layout::*;
-use sifrc::scenario::{Headways, Scenario};
+use sifrc::scenario::{Headways, LaneChoice, Scenario};
 
 fn fixed_day(
     scn: &Scenario,
@@ -18,37 +18,39 @@ fn fixed_day(
 
 #[test]
 fn period_jobs_chain_exactly_like_one_long_job() {
-    let scn = Scenario::builtin();
-    let arrivals = generate_day(&scn, 7);
-    let plan = scn.check_green(50).unwrap();
-    let periods = fixed_day(&scn, &arrivals, plan);
-    // Queues really do carry over: some boundary has vehicles waiting.
-    assert!(periods.iter().any(|p| p.result.end.queue.iter().sum::<u32>() > 50));
+    for lane_choice in [LaneChoice::Fixed, LaneChoice::Shortest] {
+        let scn = Scenario { lane_choice, ..Scenario::builtin() };
+        let arrivals = generate_day(&scn, 7);
+        let plan = scn.check_green(50).unwrap();
+        let periods = fixed_day(&scn, &arrivals, plan);
+        // Queues really do carry over: some boundary has vehicles waiting, lefts among them.
+        assert!(periods.iter().any(|p| p.result.end.queue.iter().sum::<u32>() > 50));
+        assert!(periods.iter().any(|p| p.result.end.lefts.iter().sum::<u32>() > 0));
 
-    let day_s = scn.day_seconds() as u32;
-    let lanes: Vec<Vec<u32>> = (0..LANES).map(|l| arrivals.window(l, 0, day_s, 0)).collect();
-    let mut batch = Batch::new(scn.plant_params());
-    let table = batch.add_table(|l| &lanes[l]);
-    let mut state = initial_state(plan.cycle);
-    state.green_a = plan.green_a;
-    batch.jobs.push(Job { table, horizon: day_s, next_cycle: plan.cycle, next_green_a: plan.green_a, state });
-    let whole = CpuBackend.run(&batch).unwrap()[0];
+        let day_s = scn.day_seconds() as u32;
+        let mut batch = Batch::new(scn.plant_params());
+        let table = batch.add_table(&arrivals.windows(0, day_s));
+        let mut state = initial_state(plan.cycle);
+        state.green_a = plan.green_a;
+        batch.jobs.push(Job { table, horizon: day_s, next_cycle: plan.cycle, next_green_a: plan.green_a, state });
+        let whole = CpuBackend.run(&batch).unwrap()[0];
 
-    let last = periods.last().unwrap().result;
-    assert_eq!(whole.end, last.end, "end state");
-    for l in 0..LANES {
-        let sum: u32 = periods.iter().map(|p| p.result.delay[l]).sum();
-        assert_eq!(whole.delay[l], sum, "delay of lane {l}");
+        let last = periods.last().unwrap().result;
+        assert_eq!(whole.end, last.end, "{lane_choice:?}: end state");
+        for l in 0..LANES {
+            let sum: u32 = periods.iter().map(|p| p.result.delay[l]).sum();
+            assert_eq!(whole.delay[l], sum, "{lane_choice:?}: delay of lane {l}");
+        }
+        for i in 0..APPROACHES {
+            let arrived: u32 = periods.iter().map(|p| p.result.arrived[i]).sum();
+            let departed: u32 = periods.iter().map(|p| p.result.departed[i]).sum();
+            let max_queue = periods.iter().map(|p| p.result.max_queue[i]).max().unwrap();
+            let critical: u32 = periods.iter().map(|p| p.result.critical[i]).sum();
+            assert_eq!((whole.arrived[i], whole.departed[i]), (arrived, departed));
+            assert_eq!((whole.max_queue[i], whole.critical[i]), (max_queue, critical));
+        }
+        assert_eq!(whole.max_sqs, periods.iter().map(|p| p.result.max_sqs).max().unwrap());
     }
-    for i in 0..APPROACHES {
-        let arrived: u32 = periods.iter().map(|p| p.result.arrived[i]).sum();
-        let departed: u32 = periods.iter().map(|p| p.result.departed[i]).sum();
-        let max_queue = periods.iter().map(|p| p.result.max_queue[i]).max().unwrap();
-        let critical: u32 = periods.iter().map(|p| p.result.critical[i]).sum();
-        assert_eq!((whole.arrived[i], whole.departed[i]), (arrived, departed));
-        assert_eq!((whole.max_queue[i], whole.critical[i]), (max_queue, critical));
-    }
-    assert_eq!(whole.max_sqs, periods.iter().map(|p| p.result.max_sqs).max().unwrap());
 }
 
 #[test]

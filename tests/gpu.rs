@@ -28,10 +28,14 @@ fn gpu() -> Option<GpuBackend> {
 fn random_batches_are_bit_identical_on_cpu_and_gpu() {
     let Some(gpu) = gpu() else { return };
     eprintln!("GPU backend: {}", gpu.name());
-    for seed in 0..12 {
-        // Random scenarios, states, plans and horizons; about a third oversaturated, some with
-        // lane L full of left-turners; table sizes not multiples of the workgroup.
+    let mut plants = std::collections::BTreeSet::new();
+    for seed in 0..16 {
+        // Random plants (fixed lanes or lane choice, gaps with or without look-ahead),
+        // scenarios, states, plans and horizons; about a third oversaturated, some with lane L
+        // full of left-turners; table sizes not multiples of the workgroup.
         let case = random_batch(1000 + seed, 1 + seed as usize % 5, 1 + (seed as usize * 7) % 45, 1200);
+        let p = case.batch.params;
+        plants.insert((p.lane_choice, p.critical_gap > 0));
         let cpu = CpuBackend.run(&case.batch).unwrap();
         let on_gpu = gpu.run(&case.batch).unwrap();
         assert_eq!(cpu.len(), on_gpu.len());
@@ -39,6 +43,7 @@ fn random_batches_are_bit_identical_on_cpu_and_gpu() {
             assert_eq!(c, g, "seed {seed}, job {k}");
         }
     }
+    assert_eq!(plants.len(), 4, "both lane choices, with and without look-ahead gaps: {plants:?}");
 }
 
 #[test]

@@ -2,11 +2,13 @@
 
 mod common;
 
-use common::{random_batch, trace};
+use common::{random_batch, trace, Table};
 use sifrc::engine::{initial_state, Batch};
 use sifrc::layout::*;
 use sifrc::plant::run_job;
 
+/// The plant before lane choice and look-ahead gaps: fixed lanes, a 3-s gap behind the last
+/// opposing crossing, lefts at the saturation headway.
 fn params() -> PlantParams {
     PlantParams {
         yellow: 4,
@@ -15,61 +17,70 @@ fn params() -> PlantParams {
         sneakers: 2,
         vehicle_spacing: 7,
         detector_distance: 150,
+        lane_choice: LANE_CHOICE_FIXED,
+        critical_gap: 0,
+        follow_up: 2,
         ..PlantParams::default()
     }
 }
 
-/// A batch with one table built from `(lane, time, movement)` vehicles and one job.
-fn one_job(
-    params: PlantParams,
-    vehicles: &[(usize, u32, u32)],
-    cycle: u32,
-    green_a: u32,
-    horizon: u32,
-) -> (Batch, Vec<Vec<u32>>, Job) {
-    let mut lanes = vec![Vec::new(); LANES];
-    for &(l, t, m) in vehicles {
-        lanes[l].push(pack_arrival(t, m));
+/// The default plant: shortest-queue lane choice, HCM gaps on the 1-s grid.
+fn choosing() -> PlantParams {
+    PlantParams { left_gap: 1, lane_choice: LANE_CHOICE_SHORTEST, critical_gap: 5, follow_up: 3, ..params() }
+}
+
+/// A batch with one table built from `(approach, lane, time, movement)` vehicles (the lane is
+/// the fixed one) and one job from the empty intersection.
+fn one_job(params: PlantParams, vehicles: &[(usize, usize, u32, u32)], cycle: u32, green_a: u32, horizon: u32) -> (Batch, Table, Job) {
+    let mut per_approach = vec![Vec::new(); APPROACHES];
+    for &(i, lane, t, m) in vehicles {
+        per_approach[i].push(pack_vehicle(t, i, lane, m));
     }
-    for lane in &mut lanes {
-        lane.sort_by_key(|&e| arrival_time(e)); // stable: same-second vehicles keep their order
+    for v in &mut per_approach {
+        v.sort_by_key(|&v| vehicle_time(v)); // stable: same-second vehicles keep their order
     }
     let mut batch = Batch::new(params);
-    let table = batch.add_table(|l| &lanes[l]);
+    let table = batch.add_table(&per_approach);
     let mut state = initial_state(cycle);
     state.green_a = green_a;
     let job = Job { table, horizon, next_cycle: cycle, next_green_a: green_a, state };
     batch.jobs.push(job);
-    (batch, lanes, job)
+    (batch, Table { vehicles: per_approach, lane_l_queue: Vec::new() }, job)
 }
 
 #[test]
 fn vehicles_are_conserved_every_second() {
-    for seed in 0..6 {
+    for seed in 0..8 {
         let case = random_batch(seed, 3, 2, 150);
         for job in &case.batch.jobs {
-            let lanes = &case.lanes[job.table as usize];
+            let table = &case.tables[job.table as usize];
             let carried: u32 = job.state.queue.iter().sum();
-            let mut departed = 0;
-            for (t, s) in trace(&case.batch, lanes, job).iter().enumerate() {
+            let (mut joined, mut departed) = (0, 0);
+            for (t, s) in trace(&case.batch, table, job).iter().enumerate() {
+                joined += s.joined.iter().sum::<u32>();
                 departed += s.departed.iter().sum::<u32>();
                 let queued: u32 = s.queue.iter().sum();
-                let arrived = s.admitted.iter().sum::<u32>() - carried;
-                assert_eq!(carried + arrived, departed + queued, "seed {seed}, second {t}");
+                assert_eq!(carried + joined, departed + queued, "seed {seed}, second {t}");
+                for i in 0..APPROACHES {
+                    assert!(s.end.lefts[i] <= s.queue[lane_index(i, LANE_L)], "more lefts than lane L holds");
+                }
             }
+            let r = run_job(&case.batch.params, &case.batch.tables, &case.batch.entries, job);
+            assert_eq!(r.arrived.iter().sum::<u32>(), joined, "seed {seed}: FIR");
+            assert_eq!(r.departed.iter().sum::<u32>(), departed, "seed {seed}: FOR");
         }
     }
 }
 
 #[test]
 fn only_sneakers_leave_on_yellow_and_nobody_on_red() {
-    for seed in 10..16 {
+    for seed in 10..18 {
         let case = random_batch(seed, 3, 2, 300);
         let p = case.batch.params;
         for job in &case.batch.jobs {
-            let lanes = &case.lanes[job.table as usize];
+            let table = &case.tables[job.table as usize];
             let mut sneaked = [0u32; APPROACHES];
-            for s in trace(&case.batch, lanes, job) {
+            for s in trace(&case.batch, table, job) {
                 for l in 0..LANES {
                     let i = l / LANES_PER_APPROACH;
                     let served = (i as u32 & 1) == s.stage.phase;
@@ -80,8 +91,7 @@ fn only_sneakers_leave_on_yellow_and_nobody_on_red() {
                     assert_eq!(s.departed[l], 1, "at most one vehicle per lane per second");
                     if !s.stage.green {
                         assert_eq!(l % LANES_PER_APPROACH, LANE_L, "only lane L moves on yellow");
-                        let e = lanes[l][s.first_index[l] as usize];
-                        assert_eq!(arrival_movement(e), LEFT, "only left-turners sneak");
+                        assert_eq!(s.lefts_departed[i], 1, "only left-turners sneak");
                         sneaked[i] += 1;
                     }
                 }
@@ -98,20 +108,22 @@ fn only_sneakers_leave_on_yellow_and_nobody_on_red() {
 }
 
 #[test]
-fn no_lane_beats_its_saturation_headway_on_green() {
-    for seed in 20..26 {
+fn no_lane_beats_its_saturation_or_follow_up_headway_on_green() {
+    for seed in 20..28 {
         let case = random_batch(seed, 3, 2, 300);
-        let h = case.batch.params.saturation_headway as usize;
+        let p = case.batch.params;
         for job in &case.batch.jobs {
-            let lanes = &case.lanes[job.table as usize];
-            let mut last = [None::<usize>; LANES];
-            for (t, s) in trace(&case.batch, lanes, job).iter().enumerate() {
+            let table = &case.tables[job.table as usize];
+            // Per lane: the second of its last departure on green and the headway it imposes.
+            let mut last = [None::<(usize, u32)>; LANES];
+            for (t, s) in trace(&case.batch, table, job).iter().enumerate() {
                 for (l, last) in last.iter_mut().enumerate() {
                     if s.departed[l] > 0 && s.stage.green {
-                        if let Some(prev) = *last {
-                            assert!(t - prev >= h, "lane {l}: departures at {prev} and {t}, headway {h}");
+                        if let Some((prev, h)) = *last {
+                            assert!(t - prev >= h as usize, "lane {l}: departures at {prev} and {t}, headway {h}");
                         }
-                        *last = Some(t);
+                        let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[l / 3] > 0;
+                        *last = Some((t, if left { p.follow_up } else { p.saturation_headway }));
                     }
                 }
             }
@@ -125,10 +137,10 @@ fn left_turner_waits_for_the_opposing_queue_then_goes() {
     let s_m = lane_index(2, LANE_M);
     // A left-turner of street 1 and five through vehicles queued opposite on street 3, all at
     // second 0 of a cycle whose phase A green is 60 s.
-    let mut v = vec![(n_l, 0, LEFT)];
-    v.extend((0..5).map(|_| (s_m, 0, THROUGH)));
-    let (batch, lanes, job) = one_job(params(), &v, 120, 60, 40);
-    let tr = trace(&batch, &lanes, &job);
+    let mut v = vec![(0, LANE_L, 0, LEFT)];
+    v.extend((0..5).map(|_| (2, LANE_M, 0, THROUGH)));
+    let (batch, table, job) = one_job(params(), &v, 120, 60, 40);
+    let tr = trace(&batch, &table, &job);
     let left_went = tr.iter().position(|s| s.departed[n_l] > 0).expect("the left-turner leaves");
     let last_opposing = tr.iter().rposition(|s| s.departed[s_m] > 0).unwrap();
     assert_eq!(last_opposing, 8, "5 vehicles at 2 s headway: 0, 2, 4, 6, 8");
@@ -138,38 +150,104 @@ fn left_turner_waits_for_the_opposing_queue_then_goes() {
 }
 
 #[test]
+fn left_turner_waits_for_an_opposing_vehicle_within_the_critical_gap() {
+    let n_l = lane_index(0, LANE_L);
+    // A left-turner at second 10 of a green, an opposing through vehicle arriving `lag` seconds
+    // later (it passes at once: its lane is empty).
+    for lag in 1..=8 {
+        let v = [(0, LANE_L, 10, LEFT), (2, LANE_M, 10 + lag, THROUGH)];
+        let (batch, table, job) = one_job(choosing(), &v, 120, 60, 40);
+        let tr = trace(&batch, &table, &job);
+        let went = tr.iter().position(|s| s.departed[n_l] > 0).expect("the left-turner leaves");
+        if lag >= 5 {
+            assert_eq!(went, 10, "lag {lag} s: a gap of at least the critical 5 s is taken");
+        } else {
+            // It waits for the opposing vehicle to pass (at 10 + lag) and the 1-s gap behind it.
+            assert_eq!(went as u32, 10 + lag + 1 + 1, "lag {lag} s: the gap is rejected");
+        }
+    }
+}
+
+#[test]
+fn consecutive_lefts_follow_at_the_follow_up_headway() {
+    let n_l = lane_index(0, LANE_L);
+    let v: Vec<_> = (0..4).map(|_| (0, LANE_L, 0, LEFT)).collect();
+    for follow_up in [2, 3, 5] {
+        let (batch, table, job) = one_job(PlantParams { follow_up, ..choosing() }, &v, 120, 60, 40);
+        let gone: Vec<usize> = (trace(&batch, &table, &job).iter().enumerate())
+            .filter(|(_, s)| s.departed[n_l] > 0)
+            .map(|(t, _)| t)
+            .collect();
+        let f = follow_up as usize;
+        assert_eq!(gone, vec![0, f, 2 * f, 3 * f], "follow-up {follow_up} s, no opposing traffic");
+    }
+}
+
+#[test]
 fn blocked_left_turner_holds_back_the_through_vehicles_behind_it() {
     let n_l = lane_index(0, LANE_L);
-    let s_m = lane_index(2, LANE_M);
     // Street 3 keeps a vehicle queued in lane M all through the green (one arrival a second):
     // the left-turner of street 1 can never go, and the two through vehicles behind it wait.
-    let mut v = vec![(n_l, 0, LEFT), (n_l, 0, THROUGH), (n_l, 1, THROUGH)];
-    v.extend((0..60).map(|t| (s_m, t, THROUGH)));
-    let (batch, lanes, job) = one_job(params(), &v, 120, 50, 50);
-    let tr = trace(&batch, &lanes, &job);
+    let mut v = vec![(0, LANE_L, 0, LEFT), (0, LANE_L, 0, THROUGH), (0, LANE_L, 1, THROUGH)];
+    v.extend((0..60).map(|t| (2, LANE_M, t, THROUGH)));
+    let (batch, table, job) = one_job(params(), &v, 120, 50, 50);
+    let tr = trace(&batch, &table, &job);
     assert!(tr.iter().all(|s| s.departed[n_l] == 0), "lane L is blocked");
     assert_eq!(tr.last().unwrap().queue[n_l], 3);
     // Through vehicles in lane M of street 1, by contrast, are not affected.
     let n_m = lane_index(0, LANE_M);
     let mut v2 = v.clone();
-    v2.push((n_m, 0, THROUGH));
-    let (batch, lanes, job) = one_job(params(), &v2, 120, 50, 50);
-    assert_eq!(trace(&batch, &lanes, &job)[0].departed[n_m], 1);
+    v2.push((0, LANE_M, 0, THROUGH));
+    let (batch, table, job) = one_job(params(), &v2, 120, 50, 50);
+    assert_eq!(trace(&batch, &table, &job)[0].departed[n_m], 1);
     // Once the opposing stream ends (last arrival at 59, gone by 59; green of A ends at 50),
     // sneakers: at the yellow (50..54) the left-turner at the head clears.
-    let (batch, lanes, job) = one_job(params(), &v, 120, 50, 60);
-    let tr = trace(&batch, &lanes, &job);
+    let (batch, table, job) = one_job(params(), &v, 120, 50, 60);
+    let tr = trace(&batch, &table, &job);
     assert_eq!(tr[50].departed[n_l], 1, "the blocked left sneaks at the start of yellow");
+}
+
+/// The job of `one_job`, started at second `pos` of the cycle instead.
+fn starting_at(params: PlantParams, vehicles: &[(usize, usize, u32, u32)], pos: u32, horizon: u32) -> (Batch, Table, Job) {
+    let (mut batch, table, mut job) = one_job(params, vehicles, 120, 60, horizon);
+    job.state.cycle_pos = pos;
+    batch.jobs[0] = job;
+    (batch, table, job)
+}
+
+#[test]
+fn throughs_avoid_a_lane_l_with_a_waiting_left_turner() {
+    let joined = |s: &common::Second| [0, 1, 2].map(|k| s.joined[lane_index(0, k)]);
+    // On red for street 1 (second 64 of the cycle, phase A's green is 60 s): a left-turner
+    // waits in lane L, then six throughs arrive one a second. They share M and R (M first on
+    // ties) and never queue behind the left, though L is the shortest.
+    let mut v = vec![(0, LANE_L, 0, LEFT)];
+    v.extend((1..=6).map(|t| (0, LANE_L, t, THROUGH)));
+    let (batch, table, job) = starting_at(choosing(), &v, 64, 8);
+    let tr = trace(&batch, &table, &job);
+    assert_eq!(joined(&tr[0]), [1, 0, 0], "the left takes L");
+    let throughs: Vec<[u32; 3]> = tr[1..7].iter().map(joined).collect();
+    assert_eq!(throughs, [[0, 1, 0], [0, 0, 1], [0, 1, 0], [0, 0, 1], [0, 1, 0], [0, 0, 1]]);
+    let end = tr[6].end;
+    assert_eq!([0, 1, 2].map(|k| end.queue[lane_index(0, k)]), [1, 3, 3]);
+    assert_eq!(end.lefts[0], 1);
+    // With no left waiting, a through joins L once it is strictly the shortest: M, R, L, M.
+    let v = [(0, LANE_M, 1, THROUGH); 4];
+    let (batch, table, job) = starting_at(choosing(), &v, 64, 2);
+    assert_eq!(joined(&trace(&batch, &table, &job)[1]), [1, 2, 1]);
+    // The same vehicles under the fixed assignment keep their drawn lane M.
+    let (batch, table, job) = starting_at(params(), &v, 64, 2);
+    assert_eq!(joined(&trace(&batch, &table, &job)[1]), [0, 4, 0]);
 }
 
 #[test]
 fn delay_is_the_area_under_the_queue() {
-    for seed in 30..34 {
+    for seed in 30..36 {
         let case = random_batch(seed, 2, 2, 200);
         for job in &case.batch.jobs {
-            let lanes = &case.lanes[job.table as usize];
+            let table = &case.tables[job.table as usize];
             let r = run_job(&case.batch.params, &case.batch.tables, &case.batch.entries, job);
-            let tr = trace(&case.batch, lanes, job);
+            let tr = trace(&case.batch, table, job);
             for l in 0..LANES {
                 let area: u32 = tr.iter().map(|s| s.queue[l]).sum();
                 assert_eq!(r.delay[l], area, "seed {seed}, lane {l}");
@@ -196,10 +274,11 @@ fn delay_is_the_area_under_the_queue() {
 
 #[test]
 fn a_vehicle_arriving_on_green_at_an_empty_lane_leaves_at_once() {
-    let n_m = lane_index(0, LANE_M);
-    let (batch, _, job) = one_job(params(), &[(n_m, 10, THROUGH)], 120, 60, 30);
-    let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
-    assert_eq!((r.departed[0], r.delay[n_m]), (1, 0));
+    for p in [params(), choosing()] {
+        let (batch, _, job) = one_job(p, &[(0, LANE_M, 10, THROUGH)], 120, 60, 30);
+        let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
+        assert_eq!((r.departed[0], r.total_delay()), (1, 0));
+    }
 }
 
 /// Undersaturated D/D/1 with uniform arrivals, no turning: one lane, a vehicle every `a`
@@ -212,18 +291,21 @@ fn uniform_undersaturated_delay_matches_the_discrete_triangle() {
     for &(cycle, green_a, a, h) in
         &[(120u32, 60u32, 5u32, 2u32), (90, 60, 6, 2), (100, 70, 4, 1), (60, 26, 6, 2)]
     {
-        let p = PlantParams { saturation_headway: h, ..params() };
         let red = cycle - green_a; // yellow of A, green and yellow of B
         let n = red.div_ceil(a - h);
         assert!(red + n * h <= cycle, "case must be undersaturated");
         let expected = n * red - (a - h) * n * (n - 1) / 2;
         let cycles = 8;
-        let n_m = lane_index(0, LANE_M);
         // Arrivals every a seconds starting at the first second of red; cycle divisible by a.
         assert_eq!(cycle % a, 0);
-        let v: Vec<_> = (0..cycles * cycle / a).map(|k| (n_m, green_a + k * a, THROUGH)).collect();
-        let (batch, _, job) = one_job(p, &v, cycle, green_a, green_a + cycles * cycle);
-        let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
-        assert_eq!(r.delay[n_m], cycles * expected, "C={cycle} g={green_a} a={a} h={h}");
+        // One lane: through vehicles in lane M under the fixed assignment, right-turners
+        // (always lane R) under lane choice, which would spread throughs over three lanes.
+        for (base, lane, movement) in [(params(), LANE_M, THROUGH), (choosing(), LANE_R, RIGHT)] {
+            let p = PlantParams { saturation_headway: h, ..base };
+            let v: Vec<_> = (0..cycles * cycle / a).map(|k| (0, lane, green_a + k * a, movement)).collect();
+            let (batch, _, job) = one_job(p, &v, cycle, green_a, green_a + cycles * cycle);
+            let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
+            assert_eq!(r.delay[lane_index(0, lane)], cycles * expected, "C={cycle} g={green_a} a={a} h={h}");
+        }
     }
 }

@@ -7,133 +7,194 @@ use sifrc::engine::{initial_state, Batch};
 use sifrc::layout::*;
 use sifrc::plant::{run_job, signal_stage, Stage};
 
-/// Random lane contents: `carried` time-0 vehicles, then arrivals at rate `per_s` per second
-/// until `horizon`. Lane L mixes lefts and throughs, lane R rights and throughs.
-pub fn random_lane(
-    rng: &mut ChaCha8Rng,
-    lane: usize,
-    carried: u32,
-    per_s: f64,
-    horizon: u32,
-    left_share: f64,
-) -> Vec<u32> {
-    let movement = |rng: &mut ChaCha8Rng| match lane {
-        LANE_L if rng.random::<f64>() < left_share => LEFT,
-        LANE_R if rng.random::<f64>() < 0.5 => RIGHT,
-        _ => THROUGH,
-    };
-    let mut v: Vec<u32> = (0..carried).map(|_| pack_arrival(0, movement(rng))).collect();
+/// Random vehicles of approach `i` at rate `per_s` a second until `horizon`, up to two in one
+/// second (to exercise bunching): lefts with share `left_share`, rights a fifth of the rest;
+/// fixed lanes: lefts L, rights R, throughs anywhere.
+pub fn random_approach(rng: &mut ChaCha8Rng, i: usize, per_s: f64, horizon: u32, left_share: f64) -> Vec<u32> {
+    let mut v = Vec::new();
     for t in 0..horizon {
-        // Up to two arrivals in one second, to exercise bunching.
         for _ in 0..2 {
             if rng.random::<f64>() < per_s / 2.0 {
-                v.push(pack_arrival(t, movement(rng)));
+                let m = if rng.random::<f64>() < left_share {
+                    LEFT
+                } else if rng.random::<f64>() < 0.2 {
+                    RIGHT
+                } else {
+                    THROUGH
+                };
+                let lane = match m {
+                    LEFT => LANE_L,
+                    RIGHT => LANE_R,
+                    _ => rng.random_range(0..LANES_PER_APPROACH),
+                };
+                v.push(pack_vehicle(t, i, lane, m));
             }
         }
     }
     v
 }
 
-pub struct RandomCase {
-    pub batch: Batch,
-    /// Each table's lanes, as given to the batch.
-    pub lanes: Vec<Vec<Vec<u32>>>,
+/// One table as given to the batch: the vehicles per approach, and under the fixed lane
+/// assignment the movements queued in each lane L at the start.
+pub struct Table {
+    pub vehicles: Vec<Vec<u32>>,
+    pub lane_l_queue: Vec<Vec<u32>>,
 }
 
-/// A random batch: random plant parameters, tables (some oversaturated, some with long
-/// left-turn blockages), start states, plans and horizons.
-pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: u32) -> RandomCase {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let yellow = rng.random_range(2..=5);
-    let params = PlantParams {
-        yellow,
+pub struct RandomCase {
+    pub batch: Batch,
+    pub tables: Vec<Table>,
+}
+
+/// Random plant parameters: either lane choice, with or without a look-ahead gap.
+pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
+    PlantParams {
+        yellow: rng.random_range(2..=5),
         saturation_headway: rng.random_range(1..=3),
         left_gap: rng.random_range(0..=4),
         sneakers: rng.random_range(0..=3),
         vehicle_spacing: rng.random_range(5..=8),
         detector_distance: rng.random_range(50..=150),
+        lane_choice: rng.random_range(LANE_CHOICE_FIXED..=LANE_CHOICE_SHORTEST),
+        critical_gap: if rng.random::<bool>() { 0 } else { rng.random_range(1..=7) },
+        follow_up: rng.random_range(1..=4),
         ..PlantParams::default()
-    };
+    }
+}
+
+/// A random batch: random plant parameters, tables (some oversaturated, some with long
+/// left-turn blockages), start states (queues carried in), plans and horizons.
+pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: u32) -> RandomCase {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let params = random_params(&mut rng);
+    let yellow = params.yellow;
     let mut batch = Batch::new(params);
-    let mut all_lanes = Vec::new();
+    let mut all = Vec::new();
     for _ in 0..tables {
         let horizon = rng.random_range(1..=max_horizon);
         let oversaturated = rng.random::<f64>() < 0.3;
         let left_share = if rng.random::<f64>() < 0.3 { 0.9 } else { rng.random_range(0.0..0.4) };
-        let carried: Vec<u32> =
-            (0..LANES).map(|_| if rng.random::<f64>() < 0.5 { rng.random_range(0..40) } else { 0 }).collect();
-        let lanes: Vec<Vec<u32>> = (0..LANES)
-            .map(|l| {
-                let rate =
-                    if oversaturated { rng.random_range(0.2..0.7) } else { rng.random_range(0.0..0.2) };
-                random_lane(&mut rng, l % LANES_PER_APPROACH, carried[l], rate, horizon, left_share)
+        let mut state = random_queues(&mut rng, params.lane_choice, left_share);
+        let vehicles: Vec<Vec<u32>> = (0..APPROACHES)
+            .map(|i| {
+                let rate = if oversaturated { rng.random_range(0.6..2.0) } else { rng.random_range(0.0..0.6) };
+                random_approach(&mut rng, i, rate, horizon, left_share)
             })
             .collect();
-        let table = batch.add_table(|l| &lanes[l]);
+        let table = batch.add_queued_table(&state.1, &vehicles);
         let cycle = rng.random_range(2 * yellow + 10..=150);
-        let mut state = initial_state(cycle);
-        state.cycle_pos = rng.random_range(0..cycle);
-        state.green_a = rng.random_range(5..=cycle - 2 * yellow - 5);
-        state.queue.copy_from_slice(&carried);
-        for wait in &mut state.wait {
-            *wait = rng.random_range(0..=params.saturation_headway);
+        let s = &mut state.0;
+        s.cycle = cycle;
+        s.cycle_pos = rng.random_range(0..cycle);
+        s.green_a = rng.random_range(5..=cycle - 2 * yellow - 5);
+        for wait in &mut s.wait {
+            *wait = rng.random_range(0..=params.saturation_headway.max(params.follow_up));
         }
         for i in 0..APPROACHES {
-            state.cross_age[i] = rng.random_range(0..=AGE_CAP);
-            state.sneaked[i] = rng.random_range(0..=params.sneakers);
+            s.cross_age[i] = rng.random_range(0..=AGE_CAP);
+            s.sneaked[i] = rng.random_range(0..=params.sneakers);
         }
         for _ in 0..jobs_per_table {
-            let next_cycle =
-                if rng.random::<bool>() { cycle } else { rng.random_range(2 * yellow + 10..=150) };
+            let next_cycle = if rng.random::<bool>() { cycle } else { rng.random_range(2 * yellow + 10..=150) };
             batch.jobs.push(Job {
                 table,
                 horizon,
                 next_cycle,
                 next_green_a: rng.random_range(5..=next_cycle - 2 * yellow - 5),
-                state,
+                state: state.0,
             });
         }
-        all_lanes.push(lanes);
+        all.push(Table { vehicles, lane_l_queue: state.1 });
     }
-    RandomCase { batch, lanes: all_lanes }
+    RandomCase { batch, tables: all }
+}
+
+/// Random queues carried into a job, as the plant leaves them: under the shortest-queue choice
+/// lane L holds throughs ahead of its lefts; under the fixed assignment any mix, listed.
+fn random_queues(rng: &mut ChaCha8Rng, lane_choice: u32, left_share: f64) -> (PlantState, Vec<Vec<u32>>) {
+    let mut s = initial_state(60);
+    let mut lane_l = vec![Vec::new(); APPROACHES];
+    for l in 0..LANES {
+        if rng.random::<f64>() < 0.5 {
+            s.queue[l] = rng.random_range(0..40);
+        }
+    }
+    for i in 0..APPROACHES {
+        let q = s.queue[lane_index(i, LANE_L)];
+        if lane_choice == LANE_CHOICE_FIXED {
+            lane_l[i] = (0..q).map(|_| if rng.random::<f64>() < left_share { LEFT } else { THROUGH }).collect();
+            s.lefts[i] = lane_l[i].iter().filter(|&&m| m == LEFT).count() as u32;
+        } else {
+            s.lefts[i] = rng.random_range(0..=q);
+        }
+    }
+    (s, lane_l)
 }
 
 /// What happened in one second of a job.
 pub struct Second {
     pub stage: Stage,
-    /// Vehicles that left each lane in this second, and the first of them (its index).
+    /// Vehicles that joined and left each lane in this second.
+    pub joined: [u32; LANES],
     pub departed: [u32; LANES],
-    pub first_index: [u32; LANES],
+    /// Left-turners that left each approach in this second.
+    pub lefts_departed: [u32; APPROACHES],
     /// Queues after departures.
     pub queue: [u32; LANES],
-    /// Vehicles present in each lane so far (carried + arrived) after admissions.
-    pub admitted: [u32; LANES],
+    /// The plant state after the second.
+    pub end: PlantState,
+}
+
+/// The lane rule as the model states it (docs/model.md), independently of the plant's code:
+/// the fixed lane, or lefts L, rights R, throughs the shortest of M, R, L (L only with no left
+/// waiting in it), ties in that order.
+pub fn rule_lane(params: &PlantParams, queue: &[u32; LANES], lefts: &[u32; APPROACHES], v: u32) -> usize {
+    let i = vehicle_approach(v);
+    if params.lane_choice == LANE_CHOICE_FIXED {
+        return vehicle_lane(v);
+    }
+    match vehicle_movement(v) {
+        LEFT => LANE_L,
+        RIGHT => LANE_R,
+        _ => {
+            let q = |lane| queue[lane_index(i, lane)];
+            let mut candidates = vec![LANE_M, LANE_R];
+            if lefts[i] == 0 {
+                candidates.push(LANE_L);
+            }
+            // min_by_key keeps the first of equals: the order M, R, L.
+            candidates.into_iter().min_by_key(|&lane| q(lane)).unwrap()
+        }
+    }
 }
 
 /// Per-second history of `job`, obtained by re-running it with horizons 1..=H (the plant has
-/// no per-second output, so this only uses its public interface).
-pub fn trace(batch: &Batch, lanes: &[Vec<u32>], job: &Job) -> Vec<Second> {
+/// no per-second output, so this only uses its public interface). Each second's joins follow
+/// `rule_lane` on the state before it, so departures that the rule cannot explain show up as
+/// an arithmetic failure here.
+pub fn trace(batch: &Batch, table: &Table, job: &Job) -> Vec<Second> {
+    let p = &batch.params;
+    let mut arrivals: Vec<u32> = table.vehicles.iter().flatten().copied().collect();
+    arrivals.sort_by_key(|&v| vehicle_time(v));
     let mut out = Vec::new();
     let mut state = job.state;
-    let mut prev_departed = [0u32; LANES];
     for h in 1..=job.horizon {
-        let stage = signal_stage(&state, batch.params.yellow);
-        let r = run_job(&batch.params, &batch.tables, &batch.entries, &Job { horizon: h, ..*job });
-        let mut second = Second {
-            stage,
-            departed: [0; LANES],
-            first_index: prev_departed,
-            queue: r.end.queue,
-            admitted: [0; LANES],
-        };
-        for l in 0..LANES {
-            let admitted = lanes[l].iter().filter(|&&e| arrival_time(e) < h).count() as u32;
-            let departed = admitted - r.end.queue[l];
-            second.departed[l] = departed - prev_departed[l];
-            second.admitted[l] = admitted;
-            prev_departed[l] = departed;
+        let stage = signal_stage(&state, p.yellow);
+        let r = run_job(p, &batch.tables, &batch.entries, &Job { horizon: h, ..*job });
+        let (mut queue, mut lefts) = (state.queue, state.lefts);
+        let mut joined = [0; LANES];
+        for &v in arrivals.iter().filter(|&&v| vehicle_time(v) == h - 1) {
+            let i = vehicle_approach(v);
+            let l = lane_index(i, rule_lane(p, &queue, &lefts, v));
+            queue[l] += 1;
+            joined[l] += 1;
+            lefts[i] += (vehicle_movement(v) == LEFT) as u32;
         }
-        out.push(second);
+        let departed: [u32; LANES] = std::array::from_fn(|l| {
+            queue[l].checked_sub(r.end.queue[l]).unwrap_or_else(|| panic!("second {}: lane {l} grew beyond its joins", h - 1))
+        });
+        let lefts_departed = std::array::from_fn(|i| lefts[i] - r.end.lefts[i]);
+        out.push(Second { stage, joined, departed, lefts_departed, queue: r.end.queue, end: r.end });
         state = r.end;
     }
     out
