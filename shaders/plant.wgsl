@@ -89,6 +89,7 @@ struct JobResult {
     max_queue: array<u32, APPROACHES>,
     arrived: array<u32, APPROACHES>,
     departed: array<u32, APPROACHES>,
+    lane_departed: array<u32, LANES>,
     critical: array<u32, APPROACHES>,
     max_sqs: u32,
     _pad0: u32,
@@ -351,6 +352,7 @@ fn finish(start: PlantState, horizon: u32) {
         for (var lane = 0u; lane < LANES_PER_APPROACH; lane++) {
             let l = lane_index(i, lane);
             r.departed[i] += head[l];
+            r.lane_departed[l] = head[l];
             r.arrived[i] += head[l] + s.queue[l] - start.queue[l];
             s.wait[l] = select(0u, free_at[l] - horizon, free_at[l] > horizon);
         }

@@ -229,6 +229,8 @@ mirrored! {
         /// Vehicles that joined (FIR) and left (FOR) each approach during the job.
         pub arrived: [u32; APPROACHES],
         pub departed: [u32; APPROACHES],
+        /// Vehicles that left each lane (their sum per approach is `departed`).
+        pub lane_departed: [u32; LANES],
         /// Seconds in which some lane of the approach was longer than the detector distance.
         pub critical: [u32; APPROACHES],
         /// Largest intersection queue (SQS).

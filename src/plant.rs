@@ -267,6 +267,7 @@ impl<'a> Walk<'a> {
             for lane in 0..LANES_PER_APPROACH {
                 let l = lane_index(i, lane);
                 self.r.departed[i] += self.head[l];
+                self.r.lane_departed[l] = self.head[l];
                 self.r.arrived[i] += self.head[l] + self.s.queue[l] - start.queue[l];
                 self.s.wait[l] = self.free_at[l].saturating_sub(horizon);
             }

@@ -63,7 +63,7 @@ pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
 }
 
 /// The per-period table as CSV: one row a period, per-approach columns numbered 1..4, then
-/// the delay of each lane.
+/// the delay and the departures of each lane.
 pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["period".to_string(), "clock".into(), "green_a_s".into(), "green_b_s".into()];
@@ -71,9 +71,11 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
         header.extend((1..=APPROACHES).map(|i| format!("{field}_{i}")));
     }
     // Per lane: street number and lane letter, e.g. delay_veh_s_1L.
-    header.extend(
-        (0..LANES).map(|l| format!("delay_veh_s_{}{}", l / LANES_PER_APPROACH + 1, ["L", "M", "R"][l % 3])),
-    );
+    for field in ["delay_veh_s", "departed"] {
+        header.extend(
+            (0..LANES).map(|l| format!("{field}_{}{}", l / LANES_PER_APPROACH + 1, ["L", "M", "R"][l % 3])),
+        );
+    }
     header.extend(["delay_veh_s".into(), "max_sqs".into()]);
     w.write_record(&header).map_err(csv_error)?;
     for (k, p) in day.iter().enumerate() {
@@ -93,7 +95,7 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
             r.critical.map(u64::from).to_vec(),
         ];
         row.extend(per_approach.iter().flatten().map(u64::to_string));
-        row.extend(r.delay.iter().map(u32::to_string));
+        row.extend(r.delay.iter().chain(&r.lane_departed).map(u32::to_string));
         row.extend([r.total_delay().to_string(), r.max_sqs.to_string()]);
         w.write_record(&row).map_err(csv_error)?;
     }

@@ -138,6 +138,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     let mut files = network;
     files.push(("sifrc.tll.xml", program(&scn, &run, travel_s, end).into_bytes()));
     files.push(("sifrc.rou.xml", vehicles.0.into_bytes()));
+    files.push(("sifrc.add.xml", detectors(scn.period_s).into_bytes()));
     files.push(("sifrc.sumocfg", config(end + travel_s as u64).into_bytes()));
     let label = a.plan.as_ref().map_or(a.method.name().to_string(), |p| format!("plan {p}"));
     files.push(("README.md", readme(&scn, a, &label, travel_s, vehicles.1).into_bytes()));
@@ -237,12 +238,30 @@ fn routes(scn: &Scenario, arrivals: &crate::arrivals::DayArrivals) -> (String, u
     (s + "</routes>\n", vehicles.len())
 }
 
+/// Per-lane measures every period (lanes.xml: time loss, halting time, vehicles in and out)
+/// and a loop at the stop line of every approach lane that logs each vehicle crossing it
+/// (stopline.xml: which lane each vehicle used).
+fn detectors(period_s: u32) -> String {
+    let mut s = String::from("<additional>\n");
+    let _ = writeln!(s, "    <laneData id=\"lanes\" file=\"lanes.xml\" period=\"{period_s}\"/>");
+    for name in NAMES {
+        for lane in 0..LANES_PER_APPROACH {
+            let _ = writeln!(
+                s,
+                "    <instantInductionLoop id=\"stop_{name}_{lane}\" lane=\"in_{name}_{lane}\" pos=\"-1\" file=\"stopline.xml\"/>"
+            );
+        }
+    }
+    s + "</additional>\n"
+}
+
 fn config(end: u64) -> String {
     format!(
         r#"<configuration>
     <input>
         <net-file value="sifrc.net.xml"/>
         <route-files value="sifrc.rou.xml"/>
+        <additional-files value="sifrc.add.xml"/>
     </input>
     <time>
         <begin value="0"/>
@@ -273,7 +292,8 @@ fn readme(scn: &Scenario, a: &ExportArgs, label: &str, travel_s: u32, vehicles: 
          at the stop line. The program lists every cycle of the method's day, then runs {} s more under the last plan so \
          the queues clear. Lanes: sifrc's L, M, R are SUMO lanes 2, 1, 0 of each in_* edge; lefts are permissive (`g`). \
          Outputs: tripinfo.xml (per vehicle: timeLoss, waitingTime, departDelay for vehicles that could not yet enter), \
-         queues.xml (per lane and second), summary.xml.\n",
+         queues.xml (per lane and second), summary.xml, lanes.xml (per lane and period: timeLoss, waitingTime, \
+         entered, left), stopline.xml (each vehicle crossing the stop line, with its lane: in_X_2 is lane L).\n",
         scn.name,
         scn.origin,
         a.common.seed,

@@ -56,7 +56,8 @@ fn vehicles_are_conserved_every_second() {
             let table = &case.tables[job.table as usize];
             let carried: u32 = job.state.queue.iter().sum();
             let (mut joined, mut departed) = (0, 0);
-            for (t, s) in trace(&case.batch, table, job).iter().enumerate() {
+            let tr = trace(&case.batch, table, job);
+            for (t, s) in tr.iter().enumerate() {
                 joined += s.joined.iter().sum::<u32>();
                 departed += s.departed.iter().sum::<u32>();
                 let queued: u32 = s.queue.iter().sum();
@@ -68,6 +69,9 @@ fn vehicles_are_conserved_every_second() {
             let r = run_job(&case.batch.params, &case.batch.tables, &case.batch.entries, job);
             assert_eq!(r.arrived.iter().sum::<u32>(), joined, "seed {seed}: FIR");
             assert_eq!(r.departed.iter().sum::<u32>(), departed, "seed {seed}: FOR");
+            for l in 0..LANES {
+                assert_eq!(r.lane_departed[l], tr.iter().map(|s| s.departed[l]).sum::<u32>(), "lane {l}");
+            }
         }
     }
 }
