@@ -148,14 +148,14 @@ struct RawPlant {
 fn default_lane_choice() -> LaneChoice {
     LaneChoice::Shortest
 }
-/// HCM 6th ed., permitted left turn: critical headway 4.5 s, follow-up headway 2.5 s. On the
-/// plant's 1-s grid a gap of 4.5 s accepts gaps of 5 s and rejects 4 s; the follow-up is
-/// rounded up to 3 s (docs/model.md).
+/// Calibrated against SUMO 1.28 on three of the eight validation states (docs/validation.md);
+/// the HCM's permitted-left values (4.5 s and 2.5 s: 5 and 3 on the 1-s grid) are stricter
+/// than SUMO's drivers (docs/model.md).
 fn default_critical_gap() -> u32 {
-    5
+    3
 }
 fn default_follow_up() -> u32 {
-    3
+    2
 }
 
 #[derive(Deserialize)]

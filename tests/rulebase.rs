@@ -59,9 +59,11 @@ fn symmetric_scenario() -> Scenario {
 fn symmetric_states_get_a_balanced_split() {
     let scn = symmetric_scenario();
     let builder = Builder::new(&scn, BuildSpec { reps: 100, seed: 3 });
-    // Phase A (roads 1, 3) and phase B (roads 2, 4) see the same pair of densities.
+    // Phase A (roads 1, 3) and phase B (roads 2, 4) see the same pair of densities, none past
+    // 1.5: where an approach is far past capacity one period's optimum depends on which phase
+    // the replication's start position serves first (docs/rulebase.md).
     let states: Vec<usize> =
-        [[1, 1, 1, 1], [2, 2, 2, 2], [3, 3, 3, 3], [1, 1, 3, 3], [2, 3, 3, 2], [0, 2, 2, 0]]
+        [[0, 0, 0, 0], [1, 1, 1, 1], [2, 2, 2, 2], [1, 2, 2, 1], [0, 2, 2, 0]]
             .iter()
             .map(|&l| state_index(l))
             .collect();

@@ -35,7 +35,8 @@ def case(name, old, new, expect):
 
 for field, old in [("cycle_s", "cycle_s = 120"), ("yellow_s", "yellow_s = 4 "), ("min_green_s", "min_green_s = 5 "),
                    ("period_s", "period_s = 900 "), ("saturation_headway_s", "saturation_headway_s = 2 "),
-                   ("left_gap_s", "left_gap_s = 3 "), ("sneakers", "sneakers = 2 "),
+                   ("left_gap_s", "left_gap_s = 1 "), ("critical_gap_s", "critical_gap_s = 3 "),
+                   ("follow_up_s", "follow_up_s = 2 "), ("sneakers", "sneakers = 2 "),
                    ("vehicle_spacing_m", "vehicle_spacing_m = 7 "), ("detector_distance_m", "detector_distance_m = 150 ")]:
     key = old.split(" = ")[0]
     for label, value, expect in [("negative", "-1", "bad.toml:"), ("float", "1.5", "bad.toml:"),
@@ -53,6 +54,9 @@ case("period-over-a-day", "period_s = 900 ", "period_s = 270000000 ", "period_s"
 case("headway-zero", "saturation_headway_s = 2 ", "saturation_headway_s = 0 ", "plant.saturation_headway_s")
 case("spacing-zero", "vehicle_spacing_m = 7 ", "vehicle_spacing_m = 0 ", "plant.vehicle_spacing_m")
 case("sneakers-11", "sneakers = 2 ", "sneakers = 11 ", "plant.sneakers")
+case("critical-gap-61", "critical_gap_s = 3 ", "critical_gap_s = 61 ", "plant.critical_gap_s")
+case("follow-up-zero", "follow_up_s = 2 ", "follow_up_s = 0 ", "plant.follow_up_s")
+case("lane-choice-unknown", 'lane_choice = "shortest"', 'lane_choice = "random"', "bad.toml:")
 case("cv-negative", "cv = 0.5", "cv = -0.5", "arrivals.cv")
 case("cv-nan", "cv = 0.5", "cv = nan", "arrivals.cv")
 case("cv-inf", "cv = 0.5", "cv = inf", "arrivals.cv")
