@@ -124,7 +124,8 @@ impl DayArrivals {
 
     /// Approach `i`'s vehicles in the `len` seconds from `t0`, times made relative to `t0`.
     pub fn window(&self, i: usize, t0: u32, len: u32) -> Vec<u32> {
-        let vehicles = &self.approaches[i][self.first_at_or_after(i, t0)..self.first_at_or_after(i, t0 + len)];
+        let vehicles =
+            &self.approaches[i][self.first_at_or_after(i, t0)..self.first_at_or_after(i, t0 + len)];
         vehicles.iter().map(|&v| retimed(v, vehicle_time(v) - t0)).collect()
     }
 

@@ -50,7 +50,9 @@ impl<'a> DayPlant<'a> {
         let t0 = self.period as u32 * self.scn.period_s;
         let queued = |i: usize| self.state.queue[lane_index(i, LANE_L)];
         let lane_l: Vec<Vec<u32>> = match batch.params.lane_choice {
-            LANE_CHOICE_FIXED => (0..APPROACHES).map(|i| self.arrivals.lane_l_queue(i, t0, queued(i))).collect(),
+            LANE_CHOICE_FIXED => {
+                (0..APPROACHES).map(|i| self.arrivals.lane_l_queue(i, t0, queued(i))).collect()
+            }
             _ => Vec::new(),
         };
         let len = self.scn.period_s + batch.params.critical_gap;

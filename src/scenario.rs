@@ -12,7 +12,7 @@ use crate::output::digest;
 use crate::signal::{Demand, SignalPlan};
 
 /// Bounds of what the model means. They also keep every time, count and sum of the plant
-/// within its packed u32 formats with room to spare (arrival and event times below 2^28 s).
+/// within its packed u32 formats with room to spare (vehicle times below 2^26 s).
 pub const MAX_CYCLE_S: u32 = 3600;
 pub const MAX_YELLOW_S: u32 = 60;
 pub const MAX_PERIOD_S: u32 = 86_400;

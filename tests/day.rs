@@ -32,7 +32,13 @@ fn period_jobs_chain_exactly_like_one_long_job() {
         let table = batch.add_table(&arrivals.windows(0, day_s));
         let mut state = initial_state(plan.cycle);
         state.green_a = plan.green_a;
-        batch.jobs.push(Job { table, horizon: day_s, next_cycle: plan.cycle, next_green_a: plan.green_a, state });
+        batch.jobs.push(Job {
+            table,
+            horizon: day_s,
+            next_cycle: plan.cycle,
+            next_green_a: plan.green_a,
+            state,
+        });
         let whole = CpuBackend.run(&batch).unwrap()[0];
 
         let last = periods.last().unwrap().result;

@@ -31,7 +31,13 @@ fn choosing() -> PlantParams {
 
 /// A batch with one table built from `(approach, lane, time, movement)` vehicles (the lane is
 /// the fixed one) and one job from the empty intersection.
-fn one_job(params: PlantParams, vehicles: &[(usize, usize, u32, u32)], cycle: u32, green_a: u32, horizon: u32) -> (Batch, Table, Job) {
+fn one_job(
+    params: PlantParams,
+    vehicles: &[(usize, usize, u32, u32)],
+    cycle: u32,
+    green_a: u32,
+    horizon: u32,
+) -> (Batch, Table, Job) {
     let mut per_approach = vec![Vec::new(); APPROACHES];
     for &(i, lane, t, m) in vehicles {
         per_approach[i].push(pack_vehicle(t, i, lane, m));
@@ -124,7 +130,10 @@ fn no_lane_beats_its_saturation_or_follow_up_headway_on_green() {
                 for (l, last) in last.iter_mut().enumerate() {
                     if s.departed[l] > 0 && s.stage.green {
                         if let Some((prev, h)) = *last {
-                            assert!(t - prev >= h as usize, "lane {l}: departures at {prev} and {t}, headway {h}");
+                            assert!(
+                                t - prev >= h as usize,
+                                "lane {l}: departures at {prev} and {t}, headway {h}"
+                            );
                         }
                         let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[l / 3] > 0;
                         *last = Some((t, if left { p.follow_up } else { p.saturation_headway }));
@@ -212,7 +221,12 @@ fn blocked_left_turner_holds_back_the_through_vehicles_behind_it() {
 }
 
 /// The job of `one_job`, started at second `pos` of the cycle instead.
-fn starting_at(params: PlantParams, vehicles: &[(usize, usize, u32, u32)], pos: u32, horizon: u32) -> (Batch, Table, Job) {
+fn starting_at(
+    params: PlantParams,
+    vehicles: &[(usize, usize, u32, u32)],
+    pos: u32,
+    horizon: u32,
+) -> (Batch, Table, Job) {
     let (mut batch, table, mut job) = one_job(params, vehicles, 120, 60, horizon);
     job.state.cycle_pos = pos;
     batch.jobs[0] = job;

@@ -62,11 +62,10 @@ fn symmetric_states_get_a_balanced_split() {
     // Phase A (roads 1, 3) and phase B (roads 2, 4) see the same pair of densities, none past
     // 1.5: where an approach is far past capacity one period's optimum depends on which phase
     // the replication's start position serves first (docs/rulebase.md).
-    let states: Vec<usize> =
-        [[0, 0, 0, 0], [1, 1, 1, 1], [2, 2, 2, 2], [1, 2, 2, 1], [0, 2, 2, 0]]
-            .iter()
-            .map(|&l| state_index(l))
-            .collect();
+    let states: Vec<usize> = [[0, 0, 0, 0], [1, 1, 1, 1], [2, 2, 2, 2], [1, 2, 2, 1], [0, 2, 2, 0]]
+        .iter()
+        .map(|&l| state_index(l))
+        .collect();
     for (s, row) in states.iter().zip(rows(&builder, &states)) {
         assert!(
             (row.green_a - 56.0).abs() <= 2.0,

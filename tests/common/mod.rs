@@ -10,7 +10,13 @@ use sifrc::plant::{run_job, signal_stage, Stage};
 /// Random vehicles of approach `i` at rate `per_s` a second until `horizon`, up to two in one
 /// second (to exercise bunching): lefts with share `left_share`, rights a fifth of the rest;
 /// fixed lanes: lefts L, rights R, throughs anywhere.
-pub fn random_approach(rng: &mut ChaCha8Rng, i: usize, per_s: f64, horizon: u32, left_share: f64) -> Vec<u32> {
+pub fn random_approach(
+    rng: &mut ChaCha8Rng,
+    i: usize,
+    per_s: f64,
+    horizon: u32,
+    left_share: f64,
+) -> Vec<u32> {
     let mut v = Vec::new();
     for t in 0..horizon {
         for _ in 0..2 {
@@ -77,7 +83,8 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
         let mut state = random_queues(&mut rng, params.lane_choice, left_share);
         let vehicles: Vec<Vec<u32>> = (0..APPROACHES)
             .map(|i| {
-                let rate = if oversaturated { rng.random_range(0.6..2.0) } else { rng.random_range(0.0..0.6) };
+                let rate =
+                    if oversaturated { rng.random_range(0.6..2.0) } else { rng.random_range(0.0..0.6) };
                 random_approach(&mut rng, i, rate, horizon, left_share)
             })
             .collect();
@@ -95,7 +102,8 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
             s.sneaked[i] = rng.random_range(0..=params.sneakers);
         }
         for _ in 0..jobs_per_table {
-            let next_cycle = if rng.random::<bool>() { cycle } else { rng.random_range(2 * yellow + 10..=150) };
+            let next_cycle =
+                if rng.random::<bool>() { cycle } else { rng.random_range(2 * yellow + 10..=150) };
             batch.jobs.push(Job {
                 table,
                 horizon,
@@ -122,7 +130,8 @@ fn random_queues(rng: &mut ChaCha8Rng, lane_choice: u32, left_share: f64) -> (Pl
     for i in 0..APPROACHES {
         let q = s.queue[lane_index(i, LANE_L)];
         if lane_choice == LANE_CHOICE_FIXED {
-            lane_l[i] = (0..q).map(|_| if rng.random::<f64>() < left_share { LEFT } else { THROUGH }).collect();
+            lane_l[i] =
+                (0..q).map(|_| if rng.random::<f64>() < left_share { LEFT } else { THROUGH }).collect();
             s.lefts[i] = lane_l[i].iter().filter(|&&m| m == LEFT).count() as u32;
         } else {
             s.lefts[i] = rng.random_range(0..=q);
@@ -191,7 +200,9 @@ pub fn trace(batch: &Batch, table: &Table, job: &Job) -> Vec<Second> {
             lefts[i] += (vehicle_movement(v) == LEFT) as u32;
         }
         let departed: [u32; LANES] = std::array::from_fn(|l| {
-            queue[l].checked_sub(r.end.queue[l]).unwrap_or_else(|| panic!("second {}: lane {l} grew beyond its joins", h - 1))
+            queue[l]
+                .checked_sub(r.end.queue[l])
+                .unwrap_or_else(|| panic!("second {}: lane {l} grew beyond its joins", h - 1))
         });
         let lefts_departed = std::array::from_fn(|i| lefts[i] - r.end.lefts[i]);
         out.push(Second { stage, joined, departed, lefts_departed, queue: r.end.queue, end: r.end });
