@@ -79,11 +79,12 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// Table event `index` (a vehicle), and its time or NEVER past the last one.
+    /// Table event `index`: a vehicle.
     fn event_entry(&self, index: u32) -> u32 {
         self.entries[(self.table.events + index) as usize]
     }
 
+    /// Time of table event `index`, or NEVER past the last one.
     fn event_at(&self, index: u32) -> u32 {
         if index < self.table.events_len {
             vehicle_time(self.event_entry(index))

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{random_batch, trace, Table};
+use common::{random_batch, trace};
 use sifrc::engine::{initial_state, Batch};
 use sifrc::layout::*;
 use sifrc::plant::run_job;
@@ -37,7 +37,7 @@ fn one_job(
     cycle: u32,
     green_a: u32,
     horizon: u32,
-) -> (Batch, Table, Job) {
+) -> (Batch, Vec<Vec<u32>>, Job) {
     let mut per_approach = vec![Vec::new(); APPROACHES];
     for &(i, lane, t, m) in vehicles {
         per_approach[i].push(pack_vehicle(t, i, lane, m));
@@ -51,7 +51,7 @@ fn one_job(
     state.green_a = green_a;
     let job = Job { table, horizon, next_cycle: cycle, next_green_a: green_a, state };
     batch.jobs.push(job);
-    (batch, Table { vehicles: per_approach, lane_l_queue: Vec::new() }, job)
+    (batch, per_approach, job)
 }
 
 #[test]
@@ -226,7 +226,7 @@ fn starting_at(
     vehicles: &[(usize, usize, u32, u32)],
     pos: u32,
     horizon: u32,
-) -> (Batch, Table, Job) {
+) -> (Batch, Vec<Vec<u32>>, Job) {
     let (mut batch, table, mut job) = one_job(params, vehicles, 120, 60, horizon);
     job.state.cycle_pos = pos;
     batch.jobs[0] = job;

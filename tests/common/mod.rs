@@ -40,16 +40,10 @@ pub fn random_approach(
     v
 }
 
-/// One table as given to the batch: the vehicles per approach, and under the fixed lane
-/// assignment the movements queued in each lane L at the start.
-pub struct Table {
-    pub vehicles: Vec<Vec<u32>>,
-    pub lane_l_queue: Vec<Vec<u32>>,
-}
-
 pub struct RandomCase {
     pub batch: Batch,
-    pub tables: Vec<Table>,
+    /// Each table's vehicles per approach, as given to the batch.
+    pub tables: Vec<Vec<Vec<u32>>>,
 }
 
 /// Random plant parameters: either lane choice, with or without a look-ahead gap.
@@ -112,7 +106,7 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
                 state: state.0,
             });
         }
-        all.push(Table { vehicles, lane_l_queue: state.1 });
+        all.push(vehicles);
     }
     RandomCase { batch, tables: all }
 }
@@ -181,9 +175,9 @@ pub fn rule_lane(params: &PlantParams, queue: &[u32; LANES], lefts: &[u32; APPRO
 /// no per-second output, so this only uses its public interface). Each second's joins follow
 /// `rule_lane` on the state before it, so departures that the rule cannot explain show up as
 /// an arithmetic failure here.
-pub fn trace(batch: &Batch, table: &Table, job: &Job) -> Vec<Second> {
+pub fn trace(batch: &Batch, vehicles: &[Vec<u32>], job: &Job) -> Vec<Second> {
     let p = &batch.params;
-    let mut arrivals: Vec<u32> = table.vehicles.iter().flatten().copied().collect();
+    let mut arrivals: Vec<u32> = vehicles.iter().flatten().copied().collect();
     arrivals.sort_by_key(|&v| vehicle_time(v));
     let mut out = Vec::new();
     let mut state = job.state;
