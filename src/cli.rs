@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use crate::bench::{self, BenchArgs};
 use crate::compare::{self, CompareArgs};
 use crate::error::Result;
+use crate::import::{self, ImportArgs};
 use crate::rulebase::{self, RulebaseArgs};
 use crate::simulate::{self, SimulateArgs};
 use crate::sumo::{self, ExportArgs};
@@ -44,6 +45,9 @@ pub enum Command {
     /// (uploads and readbacks included), the kernel alone (data already on the device), and
     /// the CPU in the same run for the ratio.
     Bench(BenchArgs),
+    /// Import real detector data (an ATSPM event log with a detector map, or a
+    /// turning-movement-count CSV) as a scenario TOML for `--config`.
+    Import(ImportArgs),
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -59,5 +63,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => simulate::run(&a),
         Command::ExportSumo(a) => sumo::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Import(a) => import::run(&a),
     }
 }

@@ -268,3 +268,11 @@ pub fn progress(len: usize, what: &str, unit: &str) -> ProgressBar {
         .with_prefix(what.to_string())
         .with_style(ProgressStyle::with_template(&template).expect("a valid template"))
 }
+
+/// The progress of a stream of unknown length: `what 1234567 events 3s`.
+pub fn counter(what: &str, unit: &str) -> ProgressBar {
+    let template = format!("{{prefix}} {{pos}} {unit} {{elapsed}}");
+    ProgressBar::new_spinner()
+        .with_prefix(what.to_string())
+        .with_style(ProgressStyle::with_template(&template).expect("a valid template"))
+}

@@ -730,8 +730,8 @@ fn validate_approach(
     Ok(Approach { arrivals: a.arrivals, left, through, right })
 }
 
-/// Each period belongs to the last segment that starts at or before its start (the first
-/// segment if none does).
+/// Each period belongs to the last segment that starts at or before its clock time of day (the
+/// first segment if none does); a scenario of several days repeats the segments each day.
 fn assign_segments(
     starts: &[String],
     start_min: u32,
@@ -758,7 +758,7 @@ fn assign_segments(
     }
     Ok((0..periods)
         .map(|k| {
-            let clock = start_min as u64 + k as u64 * period_s as u64 / 60;
+            let clock = (start_min as u64 + k as u64 * period_s as u64 / 60) % (24 * 60);
             mins.iter().rposition(|&m| m as u64 <= clock).unwrap_or(0)
         })
         .collect())

@@ -9,7 +9,7 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["error"],
     // Leaves that know nothing of the domain.
-    &["output", "plots", "stats", "layout"],
+    &["output", "plots", "stats", "layout", "eventlog"],
     // The plant, the arithmetic of signal plans, the random streams.
     &["plant", "signal", "streams", "budget"],
     &["faults"],
@@ -26,7 +26,7 @@ const LAYERS: &[&[&str]] = &[
     &["day"],
     &["report"],
     // Commands, each owning its options and its output.
-    &["rulebase", "compare", "sweep", "simulate", "bench", "sumo"],
+    &["rulebase", "compare", "sweep", "simulate", "bench", "sumo", "import"],
     &["cli"],
 ];
 

@@ -1,0 +1,973 @@
+//! `sifrc import`: real detector data in. `import atspm` counts the detector-on events (code 82)
+//! of a high-resolution event log per detector per period and, through a detector map, per
+//! approach and movement; `import counts` reads a turning-movement-count CSV. Both write a
+//! scenario TOML that every other command takes with `--config`, and say what they did with
+//! whatever in the data they could not use.
+
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::common::CommonArgs;
+use crate::error::{line_of, Error, Result};
+use crate::eventlog::{self, format_timestamp, Event, Place};
+use crate::layout::APPROACHES;
+use crate::output::{json_bytes, rows_csv};
+use crate::scenario::Scenario;
+
+/// The Indiana enumeration's detector-on and detector-off codes.
+const DETECTOR_ON: i64 = 82;
+const DETECTOR_OFF: i64 = 81;
+/// The published enumeration's codes; vendors log others beyond it.
+const ENUMERATION: std::ops::RangeInclusive<i64> = 0..=255;
+const DAY_MS: i64 = 86_400_000;
+
+#[derive(clap::Args, Debug)]
+pub struct ImportArgs {
+    #[command(subcommand)]
+    pub source: Source,
+}
+
+#[derive(clap::Subcommand, Debug)]
+pub enum Source {
+    /// A high-resolution controller event log (Indiana format, CSV or Parquet) and a detector
+    /// map: detector-on events (code 82) counted per period, per approach and movement.
+    Atspm(AtspmArgs),
+    /// A turning-movement-count CSV: one row per interval, a column per approach and movement
+    /// (layout in the README).
+    Counts(CountsArgs),
+}
+
+/// What both importers take besides their data.
+#[derive(clap::Args, Debug)]
+#[command(mut_arg("out", |a| a.help("Folder for scenario.toml and the import report [default: results/import]")))]
+pub struct TemplateArgs {
+    /// The intersection's timing and plant (everything but the demand) come from `--config`
+    /// (default: the built-in scenario); seed and backend are not used
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Name of the scenario written [default: the data file's name]
+    #[arg(long)]
+    pub name: Option<String>,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct AtspmArgs {
+    /// The event log: CSV with a header (timestamp, controller id, event code, parameter, under
+    /// the names ATSPM exports use) or Parquet
+    pub log: PathBuf,
+    /// Detector map TOML: detector number -> approach, movement and role (README)
+    #[arg(long, value_name = "FILE")]
+    pub map: PathBuf,
+    /// Period length in minutes; periods start at midnight and every multiple after
+    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..=1440))]
+    pub period_min: u32,
+    /// A stretch of the log longer than this with no event at all is a gap
+    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..=86_400))]
+    pub max_gap_s: u32,
+    /// What to do with periods a gap cuts into: scale their counts up to the whole period
+    /// (a period with no data at all is an error), keep them as logged, or fail
+    #[arg(long, value_enum, default_value_t = Gaps::Scale)]
+    pub gaps: Gaps,
+    /// Treat every warning (unmapped or silent detectors, gaps) as an error
+    #[arg(long)]
+    pub strict: bool,
+    #[command(flatten)]
+    pub template: TemplateArgs,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Gaps {
+    Scale,
+    Keep,
+    Fail,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CountsArgs {
+    /// The turning-movement-count CSV
+    pub csv: PathBuf,
+    #[command(flatten)]
+    pub template: TemplateArgs,
+}
+
+pub fn run(a: &ImportArgs) -> Result<()> {
+    match &a.source {
+        Source::Atspm(a) => run_atspm(a),
+        Source::Counts(a) => run_counts(a),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The demand both importers produce.
+
+/// What a detector (or a count column) sees of an approach's traffic.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, PartialOrd, Ord)]
+#[serde(rename_all = "kebab-case")]
+pub enum Movement {
+    Left,
+    Through,
+    Right,
+    LeftThrough,
+    ThroughRight,
+    All,
+}
+
+impl Movement {
+    /// The single movement counted, if the detector sees only one.
+    fn single(self) -> Option<usize> {
+        match self {
+            Movement::Left => Some(0),
+            Movement::Through => Some(1),
+            Movement::Right => Some(2),
+            _ => None,
+        }
+    }
+}
+
+/// Per approach and period: vehicles by movement (left, through, right) and those whose
+/// movement the data does not tell.
+#[derive(Clone, Debug, Default)]
+struct Demand {
+    counts: Vec<[[f64; 4]; APPROACHES]>,
+}
+
+impl Demand {
+    fn new(periods: usize) -> Demand {
+        Demand { counts: vec![[[0.0; 4]; APPROACHES]; periods] }
+    }
+    fn total(&self, i: usize, k: usize) -> f64 {
+        self.counts[k][i].iter().sum()
+    }
+    /// Whether every vehicle of approach `i` was counted by movement.
+    fn distinguishes_turns(&self, i: usize) -> bool {
+        self.counts.iter().all(|c| c[i][3] == 0.0)
+    }
+}
+
+/// Approach `i`'s turning shares in period `k`: counted where the data tells them, else the
+/// template's.
+fn shares(demand: &Demand, template: &Scenario, i: usize, k: usize) -> [f64; 3] {
+    let total = demand.total(i, k);
+    let a = &template.approaches[i];
+    if !demand.distinguishes_turns(i) || total == 0.0 {
+        return [a.left[0], a.through[0], a.right[0]];
+    }
+    let c = demand.counts[k][i];
+    let round = |x: f64| (x * 1e4).round() / 1e4;
+    let (left, right) = (round(c[0] / total), round(c[2] / total));
+    [left, round(1.0 - left - right), right]
+}
+
+/// The scenario TOML: the template's every table but the demand, then the imported demand.
+fn scenario_toml(
+    template_text: &str,
+    template: &Scenario,
+    name: &str,
+    header: &str,
+    start_min: u32,
+    period_s: u32,
+    demand: &Demand,
+) -> Result<String> {
+    let mut table: toml::Table = toml::from_str(template_text).map_err(|e| Error::Parse {
+        file: template.origin.clone(),
+        line: e.span().map_or(1, |s| line_of(template_text, s.start)),
+        msg: e.message().trim().replace('\n', " "),
+    })?;
+    for key in ["name", "start", "period_s", "periods", "segments", "approach"] {
+        table.remove(key);
+    }
+    let periods = demand.counts.len();
+    let mut text = String::new();
+    for line in header.lines() {
+        let _ = writeln!(text, "# {line}");
+    }
+    let _ = writeln!(text, "\nname = {}", toml::Value::String(name.to_string()));
+    let _ = writeln!(text, "start = \"{:02}:{:02}\"", start_min / 60 % 24, start_min % 60);
+    let _ = writeln!(text, "period_s = {period_s}\nperiods = {periods}\n");
+    text += &toml::to_string(&table).map_err(|e| Error::Output(format!("toml: {e}")))?;
+    let names = ["N", "E", "S", "W"];
+    for i in 0..APPROACHES {
+        let _ = writeln!(text, "\n[[approach]]\nname = \"{}\"", names[i]);
+        let per_period: Vec<[f64; 3]> = (0..periods).map(|k| shares(demand, template, i, k)).collect();
+        for (m, movement) in ["left", "through", "right"].iter().enumerate() {
+            let values: Vec<f64> = per_period.iter().map(|s| s[m]).collect();
+            if values.iter().all(|&v| v == values[0]) {
+                let _ = writeln!(text, "{movement} = {}", values[0]);
+            } else {
+                let _ = writeln!(text, "{movement} = {}", number_array(&values));
+            }
+        }
+        let arrivals: Vec<f64> = (0..periods).map(|k| demand.total(i, k)).collect();
+        let _ = writeln!(text, "arrivals = {}", number_array(&arrivals));
+    }
+    Ok(text)
+}
+
+/// `[a, b, ...]`, eight to a line.
+fn number_array(values: &[f64]) -> String {
+    let mut s = String::from("[");
+    for (k, v) in values.iter().enumerate() {
+        s += if k % 8 == 0 { "\n  " } else { " " };
+        let _ = write!(s, "{},", (v * 1e4).round() / 1e4);
+    }
+    s + "\n]"
+}
+
+/// Check the scenario text as every command will read it, then write it with the report.
+fn commit(
+    template: &TemplateArgs,
+    text: String,
+    files: Vec<(&str, Vec<u8>)>,
+    command: &str,
+) -> Result<Scenario> {
+    let out = template.common.output("results/import")?;
+    out.check_folder()?;
+    let written = out.path().join("scenario.toml").display().to_string();
+    let scn = Scenario::parse(&text, &written)?;
+    let mut all = vec![("scenario.toml", text.into_bytes())];
+    all.extend(files);
+    out.commit_folder(command, &all)?;
+    Ok(scn)
+}
+
+fn default_name(template: &TemplateArgs, data: &Path) -> String {
+    template
+        .name
+        .clone()
+        .unwrap_or_else(|| data.file_stem().map_or("imported".into(), |s| s.to_string_lossy().into_owned()))
+}
+
+fn template(a: &TemplateArgs) -> Result<(String, Scenario)> {
+    let scn = a.common.scenario()?;
+    let text = match &a.common.config {
+        Some(path) => std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?,
+        None => crate::scenario::DEFAULT_TOML.to_string(),
+    };
+    Ok((text, scn))
+}
+
+// ---------------------------------------------------------------------------------------------
+// The detector map.
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Role {
+    /// At the stop line: counts the vehicles that reach it.
+    StopBar,
+    /// Upstream: counts arrivals before they join the queue.
+    Advance,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Detector {
+    /// 1 N, 2 E, 3 S, 4 W (the leg the vehicles come from).
+    pub approach: usize,
+    pub movement: Movement,
+    pub role: Role,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMap {
+    /// The controller whose events are counted; needed only when the log holds several.
+    controller: Option<i64>,
+    /// Detectors that fire but are not counts (pedestrian buttons, presence loops): left out
+    /// without a warning.
+    #[serde(default)]
+    ignore: Vec<u32>,
+    detectors: BTreeMap<String, Detector>,
+}
+
+pub struct DetectorMap {
+    pub controller: Option<i64>,
+    pub ignore: BTreeSet<u32>,
+    pub detectors: BTreeMap<u32, Detector>,
+}
+
+impl DetectorMap {
+    pub fn load(path: &Path) -> Result<DetectorMap> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let raw: RawMap = toml::from_str(&text).map_err(|e| Error::Parse {
+            file: file.clone(),
+            line: e.span().map_or(1, |s| line_of(&text, s.start)),
+            msg: e.message().trim().replace('\n', " "),
+        })?;
+        let mut detectors = BTreeMap::new();
+        for (key, d) in raw.detectors {
+            let field = format!("detectors.{key}");
+            let number: u32 = key.parse().ok().filter(|n| (1..=255).contains(n)).ok_or_else(|| {
+                Error::invalid(&file, &field, "a detector number is an integer from 1 to 255")
+            })?;
+            if !(1..=APPROACHES).contains(&d.approach) {
+                return Err(Error::invalid(
+                    &file,
+                    format!("{field}.approach"),
+                    "must be 1 (N), 2 (E), 3 (S) or 4 (W)",
+                ));
+            }
+            if raw.ignore.contains(&number) {
+                return Err(Error::invalid(
+                    &file,
+                    "ignore",
+                    format!("detector {number} is both mapped and ignored"),
+                ));
+            }
+            detectors.insert(number, d);
+        }
+        if detectors.is_empty() {
+            return Err(Error::invalid(&file, "detectors", "maps no detector"));
+        }
+        Ok(DetectorMap { controller: raw.controller, ignore: raw.ignore.into_iter().collect(), detectors })
+    }
+
+    /// The role whose detectors count approach `i`: advance detectors where it has any (they
+    /// see arrivals before the queue hides them), else stop-bar ones.
+    pub fn counting_role(&self, i: usize) -> Option<Role> {
+        let roles: Vec<Role> =
+            self.detectors.values().filter(|d| d.approach == i + 1).map(|d| d.role).collect();
+        if roles.contains(&Role::Advance) {
+            Some(Role::Advance)
+        } else {
+            roles.first().copied()
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Counting an event log.
+
+/// A stretch of the log with no event.
+#[derive(Clone, Debug, Serialize)]
+pub struct Gap {
+    pub from: String,
+    pub to: String,
+    pub seconds: f64,
+    #[serde(skip)]
+    span: (i64, i64),
+}
+
+/// Detector-on events per detector per period, and everything the log held besides.
+pub struct Tally {
+    period_ms: i64,
+    max_gap_ms: i64,
+    controller: Option<i64>,
+    /// Midnight before the first event: periods are counted from it.
+    origin: Option<i64>,
+    first_ms: i64,
+    last: Option<(i64, Place)>,
+    /// The rows seen at the last timestamp, for dropping exact duplicates.
+    at_last: Vec<(i64, i64, i64)>,
+    /// Detector -> on events per period.
+    pub on: BTreeMap<i64, Vec<u32>>,
+    pub periods: usize,
+    pub events: u64,
+    pub counted_controller_events: u64,
+    pub duplicates: u64,
+    pub off_events: u64,
+    pub other_controllers: BTreeMap<i64, u64>,
+    pub outside_enumeration: BTreeMap<i64, u64>,
+    pub gaps: Vec<Gap>,
+}
+
+impl Tally {
+    pub fn new(period_min: u32, max_gap_s: u32, controller: Option<i64>) -> Tally {
+        Tally {
+            period_ms: period_min as i64 * 60_000,
+            max_gap_ms: max_gap_s as i64 * 1000,
+            controller,
+            origin: None,
+            first_ms: 0,
+            last: None,
+            at_last: Vec::new(),
+            on: BTreeMap::new(),
+            periods: 0,
+            events: 0,
+            counted_controller_events: 0,
+            duplicates: 0,
+            off_events: 0,
+            other_controllers: BTreeMap::new(),
+            outside_enumeration: BTreeMap::new(),
+            gaps: Vec::new(),
+        }
+    }
+
+    /// Take one event of the log (in file order).
+    pub fn add(&mut self, e: Event, at: Place, file: &str) -> Result<()> {
+        self.events += 1;
+        let bad = |msg: String| Error::invalid(file, at.to_string(), msg);
+        match self.controller {
+            Some(c) if c != e.controller => {
+                *self.other_controllers.entry(e.controller).or_default() += 1;
+                return Ok(());
+            }
+            Some(_) => {}
+            None => self.controller = Some(e.controller),
+        }
+        if e.code < 0 || e.param < 0 {
+            return Err(bad(format!(
+                "event code {} with parameter {}: neither may be negative",
+                e.code, e.param
+            )));
+        }
+        match self.last {
+            Some((ms, place)) if e.ms < ms => return Err(bad(format!(
+                "event at {} is earlier than the one before it ({}, {place}): the log must be in time order",
+                format_timestamp(e.ms),
+                format_timestamp(ms)
+            ))),
+            Some((ms, _)) if e.ms == ms => {
+                let row = (e.controller, e.code, e.param);
+                if self.at_last.contains(&row) {
+                    self.duplicates += 1;
+                    return Ok(());
+                }
+                self.at_last.push(row);
+            }
+            Some((ms, _)) => {
+                if e.ms - ms > self.max_gap_ms {
+                    self.gaps.push(gap(ms, e.ms));
+                }
+                self.at_last.clear();
+                self.at_last.push((e.controller, e.code, e.param));
+            }
+            None => {
+                self.origin = Some(e.ms.div_euclid(DAY_MS) * DAY_MS);
+                self.first_ms = e.ms;
+                self.at_last.push((e.controller, e.code, e.param));
+            }
+        }
+        self.last = Some((e.ms, at));
+        self.counted_controller_events += 1;
+        let k = self.period_of(e.ms);
+        if k >= self.periods {
+            self.periods = k + 1;
+        }
+        if !ENUMERATION.contains(&e.code) {
+            *self.outside_enumeration.entry(e.code).or_default() += 1;
+        }
+        match e.code {
+            DETECTOR_ON => {
+                let counts = self.on.entry(e.param).or_default();
+                counts.resize(self.periods, 0);
+                counts[k] += 1;
+            }
+            DETECTOR_OFF => self.off_events += 1,
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn period_of(&self, ms: i64) -> usize {
+        ((ms - self.origin.unwrap_or(0)) / self.period_ms) as usize
+    }
+
+    pub fn first_period_ms(&self) -> i64 {
+        self.origin.unwrap_or(0) + self.period_of(self.first_ms) as i64 * self.period_ms
+    }
+
+    /// The counted periods, from the one holding the first event to the one holding the last.
+    pub fn counted_periods(&self) -> std::ops::Range<usize> {
+        self.period_of(self.first_ms)..self.periods
+    }
+
+    /// Milliseconds of period `k` the log covers: all of it but its gaps and, at the two ends
+    /// of the log, the time before the first event and after the last if longer than a gap.
+    pub fn covered_ms(&self, k: usize) -> i64 {
+        let start = self.origin.unwrap_or(0) + k as i64 * self.period_ms;
+        let end = start + self.period_ms;
+        let last = self.last.map_or(start, |l| l.0);
+        let mut holes: Vec<(i64, i64)> = self.gaps.iter().map(|g| g.span).collect();
+        let first_period = self.first_period_ms();
+        if self.first_ms - first_period > self.max_gap_ms {
+            holes.push((first_period, self.first_ms));
+        }
+        let last_end = self.origin.unwrap_or(0) + self.periods as i64 * self.period_ms;
+        if last_end - last > self.max_gap_ms {
+            holes.push((last, last_end));
+        }
+        let uncovered: i64 = holes.iter().map(|&(a, b)| (b.min(end) - a.max(start)).max(0)).sum();
+        self.period_ms - uncovered
+    }
+}
+
+fn gap(from: i64, to: i64) -> Gap {
+    Gap {
+        from: format_timestamp(from),
+        to: format_timestamp(to),
+        seconds: (to - from) as f64 / 1000.0,
+        span: (from, to),
+    }
+}
+
+/// One row of `counts.csv`: detector-on events of one detector in one period (the same
+/// figures as the atspm package's `actuations` aggregation).
+#[derive(Serialize)]
+struct CountRow {
+    period_start: String,
+    detector: i64,
+    on_events: u32,
+    approach: String,
+    movement: String,
+    role: String,
+    counted: bool,
+}
+
+/// What the import did, for `import_report.json` and the terminal.
+#[derive(Serialize)]
+struct Report {
+    log: String,
+    controller: Option<i64>,
+    first_event: String,
+    last_event: String,
+    events: u64,
+    events_of_controller: u64,
+    other_controllers: BTreeMap<i64, u64>,
+    exact_duplicates_dropped: u64,
+    detector_on_events: u64,
+    detector_off_events: u64,
+    codes_outside_enumeration: BTreeMap<i64, u64>,
+    period_min: u32,
+    periods: usize,
+    gaps: Vec<Gap>,
+    gap_policy: Gaps,
+    incomplete_periods: Vec<IncompletePeriod>,
+    approaches: Vec<ApproachReport>,
+    unmapped_detectors: BTreeMap<i64, u64>,
+    silent_detectors: Vec<u32>,
+    warnings: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct IncompletePeriod {
+    start: String,
+    covered: f64,
+}
+
+#[derive(Serialize)]
+struct ApproachReport {
+    approach: usize,
+    counted_by: Option<Role>,
+    detectors: Vec<u32>,
+    vehicles: f64,
+    turning_shares: &'static str,
+}
+
+fn run_atspm(a: &AtspmArgs) -> Result<()> {
+    let (template_text, template_scn) = template(&a.template)?;
+    let map = DetectorMap::load(&a.map)?;
+    let file = a.log.display().to_string();
+    let mut tally = Tally::new(a.period_min, a.max_gap_s, map.controller);
+    let bar = crate::output::counter("reading", "events");
+    eventlog::read(&a.log, &mut |e, at| {
+        if tally.events % (1 << 18) == 0 {
+            bar.set_position(tally.events);
+        }
+        tally.add(e, at, &file)
+    })?;
+    bar.finish_and_clear();
+    let (demand, report, rows) = tally_demand(a, &map, &tally)?;
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    if a.strict && !report.warnings.is_empty() {
+        return Err(Error::Usage(format!(
+            "{file}: {} warning(s) and --strict (the first: {})",
+            report.warnings.len(),
+            report.warnings[0]
+        )));
+    }
+    let start_ms = tally.first_period_ms();
+    let name = default_name(&a.template, &a.log);
+    let header = format!(
+        "Imported by `sifrc import atspm` from {} (controller {}), {} to {}.\nDetector-on events \
+         (code 82) per {}-minute period; the first period starts {}.\nSee import_report.json beside \
+         this file for what the log held besides.",
+        a.log.display(),
+        report.controller.map_or("-".into(), |c| c.to_string()),
+        report.first_event,
+        report.last_event,
+        a.period_min,
+        format_timestamp(start_ms),
+    );
+    let start_min = (start_ms.rem_euclid(DAY_MS) / 60_000) as u32;
+    let text =
+        scenario_toml(&template_text, &template_scn, &name, &header, start_min, a.period_min * 60, &demand)?;
+    print_report(&report);
+    let files = vec![("counts.csv", rows_csv(rows)?), ("import_report.json", json_bytes(&report)?)];
+    commit(&a.template, text, files, "import atspm").map(|_| ())
+}
+
+/// The approaches' demand from the tally, the report, and the per-detector rows.
+fn tally_demand(a: &AtspmArgs, map: &DetectorMap, tally: &Tally) -> Result<(Demand, Report, Vec<CountRow>)> {
+    let file = a.log.display().to_string();
+    let Some((last_ms, _)) = tally.last else {
+        let what = match map.controller {
+            Some(c) => format!("no event of controller {c} (the map's `controller`)"),
+            None => "no event".into(),
+        };
+        return Err(Error::invalid(&file, "events", what));
+    };
+    let periods = tally.counted_periods();
+    let mut warnings = Vec::new();
+    let mut demand = Demand::new(periods.len());
+    let mut incomplete = Vec::new();
+    let period_start = |k: usize| format_timestamp(tally.origin.unwrap_or(0) + k as i64 * tally.period_ms);
+    let mut scale = vec![1.0; periods.len()];
+    for (j, k) in periods.clone().enumerate() {
+        let covered = tally.covered_ms(k);
+        if covered == tally.period_ms {
+            continue;
+        }
+        let fraction = covered as f64 / tally.period_ms as f64;
+        incomplete.push(IncompletePeriod { start: period_start(k), covered: (fraction * 1e4).round() / 1e4 });
+        match a.gaps {
+            Gaps::Fail => {
+                return Err(Error::invalid(
+                    &file,
+                    "events",
+                    format!(
+                        "the period from {} is {:.0} % covered (gaps of more than {} s; --gaps fail)",
+                        period_start(k),
+                        fraction * 100.0,
+                        a.max_gap_s
+                    ),
+                ))
+            }
+            Gaps::Scale if covered <= 0 => {
+                return Err(Error::invalid(
+                    &file,
+                    "events",
+                    format!(
+                        "the period from {} holds no data at all (a gap of more than {} s covers it): \
+                         its counts cannot be scaled; --gaps keep imports it as zero",
+                        period_start(k),
+                        a.max_gap_s
+                    ),
+                ))
+            }
+            Gaps::Scale => scale[j] = 1.0 / fraction,
+            Gaps::Keep => {}
+        }
+    }
+    if !tally.gaps.is_empty() {
+        let longest = tally.gaps.iter().map(|g| g.seconds).fold(0.0, f64::max);
+        let what = match a.gaps {
+            Gaps::Scale => "scaled up to the whole period",
+            _ => "kept as logged",
+        };
+        warnings.push(format!(
+            "{} gap(s) of more than {} s in the log (longest {longest} s, from {}); the counts of the {} period(s) they cut into are {what}",
+            tally.gaps.len(),
+            a.max_gap_s,
+            tally.gaps[0].from,
+            incomplete.len()
+        ));
+    }
+    let mut rows = Vec::new();
+    let mut unmapped = BTreeMap::new();
+    for (&det, counts) in &tally.on {
+        let mapped = u32::try_from(det).ok().and_then(|d| map.detectors.get(&d));
+        let counted = mapped.filter(|d| map.counting_role(d.approach - 1) == Some(d.role));
+        if mapped.is_none() && !u32::try_from(det).is_ok_and(|d| map.ignore.contains(&d)) {
+            unmapped.insert(det, counts.iter().map(|&c| c as u64).sum());
+        }
+        for (j, k) in periods.clone().enumerate() {
+            let n = counts.get(k).copied().unwrap_or(0);
+            if let Some(d) = counted {
+                let m = d.movement.single().unwrap_or(3);
+                demand.counts[j][d.approach - 1][m] += n as f64 * scale[j];
+            }
+            rows.push(CountRow {
+                period_start: period_start(k),
+                detector: det,
+                on_events: n,
+                approach: mapped.map_or(String::new(), |d| d.approach.to_string()),
+                movement: mapped.map_or(String::new(), |d| kebab(&d.movement)),
+                role: mapped.map_or(String::new(), |d| kebab(&d.role)),
+                counted: counted.is_some(),
+            });
+        }
+    }
+    rows.sort_by(|x, y| (&x.period_start, x.detector).cmp(&(&y.period_start, y.detector)));
+    let on_total: u64 = tally.on.values().flatten().map(|&c| c as u64).sum();
+    if !unmapped.is_empty() {
+        let events: u64 = unmapped.values().sum();
+        let list: Vec<String> = unmapped.keys().map(|d| d.to_string()).collect();
+        warnings.push(format!(
+            "detector(s) {} fire ({events} of {on_total} detector-on events) but are not in the map: not counted (map them, or list them in `ignore`)",
+            list.join(", ")
+        ));
+    }
+    let silent: Vec<u32> = map
+        .detectors
+        .keys()
+        .copied()
+        .filter(|&d| tally.on.get(&(d as i64)).is_none_or(|c| c.iter().all(|&n| n == 0)))
+        .collect();
+    if !silent.is_empty() {
+        let list: Vec<String> = silent.iter().map(|d| d.to_string()).collect();
+        warnings.push(format!(
+            "mapped detector(s) {} never turned on in the log: their lanes count zero",
+            list.join(", ")
+        ));
+    }
+    let mut approaches = Vec::new();
+    for i in 0..APPROACHES {
+        let role = map.counting_role(i);
+        let detectors: Vec<u32> = map
+            .detectors
+            .iter()
+            .filter(|(_, d)| d.approach == i + 1 && Some(d.role) == role)
+            .map(|(&n, _)| n)
+            .collect();
+        let vehicles: f64 = (0..periods.len()).map(|k| demand.total(i, k)).sum();
+        if role.is_none() {
+            warnings.push(format!("approach {} has no detector in the map: its demand is zero", i + 1));
+        } else if vehicles == 0.0 {
+            warnings
+                .push(format!("approach {}: its counting detectors never fired: its demand is zero", i + 1));
+        }
+        let turning_shares =
+            if role.is_some() && demand.distinguishes_turns(i) { "counted" } else { "template" };
+        approaches.push(ApproachReport {
+            approach: i + 1,
+            counted_by: role,
+            detectors,
+            vehicles,
+            turning_shares,
+        });
+    }
+    if approaches.iter().all(|a| a.vehicles == 0.0) {
+        return Err(Error::invalid(
+            &a.map.display().to_string(),
+            "detectors",
+            format!("no mapped detector fired in {file}"),
+        ));
+    }
+    let report = Report {
+        log: file,
+        controller: tally.controller,
+        first_event: format_timestamp(tally.first_ms),
+        last_event: format_timestamp(last_ms),
+        events: tally.events,
+        events_of_controller: tally.counted_controller_events,
+        other_controllers: tally.other_controllers.clone(),
+        exact_duplicates_dropped: tally.duplicates,
+        detector_on_events: on_total,
+        detector_off_events: tally.off_events,
+        codes_outside_enumeration: tally.outside_enumeration.clone(),
+        period_min: a.period_min,
+        periods: periods.len(),
+        gaps: tally.gaps.clone(),
+        gap_policy: a.gaps,
+        incomplete_periods: incomplete,
+        approaches,
+        unmapped_detectors: unmapped,
+        silent_detectors: silent,
+        warnings,
+    };
+    Ok((demand, report, rows))
+}
+
+fn kebab(value: &impl Serialize) -> String {
+    serde_json::to_value(value).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+}
+
+fn print_report(r: &Report) {
+    println!(
+        "{}: controller {}, {} to {}: {} events ({} of the controller, {} exact duplicates dropped, {} of other controllers)",
+        r.log,
+        r.controller.map_or("-".into(), |c| c.to_string()),
+        r.first_event,
+        r.last_event,
+        r.events,
+        r.events_of_controller,
+        r.exact_duplicates_dropped,
+        r.other_controllers.values().sum::<u64>(),
+    );
+    let outside: u64 = r.codes_outside_enumeration.values().sum();
+    println!(
+        "  {} detector-on, {} detector-off, {outside} with codes outside the Indiana enumeration (not used); {} periods of {} min, {} incomplete",
+        r.detector_on_events,
+        r.detector_off_events,
+        r.periods,
+        r.period_min,
+        r.incomplete_periods.len()
+    );
+    for a in &r.approaches {
+        let by = a.counted_by.map_or("no detector".to_string(), |role| {
+            format!("{} detectors {:?}", kebab(&role), a.detectors)
+        });
+        println!(
+            "  approach {}: {:.0} vehicles, {by}, turning shares {}",
+            a.approach, a.vehicles, a.turning_shares
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Turning-movement counts.
+
+/// `N`, `E`, `S`, `W` or `1`..`4` name the leg vehicles come from; the bound names say where
+/// they go (southbound traffic comes from the north leg).
+fn approach_of(name: &str) -> Option<usize> {
+    match name {
+        "1" | "n" | "north" | "sb" | "southbound" => Some(0),
+        "2" | "e" | "east" | "wb" | "westbound" => Some(1),
+        "3" | "s" | "south" | "nb" | "northbound" => Some(2),
+        "4" | "w" | "west" | "eb" | "eastbound" => Some(3),
+        _ => None,
+    }
+}
+
+/// U-turns are counted with the lefts: they use the left lane and the left phase.
+fn movement_of(name: &str) -> Option<usize> {
+    match name {
+        "l" | "left" | "u" | "uturn" | "u-turn" => Some(0),
+        "t" | "thru" | "through" => Some(1),
+        "r" | "right" => Some(2),
+        _ => None,
+    }
+}
+
+const START_COLUMNS: [&str; 4] = ["start", "start_time", "time", "interval_start"];
+
+/// What a column of a count CSV holds.
+enum CountColumn {
+    Start,
+    Movement(usize, usize),
+    /// Pedestrians, bicycles, totals: not vehicles of one movement.
+    Skipped,
+}
+
+fn count_column(header: &str) -> Option<CountColumn> {
+    let h = header.trim().to_lowercase();
+    if START_COLUMNS.contains(&h.as_str()) {
+        return Some(CountColumn::Start);
+    }
+    if h == "total" || h.contains("ped") || h.contains("bike") || h.contains("bicycle") {
+        return Some(CountColumn::Skipped);
+    }
+    let (leg, movement) = h.rsplit_once(['_', ' '])?;
+    Some(CountColumn::Movement(approach_of(leg.trim())?, movement_of(movement.trim())?))
+}
+
+/// Minutes of a row's start: `HH:MM` (clock of one day) or `YYYY-MM-DD HH:MM[:SS]`.
+fn start_minutes(text: &str) -> Option<i64> {
+    let text = text.trim();
+    if let Some(ms) = eventlog::parse_timestamp(text.as_bytes())
+        .or_else(|| eventlog::parse_timestamp(format!("{text}:00").as_bytes()))
+    {
+        return (ms % 60_000 == 0).then_some(ms / 60_000);
+    }
+    let (h, m) = text.split_once(':')?;
+    let (h, m): (i64, i64) = (h.parse().ok()?, m.parse().ok()?);
+    ((0..24).contains(&h) && (0..60).contains(&m) && text.len() <= 5).then_some(h * 60 + m)
+}
+
+fn run_counts(a: &CountsArgs) -> Result<()> {
+    let (template_text, template_scn) = template(&a.template)?;
+    let (demand, start, period_min, skipped) = read_counts(&a.csv)?;
+    if !skipped.is_empty() {
+        eprintln!("warning: columns {} are not vehicle movements: not used", skipped.join(", "));
+    }
+    let name = default_name(&a.template, &a.csv);
+    let header = format!(
+        "Imported by `sifrc import counts` from {}: {} rows of {period_min} minutes.",
+        a.csv.display(),
+        demand.counts.len()
+    );
+    let start_min = start.rem_euclid(24 * 60) as u32;
+    let text =
+        scenario_toml(&template_text, &template_scn, &name, &header, start_min, period_min * 60, &demand)?;
+    for i in 0..APPROACHES {
+        let vehicles: f64 = (0..demand.counts.len()).map(|k| demand.total(i, k)).sum();
+        println!("  approach {}: {vehicles:.0} vehicles", i + 1);
+    }
+    commit(&a.template, text, Vec::new(), "import counts").map(|_| ())
+}
+
+/// The demand of a count CSV, its first start (minutes), its interval (minutes) and the
+/// columns left out.
+fn read_counts(path: &Path) -> Result<(Demand, i64, u32, Vec<String>)> {
+    let file = path.display().to_string();
+    let mut reader =
+        csv::ReaderBuilder::new().has_headers(true).from_path(path).map_err(|e| Error::io(path, e))?;
+    let parse_error = |line: u64, msg: String| Error::Parse { file: file.clone(), line: line as usize, msg };
+    let header = reader.headers().map_err(|e| parse_error(1, e.to_string()))?.clone();
+    let mut columns = Vec::new();
+    let mut skipped = Vec::new();
+    let mut start_col = None;
+    for (c, name) in header.iter().enumerate() {
+        match count_column(name) {
+            Some(CountColumn::Start) => start_col = start_col.or(Some(c)),
+            Some(CountColumn::Movement(i, m)) => columns.push((c, i, m)),
+            Some(CountColumn::Skipped) => skipped.push(name.to_string()),
+            None => {
+                return Err(parse_error(
+                    1,
+                    format!(
+                        "column '{name}' is neither the interval start ({}) nor APPROACH_MOVEMENT (e.g. N_left, SB_thru, 3_R)",
+                        START_COLUMNS.join(", ")
+                    ),
+                ))
+            }
+        }
+    }
+    let start_col = start_col
+        .ok_or_else(|| parse_error(1, format!("no interval start column ({})", START_COLUMNS.join(", "))))?;
+    if columns.is_empty() {
+        return Err(parse_error(1, "no movement column (e.g. N_left, N_through, N_right)".into()));
+    }
+    let mut demand = Demand::default();
+    let mut starts: Vec<i64> = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| parse_error(e.position().map_or(0, |p| p.line()), e.to_string()))?;
+        let line = record.position().map_or(0, |p| p.line());
+        let text = record.get(start_col).unwrap_or("");
+        let start = start_minutes(text)
+            .ok_or_else(|| parse_error(line, format!("start '{text}' is not HH:MM or YYYY-MM-DD HH:MM")))?;
+        if let [.., before, prev] = starts[..] {
+            if start - prev != prev - before {
+                return Err(parse_error(
+                    line,
+                    format!("rows must be evenly spaced: this one starts {} min after the one before, those before {} min apart", start - prev, prev - before),
+                ));
+            }
+        }
+        if starts.last().is_some_and(|&prev| start <= prev) {
+            return Err(parse_error(
+                line,
+                format!("start '{text}' is not after the row before (rows in time order)"),
+            ));
+        }
+        starts.push(start);
+        let mut row = [[0.0; 4]; APPROACHES];
+        for &(c, i, m) in &columns {
+            let cell = record.get(c).unwrap_or("").trim();
+            let n: f64 = cell.parse().ok().filter(|n: &f64| n.is_finite() && *n >= 0.0).ok_or_else(|| {
+                parse_error(
+                    line,
+                    format!("{}: '{cell}' is not a count (a number of vehicles, 0 or more)", &header[c]),
+                )
+            })?;
+            row[i][m] += n;
+        }
+        demand.counts.push(row);
+    }
+    let period = match starts[..] {
+        [] => return Err(parse_error(2, "no rows".into())),
+        [_] => return Err(parse_error(2, "one row: the interval length needs two".into())),
+        [a, b, ..] => b - a,
+    };
+    let period = u32::try_from(period)
+        .ok()
+        .filter(|p| *p <= 1440)
+        .ok_or_else(|| parse_error(3, "interval longer than a day".into()))?;
+    Ok((demand, starts[0], period, skipped))
+}
