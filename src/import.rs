@@ -356,6 +356,8 @@ pub struct Tally {
     period_ms: i64,
     max_gap_ms: i64,
     controller: Option<i64>,
+    /// Whether the map named the controller (else the log must hold only one).
+    controller_named: bool,
     /// Midnight before the first event: periods are counted from it.
     origin: Option<i64>,
     first_ms: i64,
@@ -380,6 +382,7 @@ impl Tally {
             period_ms: period_min as i64 * 60_000,
             max_gap_ms: max_gap_s as i64 * 1000,
             controller,
+            controller_named: controller.is_some(),
             origin: None,
             first_ms: 0,
             last: None,
@@ -401,6 +404,12 @@ impl Tally {
         self.events += 1;
         let bad = |msg: String| Error::invalid(file, at.to_string(), msg);
         match self.controller {
+            Some(c) if c != e.controller && !self.controller_named => {
+                return Err(bad(format!(
+                    "an event of controller {} after those of {c}: name the controller to import in the map (controller = ...)",
+                    e.controller
+                )))
+            }
             Some(c) if c != e.controller => {
                 *self.other_controllers.entry(e.controller).or_default() += 1;
                 return Ok(());
@@ -415,11 +424,13 @@ impl Tally {
             )));
         }
         match self.last {
-            Some((ms, place)) if e.ms < ms => return Err(bad(format!(
+            Some((ms, place)) if e.ms < ms => {
+                return Err(bad(format!(
                 "event at {} is earlier than the one before it ({}, {place}): the log must be in time order",
                 format_timestamp(e.ms),
                 format_timestamp(ms)
-            ))),
+            )))
+            }
             Some((ms, _)) if e.ms == ms => {
                 let row = (e.controller, e.code, e.param);
                 if self.at_last.contains(&row) {
@@ -571,15 +582,15 @@ fn run_atspm(a: &AtspmArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     let (demand, report, rows) = tally_demand(a, &map, &tally)?;
-    for w in &report.warnings {
-        eprintln!("warning: {w}");
-    }
     if a.strict && !report.warnings.is_empty() {
         return Err(Error::Usage(format!(
             "{file}: {} warning(s) and --strict (the first: {})",
             report.warnings.len(),
             report.warnings[0]
         )));
+    }
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
     }
     let start_ms = tally.first_period_ms();
     let name = default_name(&a.template, &a.log);

@@ -1,0 +1,350 @@
+//! `sifrc import`: the atspm package's real sample reproduced count for count, the CSV form of
+//! the same log, malformed logs, turning-movement counts, and a scenario imported from the
+//! sample carried through a rule base and `compare`.
+
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn sifrc(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sifrc")).args(args).current_dir(dir).output().unwrap()
+}
+
+fn sample(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/atspm").join(name)
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Import `log` with `map` into `dir/imp`; the run's output.
+fn import(dir: &Path, log: &Path, map: &Path, extra: &[&str]) -> Output {
+    let mut args =
+        vec!["import", "atspm", log.to_str().unwrap(), "--map", map.to_str().unwrap(), "--out", "imp"];
+    args.extend_from_slice(extra);
+    sifrc(&args, dir)
+}
+
+/// (bin start to the second, detector) -> count, of `counts.csv` (nonzero rows only) or of the
+/// atspm package's `actuations` CSV.
+fn counts(path: &Path, time: &str, detector: &str, total: &str) -> BTreeMap<(String, u32), u32> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let (t, d, n) = (col(time), col(detector), col(total));
+    r.records()
+        .map(|rec| rec.unwrap())
+        .map(|rec| ((rec[t][..19].to_string(), rec[d].parse().unwrap()), rec[n].parse().unwrap()))
+        .filter(|(_, n)| *n > 0)
+        .collect()
+}
+
+fn recorded() -> BTreeMap<(String, u32), u32> {
+    counts(&sample("atspm_actuations.csv"), "TimeStamp", "Detector", "Total")
+}
+
+fn imported(dir: &Path) -> BTreeMap<(String, u32), u32> {
+    counts(&dir.join("imp/counts.csv"), "period_start", "detector", "on_events")
+}
+
+fn scenario(dir: &Path) -> sifrc::scenario::Scenario {
+    sifrc::scenario::Scenario::load(&dir.join("imp/scenario.toml")).unwrap()
+}
+
+#[test]
+fn shipped_sample_matches_its_recorded_hashes() {
+    let sums = std::fs::read_to_string(sample("SHA256SUMS")).unwrap();
+    let mut checked = 0;
+    for line in sums.lines() {
+        let (hash, name) = line.split_once("  ").unwrap();
+        if name.starts_with("atspm-") {
+            continue; // the package's own file, not shipped
+        }
+        let bytes = std::fs::read(sample(name)).unwrap();
+        let actual: String = Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect();
+        assert_eq!(actual, hash, "{name} is not the file scripts/atspm-sample.py wrote");
+        checked += 1;
+    }
+    assert_eq!(checked, 3);
+}
+
+#[test]
+fn sample_counts_equal_the_atspm_packages() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = import(dir.path(), &sample("sample_slice.parquet"), &sample("detector_map.toml"), &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let recorded = recorded();
+    assert_eq!(recorded.len(), 92);
+    assert_eq!(imported(dir.path()), recorded);
+
+    // The scenario's demand is the sum of each approach's counting detectors.
+    let scn = scenario(dir.path());
+    assert_eq!((scn.start_min, scn.period_s, scn.periods), (12 * 60, 900, 4));
+    let bins = ["12:00", "12:15", "12:30", "12:45"];
+    let by_approach: [&[u32]; 4] = [&[2, 15], &[8, 22, 23], &[16, 17], &[]];
+    for (i, detectors) in by_approach.iter().enumerate() {
+        for (k, bin) in bins.iter().enumerate() {
+            let want: u32 = detectors
+                .iter()
+                .map(|&d| recorded.get(&(format!("2024-04-15 {bin}:00"), d)).copied().unwrap_or(0))
+                .sum();
+            assert_eq!(scn.approaches[i].arrivals[k], want as f64, "approach {} at {bin}", i + 1);
+        }
+    }
+    // What it could not use is said, not guessed.
+    let err = stderr(&out);
+    assert!(err.contains("detector(s) 3, 9, 18, 24, 42, 58, 59 fire"), "{err}");
+    assert!(err.contains("approach 4 has no detector in the map: its demand is zero"), "{err}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("imp/import_report.json")).unwrap()).unwrap();
+    assert_eq!(report["exact_duplicates_dropped"], 4);
+    assert_eq!(report["codes_outside_enumeration"]["305"], 49);
+    assert_eq!(report["incomplete_periods"].as_array().unwrap().len(), 0);
+}
+
+/// The same log as CSV, in the atspm package's column names: the same counts.
+#[test]
+fn csv_form_of_the_sample_gives_the_same_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = write_csv(dir.path(), "log.csv", &sample_events(), "TimeStamp,DeviceId,EventId,Parameter");
+    let out = import(dir.path(), &csv, &sample("detector_map.toml"), &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(imported(dir.path()), recorded());
+}
+
+fn sample_events() -> Vec<sifrc::eventlog::Event> {
+    let mut events = Vec::new();
+    sifrc::eventlog::read(&sample("sample_slice.parquet"), &mut |e, _| {
+        events.push(e);
+        Ok(())
+    })
+    .unwrap();
+    events
+}
+
+fn write_csv(dir: &Path, name: &str, events: &[sifrc::eventlog::Event], header: &str) -> PathBuf {
+    let mut text = format!("{header}\n");
+    for e in events {
+        text +=
+            &format!("{},{},{},{}\n", sifrc::eventlog::format_timestamp(e.ms), e.controller, e.code, e.param);
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const MAP: &str =
+    "controller = 7\n[detectors]\n1 = { approach = 1, movement = \"all\", role = \"advance\" }\n\
+                   2 = { approach = 2, movement = \"left\", role = \"stop-bar\" }\n\
+                   3 = { approach = 2, movement = \"through\", role = \"stop-bar\" }\n";
+
+/// A small log under `MAP`: `rows` of "time,controller,code,param" with a UDOT-style header.
+fn small(dir: &Path, rows: &[&str], map: &str, extra: &[&str]) -> Output {
+    let log = dir.join("log.csv");
+    std::fs::write(&log, format!("SignalID,Timestamp,EventCode,EventParam\n{}\n", rows.join("\n"))).unwrap();
+    std::fs::write(dir.join("map.toml"), map).unwrap();
+    import(dir, &log, &dir.join("map.toml"), extra)
+}
+
+/// Events of controller 7 every `step_s` over `[from, to)` seconds after 08:00: detector
+/// `det` on.
+fn pulses(from: u32, to: u32, step_s: u32, det: u32) -> Vec<String> {
+    (from..to)
+        .step_by(step_s as usize)
+        .map(|s| format!("7,2024-05-01 {:02}:{:02}:{:02}.5,82,{det}", 8 + s / 3600, s / 60 % 60, s % 60))
+        .collect()
+}
+
+fn refuses(out: &Output, expect: &[&str]) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for e in expect {
+        assert!(err.contains(e), "mentions {e:?}: {err}");
+    }
+}
+
+#[test]
+fn small_log_counts_per_approach_and_movement() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rows = pulses(0, 1800, 10, 1); // 90 a period on approach 1
+    rows.extend(pulses(1, 1800, 20, 2)); // 45 lefts a period on approach 2
+    rows.extend(pulses(2, 1800, 5, 3)); // 180 throughs
+    rows.sort_by_key(|r| r[2..].to_string());
+    rows.push("9,2024-05-01 08:29:59.9,82,1".into()); // another controller
+    let out = small(dir.path(), &rows.iter().map(String::as_str).collect::<Vec<_>>(), MAP, &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let scn = scenario(dir.path());
+    assert_eq!((scn.start_min, scn.periods), (8 * 60, 2));
+    assert_eq!(scn.approaches[0].arrivals, vec![90.0, 90.0]);
+    assert_eq!(scn.approaches[1].arrivals, vec![225.0, 225.0]);
+    // Approach 2's stop-bar detectors tell lefts from throughs: 45 of 225.
+    assert_eq!(
+        (scn.approaches[1].left[0], scn.approaches[1].through[0], scn.approaches[1].right[0]),
+        (0.2, 0.8, 0.0)
+    );
+    let report = std::fs::read_to_string(dir.path().join("imp/import_report.json")).unwrap();
+    assert!(report.contains("\"9\": 1"), "the other controller's event is counted in the report: {report}");
+}
+
+#[test]
+fn malformed_logs() {
+    let ok = "7,2024-05-01 08:00:00.0,82,1";
+    let cases: &[(&[&str], &[&str])] = &[
+        (&["7,2024-13-01 08:00:00.0,82,1"], &["log.csv:2:", "timestamp '2024-13-01 08:00:00.0'"]),
+        (&[ok, "7,yesterday,82,1"], &["log.csv:3:", "timestamp 'yesterday'"]),
+        (&[ok, "7,2024-05-01 08:00:01.0,eightytwo,1"], &["log.csv:3:", "code 'eightytwo' is not an integer"]),
+        (&[ok, "7,2024-05-01 08:00:01.0,-82,1"], &["log.csv: line 3:", "may be negative"]),
+        (
+            &["7,2024-05-01 08:00:05.0,82,1", ok],
+            &["log.csv: line 3:", "earlier than the one before it", "time order"],
+        ),
+        (&[ok, "7,2024-05-01 08:00:01.0"], &["log.csv:3:", "no code"]),
+    ];
+    for (rows, expect) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        refuses(&small(dir.path(), rows, MAP, &[]), expect);
+        assert!(!dir.path().join("imp").exists(), "nothing written for {rows:?}");
+    }
+    // No header naming the columns.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("log.csv"), "a,b,c,d\n1,2,3,4\n").unwrap();
+    std::fs::write(dir.path().join("map.toml"), MAP).unwrap();
+    refuses(
+        &import(dir.path(), &dir.path().join("log.csv"), &dir.path().join("map.toml"), &[]),
+        &["header", "timestamp column"],
+    );
+    // Two controllers and a map that names none.
+    let dir = tempfile::tempdir().unwrap();
+    let map = MAP.replace("controller = 7\n", "");
+    refuses(&small(dir.path(), &[ok, "8,2024-05-01 08:00:01.0,82,1"], &map, &[]), &["controller", "8"]);
+    // The map's controller is not in the log.
+    let dir = tempfile::tempdir().unwrap();
+    refuses(&small(dir.path(), &["5,2024-05-01 08:00:01.0,82,1"], MAP, &[]), &["no event of controller 7"]);
+    // A map entry that names no approach.
+    let dir = tempfile::tempdir().unwrap();
+    let map = MAP.replace("approach = 1,", "approach = 5,");
+    refuses(&small(dir.path(), &[ok], &map, &[]), &["map.toml", "detectors.1.approach"]);
+}
+
+#[test]
+fn unknown_codes_and_unmapped_detectors_are_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rows = pulses(0, 900, 10, 1);
+    rows.push("7,2024-05-01 08:14:59.9,999,3".into());
+    rows.push("7,2024-05-01 08:14:59.9,82,44".into());
+    let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
+    let out = small(dir.path(), &rows, MAP, &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains("detector(s) 44 fire (1 of 91 detector-on events) but are not in the map"), "{err}");
+    assert!(err.contains("mapped detector(s) 2, 3 never turned on"), "{err}");
+    let report = std::fs::read_to_string(dir.path().join("imp/import_report.json")).unwrap();
+    assert!(report.contains("\"999\": 1"), "{report}");
+    // --strict makes the warnings an error.
+    let dir = tempfile::tempdir().unwrap();
+    refuses(&small(dir.path(), &rows, MAP, &["--strict"]), &["--strict", "detector(s) 44"]);
+}
+
+#[test]
+fn gaps_are_scaled_kept_or_refused() {
+    // 08:00-08:30 every 10 s, but nothing from 08:05 to 08:10 (a 5-minute gap, over the 300-s
+    // default only if longer: make it 08:04:50 .. 08:10:00).
+    let mut rows = pulses(0, 290, 10, 1);
+    rows.extend(pulses(600, 1800, 10, 1));
+    let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let out = small(dir.path(), &rows, MAP, &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).contains("1 gap(s) of more than 300 s"), "{}", stderr(&out));
+    // 59 events in the first period over the 600.5 s it covers: scaled to 900 s.
+    let scn = scenario(dir.path());
+    let covered: f64 = 900.0 - (600.5 - 280.5);
+    assert!((scn.approaches[0].arrivals[0] - (59.0 * 900.0 / covered * 1e4).round() / 1e4).abs() < 1e-9);
+    assert_eq!(scn.approaches[0].arrivals[1], 90.0);
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(small(dir.path(), &rows, MAP, &["--gaps", "keep"]).status.code(), Some(0));
+    assert_eq!(scenario(dir.path()).approaches[0].arrivals[0], 59.0);
+    let dir = tempfile::tempdir().unwrap();
+    refuses(&small(dir.path(), &rows, MAP, &["--gaps", "fail"]), &["08:00:00", "covered", "--gaps fail"]);
+    // A whole period without data cannot be scaled.
+    let mut rows = pulses(0, 600, 10, 1);
+    rows.extend(pulses(2000, 2700, 10, 1));
+    let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
+    let dir = tempfile::tempdir().unwrap();
+    refuses(&small(dir.path(), &rows, MAP, &[]), &["08:15:00", "no data at all", "--gaps keep"]);
+}
+
+#[test]
+fn turning_movement_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = "start,N_left,N_thru,N_right,EB_L,EB_T,EB_R,3_left,3_through,3_right,W_U,peds\n\
+               07:00,10,80,10,5,40,5,0,0,0,1,4\n\
+               07:15,20,60,20,6,48,6,0,0,0,2,3\n\
+               07:30,10,90,0,4,32,4,0,0,0,3,0\n";
+    std::fs::write(dir.path().join("tmc.csv"), csv).unwrap();
+    let out = sifrc(&["import", "counts", "tmc.csv", "--out", "imp"], dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).contains("peds"), "the skipped column is named: {}", stderr(&out));
+    let scn = scenario(dir.path());
+    assert_eq!((scn.start_min, scn.period_s, scn.periods), (7 * 60, 900, 3));
+    assert_eq!(scn.approaches[0].arrivals, vec![100.0, 100.0, 100.0]);
+    assert_eq!(scn.approaches[0].left, vec![0.1, 0.2, 0.1]);
+    assert_eq!(scn.approaches[0].right, vec![0.1, 0.2, 0.0]);
+    // EB comes from the west leg (approach 4), and so do the W U-turns (as lefts).
+    assert_eq!(scn.approaches[3].arrivals, vec![51.0, 62.0, 43.0]);
+    assert_eq!(scn.approaches[3].left[0], 0.1176);
+    // An approach with no vehicles keeps the template's shares.
+    assert_eq!(scn.approaches[2].arrivals, vec![0.0; 3]);
+    assert_eq!(scn.approaches[2].left[0], sifrc::scenario::Scenario::builtin().approaches[2].left[0]);
+
+    let bad: &[(&str, &[&str])] = &[
+        ("start,N_left\n07:00,1\n07:15,2\n07:45,3\n", &["tmc.csv:4:", "evenly spaced"]),
+        ("start,N_left\n07:00,1\n07:15,-2\n", &["tmc.csv:3:", "N_left", "'-2' is not a count"]),
+        ("start,N_left,N_sideways\n07:00,1,1\n07:15,2,2\n", &["tmc.csv:1:", "N_sideways"]),
+        ("start,N_left\n07:00,1\n", &["tmc.csv:2:", "one row"]),
+        ("start,N_left\n7 am,1\n07:15,2\n", &["tmc.csv:2:", "'7 am'"]),
+    ];
+    for (text, expect) in bad {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("tmc.csv"), text).unwrap();
+        refuses(&sifrc(&["import", "counts", "tmc.csv", "--out", "imp"], dir.path()), expect);
+    }
+}
+
+/// Import the real sample, build a small rule base for it, and compare every method on it.
+#[test]
+fn sample_through_rulebase_and_compare() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = import(dir.path(), &sample("sample_slice.parquet"), &sample("detector_map.toml"), &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let run = |args: &[&str]| {
+        let out = sifrc(args, dir.path());
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {}", stderr(&out));
+    };
+    run(&["rulebase", "--config", "imp/scenario.toml", "--reps", "2", "--backend", "cpu", "--out", "rb.csv"]);
+    run(&[
+        "compare",
+        "--config",
+        "imp/scenario.toml",
+        "--rules",
+        "rb.csv",
+        "--backend",
+        "cpu",
+        "--internal-reps",
+        "2",
+        "--cycles",
+        "60:120:30",
+        "--out",
+        "cmp",
+    ]);
+    let compare = std::fs::read_to_string(dir.path().join("cmp/compare.csv")).unwrap();
+    for method in
+        ["fixed", "pretimed", "segmented", "fuzzy", "realtime", "fuzzy-real", "actuated", "max-pressure"]
+    {
+        assert!(compare.lines().any(|l| l.starts_with(&format!("{method},"))), "{method} in {compare}");
+    }
+}
