@@ -32,9 +32,17 @@ pub struct BenchArgs {
     /// Timed runs; the median is reported
     #[arg(long, default_value_t = 5)]
     pub runs: usize,
+    /// Instead of the plant: time `import atspm` on a generated month-long event log of this
+    /// many events (CSV and Parquet, written to a temporary folder), and its peak memory
+    /// against a log a sixteenth as long
+    #[arg(long, value_name = "EVENTS", value_parser = clap::value_parser!(u64).range(16..=1_000_000_000))]
+    pub import_events: Option<u64>,
 }
 
 pub fn run(a: &BenchArgs) -> Result<()> {
+    if let Some(events) = a.import_events {
+        return importer::run(a, events);
+    }
     if a.tables == 0 || !(1..=1000).contains(&a.runs) || !(1..=MAX_DAY_S).contains(&a.horizon) {
         return Err(Error::Usage(format!(
             "bench: --tables must be at least 1, --runs within 1..=1000, --horizon within 1..={MAX_DAY_S} s"
@@ -178,4 +186,137 @@ pub fn measure(
         tick();
     }
     Ok(seconds)
+}
+
+/// `sifrc bench --import-events N`: the event-log importer's speed and memory.
+mod importer {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use serde::Serialize;
+    use std::path::Path;
+    use std::time::Instant;
+
+    use super::BenchArgs;
+    use crate::detectors::{tally_log, Detector, DetectorMap, Movement, Role};
+    use crate::error::{Error, Result};
+    use crate::eventlog::{self, Event};
+    use crate::output::json_bytes;
+
+    /// Thirty days of one controller, from 2024-04-01.
+    const START_MS: i64 = 1_711_929_600_000;
+    const MONTH_MS: i64 = 30 * 86_400_000;
+    /// Detectors 1..=16, four to an approach.
+    const DETECTORS: i64 = 16;
+
+    /// `n` events of one controller spread evenly over a month, in time order: four in ten
+    /// detector-on, four in ten detector-off, the rest phase events, as a busy intersection logs.
+    fn month(n: u64, seed: u64) -> impl Iterator<Item = Event> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let step = MONTH_MS as f64 / n as f64;
+        (0..n).map(move |i| {
+            let ms = START_MS + (i as f64 * step) as i64;
+            let (code, param) = match rng.random_range(0..10) {
+                0..=3 => (82, rng.random_range(1..=DETECTORS)),
+                4..=7 => (81, rng.random_range(1..=DETECTORS)),
+                _ => ([1, 7, 8, 10, 11][rng.random_range(0..5)], rng.random_range(1..=8)),
+            };
+            Event { ms, controller: 1136, code, param }
+        })
+    }
+
+    fn map() -> DetectorMap {
+        let detector = |d: i64| Detector {
+            approach: (d as usize - 1) / 4 + 1,
+            movement: Movement::All,
+            role: Role::Advance,
+        };
+        DetectorMap {
+            controller: Some(1136),
+            ignore: Default::default(),
+            detectors: (1..=DETECTORS).map(|d| (d as u32, detector(d))).collect(),
+        }
+    }
+
+    #[derive(Serialize)]
+    struct Measurement {
+        format: &'static str,
+        events: u64,
+        bytes: u64,
+        seconds: f64,
+        events_per_s: f64,
+        /// Peak resident memory of the import (Linux), and of the import of a log a sixteenth
+        /// as long: equal when memory does not grow with the log.
+        peak_rss_bytes: Option<u64>,
+        peak_rss_bytes_sixteenth: Option<u64>,
+    }
+
+    pub fn run(a: &BenchArgs, events: u64) -> Result<()> {
+        let out = a.common.output("results/bench")?;
+        out.check_folder()?;
+        let dir = std::env::temp_dir().join(format!("sifrc-bench-import-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+        let measured = measure_all(&dir, events, a.common.seed);
+        let _ = std::fs::remove_dir_all(&dir);
+        let json = serde_json::json!({ "import_events": events, "measurements": measured? });
+        out.commit_folder("bench", &[("bench.json", json_bytes(&json)?)])
+    }
+
+    fn measure_all(dir: &Path, events: u64, seed: u64) -> Result<Vec<Measurement>> {
+        let writers: [(&'static str, fn(&Path, &mut dyn Iterator<Item = Event>) -> Result<()>); 2] =
+            [("csv", eventlog::write_csv), ("parquet", eventlog::write_parquet)];
+        let mut measured = Vec::new();
+        for (format, write) in writers {
+            let (big, small) = (dir.join(format!("month.{format}")), dir.join(format!("sixteenth.{format}")));
+            println!("writing a {format} log of {events} events ...");
+            write(&big, &mut month(events, seed))?;
+            write(&small, &mut month(events / 16, seed))?;
+            let (_, peak_small) = timed_import(&small, events / 16)?;
+            let (seconds, peak) = timed_import(&big, events)?;
+            let bytes = std::fs::metadata(&big).map_err(|e| Error::io(&big, e))?.len();
+            let m = Measurement {
+                format,
+                events,
+                bytes,
+                seconds,
+                events_per_s: events as f64 / seconds,
+                peak_rss_bytes: peak,
+                peak_rss_bytes_sixteenth: peak_small,
+            };
+            let mib = |b: Option<u64>| b.map_or("n/a".into(), |b| format!("{:.1} MiB", b as f64 / 1048576.0));
+            println!(
+                "import {format}: {events} events ({:.0} MiB) in {seconds:.2} s: {:.3e} events/s; peak memory {} (a sixteenth of the log: {})",
+                bytes as f64 / 1048576.0,
+                m.events_per_s,
+                mib(peak),
+                mib(peak_small)
+            );
+            measured.push(m);
+            std::fs::remove_file(&big).map_err(|e| Error::io(&big, e))?;
+        }
+        Ok(measured)
+    }
+
+    /// Seconds to tally the log, and the process's peak resident memory during it.
+    fn timed_import(path: &Path, events: u64) -> Result<(f64, Option<u64>)> {
+        // Writing 5 resets the peak (VmHWM) to the current resident size.
+        let _ = std::fs::write("/proc/self/clear_refs", "5");
+        let t = Instant::now();
+        let tally = tally_log(path, &map(), 15, 300)?;
+        let seconds = t.elapsed().as_secs_f64();
+        let peak = peak_rss();
+        if tally.events != events {
+            return Err(Error::Backend(format!(
+                "{}: read {} events of {events}",
+                path.display(),
+                tally.events
+            )));
+        }
+        Ok((seconds, peak))
+    }
+
+    fn peak_rss() -> Option<u64> {
+        let status = std::fs::read_to_string("/proc/self/status").ok()?;
+        let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+        Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+    }
 }

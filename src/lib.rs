@@ -17,6 +17,7 @@ pub mod common;
 pub mod compare;
 pub mod controllers;
 pub mod day;
+pub mod detectors;
 pub mod engine;
 pub mod error;
 pub mod eventlog;

@@ -11,7 +11,7 @@ const LAYERS: &[&[&str]] = &[
     // Leaves that know nothing of the domain.
     &["output", "plots", "stats", "layout", "eventlog"],
     // The plant, the arithmetic of signal plans, the random streams.
-    &["plant", "signal", "streams", "budget"],
+    &["plant", "signal", "streams", "budget", "detectors"],
     &["faults"],
     &["scenario"],
     &["arrivals"],

@@ -104,12 +104,19 @@ fn sample_counts_equal_the_atspm_packages() {
     assert_eq!(report["incomplete_periods"].as_array().unwrap().len(), 0);
 }
 
-/// The same log as CSV, in the atspm package's column names: the same counts.
+/// The same log as CSV, in the atspm package's column names, and as Parquet written by sifrc:
+/// the same counts.
 #[test]
 fn csv_form_of_the_sample_gives_the_same_counts() {
     let dir = tempfile::tempdir().unwrap();
-    let csv = write_csv(dir.path(), "log.csv", &sample_events(), "TimeStamp,DeviceId,EventId,Parameter");
+    let csv = dir.path().join("log.csv");
+    sifrc::eventlog::write_csv(&csv, &mut sample_events().into_iter()).unwrap();
     let out = import(dir.path(), &csv, &sample("detector_map.toml"), &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(imported(dir.path()), recorded());
+    let parquet = dir.path().join("log.parquet");
+    sifrc::eventlog::write_parquet(&parquet, &mut sample_events().into_iter()).unwrap();
+    let out = import(dir.path(), &parquet, &sample("detector_map.toml"), &[]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(imported(dir.path()), recorded());
 }
@@ -122,17 +129,6 @@ fn sample_events() -> Vec<sifrc::eventlog::Event> {
     })
     .unwrap();
     events
-}
-
-fn write_csv(dir: &Path, name: &str, events: &[sifrc::eventlog::Event], header: &str) -> PathBuf {
-    let mut text = format!("{header}\n");
-    for e in events {
-        text +=
-            &format!("{},{},{},{}\n", sifrc::eventlog::format_timestamp(e.ms), e.controller, e.code, e.param);
-    }
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
 }
 
 const MAP: &str =
