@@ -9,10 +9,10 @@ use crate::controllers::{Lineup, Method};
 use crate::day::{lockstep_cost, run_lockstep, trace_start, Day, MethodRun};
 use crate::error::Result;
 use crate::faults::Faults;
-use crate::layout::{JobResult, APPROACHES};
+use crate::layout::JobResult;
 use crate::output::{csv_error, finish_csv, json_bytes, progress};
 use crate::plots::{line_chart, Chart, Series};
-use crate::report::{approach_queue, summarize, DaySummary};
+use crate::report::{self, approach_queue, summarize, DaySummary};
 use crate::scenario::Scenario;
 
 #[derive(clap::Args, Debug)]
@@ -204,10 +204,7 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
     ]
     .map(String::from)
     .to_vec();
-    // Per approach 1..4: delay per vehicle, its level of service, the 95th-percentile queue.
-    for field in ["delay_s_per_veh", "level_of_service", "p95_queue_veh", "p95_queue_m"] {
-        header.extend((1..=APPROACHES).map(|i| format!("{field}_{i}")));
-    }
+    header.extend(report::measure_columns());
     w.write_record(&header).map_err(csv_error)?;
     for m in methods {
         let imp = improvements.iter().find(|i| i.over == Method::label(m.method));
@@ -231,10 +228,7 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
             opt(|i| i.delay_pct),
             opt(|i| i.max_sqs_pct),
         ];
-        row.extend(d.approach_delay_s_per_veh.iter().map(|x| format!("{x:.4}")));
-        row.extend(d.approach_level_of_service.iter().map(|x| x.to_string()));
-        row.extend(d.approach_p95_queue_veh.iter().map(u32::to_string));
-        row.extend(d.approach_p95_queue_m.iter().map(|x| format!("{x:.1}")));
+        row.extend(report::measure_values(d));
         w.write_record(&row).map_err(csv_error)?;
     }
     finish_csv(w)

@@ -40,6 +40,59 @@ pub struct DaySummary {
     pub approach_p95_queue_m: [f64; APPROACHES],
     /// Cycles the percentiles are taken over.
     pub cycles: u64,
+    /// Per approach: capacity over the day as the plant discharges it (`Capacity::plant`),
+    /// the HCM's formula beside it, and arrivals over the plant's capacity, of the day and of
+    /// its busiest period.
+    pub approach_capacity_veh_h: [f64; APPROACHES],
+    pub approach_hcm_capacity_veh_h: [f64; APPROACHES],
+    pub approach_v_c: [f64; APPROACHES],
+    pub approach_peak_v_c: [f64; APPROACHES],
+    /// The HCM's critical volume-to-capacity ratio Xc of the busiest period.
+    pub peak_critical_v_c: f64,
+}
+
+/// What an approach could discharge in one period under the green the signal showed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Capacity {
+    /// The plant's own rule: each of the approach's lanes discharges a vehicle per saturation
+    /// headway of green, and up to `sneakers` left-turners clear in each yellow that ends its
+    /// green (counted where the approach has left-turners).
+    pub plant: f64,
+    /// The HCM's c = N s g/C over the period: N lanes at s = 3600/headway veh/h of effective
+    /// green, g = the green shown (the yellow holds all lost time, the paper's assumption 7).
+    pub hcm: f64,
+}
+
+/// Approach `i`'s capacity in period `k` of the day, `p` (vehicles).
+pub fn capacity(scn: &Scenario, k: usize, p: &PeriodRecord, i: usize) -> Capacity {
+    let green = p.result.green[i % 2] as f64;
+    let hcm = LANES_PER_APPROACH as f64 * green / scn.saturation_headway as f64;
+    let has_lefts = scn.approaches[i].left.get(k).is_some_and(|&share| share > 0.0);
+    let sneakers = if has_lefts { (scn.sneakers * p.result.cycles) as f64 } else { 0.0 };
+    Capacity { plant: hcm + sneakers, hcm }
+}
+
+/// Volume over capacity; infinite for vehicles with no capacity, 0 for none.
+pub fn v_over_c(volume: f64, capacity: f64) -> f64 {
+    if capacity > 0.0 {
+        volume / capacity
+    } else if volume > 0.0 {
+        f64::INFINITY
+    } else {
+        0.0
+    }
+}
+
+/// The HCM's critical v/c of a period: Xc = sum over the phases of the largest flow ratio
+/// v/(N s) of their approaches, times C/(C - L), the cycle over its effective green; over a
+/// period that is the period over the green shown in it (the yellows hold all the lost time).
+/// Infinite when no green was shown.
+pub fn critical_v_c(scn: &Scenario, p: &PeriodRecord) -> f64 {
+    let r = &p.result;
+    let saturated = LANES_PER_APPROACH as f64 * scn.period_s as f64 / scn.saturation_headway as f64;
+    let ratio = |i: usize| r.arrived[i] as f64 / saturated;
+    let y: f64 = (0..2).map(|phase| ratio(phase).max(ratio(phase + 2))).sum();
+    v_over_c(y * scn.period_s as f64, (r.green[0] + r.green[1]) as f64)
 }
 
 /// HCM level of service of a signalized intersection or approach from its average delay
@@ -93,6 +146,14 @@ pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
     let approach_p95_queue_veh: [u32; APPROACHES] =
         std::array::from_fn(|i| percentile(&mut cycles.iter().map(|c| c[i]).collect::<Vec<_>>(), 95.0));
     let avg_delay_s_per_veh = per_vehicle(delay as f64, arrived);
+    let hours = scn.day_seconds() as f64 / 3600.0;
+    let capacities: Vec<[Capacity; APPROACHES]> =
+        day.iter().enumerate().map(|(k, p)| std::array::from_fn(|i| capacity(scn, k, p, i))).collect();
+    let ratio = v_over_c;
+    let approach_capacity_veh_h: [f64; APPROACHES] =
+        std::array::from_fn(|i| capacities.iter().map(|c| c[i].plant).sum::<f64>() / hours);
+    let approach_arrived: [f64; APPROACHES] =
+        std::array::from_fn(|i| day.iter().map(|p| p.result.arrived[i] as f64).sum());
     DaySummary {
         total_delay_veh_h: delay as f64 / 3600.0,
         avg_delay_s_per_veh,
@@ -111,7 +172,56 @@ pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
         approach_p95_queue_m: approach_p95_queue_veh
             .map(|q| q as f64 / LANES_PER_APPROACH as f64 * scn.vehicle_spacing_m as f64),
         cycles: cycles.len() as u64,
+        approach_capacity_veh_h,
+        approach_hcm_capacity_veh_h: std::array::from_fn(|i| {
+            capacities.iter().map(|c| c[i].hcm).sum::<f64>() / hours
+        }),
+        approach_v_c: std::array::from_fn(|i| ratio(approach_arrived[i] / hours, approach_capacity_veh_h[i])),
+        approach_peak_v_c: std::array::from_fn(|i| {
+            day.iter()
+                .zip(&capacities)
+                .map(|(p, c)| ratio(p.result.arrived[i] as f64, c[i].plant))
+                .fold(0.0, f64::max)
+        }),
+        peak_critical_v_c: day.iter().map(|p| critical_v_c(scn, p)).fold(0.0, f64::max),
     }
+}
+
+/// The engineers' measures of a day as CSV columns: per approach 1..4 the delay per vehicle,
+/// its level of service, the 95th-percentile queue, capacity (the plant's and the HCM's) and
+/// v/c (of the day and of its busiest period); then the busiest period's critical v/c.
+pub fn measure_columns() -> Vec<String> {
+    let per_approach = [
+        "delay_s_per_veh",
+        "level_of_service",
+        "p95_queue_veh",
+        "p95_queue_m",
+        "capacity_veh_h",
+        "hcm_capacity_veh_h",
+        "v_c",
+        "peak_v_c",
+    ];
+    let mut columns: Vec<String> =
+        per_approach.iter().flat_map(|f| (1..=APPROACHES).map(move |i| format!("{f}_{i}"))).collect();
+    columns.push("peak_critical_v_c".into());
+    columns
+}
+
+/// The values of `measure_columns` for `d`.
+pub fn measure_values(d: &DaySummary) -> Vec<String> {
+    let fixed = |values: &[f64; APPROACHES], digits: usize| -> Vec<String> {
+        values.iter().map(|x| format!("{x:.digits$}")).collect()
+    };
+    let mut row = fixed(&d.approach_delay_s_per_veh, 4);
+    row.extend(d.approach_level_of_service.iter().map(|x| x.to_string()));
+    row.extend(d.approach_p95_queue_veh.iter().map(u32::to_string));
+    row.extend(fixed(&d.approach_p95_queue_m, 1));
+    row.extend(fixed(&d.approach_capacity_veh_h, 1));
+    row.extend(fixed(&d.approach_hcm_capacity_veh_h, 1));
+    row.extend(fixed(&d.approach_v_c, 3));
+    row.extend(fixed(&d.approach_peak_v_c, 3));
+    row.push(format!("{:.3}", d.peak_critical_v_c));
+    row
 }
 
 /// The per-period table as CSV: one row a period, per-approach columns numbered 1..4, then
@@ -131,6 +241,11 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
         );
     }
     header.extend(["delay_veh_s".into(), "max_sqs".into()]);
+    // Capacity (the plant's and the HCM's), v/c per approach, and the critical v/c.
+    for field in ["capacity_veh", "hcm_capacity_veh", "v_c"] {
+        header.extend((1..=APPROACHES).map(|i| format!("{field}_{i}")));
+    }
+    header.push("critical_v_c".into());
     w.write_record(&header).map_err(csv_error)?;
     for (k, p) in day.iter().enumerate() {
         let r = &p.result;
@@ -154,6 +269,11 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
         row.extend(per_approach.iter().flatten().map(u64::to_string));
         row.extend(r.delay.iter().chain(&r.lane_departed).map(u32::to_string));
         row.extend([r.total_delay().to_string(), r.max_sqs.to_string()]);
+        let c: [Capacity; APPROACHES] = std::array::from_fn(|i| capacity(scn, k, p, i));
+        row.extend(c.iter().map(|c| format!("{:.1}", c.plant)));
+        row.extend(c.iter().map(|c| format!("{:.1}", c.hcm)));
+        row.extend((0..APPROACHES).map(|i| format!("{:.3}", v_over_c(r.arrived[i] as f64, c[i].plant))));
+        row.push(format!("{:.3}", critical_v_c(scn, p)));
         w.write_record(&row).map_err(csv_error)?;
     }
     finish_csv(w)

@@ -1,0 +1,81 @@
+//! The plant against the Highway Capacity Manual on cases where the HCM's formulas are exact
+//! for the model they assume: a fixed-time signal, uniform arrivals, through traffic only.
+
+use sifrc::arrivals::generate_day;
+use sifrc::controllers::Controller;
+use sifrc::day::{run_day, Day};
+use sifrc::engine::CpuBackend;
+use sifrc::layout::APPROACHES;
+use sifrc::report::{capacity, critical_v_c, summarize, DaySummary};
+use sifrc::scenario::{Headways, Scenario};
+
+/// The built-in intersection with `per_period` uniform through arrivals on every approach,
+/// under the equal split (56 s greens in the 120 s cycle); its summary and periods.
+fn uniform_through(per_period: f64) -> (Scenario, DaySummary, Vec<sifrc::day::PeriodRecord>) {
+    let mut scn = Scenario::builtin();
+    scn.headways = Headways::Uniform;
+    for a in &mut scn.approaches {
+        a.arrivals = vec![per_period; scn.periods];
+        a.left = vec![0.0; scn.periods];
+        a.through = vec![1.0; scn.periods];
+        a.right = vec![0.0; scn.periods];
+    }
+    let arrivals = generate_day(&scn, 1);
+    let controller = Controller::constant(scn.balanced_plan(), scn.periods);
+    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend).unwrap().periods;
+    (scn.clone(), summarize(&scn, &day), day)
+}
+
+/// HCM uniform delay d1 = 0.5 C (1 - g/C)^2 / (1 - min(1, X) g/C).
+fn hcm_d1(cycle: f64, green: f64, x: f64) -> f64 {
+    let g_c = green / cycle;
+    0.5 * cycle * (1.0 - g_c).powi(2) / (1.0 - x.min(1.0) * g_c)
+}
+
+#[test]
+fn uniform_delay_agrees_with_hcm_d1_when_undersaturated() {
+    // 900 veh/h an approach against 3 x 1800 x 56/120 = 2520 veh/h: X = 0.357.
+    for per_period in [150.0, 225.0, 375.0] {
+        let (scn, s, _) = uniform_through(per_period);
+        let flow = per_period * 3600.0 / scn.period_s as f64;
+        let (cycle, green) = (scn.cycle as f64, scn.balanced_plan().green_a as f64);
+        let c = 3.0 * 3600.0 / scn.saturation_headway as f64 * green / cycle;
+        let x = flow / c;
+        assert!(x < 0.8, "undersaturated: X = {x}");
+        let d1 = hcm_d1(cycle, green, x);
+        for i in 0..APPROACHES {
+            let d = s.approach_delay_s_per_veh[i];
+            // The plant counts whole seconds in queue and splits the queue over three lanes
+            // (one of which may hold a vehicle more); d1 is for one fluid queue.
+            println!("X = {x:.3}: approach {} {d:.2} s/veh, HCM d1 {d1:.2}", i + 1);
+            assert!(
+                (d - d1).abs() <= 0.05 * d1,
+                "approach {}: {d:.2} s/veh against d1 = {d1:.2} (X = {x:.3})",
+                i + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn capacity_is_what_a_saturated_approach_discharges() {
+    // Three arrivals a second on every approach: every lane always queued.
+    let (scn, s, day) = uniform_through(2700.0);
+    let green = scn.balanced_plan().green_a as f64;
+    let hcm = 3.0 * 3600.0 / scn.saturation_headway as f64 * green / scn.cycle as f64;
+    for i in 0..APPROACHES {
+        assert_eq!(s.approach_hcm_capacity_veh_h[i], hcm, "approach {}", i + 1);
+        // No left-turners, so no sneakers: the plant's capacity is the HCM's.
+        assert_eq!(s.approach_capacity_veh_h[i], hcm);
+        assert!(s.approach_v_c[i] > 3.0, "oversaturated: {}", s.approach_v_c[i]);
+    }
+    // Each full period (7.5 cycles, whole greens of 56 s: 28 departures a lane) discharges
+    // the capacity; a period's edge may cut a green, so the day is compared as a whole.
+    let departed: u64 = day.iter().map(|p| p.result.departed[0] as u64).sum();
+    let capacity_day: f64 = day.iter().enumerate().map(|(k, p)| capacity(&scn, k, p, 0).plant).sum();
+    assert!((departed as f64 - capacity_day).abs() <= 3.0, "departed {departed}, capacity {capacity_day}");
+    // Xc: two phases each at flow ratio 1 (or more): C/(C - L) times their sum.
+    let xc = critical_v_c(&scn, &day[10]);
+    let y = 2.0 * 2700.0 / (3.0 * 900.0 / 2.0);
+    assert!((xc - y * 120.0 / 112.0).abs() < 1e-9, "Xc = {xc}");
+}
