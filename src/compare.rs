@@ -162,7 +162,7 @@ pub fn print_table(methods: &[MethodSummary], improvements: &[Improvement]) {
             Method::label(m.method),
             m.day.total_delay_veh_h,
             m.day.avg_delay_s_per_veh,
-            m.day.level_of_service,
+            m.day.measures.level_of_service,
             m.day.max_sqs,
             m.day.mean_sqs,
             m.day.departed,
@@ -214,7 +214,7 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
             Method::label(m.method).to_string(),
             format!("{:.4}", d.total_delay_veh_h),
             format!("{:.4}", d.avg_delay_s_per_veh),
-            d.level_of_service.to_string(),
+            d.measures.level_of_service.to_string(),
             d.max_sqs.to_string(),
             format!("{:.4}", d.mean_sqs),
             d.arrived.to_string(),
@@ -228,7 +228,7 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
             opt(|i| i.delay_pct),
             opt(|i| i.max_sqs_pct),
         ];
-        row.extend(report::measure_values(d));
+        row.extend(report::measure_values(&d.measures));
         w.write_record(&row).map_err(csv_error)?;
     }
     finish_csv(w)

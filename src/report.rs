@@ -28,27 +28,105 @@ pub struct DaySummary {
     pub approach_delay_veh_h: [f64; APPROACHES],
     pub approach_max_queue: [u32; APPROACHES],
     pub approach_critical_s: [u64; APPROACHES],
+    /// The engineers' measures (flattened into the summary's JSON).
+    #[serde(flatten)]
+    pub measures: Measures,
+}
+
+/// What an engineer reads of one day or of many (a sweep's days of one method): HCM levels of
+/// service, the 95th-percentile back of queue, capacity and v/c.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Measures {
     /// HCM level of service from the average delay (`level_of_service`), of the intersection
     /// and per approach (its delay over its arrivals).
     pub level_of_service: &'static str,
     pub approach_delay_s_per_veh: [f64; APPROACHES],
     pub approach_level_of_service: [&'static str; APPROACHES],
-    /// 95th-percentile back of queue per approach over the day's cycles (the largest queue of
-    /// each cycle, nearest rank): vehicles, and metres along an average lane (vehicles over
-    /// the three lanes times the jam spacing).
+    /// 95th-percentile back of queue per approach over the cycles (the largest queue of each
+    /// cycle, nearest rank): vehicles, and metres along an average lane (vehicles over the
+    /// three lanes times the jam spacing).
     pub approach_p95_queue_veh: [u32; APPROACHES],
     pub approach_p95_queue_m: [f64; APPROACHES],
     /// Cycles the percentiles are taken over.
     pub cycles: u64,
-    /// Per approach: capacity over the day as the plant discharges it (`Capacity::plant`),
-    /// the HCM's formula beside it, and arrivals over the plant's capacity, of the day and of
-    /// its busiest period.
+    /// Per approach: capacity as the plant discharges it (`Capacity::plant`), the HCM's
+    /// formula beside it, and arrivals over the plant's capacity, overall and in the busiest
+    /// period.
     pub approach_capacity_veh_h: [f64; APPROACHES],
     pub approach_hcm_capacity_veh_h: [f64; APPROACHES],
     pub approach_v_c: [f64; APPROACHES],
     pub approach_peak_v_c: [f64; APPROACHES],
     /// The HCM's critical volume-to-capacity ratio Xc of the busiest period.
     pub peak_critical_v_c: f64,
+}
+
+/// The sums a day contributes to `Measures`, kept per day so that many days combine exactly.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DayMeasures {
+    pub seconds: f64,
+    pub delay_s: [f64; APPROACHES],
+    pub arrived: [f64; APPROACHES],
+    /// Vehicles the approach could discharge (the plant's rule and the HCM's).
+    pub capacity: [f64; APPROACHES],
+    pub hcm_capacity: [f64; APPROACHES],
+    pub peak_v_c: [f64; APPROACHES],
+    pub peak_critical_v_c: f64,
+    /// The largest queue of each cycle that ended, per approach.
+    pub cycle_maxima: Vec<[u32; APPROACHES]>,
+}
+
+impl DayMeasures {
+    pub fn of(scn: &Scenario, day: &[PeriodRecord]) -> DayMeasures {
+        let mut m = DayMeasures { seconds: scn.day_seconds() as f64, ..Default::default() };
+        for (k, p) in day.iter().enumerate() {
+            for i in 0..APPROACHES {
+                let c = capacity(scn, k, p, i);
+                let arrived = p.result.arrived[i] as f64;
+                m.delay_s[i] += p.result.approach_delay(i) as f64;
+                m.arrived[i] += arrived;
+                m.capacity[i] += c.plant;
+                m.hcm_capacity[i] += c.hcm;
+                m.peak_v_c[i] = m.peak_v_c[i].max(v_over_c(arrived, c.plant));
+            }
+            m.peak_critical_v_c = m.peak_critical_v_c.max(critical_v_c(scn, p));
+            m.cycle_maxima.extend(p.result.cycle_maxima());
+        }
+        m
+    }
+}
+
+impl Measures {
+    /// Over `days` together: delays and capacities summed, percentiles over all their
+    /// cycles, peaks the largest of any day.
+    pub fn over(scn: &Scenario, days: &[&DayMeasures]) -> Measures {
+        let sum = |f: &dyn Fn(&DayMeasures) -> f64| days.iter().map(|d| f(d)).sum::<f64>();
+        let hours = sum(&|d| d.seconds) / 3600.0;
+        let per_vehicle = |delay_s: f64, vehicles: f64| if vehicles > 0.0 { delay_s / vehicles } else { 0.0 };
+        let delay: [f64; APPROACHES] = std::array::from_fn(|i| sum(&|d| d.delay_s[i]));
+        let arrived: [f64; APPROACHES] = std::array::from_fn(|i| sum(&|d| d.arrived[i]));
+        let capacity: [f64; APPROACHES] = std::array::from_fn(|i| sum(&|d| d.capacity[i]));
+        let approach_delay_s_per_veh: [f64; APPROACHES] =
+            std::array::from_fn(|i| per_vehicle(delay[i], arrived[i]));
+        let p95: [u32; APPROACHES] = std::array::from_fn(|i| {
+            let mut q: Vec<u32> = days.iter().flat_map(|d| d.cycle_maxima.iter().map(|c| c[i])).collect();
+            percentile(&mut q, 95.0)
+        });
+        let peak = |f: &dyn Fn(&DayMeasures) -> f64| days.iter().map(|d| f(d)).fold(0.0, f64::max);
+        Measures {
+            level_of_service: level_of_service(per_vehicle(delay.iter().sum(), arrived.iter().sum())),
+            approach_delay_s_per_veh,
+            approach_level_of_service: approach_delay_s_per_veh.map(level_of_service),
+            approach_p95_queue_veh: p95,
+            approach_p95_queue_m: p95
+                .map(|q| q as f64 / LANES_PER_APPROACH as f64 * scn.vehicle_spacing_m as f64),
+            cycles: days.iter().map(|d| d.cycle_maxima.len() as u64).sum(),
+            approach_capacity_veh_h: capacity.map(|c| c / hours),
+            approach_hcm_capacity_veh_h: std::array::from_fn(|i| sum(&|d| d.hcm_capacity[i]) / hours),
+            approach_v_c: std::array::from_fn(|i| v_over_c(arrived[i], capacity[i])),
+            approach_peak_v_c: std::array::from_fn(|i| peak(&|d| d.peak_v_c[i])),
+            peak_critical_v_c: peak(&|d| d.peak_critical_v_c),
+        }
+    }
 }
 
 /// What an approach could discharge in one period under the green the signal showed.
@@ -137,26 +215,9 @@ pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
             approach_critical_s[i] += p.result.critical[i] as u64;
         }
     }
-    let per_vehicle =
-        |delay_s: f64, vehicles: u64| if vehicles > 0 { delay_s / vehicles as f64 } else { 0.0 };
-    let approach_delay_s_per_veh: [f64; APPROACHES] = std::array::from_fn(|i| {
-        per_vehicle(approach_delay_veh_h[i] * 3600.0, day.iter().map(|p| p.result.arrived[i] as u64).sum())
-    });
-    let cycles: Vec<[u32; APPROACHES]> = day.iter().flat_map(|p| p.result.cycle_maxima()).collect();
-    let approach_p95_queue_veh: [u32; APPROACHES] =
-        std::array::from_fn(|i| percentile(&mut cycles.iter().map(|c| c[i]).collect::<Vec<_>>(), 95.0));
-    let avg_delay_s_per_veh = per_vehicle(delay as f64, arrived);
-    let hours = scn.day_seconds() as f64 / 3600.0;
-    let capacities: Vec<[Capacity; APPROACHES]> =
-        day.iter().enumerate().map(|(k, p)| std::array::from_fn(|i| capacity(scn, k, p, i))).collect();
-    let ratio = v_over_c;
-    let approach_capacity_veh_h: [f64; APPROACHES] =
-        std::array::from_fn(|i| capacities.iter().map(|c| c[i].plant).sum::<f64>() / hours);
-    let approach_arrived: [f64; APPROACHES] =
-        std::array::from_fn(|i| day.iter().map(|p| p.result.arrived[i] as f64).sum());
     DaySummary {
         total_delay_veh_h: delay as f64 / 3600.0,
-        avg_delay_s_per_veh,
+        avg_delay_s_per_veh: if arrived > 0 { delay as f64 / arrived as f64 } else { 0.0 },
         max_sqs: day.iter().map(|p| p.result.max_sqs).max().unwrap_or(0),
         mean_sqs: delay as f64 / scn.day_seconds() as f64,
         arrived,
@@ -165,25 +226,7 @@ pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
         approach_delay_veh_h,
         approach_max_queue,
         approach_critical_s,
-        level_of_service: level_of_service(avg_delay_s_per_veh),
-        approach_delay_s_per_veh,
-        approach_level_of_service: approach_delay_s_per_veh.map(level_of_service),
-        approach_p95_queue_veh,
-        approach_p95_queue_m: approach_p95_queue_veh
-            .map(|q| q as f64 / LANES_PER_APPROACH as f64 * scn.vehicle_spacing_m as f64),
-        cycles: cycles.len() as u64,
-        approach_capacity_veh_h,
-        approach_hcm_capacity_veh_h: std::array::from_fn(|i| {
-            capacities.iter().map(|c| c[i].hcm).sum::<f64>() / hours
-        }),
-        approach_v_c: std::array::from_fn(|i| ratio(approach_arrived[i] / hours, approach_capacity_veh_h[i])),
-        approach_peak_v_c: std::array::from_fn(|i| {
-            day.iter()
-                .zip(&capacities)
-                .map(|(p, c)| ratio(p.result.arrived[i] as f64, c[i].plant))
-                .fold(0.0, f64::max)
-        }),
-        peak_critical_v_c: day.iter().map(|p| critical_v_c(scn, p)).fold(0.0, f64::max),
+        measures: Measures::over(scn, &[&DayMeasures::of(scn, day)]),
     }
 }
 
@@ -208,7 +251,7 @@ pub fn measure_columns() -> Vec<String> {
 }
 
 /// The values of `measure_columns` for `d`.
-pub fn measure_values(d: &DaySummary) -> Vec<String> {
+pub fn measure_values(d: &Measures) -> Vec<String> {
     let fixed = |values: &[f64; APPROACHES], digits: usize| -> Vec<String> {
         values.iter().map(|x| format!("{x:.digits$}")).collect()
     };

@@ -16,7 +16,7 @@ use crate::faults::Faults;
 use crate::fuzzy::DEFAULT_RULES_NAME;
 use crate::output::{csv_error, finish_csv, json_bytes, progress, rows_csv};
 use crate::plots::{line_chart, Chart, Series};
-use crate::report::summarize;
+use crate::report::{measure_columns, measure_values, summarize, DayMeasures, Measures};
 use crate::scenario::Scenario;
 use crate::stats::mean_ci95;
 use crate::streams::day_seed;
@@ -80,7 +80,7 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     let days =
         run(&spec, &controllers, &fingerprint, &checkpoint, a.resume, backend.as_ref(), || bar.inc(1))?;
     bar.finish_and_clear();
-    let stats = statistics(&days, &spec.level_labels(), &methods);
+    let stats = statistics(&scn, &days, &spec.level_labels(), &methods);
     println!("{fingerprint}");
     println!(
         "{} days x {} methods x {} levels (demand x faults) on {} in {:.1} s (95% CIs: Student t; differences: paired t)",
@@ -121,8 +121,14 @@ pub struct DayStats {
     pub evaluation_jobs: u64,
     /// Approach-periods whose counts the controller distrusted (and replaced by the profile).
     pub distrusted: usize,
+    /// HCM level of service of the day's average delay, and the busiest period's critical v/c.
+    pub level_of_service: String,
+    pub peak_critical_v_c: f64,
     /// Controller compute time; the only field that differs between two runs of a sweep.
     pub compute_s: f64,
+    /// What the day adds to the method's engineers' measures (per approach: in the summary).
+    #[serde(skip)]
+    pub measures: DayMeasures,
 }
 
 /// Mean and 95% CI half-width.
@@ -163,6 +169,9 @@ pub struct MethodStats {
     pub distrusted: usize,
     pub evaluations: usize,
     pub compute_s: f64,
+    /// Over all the days together: percentiles over all their cycles (report::Measures).
+    #[serde(flatten)]
+    pub measures: Measures,
 }
 
 pub struct SweepSpec<'a> {
@@ -298,6 +307,7 @@ pub fn run(
         for (d, day_runs) in runs.iter().enumerate() {
             for run in day_runs {
                 let summary = summarize(&scn, &run.periods);
+                let measures = DayMeasures::of(&scn, &run.periods);
                 out.push(DayStats {
                     scale,
                     faults: faults.label(),
@@ -311,7 +321,10 @@ pub fn run(
                     evaluations: run.evaluations(),
                     evaluation_jobs: run.jobs,
                     distrusted: run.distrusted(),
+                    level_of_service: summary.measures.level_of_service.to_string(),
+                    peak_critical_v_c: summary.measures.peak_critical_v_c,
                     compute_s: run.compute_s,
+                    measures,
                 });
             }
         }
@@ -322,6 +335,7 @@ pub fn run(
 /// Per level (demand scale, faults label) and method: estimates over the days, and paired
 /// differences against fuzzy-real and against the same method without faults.
 pub fn statistics(
+    scn: &Scenario,
     days: &[DayStats],
     levels: &[(f64, String)],
     methods: &[Option<Method>],
@@ -364,6 +378,7 @@ pub fn statistics(
                 distrusted: mine.iter().map(|d| d.distrusted).sum(),
                 evaluations: mine.iter().map(|d| d.evaluations).sum(),
                 compute_s: mine.iter().map(|d| d.compute_s).sum(),
+                measures: Measures::over(scn, &mine.iter().map(|d| &d.measures).collect::<Vec<_>>()),
             });
         }
     }
@@ -405,7 +420,7 @@ pub fn print_table(stats: &[MethodStats]) {
 
 pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
+    let mut header: Vec<String> = [
         "scale",
         "faults",
         "method",
@@ -429,8 +444,11 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
         "distrusted",
         "evaluations",
         "compute_s",
-    ])
-    .map_err(csv_error)?;
+    ]
+    .map(String::from)
+    .to_vec();
+    header.extend(measure_columns());
+    w.write_record(&header).map_err(csv_error)?;
     let e = |x: &Estimate| [format!("{:.4}", x.mean), format!("{:.4}", x.ci95)];
     let opt = |x: &Option<Estimate>| x.as_ref().map_or([String::new(), String::new()], e);
     for m in stats {
@@ -448,6 +466,7 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
         row.extend(opt(&m.delay_minus_no_fault_veh_h));
         row.extend(opt(&m.delay_minus_fixed_cycle_veh_h));
         row.extend([m.distrusted.to_string(), m.evaluations.to_string(), format!("{:.4}", m.compute_s)]);
+        row.extend(measure_values(&m.measures));
         w.write_record(&row).map_err(csv_error)?;
     }
     finish_csv(w)

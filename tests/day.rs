@@ -143,17 +143,20 @@ fn the_95th_percentile_queue_is_the_queue_a_red_builds() {
     let controller = Controller::constant(scn.balanced_plan(), scn.periods);
     let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend).unwrap().periods;
     let s = sifrc::report::summarize(&scn, &day);
-    assert_eq!(s.cycles, 57_600 / 120, "the day is 480 whole cycles, the last ending with it");
+    assert_eq!(s.measures.cycles, 57_600 / 120, "the day is 480 whole cycles, the last ending with it");
     for i in 0..APPROACHES {
         assert!(
-            (15..=17).contains(&s.approach_p95_queue_veh[i]),
+            (15..=17).contains(&s.measures.approach_p95_queue_veh[i]),
             "approach {i}: {:?}",
-            s.approach_p95_queue_veh
+            s.measures.approach_p95_queue_veh
         );
-        assert_eq!(s.approach_p95_queue_m[i], s.approach_p95_queue_veh[i] as f64 / 3.0 * 7.0);
         assert_eq!(
-            s.approach_level_of_service[i],
-            sifrc::report::level_of_service(s.approach_delay_s_per_veh[i])
+            s.measures.approach_p95_queue_m[i],
+            s.measures.approach_p95_queue_veh[i] as f64 / 3.0 * 7.0
+        );
+        assert_eq!(
+            s.measures.approach_level_of_service[i],
+            sifrc::report::level_of_service(s.measures.approach_delay_s_per_veh[i])
         );
     }
 }

@@ -44,7 +44,7 @@ fn uniform_delay_agrees_with_hcm_d1_when_undersaturated() {
         assert!(x < 0.8, "undersaturated: X = {x}");
         let d1 = hcm_d1(cycle, green, x);
         for i in 0..APPROACHES {
-            let d = s.approach_delay_s_per_veh[i];
+            let d = s.measures.approach_delay_s_per_veh[i];
             // The plant counts whole seconds in queue and splits the queue over three lanes
             // (one of which may hold a vehicle more); d1 is for one fluid queue.
             println!("X = {x:.3}: approach {} {d:.2} s/veh, HCM d1 {d1:.2}", i + 1);
@@ -64,10 +64,10 @@ fn capacity_is_what_a_saturated_approach_discharges() {
     let green = scn.balanced_plan().green_a as f64;
     let hcm = 3.0 * 3600.0 / scn.saturation_headway as f64 * green / scn.cycle as f64;
     for i in 0..APPROACHES {
-        assert_eq!(s.approach_hcm_capacity_veh_h[i], hcm, "approach {}", i + 1);
+        assert_eq!(s.measures.approach_hcm_capacity_veh_h[i], hcm, "approach {}", i + 1);
         // No left-turners, so no sneakers: the plant's capacity is the HCM's.
-        assert_eq!(s.approach_capacity_veh_h[i], hcm);
-        assert!(s.approach_v_c[i] > 3.0, "oversaturated: {}", s.approach_v_c[i]);
+        assert_eq!(s.measures.approach_capacity_veh_h[i], hcm);
+        assert!(s.measures.approach_v_c[i] > 3.0, "oversaturated: {}", s.measures.approach_v_c[i]);
     }
     // Each full period (7.5 cycles, whole greens of 56 s: 28 departures a lane) discharges
     // the capacity; a period's edge may cut a green, so the day is compared as a whole.

@@ -131,7 +131,10 @@ fn stats_row(day: usize, method: Method, delay: f64) -> DayStats {
         evaluations: 0,
         evaluation_jobs: 0,
         distrusted: 0,
+        level_of_service: "A".into(),
+        peak_critical_v_c: 0.5,
         compute_s: 0.0,
+        measures: Default::default(),
     }
 }
 
@@ -144,8 +147,12 @@ fn paired_differences_use_the_paired_t_interval() {
     let mut days: Vec<DayStats> =
         fr.iter().enumerate().map(|(d, &x)| stats_row(d, Method::FuzzyReal, x)).collect();
     days.extend(fixed.iter().enumerate().map(|(d, &x)| stats_row(d, Method::Fixed, x)));
-    let stats =
-        sweep::statistics(&days, &[(1.0, "none".into())], &[Some(Method::Fixed), Some(Method::FuzzyReal)]);
+    let stats = sweep::statistics(
+        &sifrc::scenario::Scenario::builtin(),
+        &days,
+        &[(1.0, "none".into())],
+        &[Some(Method::Fixed), Some(Method::FuzzyReal)],
+    );
     let diff = stats[0].delay_minus_fuzzy_real_veh_h.as_ref().unwrap();
     assert!((diff.mean - 2.5).abs() < 1e-12);
     assert!((diff.ci95 - 2.054_260).abs() < 1e-5, "{}", diff.ci95);
@@ -160,5 +167,45 @@ fn demand_scales_parse() {
     assert_eq!(sweep::parse_scales("1").unwrap(), vec![1.0]);
     for bad in ["1:0.5:0.1", "a:b:c", "1:2", "0.5:1:0", "-1"] {
         assert!(sweep::parse_scales(bad).is_err(), "{bad}");
+    }
+}
+
+/// A method's engineers' measures in a sweep pool all its days: the 95th-percentile queue over
+/// every day's cycles together, delay per vehicle over every day's vehicles.
+#[test]
+fn sweep_measures_pool_every_days_cycles() {
+    let scn = short_scenario();
+    let cs = controllers(&scn);
+    let spec = SweepSpec { scn: &scn, seed: 5, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
+    let dir = tempfile::tempdir().unwrap();
+    let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend, || {}).unwrap();
+    let stats = sweep::statistics(&scn, &days, &[(1.0, "none".into())], &[Some(Method::Fixed)]);
+    let fixed = cs.iter().find(|c| c.method == Some(Method::Fixed)).unwrap();
+    let mut maxima: [Vec<u32>; 4] = Default::default();
+    let (mut delay, mut arrived) = ([0.0; 4], [0.0; 4]);
+    for d in 0..3 {
+        let seed = day_seed(5, d);
+        let arrivals = generate_day(&scn, seed);
+        let day =
+            sifrc::day::run_day(&scn, Day { seed, arrivals: &arrivals }, fixed, &CpuBackend).unwrap().periods;
+        for p in &day {
+            for c in p.result.cycle_maxima() {
+                (0..4).for_each(|i| maxima[i].push(c[i]));
+            }
+            for i in 0..4 {
+                delay[i] += p.result.approach_delay(i) as f64;
+                arrived[i] += p.result.arrived[i] as f64;
+            }
+        }
+    }
+    let m = &stats[0].measures;
+    assert_eq!(m.cycles, maxima[0].len() as u64);
+    for i in 0..4 {
+        assert_eq!(
+            m.approach_p95_queue_veh[i],
+            sifrc::report::percentile(&mut maxima[i], 95.0),
+            "approach {i}"
+        );
+        assert!((m.approach_delay_s_per_veh[i] - delay[i] / arrived[i]).abs() < 1e-9);
     }
 }
