@@ -9,10 +9,11 @@ use crate::controllers::{Lineup, Method};
 use crate::day::{lockstep_cost, run_lockstep, trace_start, Day, MethodRun};
 use crate::error::Result;
 use crate::faults::Faults;
+use crate::html::{Cell, Page};
 use crate::layout::JobResult;
 use crate::output::{csv_error, finish_csv, json_bytes, progress};
 use crate::plots::{line_chart, Chart, Series};
-use crate::report::{self, approach_queue, summarize, DaySummary};
+use crate::report::{self, approach_queue, summarize, DaySummary, Measures};
 use crate::scenario::Scenario;
 
 #[derive(clap::Args, Debug)]
@@ -68,7 +69,20 @@ pub fn run(a: &CompareArgs) -> Result<()> {
     let trace =
         trace_start(&scn, &arrivals, scn.balanced_plan(), 300.min(scn.day_seconds() as u32), backend)?;
     let mut files = vec![("compare.csv", comparison_csv(&summaries, &improvements)?)];
-    for (name, svg) in day_charts(&scn, &runs)?.into_iter().chain(start_charts(&trace)?) {
+    let charts: Vec<(&str, String)> =
+        day_charts(&scn, &runs)?.into_iter().chain(start_charts(&trace)?).collect();
+    let meta = format!(
+        "{}: {} periods of {} min from {}, seed {seed}, backend {}",
+        scn.origin,
+        scn.periods,
+        scn.period_s / 60,
+        scn.period_label(0),
+        backend.name()
+    );
+    let page =
+        report_page(&format!("sifrc compare: {}", scn.name), &meta, &summaries, &improvements, &charts);
+    files.push(("report.html", page.into_bytes()));
+    for (name, svg) in charts {
         files.push((name, svg.into_bytes()));
     }
     let json = serde_json::json!({
@@ -232,6 +246,85 @@ pub fn comparison_csv(methods: &[MethodSummary], improvements: &[Improvement]) -
         w.write_record(&row).map_err(csv_error)?;
     }
     finish_csv(w)
+}
+
+/// `report.html`: the methods' measures, per approach, fuzzy-real's improvements and every
+/// chart, on one page.
+pub fn report_page(
+    title: &str,
+    meta: &str,
+    methods: &[MethodSummary],
+    improvements: &[Improvement],
+    charts: &[(&str, String)],
+) -> String {
+    let mut page = Page::new(title, meta);
+    let best = methods.iter().map(|m| m.day.total_delay_veh_h).fold(f64::INFINITY, f64::min);
+    let rows = |cells: &dyn Fn(&MethodSummary) -> Vec<Cell>| -> Vec<(String, bool, Vec<Cell>)> {
+        methods
+            .iter()
+            .map(|m| (Method::label(m.method).to_string(), m.day.total_delay_veh_h == best, cells(m)))
+            .collect()
+    };
+    page.heading("Methods");
+    page.paragraph(
+        "Delay is queue delay (the area under the queue curve), per vehicle arrived; level of service by the          HCM's signalized thresholds (10/20/35/55/80 s/veh). The best method's row is highlighted.",
+    );
+    let num = |x: f64, digits: usize| Cell::Number(format!("{x:.digits$}"));
+    page.table(
+        &[
+            "method",
+            "delay veh·h",
+            "s/veh",
+            "LOS",
+            "max SQS",
+            "mean SQS",
+            "throughput",
+            "left queued",
+            "peak Xc",
+            "evals/decision",
+        ],
+        &rows(&|m| {
+            let d = &m.day;
+            vec![
+                Cell::Text(Method::label(m.method).into()),
+                num(d.total_delay_veh_h, 1),
+                num(d.avg_delay_s_per_veh, 1),
+                Cell::Los(d.measures.level_of_service),
+                num(d.max_sqs as f64, 0),
+                num(d.mean_sqs, 1),
+                num(d.departed as f64, 0),
+                num(d.residual_queue as f64, 0),
+                num(d.measures.peak_critical_v_c, 2),
+                num(m.evaluations_per_decision, 1),
+            ]
+        }),
+    );
+    let measures: Vec<&Measures> = methods.iter().map(|m| &m.day.measures).collect();
+    report::approach_tables(
+        &mut page,
+        &["method"],
+        &rows(&|m| vec![Cell::Text(Method::label(m.method).into())]),
+        &measures,
+    );
+    if !improvements.is_empty() {
+        page.heading("Fuzzy-real's improvement");
+        let rows: Vec<(String, bool, Vec<Cell>)> = improvements
+            .iter()
+            .map(|i| {
+                (
+                    i.over.to_string(),
+                    false,
+                    vec![Cell::Text(i.over.into()), num(i.delay_pct, 1), num(i.max_sqs_pct, 1)],
+                )
+            })
+            .collect();
+        page.table(&["over", "delay %", "max SQS %"], &rows);
+    }
+    page.heading("Charts");
+    for (name, svg) in charts {
+        page.figure(svg, name);
+    }
+    page.finish(title)
 }
 
 /// Per method, the period-by-period plan, delay, max SQS and candidates evaluated.

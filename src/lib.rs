@@ -24,6 +24,7 @@ pub mod eventlog;
 pub mod faults;
 pub mod fuzzy;
 pub mod gpu;
+pub mod html;
 pub mod import;
 pub mod layout;
 pub mod output;

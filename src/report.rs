@@ -4,6 +4,7 @@ use serde::Serialize;
 
 use crate::day::PeriodRecord;
 use crate::error::Result;
+use crate::html::{Cell, Page};
 use crate::layout::*;
 use crate::output::{csv_error, finish_csv};
 use crate::scenario::Scenario;
@@ -265,6 +266,72 @@ pub fn measure_values(d: &Measures) -> Vec<String> {
     row.extend(fixed(&d.approach_peak_v_c, 3));
     row.push(format!("{:.3}", d.peak_critical_v_c));
     row
+}
+
+/// The per-approach tables of a report: delay and level of service, then queues, capacity
+/// and v/c; `rows` gives each row's key, highlight and leading cells (named `lead_names`),
+/// `measures` its figures.
+pub fn approach_tables(
+    page: &mut Page,
+    lead_names: &[&str],
+    rows: &[(String, bool, Vec<Cell>)],
+    measures: &[&Measures],
+) {
+    let heads = |per: &[&str]| -> Vec<String> {
+        (1..=APPROACHES).flat_map(|i| per.iter().map(move |p| format!("{p} {i}"))).collect()
+    };
+    let table = |page: &mut Page,
+                 title: &str,
+                 note: &str,
+                 per: &[&str],
+                 cells: &dyn Fn(&Measures, usize) -> Vec<Cell>| {
+        page.heading(title);
+        page.paragraph(note);
+        let heads = heads(per);
+        let header: Vec<&str> = lead_names.iter().copied().chain(heads.iter().map(String::as_str)).collect();
+        let body: Vec<(String, bool, Vec<Cell>)> = rows
+            .iter()
+            .enumerate()
+            .map(|(k, (key, best, lead))| {
+                let mut row: Vec<Cell> = lead.clone();
+                row.extend((0..APPROACHES).flat_map(|i| cells(measures[k], i)));
+                (key.clone(), *best, row)
+            })
+            .collect();
+        page.table(&header, &body);
+    };
+    let num = |x: f64, digits: usize| Cell::Number(format!("{x:.digits$}"));
+    table(
+        page,
+        "Delay per approach",
+        "Approaches 1 N, 2 E, 3 S, 4 W: queue delay per vehicle (s) and its HCM level of service.",
+        &["s/veh", "LOS"],
+        &|m, i| vec![num(m.approach_delay_s_per_veh[i], 1), Cell::Los(m.approach_level_of_service[i])],
+    );
+    table(
+        page,
+        "Queues per approach",
+        "95th-percentile back of queue over the cycles: vehicles, and metres along an average lane.",
+        &["p95 veh", "p95 m"],
+        &|m, i| vec![num(m.approach_p95_queue_veh[i] as f64, 0), num(m.approach_p95_queue_m[i], 0)],
+    );
+    table(
+        page,
+        "Capacity and v/c per approach",
+        "Capacity as the plant discharges it (veh/h: a vehicle per lane per saturation headway of green, \
+         plus the sneakers), the HCM's c = N s g/C beside it, and arrivals over the plant's capacity, \
+         overall and in the busiest period. Neither capacity charges a permitted left that blocks its \
+         lane, so v/c reads low where lefts wait long.",
+        &["cap", "HCM", "v/c", "peak"],
+        &|m, i| {
+            vec![
+                num(m.approach_capacity_veh_h[i], 0),
+                num(m.approach_hcm_capacity_veh_h[i], 0),
+                num(m.approach_v_c[i], 2),
+                num(m.approach_peak_v_c[i], 2),
+            ]
+        },
+    );
 }
 
 /// The per-period table as CSV: one row a period, per-approach columns numbered 1..4, then

@@ -14,9 +14,10 @@ use crate::engine::Backend;
 use crate::error::{Error, Result};
 use crate::faults::Faults;
 use crate::fuzzy::DEFAULT_RULES_NAME;
+use crate::html::{Cell, Page};
 use crate::output::{csv_error, finish_csv, json_bytes, progress, rows_csv};
 use crate::plots::{line_chart, Chart, Series};
-use crate::report::{measure_columns, measure_values, summarize, DayMeasures, Measures};
+use crate::report::{self, measure_columns, measure_values, summarize, DayMeasures, Measures};
 use crate::scenario::Scenario;
 use crate::stats::mean_ci95;
 use crate::streams::day_seed;
@@ -92,13 +93,25 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     );
     print_table(&stats);
     let json = serde_json::json!({ "sweep": fingerprint, "statistics": stats, "days": days });
+    let chart = demand_chart(&stats, &methods)?;
+    let meta = format!(
+        "{}: {} days x {} methods x {} levels (demand x faults), seed {}, backend {}",
+        scn.origin,
+        a.days,
+        methods.len(),
+        spec.levels().count(),
+        a.common.seed,
+        backend.name()
+    );
+    let page = report_page(&format!("sifrc sweep: {}", scn.name), &meta, &stats, &chart);
     out.commit_folder(
         "sweep",
         &[
             ("sweep_days.csv", rows_csv(&days)?),
             ("sweep_summary.csv", summary_csv(&stats)?),
             ("sweep.json", json_bytes(&json)?),
-            ("delay_vs_demand.svg", demand_chart(&stats, &methods)?.into_bytes()),
+            ("report.html", page.into_bytes()),
+            ("delay_vs_demand.svg", chart.into_bytes()),
         ],
     )?;
     Checkpoint::discard(&checkpoint);
@@ -470,6 +483,67 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
         w.write_record(&row).map_err(csv_error)?;
     }
     finish_csv(w)
+}
+
+/// `report.html`: every level's methods with their confidence intervals, the engineers'
+/// measures per approach over all days, and the delay-against-demand chart.
+pub fn report_page(title: &str, meta: &str, stats: &[MethodStats], chart: &str) -> String {
+    let mut page = Page::new(title, meta);
+    page.heading("Methods");
+    page.paragraph(
+        "Means over the simulated days with 95 % confidence intervals (Student t); differences are paired \
+         day by day. Delay is queue delay; level of service by the HCM's thresholds on the mean s/veh. The \
+         best method of each level is highlighted.",
+    );
+    let level = |m: &MethodStats| format!("x{} {}", m.scale, m.faults);
+    let best = |m: &MethodStats| {
+        let same = stats.iter().filter(|o| o.scale == m.scale && o.faults == m.faults);
+        same.map(|o| o.total_delay_veh_h.mean).fold(f64::INFINITY, f64::min) == m.total_delay_veh_h.mean
+    };
+    let pm = |e: &Estimate, p: usize| Cell::Number(format!("{:.p$} ± {:.p$}", e.mean, e.ci95));
+    let opt = |e: &Option<Estimate>| e.as_ref().map_or(Cell::Text("-".into()), |e| pm(e, 1));
+    let lead = |m: &MethodStats| vec![Cell::Text(level(m)), Cell::Text(Method::label(m.method).into())];
+    let rows: Vec<(String, bool, Vec<Cell>)> = stats
+        .iter()
+        .map(|m| {
+            let mut row = lead(m);
+            row.extend([
+                pm(&m.total_delay_veh_h, 1),
+                pm(&m.avg_delay_s_per_veh, 1),
+                Cell::Los(m.measures.level_of_service),
+                pm(&m.max_sqs, 0),
+                opt(&m.delay_minus_fuzzy_real_veh_h),
+                opt(&m.delay_minus_fixed_cycle_veh_h),
+                Cell::Number(format!("{:.2}", m.measures.peak_critical_v_c)),
+            ]);
+            (Method::label(m.method).to_string(), best(m), row)
+        })
+        .collect();
+    page.table(
+        &[
+            "level",
+            "method",
+            "delay veh·h",
+            "s/veh",
+            "LOS",
+            "max SQS",
+            "− fuzzy-real veh·h",
+            "− fixed cycle veh·h",
+            "peak Xc",
+        ],
+        &rows,
+    );
+    let leads: Vec<(String, bool, Vec<Cell>)> =
+        stats.iter().map(|m| (Method::label(m.method).to_string(), best(m), lead(m))).collect();
+    let measures: Vec<&Measures> = stats.iter().map(|m| &m.measures).collect();
+    report::approach_tables(&mut page, &["level", "method"], &leads, &measures);
+    page.heading("Delay against demand");
+    if stats.iter().any(|m| m.scale != stats[0].scale) {
+        page.figure(chart, "delay_vs_demand.svg");
+    } else {
+        page.paragraph("One demand level: sweep several with --demand-scale A:B:STEP to see where each method breaks down.");
+    }
+    page.finish(title)
 }
 
 /// Average delay against demand scale, one line per method (where does each break down?), at

@@ -9,7 +9,7 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["error"],
     // Leaves that know nothing of the domain.
-    &["output", "plots", "stats", "layout", "eventlog"],
+    &["output", "plots", "stats", "layout", "eventlog", "html"],
     // The plant, the arithmetic of signal plans, the random streams.
     &["plant", "signal", "streams", "budget", "detectors"],
     &["faults"],
