@@ -261,8 +261,11 @@ mod importer {
         out.commit_folder("bench", &[("bench.json", json_bytes(&json)?)])
     }
 
+    /// Writes a log in one format.
+    type Writer = fn(&Path, &mut dyn Iterator<Item = Event>) -> Result<()>;
+
     fn measure_all(dir: &Path, events: u64, seed: u64) -> Result<Vec<Measurement>> {
-        let writers: [(&'static str, fn(&Path, &mut dyn Iterator<Item = Event>) -> Result<()>); 2] =
+        let writers: [(&'static str, Writer); 2] =
             [("csv", eventlog::write_csv), ("parquet", eventlog::write_parquet)];
         let mut measured = Vec::new();
         for (format, write) in writers {

@@ -336,7 +336,7 @@ pub fn tally_log(path: &Path, map: &DetectorMap, period_min: u32, max_gap_s: u32
     let mut tally = Tally::new(period_min, max_gap_s, map.controller);
     let bar = crate::output::counter("reading", "events");
     eventlog::read(path, &mut |e, at| {
-        if tally.events % (1 << 18) == 0 {
+        if tally.events.is_multiple_of(1 << 18) {
             bar.set_position(tally.events);
         }
         tally.add(e, at, &file)
