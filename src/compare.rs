@@ -267,7 +267,8 @@ pub fn report_page(
     };
     page.heading("Methods");
     page.paragraph(
-        "Delay is queue delay (the area under the queue curve), per vehicle arrived; level of service by the          HCM's signalized thresholds (10/20/35/55/80 s/veh). The best method's row is highlighted.",
+        "Delay is queue delay (the area under the queue curve), per vehicle arrived; level of service by the \
+         HCM's signalized thresholds (10/20/35/55/80 s/veh). The best method's row is highlighted.",
     );
     let num = |x: f64, digits: usize| Cell::Number(format!("{x:.digits$}"));
     page.table(

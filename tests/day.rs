@@ -124,39 +124,3 @@ fn generated_counts_follow_the_scenario() {
         assert!((got - expected).abs() / expected < 0.05, "approach {i}: {got} vs {expected}");
     }
 }
-
-#[test]
-fn the_95th_percentile_queue_is_the_queue_a_red_builds() {
-    // Uniform through traffic of 0.25 veh/s on every approach under 56/56 s greens: each red of
-    // phase A (yellow, B's green, B's yellow: 64 s) builds 16 vehicles, which the 3 lanes clear
-    // within the green; so every cycle's largest queue, and its 95th percentile, is 16 (the
-    // 1-s grid may make it 15 or 17).
-    let mut scn = Scenario::builtin();
-    scn.headways = Headways::Uniform;
-    for a in &mut scn.approaches {
-        a.arrivals = vec![225.0; scn.periods];
-        a.left = vec![0.0; scn.periods];
-        a.through = vec![1.0; scn.periods];
-        a.right = vec![0.0; scn.periods];
-    }
-    let arrivals = generate_day(&scn, 1);
-    let controller = Controller::constant(scn.balanced_plan(), scn.periods);
-    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend).unwrap().periods;
-    let s = sifrc::report::summarize(&scn, &day);
-    assert_eq!(s.measures.cycles, 57_600 / 120, "the day is 480 whole cycles, the last ending with it");
-    for i in 0..APPROACHES {
-        assert!(
-            (15..=17).contains(&s.measures.approach_p95_queue_veh[i]),
-            "approach {i}: {:?}",
-            s.measures.approach_p95_queue_veh
-        );
-        assert_eq!(
-            s.measures.approach_p95_queue_m[i],
-            s.measures.approach_p95_queue_veh[i] as f64 / 3.0 * 7.0
-        );
-        assert_eq!(
-            s.measures.approach_level_of_service[i],
-            sifrc::report::level_of_service(s.measures.approach_delay_s_per_veh[i])
-        );
-    }
-}

@@ -1,5 +1,6 @@
 //! The plant against the Highway Capacity Manual on cases where the HCM's formulas are exact
-//! for the model they assume: a fixed-time signal, uniform arrivals, through traffic only.
+//! for the model they assume (a fixed-time signal, uniform arrivals, through traffic only), and
+//! the 95th-percentile queue where the queue a red builds is known.
 
 use sifrc::arrivals::generate_day;
 use sifrc::controllers::Controller;
@@ -78,4 +79,27 @@ fn capacity_is_what_a_saturated_approach_discharges() {
     let xc = critical_v_c(&scn, &day[10]);
     let y = 2.0 * 2700.0 / (3.0 * 900.0 / 2.0);
     assert!((xc - y * 120.0 / 112.0).abs() < 1e-9, "Xc = {xc}");
+}
+
+#[test]
+fn the_95th_percentile_queue_is_the_queue_a_red_builds() {
+    // Uniform through traffic of 0.25 veh/s on every approach under 56/56 s greens: each red of
+    // phase A (yellow, B's green, B's yellow: 64 s) builds 16 vehicles, which the 3 lanes clear
+    // within the green; so every cycle's largest queue, and its 95th percentile, is 16 (the
+    // 1-s grid may make it 15 or 17).
+    let (_, s, _) = uniform_through(225.0);
+    let m = &s.measures;
+    assert_eq!(m.cycles, 57_600 / 120, "the day is 480 whole cycles, the last ending with it");
+    for i in 0..APPROACHES {
+        assert!(
+            (15..=17).contains(&m.approach_p95_queue_veh[i]),
+            "approach {i}: {:?}",
+            m.approach_p95_queue_veh
+        );
+        assert_eq!(m.approach_p95_queue_m[i], m.approach_p95_queue_veh[i] as f64 / 3.0 * 7.0);
+        assert_eq!(
+            m.approach_level_of_service[i],
+            sifrc::report::level_of_service(m.approach_delay_s_per_veh[i])
+        );
+    }
 }
