@@ -603,8 +603,12 @@ fn run_counts(a: &CountsArgs) -> Result<()> {
 /// columns left out.
 fn read_counts(path: &Path) -> Result<(Demand, i64, u32, Vec<String>)> {
     let file = path.display().to_string();
-    let mut reader =
-        csv::ReaderBuilder::new().has_headers(true).from_path(path).map_err(|e| Error::io(path, e))?;
+    // Lines starting with '#' are comments (a note on where the counts came from).
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .comment(Some(b'#'))
+        .from_path(path)
+        .map_err(|e| Error::io(path, e))?;
     let parse_error = |line: u64, msg: String| Error::Parse { file: file.clone(), line: line as usize, msg };
     let header = reader.headers().map_err(|e| parse_error(1, e.to_string()))?.clone();
     let mut columns = Vec::new();

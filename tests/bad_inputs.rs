@@ -1,5 +1,5 @@
 //! The bad-input corpus of tests/data/bad (made by its make.py): scenarios, rule bases,
-//! checkpoints and command lines, each with one defect and the text its error must contain.
+//! detector maps, count CSVs, checkpoints and command lines, each with one defect and the text its error must contain.
 //! Every one must give exit status 2, one line on stderr naming the file (or the option) and
 //! what is wrong, no panic, nothing written, and all in a few seconds.
 
@@ -93,6 +93,18 @@ fn file_cases(sub: &str, copy_as: &str, args: &[&str], kind: &str, at_least: usi
 #[test]
 fn bad_scenarios() {
     file_cases("config", "bad.toml", &["simulate", "--config", "bad.toml", "--out", "res"], "scenario", 90);
+}
+
+#[test]
+fn bad_detector_maps() {
+    let log = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/atspm/sample_slice.parquet");
+    let args = ["import", "atspm", log.to_str().unwrap(), "--map", "map.toml", "--out", "res"];
+    file_cases("maps", "map.toml", &args, "detector-map", 15);
+}
+
+#[test]
+fn bad_count_csvs() {
+    file_cases("counts", "tmc.csv", &["import", "counts", "tmc.csv", "--out", "res"], "count-CSV", 15);
 }
 
 #[test]

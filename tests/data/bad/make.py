@@ -2,7 +2,8 @@
 """Writes the bad-input corpus of tests/bad_inputs.rs: python3 tests/data/bad/make.py
 
 Every case is one defect in an otherwise good input, with the text its one-line error must
-contain. config/*.toml and rules/*.csv carry it in their first line ("# expect: ..."); the
+contain. config/*.toml, rules/*.csv, maps/*.toml and counts/*.csv carry it in their first line
+("# expect: ..."); the
 checkpoints and the command lines list it in expect.tsv and args.tsv.
 """
 import os, shutil
@@ -178,6 +179,71 @@ for name, text, expect in R:
     with open(os.path.join(d, f"{name}.csv"), "w") as f:
         f.write(f"# expect: {expect}\n{text}")
 
+# ---------------------------------------------------------------- detector maps (maps/)
+# Run as `sifrc import atspm` on the shipped slice of the atspm sample.
+MAP = open(os.path.join(ROOT, "tests", "data", "atspm", "detector_map.toml")).read()
+M = []
+
+
+def map_case(name, old, new, expect):
+    M.append((name, once(MAP, old, new), expect))
+
+
+first = '2 = { approach = 1, movement = "through-right", role = "advance" }'
+map_case("approach-0", first, first.replace("approach = 1", "approach = 0"), "detectors.2.approach")
+map_case("approach-5", first, first.replace("approach = 1", "approach = 5"), "detectors.2.approach")
+map_case("movement-unknown", first, first.replace('"through-right"', '"straight"'), "straight")
+map_case("role-unknown", first, first.replace('"advance"', '"loop"'), "loop")
+map_case("role-missing", first, first.replace(', role = "advance"', ""), "role")
+map_case("detector-0", first, first.replace("2 =", "0 =", 1), "detectors.0")
+map_case("detector-256", first, first.replace("2 =", "256 =", 1), "detectors.256")
+map_case("detector-text", first, first.replace("2 =", "two =", 1), "detectors.two")
+map_case("mapped-and-ignored", "ignore = [4,", "ignore = [2, 4,", "both mapped and ignored")
+map_case("unknown-field", "controller = 1136", "controller = 1136\ncolour = 1", "colour")
+map_case("controller-text", "controller = 1136", 'controller = "main street"', "main street")
+map_case("duplicate-detector", first, first + "\n" + first, "duplicate")
+map_case("table-unclosed", "[detectors]", "[detectors", "map.toml:")
+M.append(("no-detectors", MAP[: MAP.index("[detectors]")] + "[detectors]\n", "maps no detector"))
+M.append(("none-fires", MAP[: MAP.index("[detectors]")] + '[detectors]\n200 = { approach = 1, movement = "all", role = "advance" }\n', "no mapped detector fired"))
+M.append(("empty-file", "", "detectors"))
+d = fresh("maps")
+for name, text, expect in M:
+    with open(os.path.join(d, f"{name}.toml"), "w") as f:
+        f.write(f"# expect: {expect}\n{text}")
+
+# ---------------------------------------------------------------- count CSVs (counts/)
+# Run as `sifrc import counts`.
+TMC = "start,N_L,N_T,N_R,E_L,E_T,E_R,S_L,S_T,S_R,W_L,W_T,W_R\n07:00,10,80,10,5,40,5,12,95,14,6,38,7\n07:15,20,60,20,6,48,6,15,102,11,4,41,9\n07:30,12,70,15,5,44,6,13,99,12,5,40,8\n"
+T = []
+
+
+def counts_case(name, old, new, expect):
+    T.append((name, once(TMC, old, new), expect))
+
+
+counts_case("uneven-spacing", "07:30,", "07:45,", "evenly spaced")
+counts_case("not-in-order", "07:30,", "06:45,", "evenly spaced")
+counts_case("repeated-start", "07:15,", "07:00,", "tmc.csv:4: start '07:00' is not after the row before")
+counts_case("negative-count", "07:15,20,", "07:15,-20,", "not a count")
+counts_case("text-count", "07:15,20,", "07:15,many,", "'many' is not a count")
+counts_case("empty-cell", "07:15,20,", "07:15,,", "not a count")
+counts_case("infinite-count", "07:15,20,", "07:15,inf,", "not a count")
+counts_case("bad-start", "07:15,", "7:15 am,", "'7:15 am'")
+counts_case("start-25h", "07:15,", "25:15,", "'25:15'")
+counts_case("unknown-column", "W_R", "W_sideways", "W_sideways")
+counts_case("unknown-approach", "W_R", "X_R", "X_R")
+counts_case("no-start-column", "start,", "begin,", "begin")
+counts_case("too-few-fields", "07:30,12,70,15,5,44,6,13,99,12,5,40,8", "07:30,12,70", "fields")
+T.append(("backwards", "\n".join(TMC.split("\n")[:1] + TMC.split("\n")[2:0:-1]) + "\n", "not after the row before"))
+T.append(("header-only", TMC.split("\n")[0] + "\n", "no rows"))
+T.append(("one-row", "\n".join(TMC.split("\n")[:2]) + "\n", "one row"))
+T.append(("only-start", "start\n07:00\n07:15\n", "no movement column"))
+T.append(("empty-file", "", "no interval start column"))
+d = fresh("counts")
+for name, text, expect in T:
+    with open(os.path.join(d, f"{name}.csv"), "w") as f:
+        f.write(f"# expect: {expect}\n{text}")
+
 # ---------------------------------------------------------------- checkpoints (checkpoints/)
 # The first line of each is replaced by the real fingerprint before the test resumes from it.
 import json
@@ -343,5 +409,5 @@ A = [
 with open(os.path.join(HERE, "args.tsv"), "w") as f:
     for expect, args in A:
         f.write(f"{expect}\t{args}\n")
-print(len(C), "configs,", len(R), "rule bases,", len(E), "checkpoints,", len(A), "command lines:",
-      len(C) + len(R) + len(E) + len(A))
+print(len(C), "configs,", len(R), "rule bases,", len(M), "detector maps,", len(T), "count CSVs,", len(E),
+      "checkpoints,", len(A), "command lines:", len(C) + len(R) + len(M) + len(T) + len(E) + len(A))
