@@ -35,10 +35,14 @@ pub enum Source {
 
 /// What both importers take besides their data.
 #[derive(clap::Args, Debug)]
-#[command(mut_arg("out", |a| a.help("Folder for scenario.toml and the import report [default: results/import]")))]
+#[command(mut_arg("out", |a| a.help("Folder for scenario.toml (and, from an event log, counts.csv and import_report.json) [default: results/import]")))]
+#[command(mut_arg("config", |a| a.help(
+    "Template scenario: everything but the demand (signal timing, plant, arrivals, controllers) comes from it \
+     [default: the built-in configs/abshar.toml]"
+)))]
+// Nothing is simulated: the seed, the backend and the memory cap do not apply.
+#[command(mut_arg("seed", |a| a.hide(true)), mut_arg("backend", |a| a.hide(true)), mut_arg("max_memory", |a| a.hide(true)))]
 pub struct TemplateArgs {
-    /// The intersection's timing and plant (everything but the demand) come from `--config`
-    /// (default: the built-in scenario); seed and backend are not used
     #[command(flatten)]
     pub common: CommonArgs,
     /// Name of the scenario written [default: the data file's name]
