@@ -116,6 +116,7 @@ struct JobResult {
     cycles: u32,
     cycle_queues: array<u32, CYCLE_WORDS>,
     green: array<u32, 2>,
+    left_blocked: array<u32, APPROACHES>,
     _pad0: u32,
     end: PlantState,
 }
@@ -320,6 +321,7 @@ fn discharge(stage: Stage, t: u32, horizon: u32) {
         for (var k = 0u; k < 2u; k++) {
             let i = served[k];
             s.sneaked[i] = 0u;
+            r.left_blocked[i] += select(0u, 1u, blocked[k]);
             for (var lane = 0u; lane < LANES_PER_APPROACH; lane++) {
                 let l = lane_index(i, lane);
                 if s.queue[l] > 0u && t >= free_at[l] && !(lane == LANE_L && blocked[k]) {

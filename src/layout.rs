@@ -296,6 +296,9 @@ mirrored! {
         pub cycle_queues: [u32; CYCLE_WORDS],
         /// Seconds of green shown to phase A and to phase B.
         pub green: [u32; 2],
+        /// Seconds of green in which the left-turner at the head of the approach's lane L
+        /// could have gone by its headway but found no gap, blocking the lane: capacity lost.
+        pub left_blocked: [u32; APPROACHES],
         pub _pad0: u32,
         pub end: PlantState,
     }

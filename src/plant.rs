@@ -212,6 +212,7 @@ impl<'a> Walk<'a> {
             let blocked = [self.left_blocked(served[0], t), self.left_blocked(served[1], t)];
             for (k, &i) in served.iter().enumerate() {
                 self.s.sneaked[i] = 0;
+                self.r.left_blocked[i] += blocked[k] as u32;
                 for lane in 0..LANES_PER_APPROACH {
                     let l = lane_index(i, lane);
                     if self.s.queue[l] > 0 && t >= self.free_at[l] && !(lane == LANE_L && blocked[k]) {

@@ -133,22 +133,25 @@ impl Measures {
 /// What an approach could discharge in one period under the green the signal showed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Capacity {
-    /// The plant's own rule: each of the approach's lanes discharges a vehicle per saturation
-    /// headway of green, and up to `sneakers` left-turners clear in each yellow that ends its
-    /// green (counted where the approach has left-turners).
+    /// As the plant discharges it: each of the approach's lanes a vehicle per saturation
+    /// headway of green, less the headways lane L lost to a left-turner at its head waiting
+    /// for a gap, plus up to `sneakers` left-turners in each yellow that ends its green
+    /// (counted where the approach has left-turners).
     pub plant: f64,
     /// The HCM's c = N s g/C over the period: N lanes at s = 3600/headway veh/h of effective
-    /// green, g = the green shown (the yellow holds all lost time, the paper's assumption 7).
+    /// green, g = the green shown (the yellow holds all lost time, the paper's assumption 7),
+    /// with no reduction for permitted lefts.
     pub hcm: f64,
 }
 
 /// Approach `i`'s capacity in period `k` of the day, `p` (vehicles).
 pub fn capacity(scn: &Scenario, k: usize, p: &PeriodRecord, i: usize) -> Capacity {
-    let green = p.result.green[i % 2] as f64;
-    let hcm = LANES_PER_APPROACH as f64 * green / scn.saturation_headway as f64;
+    let headway = scn.saturation_headway as f64;
+    let hcm = LANES_PER_APPROACH as f64 * p.result.green[i % 2] as f64 / headway;
+    let blocked = p.result.left_blocked[i] as f64 / headway;
     let has_lefts = scn.approaches[i].left.get(k).is_some_and(|&share| share > 0.0);
     let sneakers = if has_lefts { (scn.sneakers * p.result.cycles) as f64 } else { 0.0 };
-    Capacity { plant: hcm + sneakers, hcm }
+    Capacity { plant: hcm - blocked + sneakers, hcm }
 }
 
 /// Volume over capacity; infinite for vehicles with no capacity, 0 for none.
@@ -319,9 +322,9 @@ pub fn approach_tables(
         page,
         "Capacity and v/c per approach",
         "Capacity as the plant discharges it (veh/h: a vehicle per lane per saturation headway of green, \
-         plus the sneakers), the HCM's c = N s g/C beside it, and arrivals over the plant's capacity, \
-         overall and in the busiest period. Neither capacity charges a permitted left that blocks its \
-         lane, so v/c reads low where lefts wait long.",
+         less what lane L loses to a left-turner waiting for a gap, plus the sneakers), the HCM's \
+         c = N s g/C beside it (not reduced for permitted lefts), and arrivals over the plant's capacity, \
+         overall and in the busiest period.",
         &["cap", "HCM", "v/c", "peak"],
         &|m, i| {
             vec![

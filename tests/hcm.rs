@@ -103,3 +103,30 @@ fn the_95th_percentile_queue_is_the_queue_a_red_builds() {
         );
     }
 }
+
+#[test]
+fn capacity_charges_the_lefts_that_block_their_lane() {
+    // Every approach saturated, a fifth of it turning left: the opposing queue never clears,
+    // so a left-turner at the head of lane L waits all green and goes as a sneaker; the
+    // plant's capacity is what the approach discharges, well under the HCM's unreduced one.
+    let mut scn = Scenario::builtin();
+    scn.headways = Headways::Uniform;
+    for a in &mut scn.approaches {
+        a.arrivals = vec![2700.0; scn.periods];
+        a.left = vec![0.2; scn.periods];
+        a.through = vec![0.8; scn.periods];
+        a.right = vec![0.0; scn.periods];
+    }
+    let arrivals = generate_day(&scn, 1);
+    let controller = Controller::constant(scn.balanced_plan(), scn.periods);
+    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend).unwrap().periods;
+    for i in 0..APPROACHES {
+        let departed: f64 = day.iter().map(|p| p.result.departed[i] as f64).sum();
+        let caps: Vec<_> = day.iter().enumerate().map(|(k, p)| capacity(&scn, k, p, i)).collect();
+        let plant: f64 = caps.iter().map(|c| c.plant).sum();
+        let hcm: f64 = caps.iter().map(|c| c.hcm).sum();
+        println!("approach {}: departed {departed}, plant capacity {plant:.1}, HCM {hcm:.1}", i + 1);
+        assert!((departed - plant).abs() <= 3.0, "approach {}: departed {departed}, capacity {plant}", i + 1);
+        assert!(plant < 0.8 * hcm, "approach {}: {plant} against the HCM's {hcm}", i + 1);
+    }
+}

@@ -155,7 +155,11 @@ fn reports_render_every_method_with_no_network_request() {
         "cpu",
     ];
     sifrc(&[&["compare", "--out", "cmp"], &quick[..]].concat(), dir.path());
-    sifrc(&[&["sweep", "--days", "2", "--out", "sw"], &quick[..]].concat(), dir.path());
+    // Two demand levels, so the sweep's page has its delay-against-demand plot.
+    sifrc(
+        &[&["sweep", "--days", "2", "--demand-scale", "0.9:1:0.1", "--out", "sw"], &quick[..]].concat(),
+        dir.path(),
+    );
     check_report(&browser, &dir.path().join("cmp/report.html"), &keep, "compare", &METHODS);
     check_report(&browser, &dir.path().join("sw/report.html"), &keep, "sweep", &METHODS);
 }
