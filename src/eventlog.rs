@@ -231,7 +231,16 @@ fn read_parquet(
     visit: &mut dyn FnMut(Event, Place) -> Result<()>,
 ) -> Result<()> {
     let name = path.display().to_string();
-    let bad = |msg: String| Error::invalid(&name, "parquet", msg);
+    let bad = |msg: String| {
+        let msg = match msg.split_once("Disabled feature at compile time: ") {
+            Some((_, codec)) => format!(
+                "compressed with {codec}, which sifrc does not read: write it snappy-compressed (pyarrow's \
+                 and duckdb's default) or uncompressed"
+            ),
+            None => msg,
+        };
+        Error::invalid(&name, "parquet", msg)
+    };
     let reader = SerializedFileReader::new(file).map_err(|e| bad(e.to_string()))?;
     let schema = reader.metadata().file_metadata().schema_descr_ptr();
     let columns = find_columns(&name, schema.columns().iter().map(|c| c.name()))?;
