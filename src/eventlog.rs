@@ -155,7 +155,38 @@ fn parse_int(text: &[u8]) -> Option<i64> {
 /// `YYYY-MM-DD HH:MM:SS[.fff]` (or with `T`) or `M/D/YYYY H:MM:SS[.fff]`, as milliseconds
 /// since 1970; digits past the millisecond are dropped.
 pub fn parse_timestamp(text: &[u8]) -> Option<i64> {
-    let text = std::str::from_utf8(text).ok()?.trim();
+    let text = text.trim_ascii();
+    let [y, m, d, hh, mm, ss, ms] = iso_fields(text).or_else(|| general_fields(text))?;
+    let days_in_month = [31, if leap(y) { 29 } else { 28 }, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
+    if !(1..=12).contains(&m) || d < 1 || d > days_in_month[m as usize - 1] || hh > 23 || mm > 59 || ss > 59 {
+        return None;
+    }
+    Some(((days_from_civil(y, m, d) * 24 + hh) * 60 + mm) * 60_000 + ss * 1000 + ms)
+}
+
+/// The fields of the layout nearly every export writes, `YYYY-MM-DD HH:MM:SS[.f...]`, read
+/// in place: the importer's hot path.
+fn iso_fields(t: &[u8]) -> Option<[i64; 7]> {
+    let layout = t.len() >= 19
+        && t[4] == b'-'
+        && t[7] == b'-'
+        && matches!(t[10], b' ' | b'T')
+        && t[13] == b':'
+        && t[16] == b':'
+        && (t.len() == 19 || t[19] == b'.');
+    if !layout {
+        return None;
+    }
+    let num = |at: usize, len: usize| -> Option<i64> {
+        t[at..at + len].iter().try_fold(0, |v, &b| b.is_ascii_digit().then(|| v * 10 + (b - b'0') as i64))
+    };
+    let frac = t.get(20..).unwrap_or(&[]);
+    Some([num(0, 4)?, num(5, 2)?, num(8, 2)?, num(11, 2)?, num(14, 2)?, num(17, 2)?, millis(frac)?])
+}
+
+/// Any of the accepted layouts, by splitting.
+fn general_fields(t: &[u8]) -> Option<[i64; 7]> {
+    let text = std::str::from_utf8(t).ok()?;
     let (date, time) = text.split_once([' ', 'T'])?;
     let (y, m, d) = if date.contains('/') {
         let mut it = date.split('/');
@@ -170,19 +201,20 @@ pub fn parse_timestamp(text: &[u8]) -> Option<i64> {
         (!s.is_empty() && s.len() <= max_len && s.bytes().all(|b| b.is_ascii_digit()))
             .then(|| s.parse().ok())?
     };
-    let (y, m, d) = (num(y, 4)?, num(m, 2)?, num(d, 2)?);
     let (hms, frac) = time.split_once('.').unwrap_or((time, ""));
     let mut it = hms.split(':');
     let (hh, mm, ss) = (num(it.next()?, 2)?, num(it.next()?, 2)?, num(it.next()?, 2)?);
-    if it.next().is_some() || !frac.bytes().all(|b| b.is_ascii_digit()) {
+    if it.next().is_some() {
         return None;
     }
-    let ms = frac.bytes().chain(std::iter::repeat(b'0')).take(3).fold(0, |v, b| v * 10 + (b - b'0') as i64);
-    let days_in_month = [31, if leap(y) { 29 } else { 28 }, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
-    if !(1..=12).contains(&m) || d < 1 || d > days_in_month[m as usize - 1] || hh > 23 || mm > 59 || ss > 59 {
-        return None;
-    }
-    Some(((days_from_civil(y, m, d) * 24 + hh) * 60 + mm) * 60_000 + ss * 1000 + ms)
+    Some([num(y, 4)?, num(m, 2)?, num(d, 2)?, hh, mm, ss, millis(frac.as_bytes())?])
+}
+
+/// Milliseconds of the digits after the seconds' point (all digits, any number of them).
+fn millis(frac: &[u8]) -> Option<i64> {
+    frac.iter().all(u8::is_ascii_digit).then(|| {
+        frac.iter().chain(std::iter::repeat(&b'0')).take(3).fold(0, |v, &b| v * 10 + (b - b'0') as i64)
+    })
 }
 
 fn leap(y: i64) -> bool {
@@ -387,4 +419,38 @@ pub fn write_parquet(path: &Path, events: &mut dyn Iterator<Item = Event>) -> Re
         group.close().map_err(bad)?;
     }
     writer.close().map_err(bad).map(|_| ())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timestamps_of_every_layout_agree() {
+        let ms = parse_timestamp(b"2024-04-15 12:00:01.300").unwrap();
+        assert_eq!(format_timestamp(ms), "2024-04-15 12:00:01.300");
+        for same in [
+            "2024-04-15T12:00:01.3",
+            "4/15/2024 12:00:01.300",
+            " 2024-04-15 12:00:01.300999 ",
+            "04/15/2024 12:00:01.3",
+        ] {
+            assert_eq!(parse_timestamp(same.as_bytes()), Some(ms), "{same}");
+        }
+        assert_eq!(parse_timestamp(b"2024-04-15 12:00:01"), Some(ms - 300));
+        assert_eq!(parse_timestamp(b"2024-02-29 00:00:00"), Some(days_from_civil(2024, 2, 29) * 86_400_000));
+        for bad in [
+            "2023-02-29 00:00:00",
+            "2024-13-01 00:00:00",
+            "2024-04-15 24:00:00",
+            "2024-04-15 12:00:0x",
+            "2024-04-15 12:00:01.3a",
+            "2024-04-15",
+            "12:00:01",
+            "yesterday",
+            "",
+        ] {
+            assert_eq!(parse_timestamp(bad.as_bytes()), None, "{bad}");
+        }
+    }
 }
