@@ -10,21 +10,26 @@ use sifrc::layout::APPROACHES;
 use sifrc::report::{capacity, critical_v_c, summarize, DaySummary};
 use sifrc::scenario::{Headways, Scenario};
 
-/// The built-in intersection with `per_period` uniform through arrivals on every approach,
-/// under the equal split (56 s greens in the 120 s cycle); its summary and periods.
-fn uniform_through(per_period: f64) -> (Scenario, DaySummary, Vec<sifrc::day::PeriodRecord>) {
+/// The built-in intersection with `per_period` uniform arrivals on every approach, `left` of
+/// them turning left and the rest going through, under the equal split (56 s greens in the
+/// 120 s cycle); its summary and periods.
+fn uniform_day(per_period: f64, left: f64) -> (Scenario, DaySummary, Vec<sifrc::day::PeriodRecord>) {
     let mut scn = Scenario::builtin();
     scn.headways = Headways::Uniform;
     for a in &mut scn.approaches {
         a.arrivals = vec![per_period; scn.periods];
-        a.left = vec![0.0; scn.periods];
-        a.through = vec![1.0; scn.periods];
+        a.left = vec![left; scn.periods];
+        a.through = vec![1.0 - left; scn.periods];
         a.right = vec![0.0; scn.periods];
     }
     let arrivals = generate_day(&scn, 1);
     let controller = Controller::constant(scn.balanced_plan(), scn.periods);
     let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend).unwrap().periods;
     (scn.clone(), summarize(&scn, &day), day)
+}
+
+fn uniform_through(per_period: f64) -> (Scenario, DaySummary, Vec<sifrc::day::PeriodRecord>) {
+    uniform_day(per_period, 0.0)
 }
 
 /// HCM uniform delay d1 = 0.5 C (1 - g/C)^2 / (1 - min(1, X) g/C).
@@ -109,17 +114,7 @@ fn capacity_charges_the_lefts_that_block_their_lane() {
     // Every approach saturated, a fifth of it turning left: the opposing queue never clears,
     // so a left-turner at the head of lane L waits all green and goes as a sneaker; the
     // plant's capacity is what the approach discharges, well under the HCM's unreduced one.
-    let mut scn = Scenario::builtin();
-    scn.headways = Headways::Uniform;
-    for a in &mut scn.approaches {
-        a.arrivals = vec![2700.0; scn.periods];
-        a.left = vec![0.2; scn.periods];
-        a.through = vec![0.8; scn.periods];
-        a.right = vec![0.0; scn.periods];
-    }
-    let arrivals = generate_day(&scn, 1);
-    let controller = Controller::constant(scn.balanced_plan(), scn.periods);
-    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend).unwrap().periods;
+    let (scn, _, day) = uniform_day(2700.0, 0.2);
     for i in 0..APPROACHES {
         let departed: f64 = day.iter().map(|p| p.result.departed[i] as f64).sum();
         let caps: Vec<_> = day.iter().enumerate().map(|(k, p)| capacity(&scn, k, p, i)).collect();

@@ -21,6 +21,14 @@ def fresh(sub):
     return d
 
 
+def write_cases(sub, ext, cases):
+    """Each (name, text, expect) as sub/name.ext, its expected error in the first line."""
+    d = fresh(sub)
+    for name, text, expect in cases:
+        with open(os.path.join(d, f"{name}.{ext}"), "w") as f:
+            f.write(f"# expect: {expect}\n{text}")
+
+
 def once(text, old, new):
     assert old in text, old
     return text.replace(old, new, 1)
@@ -128,10 +136,7 @@ C.append(("delay-overflow",
           once(once(DEFAULT, "period_s = 900 ", "period_s = 40000 "), "   180,", "   120000,"),
           "32-bit"))
 
-d = fresh("config")
-for name, text, expect in C:
-    with open(os.path.join(d, f"{name}.toml"), "w") as f:
-        f.write(f"# expect: {expect}\n{text}")
+write_cases("config", "toml", C)
 
 # ---------------------------------------------------------------- rule bases (rules/)
 R = []
@@ -174,10 +179,7 @@ rules_case("quote-unclosed", with_row(0, '"' + data[0]), "line")
 R.append(("empty-file", "", "states are missing"))
 R.append(("binary", "\x00\x01\x02", "rules.csv"))
 
-d = fresh("rules")
-for name, text, expect in R:
-    with open(os.path.join(d, f"{name}.csv"), "w") as f:
-        f.write(f"# expect: {expect}\n{text}")
+write_cases("rules", "csv", R)
 
 # ---------------------------------------------------------------- detector maps (maps/)
 # Run as `sifrc import atspm` on the shipped slice of the atspm sample.
@@ -206,10 +208,7 @@ map_case("table-unclosed", "[detectors]", "[detectors", "map.toml:")
 M.append(("no-detectors", MAP[: MAP.index("[detectors]")] + "[detectors]\n", "maps no detector"))
 M.append(("none-fires", MAP[: MAP.index("[detectors]")] + '[detectors]\n200 = { approach = 1, movement = "all", role = "advance" }\n', "no mapped detector fired"))
 M.append(("empty-file", "", "detectors"))
-d = fresh("maps")
-for name, text, expect in M:
-    with open(os.path.join(d, f"{name}.toml"), "w") as f:
-        f.write(f"# expect: {expect}\n{text}")
+write_cases("maps", "toml", M)
 
 # ---------------------------------------------------------------- count CSVs (counts/)
 # Run as `sifrc import counts`.
@@ -239,10 +238,7 @@ T.append(("header-only", TMC.split("\n")[0] + "\n", "no rows"))
 T.append(("one-row", "\n".join(TMC.split("\n")[:2]) + "\n", "one row"))
 T.append(("only-start", "start\n07:00\n07:15\n", "no movement column"))
 T.append(("empty-file", "", "no interval start column"))
-d = fresh("counts")
-for name, text, expect in T:
-    with open(os.path.join(d, f"{name}.csv"), "w") as f:
-        f.write(f"# expect: {expect}\n{text}")
+write_cases("counts", "csv", T)
 
 # ---------------------------------------------------------------- checkpoints (checkpoints/)
 # The first line of each is replaced by the real fingerprint before the test resumes from it.
