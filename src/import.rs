@@ -12,10 +12,11 @@ use std::path::{Path, PathBuf};
 use crate::common::CommonArgs;
 use crate::detectors::{tally_log, DetectorMap, Gap, Role, Tally};
 use crate::error::{line_of, Error, Result};
-use crate::eventlog::{self, format_timestamp, DAY_MS};
+use crate::eventlog::{format_timestamp, DAY_MS};
 use crate::layout::APPROACHES;
 use crate::output::{json_bytes, rows_csv};
 use crate::scenario::Scenario;
+use crate::tmc;
 
 #[derive(clap::Args, Debug)]
 pub struct ImportArgs {
@@ -524,76 +525,22 @@ fn print_report(r: &Report) {
 // ---------------------------------------------------------------------------------------------
 // Turning-movement counts.
 
-/// `N`, `E`, `S`, `W` or `1`..`4` name the leg vehicles come from; the bound names say where
-/// they go (southbound traffic comes from the north leg).
-fn approach_of(name: &str) -> Option<usize> {
-    match name {
-        "1" | "n" | "north" | "sb" | "southbound" => Some(0),
-        "2" | "e" | "east" | "wb" | "westbound" => Some(1),
-        "3" | "s" | "south" | "nb" | "northbound" => Some(2),
-        "4" | "w" | "west" | "eb" | "eastbound" => Some(3),
-        _ => None,
-    }
-}
-
-/// U-turns are counted with the lefts: they use the left lane and the left phase.
-fn movement_of(name: &str) -> Option<usize> {
-    match name {
-        "l" | "left" | "u" | "uturn" | "u-turn" => Some(0),
-        "t" | "thru" | "through" => Some(1),
-        "r" | "right" => Some(2),
-        _ => None,
-    }
-}
-
-const START_COLUMNS: [&str; 4] = ["start", "start_time", "time", "interval_start"];
-
-/// What a column of a count CSV holds.
-enum CountColumn {
-    Start,
-    Movement(usize, usize),
-    /// Pedestrians, bicycles, totals: not vehicles of one movement.
-    Skipped,
-}
-
-fn count_column(header: &str) -> Option<CountColumn> {
-    let h = header.trim().to_lowercase();
-    if START_COLUMNS.contains(&h.as_str()) {
-        return Some(CountColumn::Start);
-    }
-    if h == "total" || h.contains("ped") || h.contains("bike") || h.contains("bicycle") {
-        return Some(CountColumn::Skipped);
-    }
-    let (leg, movement) = h.rsplit_once(['_', ' '])?;
-    Some(CountColumn::Movement(approach_of(leg.trim())?, movement_of(movement.trim())?))
-}
-
-/// Minutes of a row's start: `HH:MM` (clock of one day) or `YYYY-MM-DD HH:MM[:SS]`.
-fn start_minutes(text: &str) -> Option<i64> {
-    let text = text.trim();
-    if let Some(ms) = eventlog::parse_timestamp(text.as_bytes())
-        .or_else(|| eventlog::parse_timestamp(format!("{text}:00").as_bytes()))
-    {
-        return (ms % 60_000 == 0).then_some(ms / 60_000);
-    }
-    let (h, m) = text.split_once(':')?;
-    let (h, m): (i64, i64) = (h.parse().ok()?, m.parse().ok()?);
-    ((0..24).contains(&h) && (0..60).contains(&m) && text.len() <= 5).then_some(h * 60 + m)
-}
-
 fn run_counts(a: &CountsArgs) -> Result<()> {
     let (template_text, template_scn) = template(&a.template)?;
-    let (demand, start, period_min, skipped) = read_counts(&a.csv)?;
-    if !skipped.is_empty() {
-        eprintln!("warning: columns {} are not vehicle movements: not used", skipped.join(", "));
+    let counts = tmc::read(&a.csv)?;
+    if !counts.skipped.is_empty() {
+        eprintln!("warning: columns {} are not vehicle movements: not used", counts.skipped.join(", "));
     }
+    let period_min = counts.period_min;
+    let demand =
+        Demand { counts: counts.rows.iter().map(|row| row.map(|[l, t, r]| [l, t, r, 0.0])).collect() };
     let name = default_name(&a.template, &a.csv);
     let header = format!(
         "Imported by `sifrc import counts` from {}: {} rows of {period_min} minutes.",
         a.csv.display(),
         demand.counts.len()
     );
-    let start_min = start.rem_euclid(24 * 60) as u32;
+    let start_min = counts.start_min.rem_euclid(24 * 60) as u32;
     let text =
         scenario_toml(&template_text, &template_scn, &name, &header, start_min, period_min * 60, &demand)?;
     for i in 0..APPROACHES {
@@ -601,88 +548,4 @@ fn run_counts(a: &CountsArgs) -> Result<()> {
         println!("  approach {}: {vehicles:.0} vehicles", i + 1);
     }
     commit(&a.template, text, Vec::new(), "import counts").map(|_| ())
-}
-
-/// The demand of a count CSV, its first start (minutes), its interval (minutes) and the
-/// columns left out.
-fn read_counts(path: &Path) -> Result<(Demand, i64, u32, Vec<String>)> {
-    let file = path.display().to_string();
-    // Lines starting with '#' are comments (a note on where the counts came from).
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .comment(Some(b'#'))
-        .from_path(path)
-        .map_err(|e| Error::io(path, e))?;
-    let parse_error = |line: u64, msg: String| Error::Parse { file: file.clone(), line: line as usize, msg };
-    let header = reader.headers().map_err(|e| parse_error(1, e.to_string()))?.clone();
-    let mut columns = Vec::new();
-    let mut skipped = Vec::new();
-    let mut start_col = None;
-    for (c, name) in header.iter().enumerate() {
-        match count_column(name) {
-            Some(CountColumn::Start) => start_col = start_col.or(Some(c)),
-            Some(CountColumn::Movement(i, m)) => columns.push((c, i, m)),
-            Some(CountColumn::Skipped) => skipped.push(name.to_string()),
-            None => {
-                return Err(parse_error(
-                    1,
-                    format!(
-                        "column '{name}' is neither the interval start ({}) nor APPROACH_MOVEMENT (e.g. N_left, SB_thru, 3_R)",
-                        START_COLUMNS.join(", ")
-                    ),
-                ))
-            }
-        }
-    }
-    let start_col = start_col
-        .ok_or_else(|| parse_error(1, format!("no interval start column ({})", START_COLUMNS.join(", "))))?;
-    if columns.is_empty() {
-        return Err(parse_error(1, "no movement column (e.g. N_left, N_through, N_right)".into()));
-    }
-    let mut demand = Demand::default();
-    let mut starts: Vec<i64> = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| parse_error(e.position().map_or(0, |p| p.line()), e.to_string()))?;
-        let line = record.position().map_or(0, |p| p.line());
-        let text = record.get(start_col).unwrap_or("");
-        let start = start_minutes(text)
-            .ok_or_else(|| parse_error(line, format!("start '{text}' is not HH:MM or YYYY-MM-DD HH:MM")))?;
-        if let [.., before, prev] = starts[..] {
-            if start - prev != prev - before {
-                return Err(parse_error(
-                    line,
-                    format!("rows must be evenly spaced: this one starts {} min after the one before, those before {} min apart", start - prev, prev - before),
-                ));
-            }
-        }
-        if starts.last().is_some_and(|&prev| start <= prev) {
-            return Err(parse_error(
-                line,
-                format!("start '{text}' is not after the row before (rows in time order)"),
-            ));
-        }
-        starts.push(start);
-        let mut row = [[0.0; 4]; APPROACHES];
-        for &(c, i, m) in &columns {
-            let cell = record.get(c).unwrap_or("").trim();
-            let n: f64 = cell.parse().ok().filter(|n: &f64| n.is_finite() && *n >= 0.0).ok_or_else(|| {
-                parse_error(
-                    line,
-                    format!("{}: '{cell}' is not a count (a number of vehicles, 0 or more)", &header[c]),
-                )
-            })?;
-            row[i][m] += n;
-        }
-        demand.counts.push(row);
-    }
-    let period = match starts[..] {
-        [] => return Err(parse_error(2, "no rows".into())),
-        [_] => return Err(parse_error(2, "one row: the interval length needs two".into())),
-        [a, b, ..] => b - a,
-    };
-    let period = u32::try_from(period)
-        .ok()
-        .filter(|p| *p <= 1440)
-        .ok_or_else(|| parse_error(3, "interval longer than a day".into()))?;
-    Ok((demand, starts[0], period, skipped))
 }

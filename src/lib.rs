@@ -40,3 +40,4 @@ pub mod stats;
 pub mod streams;
 pub mod sumo;
 pub mod sweep;
+pub mod tmc;

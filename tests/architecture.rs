@@ -11,7 +11,7 @@ const LAYERS: &[&[&str]] = &[
     // Leaves that know nothing of the domain.
     &["output", "plots", "stats", "layout", "eventlog", "html"],
     // The plant, the arithmetic of signal plans, the random streams.
-    &["plant", "signal", "streams", "budget", "detectors"],
+    &["plant", "signal", "streams", "budget", "detectors", "tmc"],
     &["faults"],
     &["scenario"],
     &["arrivals"],
