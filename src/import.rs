@@ -122,12 +122,12 @@ impl Demand {
     }
 }
 
-/// Approach `i`'s turning shares in period `k`: counted where the data tells them, else the
+/// Approach `i`'s turning shares in period `k`: counted where the data tells them (`counted`), else the
 /// template's.
-fn shares(demand: &Demand, template: &Scenario, i: usize, k: usize) -> [f64; 3] {
+fn shares(demand: &Demand, counted: bool, template: &Scenario, i: usize, k: usize) -> [f64; 3] {
     let total = demand.total(i, k);
     let a = &template.approaches[i];
-    if !demand.distinguishes_turns(i) || total == 0.0 {
+    if !counted || total == 0.0 {
         return [a.left[0], a.through[0], a.right[0]];
     }
     let c = demand.counts[k][i];
@@ -166,7 +166,10 @@ fn scenario_toml(
     let names = ["N", "E", "S", "W"];
     for i in 0..APPROACHES {
         let _ = writeln!(text, "\n[[approach]]\nname = \"{}\"", names[i]);
-        let per_period: Vec<[f64; 3]> = (0..periods).map(|k| shares(demand, template, i, k)).collect();
+        // Whether the turns were counted is a property of the whole day: asked once.
+        let counted = demand.distinguishes_turns(i);
+        let per_period: Vec<[f64; 3]> =
+            (0..periods).map(|k| shares(demand, counted, template, i, k)).collect();
         for (m, movement) in ["left", "through", "right"].iter().enumerate() {
             let values: Vec<f64> = per_period.iter().map(|s| s[m]).collect();
             if values.iter().all(|&v| v == values[0]) {
