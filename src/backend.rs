@@ -22,17 +22,18 @@ pub enum BackendChoice {
 /// Open the backend asked for. With `auto`, a GPU that cannot be had is not an error: the CPU
 /// backend is used and stderr says why.
 pub fn open(choice: BackendChoice) -> Result<Box<dyn Backend>> {
+    let cpu = CpuBackend::from_env()?;
     match choice {
-        BackendChoice::Cpu => Ok(Box::new(CpuBackend)),
+        BackendChoice::Cpu => Ok(Box::new(cpu)),
         BackendChoice::Gpu => match GpuBackend::new(Adapters::Any) {
             Ok(gpu) => Ok(Box::new(gpu)),
             Err(e) => Err(Error::Backend(e)),
         },
         BackendChoice::Auto => match GpuBackend::new(Adapters::Hardware) {
-            Ok(gpu) => Ok(Box::new(Fallback { gpu, failed: AtomicBool::new(false) })),
+            Ok(gpu) => Ok(Box::new(Fallback { gpu, cpu, failed: AtomicBool::new(false) })),
             Err(e) => {
                 eprintln!("sifrc: no GPU backend ({e}); using the CPU");
-                Ok(Box::new(CpuBackend))
+                Ok(Box::new(cpu))
             }
         },
     }
@@ -42,13 +43,14 @@ pub fn open(choice: BackendChoice) -> Result<Box<dyn Backend>> {
 /// with the CPU, which gives the same results bit for bit.
 struct Fallback {
     gpu: GpuBackend,
+    cpu: CpuBackend,
     failed: AtomicBool,
 }
 
 impl Backend for Fallback {
     fn name(&self) -> String {
         if self.failed.load(Ordering::Relaxed) {
-            CpuBackend.name()
+            self.cpu.name()
         } else {
             self.gpu.name()
         }
@@ -64,7 +66,7 @@ impl Backend for Fallback {
                 }
             }
         }
-        CpuBackend.run(batch)
+        self.cpu.run(batch)
     }
 
     fn kernel_seconds(&self, batch: &Batch, runs: usize, tick: &mut dyn FnMut()) -> Option<Result<Vec<f64>>> {

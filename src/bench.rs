@@ -85,7 +85,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     // A device backend is also timed without traffic, and against the CPU in the same run.
     if let Some(kernel) = timed(kernel_name, &mut |tick| backend.kernel_seconds(&batch, a.runs, tick))? {
         measured.push(kernel);
-        let cpu = end_to_end(&CpuBackend)?.expect("timed");
+        let cpu = end_to_end(&CpuBackend::default())?.expect("timed");
         println!("gpu / cpu: {:.1}x", measured[0].isec_per_s() / cpu.isec_per_s());
         measured.push(cpu);
     }

@@ -1,11 +1,9 @@
 //! The batch engine: a batch is many plant jobs over shared arrival tables; a backend runs it.
 //! The CPU backend (rayon over jobs) and the GPU backend consume the same flat buffers.
 
-use rayon::prelude::*;
-
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::layout::*;
-use crate::plant::run_job;
+use crate::lockstep::{self, Kernel};
 use crate::signal::SignalPlan;
 
 /// Jobs and the arrival tables they read, laid out flat for either backend. Tables are made
@@ -98,19 +96,39 @@ pub trait Backend: Send + Sync {
     }
 }
 
-/// rayon over jobs; each job is the scalar plant of `plant.rs`.
-pub struct CpuBackend;
+/// rayon over groups of jobs, each group walked by the lockstep plant of `lockstep.rs` (or,
+/// where the kernel is `Scalar`, job by job by the plant of `plant.rs`).
+#[derive(Clone, Copy, Debug)]
+pub struct CpuBackend {
+    pub kernel: Kernel,
+}
+
+impl Default for CpuBackend {
+    /// The widest kernel this CPU runs.
+    fn default() -> CpuBackend {
+        CpuBackend { kernel: Kernel::best() }
+    }
+}
+
+impl CpuBackend {
+    /// The kernel `SIFRC_CPU_KERNEL` names, else the widest this CPU runs.
+    pub fn from_env() -> Result<CpuBackend> {
+        Ok(CpuBackend { kernel: Kernel::from_env().map_err(Error::Usage)? })
+    }
+}
 
 impl Backend for CpuBackend {
     fn name(&self) -> String {
-        format!("cpu (rayon, {} threads)", rayon::current_num_threads())
+        let plant = match self.kernel {
+            Kernel::Scalar => "scalar plant".to_string(),
+            k => format!("{} lockstep x{}", k.name(), k.width()),
+        };
+        format!("cpu (rayon, {} threads, {plant})", rayon::current_num_threads())
     }
 
     fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
-        Ok(batch
-            .jobs
-            .par_iter()
-            .map(|job| run_job(&batch.params, &batch.tables, &batch.entries, job))
-            .collect())
+        let mut results = vec![JobResult::default(); batch.jobs.len()];
+        lockstep::run(self.kernel, &batch.params, &batch.tables, &batch.entries, &batch.jobs, &mut results);
+        Ok(results)
     }
 }

@@ -47,31 +47,31 @@ pub fn signal_stage(s: &PlantState, yellow: u32, mode: u32) -> Stage {
 
 /// One job in flight. The WGSL kernel keeps the same fields in private variables.
 pub struct Walk<'a> {
-    params: &'a PlantParams,
-    table: &'a ArrivalTable,
-    entries: &'a [u32],
-    s: PlantState,
+    pub(crate) params: &'a PlantParams,
+    pub(crate) table: &'a ArrivalTable,
+    pub(crate) entries: &'a [u32],
+    pub(crate) s: PlantState,
     /// Vehicles that left each lane in this job (under the fixed assignment, also the index of
     /// lane L's head in its movement list).
-    head: [u32; LANES],
+    pub(crate) head: [u32; LANES],
     /// Next vehicle of the table's events, and its time (NEVER when none is left).
-    event: u32,
-    next: u32,
+    pub(crate) event: u32,
+    pub(crate) next: u32,
     /// Per approach, the index of its first conflicting (through/right) arrival not yet
     /// admitted, in its conflict list.
-    conflict: [u32; APPROACHES],
+    pub(crate) conflict: [u32; APPROACHES],
     /// Second from which each lane may discharge again (saturation or follow-up headway).
-    free_at: [u32; LANES],
+    pub(crate) free_at: [u32; LANES],
     /// Second of each approach's last through/right crossing, shifted by AGE_CAP so that a
     /// crossing before the job stays non-negative.
-    crossed_at: [u32; APPROACHES],
+    pub(crate) crossed_at: [u32; APPROACHES],
     /// Vehicles queued at the intersection (SQS), kept up to date by admissions/departures.
-    sqs: u32,
+    pub(crate) sqs: u32,
     /// Lanes per approach whose queue is longer than the detector distance.
-    critical_lanes: [u32; APPROACHES],
+    pub(crate) critical_lanes: [u32; APPROACHES],
     /// Queue length above which a lane is critical.
-    critical_queue: u32,
-    r: JobResult,
+    pub(crate) critical_queue: u32,
+    pub(crate) r: JobResult,
 }
 
 impl<'a> Walk<'a> {
@@ -329,7 +329,7 @@ impl<'a> Walk<'a> {
     }
 
     /// A cycle ended: record its maximum approach queues (the first CYCLE_SLOTS of the job).
-    fn record_cycle(&mut self) {
+    pub(crate) fn record_cycle(&mut self) {
         let k = self.r.cycles as usize;
         if k < CYCLE_SLOTS {
             let words = pack_cycle_queues(self.s.cycle_max);
@@ -379,36 +379,54 @@ impl<'a> Walk<'a> {
     }
 }
 
+impl<'a> Walk<'a> {
+    /// A job about to start: timers become absolute seconds (`begin`).
+    pub(crate) fn new(params: &'a PlantParams, tables: &'a [ArrivalTable], entries: &'a [u32], job: &Job) -> Walk<'a> {
+        let mut w = Walk {
+            params,
+            table: &tables[job.table as usize],
+            entries,
+            s: job.state,
+            head: [0; LANES],
+            event: 0,
+            next: NEVER,
+            conflict: [0; APPROACHES],
+            free_at: [0; LANES],
+            crossed_at: [0; APPROACHES],
+            sqs: 0,
+            critical_lanes: [0; APPROACHES],
+            critical_queue: params.detector_distance / params.vehicle_spacing,
+            r: JobResult::default(),
+        };
+        w.begin(job.horizon);
+        w
+    }
+
+    /// Second `t` of the job.
+    fn second(&mut self, job: &Job, t: u32) {
+        let stage = signal_stage(&self.s, self.params.yellow, job.mode);
+        self.admit_arrivals(t, job.horizon);
+        if job.mode != MODE_PLAN {
+            self.read_detectors(stage);
+        }
+        self.discharge(stage, t, job.horizon);
+        self.measure(stage);
+        self.advance_signal(job);
+    }
+
+    /// What the job measured, and where it left the plant.
+    pub(crate) fn end(mut self, job: &Job) -> JobResult {
+        self.finish(&job.state, job.horizon);
+        self.r.end = self.s;
+        self.r
+    }
+}
+
 /// Simulate one job. The kernel entry point in `plant.wgsl` does the same per invocation.
 pub fn run_job(params: &PlantParams, tables: &[ArrivalTable], entries: &[u32], job: &Job) -> JobResult {
-    let mut w = Walk {
-        params,
-        table: &tables[job.table as usize],
-        entries,
-        s: job.state,
-        head: [0; LANES],
-        event: 0,
-        next: NEVER,
-        conflict: [0; APPROACHES],
-        free_at: [0; LANES],
-        crossed_at: [0; APPROACHES],
-        sqs: 0,
-        critical_lanes: [0; APPROACHES],
-        critical_queue: params.detector_distance / params.vehicle_spacing,
-        r: JobResult::default(),
-    };
-    w.begin(job.horizon);
+    let mut w = Walk::new(params, tables, entries, job);
     for t in 0..job.horizon {
-        let stage = signal_stage(&w.s, params.yellow, job.mode);
-        w.admit_arrivals(t, job.horizon);
-        if job.mode != MODE_PLAN {
-            w.read_detectors(stage);
-        }
-        w.discharge(stage, t, job.horizon);
-        w.measure(stage);
-        w.advance_signal(job);
+        w.second(job, t);
     }
-    w.finish(&job.state, job.horizon);
-    w.r.end = w.s;
-    w.r
+    w.end(job)
 }

@@ -9,10 +9,11 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["error"],
     // Leaves that know nothing of the domain.
-    &["output", "plots", "stats", "layout", "eventlog", "html"],
+    &["output", "plots", "stats", "layout", "eventlog", "html", "simd"],
     // The plant, the arithmetic of signal plans, the random streams.
     &["plant", "signal", "streams", "budget", "detectors", "tmc"],
-    &["faults"],
+    // The plant for many candidates at once.
+    &["lockstep", "faults"],
     &["scenario"],
     &["arrivals"],
     // Jobs and batches, and the backends that run them.

@@ -101,7 +101,7 @@ fn run_search(scn: &Scenario, proposal: Proposal) -> (Vec<SignalPlan>, usize, Si
     let Proposal::Search(search) = proposal else { panic!("expected a search") };
     let mut batch = Batch::new(scn.plant_params());
     search.push_jobs(&mut batch);
-    let results = CpuBackend.run(&batch).unwrap();
+    let results = CpuBackend::default().run(&batch).unwrap();
     let outcome = search.pick(&results);
     (search.plans.clone(), batch.jobs.len(), outcome.plan, outcome.delays_veh_s)
 }
@@ -204,7 +204,7 @@ fn controllers_see_counts_not_arrivals() {
                 &scn2,
                 &[Day { seed: 5, arrivals: d }],
                 &controllers,
-                &CpuBackend,
+                &CpuBackend::default(),
                 &[],
                 |_, _| Ok(()),
             )

@@ -13,7 +13,7 @@ fn fixed_day(
     plan: sifrc::signal::SignalPlan,
 ) -> Vec<PeriodRecord> {
     let controller = Controller::constant(plan, scn.periods);
-    run_day(scn, Day { seed: 0, arrivals }, &controller, &CpuBackend).unwrap().periods
+    run_day(scn, Day { seed: 0, arrivals }, &controller, &CpuBackend::default()).unwrap().periods
 }
 
 #[test]
@@ -31,7 +31,7 @@ fn period_jobs_chain_exactly_like_one_long_job() {
                 None => Controller::constant(plan, scn.periods),
                 Some(m) => Controller::new(m, &scn, &Settings::default(), None).unwrap(),
             };
-            let periods = run_day(&scn, Day { seed: 0, arrivals: &arrivals }, &controller, &CpuBackend)
+            let periods = run_day(&scn, Day { seed: 0, arrivals: &arrivals }, &controller, &CpuBackend::default())
                 .unwrap()
                 .periods;
             let plan = periods[0].plan;
@@ -53,7 +53,7 @@ fn period_jobs_chain_exactly_like_one_long_job() {
                 mode,
                 state,
             });
-            let whole = CpuBackend.run(&batch).unwrap()[0];
+            let whole = CpuBackend::default().run(&batch).unwrap()[0];
 
             let last = periods.last().unwrap().result;
             assert_eq!(whole.end, last.end, "{what}: end state");
@@ -89,7 +89,7 @@ fn a_new_plan_waits_for_the_next_cycle() {
     let mut plans = vec![b; scn.periods];
     plans[0] = a;
     let controller = Controller::schedule(plans);
-    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend).unwrap().periods;
+    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend::default()).unwrap().periods;
     // 900 s = 7.5 cycles: period 1 starts mid-cycle, finishing period 0's plan first.
     assert_eq!(day[0].result.end.cycle_pos, 60);
     assert_eq!(day[0].result.end.green_a, 30);

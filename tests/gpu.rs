@@ -38,7 +38,7 @@ fn random_batches_are_bit_identical_on_cpu_and_gpu() {
         let p = case.batch.params;
         plants.insert((p.lane_choice, p.critical_gap > 0));
         modes.extend(case.batch.jobs.iter().map(|j| j.mode));
-        let cpu = CpuBackend.run(&case.batch).unwrap();
+        let cpu = CpuBackend::default().run(&case.batch).unwrap();
         let on_gpu = gpu.run(&case.batch).unwrap();
         assert_eq!(cpu.len(), on_gpu.len());
         for (k, (c, g)) in cpu.iter().zip(&on_gpu).enumerate() {
@@ -61,7 +61,7 @@ fn a_batch_split_into_many_parts_gives_the_same_results() {
         }
         // Parts of at most ~20 KB (tests/schedule.rs checks how this batch is cut).
         assert!(Schedule::new(&case.batch, 20_000).parts.len() > 3);
-        assert_eq!(small.run(&case.batch).unwrap(), CpuBackend.run(&case.batch).unwrap(), "{walk_ordered}");
+        assert_eq!(small.run(&case.batch).unwrap(), CpuBackend::default().run(&case.batch).unwrap(), "{walk_ordered}");
     }
     assert!(small.run(&Batch::new(case.batch.params)).unwrap().is_empty(), "an empty batch");
 }

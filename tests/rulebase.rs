@@ -14,7 +14,7 @@ fn shipped() -> RuleBase {
 
 fn rows(builder: &Builder, indices: &[usize]) -> Vec<RuleRow> {
     let states: Vec<_> = indices.iter().map(|&s| (s as u64, state_densities(s))).collect();
-    let evals = builder.evaluate(&states, &CpuBackend).unwrap();
+    let evals = builder.evaluate(&states, &CpuBackend::default()).unwrap();
     indices.iter().zip(&evals).map(|(&s, e)| e.row(s, builder.scenario())).collect()
 }
 
@@ -109,12 +109,12 @@ fn an_interrupted_build_resumes_to_the_same_table() {
     let header = rulebase::header(&scn, &spec, "test");
     let dir = tempfile::tempdir().unwrap();
     let (full_ckpt, ckpt) = (dir.path().join("full.partial"), dir.path().join("x.partial"));
-    let full = rulebase::build(&builder, &header, &full_ckpt, false, 150, &CpuBackend, |_| {}).unwrap();
+    let full = rulebase::build(&builder, &header, &full_ckpt, false, 150, &CpuBackend::default(), |_| {}).unwrap();
 
     // Interrupt after the second batch of 150 states (the checkpoint is saved by then).
     let mut seen = 0;
     let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        rulebase::build(&builder, &header, &ckpt, false, 150, &CpuBackend, |n| {
+        rulebase::build(&builder, &header, &ckpt, false, 150, &CpuBackend::default(), |n| {
             seen += n;
             assert!(seen < 300, "interrupted");
         })
@@ -124,7 +124,7 @@ fn an_interrupted_build_resumes_to_the_same_table() {
     assert_eq!(saved.lines().filter(|l| !l.starts_with('#')).count(), 1 + 300);
 
     let mut resumed_from = None;
-    let resumed = rulebase::build(&builder, &header, &ckpt, true, 150, &CpuBackend, |n| {
+    let resumed = rulebase::build(&builder, &header, &ckpt, true, 150, &CpuBackend::default(), |n| {
         resumed_from.get_or_insert(n);
     })
     .unwrap();
@@ -133,6 +133,6 @@ fn an_interrupted_build_resumes_to_the_same_table() {
 
     // A checkpoint from other settings is refused.
     let other = rulebase::header(&scn, &BuildSpec { reps: 2, seed: 8 }, "test");
-    let err = rulebase::build(&builder, &other, &ckpt, true, 150, &CpuBackend, |_| {}).unwrap_err();
+    let err = rulebase::build(&builder, &other, &ckpt, true, 150, &CpuBackend::default(), |_| {}).unwrap_err();
     assert!(err.to_string().contains("other settings"), "{err}");
 }

@@ -47,7 +47,7 @@ impl Backend for Counting {
     }
     fn run(&self, batch: &Batch) -> sifrc::error::Result<Vec<JobResult>> {
         self.jobs.fetch_add(batch.jobs.len(), Ordering::Relaxed);
-        CpuBackend.run(batch)
+        CpuBackend::default().run(batch)
     }
 }
 
@@ -62,13 +62,13 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
     let cs = controllers(&scn);
     let arrivals = generate_day(&scn, 11);
     let compare =
-        run_lockstep(&scn, &[Day { seed: 11, arrivals: &arrivals }], &cs, &CpuBackend, &[], |_, _| Ok(()))
+        run_lockstep(&scn, &[Day { seed: 11, arrivals: &arrivals }], &cs, &CpuBackend::default(), &[], |_, _| Ok(()))
             .unwrap();
     let compare = summarize_methods(&scn, &compare[0]);
 
     let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend, || {}).unwrap();
+    let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {}).unwrap();
     assert_eq!(days.len(), 3 * cs.len());
     for m in &compare {
         let d0 = days.iter().find(|d| d.day == 0 && d.method == m.method).unwrap();
@@ -88,13 +88,13 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let whole = sweep::run(&spec, &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend, || {}).unwrap();
+    let whole = sweep::run(&spec, &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend::default(), || {}).unwrap();
 
     let ckpt = dir.path().join("b.jsonl");
     let mut periods = 0;
     // Stop in the middle of the second demand level: its first 5 periods are saved.
     let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        sweep::run(&spec, &cs, "fp", &ckpt, false, &CpuBackend, || {
+        sweep::run(&spec, &cs, "fp", &ckpt, false, &CpuBackend::default(), || {
             periods += 1;
             assert!(periods < 12 + 5, "interrupted");
         })
@@ -113,7 +113,7 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     sweep::run(&spec, &cs, "fp", &dir.path().join("c.jsonl"), false, &whole_counting, || {}).unwrap();
     let whole_jobs = whole_counting.jobs.load(Ordering::Relaxed);
     assert!(jobs < whole_jobs / 2 + first_level_plant_jobs, "resumed {jobs} jobs, whole {whole_jobs}");
-    let refused = sweep::run(&spec, &cs, "other", &ckpt, true, &CpuBackend, || {});
+    let refused = sweep::run(&spec, &cs, "other", &ckpt, true, &CpuBackend::default(), || {});
     assert!(refused.unwrap_err().to_string().contains("other settings"));
 }
 
@@ -178,7 +178,7 @@ fn sweep_measures_pool_every_days_cycles() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend, || {}).unwrap();
+    let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {}).unwrap();
     let stats = sweep::statistics(&scn, &days, &[(1.0, "none".into())], &[Some(Method::Fixed)]);
     let fixed = cs.iter().find(|c| c.method == Some(Method::Fixed)).unwrap();
     let mut maxima: [Vec<u32>; 4] = Default::default();
@@ -187,7 +187,7 @@ fn sweep_measures_pool_every_days_cycles() {
         let seed = day_seed(5, d);
         let arrivals = generate_day(&scn, seed);
         let day =
-            sifrc::day::run_day(&scn, Day { seed, arrivals: &arrivals }, fixed, &CpuBackend).unwrap().periods;
+            sifrc::day::run_day(&scn, Day { seed, arrivals: &arrivals }, fixed, &CpuBackend::default()).unwrap().periods;
         for p in &day {
             for c in p.result.cycle_maxima() {
                 (0..4).for_each(|i| maxima[i].push(c[i]));

@@ -1,0 +1,344 @@
+//! Vectors of u32 for the lockstep plant (`lockstep.rs`): one lane per candidate job. This is
+//! the only module with SIMD `unsafe` code, and it is there for two reasons only: the
+//! intrinsics of `std::arch` are `unsafe` to call outside a function compiled for their
+//! instruction set, and entering such a function is `unsafe` because it is undefined
+//! behaviour on a CPU without that instruction set.
+//!
+//! The design makes both sound by construction. An instruction set is a zero-sized token
+//! (`Avx512`, `Avx2`) that only `detect` makes, after `is_x86_feature_detected!` has said the
+//! CPU has it; every vector operation is a method of the token. So no code, inside this module
+//! or out, can run an instruction the CPU lacks without first holding a token that proves it
+//! has it. `run` enters a function compiled for the token's instruction set, into which the
+//! kernel (all `#[inline(always)]`) and every operation here are inlined.
+
+/// Lanes of u32, with masks (one bit or one all-ones lane per lane), for one instruction set.
+/// Every comparison is unsigned. A token is proof that the CPU runs the instruction set.
+pub trait Simd: Copy + Send + Sync {
+    /// Lanes per vector.
+    const WIDTH: usize;
+    /// What `Kernel` calls this instruction set.
+    const NAME: &'static str;
+    type V: Copy;
+    type M: Copy;
+
+    fn splat(self, x: u32) -> Self::V;
+    /// The first `WIDTH` words of `x`.
+    fn load(self, x: &[u32]) -> Self::V;
+    /// Into the first `WIDTH` words of `out`.
+    fn store(self, v: Self::V, out: &mut [u32]);
+    fn add(self, a: Self::V, b: Self::V) -> Self::V;
+    fn sub(self, a: Self::V, b: Self::V) -> Self::V;
+    fn min(self, a: Self::V, b: Self::V) -> Self::V;
+    fn max(self, a: Self::V, b: Self::V) -> Self::V;
+    fn and(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `m ? a : b`, lane by lane.
+    fn select(self, m: Self::M, a: Self::V, b: Self::V) -> Self::V;
+    /// `a + (m ? b : 0)` and `a - (m ? b : 0)`.
+    fn add_if(self, m: Self::M, a: Self::V, b: Self::V) -> Self::V;
+    fn sub_if(self, m: Self::M, a: Self::V, b: Self::V) -> Self::V;
+    /// `a + (m ? 1 : 0)` and `a - (m ? 1 : 0)`.
+    fn inc_if(self, m: Self::M, a: Self::V) -> Self::V;
+    fn dec_if(self, m: Self::M, a: Self::V) -> Self::V;
+
+    fn eq(self, a: Self::V, b: Self::V) -> Self::M;
+    fn lt(self, a: Self::V, b: Self::V) -> Self::M;
+    fn ge(self, a: Self::V, b: Self::V) -> Self::M;
+    fn nonzero(self, a: Self::V) -> Self::M;
+
+    fn mask(self, all: bool) -> Self::M;
+    fn mand(self, a: Self::M, b: Self::M) -> Self::M;
+    fn mor(self, a: Self::M, b: Self::M) -> Self::M;
+    fn mnot(self, a: Self::M) -> Self::M;
+    /// `a & !b`.
+    fn mandnot(self, a: Self::M, b: Self::M) -> Self::M;
+    /// Bit j set where lane j is set.
+    fn bits(self, m: Self::M) -> u32;
+
+    /// `base[index]` in the lanes of `m`, 0 elsewhere. Panics if an index of `m` is out of
+    /// bounds (the check is what makes the hardware gather safe).
+    fn gather(self, base: &[u32], index: Self::V, m: Self::M) -> Self::V;
+
+    fn any(self, m: Self::M) -> bool {
+        self.bits(m) != 0
+    }
+}
+
+/// What runs on vectors of one instruction set: the kernel, generic over the token.
+pub trait Kernel {
+    type Output;
+    fn run<S: Simd>(self, s: S) -> Self::Output;
+}
+
+#[cfg(target_arch = "x86_64")]
+pub use x86::{Avx2, Avx512};
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{Kernel, Simd};
+    use std::arch::x86_64::*;
+
+    /// AVX-512F: 16 lanes, masks in k registers.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Avx512(());
+
+    /// AVX2: 8 lanes, masks as all-ones lanes.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Avx2(());
+
+    impl Avx512 {
+        pub fn detect() -> Option<Avx512> {
+            is_x86_feature_detected!("avx512f").then_some(Avx512(()))
+        }
+
+        pub fn run<K: Kernel>(self, k: K) -> K::Output {
+            #[target_feature(enable = "avx512f")]
+            fn enter<K: Kernel>(s: Avx512, k: K) -> K::Output {
+                k.run(s)
+            }
+            // SAFETY: the token exists, so `detect` saw AVX-512F on this CPU.
+            unsafe { enter(self, k) }
+        }
+    }
+
+    impl Avx2 {
+        pub fn detect() -> Option<Avx2> {
+            is_x86_feature_detected!("avx2").then_some(Avx2(()))
+        }
+
+        pub fn run<K: Kernel>(self, k: K) -> K::Output {
+            #[target_feature(enable = "avx2")]
+            fn enter<K: Kernel>(s: Avx2, k: K) -> K::Output {
+                k.run(s)
+            }
+            // SAFETY: the token exists, so `detect` saw AVX2 on this CPU.
+            unsafe { enter(self, k) }
+        }
+    }
+
+    // SAFETY (every `unsafe` block of the two impls below): the intrinsic's instruction set is
+    // the token's, which the CPU has (see `detect`); loads and stores are unaligned and
+    // bounded by the slice-length checks just before them; the gathers read only indices
+    // that were just checked to be within `base`.
+
+    impl Simd for Avx512 {
+        const WIDTH: usize = 16;
+        const NAME: &'static str = "avx512";
+        type V = __m512i;
+        type M = __mmask16;
+
+        #[inline(always)]
+        fn splat(self, x: u32) -> __m512i {
+            unsafe { _mm512_set1_epi32(x as i32) }
+        }
+        #[inline(always)]
+        fn load(self, x: &[u32]) -> __m512i {
+            assert!(x.len() >= 16);
+            unsafe { _mm512_loadu_si512(x.as_ptr().cast()) }
+        }
+        #[inline(always)]
+        fn store(self, v: __m512i, out: &mut [u32]) {
+            assert!(out.len() >= 16);
+            unsafe { _mm512_storeu_si512(out.as_mut_ptr().cast(), v) }
+        }
+        #[inline(always)]
+        fn add(self, a: __m512i, b: __m512i) -> __m512i {
+            unsafe { _mm512_add_epi32(a, b) }
+        }
+        #[inline(always)]
+        fn sub(self, a: __m512i, b: __m512i) -> __m512i {
+            unsafe { _mm512_sub_epi32(a, b) }
+        }
+        #[inline(always)]
+        fn min(self, a: __m512i, b: __m512i) -> __m512i {
+            unsafe { _mm512_min_epu32(a, b) }
+        }
+        #[inline(always)]
+        fn max(self, a: __m512i, b: __m512i) -> __m512i {
+            unsafe { _mm512_max_epu32(a, b) }
+        }
+        #[inline(always)]
+        fn and(self, a: __m512i, b: __m512i) -> __m512i {
+            unsafe { _mm512_and_si512(a, b) }
+        }
+        #[inline(always)]
+        fn select(self, m: __mmask16, a: __m512i, b: __m512i) -> __m512i {
+            unsafe { _mm512_mask_blend_epi32(m, b, a) }
+        }
+        #[inline(always)]
+        fn add_if(self, m: __mmask16, a: __m512i, b: __m512i) -> __m512i {
+            unsafe { _mm512_mask_add_epi32(a, m, a, b) }
+        }
+        #[inline(always)]
+        fn sub_if(self, m: __mmask16, a: __m512i, b: __m512i) -> __m512i {
+            unsafe { _mm512_mask_sub_epi32(a, m, a, b) }
+        }
+        #[inline(always)]
+        fn inc_if(self, m: __mmask16, a: __m512i) -> __m512i {
+            self.add_if(m, a, self.splat(1))
+        }
+        #[inline(always)]
+        fn dec_if(self, m: __mmask16, a: __m512i) -> __m512i {
+            self.sub_if(m, a, self.splat(1))
+        }
+        #[inline(always)]
+        fn eq(self, a: __m512i, b: __m512i) -> __mmask16 {
+            unsafe { _mm512_cmpeq_epu32_mask(a, b) }
+        }
+        #[inline(always)]
+        fn lt(self, a: __m512i, b: __m512i) -> __mmask16 {
+            unsafe { _mm512_cmplt_epu32_mask(a, b) }
+        }
+        #[inline(always)]
+        fn ge(self, a: __m512i, b: __m512i) -> __mmask16 {
+            unsafe { _mm512_cmpge_epu32_mask(a, b) }
+        }
+        #[inline(always)]
+        fn nonzero(self, a: __m512i) -> __mmask16 {
+            unsafe { _mm512_test_epi32_mask(a, a) }
+        }
+        #[inline(always)]
+        fn mask(self, all: bool) -> __mmask16 {
+            if all {
+                0xffff
+            } else {
+                0
+            }
+        }
+        #[inline(always)]
+        fn mand(self, a: __mmask16, b: __mmask16) -> __mmask16 {
+            a & b
+        }
+        #[inline(always)]
+        fn mor(self, a: __mmask16, b: __mmask16) -> __mmask16 {
+            a | b
+        }
+        #[inline(always)]
+        fn mnot(self, a: __mmask16) -> __mmask16 {
+            !a
+        }
+        #[inline(always)]
+        fn mandnot(self, a: __mmask16, b: __mmask16) -> __mmask16 {
+            a & !b
+        }
+        #[inline(always)]
+        fn bits(self, m: __mmask16) -> u32 {
+            m as u32
+        }
+        #[inline(always)]
+        fn gather(self, base: &[u32], index: __m512i, m: __mmask16) -> __m512i {
+            let out_of_bounds = self.mandnot(m, self.lt(index, self.splat(base.len() as u32)));
+            assert!(out_of_bounds == 0 && base.len() <= i32::MAX as usize, "gather index out of bounds");
+            unsafe { _mm512_mask_i32gather_epi32::<4>(self.splat(0), m, index, base.as_ptr().cast()) }
+        }
+    }
+
+    impl Simd for Avx2 {
+        const WIDTH: usize = 8;
+        const NAME: &'static str = "avx2";
+        type V = __m256i;
+        type M = __m256i;
+
+        #[inline(always)]
+        fn splat(self, x: u32) -> __m256i {
+            unsafe { _mm256_set1_epi32(x as i32) }
+        }
+        #[inline(always)]
+        fn load(self, x: &[u32]) -> __m256i {
+            assert!(x.len() >= 8);
+            unsafe { _mm256_loadu_si256(x.as_ptr().cast()) }
+        }
+        #[inline(always)]
+        fn store(self, v: __m256i, out: &mut [u32]) {
+            assert!(out.len() >= 8);
+            unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), v) }
+        }
+        #[inline(always)]
+        fn add(self, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_add_epi32(a, b) }
+        }
+        #[inline(always)]
+        fn sub(self, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_sub_epi32(a, b) }
+        }
+        #[inline(always)]
+        fn min(self, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_min_epu32(a, b) }
+        }
+        #[inline(always)]
+        fn max(self, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_max_epu32(a, b) }
+        }
+        #[inline(always)]
+        fn and(self, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_and_si256(a, b) }
+        }
+        #[inline(always)]
+        fn select(self, m: __m256i, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_blendv_epi8(b, a, m) }
+        }
+        #[inline(always)]
+        fn add_if(self, m: __m256i, a: __m256i, b: __m256i) -> __m256i {
+            self.add(a, self.and(m, b))
+        }
+        #[inline(always)]
+        fn sub_if(self, m: __m256i, a: __m256i, b: __m256i) -> __m256i {
+            self.sub(a, self.and(m, b))
+        }
+        /// A set lane is -1, so subtracting the mask adds one.
+        #[inline(always)]
+        fn inc_if(self, m: __m256i, a: __m256i) -> __m256i {
+            self.sub(a, m)
+        }
+        #[inline(always)]
+        fn dec_if(self, m: __m256i, a: __m256i) -> __m256i {
+            self.add(a, m)
+        }
+        #[inline(always)]
+        fn eq(self, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_cmpeq_epi32(a, b) }
+        }
+        /// AVX2 compares signed only: a >= b (unsigned) exactly when max(a, b) == a.
+        #[inline(always)]
+        fn ge(self, a: __m256i, b: __m256i) -> __m256i {
+            self.eq(self.max(a, b), a)
+        }
+        #[inline(always)]
+        fn lt(self, a: __m256i, b: __m256i) -> __m256i {
+            self.mnot(self.ge(a, b))
+        }
+        #[inline(always)]
+        fn nonzero(self, a: __m256i) -> __m256i {
+            self.mnot(self.eq(a, self.splat(0)))
+        }
+        #[inline(always)]
+        fn mask(self, all: bool) -> __m256i {
+            self.splat(if all { u32::MAX } else { 0 })
+        }
+        #[inline(always)]
+        fn mand(self, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_and_si256(a, b) }
+        }
+        #[inline(always)]
+        fn mor(self, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_or_si256(a, b) }
+        }
+        #[inline(always)]
+        fn mnot(self, a: __m256i) -> __m256i {
+            unsafe { _mm256_xor_si256(a, _mm256_set1_epi32(-1)) }
+        }
+        #[inline(always)]
+        fn mandnot(self, a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_andnot_si256(b, a) }
+        }
+        #[inline(always)]
+        fn bits(self, m: __m256i) -> u32 {
+            unsafe { _mm256_movemask_ps(_mm256_castsi256_ps(m)) as u32 }
+        }
+        #[inline(always)]
+        fn gather(self, base: &[u32], index: __m256i, m: __m256i) -> __m256i {
+            let out_of_bounds = self.mandnot(m, self.lt(index, self.splat(base.len() as u32)));
+            assert!(self.bits(out_of_bounds) == 0 && base.len() <= i32::MAX as usize, "gather index out of bounds");
+            unsafe { _mm256_mask_i32gather_epi32::<4>(self.splat(0), base.as_ptr().cast(), index, m) }
+        }
+    }
+}
