@@ -11,11 +11,13 @@ use crate::common::CommonArgs;
 use crate::engine::{initial_state, Backend, Batch, CpuBackend};
 use crate::error::{Error, Result};
 use crate::layout::*;
+use crate::lockstep::Kernel;
 use crate::output::{json_bytes, progress};
 use crate::scenario::MAX_DAY_S;
 use crate::scenario::{Scenario, MAX_ARRIVALS_PER_S};
 
-/// A GPU backend is measured end to end and kernel only, and against the CPU in the same run.
+/// A GPU backend is measured end to end and kernel only, and against the CPU in the same run; the
+/// CPU backend with its lockstep plant and with the scalar plant, in the same run.
 #[derive(clap::Args, Debug)]
 #[command(mut_arg("config", |a| a.help("Scenario whose busiest period feeds the arrival tables [default: built in]")))]
 #[command(mut_arg("seed", |a| a.help("Seed of the first arrival table (table n has seed + n)")))]
@@ -89,9 +91,21 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         println!("gpu / cpu: {:.1}x", measured[0].isec_per_s() / cpu.isec_per_s());
         measured.push(cpu);
     }
+    // The CPU backend is also timed with the scalar plant, for the lockstep kernel's gain.
+    let cpu = CpuBackend::from_env()?;
+    let mut lockstep_gain = None;
+    if measured.len() == 1 && cpu.kernel != Kernel::Scalar {
+        let scalar = end_to_end(&CpuBackend { kernel: Kernel::Scalar })?.expect("timed");
+        let gain = measured[0].isec_per_s() / scalar.isec_per_s();
+        let isa = cpu.kernel.name();
+        println!("lockstep / scalar: {gain:.1}x ({isa}, {} candidates a vector)", cpu.kernel.width());
+        lockstep_gain = Some(serde_json::json!({ "instruction_set": isa, "lanes": cpu.kernel.width(), "ratio": gain }));
+        measured.push(scalar);
+    }
     let json = serde_json::json!({
         "config": scn.origin, "seed": a.common.seed, "tables": a.tables, "horizon_s": a.horizon,
         "jobs": batch.jobs.len(), "isec": batch.isec(), "measurements": measured,
+        "lockstep_over_scalar": lockstep_gain,
     });
     out.commit_folder("bench", &[("bench.json", json_bytes(&json)?)])
 }

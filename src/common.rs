@@ -18,7 +18,9 @@ pub struct CommonArgs {
     #[arg(long, short = 's', default_value_t = 1)]
     pub seed: u64,
     /// Where the plant runs: auto picks a real GPU when there is one, else the CPU; cpu and
-    /// gpu give bit-identical results
+    /// gpu give bit-identical results. On the CPU, candidates of one arrival table walk
+    /// together in SIMD lanes (AVX-512 or AVX2, whichever the CPU has);
+    /// SIFRC_CPU_KERNEL=scalar|avx2|avx512 picks the plant instead
     #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
     pub backend: BackendChoice,
     /// Where the outputs go (each command's help gives its default)

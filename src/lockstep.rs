@@ -226,7 +226,6 @@ struct Lanes<'a, S: Simd> {
     head: [S::V; LANES],
     free_at: [S::V; LANES],
     crossed_at: [S::V; APPROACHES],
-    sqs: S::V,
     // Job: the plan of cycles that start later, and, under max-pressure, seconds into the
     // green modulo the slot (the scalar plant's `elapsed % slot`, kept as a counter because
     // vectors have no division).
@@ -272,7 +271,6 @@ impl<'a, S: Simd> Lanes<'a, S> {
             head: [zero; LANES],
             free_at: [zero; LANES],
             crossed_at: [zero; APPROACHES],
-            sqs: zero,
             next_cycle: zero,
             next_green_a: zero,
             slot_pos: zero,
@@ -309,7 +307,6 @@ impl<'a, S: Simd> Lanes<'a, S> {
         f(&mut self.interval, &move |w| &mut w.s.interval);
         f(&mut self.interval_pos, &move |w| &mut w.s.interval_pos);
         f(&mut self.gap, &move |w| &mut w.s.gap);
-        f(&mut self.sqs, &move |w| &mut w.sqs);
         f(&mut self.max_sqs, &move |w| &mut w.r.max_sqs);
         for l in 0..LANES {
             f(&mut self.queue[l], &move |w| &mut w.s.queue[l]);
@@ -410,7 +407,6 @@ impl<'a, S: Simd> Lanes<'a, S> {
             if vehicle_movement(v) == LEFT {
                 self.lefts[i] = s.add(self.lefts[i], s.splat(1));
             }
-            self.sqs = s.add(self.sqs, s.splat(1));
             self.event += 1;
             self.next = self.event_at(self.event);
         }
@@ -516,8 +512,11 @@ impl<'a, S: Simd> Lanes<'a, S> {
         let may = |l: usize| s.mand(s.nonzero(self.queue[l]), s.ge(s.splat(t), self.free_at[l]));
         self.sneaked[i] = s.select(g, s.splat(0), self.sneaked[i]);
         self.left_blocked[i] = s.inc_if(blocked, self.left_blocked[i]);
-        let sneaks = s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers)));
-        self.sneaked[i] = s.inc_if(sneaks, self.sneaked[i]);
+        let mut sneaks = s.mask(false);
+        if s.any(yellow) {
+            sneaks = s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers)));
+            self.sneaked[i] = s.inc_if(sneaks, self.sneaked[i]);
+        }
         let goes_l = s.mor(s.mandnot(s.mand(g, may(lane(LANE_L))), blocked), sneaks);
         let goes_m = s.mand(g, may(lane(LANE_M)));
         let goes_r = s.mand(g, may(lane(LANE_R)));
@@ -539,17 +538,17 @@ impl<'a, S: Simd> Lanes<'a, S> {
         self.delay[l] = s.sub_if(goes, self.delay[l], s.splat(self.horizon - t));
         self.head[l] = s.inc_if(goes, self.head[l]);
         self.queue[l] = s.dec_if(goes, self.queue[l]);
-        self.sqs = s.dec_if(goes, self.sqs);
         self.free_at[l] = s.select(goes, s.add(s.splat(t), headway), self.free_at[l]);
     }
 
     /// `Walk::measure`; returns the approach queues. A lane is critical when its queue exceeds
-    /// the detector distance: recomputed here rather than counted as the scalar plant does.
+    /// the detector distance, and the intersection queue (SQS) is the sum of the approaches':
+    /// both recomputed here rather than kept up to date as the scalar plant does.
     #[inline(always)]
     fn measure(&mut self, stage: Stage<S::M>) -> [S::V; APPROACHES] {
         let s = self.s;
         let critical_queue = s.splat(self.critical_queue);
-        let queued = std::array::from_fn(|i| {
+        let queued: [S::V; APPROACHES] = std::array::from_fn(|i| {
             let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
             let sum = s.add(s.add(q[0], q[1]), q[2]);
             self.max_queue[i] = s.max(self.max_queue[i], sum);
@@ -558,7 +557,8 @@ impl<'a, S: Simd> Lanes<'a, S> {
             self.critical[i] = s.inc_if(s.lt(critical_queue, longest), self.critical[i]);
             sum
         });
-        self.max_sqs = s.max(self.max_sqs, self.sqs);
+        let sqs = s.add(s.add(queued[0], queued[1]), s.add(queued[2], queued[3]));
+        self.max_sqs = s.max(self.max_sqs, sqs);
         self.green[0] = s.inc_if(s.mandnot(stage.green, stage.phase_b), self.green[0]);
         self.green[1] = s.inc_if(s.mand(stage.green, stage.phase_b), self.green[1]);
         queued
