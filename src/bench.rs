@@ -28,6 +28,9 @@ pub struct BenchArgs {
     /// Arrival tables; each is walked by every feasible split (103 with the defaults)
     #[arg(long, default_value_t = 100)]
     pub tables: usize,
+    /// Candidates per table: the first N feasible splits [default: all of them]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub candidates: Option<u32>,
     /// Simulated seconds per job
     #[arg(long, default_value_t = 900)]
     pub horizon: u32,
@@ -53,10 +56,10 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let scn = a.common.scenario()?;
     let out = a.common.output("results/bench")?;
     out.check_folder()?;
-    let splits = scn.feasible_greens(scn.cycle).count() as f64;
+    let splits = scn.feasible_greens(scn.cycle).count().min(a.candidates.unwrap_or(u32::MAX) as usize);
     let (tables, horizon) = (a.tables as f64, a.horizon as f64);
     let peak_per_s = MAX_ARRIVALS_PER_S.min(scn.expected_vehicles() / scn.day_seconds() as f64 * 3.0);
-    let jobs = tables * splits;
+    let jobs = tables * splits as f64;
     let cost = Cost {
         bytes: jobs * JOB_BYTES * 2.0 + tables * (112.0 + 1.2 * peak_per_s * horizon * ENTRY_BYTES),
         jobs: jobs * (a.runs + 1) as f64,
@@ -64,12 +67,12 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     };
     a.common.afford(&cost, "bench", "--tables or --horizon")?;
     let backend = a.common.open_backend()?;
-    let batch = decision_batch(&scn, a.tables, a.horizon, a.common.seed);
+    let batch = decision_batch(&scn, a.tables, splits, a.horizon, a.common.seed);
     println!(
         "batch: {} jobs ({} tables x {} splits) x {} s = {:.3e} isec",
         batch.jobs.len(),
         a.tables,
-        scn.feasible_greens(scn.cycle).count(),
+        splits,
         a.horizon,
         batch.isec() as f64
     );
@@ -110,8 +113,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     out.commit_folder("bench", &[("bench.json", json_bytes(&json)?)])
 }
 
-/// `tables` peak-period arrival tables (one per seed), each walked by every feasible split.
-pub fn decision_batch(scn: &Scenario, tables: usize, horizon: u32, seed: u64) -> Batch {
+/// `tables` peak-period arrival tables (one per seed), each walked by the first `splits`
+/// feasible splits.
+pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32, seed: u64) -> Batch {
     let mut batch = Batch::new(scn.plant_params());
     // The busiest period of the day: the heaviest load on the plant.
     let peak = (0..scn.periods)
@@ -133,7 +137,7 @@ pub fn decision_batch(scn: &Scenario, tables: usize, horizon: u32, seed: u64) ->
     let days: Vec<_> = (0..tables as u64).into_par_iter().map(|n| generate_day(&window, seed + n)).collect();
     for day in &days {
         let table = batch.add_table(&day.windows(0, horizon));
-        for green_a in scn.feasible_greens(scn.cycle) {
+        for green_a in scn.feasible_greens(scn.cycle).take(splits) {
             let mut state = initial_state(scn.cycle);
             state.green_a = green_a;
             batch.jobs.push(Job {

@@ -91,15 +91,14 @@ impl Kernel {
     }
 
     /// The kernel for `n` candidates left over from full vectors of this one (0 < n < width):
-    /// a vector with a few idle lanes is still faster than walking its jobs one by one, down to
-    /// a quarter full; below that the narrower kernel (or, for one job, the scalar plant).
+    /// this one with idle lanes from three candidates up, else the scalar plant. Measured
+    /// (docs/benchmarks.md): a vector of three candidates already beats walking them one by
+    /// one, and on AVX-512 a part-full 16-lane vector beats a full 8-lane AVX2 one.
     fn for_remainder(self, n: usize) -> Kernel {
-        if n == 1 {
-            Kernel::Scalar
-        } else if 4 * n > self.width() {
+        if n >= 3 {
             self
         } else {
-            Kernel::ALL.into_iter().filter(|k| k.width() < self.width() && k.available()).last().unwrap_or(Kernel::Scalar)
+            Kernel::Scalar
         }
     }
 }
