@@ -510,6 +510,10 @@ impl<'a, S: Simd> Lanes<'a, S> {
         let lane = |k| lane_index(i, k);
         let may = |l: usize| s.mand(s.nonzero(self.queue[l]), s.ge(s.splat(t), self.free_at[l]));
         self.sneaked[i] = s.select(g, s.splat(0), self.sneaked[i]);
+        let queued = s.mor(s.nonzero(self.queue[lane(LANE_L)]), s.nonzero(s.add(self.queue[lane(LANE_M)], self.queue[lane(LANE_R)])));
+        if !s.any(s.mand(served, queued)) {
+            return; // nothing to discharge (and so nothing blocked)
+        }
         self.left_blocked[i] = s.inc_if(blocked, self.left_blocked[i]);
         let mut sneaks = s.mask(false);
         if s.any(yellow) {
