@@ -102,7 +102,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let gain = measured[0].isec_per_s() / scalar.isec_per_s();
         let isa = cpu.kernel.name();
         println!("lockstep / scalar: {gain:.1}x ({isa}, {} candidates a vector)", cpu.kernel.width());
-        lockstep_gain = Some(serde_json::json!({ "instruction_set": isa, "lanes": cpu.kernel.width(), "ratio": gain }));
+        lockstep_gain =
+            Some(serde_json::json!({ "instruction_set": isa, "lanes": cpu.kernel.width(), "ratio": gain }));
         measured.push(scalar);
     }
     let json = serde_json::json!({

@@ -105,13 +105,22 @@ impl Kernel {
 
 /// Run `jobs` with `kernel`, results into `out` (job order). Consecutive jobs of one table,
 /// horizon and mode walk together.
-pub fn run(kernel: Kernel, params: &PlantParams, tables: &[ArrivalTable], entries: &[u32], jobs: &[Job], out: &mut [JobResult]) {
+pub fn run(
+    kernel: Kernel,
+    params: &PlantParams,
+    tables: &[ArrivalTable],
+    entries: &[u32],
+    jobs: &[Job],
+    out: &mut [JobResult],
+) {
     let mut work: Vec<(&[Job], &mut [JobResult], Kernel)> = Vec::new();
     let (mut jobs, mut out) = (jobs, out);
     while !jobs.is_empty() {
-        let same = |j: &Job| j.table == jobs[0].table && j.horizon == jobs[0].horizon && j.mode == jobs[0].mode;
+        let same =
+            |j: &Job| j.table == jobs[0].table && j.horizon == jobs[0].horizon && j.mode == jobs[0].mode;
         let run = jobs.iter().take_while(|j| same(j)).count();
-        let (n, k) = if run >= kernel.width() { (kernel.width(), kernel) } else { (run, kernel.for_remainder(run)) };
+        let (n, k) =
+            if run >= kernel.width() { (kernel.width(), kernel) } else { (run, kernel.for_remainder(run)) };
         let (these, rest) = jobs.split_at(n);
         let (results, rest_out) = std::mem::take(&mut out).split_at_mut(n);
         work.push((these, results, k));
@@ -471,8 +480,7 @@ impl<'a, S: Simd> Lanes<'a, S> {
             return may_go;
         }
         let queued = |lane| s.nonzero(self.queue[lane_index(o, lane)]);
-        let waiting =
-            s.mor(s.mor(queued(LANE_M), queued(LANE_R)), s.mandnot(queued(LANE_L), head_left[o]));
+        let waiting = s.mor(s.mor(queued(LANE_M), queued(LANE_R)), s.mandnot(queued(LANE_L), head_left[o]));
         let since = s.sub(s.splat(t + AGE_CAP), self.crossed_at[o]);
         let gap_ok = s.lt(s.splat(self.params.left_gap), since);
         let stream_ok = s.mask(self.next_conflict(o, t) >= t + self.params.critical_gap);
@@ -504,13 +512,24 @@ impl<'a, S: Simd> Lanes<'a, S> {
 
     /// Approach `i`'s lanes, for the candidates `served` (green in `green`, else yellow).
     #[inline(always)]
-    fn discharge_approach(&mut self, i: usize, served: S::M, green: S::M, blocked: S::M, head_left: S::M, t: u32) {
+    fn discharge_approach(
+        &mut self,
+        i: usize,
+        served: S::M,
+        green: S::M,
+        blocked: S::M,
+        head_left: S::M,
+        t: u32,
+    ) {
         let s = self.s;
         let (g, yellow) = (s.mand(green, served), s.mandnot(served, green));
         let lane = |k| lane_index(i, k);
         let may = |l: usize| s.mand(s.nonzero(self.queue[l]), s.ge(s.splat(t), self.free_at[l]));
         self.sneaked[i] = s.select(g, s.splat(0), self.sneaked[i]);
-        let queued = s.mor(s.nonzero(self.queue[lane(LANE_L)]), s.nonzero(s.add(self.queue[lane(LANE_M)], self.queue[lane(LANE_R)])));
+        let queued = s.mor(
+            s.nonzero(self.queue[lane(LANE_L)]),
+            s.nonzero(s.add(self.queue[lane(LANE_M)], self.queue[lane(LANE_R)])),
+        );
         if !s.any(s.mand(served, queued)) {
             return; // nothing to discharge (and so nothing blocked)
         }
@@ -524,7 +543,8 @@ impl<'a, S: Simd> Lanes<'a, S> {
         let goes_m = s.mand(g, may(lane(LANE_M)));
         let goes_r = s.mand(g, may(lane(LANE_R)));
         let left = s.mand(goes_l, head_left);
-        let (saturation, follow_up) = (s.splat(self.params.saturation_headway), s.splat(self.params.follow_up));
+        let (saturation, follow_up) =
+            (s.splat(self.params.saturation_headway), s.splat(self.params.follow_up));
         self.depart(lane(LANE_L), goes_l, s.select(head_left, follow_up, saturation), t);
         self.depart(lane(LANE_M), goes_m, saturation, t);
         self.depart(lane(LANE_R), goes_r, saturation, t);
@@ -635,8 +655,11 @@ impl<'a, S: Simd> Lanes<'a, S> {
         let phase_b = s.ge(self.interval, s.splat(GREEN_B));
         let [a, b] = self.phase_queues(queued);
         let (own, other) = (s.select(phase_b, b, a), s.select(phase_b, a, b));
-        let green_ends =
-            if self.mode == MODE_ACTUATED { self.gaps_or_maxes_out(phase_b, other) } else { self.pressure_switches(own, other) };
+        let green_ends = if self.mode == MODE_ACTUATED {
+            self.gaps_or_maxes_out(phase_b, other)
+        } else {
+            self.pressure_switches(own, other)
+        };
         let yellow_ends = s.ge(self.interval_pos, s.splat(self.params.yellow));
         let ends = s.mor(s.mand(in_yellow, yellow_ends), s.mandnot(green_ends, in_yellow));
         if !s.any(ends) {

@@ -381,7 +381,12 @@ impl<'a> Walk<'a> {
 
 impl<'a> Walk<'a> {
     /// A job about to start: timers become absolute seconds (`begin`).
-    pub(crate) fn new(params: &'a PlantParams, tables: &'a [ArrivalTable], entries: &'a [u32], job: &Job) -> Walk<'a> {
+    pub(crate) fn new(
+        params: &'a PlantParams,
+        tables: &'a [ArrivalTable],
+        entries: &'a [u32],
+        job: &Job,
+    ) -> Walk<'a> {
         let mut w = Walk {
             params,
             table: &tables[job.table as usize],

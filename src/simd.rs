@@ -337,7 +337,10 @@ mod x86 {
         #[inline(always)]
         fn gather(self, base: &[u32], index: __m256i, m: __m256i) -> __m256i {
             let out_of_bounds = self.mandnot(m, self.lt(index, self.splat(base.len() as u32)));
-            assert!(self.bits(out_of_bounds) == 0 && base.len() <= i32::MAX as usize, "gather index out of bounds");
+            assert!(
+                self.bits(out_of_bounds) == 0 && base.len() <= i32::MAX as usize,
+                "gather index out of bounds"
+            );
             unsafe { _mm256_mask_i32gather_epi32::<4>(self.splat(0), base.as_ptr().cast(), index, m) }
         }
     }

@@ -31,27 +31,47 @@ const LAYERS: &[&[&str]] = &[
     &["cli"],
 ];
 
-/// Module name -> the modules it names through `crate::`.
-fn imports() -> BTreeMap<String, BTreeSet<String>> {
+/// The modules allowed `unsafe` code, each for one reason.
+const UNSAFE: &[(&str, &str)] = &[
+    ("simd", "SIMD intrinsics behind a detected-CPU token"),
+    ("output", "renameat2, the atomic swap of an output folder"),
+];
+
+/// Every `src/*.rs` but lib.rs and main.rs: (module name, text).
+fn sources() -> Vec<(String, String)> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut graph = BTreeMap::new();
+    let mut out = Vec::new();
     for entry in std::fs::read_dir(&src).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         if path.extension().is_none_or(|e| e != "rs") || name == "lib" || name == "main" {
             continue;
         }
-        let text = std::fs::read_to_string(&path).unwrap();
-        graph.insert(name.clone(), crate_paths(&text).into_iter().filter(|m| *m != name).collect());
+        out.push((name, std::fs::read_to_string(&path).unwrap()));
     }
-    graph
+    out
+}
+
+/// `text` without its `//` comments.
+fn code(text: &str) -> String {
+    text.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n")
+}
+
+/// Module name -> the modules it names through `crate::`.
+fn imports() -> BTreeMap<String, BTreeSet<String>> {
+    sources()
+        .into_iter()
+        .map(|(name, text)| {
+            let used = crate_paths(&text).into_iter().filter(|m| *m != name).collect();
+            (name, used)
+        })
+        .collect()
 }
 
 /// The first segment of every `crate::` path in `text`, comments left out; `crate::{a, b::c}`
 /// names `a` and `b`.
 fn crate_paths(text: &str) -> BTreeSet<String> {
-    let code: String =
-        text.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n");
+    let code = code(text);
     let ident = |s: &str| s.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect::<String>();
     let mut out = BTreeSet::new();
     for (at, _) in code.match_indices("crate::") {
@@ -137,4 +157,24 @@ fn imports_run_down_the_layers() {
 fn the_reader_sees_use_lines_groups_and_inline_paths() {
     let text = "use crate::a::X;\nuse crate::{b, c::Y};\nfn f() { crate::d::g(); } // crate::e\n";
     assert_eq!(crate_paths(text), ["a", "b", "c", "d"].map(String::from).into_iter().collect());
+}
+
+#[test]
+fn unsafe_code_stays_in_its_modules() {
+    let allowed: BTreeSet<&str> = UNSAFE.iter().map(|(m, _)| *m).collect();
+    let mut with_unsafe = BTreeSet::new();
+    for (module, text) in sources() {
+        if code(&text).contains("unsafe") {
+            assert!(
+                allowed.contains(module.as_str()),
+                "src/{module}.rs has `unsafe` code; only {UNSAFE:?} may"
+            );
+            with_unsafe.insert(module);
+        }
+    }
+    assert_eq!(
+        with_unsafe,
+        allowed.iter().map(|m| m.to_string()).collect(),
+        "a module listed in UNSAFE no longer needs it"
+    );
 }

@@ -31,9 +31,10 @@ fn period_jobs_chain_exactly_like_one_long_job() {
                 None => Controller::constant(plan, scn.periods),
                 Some(m) => Controller::new(m, &scn, &Settings::default(), None).unwrap(),
             };
-            let periods = run_day(&scn, Day { seed: 0, arrivals: &arrivals }, &controller, &CpuBackend::default())
-                .unwrap()
-                .periods;
+            let periods =
+                run_day(&scn, Day { seed: 0, arrivals: &arrivals }, &controller, &CpuBackend::default())
+                    .unwrap()
+                    .periods;
             let plan = periods[0].plan;
             let what = format!("{lane_choice:?}, mode {mode}");
             // Queues really do carry over: some boundary has vehicles waiting, lefts among them.
@@ -89,7 +90,9 @@ fn a_new_plan_waits_for_the_next_cycle() {
     let mut plans = vec![b; scn.periods];
     plans[0] = a;
     let controller = Controller::schedule(plans);
-    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend::default()).unwrap().periods;
+    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend::default())
+        .unwrap()
+        .periods;
     // 900 s = 7.5 cycles: period 1 starts mid-cycle, finishing period 0's plan first.
     assert_eq!(day[0].result.end.cycle_pos, 60);
     assert_eq!(day[0].result.end.green_a, 30);

@@ -100,9 +100,14 @@ fn faults_change_what_controllers_see_never_the_plant() {
     let controllers =
         [Method::Fixed, Method::Realtime].map(|m| Controller::new(m, &scn, &settings, None).unwrap());
     let run = |scn: &Scenario| {
-        run_lockstep(scn, &[Day { seed: 3, arrivals: &arrivals }], &controllers, &CpuBackend::default(), &[], |_, _| {
-            Ok(())
-        })
+        run_lockstep(
+            scn,
+            &[Day { seed: 3, arrivals: &arrivals }],
+            &controllers,
+            &CpuBackend::default(),
+            &[],
+            |_, _| Ok(()),
+        )
         .unwrap()
         .remove(0)
     };

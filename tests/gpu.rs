@@ -61,7 +61,11 @@ fn a_batch_split_into_many_parts_gives_the_same_results() {
         }
         // Parts of at most ~20 KB (tests/schedule.rs checks how this batch is cut).
         assert!(Schedule::new(&case.batch, 20_000).parts.len() > 3);
-        assert_eq!(small.run(&case.batch).unwrap(), CpuBackend::default().run(&case.batch).unwrap(), "{walk_ordered}");
+        assert_eq!(
+            small.run(&case.batch).unwrap(),
+            CpuBackend::default().run(&case.batch).unwrap(),
+            "{walk_ordered}"
+        );
     }
     assert!(small.run(&Batch::new(case.batch.params)).unwrap().is_empty(), "an empty batch");
 }

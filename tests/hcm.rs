@@ -24,7 +24,9 @@ fn uniform_day(per_period: f64, left: f64) -> (Scenario, DaySummary, Vec<sifrc::
     }
     let arrivals = generate_day(&scn, 1);
     let controller = Controller::constant(scn.balanced_plan(), scn.periods);
-    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend::default()).unwrap().periods;
+    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend::default())
+        .unwrap()
+        .periods;
     (scn.clone(), summarize(&scn, &day), day)
 }
 

@@ -12,7 +12,8 @@ use sifrc::lockstep::Kernel;
 
 /// The lockstep kernels this CPU runs (printed, so the log says what was compared).
 fn lockstep_kernels() -> Vec<Kernel> {
-    let kernels: Vec<Kernel> = Kernel::ALL.into_iter().filter(|&k| k != Kernel::Scalar && k.available()).collect();
+    let kernels: Vec<Kernel> =
+        Kernel::ALL.into_iter().filter(|&k| k != Kernel::Scalar && k.available()).collect();
     let names: Vec<&str> = kernels.iter().map(|k| k.name()).collect();
     eprintln!("lockstep kernels on this CPU: {names:?}");
     if kernels.is_empty() {

@@ -109,7 +109,8 @@ fn an_interrupted_build_resumes_to_the_same_table() {
     let header = rulebase::header(&scn, &spec, "test");
     let dir = tempfile::tempdir().unwrap();
     let (full_ckpt, ckpt) = (dir.path().join("full.partial"), dir.path().join("x.partial"));
-    let full = rulebase::build(&builder, &header, &full_ckpt, false, 150, &CpuBackend::default(), |_| {}).unwrap();
+    let full =
+        rulebase::build(&builder, &header, &full_ckpt, false, 150, &CpuBackend::default(), |_| {}).unwrap();
 
     // Interrupt after the second batch of 150 states (the checkpoint is saved by then).
     let mut seen = 0;
@@ -133,6 +134,7 @@ fn an_interrupted_build_resumes_to_the_same_table() {
 
     // A checkpoint from other settings is refused.
     let other = rulebase::header(&scn, &BuildSpec { reps: 2, seed: 8 }, "test");
-    let err = rulebase::build(&builder, &other, &ckpt, true, 150, &CpuBackend::default(), |_| {}).unwrap_err();
+    let err =
+        rulebase::build(&builder, &other, &ckpt, true, 150, &CpuBackend::default(), |_| {}).unwrap_err();
     assert!(err.to_string().contains("other settings"), "{err}");
 }

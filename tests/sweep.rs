@@ -61,14 +61,21 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
     let scn = short_scenario();
     let cs = controllers(&scn);
     let arrivals = generate_day(&scn, 11);
-    let compare =
-        run_lockstep(&scn, &[Day { seed: 11, arrivals: &arrivals }], &cs, &CpuBackend::default(), &[], |_, _| Ok(()))
-            .unwrap();
+    let compare = run_lockstep(
+        &scn,
+        &[Day { seed: 11, arrivals: &arrivals }],
+        &cs,
+        &CpuBackend::default(),
+        &[],
+        |_, _| Ok(()),
+    )
+    .unwrap();
     let compare = summarize_methods(&scn, &compare[0]);
 
     let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {}).unwrap();
+    let days =
+        sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {}).unwrap();
     assert_eq!(days.len(), 3 * cs.len());
     for m in &compare {
         let d0 = days.iter().find(|d| d.day == 0 && d.method == m.method).unwrap();
@@ -88,7 +95,9 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let whole = sweep::run(&spec, &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend::default(), || {}).unwrap();
+    let whole =
+        sweep::run(&spec, &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend::default(), || {})
+            .unwrap();
 
     let ckpt = dir.path().join("b.jsonl");
     let mut periods = 0;
@@ -178,7 +187,8 @@ fn sweep_measures_pool_every_days_cycles() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days = sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {}).unwrap();
+    let days =
+        sweep::run(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {}).unwrap();
     let stats = sweep::statistics(&scn, &days, &[(1.0, "none".into())], &[Some(Method::Fixed)]);
     let fixed = cs.iter().find(|c| c.method == Some(Method::Fixed)).unwrap();
     let mut maxima: [Vec<u32>; 4] = Default::default();
@@ -186,8 +196,9 @@ fn sweep_measures_pool_every_days_cycles() {
     for d in 0..3 {
         let seed = day_seed(5, d);
         let arrivals = generate_day(&scn, seed);
-        let day =
-            sifrc::day::run_day(&scn, Day { seed, arrivals: &arrivals }, fixed, &CpuBackend::default()).unwrap().periods;
+        let day = sifrc::day::run_day(&scn, Day { seed, arrivals: &arrivals }, fixed, &CpuBackend::default())
+            .unwrap()
+            .periods;
         for p in &day {
             for c in p.result.cycle_maxima() {
                 (0..4).for_each(|i| maxima[i].push(c[i]));
