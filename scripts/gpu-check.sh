@@ -6,22 +6,26 @@
 #   bash scripts/gpu-check.sh run       # there (device run with carry [".device", ".gl"])
 #
 # `run` installs the loader, runs the GPU parity tests on the real adapter with
-# SIFRC_REQUIRE_GPU=1 (they must not skip), and benchmarks CPU and GPU side by side, end to end
-# and kernel only. Everything is printed and logged to $OUT/gpu-check.log; the figures go into
-# docs/benchmarks.md ("Real GPU").
+# SIFRC_REQUIRE_GPU=1 (they must not skip) and the lockstep parity tests on that CPU, and
+# benchmarks CPU and GPU side by side, end to end and kernel only. Everything is printed and
+# logged to $OUT/gpu-check.log; the figures go into docs/benchmarks.md ("Real GPU").
 set -uo pipefail
 cd "$(dirname "$0")/.."
 
 prepare() {
     set -e
     cargo build --release
-    # The parity tests' binary; it runs `sifrc` from the path compiled into it.
-    local tests
-    tests=$(cargo test --release --test gpu --no-run 2>&1 | sed -n 's/.*Executable tests\/gpu.rs (\(.*\))/\1/p')
+    # The parity tests' binaries (GPU against CPU; the CPU's lockstep plant against its scalar
+    # plant, on that machine's instruction sets); they run `sifrc` from the path compiled in.
     rm -rf .device && mkdir -p .device
     cp target/release/sifrc .device/sifrc
-    cp "$tests" .device/gpu-tests
-    strip .device/sifrc .device/gpu-tests
+    local suite tests
+    for suite in gpu lockstep; do
+        tests=$(cargo test --release --test "$suite" --no-run 2>&1 | sed -n "s/.*Executable tests\/$suite.rs (\(.*\))/\1/p")
+        cp "$tests" ".device/$suite-tests"
+        strip ".device/$suite-tests"
+    done
+    strip .device/sifrc
     echo "$PWD/target/release/sifrc" >.device/sifrc-path
     if [ ! -d .gl ]; then
         # The Vulkan loader (libvulkan1), downloaded as a .deb and unpacked there.
@@ -51,6 +55,9 @@ run() {
         nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv
         nproc
         SIFRC_REQUIRE_GPU=1 .device/gpu-tests --nocapture
+        .device/lockstep-tests --nocapture
+        # The CPU backend alone: lockstep and scalar plants on that machine's cores.
+        .device/sifrc bench --backend cpu --tables 2000 --runs 3 --out "$out/bench-cpu"
         # 2,000 tables x 103 splits x 900 s = 1.9e8 isec (206,000 jobs, one part);
         # 8,000 tables: 7.4e8 isec, more than one part, so parts overlap.
         .device/sifrc bench --tables 2000 --runs 5 --out "$out/bench-2000"
