@@ -1,9 +1,9 @@
 //! The batch engine: a batch is many plant jobs over shared arrival tables; a backend runs it.
 //! The CPU backend (rayon over jobs) and the GPU backend consume the same flat buffers.
 
+use crate::cpu::{self, Kernel};
 use crate::error::{Error, Result};
 use crate::layout::*;
-use crate::lockstep::{self, Kernel};
 use crate::signal::SignalPlan;
 
 /// Jobs and the arrival tables they read, laid out flat for either backend. Tables are made
@@ -97,7 +97,7 @@ pub trait Backend: Send + Sync {
 }
 
 /// rayon over groups of jobs, each group walked by the lockstep plant of `lockstep.rs` (or,
-/// where the kernel is `Scalar`, job by job by the plant of `plant.rs`).
+/// where the kernel is `Scalar`, job by job by the plant of `plant.rs`): `cpu.rs`.
 #[derive(Clone, Copy, Debug)]
 pub struct CpuBackend {
     pub kernel: Kernel,
@@ -128,7 +128,7 @@ impl Backend for CpuBackend {
 
     fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
         let mut results = vec![JobResult::default(); batch.jobs.len()];
-        lockstep::run(self.kernel, &batch.params, &batch.tables, &batch.entries, &batch.jobs, &mut results);
+        cpu::run(self.kernel, &batch.params, &batch.tables, &batch.entries, &batch.jobs, &mut results);
         Ok(results)
     }
 }

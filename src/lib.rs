@@ -16,6 +16,7 @@ pub mod cli;
 pub mod common;
 pub mod compare;
 pub mod controllers;
+pub mod cpu;
 pub mod day;
 pub mod detectors;
 pub mod engine;

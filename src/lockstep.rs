@@ -11,148 +11,20 @@
 //! in the order of `plant.rs`, and the results are the scalar plant's bit for bit
 //! (tests/lockstep.rs).
 
-use rayon::prelude::*;
-
 use crate::layout::*;
-use crate::plant::{run_job, Walk};
+use crate::plant::Walk;
 use crate::simd::{self, Simd};
-
-/// Which CPU plant walks a batch.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kernel {
-    /// One job at a time (`plant.rs`).
-    Scalar,
-    /// 8 candidates in lockstep (AVX2).
-    Avx2,
-    /// 16 candidates in lockstep (AVX-512F).
-    Avx512,
-}
-
-/// The environment variable that picks the CPU plant (`scalar`, `avx2`, `avx512`; unset or
-/// `auto`: the widest the CPU runs).
-pub const KERNEL_VAR: &str = "SIFRC_CPU_KERNEL";
 
 /// The widest lockstep kernel, in candidates.
 const MAX_WIDTH: usize = 16;
 
-impl Kernel {
-    pub const ALL: [Kernel; 3] = [Kernel::Scalar, Kernel::Avx2, Kernel::Avx512];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Kernel::Scalar => "scalar",
-            Kernel::Avx2 => "avx2",
-            Kernel::Avx512 => "avx512",
-        }
-    }
-
-    /// Whether this CPU runs the kernel.
-    pub fn available(self) -> bool {
-        match self {
-            Kernel::Scalar => true,
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 => simd::Avx2::detect().is_some(),
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 => simd::Avx512::detect().is_some(),
-            #[cfg(not(target_arch = "x86_64"))]
-            _ => false,
-        }
-    }
-
-    /// The widest kernel this CPU runs.
-    pub fn best() -> Kernel {
-        Kernel::ALL.into_iter().rev().find(|k| k.available()).unwrap_or(Kernel::Scalar)
-    }
-
-    /// The kernel `SIFRC_CPU_KERNEL` asks for, or the best one.
-    pub fn from_env() -> Result<Kernel, String> {
-        let Ok(value) = std::env::var(KERNEL_VAR) else { return Ok(Kernel::best()) };
-        if value.is_empty() || value == "auto" {
-            return Ok(Kernel::best());
-        }
-        let names = Kernel::ALL.map(Kernel::name).join(", ");
-        let kernel = Kernel::ALL
-            .into_iter()
-            .find(|k| k.name() == value)
-            .ok_or_else(|| format!("{KERNEL_VAR}={value}: not a CPU kernel (one of: auto, {names})"))?;
-        if !kernel.available() {
-            return Err(format!("{KERNEL_VAR}={value}: this CPU does not run {}", kernel.name()));
-        }
-        Ok(kernel)
-    }
-
-    /// Candidates walked at once.
-    pub fn width(self) -> usize {
-        match self {
-            Kernel::Scalar => 1,
-            Kernel::Avx2 => 8,
-            Kernel::Avx512 => 16,
-        }
-    }
-
-    /// The kernel for `n` candidates left over from full vectors of this one (0 < n < width):
-    /// this one with idle lanes from three candidates up, else the scalar plant. Measured
-    /// (docs/benchmarks.md): a vector of three candidates already beats walking them one by
-    /// one, and on AVX-512 a part-full 16-lane vector beats a full 8-lane AVX2 one.
-    fn for_remainder(self, n: usize) -> Kernel {
-        if n >= 3 {
-            self
-        } else {
-            Kernel::Scalar
-        }
-    }
-}
-
-/// Run `jobs` with `kernel`, results into `out` (job order). Consecutive jobs of one table,
-/// horizon and mode walk together.
-pub fn run(
-    kernel: Kernel,
-    params: &PlantParams,
-    tables: &[ArrivalTable],
-    entries: &[u32],
-    jobs: &[Job],
-    out: &mut [JobResult],
-) {
-    let mut work: Vec<(&[Job], &mut [JobResult], Kernel)> = Vec::new();
-    let (mut jobs, mut out) = (jobs, out);
-    while !jobs.is_empty() {
-        let same =
-            |j: &Job| j.table == jobs[0].table && j.horizon == jobs[0].horizon && j.mode == jobs[0].mode;
-        let run = jobs.iter().take_while(|j| same(j)).count();
-        let (n, k) =
-            if run >= kernel.width() { (kernel.width(), kernel) } else { (run, kernel.for_remainder(run)) };
-        let (these, rest) = jobs.split_at(n);
-        let (results, rest_out) = std::mem::take(&mut out).split_at_mut(n);
-        work.push((these, results, k));
-        (jobs, out) = (rest, rest_out);
-    }
-    work.into_par_iter().for_each(|(jobs, out, k)| {
-        let group = Candidates { params, tables, entries, jobs, out };
-        match k {
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 => simd::Avx512::detect().expect("checked by Kernel::available").run(group),
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 => simd::Avx2::detect().expect("checked by Kernel::available").run(group),
-            _ => group.scalar(),
-        }
-    });
-}
-
 /// Up to one vector of jobs of one table, horizon and mode, and where their results go.
-struct Candidates<'a, 'o> {
-    params: &'a PlantParams,
-    tables: &'a [ArrivalTable],
-    entries: &'a [u32],
-    jobs: &'a [Job],
-    out: &'o mut [JobResult],
-}
-
-impl Candidates<'_, '_> {
-    fn scalar(self) {
-        for (job, r) in self.jobs.iter().zip(self.out) {
-            *r = run_job(self.params, self.tables, self.entries, job);
-        }
-    }
+pub(crate) struct Candidates<'a, 'o> {
+    pub(crate) params: &'a PlantParams,
+    pub(crate) tables: &'a [ArrivalTable],
+    pub(crate) entries: &'a [u32],
+    pub(crate) jobs: &'a [Job],
+    pub(crate) out: &'o mut [JobResult],
 }
 
 impl simd::Kernel for Candidates<'_, '_> {

@@ -14,6 +14,8 @@ const LAYERS: &[&[&str]] = &[
     &["plant", "signal", "streams", "budget", "detectors", "tmc"],
     // The plant for many candidates at once.
     &["lockstep", "faults"],
+    // Which CPU plant walks a batch, and how it is cut into groups of candidates.
+    &["cpu"],
     &["scenario"],
     &["arrivals"],
     // Jobs and batches, and the backends that run them.

@@ -6,9 +6,9 @@ mod common;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use sifrc::cpu::Kernel;
 use sifrc::engine::{Backend, Batch, CpuBackend};
 use sifrc::layout::*;
-use sifrc::lockstep::Kernel;
 
 /// The lockstep kernels this CPU runs (printed, so the log says what was compared).
 fn lockstep_kernels() -> Vec<Kernel> {
@@ -105,7 +105,7 @@ fn the_environment_picks_the_kernel() {
         std::process::Command::new(env!("CARGO_BIN_EXE_sifrc"))
             .args(["bench", "--tables", "1", "--runs", "1", "--horizon", "60", "--backend", "cpu", "--out"])
             .arg(tempfile::tempdir().unwrap().path().join("b"))
-            .env(sifrc::lockstep::KERNEL_VAR, value)
+            .env(sifrc::cpu::KERNEL_VAR, value)
             .output()
             .unwrap()
     };
