@@ -16,8 +16,6 @@
 pub trait Simd: Copy + Send + Sync {
     /// Lanes per vector.
     const WIDTH: usize;
-    /// What `Kernel` calls this instruction set.
-    const NAME: &'static str;
     type V: Copy;
     type M: Copy;
 
@@ -122,7 +120,6 @@ mod x86 {
 
     impl Simd for Avx512 {
         const WIDTH: usize = 16;
-        const NAME: &'static str = "avx512";
         type V = __m512i;
         type M = __mmask16;
 
@@ -234,7 +231,6 @@ mod x86 {
 
     impl Simd for Avx2 {
         const WIDTH: usize = 8;
-        const NAME: &'static str = "avx2";
         type V = __m256i;
         type M = __m256i;
 
