@@ -87,17 +87,16 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let end_to_end = |b: &dyn Backend| timed(b.name(), &mut |tick| Some(measure(b, &batch, a.runs, tick)));
     let mut measured: Vec<Measurement> = end_to_end(backend.as_ref())?.into_iter().collect();
     let kernel_name = format!("{}, kernel only (data resident on the GPU)", backend.name());
-    // A device backend is also timed without traffic, and against the CPU in the same run.
-    if let Some(kernel) = timed(kernel_name, &mut |tick| backend.kernel_seconds(&batch, a.runs, tick))? {
-        measured.push(kernel);
-        let cpu = end_to_end(&CpuBackend::default())?.expect("timed");
-        println!("gpu / cpu: {:.1}x", measured[0].isec_per_s() / cpu.isec_per_s());
-        measured.push(cpu);
-    }
-    // The CPU backend is also timed with the scalar plant, for the lockstep kernel's gain.
     let cpu = CpuBackend::from_env()?;
     let mut lockstep_gain = None;
-    if measured.len() == 1 && cpu.kernel != Kernel::Scalar {
+    // A device backend is also timed without traffic, and against the CPU in the same run; the
+    // CPU backend with the scalar plant, for the lockstep kernel's gain.
+    if let Some(kernel) = timed(kernel_name, &mut |tick| backend.kernel_seconds(&batch, a.runs, tick))? {
+        measured.push(kernel);
+        let on_cpu = end_to_end(&cpu)?.expect("timed");
+        println!("gpu / cpu: {:.1}x", measured[0].isec_per_s() / on_cpu.isec_per_s());
+        measured.push(on_cpu);
+    } else if cpu.kernel != Kernel::Scalar {
         let scalar = end_to_end(&CpuBackend { kernel: Kernel::Scalar })?.expect("timed");
         let gain = measured[0].isec_per_s() / scalar.isec_per_s();
         let isa = cpu.kernel.name();

@@ -12,7 +12,7 @@
 //! (tests/lockstep.rs).
 
 use crate::layout::*;
-use crate::plant::Walk;
+use crate::plant::{event_time, next_conflict_after, Walk};
 use crate::simd::{self, Simd};
 
 /// The widest lockstep kernel, in candidates.
@@ -288,7 +288,7 @@ impl<'a, S: Simd> Lanes<'a, S> {
                 self.lefts[i] = s.add(self.lefts[i], s.splat(1));
             }
             self.event += 1;
-            self.next = self.event_at(self.event);
+            self.next = event_time(self.table, self.entries, self.event);
         }
     }
 
@@ -323,25 +323,6 @@ impl<'a, S: Simd> Lanes<'a, S> {
         joins
     }
 
-    #[inline(always)]
-    fn event_at(&self, index: u32) -> u32 {
-        if index < self.table.events_len {
-            vehicle_time(self.entries[(self.table.events + index) as usize])
-        } else {
-            NEVER
-        }
-    }
-
-    /// `Walk::next_conflict`: the same for every candidate.
-    #[inline(always)]
-    fn next_conflict(&mut self, o: usize, t: u32) -> u32 {
-        let list = self.table.conflicts[o] as usize;
-        while self.entries[list + self.conflict[o] as usize] <= t {
-            self.conflict[o] += 1;
-        }
-        self.entries[list + self.conflict[o] as usize]
-    }
-
     /// `Walk::left_blocked` for the candidates `green` (serving approach `i` in green).
     #[inline(always)]
     fn left_blocked(&mut self, i: usize, green: S::M, head_left: &[S::M; APPROACHES], t: u32) -> S::M {
@@ -355,7 +336,9 @@ impl<'a, S: Simd> Lanes<'a, S> {
         let waiting = s.mor(s.mor(queued(LANE_M), queued(LANE_R)), s.mandnot(queued(LANE_L), head_left[o]));
         let since = s.sub(s.splat(t + AGE_CAP), self.crossed_at[o]);
         let gap_ok = s.lt(s.splat(self.params.left_gap), since);
-        let stream_ok = s.mask(self.next_conflict(o, t) >= t + self.params.critical_gap);
+        // The opposing stream is the same for every candidate: one search for all of them.
+        let next = next_conflict_after(self.table, self.entries, &mut self.conflict[o], o, t);
+        let stream_ok = s.mask(next >= t + self.params.critical_gap);
         let clear = s.mandnot(s.mand(gap_ok, stream_ok), waiting);
         s.mandnot(may_go, clear)
     }
@@ -445,7 +428,7 @@ impl<'a, S: Simd> Lanes<'a, S> {
         let critical_queue = s.splat(self.critical_queue);
         let queued: [S::V; APPROACHES] = std::array::from_fn(|i| {
             let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
-            let sum = s.add(s.add(q[0], q[1]), q[2]);
+            let sum = self.approach_queue(i);
             self.max_queue[i] = s.max(self.max_queue[i], sum);
             self.cycle_max[i] = s.max(self.cycle_max[i], sum);
             let longest = s.max(s.max(q[0], q[1]), q[2]);
@@ -459,6 +442,14 @@ impl<'a, S: Simd> Lanes<'a, S> {
         queued
     }
 
+    /// `Walk::approach_queue`.
+    #[inline(always)]
+    fn approach_queue(&self, i: usize) -> S::V {
+        let s = self.s;
+        let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
+        s.add(s.add(q[0], q[1]), q[2])
+    }
+
     /// Queues of phase A and of phase B (`Walk::phase_queue`).
     #[inline(always)]
     fn phase_queues(&self, queued: &[S::V; APPROACHES]) -> [S::V; 2] {
@@ -470,11 +461,7 @@ impl<'a, S: Simd> Lanes<'a, S> {
     #[inline(always)]
     fn read_detectors(&mut self, stage: Stage<S::M>) {
         let s = self.s;
-        let queued = std::array::from_fn(|i| {
-            let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
-            s.add(s.add(q[0], q[1]), q[2])
-        });
-        let [a, b] = self.phase_queues(&queued);
+        let [a, b] = self.phase_queues(&std::array::from_fn(|i| self.approach_queue(i)));
         let occupied = s.nonzero(s.select(stage.phase_b, b, a));
         let clear_for = s.min(s.add(self.gap, s.splat(1)), s.splat(AGE_CAP));
         self.gap = s.select(occupied, s.splat(0), clear_for);

@@ -45,6 +45,33 @@ pub fn signal_stage(s: &PlantState, yellow: u32, mode: u32) -> Stage {
     }
 }
 
+/// Time of `table`'s event `index`, or NEVER past the last one (`Walk::event_at`; the lockstep
+/// plant reads the same events for all its candidates).
+pub(crate) fn event_time(table: &ArrivalTable, entries: &[u32], index: u32) -> u32 {
+    if index < table.events_len {
+        vehicle_time(entries[(table.events + index) as usize])
+    } else {
+        NEVER
+    }
+}
+
+/// Time of approach `o`'s first through/right arrival after second `t` (NEVER if none); `cursor`
+/// is the index in its conflict list that the search starts from and moves on
+/// (`Walk::next_conflict`).
+pub(crate) fn next_conflict_after(
+    table: &ArrivalTable,
+    entries: &[u32],
+    cursor: &mut u32,
+    o: usize,
+    t: u32,
+) -> u32 {
+    let list = table.conflicts[o] as usize;
+    while entries[list + *cursor as usize] <= t {
+        *cursor += 1;
+    }
+    entries[list + *cursor as usize]
+}
+
 /// One job in flight. The WGSL kernel keeps the same fields in private variables.
 pub struct Walk<'a> {
     pub(crate) params: &'a PlantParams,
@@ -92,11 +119,7 @@ impl<'a> Walk<'a> {
 
     /// Time of table event `index`, or NEVER past the last one.
     fn event_at(&self, index: u32) -> u32 {
-        if index < self.table.events_len {
-            vehicle_time(self.event_entry(index))
-        } else {
-            NEVER
-        }
+        event_time(self.table, self.entries, index)
     }
 
     /// A lane's queue grew or shrank by one: keep the critical-lane counts in step.
@@ -156,11 +179,7 @@ impl<'a> Walk<'a> {
 
     /// Time of approach `o`'s first through/right arrival after second `t` (NEVER if none).
     fn next_conflict(&mut self, o: usize, t: u32) -> u32 {
-        let list = self.table.conflicts[o] as usize;
-        while self.entries[list + self.conflict[o] as usize] <= t {
-            self.conflict[o] += 1;
-        }
-        self.entries[list + self.conflict[o] as usize]
+        next_conflict_after(self.table, self.entries, &mut self.conflict[o], o, t)
     }
 
     /// A permissive left of approach `i` may go when no opposing through/right vehicle waits at
