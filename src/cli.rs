@@ -7,6 +7,7 @@ use crate::bench::{self, BenchArgs};
 use crate::compare::{self, CompareArgs};
 use crate::error::Result;
 use crate::import::{self, ImportArgs};
+use crate::merge::{self, MergeArgs};
 use crate::rulebase::{self, RulebaseArgs};
 use crate::simulate::{self, SimulateArgs};
 use crate::sumo::{self, ExportArgs};
@@ -45,6 +46,10 @@ pub enum Command {
     /// (uploads and readbacks included), the kernel alone (data already on the device), and
     /// the CPU in the same run for the ratio.
     Bench(BenchArgs),
+    /// Put the shards of a sweep or rule base (`--shard I/N`, e.g. the tasks of a Slurm job
+    /// array) back together: exactly the outputs of the same command run on one machine,
+    /// compute times aside. Refuses a missing, duplicate, cut or foreign shard.
+    Merge(MergeArgs),
     /// Import real detector data (an ATSPM event log with a detector map, or a
     /// turning-movement-count CSV) as a scenario TOML for `--config`.
     Import(ImportArgs),
@@ -63,6 +68,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => simulate::run(&a),
         Command::ExportSumo(a) => sumo::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Merge(a) => merge::run(&a),
         Command::Import(a) => import::run(&a),
     }
 }

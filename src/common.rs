@@ -51,7 +51,11 @@ impl CommonArgs {
 
     /// `--out` (or the command's default), locked for this run.
     pub fn output(&self, default: &str) -> Result<Output> {
-        let out = self.out.as_deref().unwrap_or(Path::new(default));
+        self.output_at(self.out.as_deref().unwrap_or(Path::new(default)))
+    }
+
+    /// `out` (a place `--out` decides), locked for this run.
+    pub fn output_at(&self, out: &Path) -> Result<Output> {
         plain_path("--out", out)?;
         let command_line: Vec<String> = std::env::args().collect();
         Output::lock(out, &command_line.join(" "))

@@ -19,6 +19,9 @@ pub enum Error {
     /// A backend failed (device lost, out of memory, ...).
     #[error("backend: {0}")]
     Backend(String),
+    /// A set of shards that cannot be merged (missing, duplicate, of different runs).
+    #[error("merge: {0}")]
+    Merge(String),
     /// An output (CSV, JSON, plot) could not be rendered.
     #[error("output: {0}")]
     Output(String),

@@ -167,9 +167,20 @@ impl Output {
     /// The outputs as a folder: `files` and a manifest of them, written beside `--out` and
     /// swapped into place in one step; the old folder, if any, is removed afterwards.
     pub fn commit_folder(self, command: &str, files: &[(&str, Vec<u8>)]) -> Result<()> {
+        self.commit_folder_with(command, files, None::<&()>)
+    }
+
+    /// `commit_folder` with more in the manifest: `extra`'s fields beside its own.
+    pub fn commit_folder_with<E: Serialize>(
+        self,
+        command: &str,
+        files: &[(&str, Vec<u8>)],
+        extra: Option<&E>,
+    ) -> Result<()> {
         self.check_folder()?;
         let tmp = beside(&self.path, &format!("tmp-{}", std::process::id()));
-        let written = write_folder(&tmp, command, files).and_then(|()| swap_into_place(&tmp, &self.path));
+        let written =
+            write_folder(&tmp, command, files, extra).and_then(|()| swap_into_place(&tmp, &self.path));
         if written.is_err() {
             let _ = std::fs::remove_dir_all(&tmp);
         }
@@ -201,20 +212,28 @@ impl Output {
 /// What a folder holds and what made it; nothing that differs between two runs of the same
 /// command (no times, no sizes, which compute times change).
 #[derive(Serialize)]
-struct Manifest<'a> {
+struct Manifest<'a, E> {
     tool: &'static str,
     version: &'static str,
     command: &'a str,
     files: Vec<&'a str>,
+    #[serde(flatten)]
+    extra: Option<&'a E>,
 }
 
-fn write_folder(tmp: &Path, command: &str, files: &[(&str, Vec<u8>)]) -> Result<()> {
+fn write_folder<E: Serialize>(
+    tmp: &Path,
+    command: &str,
+    files: &[(&str, Vec<u8>)],
+    extra: Option<&E>,
+) -> Result<()> {
     std::fs::create_dir_all(tmp).map_err(|e| Error::io(tmp, e))?;
     let manifest = Manifest {
         tool: "sifrc",
         version: env!("CARGO_PKG_VERSION"),
         command,
         files: files.iter().map(|(name, _)| *name).collect(),
+        extra,
     };
     let manifest = json_bytes(&manifest)?;
     for (name, bytes) in files.iter().map(|(n, b)| (*n, b)).chain([(MANIFEST, &manifest)]) {

@@ -1,6 +1,6 @@
 //! Day summaries: the paper's measures of a simulated day, and its per-period table.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::day::PeriodRecord;
 use crate::error::Result;
@@ -62,7 +62,7 @@ pub struct Measures {
 }
 
 /// The sums a day contributes to `Measures`, kept per day so that many days combine exactly.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct DayMeasures {
     pub seconds: f64,
     pub delay_s: [f64; APPROACHES],

@@ -5,6 +5,7 @@
 
 use rayon::prelude::*;
 use serde::Serialize;
+use std::ops::Range;
 use std::path::Path;
 
 use crate::arrivals::generate_approach;
@@ -16,12 +17,13 @@ use crate::error::{Error, Result};
 use crate::fuzzy::{state_index, state_levels, RuleBase, RuleRow, CENTRES, LEVELS, STATES};
 use crate::layout::*;
 use crate::output::{progress, rows_csv, Output};
+use crate::shard::{self, recorded_args, RunInfo, ShardArgs, ShardInfo, ShardSet};
 use crate::scenario::{check_arrivals, short, Approach, Scenario};
 use crate::signal::{least_delay, Demand, SignalPlan};
 use crate::streams;
 
 #[derive(clap::Args, Debug)]
-#[command(mut_arg("out", |a| a.help("Output CSV [default: results/rulebase.csv, or results/explain.csv with --explain]")))]
+#[command(mut_arg("out", |a| a.help("Output CSV [default: results/rulebase.csv, or results/explain.csv with --explain]; with --shard, the folder of the shards' folders [default: results/rulebase-shards]")))]
 pub struct RulebaseArgs {
     #[command(flatten)]
     pub common: CommonArgs,
@@ -37,8 +39,10 @@ pub struct RulebaseArgs {
     pub chunk: usize,
     /// Explain one state instead of building: four levels 1-5 (e.g. 3,1,3,1) or four raw
     /// densities (e.g. 1.4,0.7,1.2,0.5); prints every split's mean delay with its 95% CI
-    #[arg(long, value_name = "L1,L2,L3,L4")]
+    #[arg(long, value_name = "L1,L2,L3,L4", conflicts_with = "shard")]
     pub explain: Option<String>,
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 pub fn run(a: &RulebaseArgs) -> Result<()> {
@@ -59,36 +63,106 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
         a.common.afford(&builder.cost(1, 1), "rulebase --explain", "--reps")?;
         return explain(&builder, state, out, a.common.open_backend()?.as_ref());
     }
-    let out = a.common.output("results/rulebase.csv")?;
-    out.check_file()?;
-    a.common.afford(&builder.cost(a.chunk, STATES), "rulebase", "--reps or --chunk")?;
+    let shard = a.shard.shard()?;
+    let states = match shard {
+        Some(s) => s.units(STATES, "states")?,
+        None => 0..STATES,
+    };
+    let out = match shard {
+        Some(s) => s.output(&a.common, "results/rulebase-shards")?,
+        None => a.common.output("results/rulebase.csv")?,
+    };
+    match shard {
+        Some(_) => out.check_folder()?,
+        None => out.check_file()?,
+    }
+    a.common.afford(&builder.cost(a.chunk, states.len()), "rulebase", "--reps or --chunk")?;
     let backend = a.common.open_backend()?;
     let backend = backend.as_ref();
-    let config = a.common.config.as_ref().map_or(String::new(), |c| format!(" --config {}", c.display()));
-    let command = format!(
-        "sifrc rulebase{config} --reps {} --seed {} --out {}",
-        a.reps,
-        spec.seed,
-        out.path().display()
-    );
-    let header = header(&scn, &spec, &command);
+    let settings = fingerprint(&header(&scn, &spec, &made_by(a, None)), &scn);
+    let run_fingerprint = match shard {
+        Some(s) => format!("{settings}\nshard {}", s.label()),
+        None => fingerprint(&header(&scn, &spec, &made_by(a, Some(out.path()))), &scn),
+    };
     let checkpoint = out.checkpoint();
-    let bar = progress(STATES, "rulebase", "states");
+    let bar = progress(states.len(), "rulebase", "states");
     let t = std::time::Instant::now();
-    let rules = build(&builder, &header, &checkpoint, a.resume, a.chunk, backend, |n| bar.inc(n as u64))?;
+    let rows = build(&builder, &run_fingerprint, states.clone(), &checkpoint, a.resume, a.chunk, backend, |n| {
+        bar.inc(n as u64)
+    })?;
     bar.finish_and_clear();
-    let within: f64 = rules.rows.iter().filter_map(|r| r.within_2s).sum::<f64>() / STATES as f64;
+    let within: f64 = rows.iter().filter_map(|r| r.within_2s).sum::<f64>() / rows.len() as f64;
     println!(
-        "built {STATES} rules x {} reps x {} splits on {} in {:.1} s; mean share of replications within 2 s of the mode: {:.1}%",
+        "built {} of {STATES} rules x {} reps x {} splits on {} in {:.1} s; mean share of replications within 2 s of the mode: {:.1}%",
+        rows.len(),
         a.reps,
         scn.feasible_greens(scn.cycle).count(),
         backend.name(),
         t.elapsed().as_secs_f64(),
         100.0 * within
     );
-    out.commit_file(&rules.to_csv(&header)?)?;
+    match shard {
+        None => write(&scn, &spec, a, rows, out)?,
+        Some(s) => {
+            let info = ShardInfo {
+                args: recorded_args(),
+                fingerprint: settings,
+                seed: spec.seed,
+                shard: s,
+                units: states,
+                total_units: STATES,
+                records: 0,
+                digest: String::new(),
+            };
+            let run = RunInfo { backend: backend.name(), compute_s: Vec::new() };
+            shard::commit(out, "rulebase", info, &rows, &run)?;
+        }
+    }
     Checkpoint::discard(&checkpoint);
     Ok(())
+}
+
+/// The command that makes the rule base again (at `out`, where there is one).
+fn made_by(a: &RulebaseArgs, out: Option<&Path>) -> String {
+    let config = a.common.config.as_ref().map_or(String::new(), |c| format!(" --config {}", c.display()));
+    let out = out.map_or(String::new(), |o| format!(" --out {}", o.display()));
+    format!("sifrc rulebase{config} --reps {} --seed {}{out}", a.reps, a.common.seed)
+}
+
+/// The rule-base file: its header and the 625 rows.
+fn write(scn: &Scenario, spec: &BuildSpec, a: &RulebaseArgs, rows: Vec<RuleRow>, out: Output) -> Result<()> {
+    let header = header(scn, spec, &made_by(a, Some(out.path())));
+    let rules = RuleBase { origin: "built".into(), digest: 0, rows };
+    out.commit_file(&rules.to_csv(&header)?)
+}
+
+/// The shards of one build as its rule-base file, exactly as one process writes it: every
+/// row checked as a checkpoint's would be, in state order.
+pub fn merge(a: &RulebaseArgs, set: &ShardSet) -> Result<()> {
+    let scn = a.common.scenario()?;
+    let spec = BuildSpec { reps: a.reps, seed: a.common.seed };
+    let builder = Builder::new(&scn, spec.clone());
+    set.check_fingerprint(&fingerprint(&header(&scn, &spec, &made_by(a, None)), &scn))?;
+    let out = a.common.output("results/rulebase.csv")?;
+    out.check_file()?;
+    let mut rows = Vec::with_capacity(STATES);
+    for part in &set.parts {
+        let file = part.file().display().to_string();
+        let records: Vec<(usize, RuleRow)> = part.records()?;
+        if records.len() != part.info.units.len() {
+            return Err(Error::invalid(
+                &file,
+                "records",
+                format!("{} rows, expected {} (states {:?})", records.len(), part.info.units.len(), part.info.units),
+            ));
+        }
+        for (line, row) in records {
+            builder.check_row(rows.len(), &row).map_err(|msg| Error::Parse { file: file.clone(), line, msg })?;
+            rows.push(row);
+        }
+    }
+    println!("merged {} rules from {} shards of {}", rows.len(), set.parts.len(), set.backends());
+    write(&scn, &spec, a, rows, out)
 }
 
 /// One state's whole delay curve, with 95% CIs, and the rule output it gives.
@@ -399,24 +473,36 @@ pub fn fingerprint(header: &[String], scn: &Scenario) -> String {
     format!("{}\nscenario digest {:016x}", header.join("\n"), scn.digest)
 }
 
-/// Build all 625 rows, `chunk` states per batch. After each batch the rows so far are saved to
-/// `checkpoint`; with `resume`, the rows of a checkpoint with the same header are kept.
+/// Build the rows of `states` (all 625, or a shard's), `chunk` states per batch. After each
+/// batch the rows so far are saved to `checkpoint`; with `resume`, the rows of a checkpoint
+/// with the same fingerprint are kept.
+#[allow(clippy::too_many_arguments)]
 pub fn build(
     builder: &Builder,
-    header: &[String],
+    fingerprint: &str,
+    states: Range<usize>,
     checkpoint: &Path,
     resume: bool,
     chunk: usize,
     backend: &dyn Backend,
     mut on_states: impl FnMut(usize),
-) -> Result<RuleBase> {
-    let fingerprint = fingerprint(header, builder.scn);
-    let checkpoint = Checkpoint { path: checkpoint, fingerprint: &fingerprint };
-    let mut rows: Vec<RuleRow> = checkpoint.load(resume, |i, row| builder.check_row(i, row))?;
+) -> Result<Vec<RuleRow>> {
+    let checkpoint = Checkpoint { path: checkpoint, fingerprint };
+    let first = states.start;
+    let mut rows: Vec<RuleRow> = checkpoint.load(resume, |i, row| builder.check_row(first + i, row))?;
+    if rows.len() > states.len() {
+        return Err(Error::Usage(format!(
+            "{}: {} rows, more than the {} states of this build",
+            checkpoint.path.display(),
+            rows.len(),
+            states.len()
+        )));
+    }
     on_states(rows.len());
-    let states: Vec<_> = all_states().collect();
-    while rows.len() < STATES {
-        let todo = &states[rows.len()..(rows.len() + chunk.max(1)).min(STATES)];
+    let all: Vec<_> = all_states().collect();
+    while rows.len() < states.len() {
+        let from = first + rows.len();
+        let todo = &all[from..(from + chunk.max(1)).min(states.end)];
         let evals = builder.evaluate(todo, backend)?;
         for ((key, _), eval) in todo.iter().zip(&evals) {
             rows.push(eval.row(*key as usize, builder.scn));
@@ -424,5 +510,5 @@ pub fn build(
         checkpoint.save(&rows)?;
         on_states(todo.len());
     }
-    Ok(RuleBase { origin: "built".into(), digest: 0, rows })
+    Ok(rows)
 }

@@ -3,6 +3,7 @@
 //! means, 95% confidence intervals and paired differences against fuzzy-real.
 
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 use std::path::Path;
 
 use crate::arrivals::generate_day;
@@ -15,15 +16,16 @@ use crate::error::{Error, Result};
 use crate::faults::Faults;
 use crate::fuzzy::DEFAULT_RULES_NAME;
 use crate::html::{Cell, Page};
-use crate::output::{csv_error, finish_csv, json_bytes, progress, rows_csv};
+use crate::output::{csv_error, finish_csv, json_bytes, progress, rows_csv, Output};
 use crate::plots::{line_chart, Chart, Series};
 use crate::report::{self, measure_columns, measure_values, summarize, DayMeasures, Measures};
 use crate::scenario::Scenario;
+use crate::shard::{self, recorded_args, RunInfo, ShardArgs, ShardInfo, ShardSet};
 use crate::stats::mean_ci95;
 use crate::streams::day_seed;
 
 #[derive(clap::Args, Debug)]
-#[command(mut_arg("out", |a| a.help("Folder for sweep_days.csv, sweep_summary.csv, sweep.json and delay_vs_demand.svg [default: results/sweep]")))]
+#[command(mut_arg("out", |a| a.help("Folder for sweep_days.csv, sweep_summary.csv, sweep.json, report.html and delay_vs_demand.svg [default: results/sweep]; with --shard, the folder of the shards' folders [default: results/sweep-shards]")))]
 pub struct SweepArgs {
     #[command(flatten)]
     pub common: CommonArgs,
@@ -43,79 +45,232 @@ pub struct SweepArgs {
     #[arg(long)]
     pub resume: bool,
     #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
     pub lineup: Lineup,
 }
 
 pub fn run_command(a: &SweepArgs) -> Result<()> {
-    let scn = a.common.scenario()?;
-    if a.days == 0 {
-        return Err(Error::Usage("--days must be at least 1".into()));
-    }
-    let controllers = a.lineup.controllers(&scn)?;
-    let methods: Vec<Option<Method>> = controllers.iter().map(|c| c.method).collect();
-    let faults = match &a.faults {
-        Some(list) => list.split(';').map(Faults::parse).collect::<Result<_>>()?,
-        None => vec![scn.faults],
+    let setup = Setup::new(a)?;
+    let spec = setup.spec(a);
+    let shard = a.shard.shard()?;
+    let units = match shard {
+        Some(s) => s.units(spec.units(), "days x levels")?,
+        None => 0..spec.units(),
     };
-    let spec = SweepSpec {
-        scn: &scn,
-        seed: a.common.seed,
-        days: a.days,
-        scales: parse_scales(&a.demand_scale)?,
-        faults,
+    let out = match shard {
+        Some(s) => s.output(&a.common, "results/sweep-shards")?,
+        None => a.common.output("results/sweep")?,
     };
-    let mut max_scale: f64 = 0.0;
-    for &scale in &spec.scales {
-        scn.scaled(scale)?;
-        max_scale = max_scale.max(scale);
-    }
-    let out = a.common.output("results/sweep")?;
     out.check_folder()?;
-    let cost = lockstep_cost(&scn, &controllers, a.days, spec.levels().count(), max_scale);
+    let groups = spec.groups(units.clone());
+    let widest = groups.iter().map(|g| g.days.len()).max().unwrap_or(0);
+    let max_scale = spec.scales.iter().copied().fold(0.0, f64::max);
+    let cost = lockstep_cost(&setup.scn, &setup.controllers, widest, groups.len(), max_scale);
     a.common.afford(&cost, "sweep", "--days, --internal-reps, the --demand-scale levels or --faults")?;
-    let fingerprint = spec.fingerprint(&a.lineup, &controllers);
+    let fingerprint = spec.fingerprint(&a.lineup, &setup.controllers);
+    // A shard's checkpoint is its own: another shard's is not resumed.
+    let run_fingerprint = shard.map_or(fingerprint.clone(), |s| format!("{fingerprint}, shard {}", s.label()));
     let backend = a.common.open_backend()?;
     let checkpoint = out.checkpoint();
-    let bar = progress(spec.levels().count() * scn.periods, "sweep", "periods");
+    let bar = progress(groups.len() * setup.scn.periods, "sweep", "periods");
     let t = std::time::Instant::now();
-    let days =
-        run(&spec, &controllers, &fingerprint, &checkpoint, a.resume, backend.as_ref(), || bar.inc(1))?;
+    let days = run(
+        &spec,
+        units.clone(),
+        &setup.controllers,
+        &run_fingerprint,
+        &checkpoint,
+        a.resume,
+        backend.as_ref(),
+        || bar.inc(1),
+    )?;
     bar.finish_and_clear();
-    let stats = statistics(&scn, &days, &spec.level_labels(), &methods);
+    let took = format!("on {} in {:.1} s", backend.name(), t.elapsed().as_secs_f64());
+    match shard {
+        None => render(a, &setup, &spec, &fingerprint, &days, &backend.name(), &took, out)?,
+        Some(s) => {
+            println!("{fingerprint}");
+            println!("shard {}: days x levels {units:?} of {} {took}", s.label(), spec.units());
+            let (parts, compute_s): (Vec<DayPart>, Vec<f64>) = days.into_iter().map(DayPart::split).unzip();
+            let run = RunInfo { backend: backend.name(), compute_s };
+            let info = ShardInfo {
+                args: recorded_args(),
+                fingerprint,
+                seed: a.common.seed,
+                shard: s,
+                units,
+                total_units: spec.units(),
+                records: 0,
+                digest: String::new(),
+            };
+            shard::commit(out, "sweep", info, &parts, &run)?;
+        }
+    }
+    Checkpoint::discard(&checkpoint);
+    Ok(())
+}
+
+/// The shards of one sweep as its outputs, exactly as one process writes them: every record
+/// checked against the day, level and method it must be, in the order the sweep makes them.
+pub fn merge(a: &SweepArgs, set: &ShardSet) -> Result<()> {
+    let setup = Setup::new(a)?;
+    let spec = setup.spec(a);
+    let fingerprint = spec.fingerprint(&a.lineup, &setup.controllers);
+    set.check_fingerprint(&fingerprint)?;
+    let out = a.common.output("results/sweep")?;
+    out.check_folder()?;
+    let mut days = Vec::new();
+    for part in &set.parts {
+        let expected = spec.keys(part.info.units.clone(), &setup.controllers);
+        let records: Vec<(usize, DayPart)> = part.records()?;
+        let file = part.file().display().to_string();
+        if records.len() != expected.len() || part.run.compute_s.len() != expected.len() {
+            return Err(Error::invalid(
+                &file,
+                "records",
+                format!(
+                    "{} records and {} compute times, expected {} (days x levels x methods)",
+                    records.len(),
+                    part.run.compute_s.len(),
+                    expected.len()
+                ),
+            ));
+        }
+        for (((line, record), key), &compute_s) in records.into_iter().zip(expected).zip(&part.run.compute_s) {
+            let theirs = DayKey::of(&record.stats);
+            if theirs != key {
+                return Err(Error::Parse { file, line, msg: format!("record for {theirs}, expected {key}") });
+            }
+            days.push(record.join(compute_s));
+        }
+    }
+    let took = format!("merged from {} shards of {}", set.parts.len(), set.backends());
+    render(a, &setup, &spec, &fingerprint, &days, &set.backends(), &took, out)
+}
+
+/// What a sweep is made of, from its options.
+struct Setup {
+    scn: Scenario,
+    controllers: Vec<Controller>,
+    scales: Vec<f64>,
+    faults: Vec<Faults>,
+}
+
+impl Setup {
+    fn new(a: &SweepArgs) -> Result<Setup> {
+        let scn = a.common.scenario()?;
+        if a.days == 0 {
+            return Err(Error::Usage("--days must be at least 1".into()));
+        }
+        let controllers = a.lineup.controllers(&scn)?;
+        let faults = match &a.faults {
+            Some(list) => list.split(';').map(Faults::parse).collect::<Result<_>>()?,
+            None => vec![scn.faults],
+        };
+        let scales = parse_scales(&a.demand_scale)?;
+        for &scale in &scales {
+            scn.scaled(scale)?;
+        }
+        Ok(Setup { scn, controllers, scales, faults })
+    }
+
+    fn spec(&self, a: &SweepArgs) -> SweepSpec<'_> {
+        SweepSpec {
+            scn: &self.scn,
+            seed: a.common.seed,
+            days: a.days,
+            scales: self.scales.clone(),
+            faults: self.faults.clone(),
+        }
+    }
+}
+
+/// The outputs of a sweep from its days: the table on stdout and the folder.
+#[allow(clippy::too_many_arguments)]
+fn render(
+    a: &SweepArgs,
+    setup: &Setup,
+    spec: &SweepSpec,
+    fingerprint: &str,
+    days: &[DayStats],
+    backend: &str,
+    took: &str,
+    out: Output,
+) -> Result<()> {
+    let (scn, levels) = (&setup.scn, spec.levels().count());
+    let methods: Vec<Option<Method>> = setup.controllers.iter().map(|c| c.method).collect();
+    let stats = statistics(scn, days, &spec.level_labels(), &methods);
     println!("{fingerprint}");
     println!(
-        "{} days x {} methods x {} levels (demand x faults) on {} in {:.1} s (95% CIs: Student t; differences: paired t)",
+        "{} days x {} methods x {levels} levels (demand x faults) {took} (95% CIs: Student t; differences: paired t)",
         a.days,
         methods.len(),
-        spec.levels().count(),
-        backend.name(),
-        t.elapsed().as_secs_f64()
     );
     print_table(&stats);
     let json = serde_json::json!({ "sweep": fingerprint, "statistics": stats, "days": days });
     let chart = demand_chart(&stats, &methods)?;
     let meta = format!(
-        "{}: {} days x {} methods x {} levels (demand x faults), seed {}, backend {}",
+        "{}: {} days x {} methods x {levels} levels (demand x faults), seed {}, backend {backend}",
         scn.origin,
         a.days,
         methods.len(),
-        spec.levels().count(),
         a.common.seed,
-        backend.name()
     );
     let page = report_page(&format!("sifrc sweep: {}", scn.name), &meta, &stats, &chart);
     out.commit_folder(
         "sweep",
         &[
-            ("sweep_days.csv", rows_csv(&days)?),
+            ("sweep_days.csv", rows_csv(days)?),
             ("sweep_summary.csv", summary_csv(&stats)?),
             ("sweep.json", json_bytes(&json)?),
             ("report.html", page.into_bytes()),
             ("delay_vs_demand.svg", chart.into_bytes()),
         ],
-    )?;
-    Checkpoint::discard(&checkpoint);
-    Ok(())
+    )
+}
+
+/// A day's record in a shard's part: its statistics and what it adds to the measures, without
+/// its compute time (kept in the shard's run.json, so that a rerun writes the same part).
+#[derive(Serialize, Deserialize)]
+struct DayPart {
+    stats: DayStats,
+    measures: DayMeasures,
+}
+
+impl DayPart {
+    fn split(mut stats: DayStats) -> (DayPart, f64) {
+        let measures = std::mem::take(&mut stats.measures);
+        let compute_s = std::mem::take(&mut stats.compute_s);
+        (DayPart { stats, measures }, compute_s)
+    }
+
+    fn join(self, compute_s: f64) -> DayStats {
+        DayStats { measures: self.measures, compute_s, ..self.stats }
+    }
+}
+
+/// Which run of a sweep a record is: level, day and method.
+#[derive(PartialEq)]
+struct DayKey {
+    scale: f64,
+    faults: String,
+    day: usize,
+    seed: u64,
+    method: Option<Method>,
+}
+
+impl DayKey {
+    fn of(d: &DayStats) -> DayKey {
+        DayKey { scale: d.scale, faults: d.faults.clone(), day: d.day, seed: d.seed, method: d.method }
+    }
+}
+
+impl std::fmt::Display for DayKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        let method = Method::label(self.method);
+        write!(f, "day {} (seed {}) of {method} at x{} {}", self.day, self.seed, self.scale, self.faults)
+    }
 }
 
 /// One method on one day at one level (demand scale and detector faults).
@@ -205,6 +360,44 @@ impl SweepSpec<'_> {
     fn level_labels(&self) -> Vec<(f64, String)> {
         self.levels().map(|(s, f)| (s, f.label())).collect()
     }
+
+    /// The units of work, days at each level, level by level: what shards divide.
+    pub fn units(&self) -> usize {
+        self.days.saturating_mul(self.levels().count())
+    }
+
+    /// `units` as the days of each level run in one lockstep.
+    pub fn groups(&self, units: Range<usize>) -> Vec<Group> {
+        let levels = units.start / self.days..units.end.div_ceil(self.days);
+        levels
+            .map(|level| {
+                let first = level * self.days;
+                let days = units.start.max(first) - first..units.end.min(first + self.days) - first;
+                Group { level, days }
+            })
+            .collect()
+    }
+
+    /// The runs of `units`, in the order `run` returns them.
+    fn keys(&self, units: Range<usize>, controllers: &[Controller]) -> Vec<DayKey> {
+        let levels: Vec<(f64, Faults)> = self.levels().collect();
+        let mut out = Vec::new();
+        for u in units {
+            let ((scale, faults), day) = (levels[u / self.days], u % self.days);
+            for c in controllers {
+                let seed = day_seed(self.seed, day);
+                out.push(DayKey { scale, faults: faults.label(), day, seed, method: c.method });
+            }
+        }
+        out
+    }
+}
+
+/// Days `days` of level `level`, run in one lockstep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    pub level: usize,
+    pub days: Range<usize>,
 }
 
 impl SweepSpec<'_> {
@@ -237,37 +430,42 @@ impl SweepSpec<'_> {
 }
 
 impl SweepSpec<'_> {
-    /// Why `c` cannot be record `i` of this sweep's checkpoint: records come level by level,
-    /// period by period, each with one valid decision per day and method.
+    /// Why `c` cannot be record `i` of this sweep's checkpoint of `groups`: records come group
+    /// by group, period by period, each with one valid decision per day and method.
     fn check_record(
         &self,
+        groups: &[Group],
         controllers: &[Controller],
         i: usize,
         c: &Checkpointed,
     ) -> std::result::Result<(), String> {
-        let (periods, levels) = (self.scn.periods, self.levels().count());
-        if (c.level, c.period) != (i / periods, i % periods) || c.level >= levels {
+        let periods = self.scn.periods;
+        let group = groups.get(i / periods);
+        if group.is_none_or(|g| (c.level, c.period) != (g.level, i % periods)) {
+            let expected = group.map_or(format!("none: the sweep has {} periods", groups.len() * periods), |g| {
+                format!("level {} period {}", g.level, i % periods)
+            });
             return Err(format!(
-                "record {} is for level {} period {}, expected level {} period {} of {levels} levels",
+                "record {} is for level {} period {}, expected {expected} of {} levels",
                 i + 1,
                 c.level,
                 c.period,
-                i / periods,
-                i % periods,
+                self.levels().count()
             ));
         }
-        if c.decisions.len() != self.days * controllers.len() {
+        let days = group.map_or(0..0, |g| g.days.clone());
+        if c.decisions.len() != days.len() * controllers.len() {
             return Err(format!(
                 "{} decisions, expected {} ({} days x {} methods)",
                 c.decisions.len(),
-                self.days * controllers.len(),
-                self.days,
+                days.len() * controllers.len(),
+                days.len(),
                 controllers.len()
             ));
         }
         for (r, d) in c.decisions.iter().enumerate() {
             check_decision(self.scn, &controllers[r % controllers.len()], c.period, d)
-                .map_err(|msg| format!("day {}: {msg}", r / controllers.len()))?;
+                .map_err(|msg| format!("day {}: {msg}", days.start + r / controllers.len()))?;
         }
         Ok(())
     }
@@ -281,14 +479,16 @@ struct Checkpointed {
     decisions: Vec<Decision>,
 }
 
-/// Run the sweep: per demand level, all days and methods in lockstep, so each period's
-/// candidate evaluations form one batch. After every period the decisions so far are saved
-/// to `checkpoint` (JSON lines after a fingerprint line); with `resume`, a matching
-/// checkpoint's periods are replayed from their recorded decisions (only the plant is
-/// re-simulated) and the sweep goes on from the first period not recorded, with results
-/// identical to an uninterrupted run. `on_period` is called after every period.
+/// Run the sweep's `units` (all of them, or a shard's): per demand level, its days and every
+/// method in lockstep, so each period's candidate evaluations form one batch. After every
+/// period the decisions so far are saved to `checkpoint` (JSON lines after a fingerprint line);
+/// with `resume`, a matching checkpoint's periods are replayed from their recorded decisions
+/// (only the plant is re-simulated) and the sweep goes on from the first period not recorded,
+/// with results identical to an uninterrupted run. `on_period` is called after every period.
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     spec: &SweepSpec,
+    units: Range<usize>,
     controllers: &[Controller],
     fingerprint: &str,
     checkpoint: &Path,
@@ -296,14 +496,17 @@ pub fn run(
     backend: &dyn Backend,
     mut on_period: impl FnMut(),
 ) -> Result<Vec<DayStats>> {
+    let groups = spec.groups(units);
     let checkpoint = Checkpoint { path: checkpoint, fingerprint };
     let mut saved: Vec<Checkpointed> =
-        checkpoint.load(resume, |i, c| spec.check_record(controllers, i, c))?;
+        checkpoint.load(resume, |i, c| spec.check_record(&groups, controllers, i, c))?;
+    let levels: Vec<(f64, Faults)> = spec.levels().collect();
     let mut out = Vec::new();
-    for (level, (scale, faults)) in spec.levels().enumerate() {
+    for group in &groups {
+        let (level, (scale, faults)) = (group.level, levels[group.level]);
         let mut scn = spec.scn.scaled(scale)?;
         scn.faults = faults;
-        let seeds: Vec<u64> = (0..spec.days).map(|d| day_seed(spec.seed, d)).collect();
+        let seeds: Vec<u64> = group.days.clone().map(|d| day_seed(spec.seed, d)).collect();
         let arrivals: Vec<_> = seeds.iter().map(|&seed| generate_day(&scn, seed)).collect();
         let days: Vec<Day> =
             seeds.iter().zip(&arrivals).map(|(&seed, a)| Day { seed, arrivals: a }).collect();
@@ -317,15 +520,15 @@ pub fn run(
             on_period();
             Ok(())
         })?;
-        for (d, day_runs) in runs.iter().enumerate() {
+        for (k, day_runs) in runs.iter().enumerate() {
             for run in day_runs {
                 let summary = summarize(&scn, &run.periods);
                 let measures = DayMeasures::of(&scn, &run.periods);
                 out.push(DayStats {
                     scale,
                     faults: faults.label(),
-                    day: d,
-                    seed: seeds[d],
+                    day: group.days.start + k,
+                    seed: seeds[k],
                     method: run.method,
                     total_delay_veh_h: summary.total_delay_veh_h,
                     avg_delay_s_per_veh: summary.avg_delay_s_per_veh,

@@ -24,12 +24,14 @@ const LAYERS: &[&[&str]] = &[
     &["gpu"],
     &["backend"],
     &["common", "fuzzy", "checkpoint"],
-    &["controllers"],
+    &["controllers", "shard"],
     // The day runner and its summaries.
     &["day"],
     &["report"],
     // Commands, each owning its options and its output.
     &["rulebase", "compare", "sweep", "simulate", "bench", "sumo", "import"],
+    // Putting the shards of a command back together, through that command's own outputs.
+    &["merge"],
     &["cli"],
 ];
 

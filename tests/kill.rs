@@ -3,6 +3,8 @@
 //! put in place leaves the old outputs or the new, never a mix; a second run into a locked
 //! --out fails at once, naming the holder.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -52,50 +54,16 @@ fn run_killed(args: &[&str], extra: &[&str], dir: &Path, after: Duration) -> boo
     false
 }
 
-/// The contents of an output (a folder or one file), with compute times blanked out.
+/// The contents of an output (a folder or one file), with compute times left out; a rule base
+/// names its own --out in its header, which is left out too.
 fn contents(path: &Path) -> BTreeMap<String, String> {
-    let strip = |name: &str, text: String| -> String {
-        if name.ends_with(".json") {
-            let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-            fn blank(v: &mut serde_json::Value) {
-                match v {
-                    serde_json::Value::Object(m) => {
-                        m.remove("compute_s");
-                        m.values_mut().for_each(blank);
-                    }
-                    serde_json::Value::Array(a) => a.iter_mut().for_each(blank),
-                    _ => {}
-                }
-            }
-            blank(&mut v);
-            v.to_string()
-        } else if name.ends_with(".csv") && text.contains("compute_s") {
-            let mut rows = text.lines().map(|l| l.split(',').collect::<Vec<_>>());
-            let header = rows.next().unwrap();
-            let k = header.iter().position(|h| *h == "compute_s").unwrap();
-            std::iter::once(header)
-                .chain(rows)
-                .map(|r| [&r[..k], &r[k + 1..]].concat().join(","))
-                .collect::<Vec<_>>()
-                .join("\n")
-        } else {
-            text
-        }
-    };
+    let mut files = common::outputs_without_compute_times(path);
     if path.is_file() {
-        // A rule base names its own --out in its header.
-        let text = std::fs::read_to_string(path).unwrap();
+        let text = files.remove("").unwrap();
         let kept: Vec<&str> = text.lines().filter(|l| !l.starts_with("# made by:")).collect();
-        return BTreeMap::from([(String::new(), kept.join("\n"))]);
+        files.insert(String::new(), kept.join("\n"));
     }
-    std::fs::read_dir(path)
-        .unwrap()
-        .map(|e| {
-            let name = e.unwrap().file_name().to_string_lossy().into_owned();
-            let text = std::fs::read_to_string(path.join(&name)).unwrap();
-            (name.clone(), strip(&name, text))
-        })
-        .collect()
+    files
 }
 
 /// Kill `args` at random moments of its run, resuming each time, until one run completes; its

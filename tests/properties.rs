@@ -174,7 +174,7 @@ proptest! {
         }
         std::fs::write(&path, text).unwrap();
         // An error is fine; a panic or a result from an impossible plan is not.
-        if let Ok(days) = sweep::run(&spec, &controllers, "fp", &path, true, &CpuBackend::default(), || {}) {
+        if let Ok(days) = sweep::run(&spec, 0..spec.units(), &controllers, "fp", &path, true, &CpuBackend::default(), || {}) {
             prop_assert_eq!(days.len(), 2 * controllers.len());
             prop_assert!(days.iter().all(|d| d.total_delay_veh_h.is_finite() && d.total_delay_veh_h >= 0.0));
         }

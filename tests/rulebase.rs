@@ -106,16 +106,16 @@ fn an_interrupted_build_resumes_to_the_same_table() {
     let scn = Scenario::builtin();
     let spec = BuildSpec { reps: 1, seed: 8 };
     let builder = Builder::new(&scn, spec.clone());
-    let header = rulebase::header(&scn, &spec, "test");
+    let fingerprint = rulebase::fingerprint(&rulebase::header(&scn, &spec, "test"), &scn);
     let dir = tempfile::tempdir().unwrap();
     let (full_ckpt, ckpt) = (dir.path().join("full.partial"), dir.path().join("x.partial"));
     let full =
-        rulebase::build(&builder, &header, &full_ckpt, false, 150, &CpuBackend::default(), |_| {}).unwrap();
+        rulebase::build(&builder, &fingerprint, 0..625, &full_ckpt, false, 150, &CpuBackend::default(), |_| {}).unwrap();
 
     // Interrupt after the second batch of 150 states (the checkpoint is saved by then).
     let mut seen = 0;
     let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        rulebase::build(&builder, &header, &ckpt, false, 150, &CpuBackend::default(), |n| {
+        rulebase::build(&builder, &fingerprint, 0..625, &ckpt, false, 150, &CpuBackend::default(), |n| {
             seen += n;
             assert!(seen < 300, "interrupted");
         })
@@ -125,16 +125,16 @@ fn an_interrupted_build_resumes_to_the_same_table() {
     assert_eq!(saved.lines().filter(|l| !l.starts_with('#')).count(), 1 + 300);
 
     let mut resumed_from = None;
-    let resumed = rulebase::build(&builder, &header, &ckpt, true, 150, &CpuBackend::default(), |n| {
+    let resumed = rulebase::build(&builder, &fingerprint, 0..625, &ckpt, true, 150, &CpuBackend::default(), |n| {
         resumed_from.get_or_insert(n);
     })
     .unwrap();
     assert_eq!(resumed_from, Some(300), "it started from the checkpoint");
-    assert_eq!(resumed.rows, full.rows);
+    assert_eq!(resumed, full);
 
     // A checkpoint from other settings is refused.
-    let other = rulebase::header(&scn, &BuildSpec { reps: 2, seed: 8 }, "test");
+    let other = rulebase::fingerprint(&rulebase::header(&scn, &BuildSpec { reps: 2, seed: 8 }, "test"), &scn);
     let err =
-        rulebase::build(&builder, &other, &ckpt, true, 150, &CpuBackend::default(), |_| {}).unwrap_err();
+        rulebase::build(&builder, &other, 0..625, &ckpt, true, 150, &CpuBackend::default(), |_| {}).unwrap_err();
     assert!(err.to_string().contains("other settings"), "{err}");
 }

@@ -244,3 +244,47 @@ pub fn one_job(
     batch.jobs.push(job);
     (batch, per_approach, job)
 }
+
+/// An output (a folder's files, or one file) with the wall-clock compute times left out:
+/// `compute_s` fields of JSON and columns of CSV. Everything else is kept byte for byte.
+pub fn outputs_without_compute_times(path: &std::path::Path) -> std::collections::BTreeMap<String, String> {
+    let strip = |name: &str, text: String| -> String {
+        if name.ends_with(".json") {
+            let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+            fn blank(v: &mut serde_json::Value) {
+                match v {
+                    serde_json::Value::Object(m) => {
+                        m.remove("compute_s");
+                        m.values_mut().for_each(blank);
+                    }
+                    serde_json::Value::Array(a) => a.iter_mut().for_each(blank),
+                    _ => {}
+                }
+            }
+            blank(&mut v);
+            v.to_string()
+        } else if name.ends_with(".csv") && text.contains("compute_s") {
+            let mut rows = text.lines().map(|l| l.split(',').collect::<Vec<_>>());
+            let header = rows.next().unwrap();
+            let k = header.iter().position(|h| *h == "compute_s").unwrap();
+            std::iter::once(header)
+                .chain(rows)
+                .map(|r| [&r[..k], &r[k + 1..]].concat().join(","))
+                .collect::<Vec<_>>()
+                .join("\n")
+        } else {
+            text
+        }
+    };
+    if path.is_file() {
+        return std::collections::BTreeMap::from([(String::new(), std::fs::read_to_string(path).unwrap())]);
+    }
+    std::fs::read_dir(path)
+        .unwrap()
+        .map(|e| {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            let text = std::fs::read_to_string(path.join(&name)).unwrap();
+            (name.clone(), strip(&name, text))
+        })
+        .collect()
+}

@@ -401,6 +401,18 @@ A = [
     ("--tables must be at least 1", "bench --tables 0"),
     ("--runs within", "bench --runs 0"),
     ("would need about", "bench --tables 100000000"),
+    ("expected I/N (e.g. 2/8), slurm or slurm/N", "sweep --shard x"),
+    ("shards are numbered 0..3", "sweep --shard 4/4"),
+    ("N must be within", "rulebase --shard 0/0"),
+    ("I 'a' is not a whole number", "rulebase --shard a/2"),
+    ("SLURM_ARRAY_TASK_ID is not set", "sweep --shard slurm"),
+    ("SLURM_ARRAY_TASK_ID is not set", "rulebase --shard slurm/4"),
+    ("700 shards for only 625 states", "rulebase --shard 1/700"),
+    ("101 shards for only 100 days x levels", "sweep --shard 0/101"),
+    ("cannot be used with", "rulebase --explain 3,1,3,1 --shard 0/2"),
+    ("no-such-folder: no such folder", "merge no-such-folder"),
+    ("required arguments were not provided", "merge"),
+    ("not a shard folder", "merge ."),
 ]
 with open(os.path.join(HERE, "args.tsv"), "w") as f:
     for expect, args in A:
