@@ -88,7 +88,7 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     bar.finish_and_clear();
     let took = format!("on {} in {:.1} s", backend.name(), t.elapsed().as_secs_f64());
     match shard {
-        None => render(a, &setup, &spec, &fingerprint, &days, &backend.name(), &took, out)?,
+        None => render(a, &setup, &spec, &fingerprint, &days, &took, out)?,
         Some(s) => {
             println!("{fingerprint}");
             println!("shard {}: days x levels {units:?} of {} {took}", s.label(), spec.units());
@@ -146,7 +146,7 @@ pub fn merge(a: &SweepArgs, set: &ShardSet) -> Result<()> {
         }
     }
     let took = format!("merged from {} shards of {}", set.parts.len(), set.backends());
-    render(a, &setup, &spec, &fingerprint, &days, &set.backends(), &took, out)
+    render(a, &setup, &spec, &fingerprint, &days, &took, out)
 }
 
 /// What a sweep is made of, from its options.
@@ -187,14 +187,12 @@ impl Setup {
 }
 
 /// The outputs of a sweep from its days: the table on stdout and the folder.
-#[allow(clippy::too_many_arguments)]
 fn render(
     a: &SweepArgs,
     setup: &Setup,
     spec: &SweepSpec,
     fingerprint: &str,
     days: &[DayStats],
-    backend: &str,
     took: &str,
     out: Output,
 ) -> Result<()> {
@@ -210,8 +208,9 @@ fn render(
     print_table(&stats);
     let json = serde_json::json!({ "sweep": fingerprint, "statistics": stats, "days": days });
     let chart = demand_chart(&stats, &methods)?;
+    // No backend: the results are the same on every one, and a cluster's tasks may differ.
     let meta = format!(
-        "{}: {} days x {} methods x {levels} levels (demand x faults), seed {}, backend {backend}",
+        "{}: {} days x {} methods x {levels} levels (demand x faults), seed {}",
         scn.origin,
         a.days,
         methods.len(),

@@ -87,19 +87,24 @@ fn merged_sweep_shards_are_the_single_machine_outputs() {
     let d = dir.path();
     let sweep = sweep_args();
     ok(&strs(&with(&sweep, &["--out", "single"])), d);
-    // 20 units in 3 shards: 6, 7 and 7, cutting through levels.
-    shards(&sweep, 3, "set", d);
+    // 20 units in 3 shards: 6, 7 and 7, cutting through levels; each on another CPU plant
+    // or thread count, as the nodes of a cluster may be.
+    let plants = [("SIFRC_CPU_KERNEL", "auto"), ("SIFRC_CPU_KERNEL", "scalar"), ("RAYON_NUM_THREADS", "1")];
+    for (i, (var, value)) in plants.into_iter().enumerate() {
+        let args = with(&sweep, &["--shard", &format!("{i}/3"), "--out", "set"]);
+        let out = Command::new(env!("CARGO_BIN_EXE_sifrc")).args(&args).env(var, value).current_dir(d).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
     ok(&["merge", "set", "--out", "merged"], d);
-    let single = common::outputs_without_compute_times(&d.join("single"));
-    assert_eq!(single.len(), 6, "{:?}", single.keys());
-    assert_eq!(common::outputs_without_compute_times(&d.join("merged")), single);
+    assert_eq!(std::fs::read_dir(d.join("merged")).unwrap().count(), 6);
+    common::assert_same_outputs(&d.join("merged"), &d.join("single"));
     // The files without compute times are equal byte for byte, manifest included.
     for name in ["report.html", "delay_vs_demand.svg", "manifest.json"] {
         assert_eq!(std::fs::read(d.join("single").join(name)).unwrap(), std::fs::read(d.join("merged").join(name)).unwrap());
     }
     // The shard folders may be named one by one, in any order.
     ok(&["merge", "set/shard-2-of-3", "set/shard-0-of-3", "set/shard-1-of-3", "--out", "again"], d);
-    assert_eq!(common::outputs_without_compute_times(&d.join("again")), single);
+    common::assert_same_outputs(&d.join("again"), &d.join("single"));
 }
 
 #[test]

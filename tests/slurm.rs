@@ -103,8 +103,7 @@ fn a_sweep_as_a_job_array_merges_to_the_single_machine_outputs() {
     sifrc(&[&["sweep"], SWEEP, &["--out", "single"]].concat(), d);
     submit("sweep", SWEEP, d);
     assert_eq!(std::fs::read_dir(d.join("shards")).unwrap().filter(|e| e.as_ref().unwrap().path().is_dir()).count(), 4);
-    let single = common::outputs_without_compute_times(&d.join("single"));
-    assert_eq!(common::outputs_without_compute_times(&d.join("merged")), single);
+    common::assert_same_outputs(&d.join("merged"), &d.join("single"));
 }
 
 #[test]
@@ -183,6 +182,5 @@ fn a_cancelled_task_resubmitted_alone_gives_the_same_result() {
         .args(SWEEP)
         .env("SIFRC_SHARDS", "4"));
     sifrc(&["merge", "shards", "--out", "merged"], d);
-    let single = common::outputs_without_compute_times(&d.join("single"));
-    assert_eq!(common::outputs_without_compute_times(&d.join("merged")), single);
+    common::assert_same_outputs(&d.join("merged"), &d.join("single"));
 }

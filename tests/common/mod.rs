@@ -288,3 +288,16 @@ pub fn outputs_without_compute_times(path: &std::path::Path) -> std::collections
         })
         .collect()
 }
+
+/// `outputs_without_compute_times` of two outputs are equal; else the first file and line
+/// where they differ.
+pub fn assert_same_outputs(got: &std::path::Path, expected: &std::path::Path) {
+    let (a, b) = (outputs_without_compute_times(got), outputs_without_compute_times(expected));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>(), "{got:?} against {expected:?}");
+    for (name, text) in &a {
+        if let Some((k, (x, y))) = text.lines().zip(b[name].lines()).enumerate().find(|(_, (x, y))| x != y) {
+            panic!("{name} line {}: {got:?} has\n{x}\n{expected:?} has\n{y}", k + 1);
+        }
+        assert_eq!(text.lines().count(), b[name].lines().count(), "{name}: lines");
+    }
+}
