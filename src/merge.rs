@@ -42,8 +42,12 @@ pub fn run(a: &MergeArgs) -> Result<()> {
 fn parse<A: Args + FromArgMatches>(name: &'static str, set: &ShardSet) -> Result<A> {
     let command = A::augment_args(clap::Command::new(name).no_binary_name(true));
     let bad = |e: clap::Error| {
-        let first = e.to_string().lines().next().unwrap_or_default().trim_start_matches("error: ").to_string();
-        Error::Merge(format!("the shards' arguments {:?} are not ones `sifrc {name}` takes: {first}", set.info.args))
+        let first =
+            e.to_string().lines().next().unwrap_or_default().trim_start_matches("error: ").to_string();
+        Error::Merge(format!(
+            "the shards' arguments {:?} are not ones `sifrc {name}` takes: {first}",
+            set.info.args
+        ))
     };
     let matches = command.try_get_matches_from(&set.info.args).map_err(bad)?;
     A::from_arg_matches(&matches).map_err(bad)

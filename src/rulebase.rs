@@ -5,7 +5,6 @@
 
 use rayon::prelude::*;
 use serde::Serialize;
-use std::ops::Range;
 use std::path::Path;
 
 use crate::arrivals::generate_approach;
@@ -17,8 +16,8 @@ use crate::error::{Error, Result};
 use crate::fuzzy::{state_index, state_levels, RuleBase, RuleRow, CENTRES, LEVELS, STATES};
 use crate::layout::*;
 use crate::output::{progress, rows_csv, Output};
-use crate::shard::{self, recorded_args, RunInfo, ShardArgs, ShardInfo, ShardSet};
 use crate::scenario::{check_arrivals, short, Approach, Scenario};
+use crate::shard::{self, recorded_args, RunInfo, ShardArgs, ShardInfo, ShardSet, Units};
 use crate::signal::{least_delay, Demand, SignalPlan};
 use crate::streams;
 
@@ -66,7 +65,7 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
     let shard = a.shard.shard()?;
     let states = match shard {
         Some(s) => s.units(STATES, "states")?,
-        None => 0..STATES,
+        None => Units::all(STATES),
     };
     let out = match shard {
         Some(s) => s.output(&a.common, "results/rulebase-shards")?,
@@ -87,7 +86,7 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
     let checkpoint = out.checkpoint();
     let bar = progress(states.len(), "rulebase", "states");
     let t = std::time::Instant::now();
-    let rows = build(&builder, &run_fingerprint, states.clone(), &checkpoint, a.resume, a.chunk, backend, |n| {
+    let rows = build(&builder, &run_fingerprint, states, &checkpoint, a.resume, a.chunk, backend, |n| {
         bar.inc(n as u64)
     })?;
     bar.finish_and_clear();
@@ -109,7 +108,7 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
                 fingerprint: settings,
                 seed: spec.seed,
                 shard: s,
-                units: states,
+                units: states.len(),
                 total_units: STATES,
                 records: 0,
                 digest: String::new(),
@@ -146,20 +145,9 @@ pub fn merge(a: &RulebaseArgs, set: &ShardSet) -> Result<()> {
     let out = a.common.output("results/rulebase.csv")?;
     out.check_file()?;
     let mut rows = Vec::with_capacity(STATES);
-    for part in &set.parts {
-        let file = part.file().display().to_string();
-        let records: Vec<(usize, RuleRow)> = part.records()?;
-        if records.len() != part.info.units.len() {
-            return Err(Error::invalid(
-                &file,
-                "records",
-                format!("{} rows, expected {} (states {:?})", records.len(), part.info.units.len(), part.info.units),
-            ));
-        }
-        for (line, row) in records {
-            builder.check_row(rows.len(), &row).map_err(|msg| Error::Parse { file: file.clone(), line, msg })?;
-            rows.push(row);
-        }
+    for record in set.records::<RuleRow>(1)? {
+        builder.check_row(record.unit, &record.value).map_err(|msg| record.error(msg))?;
+        rows.push(record.value);
     }
     println!("merged {} rules from {} shards of {}", rows.len(), set.parts.len(), set.backends());
     write(&scn, &spec, a, rows, out)
@@ -480,7 +468,7 @@ pub fn fingerprint(header: &[String], scn: &Scenario) -> String {
 pub fn build(
     builder: &Builder,
     fingerprint: &str,
-    states: Range<usize>,
+    states: Units,
     checkpoint: &Path,
     resume: bool,
     chunk: usize,
@@ -488,22 +476,16 @@ pub fn build(
     mut on_states: impl FnMut(usize),
 ) -> Result<Vec<RuleRow>> {
     let checkpoint = Checkpoint { path: checkpoint, fingerprint };
-    let first = states.start;
-    let mut rows: Vec<RuleRow> = checkpoint.load(resume, |i, row| builder.check_row(first + i, row))?;
-    if rows.len() > states.len() {
-        return Err(Error::Usage(format!(
-            "{}: {} rows, more than the {} states of this build",
-            checkpoint.path.display(),
-            rows.len(),
-            states.len()
-        )));
-    }
+    let states: Vec<usize> = states.iter().collect();
+    let mut rows: Vec<RuleRow> = checkpoint.load(resume, |i, row| match states.get(i) {
+        Some(&state) => builder.check_row(state, row),
+        None => Err(format!("row {} is beyond the {} states of this build", i + 1, states.len())),
+    })?;
     on_states(rows.len());
     let all: Vec<_> = all_states().collect();
     while rows.len() < states.len() {
-        let from = first + rows.len();
-        let todo = &all[from..(from + chunk.max(1)).min(states.end)];
-        let evals = builder.evaluate(todo, backend)?;
+        let todo: Vec<_> = states[rows.len()..].iter().take(chunk.max(1)).map(|&s| all[s]).collect();
+        let evals = builder.evaluate(&todo, backend)?;
         for ((key, _), eval) in todo.iter().zip(&evals) {
             rows.push(eval.row(*key as usize, builder.scn));
         }

@@ -1,6 +1,6 @@
 //! Cutting a long command into shards for a cluster's job array, and checking a set of shards
-//! before they are put back together. Shard I of N does a contiguous, deterministic part of the
-//! command's units (a sweep's days at each level, a rule base's states) and writes it into a
+//! before they are put back together. Shard I of N does every N-th of the command's units from
+//! the I-th (a sweep's days at each level, a rule base's states) and writes them into a
 //! folder of its own, `OUT/shard-I-of-N`, with a manifest that says what the part is: the
 //! command and its settings (fingerprint), the shard, the seed, the version, and the part's
 //! size and digest. Where and how long it ran is kept apart, in `run.json`, so a rerun of a
@@ -21,6 +21,44 @@ pub const TASK_ID: &str = "SLURM_ARRAY_TASK_ID";
 pub const TASK_MIN: &str = "SLURM_ARRAY_TASK_MIN";
 pub const TASK_MAX: &str = "SLURM_ARRAY_TASK_MAX";
 pub const TASK_STEP: &str = "SLURM_ARRAY_TASK_STEP";
+
+/// The units a process does, in order: every `step`-th of `0..end` from `first`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Units {
+    pub first: usize,
+    pub step: usize,
+    pub end: usize,
+}
+
+impl Units {
+    /// All of `0..end`, as one process does them.
+    pub fn all(end: usize) -> Units {
+        Units { first: 0, step: 1, end }
+    }
+
+    pub fn iter(&self) -> std::iter::StepBy<Range<usize>> {
+        (self.first.min(self.end)..self.end).step_by(self.step)
+    }
+
+    pub fn len(&self) -> usize {
+        self.iter().len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Those within `range`, counted from its start.
+    pub fn within(&self, range: Range<usize>) -> Units {
+        let first = if range.start <= self.first {
+            self.first
+        } else {
+            self.first + (range.start - self.first).div_ceil(self.step) * self.step
+        };
+        let end = self.end.min(range.end).max(range.start);
+        Units { first: first.min(end) - range.start, step: self.step, end: end - range.start }
+    }
+}
 
 /// The most shards of one command (Slurm's own default MaxArraySize is 1001).
 const MAX_SHARDS: usize = 100_000;
@@ -86,9 +124,10 @@ impl Shard {
         Ok(Shard { index, count })
     }
 
-    /// The units of `total` (`what` they are) this shard does: a contiguous block, the blocks
-    /// of all shards as even as whole units allow.
-    pub fn units(&self, total: usize, what: &str) -> Result<Range<usize>> {
+    /// The units of `total` (`what` they are) this shard does: every N-th from the I-th, so
+    /// that units whose cost grows along the order (denser states, higher demand levels) are
+    /// spread over all shards.
+    pub fn units(&self, total: usize, what: &str) -> Result<Units> {
         if self.count > total {
             return Err(Error::Usage(format!(
                 "--shard {}: {} shards for only {total} {what}; use at most {total}",
@@ -96,8 +135,7 @@ impl Shard {
                 self.count
             )));
         }
-        let at = |k: usize| (k as u128 * total as u128 / self.count as u128) as usize;
-        Ok(at(self.index)..at(self.index + 1))
+        Ok(Units { first: self.index, step: self.count, end: total })
     }
 
     pub fn label(&self) -> String {
@@ -162,8 +200,8 @@ pub struct ShardInfo {
     pub fingerprint: String,
     pub seed: u64,
     pub shard: Shard,
-    /// The units this shard did, of how many.
-    pub units: Range<usize>,
+    /// How many units this shard did (every N-th from the I-th), of how many.
+    pub units: usize,
     pub total_units: usize,
     /// The part file's records and digest (FNV-1a, hex), so a cut or changed part is caught.
     pub records: usize,
@@ -234,19 +272,22 @@ impl Part {
     pub fn file(&self) -> PathBuf {
         self.folder.join(PART)
     }
+}
 
-    /// The records, each checked by the caller: `(line, record)`.
-    pub fn records<T: DeserializeOwned>(&self) -> Result<Vec<(usize, T)>> {
-        let file = self.file().display().to_string();
-        self.text
-            .lines()
-            .enumerate()
-            .map(|(k, l)| {
-                serde_json::from_str(l)
-                    .map(|r| (k + 1, r))
-                    .map_err(|e| Error::Parse { file: file.clone(), line: k + 1, msg: e.to_string() })
-            })
-            .collect()
+/// One record of a set, with where it came from.
+pub struct Record<T> {
+    pub unit: usize,
+    pub file: String,
+    pub line: usize,
+    pub value: T,
+    /// Its compute time, where the shard recorded one per record.
+    pub compute_s: Option<f64>,
+}
+
+impl<T> Record<T> {
+    /// An error at this record's line.
+    pub fn error(&self, msg: String) -> Error {
+        Error::Parse { file: self.file.clone(), line: self.line, msg }
     }
 }
 
@@ -275,7 +316,8 @@ pub fn load_set(dirs: &[PathBuf]) -> Result<ShardSet> {
     }
     let first = by_index.values().next().ok_or_else(|| Error::Merge("no shard folders given".into()))?;
     let count = first.info.shard.count;
-    let missing: Vec<String> = (0..count).filter(|i| !by_index.contains_key(i)).map(|i| i.to_string()).collect();
+    let missing: Vec<String> =
+        (0..count).filter(|i| !by_index.contains_key(i)).map(|i| i.to_string()).collect();
     if !missing.is_empty() {
         return Err(Error::Merge(format!(
             "missing shard{} {} of {count} (have {} of them)",
@@ -321,8 +363,11 @@ fn read_part(folder: &Path) -> Result<(String, Part)> {
     let path = folder.join(MANIFEST);
     let file = path.display().to_string();
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-    let m: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| Error::Parse { file: file.clone(), line: e.line(), msg: e.to_string() })?;
+    let m: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Parse {
+        file: file.clone(),
+        line: e.line(),
+        msg: e.to_string(),
+    })?;
     let field = |name: &str| m.get(name).and_then(|v| v.as_str()).unwrap_or_default().to_string();
     if field("tool") != "sifrc" {
         return Err(Error::invalid(&file, "tool", "not a manifest sifrc wrote"));
@@ -336,18 +381,23 @@ fn read_part(folder: &Path) -> Result<(String, Part)> {
         ));
     }
     if m.get("shard").is_none() {
-        return Err(Error::invalid(&file, "shard", "not a shard: a whole command's output (made without --shard)"));
+        return Err(Error::invalid(
+            &file,
+            "shard",
+            "not a shard: a whole command's output (made without --shard)",
+        ));
     }
     let info = ShardInfo::deserialize(&m).map_err(|e| Error::invalid(&file, "shard", e.to_string()))?;
-    let expected = info.shard.units(info.total_units, "units").ok();
-    if info.shard.count == 0 || info.shard.index >= info.shard.count || expected.as_ref() != Some(&info.units) {
+    let expected = info.shard.units(info.total_units, "units").map(|u| u.len());
+    if expected.as_ref().ok() != Some(&info.units) {
         return Err(Error::invalid(
             &file,
             "units",
             format!(
-                "shard {} of {} units cannot hold units {:?}",
+                "shard {} of {} units does {:?} of them, not {}",
                 info.shard.label(),
                 info.total_units,
+                expected.ok(),
                 info.units
             ),
         ));
@@ -359,7 +409,10 @@ fn read_part(folder: &Path) -> Result<(String, Part)> {
         let why = if lines < info.records || !bytes.ends_with(b"\n") && !bytes.is_empty() {
             format!("truncated: {lines} of the {} records its manifest lists", info.records)
         } else {
-            format!("{lines} records, not the {} its manifest lists, or changed since it was written", info.records)
+            format!(
+                "{lines} records, not the {} its manifest lists, or changed since it was written",
+                info.records
+            )
         };
         return Err(Error::io(&part_path, why));
     }
@@ -373,8 +426,11 @@ fn read_run(folder: &Path, info: &ShardInfo) -> Result<RunInfo> {
     let path = folder.join(RUN);
     let file = path.display().to_string();
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-    let run: RunInfo = serde_json::from_str(&text)
-        .map_err(|e| Error::Parse { file: file.clone(), line: e.line(), msg: e.to_string() })?;
+    let run: RunInfo = serde_json::from_str(&text).map_err(|e| Error::Parse {
+        file: file.clone(),
+        line: e.line(),
+        msg: e.to_string(),
+    })?;
     if !(run.compute_s.is_empty() || run.compute_s.len() == info.records) {
         let msg = format!("{} compute times for {} records", run.compute_s.len(), info.records);
         return Err(Error::invalid(&file, "compute_s", msg));
@@ -392,7 +448,11 @@ fn same_run(a: &Part, a_command: &str, b: &Part, b_command: &str) -> Result<()> 
         Some(format!("commands {a_command} and {b_command}"))
     } else if x.shard.count != y.shard.count {
         Some(format!("{} and {} shards", x.shard.count, y.shard.count))
-    } else if x.fingerprint != y.fingerprint || x.seed != y.seed || x.args != y.args {
+    } else if x.fingerprint != y.fingerprint
+        || x.seed != y.seed
+        || x.args != y.args
+        || x.total_units != y.total_units
+    {
         Some(format!("settings: {}", first_difference(&x.fingerprint, &y.fingerprint)))
     } else {
         None
@@ -418,6 +478,48 @@ fn first_difference(a: &str, b: &str) -> String {
 }
 
 impl ShardSet {
+    /// Every part's records back in unit order (unit u is the (u / N)-th unit of shard u mod N),
+    /// `per_unit` records a unit; a part with another number of records is refused.
+    pub fn records<T: DeserializeOwned>(&self, per_unit: usize) -> Result<Vec<Record<T>>> {
+        let mut parts = Vec::with_capacity(self.parts.len());
+        for part in &self.parts {
+            let file = part.file().display().to_string();
+            let expected = part.info.units * per_unit;
+            let lines: Vec<&str> = part.text.lines().collect();
+            if lines.len() != expected {
+                let msg = format!(
+                    "{} records, expected {} ({} units x {per_unit})",
+                    lines.len(),
+                    expected,
+                    part.info.units
+                );
+                return Err(Error::invalid(&file, "records", msg));
+            }
+            parts.push((file, lines.into_iter().enumerate(), part.run.compute_s.iter()));
+        }
+        let count = self.parts.len();
+        let mut out = Vec::with_capacity(self.info.total_units * per_unit);
+        for unit in 0..self.info.total_units {
+            let (file, lines, times) = &mut parts[unit % count];
+            for _ in 0..per_unit {
+                let (k, text) = lines.next().expect("counted above");
+                let value = serde_json::from_str(text).map_err(|e| Error::Parse {
+                    file: file.clone(),
+                    line: k + 1,
+                    msg: e.to_string(),
+                })?;
+                out.push(Record {
+                    unit,
+                    file: file.clone(),
+                    line: k + 1,
+                    value,
+                    compute_s: times.next().copied(),
+                });
+            }
+        }
+        Ok(out)
+    }
+
     /// Refuse the set if this tool, from the shards' own arguments, makes another fingerprint
     /// of them (a scenario or rule base changed since they ran, or a relative path that means
     /// another file here).

@@ -3,7 +3,6 @@
 //! means, 95% confidence intervals and paired differences against fuzzy-real.
 
 use serde::{Deserialize, Serialize};
-use std::ops::Range;
 use std::path::Path;
 
 use crate::arrivals::generate_day;
@@ -20,7 +19,7 @@ use crate::output::{csv_error, finish_csv, json_bytes, progress, rows_csv, Outpu
 use crate::plots::{line_chart, Chart, Series};
 use crate::report::{self, measure_columns, measure_values, summarize, DayMeasures, Measures};
 use crate::scenario::Scenario;
-use crate::shard::{self, recorded_args, RunInfo, ShardArgs, ShardInfo, ShardSet};
+use crate::shard::{self, recorded_args, RunInfo, ShardArgs, ShardInfo, ShardSet, Units};
 use crate::stats::mean_ci95;
 use crate::streams::day_seed;
 
@@ -56,28 +55,29 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
     let shard = a.shard.shard()?;
     let units = match shard {
         Some(s) => s.units(spec.units(), "days x levels")?,
-        None => 0..spec.units(),
+        None => Units::all(spec.units()),
     };
     let out = match shard {
         Some(s) => s.output(&a.common, "results/sweep-shards")?,
         None => a.common.output("results/sweep")?,
     };
     out.check_folder()?;
-    let groups = spec.groups(units.clone());
+    let groups = spec.groups(units);
     let widest = groups.iter().map(|g| g.days.len()).max().unwrap_or(0);
     let max_scale = spec.scales.iter().copied().fold(0.0, f64::max);
     let cost = lockstep_cost(&setup.scn, &setup.controllers, widest, groups.len(), max_scale);
     a.common.afford(&cost, "sweep", "--days, --internal-reps, the --demand-scale levels or --faults")?;
     let fingerprint = spec.fingerprint(&a.lineup, &setup.controllers);
     // A shard's checkpoint is its own: another shard's is not resumed.
-    let run_fingerprint = shard.map_or(fingerprint.clone(), |s| format!("{fingerprint}, shard {}", s.label()));
+    let run_fingerprint =
+        shard.map_or(fingerprint.clone(), |s| format!("{fingerprint}, shard {}", s.label()));
     let backend = a.common.open_backend()?;
     let checkpoint = out.checkpoint();
     let bar = progress(groups.len() * setup.scn.periods, "sweep", "periods");
     let t = std::time::Instant::now();
     let days = run(
         &spec,
-        units.clone(),
+        units,
         &setup.controllers,
         &run_fingerprint,
         &checkpoint,
@@ -91,7 +91,7 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
         None => render(a, &setup, &spec, &fingerprint, &days, &took, out)?,
         Some(s) => {
             println!("{fingerprint}");
-            println!("shard {}: days x levels {units:?} of {} {took}", s.label(), spec.units());
+            println!("shard {}: {} of {} days x levels {took}", s.label(), units.len(), spec.units());
             let (parts, compute_s): (Vec<DayPart>, Vec<f64>) = days.into_iter().map(DayPart::split).unzip();
             let run = RunInfo { backend: backend.name(), compute_s };
             let info = ShardInfo {
@@ -99,7 +99,7 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
                 fingerprint,
                 seed: a.common.seed,
                 shard: s,
-                units,
+                units: units.len(),
                 total_units: spec.units(),
                 records: 0,
                 digest: String::new(),
@@ -120,30 +120,16 @@ pub fn merge(a: &SweepArgs, set: &ShardSet) -> Result<()> {
     set.check_fingerprint(&fingerprint)?;
     let out = a.common.output("results/sweep")?;
     out.check_folder()?;
-    let mut days = Vec::new();
-    for part in &set.parts {
-        let expected = spec.keys(part.info.units.clone(), &setup.controllers);
-        let records: Vec<(usize, DayPart)> = part.records()?;
-        let file = part.file().display().to_string();
-        if records.len() != expected.len() || part.run.compute_s.len() != expected.len() {
-            return Err(Error::invalid(
-                &file,
-                "records",
-                format!(
-                    "{} records and {} compute times, expected {} (days x levels x methods)",
-                    records.len(),
-                    part.run.compute_s.len(),
-                    expected.len()
-                ),
-            ));
+    let expected = spec.keys(Units::all(spec.units()), &setup.controllers);
+    let records = set.records::<DayPart>(setup.controllers.len())?;
+    let mut days = Vec::with_capacity(records.len());
+    for (record, key) in records.into_iter().zip(expected) {
+        let theirs = DayKey::of(&record.value.stats);
+        if theirs != key {
+            return Err(record.error(format!("record for {theirs}, expected {key}")));
         }
-        for (((line, record), key), &compute_s) in records.into_iter().zip(expected).zip(&part.run.compute_s) {
-            let theirs = DayKey::of(&record.stats);
-            if theirs != key {
-                return Err(Error::Parse { file, line, msg: format!("record for {theirs}, expected {key}") });
-            }
-            days.push(record.join(compute_s));
-        }
+        let compute_s = record.compute_s.ok_or_else(|| record.error("no compute time in run.json".into()))?;
+        days.push(record.value.join(compute_s));
     }
     let took = format!("merged from {} shards of {}", set.parts.len(), set.backends());
     render(a, &setup, &spec, &fingerprint, &days, &took, out)
@@ -366,22 +352,18 @@ impl SweepSpec<'_> {
     }
 
     /// `units` as the days of each level run in one lockstep.
-    pub fn groups(&self, units: Range<usize>) -> Vec<Group> {
-        let levels = units.start / self.days..units.end.div_ceil(self.days);
-        levels
-            .map(|level| {
-                let first = level * self.days;
-                let days = units.start.max(first) - first..units.end.min(first + self.days) - first;
-                Group { level, days }
-            })
+    pub fn groups(&self, units: Units) -> Vec<Group> {
+        (0..self.levels().count())
+            .map(|level| Group { level, days: units.within(level * self.days..(level + 1) * self.days) })
+            .filter(|g| !g.days.is_empty())
             .collect()
     }
 
     /// The runs of `units`, in the order `run` returns them.
-    fn keys(&self, units: Range<usize>, controllers: &[Controller]) -> Vec<DayKey> {
+    fn keys(&self, units: Units, controllers: &[Controller]) -> Vec<DayKey> {
         let levels: Vec<(f64, Faults)> = self.levels().collect();
         let mut out = Vec::new();
-        for u in units {
+        for u in units.iter() {
             let ((scale, faults), day) = (levels[u / self.days], u % self.days);
             for c in controllers {
                 let seed = day_seed(self.seed, day);
@@ -396,7 +378,7 @@ impl SweepSpec<'_> {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Group {
     pub level: usize,
-    pub days: Range<usize>,
+    pub days: Units,
 }
 
 impl SweepSpec<'_> {
@@ -441,9 +423,10 @@ impl SweepSpec<'_> {
         let periods = self.scn.periods;
         let group = groups.get(i / periods);
         if group.is_none_or(|g| (c.level, c.period) != (g.level, i % periods)) {
-            let expected = group.map_or(format!("none: the sweep has {} periods", groups.len() * periods), |g| {
-                format!("level {} period {}", g.level, i % periods)
-            });
+            let expected = group
+                .map_or(format!("none: the sweep has {} periods", groups.len() * periods), |g| {
+                    format!("level {} period {}", g.level, i % periods)
+                });
             return Err(format!(
                 "record {} is for level {} period {}, expected {expected} of {} levels",
                 i + 1,
@@ -452,7 +435,7 @@ impl SweepSpec<'_> {
                 self.levels().count()
             ));
         }
-        let days = group.map_or(0..0, |g| g.days.clone());
+        let days: Vec<usize> = group.map_or(Vec::new(), |g| g.days.iter().collect());
         if c.decisions.len() != days.len() * controllers.len() {
             return Err(format!(
                 "{} decisions, expected {} ({} days x {} methods)",
@@ -464,7 +447,7 @@ impl SweepSpec<'_> {
         }
         for (r, d) in c.decisions.iter().enumerate() {
             check_decision(self.scn, &controllers[r % controllers.len()], c.period, d)
-                .map_err(|msg| format!("day {}: {msg}", days.start + r / controllers.len()))?;
+                .map_err(|msg| format!("day {}: {msg}", days[r / controllers.len()]))?;
         }
         Ok(())
     }
@@ -487,7 +470,7 @@ struct Checkpointed {
 #[allow(clippy::too_many_arguments)]
 pub fn run(
     spec: &SweepSpec,
-    units: Range<usize>,
+    units: Units,
     controllers: &[Controller],
     fingerprint: &str,
     checkpoint: &Path,
@@ -505,7 +488,8 @@ pub fn run(
         let (level, (scale, faults)) = (group.level, levels[group.level]);
         let mut scn = spec.scn.scaled(scale)?;
         scn.faults = faults;
-        let seeds: Vec<u64> = group.days.clone().map(|d| day_seed(spec.seed, d)).collect();
+        let day_numbers: Vec<usize> = group.days.iter().collect();
+        let seeds: Vec<u64> = day_numbers.iter().map(|&d| day_seed(spec.seed, d)).collect();
         let arrivals: Vec<_> = seeds.iter().map(|&seed| generate_day(&scn, seed)).collect();
         let days: Vec<Day> =
             seeds.iter().zip(&arrivals).map(|(&seed, a)| Day { seed, arrivals: a }).collect();
@@ -526,7 +510,7 @@ pub fn run(
                 out.push(DayStats {
                     scale,
                     faults: faults.label(),
-                    day: group.days.start + k,
+                    day: day_numbers[k],
                     seed: seeds[k],
                     method: run.method,
                     total_delay_veh_h: summary.total_delay_veh_h,

@@ -9,6 +9,7 @@ use sifrc::controllers::{Controller, Method, Settings};
 use sifrc::engine::CpuBackend;
 use sifrc::faults::Faults;
 use sifrc::scenario::{Scenario, MAX_ARRIVALS_PER_S, MAX_DAY_S};
+use sifrc::shard::Units;
 use sifrc::sweep::{self, SweepSpec};
 
 /// Values that hit the edges of u32 and of the model's bounds as often as the middle.
@@ -174,7 +175,7 @@ proptest! {
         }
         std::fs::write(&path, text).unwrap();
         // An error is fine; a panic or a result from an impossible plan is not.
-        if let Ok(days) = sweep::run(&spec, 0..spec.units(), &controllers, "fp", &path, true, &CpuBackend::default(), || {}) {
+        if let Ok(days) = sweep::run(&spec, Units::all(spec.units()), &controllers, "fp", &path, true, &CpuBackend::default(), || {}) {
             prop_assert_eq!(days.len(), 2 * controllers.len());
             prop_assert!(days.iter().all(|d| d.total_delay_veh_h.is_finite() && d.total_delay_veh_h >= 0.0));
         }

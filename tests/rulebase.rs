@@ -5,6 +5,7 @@ use sifrc::engine::CpuBackend;
 use sifrc::fuzzy::{state_index, state_levels, RuleBase, RuleRow, STATES};
 use sifrc::rulebase::{self, state_densities, BuildSpec, Builder};
 use sifrc::scenario::Scenario;
+use sifrc::shard::Units;
 
 const SHIPPED: &str = include_str!("../configs/rulebase-abshar.csv");
 
@@ -109,25 +110,52 @@ fn an_interrupted_build_resumes_to_the_same_table() {
     let fingerprint = rulebase::fingerprint(&rulebase::header(&scn, &spec, "test"), &scn);
     let dir = tempfile::tempdir().unwrap();
     let (full_ckpt, ckpt) = (dir.path().join("full.partial"), dir.path().join("x.partial"));
-    let full =
-        rulebase::build(&builder, &fingerprint, 0..625, &full_ckpt, false, 150, &CpuBackend::default(), |_| {}).unwrap();
+    let full = rulebase::build(
+        &builder,
+        &fingerprint,
+        Units::all(625),
+        &full_ckpt,
+        false,
+        150,
+        &CpuBackend::default(),
+        |_| {},
+    )
+    .unwrap();
 
     // Interrupt after the second batch of 150 states (the checkpoint is saved by then).
     let mut seen = 0;
     let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        rulebase::build(&builder, &fingerprint, 0..625, &ckpt, false, 150, &CpuBackend::default(), |n| {
-            seen += n;
-            assert!(seen < 300, "interrupted");
-        })
+        rulebase::build(
+            &builder,
+            &fingerprint,
+            Units::all(625),
+            &ckpt,
+            false,
+            150,
+            &CpuBackend::default(),
+            |n| {
+                seen += n;
+                assert!(seen < 300, "interrupted");
+            },
+        )
     }));
     assert!(interrupted.is_err());
     let saved = std::fs::read_to_string(&ckpt).unwrap();
     assert_eq!(saved.lines().filter(|l| !l.starts_with('#')).count(), 1 + 300);
 
     let mut resumed_from = None;
-    let resumed = rulebase::build(&builder, &fingerprint, 0..625, &ckpt, true, 150, &CpuBackend::default(), |n| {
-        resumed_from.get_or_insert(n);
-    })
+    let resumed = rulebase::build(
+        &builder,
+        &fingerprint,
+        Units::all(625),
+        &ckpt,
+        true,
+        150,
+        &CpuBackend::default(),
+        |n| {
+            resumed_from.get_or_insert(n);
+        },
+    )
     .unwrap();
     assert_eq!(resumed_from, Some(300), "it started from the checkpoint");
     assert_eq!(resumed, full);
@@ -135,6 +163,7 @@ fn an_interrupted_build_resumes_to_the_same_table() {
     // A checkpoint from other settings is refused.
     let other = rulebase::fingerprint(&rulebase::header(&scn, &BuildSpec { reps: 2, seed: 8 }, "test"), &scn);
     let err =
-        rulebase::build(&builder, &other, 0..625, &ckpt, true, 150, &CpuBackend::default(), |_| {}).unwrap_err();
+        rulebase::build(&builder, &other, Units::all(625), &ckpt, true, 150, &CpuBackend::default(), |_| {})
+            .unwrap_err();
     assert!(err.to_string().contains("other settings"), "{err}");
 }

@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use sifrc::shard::Shard;
+use sifrc::shard::{Shard, Units};
 
 /// A scenario of three periods (the checkpoint corpus's small one).
 const SMALL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bad/checkpoints/small.toml");
@@ -87,12 +87,17 @@ fn merged_sweep_shards_are_the_single_machine_outputs() {
     let d = dir.path();
     let sweep = sweep_args();
     ok(&strs(&with(&sweep, &["--out", "single"])), d);
-    // 20 units in 3 shards: 6, 7 and 7, cutting through levels; each on another CPU plant
-    // or thread count, as the nodes of a cluster may be.
+    // 20 units in 3 shards of 7, 7 and 6, each with days of every level; each on another CPU
+    // plant or thread count, as the nodes of a cluster may be.
     let plants = [("SIFRC_CPU_KERNEL", "auto"), ("SIFRC_CPU_KERNEL", "scalar"), ("RAYON_NUM_THREADS", "1")];
     for (i, (var, value)) in plants.into_iter().enumerate() {
         let args = with(&sweep, &["--shard", &format!("{i}/3"), "--out", "set"]);
-        let out = Command::new(env!("CARGO_BIN_EXE_sifrc")).args(&args).env(var, value).current_dir(d).output().unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_sifrc"))
+            .args(&args)
+            .env(var, value)
+            .current_dir(d)
+            .output()
+            .unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     }
     ok(&["merge", "set", "--out", "merged"], d);
@@ -100,7 +105,10 @@ fn merged_sweep_shards_are_the_single_machine_outputs() {
     common::assert_same_outputs(&d.join("merged"), &d.join("single"));
     // The files without compute times are equal byte for byte, manifest included.
     for name in ["report.html", "delay_vs_demand.svg", "manifest.json"] {
-        assert_eq!(std::fs::read(d.join("single").join(name)).unwrap(), std::fs::read(d.join("merged").join(name)).unwrap());
+        assert_eq!(
+            std::fs::read(d.join("single").join(name)).unwrap(),
+            std::fs::read(d.join("merged").join(name)).unwrap()
+        );
     }
     // The shard folders may be named one by one, in any order.
     ok(&["merge", "set/shard-2-of-3", "set/shard-0-of-3", "set/shard-1-of-3", "--out", "again"], d);
@@ -224,7 +232,10 @@ fn merge_refuses_every_bad_set() {
     let err = merge(&["set", "set/shard-1-of-3"]);
     assert!(err.contains("shard 1/3 given twice"), "{err}");
     let err = merge(&["set/shard-0-of-3", "seed2/shard-1-of-3", "set/shard-2-of-3"]);
-    assert!(err.contains("shards of different runs") && err.contains("seed 1") && err.contains("seed 2"), "{err}");
+    assert!(
+        err.contains("shards of different runs") && err.contains("seed 1") && err.contains("seed 2"),
+        "{err}"
+    );
     let err = merge(&["set/shard-0-of-3", "four/shard-0-of-4"]);
     assert!(err.contains("3 and 4 shards"), "{err}");
     let err = merge(&["set/shard-0-of-3", "rules/shard-1-of-3"]);
@@ -236,7 +247,9 @@ fn merge_refuses_every_bad_set() {
     assert!(err.contains("empty: not a shard folder"), "{err}");
 
     // Another version.
-    spoiled(d, |b| edit(&b.join("shard-1-of-3/manifest.json"), |t| t.replace("\"version\": \"", "\"version\": \"9.")));
+    spoiled(d, |b| {
+        edit(&b.join("shard-1-of-3/manifest.json"), |t| t.replace("\"version\": \"", "\"version\": \"9."))
+    });
     let err = merge(&["bad"]);
     assert!(err.contains("shard-1-of-3/manifest.json: version: written by sifrc 9."), "{err}");
     // A part cut short (a copy that did not finish), or changed.
@@ -247,7 +260,9 @@ fn merge_refuses_every_bad_set() {
     let err = merge(&["bad"]);
     assert!(err.contains("shard-0-of-3/part.jsonl") && err.contains("changed since it was written"), "{err}");
     // A manifest that claims other units, and a run.json without every compute time.
-    spoiled(d, |b| edit(&b.join("shard-1-of-3/manifest.json"), |t| t.replacen("\"start\": 6", "\"start\": 5", 1)));
+    spoiled(d, |b| {
+        edit(&b.join("shard-1-of-3/manifest.json"), |t| t.replacen("\"units\": 7", "\"units\": 6", 1))
+    });
     let err = merge(&["bad"]);
     assert!(err.contains("shard-1-of-3/manifest.json: units"), "{err}");
     spoiled(d, |b| edit(&b.join("shard-1-of-3/run.json"), |t| t.replacen(",\n", ",\n    1e400,\n", 1)));
@@ -294,7 +309,8 @@ fn shard_numbers_come_from_the_job_array() {
     assert_eq!(Shard::parse("slurm", env(array)).unwrap(), Shard { index: 2, count: 4 });
     assert_eq!(Shard::parse("slurm/8", env(array)).unwrap(), Shard { index: 2, count: 8 });
     // An array from 1, and one with a step.
-    let from_one = &[("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_MIN", "1"), ("SLURM_ARRAY_TASK_MAX", "4")];
+    let from_one =
+        &[("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_MIN", "1"), ("SLURM_ARRAY_TASK_MAX", "4")];
     assert_eq!(Shard::parse("slurm", env(from_one)).unwrap(), Shard { index: 0, count: 4 });
     let stepped = &[
         ("SLURM_ARRAY_TASK_ID", "4"),
@@ -304,12 +320,20 @@ fn shard_numbers_come_from_the_job_array() {
     ];
     assert_eq!(Shard::parse("slurm", env(stepped)).unwrap(), Shard { index: 2, count: 4 });
     // Not in the array, beyond the given count, not a number, no array at all.
-    let outside = &[("SLURM_ARRAY_TASK_ID", "7"), ("SLURM_ARRAY_TASK_MIN", "0"), ("SLURM_ARRAY_TASK_MAX", "3")];
+    let outside =
+        &[("SLURM_ARRAY_TASK_ID", "7"), ("SLURM_ARRAY_TASK_MIN", "0"), ("SLURM_ARRAY_TASK_MAX", "3")];
     assert!(Shard::parse("slurm", env(outside)).unwrap_err().to_string().contains("not in the array 0-3"));
     assert!(Shard::parse("slurm/4", env(outside)).unwrap_err().to_string().contains("shard 7 of 4"));
-    let garbled = &[("SLURM_ARRAY_TASK_ID", "two"), ("SLURM_ARRAY_TASK_MIN", "0"), ("SLURM_ARRAY_TASK_MAX", "3")];
-    assert!(Shard::parse("slurm", env(garbled)).unwrap_err().to_string().contains("'two' is not a whole number"));
-    assert!(Shard::parse("slurm", env(&[])).unwrap_err().to_string().contains("SLURM_ARRAY_TASK_ID is not set"));
+    let garbled =
+        &[("SLURM_ARRAY_TASK_ID", "two"), ("SLURM_ARRAY_TASK_MIN", "0"), ("SLURM_ARRAY_TASK_MAX", "3")];
+    assert!(Shard::parse("slurm", env(garbled))
+        .unwrap_err()
+        .to_string()
+        .contains("'two' is not a whole number"));
+    assert!(Shard::parse("slurm", env(&[]))
+        .unwrap_err()
+        .to_string()
+        .contains("SLURM_ARRAY_TASK_ID is not set"));
     assert_eq!(Shard::parse("3/5", env(&[])).unwrap(), Shard { index: 3, count: 5 });
 }
 
@@ -317,18 +341,35 @@ fn shard_numbers_come_from_the_job_array() {
 fn the_shards_of_a_command_do_each_unit_once() {
     for total in 1..60 {
         for count in 1..=total {
-            let mut next = 0;
+            let mut seen = vec![0; total];
             let mut sizes = Vec::new();
             for index in 0..count {
                 let units = Shard { index, count }.units(total, "units").unwrap();
-                assert_eq!(units.start, next, "{index}/{count} of {total}");
-                next = units.end;
+                units.iter().for_each(|u| seen[u] += 1);
                 sizes.push(units.len());
             }
-            assert_eq!(next, total);
+            assert!(seen.iter().all(|&n| n == 1), "{count} shards of {total}: {seen:?}");
             assert!(sizes.iter().max().unwrap() - sizes.iter().min().unwrap() <= 1, "{sizes:?}");
         }
         let err = Shard { index: 0, count: total + 1 }.units(total, "units").unwrap_err();
         assert!(err.to_string().contains(&format!("for only {total} units")), "{err}");
+    }
+}
+
+#[test]
+fn a_shards_units_within_a_level_are_its_days_there() {
+    for (first, step, end) in [(0, 1, 20), (2, 3, 20), (5, 7, 40), (6, 4, 7), (0, 5, 3)] {
+        let units = Units { first, step, end };
+        for start in 0..end + 3 {
+            for stop in start..end + 5 {
+                let expected: Vec<usize> =
+                    units.iter().filter(|u| (start..stop).contains(u)).map(|u| u - start).collect();
+                assert_eq!(
+                    units.within(start..stop).iter().collect::<Vec<_>>(),
+                    expected,
+                    "{units:?} in {start}..{stop}"
+                );
+            }
+        }
     }
 }

@@ -88,7 +88,10 @@ fn workdir() -> tempfile::TempDir {
 fn submit(command_name: &str, args: &[&str], dir: &Path) {
     let t = Instant::now();
     let submit = scripts().join("submit.sh");
-    let text = run(command(&submit, dir).args([command_name, "4", "shards", "merged"]).args(args).env("SIFRC_WAIT", "1"));
+    let text = run(command(&submit, dir)
+        .args([command_name, "4", "shards", "merged"])
+        .args(args)
+        .env("SIFRC_WAIT", "1"));
     println!("{command_name}: 4-task array and merge in {:.1} s: {}", t.elapsed().as_secs_f64(), text.trim());
 }
 
@@ -102,7 +105,10 @@ fn a_sweep_as_a_job_array_merges_to_the_single_machine_outputs() {
     let d = dir.path();
     sifrc(&[&["sweep"], SWEEP, &["--out", "single"]].concat(), d);
     submit("sweep", SWEEP, d);
-    assert_eq!(std::fs::read_dir(d.join("shards")).unwrap().filter(|e| e.as_ref().unwrap().path().is_dir()).count(), 4);
+    assert_eq!(
+        std::fs::read_dir(d.join("shards")).unwrap().filter(|e| e.as_ref().unwrap().path().is_dir()).count(),
+        4
+    );
     common::assert_same_outputs(&d.join("merged"), &d.join("single"));
 }
 
@@ -152,14 +158,25 @@ fn a_cancelled_task_resubmitted_alone_gives_the_same_result() {
         sweep_script.display()
     );
     std::fs::write(d.join("held.sbatch"), held).unwrap();
-    let array = run(command("sbatch", d).args(["--parsable", "--array=0-3", "--cpus-per-task=1", "held.sbatch", "shards"]).args(SWEEP));
+    let array = run(command("sbatch", d)
+        .args(["--parsable", "--array=0-3", "--cpus-per-task=1", "held.sbatch", "shards"])
+        .args(SWEEP));
     let array = array.trim().split(';').next().unwrap().to_string();
     wait_for("task 1 to start", Duration::from_secs(120), || d.join("started-1").exists());
     run(Command::new("scancel").arg(format!("{array}_1")));
     // Until every task has ended, the cancelled one included.
-    run(command("sbatch", d).args(["--wait", "--dependency", &format!("afterany:{array}"), "--wrap", "true"]));
+    run(command("sbatch", d).args([
+        "--wait",
+        "--dependency",
+        &format!("afterany:{array}"),
+        "--wrap",
+        "true",
+    ]));
     assert_eq!(job_state(&format!("{array}_1")), "CANCELLED");
-    let merged = command(env!("CARGO_BIN_EXE_sifrc"), d).args(["merge", "shards", "--out", "merged"]).output().unwrap();
+    let merged = command(env!("CARGO_BIN_EXE_sifrc"), d)
+        .args(["merge", "shards", "--out", "merged"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&merged.stderr);
     assert_eq!(merged.status.code(), Some(2), "{err}");
     assert!(err.contains("missing shard 1 of 4"), "{err}");

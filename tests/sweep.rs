@@ -10,6 +10,7 @@ use sifrc::faults::Faults;
 use sifrc::fuzzy::RuleBase;
 use sifrc::layout::JobResult;
 use sifrc::scenario::Scenario;
+use sifrc::shard::Units;
 use sifrc::streams::day_seed;
 use sifrc::sweep::{self, DayStats, SweepSpec};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -74,8 +75,17 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
 
     let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days =
-        sweep::run(&spec, 0..spec.units(), &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {}).unwrap();
+    let days = sweep::run(
+        &spec,
+        Units::all(spec.units()),
+        &cs,
+        "t",
+        &dir.path().join("c"),
+        false,
+        &CpuBackend::default(),
+        || {},
+    )
+    .unwrap();
     assert_eq!(days.len(), 3 * cs.len());
     for m in &compare {
         let d0 = days.iter().find(|d| d.day == 0 && d.method == m.method).unwrap();
@@ -95,15 +105,23 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let whole =
-        sweep::run(&spec, 0..spec.units(), &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend::default(), || {})
-            .unwrap();
+    let whole = sweep::run(
+        &spec,
+        Units::all(spec.units()),
+        &cs,
+        "fp",
+        &dir.path().join("a.jsonl"),
+        false,
+        &CpuBackend::default(),
+        || {},
+    )
+    .unwrap();
 
     let ckpt = dir.path().join("b.jsonl");
     let mut periods = 0;
     // Stop in the middle of the second demand level: its first 5 periods are saved.
     let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        sweep::run(&spec, 0..spec.units(), &cs, "fp", &ckpt, false, &CpuBackend::default(), || {
+        sweep::run(&spec, Units::all(spec.units()), &cs, "fp", &ckpt, false, &CpuBackend::default(), || {
             periods += 1;
             assert!(periods < 12 + 5, "interrupted");
         })
@@ -113,16 +131,28 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     assert_eq!(saved.lines().count(), 1 + 12 + 5, "fingerprint + one line per period done");
 
     let counting = Counting::default();
-    let resumed = sweep::run(&spec, 0..spec.units(), &cs, "fp", &ckpt, true, &counting, || {}).unwrap();
+    let resumed =
+        sweep::run(&spec, Units::all(spec.units()), &cs, "fp", &ckpt, true, &counting, || {}).unwrap();
     assert_eq!(strip_time(resumed), strip_time(whole));
     // Replayed periods re-run only the plant (one job per day and method), not the searches.
     let first_level_plant_jobs = 12 * 5 * cs.len();
     let jobs = counting.jobs.load(Ordering::Relaxed);
     let whole_counting = Counting::default();
-    sweep::run(&spec, 0..spec.units(), &cs, "fp", &dir.path().join("c.jsonl"), false, &whole_counting, || {}).unwrap();
+    sweep::run(
+        &spec,
+        Units::all(spec.units()),
+        &cs,
+        "fp",
+        &dir.path().join("c.jsonl"),
+        false,
+        &whole_counting,
+        || {},
+    )
+    .unwrap();
     let whole_jobs = whole_counting.jobs.load(Ordering::Relaxed);
     assert!(jobs < whole_jobs / 2 + first_level_plant_jobs, "resumed {jobs} jobs, whole {whole_jobs}");
-    let refused = sweep::run(&spec, 0..spec.units(), &cs, "other", &ckpt, true, &CpuBackend::default(), || {});
+    let refused =
+        sweep::run(&spec, Units::all(spec.units()), &cs, "other", &ckpt, true, &CpuBackend::default(), || {});
     assert!(refused.unwrap_err().to_string().contains("other settings"));
 }
 
@@ -187,8 +217,17 @@ fn sweep_measures_pool_every_days_cycles() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days =
-        sweep::run(&spec, 0..spec.units(), &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {}).unwrap();
+    let days = sweep::run(
+        &spec,
+        Units::all(spec.units()),
+        &cs,
+        "t",
+        &dir.path().join("c"),
+        false,
+        &CpuBackend::default(),
+        || {},
+    )
+    .unwrap();
     let stats = sweep::statistics(&scn, &days, &[(1.0, "none".into())], &[Some(Method::Fixed)]);
     let fixed = cs.iter().find(|c| c.method == Some(Method::Fixed)).unwrap();
     let mut maxima: [Vec<u32>; 4] = Default::default();
