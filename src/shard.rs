@@ -70,8 +70,8 @@ pub const RUN: &str = "run.json";
 
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct ShardArgs {
-    /// Do only shard I of N (numbered from 0) of the work, into OUT/shard-I-of-N with a
-    /// manifest, for `sifrc merge`; `slurm` takes I and N from the job array
+    /// Do only shard I of N (numbered from 0), every N-th unit of the work from the I-th, into
+    /// OUT/shard-I-of-N with a manifest, for `sifrc merge`; `slurm` takes I and N from the job array
     /// (SLURM_ARRAY_TASK_ID within SLURM_ARRAY_TASK_MIN..MAX); `slurm/N` takes I from
     /// SLURM_ARRAY_TASK_ID and N as given (to rerun one task alone, which sees only its own
     /// index). Without it a command never shards itself

@@ -14,6 +14,10 @@
 #SBATCH --output=slurm-%x-%A_%a.out
 #SBATCH --requeue
 set -euo pipefail
+if [ $# -lt 1 ]; then
+  echo "usage: sbatch --array=0-N-1 $0 SHARDS [rulebase options]" >&2
+  exit 2
+fi
 shards=$1
 shift
 # rayon would start a thread for every core of the node, not for each CPU of the task.
