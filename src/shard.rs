@@ -441,18 +441,15 @@ fn read_run(folder: &Path, info: &ShardInfo) -> Result<RunInfo> {
     Ok(run)
 }
 
-/// Two shards of one run: the same command, settings, seed and count.
+/// Two shards of one run: the same command, settings, seed and count. Their arguments may
+/// differ in what does not change results (`--backend`, `--chunk`): the fingerprint decides.
 fn same_run(a: &Part, a_command: &str, b: &Part, b_command: &str) -> Result<()> {
     let (x, y) = (&a.info, &b.info);
     let differs = if a_command != b_command {
         Some(format!("commands {a_command} and {b_command}"))
     } else if x.shard.count != y.shard.count {
         Some(format!("{} and {} shards", x.shard.count, y.shard.count))
-    } else if x.fingerprint != y.fingerprint
-        || x.seed != y.seed
-        || x.args != y.args
-        || x.total_units != y.total_units
-    {
+    } else if x.fingerprint != y.fingerprint || x.seed != y.seed || x.total_units != y.total_units {
         Some(format!("settings: {}", first_difference(&x.fingerprint, &y.fingerprint)))
     } else {
         None

@@ -125,7 +125,12 @@ fn merged_rule_base_shards_are_the_single_machine_table() {
         std::fs::copy(SMALL, d.join(sub).join("small.toml")).unwrap();
     }
     ok(&strs(&with(RULEBASE, &["--out", "rules.csv"])), &d.join("one"));
-    shards(RULEBASE, 4, "../set", &d.join("merged"));
+    // Tasks may differ in what does not change results: shard 2 in batches of 7 states.
+    for i in 0..4 {
+        let chunk = if i == 2 { "7" } else { "25" };
+        let args = with(RULEBASE, &["--chunk", chunk, "--shard", &format!("{i}/4"), "--out", "../set"]);
+        ok(&strs(&args), &d.join("merged"));
+    }
     ok(&["merge", "../set", "--out", "rules.csv"], &d.join("merged"));
     let single = std::fs::read(d.join("one/rules.csv")).unwrap();
     assert_eq!(std::fs::read(d.join("merged/rules.csv")).unwrap(), single);

@@ -8,7 +8,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 /// One array at a time: the node has few CPUs, and the cancel test watches its own tasks.
@@ -21,25 +21,33 @@ fn scripts() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/slurm")
 }
 
-/// Whether a Slurm controller answers with a node up; panics instead under SIFRC_REQUIRE_SLURM=1.
+/// Whether a Slurm controller answers with a node up (asked once: sinfo takes seconds to give
+/// up on a controller that is not there); panics instead under SIFRC_REQUIRE_SLURM=1.
 fn slurm_up() -> bool {
-    let state = Command::new("sinfo").args(["-h", "-N", "-o", "%T"]).output();
-    let up = state.as_ref().is_ok_and(|o| {
-        let text = String::from_utf8_lossy(&o.stdout);
-        o.status.success() && text.lines().any(|s| ["idle", "mixed", "allocated"].contains(&s.trim()))
+    static DOWN: OnceLock<Option<String>> = OnceLock::new();
+    let down = DOWN.get_or_init(|| {
+        let state = Command::new("sinfo").args(["-h", "-N", "-o", "%T"]).output();
+        match &state {
+            Err(e) => Some(format!("sinfo: {e}")),
+            Ok(o)
+                if o.status.success()
+                    && String::from_utf8_lossy(&o.stdout)
+                        .lines()
+                        .any(|s| ["idle", "mixed", "allocated"].contains(&s.trim())) =>
+            {
+                None
+            }
+            Ok(o) => Some(format!("sinfo: {}", String::from_utf8_lossy(&o.stderr).trim())),
+        }
     });
-    if !up {
-        let why = match &state {
-            Err(e) => format!("sinfo: {e}"),
-            Ok(o) => format!("sinfo: {}", String::from_utf8_lossy(&o.stderr).trim()),
-        };
+    if let Some(why) = down {
         assert!(
             std::env::var("SIFRC_REQUIRE_SLURM").as_deref() != Ok("1"),
             "SIFRC_REQUIRE_SLURM=1 but no Slurm node is up ({why}); scripts/slurm/ci-start.sh starts one"
         );
         eprintln!("skipped: no Slurm node is up ({why}); scripts/slurm/ci-start.sh starts one");
     }
-    up
+    down.is_none()
 }
 
 /// A command in `dir` with the sifrc under test for the jobs.
