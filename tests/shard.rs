@@ -12,8 +12,6 @@ use std::time::{Duration, Instant};
 
 use sifrc::shard::{Shard, Units};
 
-/// A scenario of three periods (the checkpoint corpus's small one).
-const SMALL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bad/checkpoints/small.toml");
 const RULES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/rulebase-abshar.csv");
 
 /// Two demand levels and two fault settings of five days: 20 units, every kind of method.
@@ -68,13 +66,6 @@ fn strs(v: &[String]) -> Vec<&str> {
     v.iter().map(String::as_str).collect()
 }
 
-/// A folder with the small scenario in it.
-fn workdir() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(SMALL, dir.path().join("small.toml")).unwrap();
-    dir
-}
-
 fn shards(args: &[&str], count: usize, set: &str, dir: &Path) {
     for i in 0..count {
         ok(&strs(&with(args, &["--shard", &format!("{i}/{count}"), "--out", set])), dir);
@@ -83,7 +74,7 @@ fn shards(args: &[&str], count: usize, set: &str, dir: &Path) {
 
 #[test]
 fn merged_sweep_shards_are_the_single_machine_outputs() {
-    let dir = workdir();
+    let dir = common::small_scenario_dir();
     let d = dir.path();
     let sweep = sweep_args();
     ok(&strs(&with(&sweep, &["--out", "single"])), d);
@@ -117,12 +108,12 @@ fn merged_sweep_shards_are_the_single_machine_outputs() {
 
 #[test]
 fn merged_rule_base_shards_are_the_single_machine_table() {
-    let dir = workdir();
+    let dir = common::small_scenario_dir();
     let d = dir.path();
     // The same relative --out from two folders: the header names it.
     for sub in ["one", "merged"] {
         std::fs::create_dir(d.join(sub)).unwrap();
-        std::fs::copy(SMALL, d.join(sub).join("small.toml")).unwrap();
+        std::fs::copy(common::SMALL_SCENARIO, d.join(sub).join("small.toml")).unwrap();
     }
     ok(&strs(&with(RULEBASE, &["--out", "rules.csv"])), &d.join("one"));
     // Tasks may differ in what does not change results: shard 2 in batches of 7 states.
@@ -149,7 +140,7 @@ fn shard_bytes(folder: &Path) -> BTreeMap<String, Vec<u8>> {
 
 #[test]
 fn a_rerun_shard_writes_the_same_bytes_and_a_killed_one_resumes_to_them() {
-    let dir = workdir();
+    let dir = common::small_scenario_dir();
     let d = dir.path();
     let args = with(&sweep_args(), &["--shard", "1/2"]);
     let t = Instant::now();
@@ -221,7 +212,7 @@ fn edit(path: &Path, f: impl Fn(String) -> String) {
 
 #[test]
 fn merge_refuses_every_bad_set() {
-    let dir = workdir();
+    let dir = common::small_scenario_dir();
     let d = dir.path();
     let sweep = sweep_args();
     shards(&sweep, 3, "set", d);
@@ -284,7 +275,7 @@ fn merge_refuses_every_bad_set() {
 
 #[test]
 fn a_task_that_took_its_count_from_a_lone_resubmission_is_refused() {
-    let dir = workdir();
+    let dir = common::small_scenario_dir();
     let d = dir.path();
     ok(&strs(&with(RULEBASE, &["--shard", "0/4", "--out", "set"])), d);
     // What `--shard slurm` gives a task resubmitted alone (`sbatch --array=2`): shard 0 of 1.

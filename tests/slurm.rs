@@ -15,7 +15,6 @@ use std::time::{Duration, Instant};
 static CLUSTER: Mutex<()> = Mutex::new(());
 
 const RULES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/rulebase-abshar.csv");
-const SMALL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bad/checkpoints/small.toml");
 
 fn scripts() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/slurm")
@@ -48,6 +47,12 @@ fn slurm_up() -> bool {
         eprintln!("skipped: no Slurm node is up ({why}); scripts/slurm/ci-start.sh starts one");
     }
     down.is_none()
+}
+
+/// The cluster, held for one test, if a node is up.
+fn cluster() -> Option<std::sync::MutexGuard<'static, ()>> {
+    let held = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    slurm_up().then_some(held)
 }
 
 /// A command in `dir` with the sifrc under test for the jobs.
@@ -86,12 +91,6 @@ const SWEEP: &[&str] = &[
 ];
 const RULEBASE: &[&str] = &["--config", "small.toml", "--reps", "1", "--backend", "cpu"];
 
-fn workdir() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(SMALL, dir.path().join("small.toml")).unwrap();
-    dir
-}
-
 /// `scripts/slurm/submit.sh`: the 4-task array and the merge after it, waiting for the merge.
 fn submit(command_name: &str, args: &[&str], dir: &Path) {
     let t = Instant::now();
@@ -105,11 +104,8 @@ fn submit(command_name: &str, args: &[&str], dir: &Path) {
 
 #[test]
 fn a_sweep_as_a_job_array_merges_to_the_single_machine_outputs() {
-    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
-    if !slurm_up() {
-        return;
-    }
-    let dir = workdir();
+    let Some(_cluster) = cluster() else { return };
+    let dir = common::small_scenario_dir();
     let d = dir.path();
     sifrc(&[&["sweep"], SWEEP, &["--out", "single"]].concat(), d);
     submit("sweep", SWEEP, d);
@@ -122,11 +118,8 @@ fn a_sweep_as_a_job_array_merges_to_the_single_machine_outputs() {
 
 #[test]
 fn a_rule_base_as_a_job_array_merges_to_the_single_machine_table() {
-    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
-    if !slurm_up() {
-        return;
-    }
-    let (one, cluster) = (workdir(), workdir());
+    let Some(_cluster) = cluster() else { return };
+    let (one, cluster) = (common::small_scenario_dir(), common::small_scenario_dir());
     sifrc(&[&["rulebase"], RULEBASE, &["--out", "merged"]].concat(), one.path());
     submit("rulebase", RULEBASE, cluster.path());
     let single = std::fs::read(one.path().join("merged")).unwrap();
@@ -150,11 +143,8 @@ fn wait_for(what: &str, limit: Duration, done: impl Fn() -> bool) {
 
 #[test]
 fn a_cancelled_task_resubmitted_alone_gives_the_same_result() {
-    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
-    if !slurm_up() {
-        return;
-    }
-    let dir = workdir();
+    let Some(_cluster) = cluster() else { return };
+    let dir = common::small_scenario_dir();
     let d = dir.path();
     sifrc(&[&["sweep"], SWEEP, &["--out", "single"]].concat(), d);
     // Task 1 says it started and then waits on a sentinel that never comes, so the cancel

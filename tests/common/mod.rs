@@ -301,3 +301,14 @@ pub fn assert_same_outputs(got: &std::path::Path, expected: &std::path::Path) {
         assert_eq!(text.lines().count(), b[name].lines().count(), "{name}: lines");
     }
 }
+
+/// A scenario of three periods (the checkpoint corpus's small one).
+pub const SMALL_SCENARIO: &str =
+    concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bad/checkpoints/small.toml");
+
+/// A new folder with the small scenario in it as `small.toml`.
+pub fn small_scenario_dir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(SMALL_SCENARIO, dir.path().join("small.toml")).unwrap();
+    dir
+}
