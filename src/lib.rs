@@ -45,4 +45,5 @@ pub mod stats;
 pub mod streams;
 pub mod sumo;
 pub mod sweep;
+pub mod sweep_stats;
 pub mod tmc;

@@ -28,6 +28,8 @@ const LAYERS: &[&[&str]] = &[
     // The day runner and its summaries.
     &["day"],
     &["report"],
+    // A sweep's statistics over its days, and their tables.
+    &["sweep_stats"],
     // Commands, each owning its options and its output.
     &["rulebase", "compare", "sweep", "simulate", "bench", "sumo", "import"],
     // Putting the shards of a command back together, through that command's own outputs.

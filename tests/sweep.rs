@@ -12,7 +12,8 @@ use sifrc::layout::JobResult;
 use sifrc::scenario::Scenario;
 use sifrc::shard::Units;
 use sifrc::streams::day_seed;
-use sifrc::sweep::{self, DayStats, SweepSpec};
+use sifrc::sweep::{self, SweepSpec};
+use sifrc::sweep_stats::{self, DayStats};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
@@ -186,7 +187,7 @@ fn paired_differences_use_the_paired_t_interval() {
     let mut days: Vec<DayStats> =
         fr.iter().enumerate().map(|(d, &x)| stats_row(d, Method::FuzzyReal, x)).collect();
     days.extend(fixed.iter().enumerate().map(|(d, &x)| stats_row(d, Method::Fixed, x)));
-    let stats = sweep::statistics(
+    let stats = sweep_stats::statistics(
         &sifrc::scenario::Scenario::builtin(),
         &days,
         &[(1.0, "none".into())],
@@ -228,7 +229,7 @@ fn sweep_measures_pool_every_days_cycles() {
         || {},
     )
     .unwrap();
-    let stats = sweep::statistics(&scn, &days, &[(1.0, "none".into())], &[Some(Method::Fixed)]);
+    let stats = sweep_stats::statistics(&scn, &days, &[(1.0, "none".into())], &[Some(Method::Fixed)]);
     let fixed = cs.iter().find(|c| c.method == Some(Method::Fixed)).unwrap();
     let mut maxima: [Vec<u32>; 4] = Default::default();
     let (mut delay, mut arrived) = ([0.0; 4], [0.0; 4]);
