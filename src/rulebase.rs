@@ -17,7 +17,7 @@ use crate::fuzzy::{state_index, state_levels, RuleBase, RuleRow, CENTRES, LEVELS
 use crate::layout::*;
 use crate::output::{progress, rows_csv, Output};
 use crate::scenario::{check_arrivals, short, Approach, Scenario};
-use crate::shard::{self, recorded_args, RunInfo, ShardArgs, ShardInfo, ShardSet, Units};
+use crate::shard::{self, RunInfo, ShardArgs, ShardInfo, ShardSet, Units};
 use crate::signal::{least_delay, Demand, SignalPlan};
 use crate::streams;
 
@@ -103,16 +103,7 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
     match shard {
         None => write(&scn, &spec, a, rows, out)?,
         Some(s) => {
-            let info = ShardInfo {
-                args: recorded_args(),
-                fingerprint: settings,
-                seed: spec.seed,
-                shard: s,
-                units: states.len(),
-                total_units: STATES,
-                records: 0,
-                digest: String::new(),
-            };
+            let info = ShardInfo::new(settings, spec.seed, s, states);
             let run = RunInfo { backend: backend.name(), compute_s: Vec::new() };
             shard::commit(out, "rulebase", info, &rows, &run)?;
         }

@@ -210,7 +210,7 @@ pub struct ShardInfo {
 
 /// The arguments of this process's command as `ShardInfo::args`: after the subcommand, without
 /// the options that do not change what it computes.
-pub fn recorded_args() -> Vec<String> {
+fn recorded_args() -> Vec<String> {
     let mut out = Vec::new();
     let mut args = std::env::args().skip(2);
     while let Some(a) = args.next() {
@@ -224,6 +224,23 @@ pub fn recorded_args() -> Vec<String> {
         }
     }
     out
+}
+
+impl ShardInfo {
+    /// What shard `shard` of this process's command, doing `units`, says of itself; the part's
+    /// records and digest are `commit`'s to fill in.
+    pub fn new(fingerprint: String, seed: u64, shard: Shard, units: Units) -> ShardInfo {
+        ShardInfo {
+            args: recorded_args(),
+            fingerprint,
+            seed,
+            shard,
+            units: units.len(),
+            total_units: units.end,
+            records: 0,
+            digest: String::new(),
+        }
+    }
 }
 
 /// Where and how long a shard ran (results are the same on any backend).
@@ -263,6 +280,8 @@ pub struct ShardSet {
 /// manifest's size and digest).
 pub struct Part {
     pub folder: PathBuf,
+    /// The command that made it (`sweep`, `rulebase`).
+    pub command: String,
     pub info: ShardInfo,
     pub run: RunInfo,
     text: String,
@@ -296,13 +315,11 @@ impl<T> Record<T> {
 /// every shard once, each part whole.
 pub fn load_set(dirs: &[PathBuf]) -> Result<ShardSet> {
     let mut by_index: BTreeMap<usize, Part> = BTreeMap::new();
-    let mut command: Option<String> = None;
     for folder in shard_folders(dirs)? {
-        let (cmd, part) = read_part(&folder)?;
+        let part = read_part(&folder)?;
         if let Some(first) = by_index.values().next() {
-            same_run(first, command.as_deref().unwrap_or_default(), &part, &cmd)?;
+            same_run(first, &part)?;
         }
-        command.get_or_insert(cmd);
         let index = part.info.shard.index;
         if let Some(other) = by_index.get(&index) {
             return Err(Error::Merge(format!(
@@ -326,8 +343,8 @@ pub fn load_set(dirs: &[PathBuf]) -> Result<ShardSet> {
             by_index.len()
         )));
     }
-    let info = first.info.clone();
-    Ok(ShardSet { command: command.unwrap_or_default(), info, parts: by_index.into_values().collect() })
+    let (command, info) = (first.command.clone(), first.info.clone());
+    Ok(ShardSet { command, info, parts: by_index.into_values().collect() })
 }
 
 /// The shard folders among `dirs`: each one itself, or the `shard-*` folders in it.
@@ -358,8 +375,8 @@ fn shard_folders(dirs: &[PathBuf]) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-/// One shard folder's command and part, its manifest and part file checked on their own.
-fn read_part(folder: &Path) -> Result<(String, Part)> {
+/// One shard folder's part, its manifest and part file checked on their own.
+fn read_part(folder: &Path) -> Result<Part> {
     let path = folder.join(MANIFEST);
     let file = path.display().to_string();
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
@@ -418,7 +435,7 @@ fn read_part(folder: &Path) -> Result<(String, Part)> {
     }
     let text = String::from_utf8(bytes).map_err(|e| Error::io(&part_path, e))?;
     let run = read_run(folder, &info)?;
-    Ok((field("command"), Part { folder: folder.to_path_buf(), info, run, text }))
+    Ok(Part { folder: folder.to_path_buf(), command: field("command"), info, run, text })
 }
 
 /// A shard's `run.json`: a compute time for every record or none, each a duration.
@@ -443,10 +460,10 @@ fn read_run(folder: &Path, info: &ShardInfo) -> Result<RunInfo> {
 
 /// Two shards of one run: the same command, settings, seed and count. Their arguments may
 /// differ in what does not change results (`--backend`, `--chunk`): the fingerprint decides.
-fn same_run(a: &Part, a_command: &str, b: &Part, b_command: &str) -> Result<()> {
+fn same_run(a: &Part, b: &Part) -> Result<()> {
     let (x, y) = (&a.info, &b.info);
-    let differs = if a_command != b_command {
-        Some(format!("commands {a_command} and {b_command}"))
+    let differs = if a.command != b.command {
+        Some(format!("commands {} and {}", a.command, b.command))
     } else if x.shard.count != y.shard.count {
         Some(format!("{} and {} shards", x.shard.count, y.shard.count))
     } else if x.fingerprint != y.fingerprint || x.seed != y.seed || x.total_units != y.total_units {

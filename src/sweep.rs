@@ -17,7 +17,7 @@ use crate::fuzzy::DEFAULT_RULES_NAME;
 use crate::output::{json_bytes, progress, rows_csv, Output};
 use crate::report::{summarize, DayMeasures};
 use crate::scenario::Scenario;
-use crate::shard::{self, recorded_args, RunInfo, ShardArgs, ShardInfo, ShardSet, Units};
+use crate::shard::{self, RunInfo, ShardArgs, ShardInfo, ShardSet, Units};
 use crate::streams::day_seed;
 use crate::sweep_stats::{demand_chart, print_table, report_page, statistics, summary_csv, DayStats};
 
@@ -92,16 +92,7 @@ pub fn run_command(a: &SweepArgs) -> Result<()> {
             println!("shard {}: {} of {} days x levels {took}", s.label(), units.len(), spec.units());
             let (parts, compute_s): (Vec<DayPart>, Vec<f64>) = days.into_iter().map(DayPart::split).unzip();
             let run = RunInfo { backend: backend.name(), compute_s };
-            let info = ShardInfo {
-                args: recorded_args(),
-                fingerprint,
-                seed: a.common.seed,
-                shard: s,
-                units: units.len(),
-                total_units: spec.units(),
-                records: 0,
-                digest: String::new(),
-            };
+            let info = ShardInfo::new(fingerprint, a.common.seed, s, units);
             shard::commit(out, "sweep", info, &parts, &run)?;
         }
     }
