@@ -1,7 +1,8 @@
 //! The bad-input corpus of tests/data/bad (made by its make.py): scenarios, rule bases,
 //! detector maps, count CSVs, checkpoints and command lines, each with one defect and the text its error must contain.
 //! Every one must give exit status 2, one line on stderr naming the file (or the option) and
-//! what is wrong, no panic, nothing written, and all in a few seconds.
+//! what is wrong, no panic, nothing written, and all in a few seconds; and the whole line must be
+//! the one recorded in `tests/data/bad/messages/` (`SIFRC_BLESS=1` records them anew).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -10,7 +11,7 @@ use std::time::{Duration, Instant};
 use sifrc::controllers::{Controller, Method, Settings};
 use sifrc::scenario::Scenario;
 
-fn corpus(sub: &str) -> PathBuf {
+fn bad_data(sub: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad").join(sub)
 }
 
@@ -20,39 +21,101 @@ fn sifrc(args: &[&str], dir: &Path) -> (Output, Duration) {
     (out, t.elapsed())
 }
 
-/// The error of `args` in `dir` is one line with all of `expect`, and nothing else happened.
-fn rejected(case: &str, args: &[&str], dir: &Path, expect: &[&str], failures: &mut Vec<String>) {
-    let (out, took) = sifrc(args, dir);
-    let err = String::from_utf8_lossy(&out.stderr).trim().to_string();
-    let mut wrong = Vec::new();
-    if out.status.code() != Some(2) {
-        wrong.push(format!("exit {:?}", out.status.code()));
+/// One kind of case: what went wrong, and each case's message as recorded.
+struct Corpus {
+    kind: &'static str,
+    failures: Vec<String>,
+    messages: Vec<(String, String)>,
+}
+
+impl Corpus {
+    fn new(kind: &'static str) -> Corpus {
+        Corpus { kind, failures: Vec::new(), messages: Vec::new() }
     }
-    if err.lines().count() != 1 || !err.starts_with("sifrc: error: ") {
-        wrong.push("not one error line".into());
-    }
-    if err.contains("panicked") {
-        wrong.push("a panic".into());
-    }
-    for e in expect {
-        if !err.contains(e) {
-            wrong.push(format!("no {e:?}"));
+
+    /// The error of `args` in `dir` is one line with all of `expect`, and nothing else happened.
+    fn reject(&mut self, case: &str, args: &[&str], dir: &Path, expect: &[&str]) {
+        let (out, took) = sifrc(args, dir);
+        let err = String::from_utf8_lossy(&out.stderr).trim().to_string();
+        let mut wrong = Vec::new();
+        if out.status.code() != Some(2) {
+            wrong.push(format!("exit {:?}", out.status.code()));
         }
+        if err.lines().count() != 1 || !err.starts_with("sifrc: error: ") {
+            wrong.push("not one error line".into());
+        }
+        if err.contains("panicked") {
+            wrong.push("a panic".into());
+        }
+        for e in expect {
+            if !err.contains(e) {
+                wrong.push(format!("no {e:?}"));
+            }
+        }
+        if took > Duration::from_secs(5) {
+            wrong.push(format!("took {took:?}"));
+        }
+        if dir.join("res").exists() {
+            wrong.push("wrote res/".into());
+        }
+        if !wrong.is_empty() {
+            self.failures.push(format!("{case}: {} -- stderr: {err}", wrong.join(", ")));
+        }
+        self.messages.push((case.replace(['\t', '\n'], " "), recorded_form(&err, dir)));
     }
-    if took > Duration::from_secs(5) {
-        wrong.push(format!("took {took:?}"));
+
+    /// Every case refused as it must be, and with the message recorded for it.
+    fn finish(self, at_least: usize) {
+        let cases = self.messages.len();
+        assert!(cases >= at_least, "{}: only {cases} cases", self.kind);
+        assert!(
+            self.failures.is_empty(),
+            "{} of {cases} {} cases failed:\n{}",
+            self.failures.len(),
+            self.kind,
+            self.failures.join("\n")
+        );
+        let path = bad_data("messages").join(format!("{}.tsv", self.kind));
+        let text: String = self.messages.iter().map(|(case, m)| format!("{case}\t{m}\n")).collect();
+        if std::env::var("SIFRC_BLESS").as_deref() == Ok("1") {
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(&path, text).unwrap();
+            return;
+        }
+        let recorded = std::fs::read_to_string(&path).unwrap_or_default();
+        let changed: Vec<String> = text
+            .lines()
+            .zip(recorded.lines())
+            .filter(|(now, then)| now != then)
+            .map(|(now, then)| format!("now:  {now}\nthen: {then}"))
+            .collect();
+        assert!(
+            changed.is_empty() && text.lines().count() == recorded.lines().count(),
+            "{}: messages differ from {} ({} lines now, {} recorded; SIFRC_BLESS=1 records them anew):\n{}",
+            self.kind,
+            path.display(),
+            text.lines().count(),
+            recorded.lines().count(),
+            changed.join("\n")
+        );
     }
-    if dir.join("res").exists() {
-        wrong.push("wrote res/".into());
+}
+
+/// A message as `tests/data/bad/messages/` records it: the case's folder and the repository as
+/// `<dir>` and `<repo>`, and the memory this machine has free as `<free>`.
+fn recorded_form(err: &str, dir: &Path) -> String {
+    let mut m = err.replace(&dir.display().to_string(), "<dir>").replace(env!("CARGO_MANIFEST_DIR"), "<repo>");
+    if let Some(at) = m.find("has free ") {
+        let from = at + "has free ".len();
+        let to = m[from..].find(' ').map_or(m.len(), |k| from + k);
+        m.replace_range(from..to, "<free>");
     }
-    if !wrong.is_empty() {
-        failures.push(format!("{case}: {} -- stderr: {err}", wrong.join(", ")));
-    }
+    m.replace(['\t', '\n'], " ")
 }
 
 /// Files of `sub` with their `# expect: ...` first line.
 fn expectations(sub: &str) -> Vec<(PathBuf, String)> {
-    let mut cases: Vec<(PathBuf, String)> = std::fs::read_dir(corpus(sub))
+    let mut cases: Vec<(PathBuf, String)> = std::fs::read_dir(bad_data(sub))
         .unwrap()
         .map(|e| e.unwrap().path())
         .map(|p| {
@@ -67,27 +130,16 @@ fn expectations(sub: &str) -> Vec<(PathBuf, String)> {
     cases
 }
 
-fn finish(kind: &str, cases: usize, failures: Vec<String>, at_least: usize) {
-    assert!(cases >= at_least, "{kind}: only {cases} cases");
-    assert!(
-        failures.is_empty(),
-        "{} of {cases} {kind} cases failed:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
-}
-
 /// Every file of `sub`, copied into a fresh folder as `copy_as` and given to `args`.
-fn file_cases(sub: &str, copy_as: &str, args: &[&str], kind: &str, at_least: usize) {
-    let cases = expectations(sub);
-    let mut failures = Vec::new();
-    for (path, expect) in &cases {
+fn file_cases(sub: &str, copy_as: &str, args: &[&str], kind: &'static str, at_least: usize) {
+    let mut corpus = Corpus::new(kind);
+    for (path, expect) in &expectations(sub) {
         let dir = tempfile::tempdir().unwrap();
         std::fs::copy(path, dir.path().join(copy_as)).unwrap();
         let name = path.file_name().unwrap().to_string_lossy();
-        rejected(&name, args, dir.path(), &[copy_as, expect], &mut failures);
+        corpus.reject(&name, args, dir.path(), &[copy_as, expect]);
     }
-    finish(kind, cases.len(), failures, at_least);
+    corpus.finish(at_least);
 }
 
 #[test]
@@ -129,7 +181,7 @@ fn table(path: &Path) -> Vec<(String, String)> {
 fn bad_checkpoints() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    std::fs::copy(corpus("checkpoints/small.toml"), d.join("small.toml")).unwrap();
+    std::fs::copy(bad_data("checkpoints/small.toml"), d.join("small.toml")).unwrap();
     // The fingerprints of the two runs the checkpoints pretend to come from, from real runs.
     let sweep = ["sweep", "--config", "small.toml", "--days", "2", "--methods", "fixed,pretimed,realtime"];
     let sweep: Vec<&str> =
@@ -153,10 +205,9 @@ fn bad_checkpoints() {
     let pretimed = Controller::new(Method::Pretimed, &small, &Settings::default(), None).unwrap();
     let pretimed_green = pretimed.scheduled(0).unwrap().green_a.to_string();
 
-    let cases = table(&corpus("checkpoints/expect.tsv"));
-    let mut failures = Vec::new();
-    for (name, expect) in &cases {
-        let text = std::fs::read_to_string(corpus("checkpoints").join(name)).unwrap();
+    let mut corpus = Corpus::new("checkpoint");
+    for (name, expect) in &table(&bad_data("checkpoints/expect.tsv")) {
+        let text = std::fs::read_to_string(bad_data("checkpoints").join(name)).unwrap();
         let (fingerprint, args, checkpoint) = match name.starts_with("sweep") {
             true => (&sweep_fingerprint, &sweep, "sw.partial.jsonl"),
             false => (&rules_fingerprint, &rules.to_vec(), "rb.partial.jsonl"),
@@ -167,9 +218,9 @@ fn bad_checkpoints() {
         std::fs::write(d.join(checkpoint), text).unwrap();
         let _ = std::fs::remove_dir_all(d.join("sw"));
         let resume: Vec<&str> = args.iter().copied().chain(["--resume"]).collect();
-        rejected(name, &resume, d, &[checkpoint, expect], &mut failures);
+        corpus.reject(name, &resume, d, &[checkpoint, expect]);
     }
-    finish("checkpoint", cases.len(), failures, 30);
+    corpus.finish(30);
 }
 
 /// A command line of args.tsv: words split at spaces; `''` is an empty word and `$'...'` one
@@ -186,16 +237,15 @@ fn words(line: &str) -> Vec<String> {
 
 #[test]
 fn bad_command_lines() {
-    let cases = table(&corpus("args.tsv"));
-    let mut failures = Vec::new();
-    for (expect, line) in &cases {
+    let mut corpus = Corpus::new("command-line");
+    for (expect, line) in &table(&bad_data("args.tsv")) {
         let dir = tempfile::tempdir().unwrap();
         let args = words(line);
         let mut args: Vec<&str> = args.iter().map(String::as_str).collect();
         if !args.contains(&"--out") {
             args.extend(["--out", "res"]);
         }
-        rejected(line, &args, dir.path(), &[expect], &mut failures);
+        corpus.reject(line, &args, dir.path(), &[expect]);
     }
-    finish("command-line", cases.len(), failures, 40);
+    corpus.finish(40);
 }
