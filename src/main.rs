@@ -3,7 +3,7 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = match sifrc::cli::Cli::try_parse() {
+    let cli = match sifrc::commands::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
             println!("{}", e.to_string().trim_end());
@@ -11,7 +11,7 @@ fn main() -> ExitCode {
         }
         Err(e) => return fail(&one_line(&e.to_string())),
     };
-    match sifrc::cli::run(cli) {
+    match sifrc::commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&e.to_string()),
     }

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use sifrc::controllers::{Controller, Method, Settings};
-use sifrc::scenario::Scenario;
+use sifrc::control::controllers::{Controller, Method, Settings};
+use sifrc::model::scenario::Scenario;
 
 fn bad_data(sub: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad").join(sub)
@@ -200,7 +200,7 @@ fn bad_checkpoints() {
         .lines()
         .filter_map(|l| l.strip_prefix("# ").map(String::from))
         .collect();
-    let rules_fingerprint = sifrc::rulebase::fingerprint(&header, &Scenario::builtin());
+    let rules_fingerprint = sifrc::control::rulebase::fingerprint(&header, &Scenario::builtin());
     let small = Scenario::load(&d.join("small.toml")).unwrap();
     let pretimed = Controller::new(Method::Pretimed, &small, &Settings::default(), None).unwrap();
     let pretimed_green = pretimed.scheduled(0).unwrap().green_a.to_string();

@@ -3,18 +3,18 @@
 
 use std::sync::Arc;
 
-use sifrc::arrivals::{generate_day, DayArrivals};
-use sifrc::controllers::{
-    model_table, Controller, Estimate, Method, Observation, Prediction, Proposal, Settings,
-};
-use sifrc::day::{run_lockstep, Day};
-use sifrc::engine::{initial_state, period_job, Backend, Batch, CpuBackend};
-use sifrc::faults::Report;
-use sifrc::fuzzy::{memberships, state_index, state_levels, RuleBase, CENTRES, STATES};
-use sifrc::layout::*;
-use sifrc::plant::run_job;
-use sifrc::scenario::Scenario;
-use sifrc::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
+use sifrc::model::arrivals::{generate_day, DayArrivals};
+use sifrc::control::controllers::{model_table, Controller, Estimate, Method, Observation, Prediction, Proposal, Settings};
+use sifrc::control::day::{run_lockstep, Day};
+use sifrc::engine::batch::{initial_state, Backend, Batch};
+use sifrc::model::signal::period_job;
+use sifrc::engine::cpu::CpuBackend;
+use sifrc::model::faults::Report;
+use sifrc::control::fuzzy::{memberships, state_index, state_levels, RuleBase, CENTRES, STATES};
+use sifrc::engine::layout::*;
+use sifrc::engine::plant::run_job;
+use sifrc::model::scenario::Scenario;
+use sifrc::model::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
 
 /// A complete 625-row rule file whose green is `f(levels)`.
 fn rule_csv(f: impl Fn([usize; 4]) -> f64) -> String {
@@ -247,7 +247,7 @@ fn rule_files_with_defects_are_rejected_with_their_line() {
 #[test]
 fn the_joint_search_returns_the_argmin_over_every_cycle_and_split() {
     let scn = Scenario::builtin();
-    let cycles: sifrc::controllers::Cycles = "60:80:10".parse().unwrap();
+    let cycles: sifrc::control::controllers::Cycles = "60:80:10".parse().unwrap();
     let settings = Settings { internal_reps: 2, cycles, ..Settings::default() };
     let controller = Controller::new(Method::RealtimeCycle, &scn, &settings, None).unwrap();
     let history = [counts([200, 80, 160, 50], [130, 70, 110, 50])];
@@ -284,7 +284,7 @@ fn the_joint_search_returns_the_argmin_over_every_cycle_and_split() {
 #[test]
 fn fuzzy_real_cycle_carries_the_rule_share_to_every_cycle() {
     let scn = Scenario::builtin();
-    let cycles: sifrc::controllers::Cycles = "60:180:40".parse().unwrap();
+    let cycles: sifrc::control::controllers::Cycles = "60:180:40".parse().unwrap();
     let settings = Settings { internal_reps: 1, cycles, ..Settings::default() };
     let history = [counts([180, 76, 146, 50], [180, 76, 146, 50])];
     // A green of 56 s at 120 s is a share 0.5 of the 112 s of effective green.
@@ -295,13 +295,13 @@ fn fuzzy_real_cycle_carries_the_rule_share_to_every_cycle() {
         assert_eq!(greens, (centre - 5..=centre + 5).collect::<Vec<_>>(), "cycle {cycle}");
     }
     assert!(plans.contains(&plan));
-    let bad = |text: &str| text.parse::<sifrc::controllers::Cycles>().unwrap_err();
+    let bad = |text: &str| text.parse::<sifrc::control::controllers::Cycles>().unwrap_err();
     assert!(bad("60:180").contains("FIRST:LAST:STEP"));
     assert!(bad("180:60:10").contains("FIRST at most LAST"));
     assert!(bad("60:180:0").contains("STEP must be at least 1"));
     let short = Settings { cycles: "10:60:10".parse().unwrap(), ..Settings::default() };
     let lineup =
-        sifrc::controllers::Lineup { methods: vec![Method::RealtimeCycle], rules: None, settings: short };
+        sifrc::control::controllers::Lineup { methods: vec![Method::RealtimeCycle], rules: None, settings: short };
     let err = lineup.controllers(&scn).err().unwrap().to_string();
     assert!(err.contains("--cycles 10:60:10: a 10 s cycle cannot hold"), "{err}");
 }

@@ -1,16 +1,17 @@
 //! A day as a sequence of period jobs: carry-over and reproducibility.
 
-use sifrc::arrivals::generate_day;
-use sifrc::controllers::{Controller, Method, Settings};
-use sifrc::day::{run_day, Day, PeriodRecord};
-use sifrc::engine::{initial_state, Backend, Batch, CpuBackend};
-use sifrc::layout::*;
-use sifrc::scenario::{Headways, LaneChoice, Scenario};
+use sifrc::model::arrivals::generate_day;
+use sifrc::control::controllers::{Controller, Method, Settings};
+use sifrc::control::day::{run_day, Day, PeriodRecord};
+use sifrc::engine::batch::{initial_state, Backend, Batch};
+use sifrc::engine::cpu::CpuBackend;
+use sifrc::engine::layout::*;
+use sifrc::model::scenario::{Headways, LaneChoice, Scenario};
 
 fn fixed_day(
     scn: &Scenario,
-    arrivals: &sifrc::arrivals::DayArrivals,
-    plan: sifrc::signal::SignalPlan,
+    arrivals: &sifrc::model::arrivals::DayArrivals,
+    plan: sifrc::model::signal::SignalPlan,
 ) -> Vec<PeriodRecord> {
     let controller = Controller::constant(plan, scn.periods);
     run_day(scn, Day { seed: 0, arrivals }, &controller, &CpuBackend::default()).unwrap().periods

@@ -1,13 +1,13 @@
 //! Faulty detectors: what is injected into the controllers' counts, how the controllers see
 //! through it, and that the plant never sees any of it.
 
-use sifrc::arrivals::generate_day;
-use sifrc::controllers::{Controller, DataFault, Estimate, Method, Settings};
-use sifrc::day::{run_lockstep, Day};
-use sifrc::engine::CpuBackend;
-use sifrc::faults::{Detectors, Faults, Report};
-use sifrc::scenario::Scenario;
-use sifrc::signal::SignalPlan;
+use sifrc::model::arrivals::generate_day;
+use sifrc::control::controllers::{Controller, DataFault, Estimate, Method, Settings};
+use sifrc::control::day::{run_lockstep, Day};
+use sifrc::engine::cpu::CpuBackend;
+use sifrc::model::faults::{Detectors, Faults, Report};
+use sifrc::model::scenario::Scenario;
+use sifrc::model::signal::SignalPlan;
 
 fn faults(spec: &str) -> Faults {
     Faults::parse(spec).unwrap()
@@ -115,7 +115,7 @@ fn faults_change_what_controllers_see_never_the_plant() {
     scn.faults = faults("drop=0.3");
     let faulty = run(&scn);
     // The fixed plan does not look at counts: the same day, bit for bit.
-    let results = |r: &sifrc::day::MethodRun| r.periods.iter().map(|p| p.result).collect::<Vec<_>>();
+    let results = |r: &sifrc::control::day::MethodRun| r.periods.iter().map(|p| p.result).collect::<Vec<_>>();
     assert_eq!(results(&honest[0]), results(&faulty[0]));
     // The real-time search does, and says where it distrusted them.
     assert_eq!(honest[1].distrusted(), 0);

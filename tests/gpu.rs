@@ -7,9 +7,10 @@ mod common;
 use std::process::Command;
 
 use common::random_batch;
-use sifrc::engine::{Backend, Batch, CpuBackend};
+use sifrc::engine::batch::{Backend, Batch};
+use sifrc::engine::cpu::CpuBackend;
 use sifrc::gpu::{Adapters, GpuBackend};
-use sifrc::schedule::Schedule;
+use sifrc::gpu::workload::Schedule;
 
 fn gpu() -> Option<GpuBackend> {
     match GpuBackend::new(Adapters::Any) {

@@ -2,18 +2,18 @@
 //! for the model they assume (a fixed-time signal, uniform arrivals, through traffic only), and
 //! the 95th-percentile queue where the queue a red builds is known.
 
-use sifrc::arrivals::generate_day;
-use sifrc::controllers::Controller;
-use sifrc::day::{run_day, Day};
-use sifrc::engine::CpuBackend;
-use sifrc::layout::APPROACHES;
-use sifrc::report::{capacity, critical_v_c, summarize, DaySummary};
-use sifrc::scenario::{Headways, Scenario};
+use sifrc::model::arrivals::generate_day;
+use sifrc::control::controllers::Controller;
+use sifrc::control::day::{run_day, Day};
+use sifrc::engine::cpu::CpuBackend;
+use sifrc::engine::layout::APPROACHES;
+use sifrc::report::measures::{capacity, critical_v_c, summarize, DaySummary};
+use sifrc::model::scenario::{Headways, Scenario};
 
 /// The built-in intersection with `per_period` uniform arrivals on every approach, `left` of
 /// them turning left and the rest going through, under the equal split (56 s greens in the
 /// 120 s cycle); its summary and periods.
-fn uniform_day(per_period: f64, left: f64) -> (Scenario, DaySummary, Vec<sifrc::day::PeriodRecord>) {
+fn uniform_day(per_period: f64, left: f64) -> (Scenario, DaySummary, Vec<sifrc::control::day::PeriodRecord>) {
     let mut scn = Scenario::builtin();
     scn.headways = Headways::Uniform;
     for a in &mut scn.approaches {
@@ -30,7 +30,7 @@ fn uniform_day(per_period: f64, left: f64) -> (Scenario, DaySummary, Vec<sifrc::
     (scn.clone(), summarize(&scn, &day), day)
 }
 
-fn uniform_through(per_period: f64) -> (Scenario, DaySummary, Vec<sifrc::day::PeriodRecord>) {
+fn uniform_through(per_period: f64) -> (Scenario, DaySummary, Vec<sifrc::control::day::PeriodRecord>) {
     uniform_day(per_period, 0.0)
 }
 
@@ -106,7 +106,7 @@ fn the_95th_percentile_queue_is_the_queue_a_red_builds() {
         assert_eq!(m.approach_p95_queue_m[i], m.approach_p95_queue_veh[i] as f64 / 3.0 * 7.0);
         assert_eq!(
             m.approach_level_of_service[i],
-            sifrc::report::level_of_service(m.approach_delay_s_per_veh[i])
+            sifrc::report::measures::level_of_service(m.approach_delay_s_per_veh[i])
         );
     }
 }

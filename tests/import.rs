@@ -49,8 +49,8 @@ fn imported(dir: &Path) -> BTreeMap<(String, u32), u32> {
     counts(&dir.join("imp/counts.csv"), "period_start", "detector", "on_events")
 }
 
-fn scenario(dir: &Path) -> sifrc::scenario::Scenario {
-    sifrc::scenario::Scenario::load(&dir.join("imp/scenario.toml")).unwrap()
+fn scenario(dir: &Path) -> sifrc::model::scenario::Scenario {
+    sifrc::model::scenario::Scenario::load(&dir.join("imp/scenario.toml")).unwrap()
 }
 
 #[test]
@@ -110,20 +110,20 @@ fn sample_counts_equal_the_atspm_packages() {
 fn csv_form_of_the_sample_gives_the_same_counts() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("log.csv");
-    sifrc::eventlog::write_csv(&csv, &mut sample_events().into_iter()).unwrap();
+    sifrc::ingest::eventlog::write_csv(&csv, &mut sample_events().into_iter()).unwrap();
     let out = import(dir.path(), &csv, &sample("detector_map.toml"), &[]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(imported(dir.path()), recorded());
     let parquet = dir.path().join("log.parquet");
-    sifrc::eventlog::write_parquet(&parquet, &mut sample_events().into_iter()).unwrap();
+    sifrc::ingest::eventlog::write_parquet(&parquet, &mut sample_events().into_iter()).unwrap();
     let out = import(dir.path(), &parquet, &sample("detector_map.toml"), &[]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(imported(dir.path()), recorded());
 }
 
-fn sample_events() -> Vec<sifrc::eventlog::Event> {
+fn sample_events() -> Vec<sifrc::ingest::eventlog::Event> {
     let mut events = Vec::new();
-    sifrc::eventlog::read(&sample("sample_slice.parquet"), &mut |e, _| {
+    sifrc::ingest::eventlog::read(&sample("sample_slice.parquet"), &mut |e, _| {
         events.push(e);
         Ok(())
     })
@@ -295,7 +295,7 @@ fn turning_movement_counts() {
     assert_eq!(scn.approaches[3].left[0], 0.1176);
     // An approach with no vehicles keeps the template's shares.
     assert_eq!(scn.approaches[2].arrivals, vec![0.0; 3]);
-    assert_eq!(scn.approaches[2].left[0], sifrc::scenario::Scenario::builtin().approaches[2].left[0]);
+    assert_eq!(scn.approaches[2].left[0], sifrc::model::scenario::Scenario::builtin().approaches[2].left[0]);
 
     let bad: &[(&str, &[&str])] = &[
         ("start,N_left\n07:00,1\n07:15,2\n07:45,3\n", &["tmc.csv:4:", "evenly spaced"]),

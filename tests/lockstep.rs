@@ -6,9 +6,10 @@ mod common;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sifrc::cpu::Kernel;
-use sifrc::engine::{Backend, Batch, CpuBackend};
-use sifrc::layout::*;
+use sifrc::engine::cpu::Kernel;
+use sifrc::engine::batch::{Backend, Batch};
+use sifrc::engine::cpu::CpuBackend;
+use sifrc::engine::layout::*;
 
 /// The lockstep kernels this CPU runs (printed, so the log says what was compared).
 fn lockstep_kernels() -> Vec<Kernel> {
@@ -105,7 +106,7 @@ fn the_environment_picks_the_kernel() {
         std::process::Command::new(env!("CARGO_BIN_EXE_sifrc"))
             .args(["bench", "--tables", "1", "--runs", "1", "--horizon", "60", "--backend", "cpu", "--out"])
             .arg(tempfile::tempdir().unwrap().path().join("b"))
-            .env(sifrc::cpu::KERNEL_VAR, value)
+            .env(sifrc::engine::cpu::KERNEL_VAR, value)
             .output()
             .unwrap()
     };

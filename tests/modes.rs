@@ -6,8 +6,8 @@
 mod common;
 
 use common::{one_job, random_batch, trace, Second};
-use sifrc::layout::*;
-use sifrc::plant::{run_job, Stage};
+use sifrc::engine::layout::*;
+use sifrc::engine::plant::{run_job, Stage};
 
 /// Shortest-queue lanes, 4-s yellows, 2-s headways; actuated min 10 s, passage 3 s, max 30 s
 /// (A) and 20 s (B); max-pressure slots of 10 s.

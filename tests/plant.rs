@@ -3,9 +3,9 @@
 mod common;
 
 use common::{one_job, random_batch, trace};
-use sifrc::engine::Batch;
-use sifrc::layout::*;
-use sifrc::plant::run_job;
+use sifrc::engine::batch::Batch;
+use sifrc::engine::layout::*;
+use sifrc::engine::plant::run_job;
 
 /// The plant before lane choice and look-ahead gaps: fixed lanes, a 3-s gap behind the last
 /// opposing crossing, lefts at the saturation headway.

@@ -5,12 +5,13 @@
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 
-use sifrc::controllers::{Controller, Method, Settings};
-use sifrc::engine::CpuBackend;
-use sifrc::faults::Faults;
-use sifrc::scenario::{Scenario, MAX_ARRIVALS_PER_S, MAX_DAY_S};
+use sifrc::control::controllers::{Controller, Method, Settings};
+use sifrc::engine::cpu::CpuBackend;
+use sifrc::model::faults::Faults;
+use sifrc::model::scenario::{Scenario, MAX_ARRIVALS_PER_S, MAX_DAY_S};
 use sifrc::shard::Units;
-use sifrc::sweep::{self, SweepSpec};
+use sifrc::study::sweep;
+use sifrc::study::sweep::SweepSpec;
 
 /// Values that hit the edges of u32 and of the model's bounds as often as the middle.
 fn number() -> impl Strategy<Value = String> {

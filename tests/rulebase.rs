@@ -1,10 +1,11 @@
 //! The 625-state rule base: the shipped file is reproducible, and a reduced build behaves as a
 //! traffic engineer expects.
 
-use sifrc::engine::CpuBackend;
-use sifrc::fuzzy::{state_index, state_levels, RuleBase, RuleRow, STATES};
-use sifrc::rulebase::{self, state_densities, BuildSpec, Builder};
-use sifrc::scenario::Scenario;
+use sifrc::engine::cpu::CpuBackend;
+use sifrc::control::fuzzy::{state_index, state_levels, RuleBase, RuleRow, STATES};
+use sifrc::control::rulebase;
+use sifrc::control::rulebase::{state_densities, BuildSpec, Builder};
+use sifrc::model::scenario::Scenario;
 use sifrc::shard::Units;
 
 const SHIPPED: &str = include_str!("../configs/rulebase-abshar.csv");

@@ -3,8 +3,8 @@
 mod common;
 
 use common::random_batch;
-use sifrc::layout::MIXED;
-use sifrc::schedule::{Part, Schedule};
+use sifrc::engine::layout::MIXED;
+use sifrc::gpu::workload::{Part, Schedule};
 
 #[test]
 fn a_batch_is_cut_into_parts_that_cover_every_job_once() {
@@ -55,8 +55,8 @@ fn walk_order_results_come_back_in_job_order() {
     let schedule = Schedule::new(&shuffled, u64::MAX);
     let walk: Vec<usize> = schedule.parts.iter().flat_map(|p| schedule.job_ids(p)).collect();
     // Mark each walked result with its job index; putting them back must sort them.
-    let walked: Vec<sifrc::layout::JobResult> =
-        walk.iter().map(|&j| sifrc::layout::JobResult { max_sqs: j as u32, ..Default::default() }).collect();
+    let walked: Vec<sifrc::engine::layout::JobResult> =
+        walk.iter().map(|&j| sifrc::engine::layout::JobResult { max_sqs: j as u32, ..Default::default() }).collect();
     let back = schedule.into_job_order(walked);
     assert_eq!(
         back.iter().map(|r| r.max_sqs as usize).collect::<Vec<_>>(),

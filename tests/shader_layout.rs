@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 
 use naga::{ArraySize, Expression, Handle, Literal, Module, Scalar, ScalarKind, Type, TypeInner};
-use sifrc::layout::{Field, MIRRORED, SHADER_CONSTANTS};
+use sifrc::engine::layout::{Field, MIRRORED, SHADER_CONSTANTS};
 
 const SHADER: &str = include_str!("../shaders/plant.wgsl");
 

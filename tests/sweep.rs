@@ -1,19 +1,22 @@
 //! Sweeps: day 0 is `compare`, an interrupted sweep resumes to the same answer, and the
 //! statistics are the textbook ones.
 
-use sifrc::arrivals::generate_day;
-use sifrc::compare::summarize_methods;
-use sifrc::controllers::{Controller, Method, Settings};
-use sifrc::day::{run_lockstep, Day};
-use sifrc::engine::{Backend, Batch, CpuBackend};
-use sifrc::faults::Faults;
-use sifrc::fuzzy::RuleBase;
-use sifrc::layout::JobResult;
-use sifrc::scenario::Scenario;
+use sifrc::model::arrivals::generate_day;
+use sifrc::commands::compare::summarize_methods;
+use sifrc::control::controllers::{Controller, Method, Settings};
+use sifrc::control::day::{run_lockstep, Day};
+use sifrc::engine::batch::{Backend, Batch};
+use sifrc::engine::cpu::CpuBackend;
+use sifrc::model::faults::Faults;
+use sifrc::control::fuzzy::RuleBase;
+use sifrc::engine::layout::JobResult;
+use sifrc::model::scenario::Scenario;
 use sifrc::shard::Units;
-use sifrc::streams::day_seed;
-use sifrc::sweep::{self, SweepSpec};
-use sifrc::sweep_stats::{self, DayStats};
+use sifrc::model::streams::day_seed;
+use sifrc::study::sweep;
+use sifrc::study::sweep::SweepSpec;
+use sifrc::report::sweep::statistics;
+use sifrc::report::sweep::DayStats;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
@@ -187,8 +190,8 @@ fn paired_differences_use_the_paired_t_interval() {
     let mut days: Vec<DayStats> =
         fr.iter().enumerate().map(|(d, &x)| stats_row(d, Method::FuzzyReal, x)).collect();
     days.extend(fixed.iter().enumerate().map(|(d, &x)| stats_row(d, Method::Fixed, x)));
-    let stats = sweep_stats::statistics(
-        &sifrc::scenario::Scenario::builtin(),
+    let stats = statistics(
+        &sifrc::model::scenario::Scenario::builtin(),
         &days,
         &[(1.0, "none".into())],
         &[Some(Method::Fixed), Some(Method::FuzzyReal)],
@@ -229,14 +232,14 @@ fn sweep_measures_pool_every_days_cycles() {
         || {},
     )
     .unwrap();
-    let stats = sweep_stats::statistics(&scn, &days, &[(1.0, "none".into())], &[Some(Method::Fixed)]);
+    let stats = statistics(&scn, &days, &[(1.0, "none".into())], &[Some(Method::Fixed)]);
     let fixed = cs.iter().find(|c| c.method == Some(Method::Fixed)).unwrap();
     let mut maxima: [Vec<u32>; 4] = Default::default();
     let (mut delay, mut arrived) = ([0.0; 4], [0.0; 4]);
     for d in 0..3 {
         let seed = day_seed(5, d);
         let arrivals = generate_day(&scn, seed);
-        let day = sifrc::day::run_day(&scn, Day { seed, arrivals: &arrivals }, fixed, &CpuBackend::default())
+        let day = sifrc::control::day::run_day(&scn, Day { seed, arrivals: &arrivals }, fixed, &CpuBackend::default())
             .unwrap()
             .periods;
         for p in &day {
@@ -254,7 +257,7 @@ fn sweep_measures_pool_every_days_cycles() {
     for i in 0..4 {
         assert_eq!(
             m.approach_p95_queue_veh[i],
-            sifrc::report::percentile(&mut maxima[i], 95.0),
+            sifrc::report::measures::percentile(&mut maxima[i], 95.0),
             "approach {i}"
         );
         assert!((m.approach_delay_s_per_veh[i] - delay[i] / arrived[i]).abs() < 1e-9);

@@ -3,9 +3,9 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sifrc::engine::{initial_state, Batch};
-use sifrc::layout::*;
-use sifrc::plant::{run_job, signal_stage, Stage};
+use sifrc::engine::batch::{initial_state, Batch};
+use sifrc::engine::layout::*;
+use sifrc::engine::plant::{run_job, signal_stage, Stage};
 
 /// Random vehicles of approach `i` at rate `per_s` a second until `horizon`, up to two in one
 /// second (to exercise bunching): lefts with share `left_share`, rights a fifth of the rest;

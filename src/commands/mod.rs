@@ -1,0 +1,83 @@
+//! The command line: options in, one call per command. Each command's options and output live
+//! in the module that runs it.
+
+pub mod compare;
+pub mod merge;
+pub mod options;
+pub mod simulate;
+
+use clap::{Parser, Subcommand};
+
+use crate::bench::{self, BenchArgs};
+use crate::commands::compare::CompareArgs;
+use crate::error::Result;
+use crate::ingest::import;
+use crate::ingest::import::ImportArgs;
+use crate::commands::merge::MergeArgs;
+use crate::control::rulebase;
+use crate::control::rulebase::RulebaseArgs;
+use crate::commands::simulate::SimulateArgs;
+use crate::export::sumo;
+use crate::export::sumo::ExportArgs;
+use crate::study::sweep;
+use crate::study::sweep::SweepArgs;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "sifrc",
+    version,
+    about = "Optimal control of a signalized intersection (SIFRC, hierarchical fuzzy-real control)",
+    long_about = "Simulates a four-approach, two-phase signalized intersection second by second \
+                  (integer vertical-queue plant), on the CPU or on a GPU with bit-identical results.\n\n\
+                  With no subcommand, runs `compare` (all six timing methods of the paper) on the \
+                  built-in default scenario (an imitation of the paper's Abshar intersection, \
+                  06:00-22:00)."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run the paper's six timing methods on the same day of arrivals and compare them.
+    Compare(CompareArgs),
+    /// Build the 625-state fuzzy rule base by batched simulation, or explain one state.
+    Rulebase(RulebaseArgs),
+    /// Monte-Carlo sweep: many simulated days per method (and per demand level), with 95% CIs.
+    Sweep(SweepArgs),
+    /// Simulate one day under one fixed plan; print a per-period table and a day summary.
+    Simulate(SimulateArgs),
+    /// Export one method's day as an Eclipse SUMO scenario (network, the very vehicles, the
+    /// signal plans) that SUMO runs as it is.
+    ExportSumo(ExportArgs),
+    /// Measure plant throughput (isec/s) on decision-shaped batches; for a GPU, end to end
+    /// (uploads and readbacks included), the kernel alone (data already on the device), and
+    /// the CPU in the same run for the ratio.
+    Bench(BenchArgs),
+    /// Put the shards of a sweep or rule base (`--shard I/N`, e.g. the tasks of a Slurm job
+    /// array) back together: exactly the outputs of the same command run on one machine,
+    /// compute times aside. Refuses a missing, duplicate, cut or foreign shard.
+    Merge(MergeArgs),
+    /// Import real detector data (an ATSPM event log with a detector map, or a
+    /// turning-movement-count CSV) as a scenario TOML for `--config`.
+    Import(ImportArgs),
+}
+
+pub fn run(cli: Cli) -> Result<()> {
+    // `sifrc` alone is `sifrc compare` with every default.
+    let command = cli.command.unwrap_or_else(|| match Cli::parse_from(["sifrc", "compare"]).command {
+        Some(command) => command,
+        None => unreachable!("`sifrc compare` parses as a command"),
+    });
+    match command {
+        Command::Compare(a) => compare::run(&a),
+        Command::Rulebase(a) => rulebase::run(&a),
+        Command::Sweep(a) => sweep::run_command(&a),
+        Command::Simulate(a) => simulate::run(&a),
+        Command::ExportSumo(a) => sumo::run(&a),
+        Command::Bench(a) => bench::run(&a),
+        Command::Merge(a) => merge::run(&a),
+        Command::Import(a) => import::run(&a),
+    }
+}

@@ -1,0 +1,78 @@
+//! `sifrc simulate`: one day under one plan, a per-period table and a day summary.
+
+use crate::model::arrivals::generate_day;
+use crate::commands::options::CommonArgs;
+use crate::control::controllers::Controller;
+use crate::control::day::{run_day, Day};
+use crate::error::Result;
+use crate::engine::layout::APPROACHES;
+use crate::output::format::json_bytes;
+use crate::report::measures;
+use crate::report::measures::approach_queue;
+
+#[derive(clap::Args, Debug)]
+#[command(mut_arg("out", |a| a.help("Folder for periods.csv and summary.json [default: results/simulate]")))]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// `fixed` (equal greens) or the green of phase A in seconds
+    #[arg(long, default_value = "fixed", value_name = "fixed|SECONDS")]
+    pub plan: String,
+}
+
+pub fn run(a: &SimulateArgs) -> Result<()> {
+    let scn = a.common.scenario()?;
+    let plan = scn.parse_plan(&a.plan)?;
+    let out = a.common.output("results/simulate")?;
+    out.check_folder()?;
+    let seed = a.common.seed;
+    let arrivals = generate_day(&scn, seed);
+    let controller = Controller::constant(plan, scn.periods);
+    let backend = a.common.open_backend()?;
+    let day = run_day(&scn, Day { seed, arrivals: &arrivals }, &controller, backend.as_ref())?.periods;
+    let summary = measures::summarize(&scn, &day);
+
+    println!(
+        "{}: {} periods from {}, seed {seed}, plan C={} s, green A={} s, green B={} s",
+        scn.name,
+        scn.periods,
+        scn.period_label(0),
+        plan.cycle,
+        plan.green_a,
+        plan.green_b(scn.yellow)
+    );
+    println!(
+        "{:>5} {:>5} {:>7} {:>7} {:>10} {:>7} {:>18}",
+        "clock", "gA", "arrived", "left", "delay veh·h", "max SQS", "end queue 1/2/3/4"
+    );
+    for (k, p) in day.iter().enumerate() {
+        let r = &p.result;
+        let q: Vec<String> = (0..APPROACHES).map(|i| approach_queue(&r.end, i).to_string()).collect();
+        println!(
+            "{:>5} {:>5} {:>7} {:>7} {:>10.2} {:>7} {:>18}",
+            scn.period_label(k),
+            p.plan.green_a,
+            r.arrived.iter().sum::<u32>(),
+            r.departed.iter().sum::<u32>(),
+            r.total_delay() as f64 / 3600.0,
+            r.max_sqs,
+            q.join("/")
+        );
+    }
+    println!(
+        "day: delay {:.1} veh·h, {:.1} s/veh, max SQS {}, mean SQS {:.1}, arrived {}, departed {}, left queued {}",
+        summary.total_delay_veh_h,
+        summary.avg_delay_s_per_veh,
+        summary.max_sqs,
+        summary.mean_sqs,
+        summary.arrived,
+        summary.departed,
+        summary.residual_queue
+    );
+    // Everything is computed before anything is written.
+    let csv = measures::periods_csv(&scn, &day)?;
+    let json = serde_json::json!({
+        "scenario": scn.name, "config": scn.origin, "seed": seed, "plan": plan, "summary": summary,
+    });
+    out.commit_folder("simulate", &[("periods.csv", csv), ("summary.json", json_bytes(&json)?)])
+}

@@ -1,0 +1,85 @@
+//! A batch is many plant jobs over shared arrival tables; a backend runs it. The CPU backend
+//! (`cpu.rs`) and the GPU backend consume the same flat buffers.
+
+use crate::error::Result;
+use crate::engine::layout::*;
+
+/// Jobs and the arrival tables they read, laid out flat for either backend. Tables are made
+/// only by `add_table`, so each table's lanes and events are one block of `entries`, right
+/// after the previous table's (the GPU backend uploads blocks of consecutive tables).
+#[derive(Clone, Debug, Default)]
+pub struct Batch {
+    pub params: PlantParams,
+    pub tables: Vec<ArrivalTable>,
+    pub entries: Vec<u32>,
+    pub jobs: Vec<Job>,
+}
+
+impl Batch {
+    pub fn new(params: PlantParams) -> Batch {
+        Batch { params, ..Batch::default() }
+    }
+
+    /// Append a table of `vehicles` (per approach, in arrival order, times from the job
+    /// start); returns its index for `Job::table`.
+    pub fn add_table(&mut self, vehicles: &[Vec<u32>]) -> u32 {
+        self.add_queued_table(&[], vehicles)
+    }
+
+    /// As `add_table`, for a job that starts with vehicles queued: under the fixed lane
+    /// assignment lane L's list must begin with the movements of those queued in it,
+    /// `lane_l_queue[i]` for approach `i` (empty when nothing is queued).
+    pub fn add_queued_table(&mut self, lane_l_queue: &[Vec<u32>], vehicles: &[Vec<u32>]) -> u32 {
+        let mut table = ArrivalTable::default();
+        for (i, approach) in vehicles.iter().enumerate() {
+            table.conflicts[i] = self.entries.len() as u32;
+            let conflicting = approach.iter().filter(|&&v| vehicle_movement(v) != LEFT);
+            self.entries.extend(conflicting.map(|&v| vehicle_time(v)));
+            self.entries.push(NEVER);
+        }
+        let fixed = self.params.lane_choice == LANE_CHOICE_FIXED;
+        for (i, approach) in vehicles.iter().enumerate() {
+            // Under the shortest-queue choice the lists stay empty (the state knows lane L).
+            table.lane_l[i] = self.entries.len() as u32;
+            if fixed {
+                self.entries.extend(lane_l_queue.get(i).into_iter().flatten());
+                let lane_l = approach.iter().filter(|&&v| vehicle_lane(v) == LANE_L);
+                self.entries.extend(lane_l.map(|&v| vehicle_movement(v)));
+            }
+        }
+        let mut events: Vec<u32> = vehicles.iter().flatten().copied().collect();
+        // Stable: each approach's vehicles keep their arrival order.
+        events.sort_by_key(|&v| vehicle_time(v));
+        table.events = self.entries.len() as u32;
+        table.events_len = events.len() as u32;
+        self.entries.extend_from_slice(&events);
+        self.tables.push(table);
+        self.tables.len() as u32 - 1
+    }
+
+    /// Simulated intersection-seconds in the batch.
+    pub fn isec(&self) -> u64 {
+        self.jobs.iter().map(|j| j.horizon as u64).sum()
+    }
+}
+
+/// The state of the empty intersection at the start of a day, cycle starting now.
+pub fn initial_state(cycle: u32) -> PlantState {
+    PlantState { cycle, cross_age: [AGE_CAP; APPROACHES], ..PlantState::default() }
+}
+
+/// Something that runs batches. Results come back in job order.
+pub trait Backend: Send + Sync {
+    fn name(&self) -> String;
+    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>>;
+    /// Wall seconds of the plant kernel alone on `batch`, its data already resident on the
+    /// device, for each of `runs` runs: `None` for a backend with no device to keep data on.
+    fn kernel_seconds(
+        &self,
+        _batch: &Batch,
+        _runs: usize,
+        _tick: &mut dyn FnMut(),
+    ) -> Option<Result<Vec<f64>>> {
+        None
+    }
+}

@@ -1,0 +1,180 @@
+//! The CPU backend's plants: which one walks a batch (the lockstep kernel of the widest
+//! instruction set the CPU runs, or the scalar plant), how a batch is cut into groups of
+//! candidates for it, and rayon over the groups.
+
+use rayon::prelude::*;
+
+use crate::engine::batch::{Backend, Batch};
+use crate::error::{Error, Result};
+use crate::engine::layout::*;
+use crate::engine::lockstep::Candidates;
+use crate::engine::plant::run_job;
+use crate::engine::simd;
+
+/// Which CPU plant walks a batch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    /// One job at a time (`plant.rs`).
+    Scalar,
+    /// 8 candidates in lockstep (AVX2).
+    Avx2,
+    /// 16 candidates in lockstep (AVX-512F).
+    Avx512,
+}
+
+/// The environment variable that picks the CPU plant (`scalar`, `avx2`, `avx512`; unset or
+/// `auto`: the widest the CPU runs).
+pub const KERNEL_VAR: &str = "SIFRC_CPU_KERNEL";
+
+impl Kernel {
+    pub const ALL: [Kernel; 3] = [Kernel::Scalar, Kernel::Avx2, Kernel::Avx512];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Scalar => "scalar",
+            Kernel::Avx2 => "avx2",
+            Kernel::Avx512 => "avx512",
+        }
+    }
+
+    /// Whether this CPU runs the kernel.
+    pub fn available(self) -> bool {
+        match self {
+            Kernel::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => simd::Avx2::detect().is_some(),
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => simd::Avx512::detect().is_some(),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The widest kernel this CPU runs.
+    pub fn best() -> Kernel {
+        Kernel::ALL.into_iter().rev().find(|k| k.available()).unwrap_or(Kernel::Scalar)
+    }
+
+    /// The kernel `SIFRC_CPU_KERNEL` asks for, or the best one.
+    pub fn from_env() -> std::result::Result<Kernel, String> {
+        let Ok(value) = std::env::var(KERNEL_VAR) else { return Ok(Kernel::best()) };
+        if value.is_empty() || value == "auto" {
+            return Ok(Kernel::best());
+        }
+        let names = Kernel::ALL.map(Kernel::name).join(", ");
+        let kernel = Kernel::ALL
+            .into_iter()
+            .find(|k| k.name() == value)
+            .ok_or_else(|| format!("{KERNEL_VAR}={value}: not a CPU kernel (one of: auto, {names})"))?;
+        if !kernel.available() {
+            return Err(format!("{KERNEL_VAR}={value}: this CPU does not run {}", kernel.name()));
+        }
+        Ok(kernel)
+    }
+
+    /// Candidates walked at once.
+    pub fn width(self) -> usize {
+        match self {
+            Kernel::Scalar => 1,
+            Kernel::Avx2 => 8,
+            Kernel::Avx512 => 16,
+        }
+    }
+
+    /// The kernel for `n` candidates left over from full vectors of this one (0 < n < width):
+    /// this one with idle lanes from three candidates up, else the scalar plant. Measured
+    /// (docs/benchmarks.md): a vector of three candidates already beats walking them one by
+    /// one, and on AVX-512 a part-full 16-lane vector beats a full 8-lane AVX2 one.
+    fn for_remainder(self, n: usize) -> Kernel {
+        if n >= 3 {
+            self
+        } else {
+            Kernel::Scalar
+        }
+    }
+}
+
+/// Run `jobs` with `kernel`, results into `out` (job order). Consecutive jobs of one table,
+/// horizon and mode walk together.
+pub fn run(
+    kernel: Kernel,
+    params: &PlantParams,
+    tables: &[ArrivalTable],
+    entries: &[u32],
+    jobs: &[Job],
+    out: &mut [JobResult],
+) {
+    let mut work: Vec<(&[Job], &mut [JobResult], Kernel)> = Vec::new();
+    let (mut jobs, mut out) = (jobs, out);
+    while !jobs.is_empty() {
+        let same =
+            |j: &Job| j.table == jobs[0].table && j.horizon == jobs[0].horizon && j.mode == jobs[0].mode;
+        let run = jobs.iter().take_while(|j| same(j)).count();
+        let (n, k) =
+            if run >= kernel.width() { (kernel.width(), kernel) } else { (run, kernel.for_remainder(run)) };
+        let (these, rest) = jobs.split_at(n);
+        let (results, rest_out) = std::mem::take(&mut out).split_at_mut(n);
+        work.push((these, results, k));
+        (jobs, out) = (rest, rest_out);
+    }
+    work.into_par_iter().for_each(|(jobs, out, k)| match k {
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx512 => simd::Avx512::detect().expect("checked by Kernel::available").run(Candidates {
+            params,
+            tables,
+            entries,
+            jobs,
+            out,
+        }),
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx2 => simd::Avx2::detect().expect("checked by Kernel::available").run(Candidates {
+            params,
+            tables,
+            entries,
+            jobs,
+            out,
+        }),
+        _ => {
+            for (job, r) in jobs.iter().zip(out) {
+                *r = run_job(params, tables, entries, job);
+            }
+        }
+    });
+}
+
+/// rayon over groups of jobs, each group walked by the lockstep plant of `lockstep.rs` (or,
+/// where the kernel is `Scalar`, job by job by the plant of `plant.rs`): `cpu.rs`.
+#[derive(Clone, Copy, Debug)]
+pub struct CpuBackend {
+    pub kernel: Kernel,
+}
+
+impl Default for CpuBackend {
+    /// The widest kernel this CPU runs.
+    fn default() -> CpuBackend {
+        CpuBackend { kernel: Kernel::best() }
+    }
+}
+
+impl CpuBackend {
+    /// The kernel `SIFRC_CPU_KERNEL` names, else the widest this CPU runs.
+    pub fn from_env() -> Result<CpuBackend> {
+        Ok(CpuBackend { kernel: Kernel::from_env().map_err(Error::Usage)? })
+    }
+}
+
+impl Backend for CpuBackend {
+    fn name(&self) -> String {
+        let plant = match self.kernel {
+            Kernel::Scalar => "scalar plant".to_string(),
+            k => format!("{} lockstep x{}", k.name(), k.width()),
+        };
+        format!("cpu (rayon, {} threads, {plant})", rayon::current_num_threads())
+    }
+
+    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
+        let mut results = vec![JobResult::default(); batch.jobs.len()];
+        run(self.kernel, &batch.params, &batch.tables, &batch.entries, &batch.jobs, &mut results);
+        Ok(results)
+    }
+}

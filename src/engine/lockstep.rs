@@ -1,0 +1,561 @@
+//! The CPU plant for many candidates at once: the jobs of one decision share one arrival table
+//! and differ only in their plan (or starting state), so up to 16 of them walk the table
+//! together, one per SIMD lane. Every per-candidate decision of `plant.rs` (may this lane
+//! discharge, may this left go, which lane does this through vehicle join, does the green end)
+//! is a mask here; what all candidates share (the table's arrivals of the second, the opposing
+//! streams' next arrivals) is worked out once.
+//!
+//! The scalar plant stays the reference (and the mirror of `plant.wgsl`): each candidate starts
+//! as a scalar `Walk` (its `begin`), and goes back into one to record a cycle and to finish, so
+//! those rules have one home. Only the seconds in between are walked here, function by function
+//! in the order of `plant.rs`, and the results are the scalar plant's bit for bit
+//! (tests/lockstep.rs).
+
+use crate::engine::layout::*;
+use crate::engine::plant::{event_time, next_conflict_after, Walk};
+use crate::engine::simd;
+use crate::engine::simd::Simd;
+
+/// The widest lockstep kernel, in candidates.
+const MAX_WIDTH: usize = 16;
+
+/// Up to one vector of jobs of one table, horizon and mode, and where their results go.
+pub(crate) struct Candidates<'a, 'o> {
+    pub(crate) params: &'a PlantParams,
+    pub(crate) tables: &'a [ArrivalTable],
+    pub(crate) entries: &'a [u32],
+    pub(crate) jobs: &'a [Job],
+    pub(crate) out: &'o mut [JobResult],
+}
+
+impl simd::Kernel for Candidates<'_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<S: Simd>(self, s: S) {
+        let n = self.jobs.len();
+        // Idle lanes walk a copy of the last job; their results are dropped.
+        let lane_job = |j: usize| &self.jobs[j.min(n - 1)];
+        let mut walks: Vec<Walk> =
+            (0..S::WIDTH).map(|j| Walk::new(self.params, self.tables, self.entries, lane_job(j))).collect();
+        let mut lanes = Lanes::new(s, &mut walks, lane_job);
+        for t in 0..lanes.horizon {
+            lanes.second(t, &mut walks);
+        }
+        lanes.each_word(|v, word| scatter(s, *v, &mut walks, word));
+        for ((w, job), r) in walks.into_iter().zip(self.jobs).zip(self.out) {
+            *r = w.end(job);
+        }
+    }
+}
+
+/// Where one per-candidate word lives in a scalar walk.
+type Word<'a> = dyn for<'w> Fn(&'w mut Walk<'a>) -> &'w mut u32;
+
+/// Lane j of the vector is `word(walks[j])`.
+#[inline(always)]
+fn gather<'a, S: Simd>(s: S, walks: &mut [Walk<'a>], word: &Word<'a>) -> S::V {
+    let mut lanes = [0; MAX_WIDTH];
+    for (x, w) in lanes.iter_mut().zip(walks) {
+        *x = *word(w);
+    }
+    s.load(&lanes)
+}
+
+/// `word(walks[j])` becomes lane j of `v`.
+#[inline(always)]
+fn scatter<'a, S: Simd>(s: S, v: S::V, walks: &mut [Walk<'a>], word: &Word<'a>) {
+    let mut lanes = [0; MAX_WIDTH];
+    s.store(v, &mut lanes);
+    for (x, w) in lanes.iter().zip(walks) {
+        *word(w) = *x;
+    }
+}
+
+/// What the signal shows each candidate this second: phase B (else A), green (else yellow).
+#[derive(Clone, Copy)]
+struct Stage<M> {
+    phase_b: M,
+    green: M,
+}
+
+/// The walk state of `Walk`, one lane per candidate, and what all of them share.
+struct Lanes<'a, S: Simd> {
+    s: S,
+    params: &'a PlantParams,
+    table: &'a ArrivalTable,
+    entries: &'a [u32],
+    mode: u32,
+    horizon: u32,
+    critical_queue: u32,
+    // Shared: the table's next event, and each approach's look-ahead into its conflict list.
+    event: u32,
+    next: u32,
+    conflict: [u32; APPROACHES],
+    // PlantState.
+    cycle_pos: S::V,
+    cycle: S::V,
+    green_a: S::V,
+    interval: S::V,
+    interval_pos: S::V,
+    gap: S::V,
+    queue: [S::V; LANES],
+    lefts: [S::V; APPROACHES],
+    sneaked: [S::V; APPROACHES],
+    cycle_max: [S::V; APPROACHES],
+    // Walk.
+    head: [S::V; LANES],
+    free_at: [S::V; LANES],
+    crossed_at: [S::V; APPROACHES],
+    // Job: the plan of cycles that start later, and, under max-pressure, seconds into the
+    // green modulo the slot (the scalar plant's `elapsed % slot`, kept as a counter because
+    // vectors have no division).
+    next_cycle: S::V,
+    next_green_a: S::V,
+    slot_pos: S::V,
+    // JobResult (`cycles` and the cycle records stay in the walks).
+    delay: [S::V; LANES],
+    max_queue: [S::V; APPROACHES],
+    critical: [S::V; APPROACHES],
+    max_sqs: S::V,
+    green: [S::V; 2],
+    left_blocked: [S::V; APPROACHES],
+}
+
+impl<'a, S: Simd> Lanes<'a, S> {
+    /// The candidates as their walks began.
+    #[inline(always)]
+    fn new(s: S, walks: &mut [Walk<'a>], job: impl Fn(usize) -> &'a Job) -> Lanes<'a, S> {
+        let zero = s.splat(0);
+        let w0 = &walks[0];
+        let mut lanes = Lanes {
+            s,
+            params: w0.params,
+            table: w0.table,
+            entries: w0.entries,
+            mode: job(0).mode,
+            horizon: job(0).horizon,
+            critical_queue: w0.critical_queue,
+            event: w0.event,
+            next: w0.next,
+            conflict: w0.conflict,
+            cycle_pos: zero,
+            cycle: zero,
+            green_a: zero,
+            interval: zero,
+            interval_pos: zero,
+            gap: zero,
+            queue: [zero; LANES],
+            lefts: [zero; APPROACHES],
+            sneaked: [zero; APPROACHES],
+            cycle_max: [zero; APPROACHES],
+            head: [zero; LANES],
+            free_at: [zero; LANES],
+            crossed_at: [zero; APPROACHES],
+            next_cycle: zero,
+            next_green_a: zero,
+            slot_pos: zero,
+            delay: [zero; LANES],
+            max_queue: [zero; APPROACHES],
+            critical: [zero; APPROACHES],
+            max_sqs: zero,
+            green: [zero; 2],
+            left_blocked: [zero; APPROACHES],
+        };
+        lanes.each_word(|v, word| *v = gather(s, walks, word));
+        let per_job = |f: &dyn Fn(&Job) -> u32| {
+            let mut words = [0; MAX_WIDTH];
+            for (j, x) in words.iter_mut().enumerate().take(S::WIDTH) {
+                *x = f(job(j));
+            }
+            s.load(&words)
+        };
+        lanes.next_cycle = per_job(&|j| j.next_cycle);
+        lanes.next_green_a = per_job(&|j| j.next_green_a);
+        if lanes.mode == MODE_MAX_PRESSURE {
+            let slot = lanes.params.pressure_slot;
+            lanes.slot_pos = per_job(&|j| j.state.interval_pos % slot);
+        }
+        lanes
+    }
+
+    /// Every per-candidate word, with where it lives in a scalar walk.
+    #[inline(always)]
+    fn each_word(&mut self, mut f: impl FnMut(&mut S::V, &Word<'a>)) {
+        f(&mut self.cycle_pos, &move |w| &mut w.s.cycle_pos);
+        f(&mut self.cycle, &move |w| &mut w.s.cycle);
+        f(&mut self.green_a, &move |w| &mut w.s.green_a);
+        f(&mut self.interval, &move |w| &mut w.s.interval);
+        f(&mut self.interval_pos, &move |w| &mut w.s.interval_pos);
+        f(&mut self.gap, &move |w| &mut w.s.gap);
+        f(&mut self.max_sqs, &move |w| &mut w.r.max_sqs);
+        for l in 0..LANES {
+            f(&mut self.queue[l], &move |w| &mut w.s.queue[l]);
+            f(&mut self.head[l], &move |w| &mut w.head[l]);
+            f(&mut self.free_at[l], &move |w| &mut w.free_at[l]);
+            f(&mut self.delay[l], &move |w| &mut w.r.delay[l]);
+        }
+        for i in 0..APPROACHES {
+            f(&mut self.lefts[i], &move |w| &mut w.s.lefts[i]);
+            f(&mut self.sneaked[i], &move |w| &mut w.s.sneaked[i]);
+            f(&mut self.cycle_max[i], &move |w| &mut w.s.cycle_max[i]);
+            f(&mut self.crossed_at[i], &move |w| &mut w.crossed_at[i]);
+            f(&mut self.max_queue[i], &move |w| &mut w.r.max_queue[i]);
+            f(&mut self.critical[i], &move |w| &mut w.r.critical[i]);
+            f(&mut self.left_blocked[i], &move |w| &mut w.r.left_blocked[i]);
+        }
+        for p in 0..2 {
+            f(&mut self.green[p], &move |w| &mut w.r.green[p]);
+        }
+    }
+
+    /// `Walk::second`, for all candidates.
+    #[inline(always)]
+    fn second(&mut self, t: u32, walks: &mut [Walk<'a>]) {
+        let stage = self.signal_stage();
+        self.admit_arrivals(t);
+        if self.mode != MODE_PLAN {
+            self.read_detectors(stage);
+        }
+        self.discharge(stage, t);
+        let queued = self.measure(stage);
+        self.advance_signal(queued, walks);
+    }
+
+    /// `signal_stage`.
+    #[inline(always)]
+    fn signal_stage(&self) -> Stage<S::M> {
+        let s = self.s;
+        if self.mode != MODE_PLAN {
+            let phase_b = s.ge(self.interval, s.splat(GREEN_B));
+            return Stage { phase_b, green: s.mnot(s.nonzero(s.and(self.interval, s.splat(1)))) };
+        }
+        let (p, yellow) = (self.cycle_pos, s.splat(self.params.yellow));
+        let phase_b = s.ge(p, s.add(self.green_a, yellow));
+        let green_b = s.mand(phase_b, s.lt(s.add(p, yellow), self.cycle));
+        Stage { phase_b, green: s.mor(s.lt(p, self.green_a), green_b) }
+    }
+
+    /// The candidates serving approach `i` (phase A serves approaches 1 and 3).
+    #[inline(always)]
+    fn served(&self, stage: Stage<S::M>, i: usize) -> S::M {
+        if i % 2 == 1 {
+            stage.phase_b
+        } else {
+            self.s.mnot(stage.phase_b)
+        }
+    }
+
+    /// `Walk::head_is_left`, false where lane L is empty.
+    #[inline(always)]
+    fn head_is_left(&self, i: usize) -> S::M {
+        let s = self.s;
+        let l = lane_index(i, LANE_L);
+        let queued = s.nonzero(self.queue[l]);
+        if self.params.lane_choice != LANE_CHOICE_FIXED {
+            return s.mand(queued, s.eq(self.queue[l], self.lefts[i]));
+        }
+        if !s.any(queued) {
+            return queued;
+        }
+        let at = s.add(s.splat(self.table.lane_l[i]), self.head[l]);
+        s.mand(queued, s.eq(s.gather(self.entries, at, queued), s.splat(LEFT)))
+    }
+
+    /// `Walk::admit_arrivals`: the second's arrivals are the same for all candidates; only a
+    /// through vehicle's lane (under the shortest-queue choice) is each candidate's own.
+    #[inline(always)]
+    fn admit_arrivals(&mut self, t: u32) {
+        let s = self.s;
+        let waits = s.splat(self.horizon - t);
+        while self.next <= t {
+            let v = self.entries[(self.table.events + self.event) as usize];
+            let i = vehicle_approach(v);
+            match self.uniform_lane(v) {
+                Some(lane) => {
+                    let l = lane_index(i, lane);
+                    self.delay[l] = s.add(self.delay[l], waits);
+                    self.queue[l] = s.add(self.queue[l], s.splat(1));
+                }
+                None => {
+                    for (lane, joins) in self.join_lane(i).into_iter().enumerate() {
+                        let l = lane_index(i, lane);
+                        self.delay[l] = s.add_if(joins, self.delay[l], waits);
+                        self.queue[l] = s.inc_if(joins, self.queue[l]);
+                    }
+                }
+            }
+            if vehicle_movement(v) == LEFT {
+                self.lefts[i] = s.add(self.lefts[i], s.splat(1));
+            }
+            self.event += 1;
+            self.next = event_time(self.table, self.entries, self.event);
+        }
+    }
+
+    /// The lane vehicle `v` joins in every candidate, unless it is a through vehicle choosing
+    /// by each candidate's queues (`Walk::join_lane`).
+    #[inline(always)]
+    fn uniform_lane(&self, v: u32) -> Option<usize> {
+        if self.params.lane_choice == LANE_CHOICE_FIXED {
+            return Some(vehicle_lane(v));
+        }
+        match vehicle_movement(v) {
+            LEFT => Some(LANE_L),
+            RIGHT => Some(LANE_R),
+            _ => None,
+        }
+    }
+
+    /// Per lane of approach `i`, the candidates whose through vehicle joins it: the shortest
+    /// of M, R and L (L only while no left-turner waits in it), ties in that order.
+    #[inline(always)]
+    fn join_lane(&self, i: usize) -> [S::M; LANES_PER_APPROACH] {
+        let s = self.s;
+        let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
+        let to_r = s.lt(q[LANE_R], q[LANE_M]);
+        let shortest = s.min(q[LANE_R], q[LANE_M]);
+        let to_l = s.mand(s.eq(self.lefts[i], s.splat(0)), s.lt(q[LANE_L], shortest));
+        let to_r = s.mandnot(to_r, to_l);
+        let to_m = s.mnot(s.mor(to_l, to_r));
+        let mut joins = [to_l; LANES_PER_APPROACH];
+        joins[LANE_M] = to_m;
+        joins[LANE_R] = to_r;
+        joins
+    }
+
+    /// `Walk::left_blocked` for the candidates `green` (serving approach `i` in green).
+    #[inline(always)]
+    fn left_blocked(&mut self, i: usize, green: S::M, head_left: &[S::M; APPROACHES], t: u32) -> S::M {
+        let s = self.s;
+        let (l, o) = (lane_index(i, LANE_L), i ^ 2);
+        let may_go = s.mand(green, s.mand(head_left[i], s.ge(s.splat(t), self.free_at[l])));
+        if !s.any(may_go) {
+            return may_go;
+        }
+        let queued = |lane| s.nonzero(self.queue[lane_index(o, lane)]);
+        let waiting = s.mor(s.mor(queued(LANE_M), queued(LANE_R)), s.mandnot(queued(LANE_L), head_left[o]));
+        let since = s.sub(s.splat(t + AGE_CAP), self.crossed_at[o]);
+        let gap_ok = s.lt(s.splat(self.params.left_gap), since);
+        // The opposing stream is the same for every candidate: one search for all of them.
+        let next = next_conflict_after(self.table, self.entries, &mut self.conflict[o], o, t);
+        let stream_ok = s.mask(next >= t + self.params.critical_gap);
+        let clear = s.mandnot(s.mand(gap_ok, stream_ok), waiting);
+        s.mandnot(may_go, clear)
+    }
+
+    /// `Walk::discharge`. An approach no candidate serves is skipped.
+    #[inline(always)]
+    fn discharge(&mut self, stage: Stage<S::M>, t: u32) {
+        let s = self.s;
+        let served: [S::M; APPROACHES] = std::array::from_fn(|i| self.served(stage, i));
+        let head_left: [S::M; APPROACHES] =
+            std::array::from_fn(|i| if s.any(served[i]) { self.head_is_left(i) } else { s.mask(false) });
+        // Judged on the queues before anyone moves, as in the scalar plant.
+        let mut blocked = [s.mask(false); APPROACHES];
+        for i in 0..APPROACHES {
+            let green = s.mand(stage.green, served[i]);
+            if s.any(green) {
+                blocked[i] = self.left_blocked(i, green, &head_left, t);
+            }
+        }
+        for i in 0..APPROACHES {
+            if s.any(served[i]) {
+                self.discharge_approach(i, served[i], stage.green, blocked[i], head_left[i], t);
+            }
+        }
+    }
+
+    /// Approach `i`'s lanes, for the candidates `served` (green in `green`, else yellow).
+    #[inline(always)]
+    fn discharge_approach(
+        &mut self,
+        i: usize,
+        served: S::M,
+        green: S::M,
+        blocked: S::M,
+        head_left: S::M,
+        t: u32,
+    ) {
+        let s = self.s;
+        let (g, yellow) = (s.mand(green, served), s.mandnot(served, green));
+        let lane = |k| lane_index(i, k);
+        let may = |l: usize| s.mand(s.nonzero(self.queue[l]), s.ge(s.splat(t), self.free_at[l]));
+        self.sneaked[i] = s.select(g, s.splat(0), self.sneaked[i]);
+        let queued = s.mor(
+            s.nonzero(self.queue[lane(LANE_L)]),
+            s.nonzero(s.add(self.queue[lane(LANE_M)], self.queue[lane(LANE_R)])),
+        );
+        if !s.any(s.mand(served, queued)) {
+            return; // nothing to discharge (and so nothing blocked)
+        }
+        self.left_blocked[i] = s.inc_if(blocked, self.left_blocked[i]);
+        let mut sneaks = s.mask(false);
+        if s.any(yellow) {
+            sneaks = s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers)));
+            self.sneaked[i] = s.inc_if(sneaks, self.sneaked[i]);
+        }
+        let goes_l = s.mor(s.mandnot(s.mand(g, may(lane(LANE_L))), blocked), sneaks);
+        let goes_m = s.mand(g, may(lane(LANE_M)));
+        let goes_r = s.mand(g, may(lane(LANE_R)));
+        let left = s.mand(goes_l, head_left);
+        let (saturation, follow_up) =
+            (s.splat(self.params.saturation_headway), s.splat(self.params.follow_up));
+        self.depart(lane(LANE_L), goes_l, s.select(head_left, follow_up, saturation), t);
+        self.depart(lane(LANE_M), goes_m, saturation, t);
+        self.depart(lane(LANE_R), goes_r, saturation, t);
+        self.lefts[i] = s.dec_if(left, self.lefts[i]);
+        let crossing = s.mor(s.mandnot(goes_l, left), s.mor(goes_m, goes_r));
+        self.crossed_at[i] = s.select(crossing, s.splat(t + AGE_CAP), self.crossed_at[i]);
+    }
+
+    /// `Walk::depart` of lane `l`'s head in the candidates `goes`, the lane next free after
+    /// `headway`.
+    #[inline(always)]
+    fn depart(&mut self, l: usize, goes: S::M, headway: S::V, t: u32) {
+        let s = self.s;
+        self.delay[l] = s.sub_if(goes, self.delay[l], s.splat(self.horizon - t));
+        self.head[l] = s.inc_if(goes, self.head[l]);
+        self.queue[l] = s.dec_if(goes, self.queue[l]);
+        self.free_at[l] = s.select(goes, s.add(s.splat(t), headway), self.free_at[l]);
+    }
+
+    /// `Walk::measure`; returns the approach queues. A lane is critical when its queue exceeds
+    /// the detector distance, and the intersection queue (SQS) is the sum of the approaches':
+    /// both recomputed here rather than kept up to date as the scalar plant does.
+    #[inline(always)]
+    fn measure(&mut self, stage: Stage<S::M>) -> [S::V; APPROACHES] {
+        let s = self.s;
+        let critical_queue = s.splat(self.critical_queue);
+        let queued: [S::V; APPROACHES] = std::array::from_fn(|i| {
+            let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
+            let sum = self.approach_queue(i);
+            self.max_queue[i] = s.max(self.max_queue[i], sum);
+            self.cycle_max[i] = s.max(self.cycle_max[i], sum);
+            let longest = s.max(s.max(q[0], q[1]), q[2]);
+            self.critical[i] = s.inc_if(s.lt(critical_queue, longest), self.critical[i]);
+            sum
+        });
+        let sqs = s.add(s.add(queued[0], queued[1]), s.add(queued[2], queued[3]));
+        self.max_sqs = s.max(self.max_sqs, sqs);
+        self.green[0] = s.inc_if(s.mandnot(stage.green, stage.phase_b), self.green[0]);
+        self.green[1] = s.inc_if(s.mand(stage.green, stage.phase_b), self.green[1]);
+        queued
+    }
+
+    /// `Walk::approach_queue`.
+    #[inline(always)]
+    fn approach_queue(&self, i: usize) -> S::V {
+        let s = self.s;
+        let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
+        s.add(s.add(q[0], q[1]), q[2])
+    }
+
+    /// Queues of phase A and of phase B (`Walk::phase_queue`).
+    #[inline(always)]
+    fn phase_queues(&self, queued: &[S::V; APPROACHES]) -> [S::V; 2] {
+        let s = self.s;
+        [s.add(queued[0], queued[2]), s.add(queued[1], queued[3])]
+    }
+
+    /// `Walk::read_detectors`.
+    #[inline(always)]
+    fn read_detectors(&mut self, stage: Stage<S::M>) {
+        let s = self.s;
+        let [a, b] = self.phase_queues(&std::array::from_fn(|i| self.approach_queue(i)));
+        let occupied = s.nonzero(s.select(stage.phase_b, b, a));
+        let clear_for = s.min(s.add(self.gap, s.splat(1)), s.splat(AGE_CAP));
+        self.gap = s.select(occupied, s.splat(0), clear_for);
+    }
+
+    /// `Walk::gaps_or_maxes_out`, given the other phase's queue.
+    #[inline(always)]
+    fn gaps_or_maxes_out(&self, phase_b: S::M, other: S::V) -> S::M {
+        let s = self.s;
+        let p = self.params;
+        let elapsed = self.interval_pos;
+        let max_green = s.select(phase_b, s.splat(p.max_green_b), s.splat(p.max_green_a));
+        let ends = s.mor(s.ge(self.gap, s.splat(p.passage)), s.ge(elapsed, max_green));
+        s.mand(s.mand(s.nonzero(other), s.ge(elapsed, s.splat(p.min_green))), ends)
+    }
+
+    /// `Walk::pressure_switches`, given the served and the other phase's queues.
+    #[inline(always)]
+    fn pressure_switches(&self, own: S::V, other: S::V) -> S::M {
+        let s = self.s;
+        let at_boundary = s.eq(self.slot_pos, s.splat(0));
+        let ran_min = s.ge(self.interval_pos, s.splat(self.params.pressure_min_green));
+        s.mand(s.mand(ran_min, at_boundary), s.lt(own, other))
+    }
+
+    /// `Walk::advance_plan`; returns the candidates whose cycle ended.
+    #[inline(always)]
+    fn advance_plan(&mut self) -> S::M {
+        let s = self.s;
+        self.cycle_pos = s.add(self.cycle_pos, s.splat(1));
+        let ended = s.ge(self.cycle_pos, self.cycle);
+        self.cycle_pos = s.select(ended, s.splat(0), self.cycle_pos);
+        self.cycle = s.select(ended, self.next_cycle, self.cycle);
+        self.green_a = s.select(ended, self.next_green_a, self.green_a);
+        ended
+    }
+
+    /// `Walk::advance_interval`; returns the candidates whose cycle ended.
+    #[inline(always)]
+    fn advance_interval(&mut self, queued: &[S::V; APPROACHES]) -> S::M {
+        let s = self.s;
+        let one = s.splat(1);
+        self.cycle_pos = s.add(self.cycle_pos, one);
+        self.interval_pos = s.add(self.interval_pos, one);
+        if self.mode == MODE_MAX_PRESSURE {
+            let pos = s.add(self.slot_pos, one);
+            self.slot_pos = s.select(s.eq(pos, s.splat(self.params.pressure_slot)), s.splat(0), pos);
+        }
+        let in_yellow = s.nonzero(s.and(self.interval, one));
+        let phase_b = s.ge(self.interval, s.splat(GREEN_B));
+        let [a, b] = self.phase_queues(queued);
+        let (own, other) = (s.select(phase_b, b, a), s.select(phase_b, a, b));
+        let green_ends = if self.mode == MODE_ACTUATED {
+            self.gaps_or_maxes_out(phase_b, other)
+        } else {
+            self.pressure_switches(own, other)
+        };
+        let yellow_ends = s.ge(self.interval_pos, s.splat(self.params.yellow));
+        let ends = s.mor(s.mand(in_yellow, yellow_ends), s.mandnot(green_ends, in_yellow));
+        if !s.any(ends) {
+            return ends;
+        }
+        let four = |x| s.and(x, s.splat(3));
+        let mut next = four(s.add(self.interval, one));
+        if self.params.yellow == 0 {
+            next = s.select(s.nonzero(s.and(next, one)), four(s.add(next, one)), next);
+        }
+        self.interval = s.select(ends, next, self.interval);
+        self.interval_pos = s.select(ends, s.splat(0), self.interval_pos);
+        self.gap = s.select(ends, s.splat(0), self.gap);
+        self.slot_pos = s.select(ends, s.splat(0), self.slot_pos);
+        let ended = s.mand(ends, s.eq(self.interval, s.splat(GREEN_A)));
+        self.cycle_pos = s.select(ended, s.splat(0), self.cycle_pos);
+        ended
+    }
+
+    /// `Walk::advance_signal`: a candidate whose cycle ended records it in its walk.
+    #[inline(always)]
+    fn advance_signal(&mut self, queued: [S::V; APPROACHES], walks: &mut [Walk<'a>]) {
+        let s = self.s;
+        let ended = if self.mode == MODE_PLAN { self.advance_plan() } else { self.advance_interval(&queued) };
+        if !s.any(ended) {
+            return;
+        }
+        let bits = s.bits(ended);
+        for i in 0..APPROACHES {
+            scatter(s, self.cycle_max[i], walks, &move |w| &mut w.s.cycle_max[i]);
+            self.cycle_max[i] = s.select(ended, s.splat(0), self.cycle_max[i]);
+        }
+        for (j, w) in walks.iter_mut().enumerate() {
+            if bits & (1 << j) != 0 {
+                w.record_cycle();
+            }
+        }
+    }
+}

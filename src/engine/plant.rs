@@ -1,0 +1,456 @@
+//! The intersection plant: an integer, 1-second, vertical-queue model (docs/model.md, "The
+//! intersection model"). This is the Rust mirror of `shaders/plant.wgsl`: the same functions,
+//! in the same order, with the same names, so the two can be read side by side.
+//!
+//! Within one second: admit arrivals, read the stop-bar detectors, discharge, measure,
+//! advance the signal. The signal runs a plan (cycle and split) or decides as it goes
+//! (actuated, max-pressure: `Job::mode`).
+//!
+//! The model is per second, but the bookkeeping is by event, which is what makes it fast:
+//! timers are stored as the second at which they expire (not counted down every second),
+//! and delay is summed per vehicle.
+//!
+//! Delay: a vehicle queued from second a to its departure d (or the horizon H) adds one to the
+//! queue after departures in seconds a..d-1, so the area under the queue is the sum of
+//! (d - a) over vehicles. It is kept as "admitted: + (H - t), departed: - (H - t)", which
+//! needs no pass over the remaining queue at the end. The running sum may exceed u32 in a
+//! long job; it is kept modulo 2^32 (wrapping, as WGSL's u32 does) and the final value,
+//! which fits, is exact.
+
+use crate::engine::layout::*;
+
+/// What the signal shows the phase it serves this second.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stage {
+    /// 0 = phase A (approaches 1 and 3), 1 = phase B (approaches 2 and 4).
+    pub phase: u32,
+    pub green: bool,
+}
+
+/// Green A, yellow A, green B, yellow B: from the position in the cycle under a plan, from
+/// the interval shown in the other modes.
+pub fn signal_stage(s: &PlantState, yellow: u32, mode: u32) -> Stage {
+    if mode != MODE_PLAN {
+        return Stage { phase: s.interval / 2, green: s.interval % 2 == 0 };
+    }
+    let p = s.cycle_pos;
+    if p < s.green_a {
+        Stage { phase: 0, green: true }
+    } else if p < s.green_a + yellow {
+        Stage { phase: 0, green: false }
+    } else if p + yellow < s.cycle {
+        Stage { phase: 1, green: true }
+    } else {
+        Stage { phase: 1, green: false }
+    }
+}
+
+/// Time of `table`'s event `index`, or NEVER past the last one (`Walk::event_at`; the lockstep
+/// plant reads the same events for all its candidates).
+pub(crate) fn event_time(table: &ArrivalTable, entries: &[u32], index: u32) -> u32 {
+    if index < table.events_len {
+        vehicle_time(entries[(table.events + index) as usize])
+    } else {
+        NEVER
+    }
+}
+
+/// Time of approach `o`'s first through/right arrival after second `t` (NEVER if none); `cursor`
+/// is the index in its conflict list that the search starts from and moves on
+/// (`Walk::next_conflict`).
+pub(crate) fn next_conflict_after(
+    table: &ArrivalTable,
+    entries: &[u32],
+    cursor: &mut u32,
+    o: usize,
+    t: u32,
+) -> u32 {
+    let list = table.conflicts[o] as usize;
+    while entries[list + *cursor as usize] <= t {
+        *cursor += 1;
+    }
+    entries[list + *cursor as usize]
+}
+
+/// One job in flight. The WGSL kernel keeps the same fields in private variables.
+pub struct Walk<'a> {
+    pub(crate) params: &'a PlantParams,
+    pub(crate) table: &'a ArrivalTable,
+    pub(crate) entries: &'a [u32],
+    pub(crate) s: PlantState,
+    /// Vehicles that left each lane in this job (under the fixed assignment, also the index of
+    /// lane L's head in its movement list).
+    pub(crate) head: [u32; LANES],
+    /// Next vehicle of the table's events, and its time (NEVER when none is left).
+    pub(crate) event: u32,
+    pub(crate) next: u32,
+    /// Per approach, the index of its first conflicting (through/right) arrival not yet
+    /// admitted, in its conflict list.
+    pub(crate) conflict: [u32; APPROACHES],
+    /// Second from which each lane may discharge again (saturation or follow-up headway).
+    pub(crate) free_at: [u32; LANES],
+    /// Second of each approach's last through/right crossing, shifted by AGE_CAP so that a
+    /// crossing before the job stays non-negative.
+    pub(crate) crossed_at: [u32; APPROACHES],
+    /// Vehicles queued at the intersection (SQS), kept up to date by admissions/departures.
+    pub(crate) sqs: u32,
+    /// Lanes per approach whose queue is longer than the detector distance.
+    pub(crate) critical_lanes: [u32; APPROACHES],
+    /// Queue length above which a lane is critical.
+    pub(crate) critical_queue: u32,
+    pub(crate) r: JobResult,
+}
+
+impl<'a> Walk<'a> {
+    /// Whether the head of approach `i`'s (non-empty) lane L is a left-turner.
+    fn head_is_left(&self, i: usize) -> bool {
+        if self.params.lane_choice == LANE_CHOICE_FIXED {
+            let l = lane_index(i, LANE_L);
+            self.entries[(self.table.lane_l[i] + self.head[l]) as usize] == LEFT
+        } else {
+            self.s.queue[lane_index(i, LANE_L)] == self.s.lefts[i]
+        }
+    }
+
+    /// Table event `index`: a vehicle.
+    fn event_entry(&self, index: u32) -> u32 {
+        self.entries[(self.table.events + index) as usize]
+    }
+
+    /// Time of table event `index`, or NEVER past the last one.
+    fn event_at(&self, index: u32) -> u32 {
+        event_time(self.table, self.entries, index)
+    }
+
+    /// A lane's queue grew or shrank by one: keep the critical-lane counts in step.
+    fn queue_changed(&mut self, l: usize, grew: bool) {
+        let q = self.s.queue[l];
+        let i = l / LANES_PER_APPROACH;
+        if grew && q == self.critical_queue + 1 {
+            self.critical_lanes[i] += 1;
+        } else if !grew && q == self.critical_queue {
+            self.critical_lanes[i] -= 1;
+        }
+    }
+
+    /// The lane an arriving vehicle joins: its drawn lane under the fixed assignment; else
+    /// lefts take L, rights R, and a through vehicle the shortest of M, R and L (L only while
+    /// no left-turner waits in it), ties in that order.
+    fn join_lane(&self, v: u32) -> usize {
+        let i = vehicle_approach(v);
+        let movement = vehicle_movement(v);
+        if self.params.lane_choice == LANE_CHOICE_FIXED {
+            return vehicle_lane(v);
+        }
+        if movement == LEFT {
+            return LANE_L;
+        }
+        if movement == RIGHT {
+            return LANE_R;
+        }
+        let q = &self.s.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
+        let mut lane = LANE_M;
+        if q[LANE_R] < q[LANE_M] {
+            lane = LANE_R;
+        }
+        if self.s.lefts[i] == 0 && q[LANE_L] < q[lane] {
+            lane = LANE_L;
+        }
+        lane
+    }
+
+    /// Vehicles whose time has come join the back of their lane's queue.
+    fn admit_arrivals(&mut self, t: u32, horizon: u32) {
+        while self.next <= t {
+            let v = self.event_entry(self.event);
+            let i = vehicle_approach(v);
+            let l = lane_index(i, self.join_lane(v));
+            self.r.delay[l] = self.r.delay[l].wrapping_add(horizon - t);
+            self.s.queue[l] += 1;
+            if vehicle_movement(v) == LEFT {
+                self.s.lefts[i] += 1;
+            }
+            self.sqs += 1;
+            self.queue_changed(l, true);
+            self.event += 1;
+            self.next = self.event_at(self.event);
+        }
+    }
+
+    /// Time of approach `o`'s first through/right arrival after second `t` (NEVER if none).
+    fn next_conflict(&mut self, o: usize, t: u32) -> u32 {
+        next_conflict_after(self.table, self.entries, &mut self.conflict[o], o, t)
+    }
+
+    /// A permissive left of approach `i` may go when no opposing through/right vehicle waits at
+    /// the stop line, none crossed within the last `left_gap` seconds and none arrives within
+    /// the next `critical_gap`. An opposing left-turner at the head of its lane L does not
+    /// block (the two go together).
+    fn left_clear(&mut self, i: usize, t: u32) -> bool {
+        let o = i ^ 2;
+        let waiting = self.s.queue[lane_index(o, LANE_M)] > 0
+            || self.s.queue[lane_index(o, LANE_R)] > 0
+            || (self.s.queue[lane_index(o, LANE_L)] > 0 && !self.head_is_left(o));
+        !waiting
+            && t + AGE_CAP - self.crossed_at[o] > self.params.left_gap
+            && self.next_conflict(o, t) >= t + self.params.critical_gap
+    }
+
+    /// The head vehicle of lane `lane` of approach `i` leaves at second `t`, so it stops adding
+    /// to the delay from now to the horizon.
+    fn depart(&mut self, i: usize, lane: usize, t: u32, horizon: u32) {
+        let l = lane_index(i, lane);
+        let left = lane == LANE_L && self.head_is_left(i);
+        self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);
+        self.head[l] += 1;
+        self.s.queue[l] -= 1;
+        self.sqs -= 1;
+        self.queue_changed(l, false);
+        if left {
+            self.s.lefts[i] -= 1;
+            self.free_at[l] = t + self.params.follow_up;
+        } else {
+            self.free_at[l] = t + self.params.saturation_headway;
+            self.crossed_at[i] = t + AGE_CAP;
+        }
+    }
+
+    /// Whether the head of approach `i`'s lane L is a left-turner that may not go at `t`.
+    fn left_blocked(&mut self, i: usize, t: u32) -> bool {
+        let l = lane_index(i, LANE_L);
+        self.s.queue[l] > 0 && t >= self.free_at[l] && self.head_is_left(i) && !self.left_clear(i, t)
+    }
+
+    /// Green: each lane of the served approaches discharges one vehicle if its headway allows;
+    /// a left-turner at the head of lane L needs a clear opposing stream and otherwise blocks
+    /// the lane. Yellow: only sneakers (left-turners at the head of lane L) clear.
+    fn discharge(&mut self, stage: Stage, t: u32, horizon: u32) {
+        let served = [stage.phase as usize, stage.phase as usize + 2];
+        if stage.green {
+            // Judged on the queues before anyone moves, so lane order does not matter.
+            let blocked = [self.left_blocked(served[0], t), self.left_blocked(served[1], t)];
+            for (k, &i) in served.iter().enumerate() {
+                self.s.sneaked[i] = 0;
+                self.r.left_blocked[i] += blocked[k] as u32;
+                for lane in 0..LANES_PER_APPROACH {
+                    let l = lane_index(i, lane);
+                    if self.s.queue[l] > 0 && t >= self.free_at[l] && !(lane == LANE_L && blocked[k]) {
+                        self.depart(i, lane, t, horizon);
+                    }
+                }
+            }
+        } else {
+            for &i in &served {
+                let l = lane_index(i, LANE_L);
+                if self.s.queue[l] > 0 && self.head_is_left(i) && self.s.sneaked[i] < self.params.sneakers {
+                    self.s.sneaked[i] += 1;
+                    self.depart(i, LANE_L, t, horizon);
+                }
+            }
+        }
+    }
+
+    /// Queues after departures: maxima (of the job and of the cycle), critical seconds, and
+    /// seconds of green. (Branch-free: a test per approach for "did it grow" costs more in
+    /// mispredictions than the sums it would save.)
+    fn measure(&mut self, stage: Stage) {
+        for i in 0..APPROACHES {
+            let q = self.approach_queue(i);
+            self.r.max_queue[i] = self.r.max_queue[i].max(q);
+            self.s.cycle_max[i] = self.s.cycle_max[i].max(q);
+            self.r.critical[i] += (self.critical_lanes[i] > 0) as u32;
+        }
+        self.r.max_sqs = self.r.max_sqs.max(self.sqs);
+        self.r.green[stage.phase as usize] += stage.green as u32;
+    }
+
+    fn approach_queue(&self, i: usize) -> u32 {
+        let b = i * LANES_PER_APPROACH;
+        self.s.queue[b] + self.s.queue[b + 1] + self.s.queue[b + 2]
+    }
+
+    /// Vehicles queued on the approaches of `phase` (its detectors' presence, and its pressure:
+    /// with nothing queued downstream, a movement's pressure is its queue).
+    fn phase_queue(&self, phase: u32) -> u32 {
+        self.approach_queue(phase as usize) + self.approach_queue(phase as usize + 2)
+    }
+
+    /// Stop-bar presence: the served phase's detectors are occupied in a second in which a
+    /// vehicle stands at or crosses one of its stop lines (after the second's arrivals).
+    fn read_detectors(&mut self, stage: Stage) {
+        if self.phase_queue(stage.phase) > 0 {
+            self.s.gap = 0;
+        } else {
+            self.s.gap = (self.s.gap + 1).min(AGE_CAP);
+        }
+    }
+
+    /// Actuated: a green ends, once it has run its minimum and the other phase has a call
+    /// (a vehicle waiting), when its detectors have been clear for the passage time (gap-out)
+    /// or it has run its maximum (max-out); with no call it rests.
+    fn gaps_or_maxes_out(&self) -> bool {
+        let phase = self.s.interval / 2;
+        let elapsed = self.s.interval_pos;
+        let max_green = if phase == 0 { self.params.max_green_a } else { self.params.max_green_b };
+        self.phase_queue(1 - phase) > 0
+            && elapsed >= self.params.min_green
+            && (self.s.gap >= self.params.passage || elapsed >= max_green)
+    }
+
+    /// Max-pressure: at each slot boundary of a green that has run its minimum, the green
+    /// passes to the other phase if its approaches hold more queued vehicles.
+    fn pressure_switches(&self) -> bool {
+        let phase = self.s.interval / 2;
+        let elapsed = self.s.interval_pos;
+        elapsed >= self.params.pressure_min_green
+            && elapsed % self.params.pressure_slot == 0
+            && self.phase_queue(1 - phase) > self.phase_queue(phase)
+    }
+
+    /// Plan mode: a new plan takes effect only when a new cycle starts. Returns whether one did.
+    fn advance_plan(&mut self, job: &Job) -> bool {
+        self.s.cycle_pos += 1;
+        if self.s.cycle_pos >= self.s.cycle {
+            self.s.cycle_pos = 0;
+            self.s.cycle = job.next_cycle;
+            self.s.green_a = job.next_green_a;
+            return true;
+        }
+        false
+    }
+
+    /// Actuated and max-pressure: a yellow lasts `yellow` seconds, a green until the mode ends
+    /// it; a yellow of 0 s is skipped. Returns whether a new cycle (phase A's green) started.
+    fn advance_interval(&mut self, mode: u32) -> bool {
+        self.s.cycle_pos += 1;
+        self.s.interval_pos += 1;
+        let ends = if self.s.interval % 2 == 1 {
+            self.s.interval_pos >= self.params.yellow
+        } else if mode == MODE_ACTUATED {
+            self.gaps_or_maxes_out()
+        } else {
+            self.pressure_switches()
+        };
+        if !ends {
+            return false;
+        }
+        self.s.interval = (self.s.interval + 1) % 4;
+        if self.s.interval % 2 == 1 && self.params.yellow == 0 {
+            self.s.interval = (self.s.interval + 1) % 4;
+        }
+        self.s.interval_pos = 0;
+        self.s.gap = 0;
+        if self.s.interval == GREEN_A {
+            self.s.cycle_pos = 0;
+            return true;
+        }
+        false
+    }
+
+    /// A cycle ended: record its maximum approach queues (the first CYCLE_SLOTS of the job).
+    pub(crate) fn record_cycle(&mut self) {
+        let k = self.r.cycles as usize;
+        if k < CYCLE_SLOTS {
+            let words = pack_cycle_queues(self.s.cycle_max);
+            self.r.cycle_queues[2 * k] = words[0];
+            self.r.cycle_queues[2 * k + 1] = words[1];
+        }
+        self.r.cycles += 1;
+        self.s.cycle_max = [0; APPROACHES];
+    }
+
+    fn advance_signal(&mut self, job: &Job) {
+        let cycle_ended =
+            if job.mode == MODE_PLAN { self.advance_plan(job) } else { self.advance_interval(job.mode) };
+        if cycle_ended {
+            self.record_cycle();
+        }
+    }
+
+    /// Job start: timers become absolute seconds; the queue carried in waits from the start.
+    fn begin(&mut self, horizon: u32) {
+        self.next = self.event_at(0);
+        for l in 0..LANES {
+            self.free_at[l] = self.s.wait[l];
+            let q = self.s.queue[l];
+            self.r.delay[l] = q.wrapping_mul(horizon);
+            self.sqs += q;
+            self.critical_lanes[l / LANES_PER_APPROACH] += (q > self.critical_queue) as u32;
+        }
+        for i in 0..APPROACHES {
+            self.crossed_at[i] = AGE_CAP - self.s.cross_age[i].min(AGE_CAP);
+        }
+    }
+
+    /// Job end at `horizon`: FIR/FOR are counted from the lanes, timers go back to relative
+    /// form.
+    fn finish(&mut self, start: &PlantState, horizon: u32) {
+        for i in 0..APPROACHES {
+            for lane in 0..LANES_PER_APPROACH {
+                let l = lane_index(i, lane);
+                self.r.departed[i] += self.head[l];
+                self.r.lane_departed[l] = self.head[l];
+                self.r.arrived[i] += self.head[l] + self.s.queue[l] - start.queue[l];
+                self.s.wait[l] = self.free_at[l].saturating_sub(horizon);
+            }
+            self.s.cross_age[i] = (horizon + AGE_CAP - self.crossed_at[i]).min(AGE_CAP);
+        }
+    }
+}
+
+impl<'a> Walk<'a> {
+    /// A job about to start: timers become absolute seconds (`begin`).
+    pub(crate) fn new(
+        params: &'a PlantParams,
+        tables: &'a [ArrivalTable],
+        entries: &'a [u32],
+        job: &Job,
+    ) -> Walk<'a> {
+        let mut w = Walk {
+            params,
+            table: &tables[job.table as usize],
+            entries,
+            s: job.state,
+            head: [0; LANES],
+            event: 0,
+            next: NEVER,
+            conflict: [0; APPROACHES],
+            free_at: [0; LANES],
+            crossed_at: [0; APPROACHES],
+            sqs: 0,
+            critical_lanes: [0; APPROACHES],
+            critical_queue: params.detector_distance / params.vehicle_spacing,
+            r: JobResult::default(),
+        };
+        w.begin(job.horizon);
+        w
+    }
+
+    /// Second `t` of the job.
+    fn second(&mut self, job: &Job, t: u32) {
+        let stage = signal_stage(&self.s, self.params.yellow, job.mode);
+        self.admit_arrivals(t, job.horizon);
+        if job.mode != MODE_PLAN {
+            self.read_detectors(stage);
+        }
+        self.discharge(stage, t, job.horizon);
+        self.measure(stage);
+        self.advance_signal(job);
+    }
+
+    /// What the job measured, and where it left the plant.
+    pub(crate) fn end(mut self, job: &Job) -> JobResult {
+        self.finish(&job.state, job.horizon);
+        self.r.end = self.s;
+        self.r
+    }
+}
+
+/// Simulate one job. The kernel entry point in `plant.wgsl` does the same per invocation.
+pub fn run_job(params: &PlantParams, tables: &[ArrivalTable], entries: &[u32], job: &Job) -> JobResult {
+    let mut w = Walk::new(params, tables, entries, job);
+    for t in 0..job.horizon {
+        w.second(job, t);
+    }
+    w.end(job)
+}

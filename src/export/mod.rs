@@ -1,0 +1,3 @@
+//! Simulated days out, in other tools' formats.
+
+pub mod sumo;

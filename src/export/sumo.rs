@@ -1,0 +1,340 @@
+//! `sifrc export-sumo`: one method's day as an Eclipse SUMO scenario that runs as it is. The
+//! network is written as plain XML (nodes, edges, connections with their signal indices, the
+//! signal program) and built with `netconvert` when it is on the PATH; the routes are the very
+//! vehicles sifrc simulated; the program lists every cycle the method ran, period by period.
+//!
+//! Times: a vehicle departs the upstream end of its approach when sifrc has it join the queue,
+//! and reaches the stop line one free-flow travel time later; the program starts after that
+//! same travel time (an all-red phase no vehicle can meet), so SUMO's stop line sees sifrc's
+//! day shifted by the travel time.
+
+use std::fmt::Write as _;
+
+use crate::model::arrivals::generate_day;
+use crate::commands::options::CommonArgs;
+use crate::control::controllers::{Controller, Method, Settings};
+use crate::control::day::{run_day, Day, MethodRun};
+use crate::error::{Error, Result};
+use crate::control::fuzzy::RuleBase;
+use crate::engine::layout::*;
+use crate::model::scenario::Scenario;
+use crate::model::signal::SignalPlan;
+
+#[derive(clap::Args, Debug)]
+#[command(mut_arg("out", |a| a.help("Folder for the SUMO scenario [default: results/sumo]")))]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// The method whose day (signal plans) is exported
+    #[arg(long, value_enum, default_value_t = Method::FuzzyReal)]
+    pub method: Method,
+    /// Instead of a method's plans, one plan all day: `fixed` (equal greens) or the green of
+    /// phase A in seconds (as `sifrc simulate --plan`)
+    #[arg(long, value_name = "fixed|SECONDS", conflicts_with = "method")]
+    pub plan: Option<String>,
+    /// Rule base of `fuzzy` and `fuzzy-real` [default: the shipped one, for the built-in scenario]
+    #[arg(long, value_name = "FILE")]
+    pub rules: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub settings: Settings,
+    /// Export only the first N periods of the day
+    #[arg(long, value_name = "N")]
+    pub periods: Option<usize>,
+    /// Length of each approach from its upstream end to the stop line
+    #[arg(long, default_value_t = 300, value_name = "M")]
+    pub approach_m: u32,
+    /// Seconds SUMO goes on after the day, so that the last queues clear
+    #[arg(long, default_value_t = 3600, value_name = "S")]
+    pub tail_s: u32,
+}
+
+/// Free-flow speed on the approaches.
+const SPEED_M_S: f64 = 13.89;
+
+/// SUMO's lane index of sifrc's lane L, M, R (SUMO counts from the right).
+const SUMO_LANE: [usize; LANES_PER_APPROACH] = [2, 1, 0];
+const NAMES: [&str; APPROACHES] = ["N", "E", "S", "W"];
+/// Where approach `i`'s through, right and left movements leave: the approach opposite, the
+/// one to the driver's right, the one to the left (1 N, 2 E, 3 S, 4 W, clockwise).
+fn exit(i: usize, movement: u32) -> usize {
+    match movement {
+        THROUGH => (i + 2) % 4,
+        RIGHT => (i + 3) % 4,
+        _ => (i + 1) % 4,
+    }
+}
+
+/// The signal's links, in signal index order: per approach, lane L's left and through, lane
+/// M's through, lane R's through and right.
+fn links() -> Vec<(usize, usize, u32)> {
+    (0..APPROACHES)
+        .flat_map(|i| {
+            [(LANE_L, LEFT), (LANE_L, THROUGH), (LANE_M, THROUGH), (LANE_R, THROUGH), (LANE_R, RIGHT)]
+                .map(|(lane, m)| (i, lane, m))
+        })
+        .collect()
+}
+
+/// The state string of a stage: green (permissive lefts yield: `g`) or yellow for the phase's
+/// approaches, red for the others.
+fn state(phase: Option<usize>, yellow: bool) -> String {
+    links()
+        .iter()
+        .map(|&(i, _, m)| match phase {
+            Some(p) if i % 2 == p && yellow => 'y',
+            Some(p) if i % 2 == p && m == LEFT => 'g',
+            Some(p) if i % 2 == p => 'G',
+            _ => 'r',
+        })
+        .collect()
+}
+
+/// The cycles the plant ran: a cycle starting at t runs the plan ordered at the last period
+/// boundary at or before t, until `end`.
+fn cycles(scn: &Scenario, run: &MethodRun, end: u64) -> Vec<SignalPlan> {
+    let mut out = Vec::new();
+    let mut t = 0u64;
+    while t < end {
+        let k = ((t / scn.period_s as u64) as usize).min(run.periods.len() - 1);
+        let plan = run.periods[k].plan;
+        out.push(plan);
+        t += plan.cycle as u64;
+    }
+    out
+}
+
+pub fn run(a: &ExportArgs) -> Result<()> {
+    let mut scn = a.common.scenario()?;
+    if let Some(n) = a.periods {
+        if !(1..=scn.periods).contains(&n) {
+            return Err(Error::Usage(format!("--periods must be within 1..={}", scn.periods)));
+        }
+        scn.periods = n;
+    }
+    if !(10..=10_000).contains(&a.approach_m) || a.tail_s > 86_400 {
+        return Err(Error::Usage(
+            "--approach-m must be within 10..=10000 m and --tail-s at most 86400 s".into(),
+        ));
+    }
+    let controller = match &a.plan {
+        Some(plan) => Controller::constant(scn.parse_plan(plan)?, scn.periods),
+        None => {
+            let rules = match a.method.needs_rules() {
+                true => Some(std::sync::Arc::new(RuleBase::for_scenario(&scn, a.rules.as_deref())?)),
+                false => None,
+            };
+            Controller::new(a.method, &scn, &a.settings, rules)?
+        }
+    };
+    if controller.mode() != MODE_PLAN {
+        return Err(Error::Usage(format!(
+            "export-sumo writes fixed-time signal programs, one per cycle; {} decides second by second in \
+             the plant and has none to export (pick a plan-based --method)",
+            a.method.name()
+        )));
+    }
+    let out = a.common.output("results/sumo")?;
+    out.check_folder()?;
+    let seed = a.common.seed;
+    let arrivals = generate_day(&scn, seed);
+    let backend = a.common.open_backend()?;
+    let run = run_day(&scn, Day { seed, arrivals: &arrivals }, &controller, backend.as_ref())?;
+    let travel_s = (a.approach_m as f64 / SPEED_M_S).round().max(1.0) as u32;
+    let end = scn.day_seconds() + a.tail_s as u64;
+    let (network, vehicles) = (network(a.approach_m, travel_s), routes(&scn, &arrivals));
+    let mut files = network;
+    files.push(("sifrc.tll.xml", program(&scn, &run, travel_s, end).into_bytes()));
+    files.push(("sifrc.rou.xml", vehicles.0.into_bytes()));
+    files.push(("sifrc.add.xml", detectors(scn.period_s).into_bytes()));
+    files.push(("sifrc.sumocfg", config(end + travel_s as u64).into_bytes()));
+    let label = a.plan.as_ref().map_or(a.method.name().to_string(), |p| format!("plan {p}"));
+    files.push(("README.md", readme(&scn, a, &label, travel_s, vehicles.1).into_bytes()));
+    if let Some(net) = netconvert(&files)? {
+        files.push(("sifrc.net.xml", net));
+    }
+    out.commit_folder("export-sumo", &files)
+}
+
+fn network(approach_m: u32, travel_s: u32) -> Vec<(&'static str, Vec<u8>)> {
+    let l = approach_m as i64;
+    let at = [(0, l), (l, 0), (0, -l), (-l, 0)];
+    let mut nodes =
+        String::from("<nodes>\n    <node id=\"C\" x=\"0\" y=\"0\" type=\"traffic_light\" tl=\"C\"/>\n");
+    for (i, (x, y)) in at.iter().enumerate() {
+        let _ = writeln!(nodes, "    <node id=\"{}\" x=\"{x}\" y=\"{y}\" type=\"priority\"/>", NAMES[i]);
+    }
+    nodes += "</nodes>\n";
+    let speed = approach_m as f64 / travel_s as f64;
+    let mut edges = String::from("<edges>\n");
+    for name in NAMES {
+        let _ = writeln!(
+            edges,
+            "    <edge id=\"in_{name}\" from=\"{name}\" to=\"C\" numLanes=\"3\" speed=\"{speed:.3}\"/>"
+        );
+        let _ = writeln!(
+            edges,
+            "    <edge id=\"out_{name}\" from=\"C\" to=\"{name}\" numLanes=\"3\" speed=\"{speed:.3}\"/>"
+        );
+    }
+    edges += "</edges>\n";
+    let mut connections = String::from("<connections>\n");
+    for (k, (i, lane, m)) in links().into_iter().enumerate() {
+        let lane = SUMO_LANE[lane];
+        let _ = writeln!(
+            connections,
+            "    <connection from=\"in_{}\" to=\"out_{}\" fromLane=\"{lane}\" toLane=\"{lane}\" tl=\"C\" linkIndex=\"{k}\"/>",
+            NAMES[i],
+            NAMES[exit(i, m)]
+        );
+    }
+    connections += "</connections>\n";
+    vec![
+        ("sifrc.nod.xml", nodes.into_bytes()),
+        ("sifrc.edg.xml", edges.into_bytes()),
+        ("sifrc.con.xml", connections.into_bytes()),
+    ]
+}
+
+/// One static program listing every cycle of the day: green A, yellow A, green B, yellow B.
+fn program(scn: &Scenario, run: &MethodRun, travel_s: u32, end: u64) -> String {
+    let mut s =
+        String::from("<tlLogics>\n    <tlLogic id=\"C\" type=\"static\" programID=\"sifrc\" offset=\"0\">\n");
+    let mut phase = |duration: u32, state: String| {
+        if duration > 0 {
+            let _ = writeln!(s, "        <phase duration=\"{duration}\" state=\"{state}\"/>");
+        }
+    };
+    phase(travel_s, state(None, false));
+    for plan in cycles(scn, run, end) {
+        phase(plan.green_a, state(Some(0), false));
+        phase(scn.yellow, state(Some(0), true));
+        phase(plan.green_b(scn.yellow), state(Some(1), false));
+        phase(scn.yellow, state(Some(1), true));
+    }
+    s + "    </tlLogic>\n</tlLogics>\n"
+}
+
+/// The vehicles sifrc simulated, in departure order, and how many.
+fn routes(scn: &Scenario, arrivals: &crate::model::arrivals::DayArrivals) -> (String, usize) {
+    let mut vehicles: Vec<(u32, usize, u32)> = (arrivals.approaches.iter().flatten())
+        .filter(|&&v| (vehicle_time(v) as u64) < scn.day_seconds())
+        .map(|&v| (vehicle_time(v), vehicle_approach(v), vehicle_movement(v)))
+        .collect();
+    vehicles.sort();
+    let name = |m: u32| match m {
+        LEFT => "left",
+        RIGHT => "right",
+        _ => "through",
+    };
+    let mut s = String::from("<routes>\n");
+    s += "    <vType id=\"car\" length=\"5\" minGap=\"2\" maxSpeed=\"20\"/>\n";
+    for i in 0..APPROACHES {
+        for m in [THROUGH, LEFT, RIGHT] {
+            let (from, to) = (NAMES[i], NAMES[exit(i, m)]);
+            let _ = writeln!(s, "    <route id=\"{from}_{}\" edges=\"in_{from} out_{to}\"/>", name(m));
+        }
+    }
+    for (n, (t, i, m)) in vehicles.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "    <vehicle id=\"v{n}\" type=\"car\" route=\"{}_{}\" depart=\"{t}\" departLane=\"best\" departSpeed=\"max\"/>",
+            NAMES[*i],
+            name(*m)
+        );
+    }
+    (s + "</routes>\n", vehicles.len())
+}
+
+/// Per-lane measures every period (lanes.xml: time loss, halting time, vehicles in and out)
+/// and a loop at the stop line of every approach lane that logs each vehicle crossing it
+/// (stopline.xml: which lane each vehicle used).
+fn detectors(period_s: u32) -> String {
+    let mut s = String::from("<additional>\n");
+    let _ = writeln!(s, "    <laneData id=\"lanes\" file=\"lanes.xml\" period=\"{period_s}\"/>");
+    for name in NAMES {
+        for lane in 0..LANES_PER_APPROACH {
+            let _ = writeln!(
+                s,
+                "    <instantInductionLoop id=\"stop_{name}_{lane}\" lane=\"in_{name}_{lane}\" pos=\"-1\" file=\"stopline.xml\"/>"
+            );
+        }
+    }
+    s + "</additional>\n"
+}
+
+fn config(end: u64) -> String {
+    format!(
+        r#"<configuration>
+    <input>
+        <net-file value="sifrc.net.xml"/>
+        <route-files value="sifrc.rou.xml"/>
+        <additional-files value="sifrc.add.xml"/>
+    </input>
+    <time>
+        <begin value="0"/>
+        <end value="{end}"/>
+    </time>
+    <processing>
+        <time-to-teleport value="-1"/>
+    </processing>
+    <output>
+        <tripinfo-output value="tripinfo.xml"/>
+        <queue-output value="queues.xml"/>
+        <summary-output value="summary.xml"/>
+    </output>
+</configuration>
+"#
+    )
+}
+
+const NETCONVERT: &str = "netconvert --node-files sifrc.nod.xml --edge-files sifrc.edg.xml \
+--connection-files sifrc.con.xml --tllogic-files sifrc.tll.xml --output-file sifrc.net.xml";
+
+fn readme(scn: &Scenario, a: &ExportArgs, label: &str, travel_s: u32, vehicles: usize) -> String {
+    format!(
+        "# SUMO export of sifrc\n\nScenario '{}' ({}), seed {}, {label}, {} periods of {} s, {vehicles} vehicles.\n\n\
+         Build the network (if sifrc.net.xml is not here) and run:\n\n    {NETCONVERT}\n    sumo -c sifrc.sumocfg\n\n\
+         Each approach is {} m long, {travel_s} s at free flow; a vehicle departs its upstream end when sifrc has it join \
+         the stop-line queue, and the signal program starts after {travel_s} s of all red, so SUMO time = sifrc time + {travel_s} s \
+         at the stop line. The program lists every cycle of the method's day, then runs {} s more under the last plan so \
+         the queues clear. Lanes: sifrc's L, M, R are SUMO lanes 2, 1, 0 of each in_* edge; lefts are permissive (`g`). \
+         Outputs: tripinfo.xml (per vehicle: timeLoss, waitingTime, departDelay for vehicles that could not yet enter), \
+         queues.xml (per lane and second), summary.xml, lanes.xml (per lane and period: timeLoss, waitingTime, \
+         entered, left), stopline.xml (each vehicle crossing the stop line, with its lane: in_X_2 is lane L).\n",
+        scn.name,
+        scn.origin,
+        a.common.seed,
+        scn.periods,
+        scn.period_s,
+        a.approach_m,
+        a.tail_s
+    )
+}
+
+/// The built network, if `netconvert` is on the PATH: run on the plain files in a scratch
+/// folder.
+fn netconvert(files: &[(&str, Vec<u8>)]) -> Result<Option<Vec<u8>>> {
+    let found = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("netconvert").is_file()));
+    if !found {
+        return Ok(None);
+    }
+    let dir = std::env::temp_dir().join(format!("sifrc-netconvert-{}", std::process::id()));
+    let fail = |e: std::io::Error| Error::io(&dir, e);
+    std::fs::create_dir_all(&dir).map_err(fail)?;
+    for (name, bytes) in files {
+        std::fs::write(dir.join(name), bytes).map_err(fail)?;
+    }
+    let words: Vec<&str> = NETCONVERT.split_whitespace().collect();
+    let status =
+        std::process::Command::new(words[0]).args(&words[1..]).current_dir(&dir).output().map_err(fail)?;
+    let net = std::fs::read(dir.join("sifrc.net.xml"));
+    let _ = std::fs::remove_dir_all(&dir);
+    match net {
+        Ok(net) if status.status.success() => Ok(Some(net)),
+        _ => Err(Error::Output(format!(
+            "netconvert failed: {}",
+            String::from_utf8_lossy(&status.stderr).lines().next().unwrap_or("no message")
+        ))),
+    }
+}

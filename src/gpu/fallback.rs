@@ -1,0 +1,76 @@
+//! Which backend runs the plant: the one choice every simulating command (and `bench`) makes
+//! from `--backend`, and the GPU-to-CPU fallback of `auto`.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::engine::batch::{Backend, Batch};
+use crate::engine::cpu::CpuBackend;
+use crate::error::{Error, Result};
+use crate::gpu::{Adapters, GpuBackend};
+use crate::engine::layout::JobResult;
+
+/// `--backend` on every command that simulates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendChoice {
+    /// A real GPU when one exists, else the CPU (software Vulkan is never picked: rayon is faster)
+    Auto,
+    /// rayon on the CPU cores
+    Cpu,
+    /// wgpu on any adapter, software Vulkan included; an error if there is none
+    Gpu,
+}
+
+/// Open the backend asked for. With `auto`, a GPU that cannot be had is not an error: the CPU
+/// backend is used and stderr says why.
+pub fn open(choice: BackendChoice) -> Result<Box<dyn Backend>> {
+    let cpu = CpuBackend::from_env()?;
+    match choice {
+        BackendChoice::Cpu => Ok(Box::new(cpu)),
+        BackendChoice::Gpu => match GpuBackend::new(Adapters::Any) {
+            Ok(gpu) => Ok(Box::new(gpu)),
+            Err(e) => Err(Error::Backend(e)),
+        },
+        BackendChoice::Auto => match GpuBackend::new(Adapters::Hardware) {
+            Ok(gpu) => Ok(Box::new(Fallback { gpu, cpu, failed: AtomicBool::new(false) })),
+            Err(e) => {
+                eprintln!("sifrc: no GPU backend ({e}); using the CPU");
+                Ok(Box::new(cpu))
+            }
+        },
+    }
+}
+
+/// `auto` with a GPU: if the GPU fails (device lost, out of memory), say so once and carry on
+/// with the CPU, which gives the same results bit for bit.
+struct Fallback {
+    gpu: GpuBackend,
+    cpu: CpuBackend,
+    failed: AtomicBool,
+}
+
+impl Backend for Fallback {
+    fn name(&self) -> String {
+        if self.failed.load(Ordering::Relaxed) {
+            self.cpu.name()
+        } else {
+            self.gpu.name()
+        }
+    }
+
+    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
+        if !self.failed.load(Ordering::Relaxed) {
+            match self.gpu.run(batch) {
+                Ok(results) => return Ok(results),
+                Err(e) => {
+                    eprintln!("sifrc: {e}; continuing on the CPU");
+                    self.failed.store(true, Ordering::Relaxed);
+                }
+            }
+        }
+        self.cpu.run(batch)
+    }
+
+    fn kernel_seconds(&self, batch: &Batch, runs: usize, tick: &mut dyn FnMut()) -> Option<Result<Vec<f64>>> {
+        self.gpu.kernel_seconds(batch, runs, tick)
+    }
+}

@@ -1,0 +1,170 @@
+//! Seeded arrival generation. Each approach draws a stream of vehicles (headway, movement,
+//! lane) from its own ChaCha stream, so a day is reproducible from the scenario and the seed
+//! and every method sees the same arrivals (common random numbers).
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Exp1, StandardNormal};
+
+use crate::engine::layout::*;
+use crate::model::scenario::{Approach, Headways, Scenario};
+use crate::model::signal::through_lane_shares;
+use crate::model::streams;
+
+/// A day's vehicles per approach in arrival order, packed (`layout::pack_vehicle`) with
+/// times in seconds from the day's start.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DayArrivals {
+    pub approaches: Vec<Vec<u32>>,
+}
+
+/// Which lane a vehicle of `movement` takes under the fixed assignment; `u` is uniform in
+/// [0, 1). (It is drawn under the shortest-queue choice too, so that both see the same
+/// vehicles.)
+pub fn choose_lane(movement: u32, through_shares: &[f64; 3], u: f64) -> usize {
+    match movement {
+        LEFT => LANE_L,
+        RIGHT => LANE_R,
+        _ if u < through_shares[0] => LANE_L,
+        _ if u < through_shares[0] + through_shares[1] => LANE_M,
+        _ => LANE_R,
+    }
+}
+
+pub fn choose_movement(left: f64, right: f64, u: f64) -> u32 {
+    if u < left {
+        LEFT
+    } else if u < left + right {
+        RIGHT
+    } else {
+        THROUGH
+    }
+}
+
+/// A headway in seconds with mean `mean`. Normal headways are redrawn until positive.
+fn draw_headway(kind: Headways, mean: f64, cv: f64, rng: &mut ChaCha8Rng) -> f64 {
+    match kind {
+        Headways::Uniform => mean,
+        Headways::Poisson => {
+            let e: f64 = Exp1.sample(rng);
+            mean * e
+        }
+        Headways::Normal => loop {
+            let z: f64 = StandardNormal.sample(rng);
+            let h = mean * (1.0 + cv * z);
+            if h > 0.0 {
+                break h;
+            }
+        },
+    }
+}
+
+/// Generate a whole day of arrivals.
+pub fn generate_day(scn: &Scenario, seed: u64) -> DayArrivals {
+    let approaches = (scn.approaches.iter().enumerate())
+        .map(|(i, a)| {
+            let mut vehicles = Vec::new();
+            generate_approach(scn, a, i, &mut streams::approach(seed, i), &mut vehicles);
+            vehicles
+        })
+        .collect();
+    DayArrivals { approaches }
+}
+
+/// Append approach `i`'s vehicles over all of `a`'s periods to `vehicles` (times in seconds from
+/// the first period's start). The headway in force is the one of the period the previous
+/// vehicle arrived in; a period with no expected arrivals is skipped. Headway kind, CV and
+/// period length come from `scn`.
+pub fn generate_approach(
+    scn: &Scenario,
+    a: &Approach,
+    i: usize,
+    rng: &mut ChaCha8Rng,
+    vehicles: &mut Vec<u32>,
+) {
+    let period = scn.period_s as f64;
+    let end = a.arrivals.len() as f64 * period;
+    // Start the stream at a random (uniform: half) fraction of the first headway.
+    let mut t = 0.0;
+    let mut first = true;
+    while t < end {
+        let k = (t / period) as usize;
+        if a.arrivals[k] <= 0.0 {
+            t = (k + 1) as f64 * period;
+            first = true;
+            continue;
+        }
+        let h = draw_headway(scn.headways, period / a.arrivals[k], scn.cv, rng);
+        if first {
+            let frac = match scn.headways {
+                Headways::Uniform => 0.5,
+                _ => rng.random::<f64>(),
+            };
+            t += frac * h;
+            first = false;
+            // The fraction may land in a later, empty period: re-check.
+            if t >= end || a.arrivals[(t / period) as usize] <= 0.0 {
+                continue;
+            }
+        }
+        let k = (t / period) as usize;
+        let movement = choose_movement(a.left[k], a.right[k], rng.random());
+        let shares = through_lane_shares(a.left[k], a.through[k], a.right[k]);
+        let lane = choose_lane(movement, &shares, rng.random());
+        vehicles.push(pack_vehicle(t as u32, i, lane, movement));
+        t += h;
+    }
+}
+
+impl DayArrivals {
+    /// Index of approach `i`'s first vehicle at or after second `t`.
+    pub fn first_at_or_after(&self, i: usize, t: u32) -> usize {
+        self.approaches[i].partition_point(|&v| vehicle_time(v) < t)
+    }
+
+    /// Approach `i`'s vehicles in the `len` seconds from `t0`, times made relative to `t0`.
+    pub fn window(&self, i: usize, t0: u32, len: u32) -> Vec<u32> {
+        let vehicles =
+            &self.approaches[i][self.first_at_or_after(i, t0)..self.first_at_or_after(i, t0 + len)];
+        vehicles.iter().map(|&v| retimed(v, vehicle_time(v) - t0)).collect()
+    }
+
+    /// Every approach's `window`: the vehicles of an arrival table for a job from `t0`.
+    pub fn windows(&self, t0: u32, len: u32) -> Vec<Vec<u32>> {
+        (0..self.approaches.len()).map(|i| self.window(i, t0, len)).collect()
+    }
+
+    /// Under the fixed lane assignment: the movements of the `queued` vehicles still waiting in
+    /// approach `i`'s lane L at second `t0` (the last ones to join it before `t0`), in order.
+    pub fn lane_l_queue(&self, i: usize, t0: u32, queued: u32) -> Vec<u32> {
+        let before = &self.approaches[i][..self.first_at_or_after(i, t0)];
+        let mut queue: Vec<u32> = (before.iter().rev())
+            .filter(|&&v| vehicle_lane(v) == LANE_L)
+            .take(queued as usize)
+            .map(|&v| vehicle_movement(v))
+            .collect();
+        queue.reverse();
+        queue
+    }
+
+    /// Vehicles that arrive on approach `i` in seconds [from, to).
+    pub fn count(&self, i: usize, from: u32, to: u32) -> usize {
+        self.first_at_or_after(i, to) - self.first_at_or_after(i, from)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_arrivals_are_evenly_spaced_and_counted() {
+        let mut scn = Scenario::builtin();
+        scn.headways = Headways::Uniform;
+        let day = generate_day(&scn, 1);
+        for (i, a) in scn.approaches.iter().enumerate() {
+            let n = day.count(i, 0, scn.period_s) as f64;
+            assert!((n - a.arrivals[0]).abs() <= 1.0, "approach {i}: {n} vs {}", a.arrivals[0]);
+        }
+    }
+}

@@ -1,0 +1,8 @@
+//! The intersection and its demand: scenarios, signal plans, seeded arrivals and their
+//! random streams, and what faulty detectors tell the controllers.
+
+pub mod arrivals;
+pub mod faults;
+pub mod scenario;
+pub mod signal;
+pub mod streams;

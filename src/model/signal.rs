@@ -1,0 +1,146 @@
+//! Signal plans: a cycle and the green of phase A; phase B gets the rest after two yellows.
+//! Also what plans are computed from: an approach's demand, how it spreads over the lanes, and
+//! Webster's method.
+
+use serde::{Deserialize, Serialize};
+
+use crate::engine::layout::{Job, PlantState, LANES_PER_APPROACH, MODE_PLAN};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SignalPlan {
+    pub cycle: u32,
+    pub green_a: u32,
+}
+
+impl SignalPlan {
+    /// The equal split of a cycle.
+    pub fn balanced(cycle: u32, yellow: u32) -> SignalPlan {
+        SignalPlan { cycle, green_a: (cycle - 2 * yellow) / 2 }
+    }
+
+    pub fn green_b(&self, yellow: u32) -> u32 {
+        self.cycle - 2 * yellow - self.green_a
+    }
+}
+
+/// The job that runs `horizon` seconds from `state` under `plan`. A cycle that starts exactly
+/// at the boundary takes the new plan; one in progress finishes under the old one.
+pub fn period_job(mut state: PlantState, plan: SignalPlan, table: u32, horizon: u32) -> Job {
+    if state.cycle_pos == 0 {
+        state.cycle = plan.cycle;
+        state.green_a = plan.green_a;
+    }
+    Job { table, horizon, next_cycle: plan.cycle, next_green_a: plan.green_a, mode: MODE_PLAN, state }
+}
+
+/// Demand of one approach over some periods: flow and turning shares.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Demand {
+    /// Vehicles per hour.
+    pub flow_veh_h: f64,
+    pub left: f64,
+    pub through: f64,
+    pub right: f64,
+}
+
+/// Probability that a through vehicle takes lane L, M, R: water-filling, so that the expected
+/// lane flows (lefts in L, rights in R, throughs anywhere) are as equal as the shares allow.
+pub fn through_lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_PER_APPROACH] {
+    if through <= 0.0 {
+        return [0.0, 1.0, 0.0];
+    }
+    let fixed = [left, 0.0, right];
+    // Find the level T with sum(max(0, T - fixed_j)) = through, over the lanes below T.
+    let mut sorted = fixed;
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let mut level = 0.0;
+    for n in (1..=LANES_PER_APPROACH).rev() {
+        level = (through + sorted[..n].iter().sum::<f64>()) / n as f64;
+        if level >= sorted[n - 1] {
+            break;
+        }
+    }
+    fixed.map(|f| (level - f).max(0.0) / through)
+}
+
+/// Share of the approach's traffic that each lane L, M, R carries: lefts in L, rights in R,
+/// throughs by `through_lane_shares`.
+pub fn lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_PER_APPROACH] {
+    let t = through_lane_shares(left, through, right);
+    [left + through * t[0], through * t[1], right + through * t[2]]
+}
+
+/// The critical lane flow ratio of an approach: its busiest lane's flow (lefts in L, rights in
+/// R, throughs spread to balance, as the plant assigns them) over the lane saturation flow.
+pub fn critical_ratio(d: &Demand, saturation_headway_s: u32) -> f64 {
+    let busiest = lane_shares(d.left, d.through, d.right).into_iter().fold(0.0, f64::max);
+    let saturation_veh_h = 3600.0 / saturation_headway_s as f64;
+    d.flow_veh_h * busiest / saturation_veh_h
+}
+
+/// Phase flow ratios (y_A, y_B): the larger critical ratio of each phase's two approaches.
+pub fn phase_ratios(demand: &[Demand; 4], saturation_headway_s: u32) -> [f64; 2] {
+    let y = demand.map(|d| critical_ratio(&d, saturation_headway_s));
+    [y[0].max(y[2]), y[1].max(y[3])]
+}
+
+/// Webster's optimal cycle C0 = (1.5 L + 5) / (1 - Y), with L the lost time per cycle.
+/// `None` when the intersection is oversaturated (Y >= 1) and no cycle is optimal.
+pub fn webster_cycle(lost_s: f64, y_total: f64) -> Option<f64> {
+    (y_total < 1.0).then(|| (1.5 * lost_s + 5.0) / (1.0 - y_total))
+}
+
+/// Webster's split: effective green shared in proportion to the phase flow ratios. Yellow
+/// carries all lost time (paper's assumption 7), so effective green = displayed green and the
+/// phase-A green is (C - 2Y) y_A / (y_A + y_B), rounded and clamped to the feasible range.
+pub fn webster_split(
+    ratios: [f64; 2],
+    cycle: u32,
+    yellow: u32,
+    feasible: std::ops::RangeInclusive<u32>,
+) -> SignalPlan {
+    let effective = (cycle - 2 * yellow) as f64;
+    let total = ratios[0] + ratios[1];
+    let green = if total > 0.0 { effective * ratios[0] / total } else { effective / 2.0 };
+    SignalPlan { cycle, green_a: round_green(green, feasible) }
+}
+
+/// Round a computed green to whole seconds (half away from zero) within the feasible range.
+pub fn round_green(green: f64, feasible: std::ops::RangeInclusive<u32>) -> u32 {
+    (green.round().max(0.0) as u32).clamp(*feasible.start(), *feasible.end())
+}
+
+/// The candidate plan of least delay: ties go to the split nearer its cycle's equal split,
+/// then to the cycle nearer `cycle` (the scenario's), then to the shorter cycle and the
+/// shorter green. `delays[k]` belongs to `plans[k]`; returns the index.
+pub fn least_delay(delays: &[u64], plans: &[SignalPlan], yellow: u32, cycle: u32) -> usize {
+    (0..plans.len())
+        .min_by_key(|&k| {
+            let p = plans[k];
+            (
+                delays[k],
+                p.green_a.abs_diff(SignalPlan::balanced(p.cycle, yellow).green_a),
+                p.cycle.abs_diff(cycle),
+                p.cycle,
+                p.green_a,
+            )
+        })
+        .expect("a search has at least one candidate")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn water_filling_balances_lanes() {
+        for f in lane_shares(0.1, 0.8, 0.1) {
+            assert!((f - 1.0 / 3.0).abs() < 1e-12, "{f}");
+        }
+        // Too many lefts to balance: lane L gets no through vehicles.
+        let s = through_lane_shares(0.5, 0.4, 0.1);
+        assert_eq!(s[0], 0.0);
+        assert!((0.4 * s[1] - (0.1 + 0.4 * s[2])).abs() < 1e-12);
+        assert!((s.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+}

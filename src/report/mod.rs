@@ -1,0 +1,5 @@
+//! The engineers' measures of simulated days, and the statistics of many of them.
+
+pub mod measures;
+pub mod stats;
+pub mod sweep;

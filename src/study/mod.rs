@@ -1,0 +1,3 @@
+//! Monte-Carlo sweeps: many days of every method, checkpointed and sharded.
+
+pub mod sweep;
