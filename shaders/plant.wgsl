@@ -121,10 +121,10 @@ struct JobResult {
     end: PlantState,
 }
 
-// As layout::Group: jobs jobs[first .. first + count] share table `table` (the first has the
+// As layout::Workgroup: jobs jobs[first .. first + count] share table `table` (the first has the
 // longest horizon), or, in a mixed group (table == MIXED), jobs jobs[slots[first + k]] each
 // read their own table, jobs[..].table - table_base.
-struct Group {
+struct Workgroup {
     first: u32,
     count: u32,
     table: u32,
@@ -136,7 +136,7 @@ struct Group {
 @group(0) @binding(1) var<storage, read> tables: array<ArrivalTable>;
 @group(0) @binding(2) var<storage, read> entries: array<u32>;
 @group(0) @binding(3) var<storage, read> jobs: array<Job>;
-@group(0) @binding(4) var<storage, read> groups: array<Group>;
+@group(0) @binding(4) var<storage, read> groups: array<Workgroup>;
 @group(0) @binding(5) var<storage, read_write> results: array<JobResult>;
 @group(0) @binding(6) var<storage, read> slots: array<u32>;
 

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use sifrc::control::controllers::{Controller, Method, Settings};
+use sifrc::control::policy::Controller;
+use sifrc::control::method::Method;
+use sifrc::control::settings::Settings;
 use sifrc::model::scenario::Scenario;
 
 fn bad_data(sub: &str) -> PathBuf {

@@ -104,7 +104,7 @@ fn the_default_job_compares_every_method() {
     let out = sifrc(&[], dir.path());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    for m in sifrc::control::controllers::Method::ALL.iter().map(|m| m.name()).chain(["improvement"]) {
+    for m in sifrc::control::method::Method::ALL.iter().map(|m| m.name()).chain(["improvement"]) {
         assert!(stdout.contains(m), "{m} missing from:\n{stdout}");
     }
     let res = dir.path().join("results/compare");

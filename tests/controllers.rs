@@ -4,8 +4,12 @@
 use std::sync::Arc;
 
 use sifrc::model::arrivals::{generate_day, DayArrivals};
-use sifrc::control::controllers::{model_table, Controller, Estimate, Method, Observation, Prediction, Proposal, Settings};
-use sifrc::control::day::{run_lockstep, Day};
+use sifrc::control::search::model_table;
+use sifrc::control::policy::{Controller, Proposal};
+use sifrc::control::estimate::{Estimate, Observation};
+use sifrc::control::method::{Method, Prediction};
+use sifrc::control::settings::Settings;
+use sifrc::control::day::{run_days, Day};
 use sifrc::engine::batch::{initial_state, Backend, Batch};
 use sifrc::model::signal::period_job;
 use sifrc::engine::cpu::CpuBackend;
@@ -200,7 +204,7 @@ fn controllers_see_counts_not_arrivals() {
         let mut scn2 = scn.clone();
         scn2.periods = 3;
         let run = |d| {
-            run_lockstep(
+            run_days(
                 &scn2,
                 &[Day { seed: 5, arrivals: d }],
                 &controllers,
@@ -247,7 +251,7 @@ fn rule_files_with_defects_are_rejected_with_their_line() {
 #[test]
 fn the_joint_search_returns_the_argmin_over_every_cycle_and_split() {
     let scn = Scenario::builtin();
-    let cycles: sifrc::control::controllers::Cycles = "60:80:10".parse().unwrap();
+    let cycles: sifrc::control::settings::Cycles = "60:80:10".parse().unwrap();
     let settings = Settings { internal_reps: 2, cycles, ..Settings::default() };
     let controller = Controller::new(Method::RealtimeCycle, &scn, &settings, None).unwrap();
     let history = [counts([200, 80, 160, 50], [130, 70, 110, 50])];
@@ -284,7 +288,7 @@ fn the_joint_search_returns_the_argmin_over_every_cycle_and_split() {
 #[test]
 fn fuzzy_real_cycle_carries_the_rule_share_to_every_cycle() {
     let scn = Scenario::builtin();
-    let cycles: sifrc::control::controllers::Cycles = "60:180:40".parse().unwrap();
+    let cycles: sifrc::control::settings::Cycles = "60:180:40".parse().unwrap();
     let settings = Settings { internal_reps: 1, cycles, ..Settings::default() };
     let history = [counts([180, 76, 146, 50], [180, 76, 146, 50])];
     // A green of 56 s at 120 s is a share 0.5 of the 112 s of effective green.
@@ -295,13 +299,13 @@ fn fuzzy_real_cycle_carries_the_rule_share_to_every_cycle() {
         assert_eq!(greens, (centre - 5..=centre + 5).collect::<Vec<_>>(), "cycle {cycle}");
     }
     assert!(plans.contains(&plan));
-    let bad = |text: &str| text.parse::<sifrc::control::controllers::Cycles>().unwrap_err();
+    let bad = |text: &str| text.parse::<sifrc::control::settings::Cycles>().unwrap_err();
     assert!(bad("60:180").contains("FIRST:LAST:STEP"));
     assert!(bad("180:60:10").contains("FIRST at most LAST"));
     assert!(bad("60:180:0").contains("STEP must be at least 1"));
     let short = Settings { cycles: "10:60:10".parse().unwrap(), ..Settings::default() };
     let lineup =
-        sifrc::control::controllers::Lineup { methods: vec![Method::RealtimeCycle], rules: None, settings: short };
+        sifrc::control::lineup::Lineup { methods: vec![Method::RealtimeCycle], rules: None, settings: short };
     let err = lineup.controllers(&scn).err().unwrap().to_string();
     assert!(err.contains("--cycles 10:60:10: a 10 s cycle cannot hold"), "{err}");
 }

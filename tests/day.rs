@@ -1,7 +1,9 @@
 //! A day as a sequence of period jobs: carry-over and reproducibility.
 
 use sifrc::model::arrivals::generate_day;
-use sifrc::control::controllers::{Controller, Method, Settings};
+use sifrc::control::policy::Controller;
+use sifrc::control::method::Method;
+use sifrc::control::settings::Settings;
 use sifrc::control::day::{run_day, Day, PeriodRecord};
 use sifrc::engine::batch::{initial_state, Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;

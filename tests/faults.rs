@@ -2,8 +2,11 @@
 //! through it, and that the plant never sees any of it.
 
 use sifrc::model::arrivals::generate_day;
-use sifrc::control::controllers::{Controller, DataFault, Estimate, Method, Settings};
-use sifrc::control::day::{run_lockstep, Day};
+use sifrc::control::policy::Controller;
+use sifrc::control::estimate::{DataFault, Estimate};
+use sifrc::control::method::Method;
+use sifrc::control::settings::Settings;
+use sifrc::control::day::{run_days, Day};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::model::faults::{Detectors, Faults, Report};
 use sifrc::model::scenario::Scenario;
@@ -100,7 +103,7 @@ fn faults_change_what_controllers_see_never_the_plant() {
     let controllers =
         [Method::Fixed, Method::Realtime].map(|m| Controller::new(m, &scn, &settings, None).unwrap());
     let run = |scn: &Scenario| {
-        run_lockstep(
+        run_days(
             scn,
             &[Day { seed: 3, arrivals: &arrivals }],
             &controllers,

@@ -10,7 +10,7 @@ use common::random_batch;
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::gpu::{Adapters, GpuBackend};
-use sifrc::gpu::workload::Schedule;
+use sifrc::gpu::workload::Workload;
 
 fn gpu() -> Option<GpuBackend> {
     match GpuBackend::new(Adapters::Any) {
@@ -53,15 +53,15 @@ fn random_batches_are_bit_identical_on_cpu_and_gpu() {
 #[test]
 fn a_batch_split_into_many_parts_gives_the_same_results() {
     let Some(gpu) = gpu() else { return };
-    let small = gpu.with_part_bytes(20_000);
+    let small = gpu.with_dispatch_bytes(20_000);
     let mut case = random_batch(77, 9, 40, 600);
     for walk_ordered in [false, true] {
         if walk_ordered {
             // The usual layout (jobs table by table, longest first), which is uploaded as is.
             case.batch.jobs.sort_by_key(|j| (j.table, std::cmp::Reverse(j.horizon)));
         }
-        // Parts of at most ~20 KB (tests/schedule.rs checks how this batch is cut).
-        assert!(Schedule::new(&case.batch, 20_000).parts.len() > 3);
+        // Dispatches of at most ~20 KB (tests/workload.rs checks how this batch is cut).
+        assert!(Workload::new(&case.batch, 20_000).dispatches.len() > 3);
         assert_eq!(
             small.run(&case.batch).unwrap(),
             CpuBackend::default().run(&case.batch).unwrap(),

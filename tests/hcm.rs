@@ -3,7 +3,7 @@
 //! the 95th-percentile queue where the queue a red builds is known.
 
 use sifrc::model::arrivals::generate_day;
-use sifrc::control::controllers::Controller;
+use sifrc::control::policy::Controller;
 use sifrc::control::day::{run_day, Day};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::layout::APPROACHES;

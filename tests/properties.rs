@@ -5,13 +5,30 @@
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 
-use sifrc::control::controllers::{Controller, Method, Settings};
+use sifrc::control::policy::Controller;
+use sifrc::control::method::Method;
+use sifrc::control::settings::Settings;
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::model::faults::Faults;
 use sifrc::model::scenario::{Scenario, MAX_ARRIVALS_PER_S, MAX_DAY_S};
 use sifrc::shard::Units;
-use sifrc::study::sweep;
-use sifrc::study::sweep::SweepSpec;
+use sifrc::output::checkpoint::Checkpoint;
+use sifrc::study::sweep::{run_sweep, SweepRun, SweepSpec};
+
+/// The whole sweep of `spec` with `controllers`, checkpointed at `path` under `fingerprint`.
+fn run_checkpointed(
+    spec: &SweepSpec,
+    controllers: &[Controller],
+    fingerprint: &str,
+    path: &std::path::Path,
+    resume: bool,
+    backend: &dyn sifrc::engine::batch::Backend,
+    on_period: impl FnMut(),
+) -> sifrc::error::Result<Vec<sifrc::report::sweep::DayStats>> {
+    let checkpoint = Checkpoint { path: path.to_path_buf(), fingerprint: fingerprint.to_string(), resume };
+    let sweep = SweepRun { spec, units: Units::all(spec.units()), controllers, checkpoint };
+    run_sweep(&sweep, backend, on_period)
+}
 
 /// Values that hit the edges of u32 and of the model's bounds as often as the middle.
 fn number() -> impl Strategy<Value = String> {
@@ -176,7 +193,7 @@ proptest! {
         }
         std::fs::write(&path, text).unwrap();
         // An error is fine; a panic or a result from an impossible plan is not.
-        if let Ok(days) = sweep::run(&spec, Units::all(spec.units()), &controllers, "fp", &path, true, &CpuBackend::default(), || {}) {
+        if let Ok(days) = run_checkpointed(&spec, &controllers, "fp", &path, true, &CpuBackend::default(), || {}) {
             prop_assert_eq!(days.len(), 2 * controllers.len());
             prop_assert!(days.iter().all(|d| d.total_delay_veh_h.is_finite() && d.total_delay_veh_h >= 0.0));
         }

@@ -4,7 +4,8 @@
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::control::fuzzy::{state_index, state_levels, RuleBase, RuleRow, STATES};
 use sifrc::control::rulebase;
-use sifrc::control::rulebase::{state_densities, BuildSpec, Builder};
+use sifrc::control::rulebase::{state_densities, Build, BuildSpec, Builder};
+use sifrc::output::checkpoint::Checkpoint;
 use sifrc::model::scenario::Scenario;
 use sifrc::shard::Units;
 
@@ -110,61 +111,42 @@ fn an_interrupted_build_resumes_to_the_same_table() {
     let builder = Builder::new(&scn, spec.clone());
     let fingerprint = rulebase::fingerprint(&rulebase::header(&scn, &spec, "test"), &scn);
     let dir = tempfile::tempdir().unwrap();
+    let job = |fingerprint: &str, path: &std::path::Path, resume: bool| Build {
+        builder: &builder,
+        states: Units::all(625),
+        chunk: 150,
+        checkpoint: Checkpoint { path: path.to_path_buf(), fingerprint: fingerprint.to_string(), resume },
+    };
     let (full_ckpt, ckpt) = (dir.path().join("full.partial"), dir.path().join("x.partial"));
-    let full = rulebase::build(
-        &builder,
-        &fingerprint,
-        Units::all(625),
-        &full_ckpt,
-        false,
-        150,
-        &CpuBackend::default(),
-        |_| {},
-    )
-    .unwrap();
+    let full = rulebase::build(&job(&fingerprint, &full_ckpt, false), &CpuBackend::default(), |_| {}).unwrap();
 
-    // Interrupt after the second batch of 150 states (the checkpoint is saved by then).
+    // Interrupt after the second batch of 150 states (its rows are on disk by then).
     let mut seen = 0;
     let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        rulebase::build(
-            &builder,
-            &fingerprint,
-            Units::all(625),
-            &ckpt,
-            false,
-            150,
-            &CpuBackend::default(),
-            |n| {
-                seen += n;
-                assert!(seen < 300, "interrupted");
-            },
-        )
+        rulebase::build(&job(&fingerprint, &ckpt, false), &CpuBackend::default(), |n| {
+            seen += n;
+            assert!(seen < 300, "interrupted");
+        })
     }));
     assert!(interrupted.is_err());
     let saved = std::fs::read_to_string(&ckpt).unwrap();
-    assert_eq!(saved.lines().filter(|l| !l.starts_with('#')).count(), 1 + 300);
+    assert_eq!(saved.lines().count(), 1 + 300);
+    // A kill in the middle of the next row leaves it cut: it is dropped and built again.
+    let next = saved.lines().nth(1).unwrap();
+    std::fs::write(&ckpt, format!("{saved}{}", &next[..next.len() / 2])).unwrap();
 
     let mut resumed_from = None;
-    let resumed = rulebase::build(
-        &builder,
-        &fingerprint,
-        Units::all(625),
-        &ckpt,
-        true,
-        150,
-        &CpuBackend::default(),
-        |n| {
-            resumed_from.get_or_insert(n);
-        },
-    )
+    let resumed = rulebase::build(&job(&fingerprint, &ckpt, true), &CpuBackend::default(), |n| {
+        resumed_from.get_or_insert(n);
+    })
     .unwrap();
     assert_eq!(resumed_from, Some(300), "it started from the checkpoint");
     assert_eq!(resumed, full);
+    let lines: Vec<String> = std::fs::read_to_string(&ckpt).unwrap().lines().map(String::from).collect();
+    assert_eq!(lines, std::fs::read_to_string(&full_ckpt).unwrap().lines().map(String::from).collect::<Vec<_>>());
 
     // A checkpoint from other settings is refused.
     let other = rulebase::fingerprint(&rulebase::header(&scn, &BuildSpec { reps: 2, seed: 8 }, "test"), &scn);
-    let err =
-        rulebase::build(&builder, &other, Units::all(625), &ckpt, true, 150, &CpuBackend::default(), |_| {})
-            .unwrap_err();
+    let err = rulebase::build(&job(&other, &ckpt, true), &CpuBackend::default(), |_| {}).unwrap_err();
     assert!(err.to_string().contains("other settings"), "{err}");
 }

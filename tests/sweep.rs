@@ -2,9 +2,11 @@
 //! statistics are the textbook ones.
 
 use sifrc::model::arrivals::generate_day;
-use sifrc::commands::compare::summarize_methods;
-use sifrc::control::controllers::{Controller, Method, Settings};
-use sifrc::control::day::{run_lockstep, Day};
+use sifrc::report::compare::summarize_methods;
+use sifrc::control::policy::Controller;
+use sifrc::control::method::Method;
+use sifrc::control::settings::Settings;
+use sifrc::control::day::{run_days, Day};
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::model::faults::Faults;
@@ -14,11 +16,27 @@ use sifrc::model::scenario::Scenario;
 use sifrc::shard::Units;
 use sifrc::model::streams::day_seed;
 use sifrc::study::sweep;
-use sifrc::study::sweep::SweepSpec;
+use sifrc::output::checkpoint::Checkpoint;
+use sifrc::study::sweep::{run_sweep, SweepRun, SweepSpec};
 use sifrc::report::sweep::statistics;
 use sifrc::report::sweep::DayStats;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
+
+/// The whole sweep of `spec` with `controllers`, checkpointed at `path` under `fingerprint`.
+fn run_checkpointed(
+    spec: &SweepSpec,
+    controllers: &[Controller],
+    fingerprint: &str,
+    path: &std::path::Path,
+    resume: bool,
+    backend: &dyn sifrc::engine::batch::Backend,
+    on_period: impl FnMut(),
+) -> sifrc::error::Result<Vec<sifrc::report::sweep::DayStats>> {
+    let checkpoint = Checkpoint { path: path.to_path_buf(), fingerprint: fingerprint.to_string(), resume };
+    let sweep = SweepRun { spec, units: Units::all(spec.units()), controllers, checkpoint };
+    run_sweep(&sweep, backend, on_period)
+}
 
 /// The first three hours of the built-in day, to keep the tests short.
 fn short_scenario() -> Scenario {
@@ -66,7 +84,7 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
     let scn = short_scenario();
     let cs = controllers(&scn);
     let arrivals = generate_day(&scn, 11);
-    let compare = run_lockstep(
+    let compare = run_days(
         &scn,
         &[Day { seed: 11, arrivals: &arrivals }],
         &cs,
@@ -79,11 +97,7 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
 
     let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days = sweep::run(
-        &spec,
-        Units::all(spec.units()),
-        &cs,
-        "t",
+    let days = run_checkpointed(&spec, &cs, "t",
         &dir.path().join("c"),
         false,
         &CpuBackend::default(),
@@ -109,11 +123,7 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let whole = sweep::run(
-        &spec,
-        Units::all(spec.units()),
-        &cs,
-        "fp",
+    let whole = run_checkpointed(&spec, &cs, "fp",
         &dir.path().join("a.jsonl"),
         false,
         &CpuBackend::default(),
@@ -125,7 +135,7 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let mut periods = 0;
     // Stop in the middle of the second demand level: its first 5 periods are saved.
     let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        sweep::run(&spec, Units::all(spec.units()), &cs, "fp", &ckpt, false, &CpuBackend::default(), || {
+        run_checkpointed(&spec, &cs, "fp", &ckpt, false, &CpuBackend::default(), || {
             periods += 1;
             assert!(periods < 12 + 5, "interrupted");
         })
@@ -136,17 +146,13 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
 
     let counting = Counting::default();
     let resumed =
-        sweep::run(&spec, Units::all(spec.units()), &cs, "fp", &ckpt, true, &counting, || {}).unwrap();
+        run_checkpointed(&spec, &cs, "fp", &ckpt, true, &counting, || {}).unwrap();
     assert_eq!(strip_time(resumed), strip_time(whole));
     // Replayed periods re-run only the plant (one job per day and method), not the searches.
     let first_level_plant_jobs = 12 * 5 * cs.len();
     let jobs = counting.jobs.load(Ordering::Relaxed);
     let whole_counting = Counting::default();
-    sweep::run(
-        &spec,
-        Units::all(spec.units()),
-        &cs,
-        "fp",
+    run_checkpointed(&spec, &cs, "fp",
         &dir.path().join("c.jsonl"),
         false,
         &whole_counting,
@@ -156,7 +162,7 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let whole_jobs = whole_counting.jobs.load(Ordering::Relaxed);
     assert!(jobs < whole_jobs / 2 + first_level_plant_jobs, "resumed {jobs} jobs, whole {whole_jobs}");
     let refused =
-        sweep::run(&spec, Units::all(spec.units()), &cs, "other", &ckpt, true, &CpuBackend::default(), || {});
+        run_checkpointed(&spec, &cs, "other", &ckpt, true, &CpuBackend::default(), || {});
     assert!(refused.unwrap_err().to_string().contains("other settings"));
 }
 
@@ -221,11 +227,7 @@ fn sweep_measures_pool_every_days_cycles() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days = sweep::run(
-        &spec,
-        Units::all(spec.units()),
-        &cs,
-        "t",
+    let days = run_checkpointed(&spec, &cs, "t",
         &dir.path().join("c"),
         false,
         &CpuBackend::default(),

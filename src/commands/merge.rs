@@ -6,12 +6,10 @@
 use clap::{Args, FromArgMatches};
 use std::path::PathBuf;
 
+use crate::commands::rulebase::{self, RulebaseArgs};
+use crate::commands::sweep::{self, SweepArgs};
 use crate::error::{Error, Result};
-use crate::control::rulebase;
-use crate::control::rulebase::RulebaseArgs;
-use crate::shard::{self, ShardSet};
-use crate::study::sweep;
-use crate::study::sweep::SweepArgs;
+use crate::shard::set::{load_set, ShardSet};
 
 #[derive(clap::Args, Debug)]
 pub struct MergeArgs {
@@ -24,7 +22,7 @@ pub struct MergeArgs {
 }
 
 pub fn run(a: &MergeArgs) -> Result<()> {
-    let set = shard::load_set(&a.dirs)?;
+    let set = load_set(&a.dirs)?;
     match set.command.as_str() {
         "sweep" => {
             let mut args: SweepArgs = parse("sweep", &set)?;

@@ -1,26 +1,28 @@
-//! The command line: options in, one call per command. Each command's options and output live
-//! in the module that runs it.
+//! The command line: options in, one call per command. Each command's options, and what it
+//! prints and writes, live in the module of its name; what it computes lives in the layers
+//! below.
 
+pub mod bench;
 pub mod compare;
+pub mod export_sumo;
+pub mod import;
 pub mod merge;
 pub mod options;
+pub mod rulebase;
 pub mod simulate;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
-use crate::bench::{self, BenchArgs};
+use crate::commands::bench::BenchArgs;
 use crate::commands::compare::CompareArgs;
-use crate::error::Result;
-use crate::ingest::import;
-use crate::ingest::import::ImportArgs;
+use crate::commands::export_sumo::ExportArgs;
+use crate::commands::import::ImportArgs;
 use crate::commands::merge::MergeArgs;
-use crate::control::rulebase;
-use crate::control::rulebase::RulebaseArgs;
+use crate::commands::rulebase::RulebaseArgs;
 use crate::commands::simulate::SimulateArgs;
-use crate::export::sumo;
-use crate::export::sumo::ExportArgs;
-use crate::study::sweep;
-use crate::study::sweep::SweepArgs;
+use crate::commands::sweep::SweepArgs;
+use crate::error::Result;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -29,9 +31,9 @@ use crate::study::sweep::SweepArgs;
     about = "Optimal control of a signalized intersection (SIFRC, hierarchical fuzzy-real control)",
     long_about = "Simulates a four-approach, two-phase signalized intersection second by second \
                   (integer vertical-queue plant), on the CPU or on a GPU with bit-identical results.\n\n\
-                  With no subcommand, runs `compare` (all six timing methods of the paper) on the \
-                  built-in default scenario (an imitation of the paper's Abshar intersection, \
-                  06:00-22:00)."
+                  With no subcommand, runs `compare` (every timing method: the paper's six and four \
+                  more) on the built-in default scenario (an imitation of the paper's Abshar \
+                  intersection, 06:00-22:00)."
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -40,7 +42,8 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Run the paper's six timing methods on the same day of arrivals and compare them.
+    /// Run every timing method (the paper's six and four more) on the same day of arrivals and
+    /// compare them.
     Compare(CompareArgs),
     /// Build the 625-state fuzzy rule base by batched simulation, or explain one state.
     Rulebase(RulebaseArgs),
@@ -73,9 +76,9 @@ pub fn run(cli: Cli) -> Result<()> {
     match command {
         Command::Compare(a) => compare::run(&a),
         Command::Rulebase(a) => rulebase::run(&a),
-        Command::Sweep(a) => sweep::run_command(&a),
+        Command::Sweep(a) => sweep::run(&a),
         Command::Simulate(a) => simulate::run(&a),
-        Command::ExportSumo(a) => sumo::run(&a),
+        Command::ExportSumo(a) => export_sumo::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Merge(a) => merge::run(&a),
         Command::Import(a) => import::run(&a),

@@ -1,15 +1,78 @@
-//! The options every command takes: the scenario, the seed, the backend and where outputs go.
+//! The options the commands share, parsed here at the edge into the domain's plain settings:
+//! the scenario, the seed, the backend and where outputs go; the methods and how they
+//! decide; the shard of a job array. Also how clap takes a domain enum by name.
 
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use std::path::{Path, PathBuf};
 
-use crate::gpu::fallback;
-use crate::gpu::fallback::BackendChoice;
-use crate::engine::budget;
-use crate::engine::budget::Cost;
+use crate::control::method::{Method, Prediction};
+use crate::control::lineup::Lineup;
+use crate::control::settings::{Cycles, Settings};
 use crate::engine::batch::Backend;
+use crate::engine::budget::{self, Cost};
 use crate::error::{Error, Result};
-use crate::output::folder::Output;
+use crate::gpu::fallback::{self, BackendChoice};
 use crate::model::scenario::Scenario;
+use crate::output::folder::Output;
+use crate::shard::Shard;
+
+/// A domain enum the command line takes by name: its values, their names and one-line help.
+pub trait Choice: Copy + Send + Sync + 'static {
+    fn all() -> &'static [Self];
+    fn name(self) -> &'static str;
+    /// Its line in `--help`, if it has one.
+    fn help(self) -> Option<&'static str>;
+}
+
+/// The parser of a `Choice`: its names are clap's possible values (listed in `--help` and in
+/// the error for any other word).
+pub fn choice<T: Choice>() -> impl TypedValueParser<Value = T> {
+    let values = T::all().iter().map(|v| {
+        let value = PossibleValue::new(v.name());
+        match v.help() {
+            Some(help) => value.help(help),
+            None => value,
+        }
+    });
+    PossibleValuesParser::new(values)
+        .map(|name| *T::all().iter().find(|v| v.name() == name).expect("one of the possible values"))
+}
+
+impl Choice for Method {
+    fn all() -> &'static [Self] {
+        &Method::ALL
+    }
+    fn name(self) -> &'static str {
+        Method::name(self)
+    }
+    fn help(self) -> Option<&'static str> {
+        Some(self.summary())
+    }
+}
+
+impl Choice for Prediction {
+    fn all() -> &'static [Self] {
+        &Prediction::ALL
+    }
+    fn name(self) -> &'static str {
+        Prediction::name(self)
+    }
+    fn help(self) -> Option<&'static str> {
+        Some(self.summary())
+    }
+}
+
+impl Choice for BackendChoice {
+    fn all() -> &'static [Self] {
+        &BackendChoice::ALL
+    }
+    fn name(self) -> &'static str {
+        BackendChoice::name(self)
+    }
+    fn help(self) -> Option<&'static str> {
+        Some(self.summary())
+    }
+}
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct CommonArgs {
@@ -21,9 +84,9 @@ pub struct CommonArgs {
     pub seed: u64,
     /// Where the plant runs: auto picks a real GPU when there is one, else the CPU; cpu and
     /// gpu give bit-identical results. On the CPU, candidates of one arrival table walk
-    /// together in SIMD lanes (AVX-512 or AVX2, whichever the CPU has);
-    /// SIFRC_CPU_KERNEL=scalar|avx2|avx512 picks the plant instead
-    #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+    /// together in SIMD lanes (AVX-512, AVX2 or portable, the widest the CPU has);
+    /// SIFRC_CPU_KERNEL=scalar|portable|avx2|avx512 picks the plant instead
+    #[arg(long, value_parser = choice::<BackendChoice>(), default_value_t = BackendChoice::Auto)]
     pub backend: BackendChoice,
     /// Where the outputs go (each command's help gives its default)
     #[arg(long, short = 'o', value_name = "PATH")]
@@ -59,9 +122,37 @@ impl CommonArgs {
     /// `out` (a place `--out` decides), locked for this run.
     pub fn output_at(&self, out: &Path) -> Result<Output> {
         plain_path("--out", out)?;
-        let command_line: Vec<String> = std::env::args().collect();
-        Output::lock(out, &command_line.join(" "))
+        Output::lock(out, &command_line().join(" "))
     }
+
+    /// The folder of a shard's folder: `--out`, or `default`.
+    pub fn shard_output(&self, shard: &Shard, default: &str) -> Result<Output> {
+        let set = self.out.clone().unwrap_or_else(|| PathBuf::from(default));
+        shard.output(&set, |folder| self.output_at(folder))
+    }
+}
+
+/// This process's command line; an argument that is not UTF-8 (a path) as its lossy text.
+pub fn command_line() -> Vec<String> {
+    std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect()
+}
+
+/// The arguments of this process's command as a shard records them: after the subcommand,
+/// without the options that do not change what it computes (`--shard`, `--out`, `--resume`).
+pub fn recorded_args() -> Vec<String> {
+    let mut out = Vec::new();
+    let mut args = command_line().into_iter().skip(2);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--resume" => {}
+            "--shard" | "--out" | "-o" => {
+                args.next();
+            }
+            _ if a.starts_with("--shard=") || a.starts_with("--out=") || a.starts_with("-o") => {}
+            _ => out.push(a),
+        }
+    }
+    out
 }
 
 /// Paths are written into headers and manifests: one with a control character (a newline)
@@ -75,4 +166,78 @@ fn plain_path(flag: &str, path: &Path) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// How the controllers decide (`Settings`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct SettingsArgs {
+    /// Prediction of the coming period's arrivals
+    #[arg(long, value_parser = choice::<Prediction>(), default_value_t = Settings::default().prediction)]
+    pub prediction: Prediction,
+    /// Replications of the controllers' internal model per candidate plan (the searching
+    /// methods: realtime, fuzzy-real and the joint searches); see docs/model.md for the choice
+    /// of default
+    #[arg(long, default_value_t = Settings::default().internal_reps, value_name = "N")]
+    pub internal_reps: usize,
+    /// Half-width of the fuzzy-real search window, seconds
+    #[arg(long = "window", default_value_t = Settings::default().window_s, value_name = "S")]
+    pub window_s: u32,
+    /// pretimed/segmented: Webster's optimal cycle C0 = (1.5L+5)/(1-Y) instead of the scenario's
+    #[arg(long)]
+    pub webster_cycle: bool,
+    /// Cycle lengths of the joint searches (realtime-cycle, fuzzy-real-cycle), FIRST:LAST:STEP
+    /// seconds
+    #[arg(long, default_value_t = Settings::default().cycles, value_name = "A:B:STEP")]
+    pub cycles: Cycles,
+}
+
+impl SettingsArgs {
+    pub fn settings(&self) -> Settings {
+        Settings {
+            prediction: self.prediction,
+            internal_reps: self.internal_reps,
+            window_s: self.window_s,
+            webster_cycle: self.webster_cycle,
+            cycles: self.cycles,
+        }
+    }
+}
+
+/// The methods a command runs, and the rule base of the fuzzy ones (`Lineup`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct LineupArgs {
+    /// Methods to run, comma-separated
+    #[arg(long, short = 'm', value_parser = choice::<Method>(), value_delimiter = ',', default_values_t = Method::ALL)]
+    pub methods: Vec<Method>,
+    /// Rule base of `fuzzy` and `fuzzy-real` (CSV: road1..road4 levels 1-5, green_a).
+    /// Default: configs/rulebase-abshar.csv (built in) for the built-in scenario; for another
+    /// scenario, build one with `sifrc rulebase --config FILE`
+    #[arg(long, value_name = "FILE")]
+    pub rules: Option<PathBuf>,
+    #[command(flatten)]
+    pub settings: SettingsArgs,
+}
+
+impl LineupArgs {
+    pub fn lineup(&self) -> Lineup {
+        Lineup { methods: self.methods.clone(), rules: self.rules.clone(), settings: self.settings.settings() }
+    }
+}
+
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ShardArgs {
+    /// Do only shard I of N (numbered from 0), every N-th unit of the work from the I-th, into
+    /// OUT/shard-I-of-N with a manifest, for `sifrc merge`; `slurm` takes I and N from the job array
+    /// (SLURM_ARRAY_TASK_ID within SLURM_ARRAY_TASK_MIN..MAX); `slurm/N` takes I from
+    /// SLURM_ARRAY_TASK_ID and N as given (to rerun one task alone, which sees only its own
+    /// index). Without it a command never shards itself
+    #[arg(long, value_name = "I/N|slurm|slurm/N")]
+    pub shard: Option<String>,
+}
+
+impl ShardArgs {
+    /// The shard asked for, Slurm's variables read from the environment.
+    pub fn shard(&self) -> Result<Option<Shard>> {
+        self.shard.as_deref().map(|s| Shard::parse(s, |k| std::env::var(k).ok())).transpose()
+    }
 }

@@ -2,7 +2,7 @@
 
 use crate::model::arrivals::generate_day;
 use crate::commands::options::CommonArgs;
-use crate::control::controllers::Controller;
+use crate::control::policy::Controller;
 use crate::control::day::{run_day, Day};
 use crate::error::Result;
 use crate::engine::layout::APPROACHES;

@@ -9,8 +9,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::arrivals::DayArrivals;
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
-use crate::control::controllers::{Controller, DataFault, Estimate, Method, Observation, Proposal, SearchOutcome};
-use crate::engine::batch::{initial_state, Backend, Batch};
+use crate::control::policy::{Controller, Proposal};
+use crate::control::estimate::{DataFault, Estimate, Observation};
+use crate::control::method::Method;
+use crate::control::search::SearchOutcome;
+use crate::engine::batch::{initial_state, Backend, Batch, Mode};
 use crate::model::signal::period_job;
 use crate::error::{Error, Result};
 use crate::model::faults::{Detectors, Report};
@@ -47,7 +50,7 @@ impl<'a> DayPlant<'a> {
     /// `batch`: the period's arrivals, after the vehicles still queued (which the state
     /// carries), and those of the next `critical_gap` seconds, which lefts near the end look
     /// ahead to (a job never admits vehicles past its horizon).
-    pub fn push_job(&self, batch: &mut Batch, plan: SignalPlan, mode: u32) {
+    pub fn push_job(&self, batch: &mut Batch, plan: SignalPlan, mode: Mode) {
         let t0 = self.period as u32 * self.scn.period_s;
         let queued = |i: usize| self.state.queue[lane_index(i, LANE_L)];
         let lane_l: Vec<Vec<u32>> = match batch.params.lane_choice {
@@ -58,7 +61,7 @@ impl<'a> DayPlant<'a> {
         };
         let len = self.scn.period_s + batch.params.critical_gap;
         let table = batch.add_queued_table(&lane_l, &self.arrivals.windows(t0, len));
-        batch.jobs.push(Job { mode, ..period_job(self.state, plan, table, self.scn.period_s) });
+        batch.jobs.push(Job { mode: mode.code(), ..period_job(self.state, plan, table, self.scn.period_s) });
     }
 
     pub fn absorb(&mut self, result: &JobResult) {
@@ -216,9 +219,9 @@ pub fn check_decision(
     Ok(())
 }
 
-/// What `run_lockstep` needs for `days` days of every controller, `levels` times over (one
+/// What `run_days` needs for `days` days of every controller, `levels` times over (one
 /// demand level after another, at most `max_scale` times the scenario's counts).
-pub fn lockstep_cost(
+pub fn days_cost(
     scn: &Scenario,
     controllers: &[Controller],
     days: usize,
@@ -253,7 +256,7 @@ pub fn lockstep_cost(
 /// Run every controller on every day, period by period; returns `[day][controller]`.
 /// The first `replay.len()` periods take their decisions from `replay` instead of deciding
 /// (to resume from a checkpoint); `on_period(k, decisions)` is called after each period.
-pub fn run_lockstep(
+pub fn run_days(
     scn: &Scenario,
     days: &[Day],
     controllers: &[Controller],
@@ -326,7 +329,7 @@ pub fn run_day(
     controller: &Controller,
     backend: &dyn Backend,
 ) -> Result<MethodRun> {
-    let mut runs = run_lockstep(scn, &[day], std::slice::from_ref(controller), backend, &[], |_, _| Ok(()))?;
+    let mut runs = run_days(scn, &[day], std::slice::from_ref(controller), backend, &[], |_, _| Ok(()))?;
     Ok(runs.remove(0).remove(0))
 }
 

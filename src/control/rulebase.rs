@@ -4,182 +4,19 @@
 //! mean of the per-replication optima as the rule's green.
 
 use rayon::prelude::*;
-use serde::Serialize;
-use std::path::Path;
 
 use crate::model::arrivals::generate_approach;
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::output::checkpoint::Checkpoint;
-use crate::commands::options::CommonArgs;
 use crate::engine::batch::{initial_state, Backend, Batch};
 use crate::model::signal::period_job;
 use crate::error::{Error, Result};
-use crate::control::fuzzy::{state_index, state_levels, RuleBase, RuleRow, CENTRES, LEVELS, STATES};
+use crate::control::fuzzy::{state_index, state_levels, RuleRow, CENTRES, LEVELS, STATES};
 use crate::engine::layout::*;
-use crate::output::progress::progress;
-use crate::output::format::rows_csv;
-use crate::output::folder::Output;
 use crate::model::scenario::{check_arrivals, short, Approach, Scenario};
-use crate::shard::{self, RunInfo, ShardArgs, ShardInfo, ShardSet, Units};
+use crate::shard::Units;
 use crate::model::signal::{least_delay, Demand, SignalPlan};
 use crate::model::streams;
-
-#[derive(clap::Args, Debug)]
-#[command(mut_arg("out", |a| a.help("Output CSV [default: results/rulebase.csv, or results/explain.csv with --explain]; with --shard, the folder of the shards' folders [default: results/rulebase-shards]")))]
-pub struct RulebaseArgs {
-    #[command(flatten)]
-    pub common: CommonArgs,
-    /// Replications of arrivals per state (the paper used 100); --seed seeds them
-    #[arg(long, default_value_t = 100)]
-    pub reps: usize,
-    /// Continue an interrupted build from its checkpoint (OUT.partial.jsonl) instead of starting
-    /// over
-    #[arg(long)]
-    pub resume: bool,
-    /// States per batch (and per checkpoint)
-    #[arg(long, default_value_t = 25, value_name = "N")]
-    pub chunk: usize,
-    /// Explain one state instead of building: four levels 1-5 (e.g. 3,1,3,1) or four raw
-    /// densities (e.g. 1.4,0.7,1.2,0.5); prints every split's mean delay with its 95% CI
-    #[arg(long, value_name = "L1,L2,L3,L4", conflicts_with = "shard")]
-    pub explain: Option<String>,
-    #[command(flatten)]
-    pub shard: ShardArgs,
-}
-
-pub fn run(a: &RulebaseArgs) -> Result<()> {
-    let scn = a.common.scenario()?;
-    if a.reps == 0 {
-        return Err(Error::Usage("--reps must be at least 1".into()));
-    }
-    if !(1..=STATES).contains(&a.chunk) {
-        return Err(Error::Usage(format!("--chunk must be within 1..={STATES} states")));
-    }
-    let spec = BuildSpec { reps: a.reps, seed: a.common.seed };
-    let builder = Builder::new(&scn, spec.clone());
-    if let Some(state) = &a.explain {
-        let state = parse_state(state)?;
-        builder.check_flows(state.1)?;
-        let out = a.common.output("results/explain.csv")?;
-        out.check_file()?;
-        a.common.afford(&builder.cost(1, 1), "rulebase --explain", "--reps")?;
-        return explain(&builder, state, out, a.common.open_backend()?.as_ref());
-    }
-    let shard = a.shard.shard()?;
-    let states = match shard {
-        Some(s) => s.units(STATES, "states")?,
-        None => Units::all(STATES),
-    };
-    let out = match shard {
-        Some(s) => s.output(&a.common, "results/rulebase-shards")?,
-        None => a.common.output("results/rulebase.csv")?,
-    };
-    match shard {
-        Some(_) => out.check_folder()?,
-        None => out.check_file()?,
-    }
-    a.common.afford(&builder.cost(a.chunk, states.len()), "rulebase", "--reps or --chunk")?;
-    let backend = a.common.open_backend()?;
-    let backend = backend.as_ref();
-    let settings = fingerprint(&header(&scn, &spec, &made_by(a, None)), &scn);
-    let run_fingerprint = match shard {
-        Some(s) => format!("{settings}\nshard {}", s.label()),
-        None => fingerprint(&header(&scn, &spec, &made_by(a, Some(out.path()))), &scn),
-    };
-    let checkpoint = out.checkpoint();
-    let bar = progress(states.len(), "rulebase", "states");
-    let t = std::time::Instant::now();
-    let rows = build(&builder, &run_fingerprint, states, &checkpoint, a.resume, a.chunk, backend, |n| {
-        bar.inc(n as u64)
-    })?;
-    bar.finish_and_clear();
-    let within: f64 = rows.iter().filter_map(|r| r.within_2s).sum::<f64>() / rows.len() as f64;
-    println!(
-        "built {} of {STATES} rules x {} reps x {} splits on {} in {:.1} s; mean share of replications within 2 s of the mode: {:.1}%",
-        rows.len(),
-        a.reps,
-        scn.feasible_greens(scn.cycle).count(),
-        backend.name(),
-        t.elapsed().as_secs_f64(),
-        100.0 * within
-    );
-    match shard {
-        None => write(&scn, &spec, a, rows, out)?,
-        Some(s) => {
-            let info = ShardInfo::new(settings, spec.seed, s, states);
-            let run = RunInfo { backend: backend.name(), compute_s: Vec::new() };
-            shard::commit(out, "rulebase", info, &rows, &run)?;
-        }
-    }
-    Checkpoint::discard(&checkpoint);
-    Ok(())
-}
-
-/// The command that makes the rule base again (at `out`, where there is one).
-fn made_by(a: &RulebaseArgs, out: Option<&Path>) -> String {
-    let config = a.common.config.as_ref().map_or(String::new(), |c| format!(" --config {}", c.display()));
-    let out = out.map_or(String::new(), |o| format!(" --out {}", o.display()));
-    format!("sifrc rulebase{config} --reps {} --seed {}{out}", a.reps, a.common.seed)
-}
-
-/// The rule-base file: its header and the 625 rows.
-fn write(scn: &Scenario, spec: &BuildSpec, a: &RulebaseArgs, rows: Vec<RuleRow>, out: Output) -> Result<()> {
-    let header = header(scn, spec, &made_by(a, Some(out.path())));
-    let rules = RuleBase { origin: "built".into(), digest: 0, rows };
-    out.commit_file(&rules.to_csv(&header)?)
-}
-
-/// The shards of one build as its rule-base file, exactly as one process writes it: every
-/// row checked as a checkpoint's would be, in state order.
-pub fn merge(a: &RulebaseArgs, set: &ShardSet) -> Result<()> {
-    let scn = a.common.scenario()?;
-    let spec = BuildSpec { reps: a.reps, seed: a.common.seed };
-    let builder = Builder::new(&scn, spec.clone());
-    set.check_fingerprint(&fingerprint(&header(&scn, &spec, &made_by(a, None)), &scn))?;
-    let out = a.common.output("results/rulebase.csv")?;
-    out.check_file()?;
-    let mut rows = Vec::with_capacity(STATES);
-    for record in set.records::<RuleRow>(1)? {
-        builder.check_row(record.unit, &record.value).map_err(|msg| record.error(msg))?;
-        rows.push(record.value);
-    }
-    println!("merged {} rules from {} shards of {}", rows.len(), set.parts.len(), set.backends());
-    write(&scn, &spec, a, rows, out)
-}
-
-/// One state's whole delay curve, with 95% CIs, and the rule output it gives.
-fn explain(
-    builder: &Builder,
-    state: (u64, [f64; APPROACHES]),
-    out: Output,
-    backend: &dyn Backend,
-) -> Result<()> {
-    let (key, densities) = state;
-    let eval = builder.evaluate(&[(key, densities)], backend)?.remove(0);
-    let curve = eval.delay_curve();
-    let optima = eval.optima(builder.scn);
-    let mean_optimum = optima.iter().map(|&g| g as f64).sum::<f64>() / optima.len() as f64;
-    let best = curve
-        .iter()
-        .min_by(|a, b| a.mean_delay_veh_h.total_cmp(&b.mean_delay_veh_h))
-        .expect("feasible greens");
-    println!(
-        "densities {densities:?}, arrivals per period {:?}",
-        builder.flows(densities).map(|f| f.round())
-    );
-    println!("{:>8} {:>16} {:>12}", "green_a", "mean delay veh·h", "95% CI ±");
-    for p in &curve {
-        let mark = if p.green_a == best.green_a { "  <- least mean delay" } else { "" };
-        println!("{:>8} {:>16.2} {:>12.2}{mark}", p.green_a, p.mean_delay_veh_h, p.ci95_veh_h);
-    }
-    println!(
-        "rule output (mean of the {} per-replication optima): {:.2} s; least mean delay at {} s",
-        optima.len(),
-        mean_optimum,
-        best.green_a
-    );
-    out.commit_file(&rows_csv(&curve)?)
-}
 
 /// What a build depends on; printed in the file header and checked on resume.
 #[derive(Clone, Debug, PartialEq)]
@@ -308,7 +145,7 @@ impl<'a> Builder<'a> {
     }
 
     /// Why `row` cannot be row `index` of this build (a checkpoint is untrusted input).
-    fn check_row(&self, index: usize, row: &RuleRow) -> std::result::Result<(), String> {
+    pub fn check_row(&self, index: usize, row: &RuleRow) -> std::result::Result<(), String> {
         let expected = state_levels(index).map(|l| l as u8 + 1);
         if index >= STATES || row.levels() != expected {
             return Err(format!("row {} is state {:?}, expected {:?}", index + 1, row.levels(), expected));
@@ -366,26 +203,7 @@ impl StateEval {
         }
     }
 
-    /// Per green: mean delay over the replications (veh·h) and the half-width of its 95%
-    /// confidence interval (Student t).
-    pub fn delay_curve(&self) -> Vec<DelayPoint> {
-        let reps = self.delays.len();
-        (0..self.greens.len())
-            .map(|k| {
-                let xs: Vec<f64> = self.delays.iter().map(|d| d[k] as f64 / 3600.0).collect();
-                let (mean, half) = crate::report::stats::mean_ci95(&xs);
-                DelayPoint { green_a: self.greens[k], mean_delay_veh_h: mean, ci95_veh_h: half, reps }
-            })
-            .collect()
-    }
-}
 
-#[derive(Clone, Debug, Serialize)]
-pub struct DelayPoint {
-    pub green_a: u32,
-    pub mean_delay_veh_h: f64,
-    pub ci95_veh_h: f64,
-    pub reps: usize,
 }
 
 fn mode(values: &[u32]) -> u32 {
@@ -455,35 +273,32 @@ pub fn fingerprint(header: &[String], scn: &Scenario) -> String {
     format!("{}\nscenario digest {:016x}", header.join("\n"), scn.digest)
 }
 
-/// Build the rows of `states` (all 625, or a shard's), `chunk` states per batch. After each
-/// batch the rows so far are saved to `checkpoint`; with `resume`, the rows of a checkpoint
-/// with the same fingerprint are kept.
-#[allow(clippy::too_many_arguments)]
-pub fn build(
-    builder: &Builder,
-    fingerprint: &str,
-    states: Units,
-    checkpoint: &Path,
-    resume: bool,
-    chunk: usize,
-    backend: &dyn Backend,
-    mut on_states: impl FnMut(usize),
-) -> Result<Vec<RuleRow>> {
-    let checkpoint = Checkpoint { path: checkpoint, fingerprint };
-    let states: Vec<usize> = states.iter().collect();
-    let mut rows: Vec<RuleRow> = checkpoint.load(resume, |i, row| match states.get(i) {
-        Some(&state) => builder.check_row(state, row),
+/// A build of `states` (all 625, or a shard's), `chunk` states per batch, kept in `checkpoint`.
+pub struct Build<'a> {
+    pub builder: &'a Builder<'a>,
+    pub states: Units,
+    pub chunk: usize,
+    pub checkpoint: Checkpoint,
+}
+
+/// Build the rows of `b.states`. After each batch its rows are appended to the checkpoint;
+/// with `resume`, the rows of a checkpoint with the same fingerprint are kept.
+pub fn build(b: &Build, backend: &dyn Backend, mut on_states: impl FnMut(usize)) -> Result<Vec<RuleRow>> {
+    let states: Vec<usize> = b.states.iter().collect();
+    let (mut rows, mut log) = b.checkpoint.open(|i, row: &RuleRow| match states.get(i) {
+        Some(&state) => b.builder.check_row(state, row),
         None => Err(format!("row {} is beyond the {} states of this build", i + 1, states.len())),
     })?;
     on_states(rows.len());
     let all: Vec<_> = all_states().collect();
     while rows.len() < states.len() {
-        let todo: Vec<_> = states[rows.len()..].iter().take(chunk.max(1)).map(|&s| all[s]).collect();
-        let evals = builder.evaluate(&todo, backend)?;
+        let todo: Vec<_> = states[rows.len()..].iter().take(b.chunk.max(1)).map(|&s| all[s]).collect();
+        let evals = b.builder.evaluate(&todo, backend)?;
         for ((key, _), eval) in todo.iter().zip(&evals) {
-            rows.push(eval.row(*key as usize, builder.scn));
+            let row = eval.row(*key as usize, b.builder.scn);
+            log.append(&row)?;
+            rows.push(row);
         }
-        checkpoint.save(&rows)?;
         on_states(todo.len());
     }
     Ok(rows)

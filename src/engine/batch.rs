@@ -68,18 +68,55 @@ pub fn initial_state(cycle: u32) -> PlantState {
     PlantState { cycle, cross_age: [AGE_CAP; APPROACHES], ..PlantState::default() }
 }
 
+/// How the signal of a job decides, second by second (`Job::mode`): a plan's cycle and split,
+/// or in the plant, from what its stop-bar detectors see (docs/model.md, "Plan modes").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Plan,
+    Actuated,
+    MaxPressure,
+}
+
+impl Mode {
+    /// The mode's number in a `Job`.
+    pub const fn code(self) -> u32 {
+        match self {
+            Mode::Plan => MODE_PLAN,
+            Mode::Actuated => MODE_ACTUATED,
+            Mode::MaxPressure => MODE_MAX_PRESSURE,
+        }
+    }
+}
+
 /// Something that runs batches. Results come back in job order.
 pub trait Backend: Send + Sync {
     fn name(&self) -> String;
     fn run(&self, batch: &Batch) -> Result<Vec<JobResult>>;
-    /// Wall seconds of the plant kernel alone on `batch`, its data already resident on the
-    /// device, for each of `runs` runs: `None` for a backend with no device to keep data on.
+    /// `runs` timed runs of the plant kernel alone on `batch`, its data already resident on the
+    /// device, each lasting at least `min_run_s`: `None` for a backend with no device to keep
+    /// data on.
     fn kernel_seconds(
         &self,
         _batch: &Batch,
         _runs: usize,
+        _min_run_s: f64,
         _tick: &mut dyn FnMut(),
-    ) -> Option<Result<Vec<f64>>> {
+    ) -> Option<Result<Timing>> {
         None
+    }
+}
+
+/// Timed runs of a batch: each the batch run `repeats` times back to back.
+#[derive(Clone, Debug)]
+pub struct Timing {
+    pub repeats: usize,
+    /// Wall seconds of each timed run.
+    pub seconds: Vec<f64>,
+}
+
+impl Timing {
+    /// Runs of a batch that took `once_s` that last at least `min_run_s` together.
+    pub fn repeats_for(once_s: f64, min_run_s: f64) -> usize {
+        ((min_run_s / once_s.max(1e-9)).ceil() as usize).clamp(1, 1_000_000)
     }
 }

@@ -61,7 +61,7 @@ pub const AGE_CAP: u32 = 1 << 20;
 /// Sentinel "no further arrival" time.
 pub const NEVER: u32 = u32::MAX;
 
-/// `Group::table` of a mixed group.
+/// `Workgroup::table` of a mixed group.
 pub const MIXED: u32 = u32::MAX;
 /// Jobs per GPU workgroup.
 pub const WORKGROUP: u32 = 32;
@@ -329,14 +329,14 @@ pub const fn unpack_cycle_queues(lo: u32, hi: u32) -> [u32; APPROACHES] {
 }
 
 mirrored! {
-    /// GPU only: the jobs of one workgroup. A group of one table holds the part's jobs
-    /// `first .. first + count`, all reading the part's table `table`, and `horizon` is the
+    /// GPU only: the jobs of one workgroup. A group of one table holds the dispatch's jobs
+    /// `first .. first + count`, all reading the dispatch's table `table`, and `horizon` is the
     /// longest of their horizons (the first job's); the workgroup streams that table's events
     /// through its cache. A mixed group (`table == MIXED`) gathers jobs that their tables leave
     /// over (fewer than a workgroup), so that no invocation idles: its jobs are
     /// `slots[first .. first + count]`, each reading its own table without the cache. Jobs keep
-    /// the batch's table numbers, so the part's table of a job is `Job::table - table_base`.
-    pub struct Group {
+    /// the batch's table numbers, so the dispatch's table of a job is `Job::table - table_base`.
+    pub struct Workgroup {
         pub first: u32,
         pub count: u32,
         pub table: u32,
@@ -352,7 +352,7 @@ pub const MIRRORED: [Mirrored; 6] = [
     PlantState::MIRRORED,
     Job::MIRRORED,
     JobResult::MIRRORED,
-    Group::MIRRORED,
+    Workgroup::MIRRORED,
 ];
 
 #[cfg(test)]

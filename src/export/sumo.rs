@@ -1,4 +1,4 @@
-//! `sifrc export-sumo`: one method's day as an Eclipse SUMO scenario that runs as it is. The
+//! One method's day as an Eclipse SUMO scenario that runs as it is (`sifrc export-sumo`). The
 //! network is written as plain XML (nodes, edges, connections with their signal indices, the
 //! signal program) and built with `netconvert` when it is on the PATH; the routes are the very
 //! vehicles sifrc simulated; the program lists every cycle the method ran, period by period.
@@ -10,43 +10,12 @@
 
 use std::fmt::Write as _;
 
-use crate::model::arrivals::generate_day;
-use crate::commands::options::CommonArgs;
-use crate::control::controllers::{Controller, Method, Settings};
-use crate::control::day::{run_day, Day, MethodRun};
-use crate::error::{Error, Result};
-use crate::control::fuzzy::RuleBase;
+use crate::control::day::MethodRun;
 use crate::engine::layout::*;
+use crate::error::{Error, Result};
+use crate::model::arrivals::DayArrivals;
 use crate::model::scenario::Scenario;
 use crate::model::signal::SignalPlan;
-
-#[derive(clap::Args, Debug)]
-#[command(mut_arg("out", |a| a.help("Folder for the SUMO scenario [default: results/sumo]")))]
-pub struct ExportArgs {
-    #[command(flatten)]
-    pub common: CommonArgs,
-    /// The method whose day (signal plans) is exported
-    #[arg(long, value_enum, default_value_t = Method::FuzzyReal)]
-    pub method: Method,
-    /// Instead of a method's plans, one plan all day: `fixed` (equal greens) or the green of
-    /// phase A in seconds (as `sifrc simulate --plan`)
-    #[arg(long, value_name = "fixed|SECONDS", conflicts_with = "method")]
-    pub plan: Option<String>,
-    /// Rule base of `fuzzy` and `fuzzy-real` [default: the shipped one, for the built-in scenario]
-    #[arg(long, value_name = "FILE")]
-    pub rules: Option<std::path::PathBuf>,
-    #[command(flatten)]
-    pub settings: Settings,
-    /// Export only the first N periods of the day
-    #[arg(long, value_name = "N")]
-    pub periods: Option<usize>,
-    /// Length of each approach from its upstream end to the stop line
-    #[arg(long, default_value_t = 300, value_name = "M")]
-    pub approach_m: u32,
-    /// Seconds SUMO goes on after the day, so that the last queues clear
-    #[arg(long, default_value_t = 3600, value_name = "S")]
-    pub tail_s: u32,
-}
 
 /// Free-flow speed on the approaches.
 const SPEED_M_S: f64 = 13.89;
@@ -103,56 +72,45 @@ fn cycles(scn: &Scenario, run: &MethodRun, end: u64) -> Vec<SignalPlan> {
     out
 }
 
-pub fn run(a: &ExportArgs) -> Result<()> {
-    let mut scn = a.common.scenario()?;
-    if let Some(n) = a.periods {
-        if !(1..=scn.periods).contains(&n) {
-            return Err(Error::Usage(format!("--periods must be within 1..={}", scn.periods)));
+/// What goes into an export besides the day: its label, the seed, the approaches' length and
+/// how long SUMO runs on after the day.
+pub struct Export {
+    /// The method, or the plan, whose day it is.
+    pub label: String,
+    pub seed: u64,
+    pub approach_m: u32,
+    pub tail_s: u32,
+}
+
+impl Export {
+    /// Why these lengths make no scenario, if they do not.
+    pub fn check(&self) -> Result<()> {
+        if !(10..=10_000).contains(&self.approach_m) || self.tail_s > 86_400 {
+            return Err(Error::Usage(
+                "--approach-m must be within 10..=10000 m and --tail-s at most 86400 s".into(),
+            ));
         }
-        scn.periods = n;
+        Ok(())
     }
-    if !(10..=10_000).contains(&a.approach_m) || a.tail_s > 86_400 {
-        return Err(Error::Usage(
-            "--approach-m must be within 10..=10000 m and --tail-s at most 86400 s".into(),
-        ));
-    }
-    let controller = match &a.plan {
-        Some(plan) => Controller::constant(scn.parse_plan(plan)?, scn.periods),
-        None => {
-            let rules = match a.method.needs_rules() {
-                true => Some(std::sync::Arc::new(RuleBase::for_scenario(&scn, a.rules.as_deref())?)),
-                false => None,
-            };
-            Controller::new(a.method, &scn, &a.settings, rules)?
+
+    /// The scenario's files: the network (and, where `netconvert` is on the PATH, the built
+    /// one), the program of every cycle `run` ran, the vehicles of `arrivals`, detectors, the
+    /// config and a README.
+    pub fn files(&self, scn: &Scenario, run: &MethodRun, arrivals: &DayArrivals) -> Result<Vec<(&'static str, Vec<u8>)>> {
+        let travel_s = (self.approach_m as f64 / SPEED_M_S).round().max(1.0) as u32;
+        let end = scn.day_seconds() + self.tail_s as u64;
+        let (network, vehicles) = (network(self.approach_m, travel_s), routes(scn, arrivals));
+        let mut files = network;
+        files.push(("sifrc.tll.xml", program(scn, run, travel_s, end).into_bytes()));
+        files.push(("sifrc.rou.xml", vehicles.0.into_bytes()));
+        files.push(("sifrc.add.xml", detectors(scn.period_s).into_bytes()));
+        files.push(("sifrc.sumocfg", config(end + travel_s as u64).into_bytes()));
+        files.push(("README.md", readme(scn, self, travel_s, vehicles.1).into_bytes()));
+        if let Some(net) = netconvert(&files)? {
+            files.push(("sifrc.net.xml", net));
         }
-    };
-    if controller.mode() != MODE_PLAN {
-        return Err(Error::Usage(format!(
-            "export-sumo writes fixed-time signal programs, one per cycle; {} decides second by second in \
-             the plant and has none to export (pick a plan-based --method)",
-            a.method.name()
-        )));
+        Ok(files)
     }
-    let out = a.common.output("results/sumo")?;
-    out.check_folder()?;
-    let seed = a.common.seed;
-    let arrivals = generate_day(&scn, seed);
-    let backend = a.common.open_backend()?;
-    let run = run_day(&scn, Day { seed, arrivals: &arrivals }, &controller, backend.as_ref())?;
-    let travel_s = (a.approach_m as f64 / SPEED_M_S).round().max(1.0) as u32;
-    let end = scn.day_seconds() + a.tail_s as u64;
-    let (network, vehicles) = (network(a.approach_m, travel_s), routes(&scn, &arrivals));
-    let mut files = network;
-    files.push(("sifrc.tll.xml", program(&scn, &run, travel_s, end).into_bytes()));
-    files.push(("sifrc.rou.xml", vehicles.0.into_bytes()));
-    files.push(("sifrc.add.xml", detectors(scn.period_s).into_bytes()));
-    files.push(("sifrc.sumocfg", config(end + travel_s as u64).into_bytes()));
-    let label = a.plan.as_ref().map_or(a.method.name().to_string(), |p| format!("plan {p}"));
-    files.push(("README.md", readme(&scn, a, &label, travel_s, vehicles.1).into_bytes()));
-    if let Some(net) = netconvert(&files)? {
-        files.push(("sifrc.net.xml", net));
-    }
-    out.commit_folder("export-sumo", &files)
 }
 
 fn network(approach_m: u32, travel_s: u32) -> Vec<(&'static str, Vec<u8>)> {
@@ -215,7 +173,7 @@ fn program(scn: &Scenario, run: &MethodRun, travel_s: u32, end: u64) -> String {
 }
 
 /// The vehicles sifrc simulated, in departure order, and how many.
-fn routes(scn: &Scenario, arrivals: &crate::model::arrivals::DayArrivals) -> (String, usize) {
+fn routes(scn: &Scenario, arrivals: &DayArrivals) -> (String, usize) {
     let mut vehicles: Vec<(u32, usize, u32)> = (arrivals.approaches.iter().flatten())
         .filter(|&&v| (vehicle_time(v) as u64) < scn.day_seconds())
         .map(|&v| (vehicle_time(v), vehicle_approach(v), vehicle_movement(v)))
@@ -290,9 +248,9 @@ fn config(end: u64) -> String {
 const NETCONVERT: &str = "netconvert --node-files sifrc.nod.xml --edge-files sifrc.edg.xml \
 --connection-files sifrc.con.xml --tllogic-files sifrc.tll.xml --output-file sifrc.net.xml";
 
-fn readme(scn: &Scenario, a: &ExportArgs, label: &str, travel_s: u32, vehicles: usize) -> String {
+fn readme(scn: &Scenario, e: &Export, travel_s: u32, vehicles: usize) -> String {
     format!(
-        "# SUMO export of sifrc\n\nScenario '{}' ({}), seed {}, {label}, {} periods of {} s, {vehicles} vehicles.\n\n\
+        "# SUMO export of sifrc\n\nScenario '{}' ({}), seed {}, {}, {} periods of {} s, {vehicles} vehicles.\n\n\
          Build the network (if sifrc.net.xml is not here) and run:\n\n    {NETCONVERT}\n    sumo -c sifrc.sumocfg\n\n\
          Each approach is {} m long, {travel_s} s at free flow; a vehicle departs its upstream end when sifrc has it join \
          the stop-line queue, and the signal program starts after {travel_s} s of all red, so SUMO time = sifrc time + {travel_s} s \
@@ -303,11 +261,12 @@ fn readme(scn: &Scenario, a: &ExportArgs, label: &str, travel_s: u32, vehicles: 
          entered, left), stopline.xml (each vehicle crossing the stop line, with its lane: in_X_2 is lane L).\n",
         scn.name,
         scn.origin,
-        a.common.seed,
+        e.seed,
+        e.label,
         scn.periods,
         scn.period_s,
-        a.approach_m,
-        a.tail_s
+        e.approach_m,
+        e.tail_s
     )
 }
 

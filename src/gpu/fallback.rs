@@ -3,21 +3,46 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::engine::batch::{Backend, Batch};
+use crate::engine::batch::{Backend, Batch, Timing};
 use crate::engine::cpu::CpuBackend;
 use crate::error::{Error, Result};
 use crate::gpu::{Adapters, GpuBackend};
 use crate::engine::layout::JobResult;
 
-/// `--backend` on every command that simulates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+/// Where the plant runs (`--backend` on every command that simulates).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BackendChoice {
-    /// A real GPU when one exists, else the CPU (software Vulkan is never picked: rayon is faster)
     Auto,
-    /// rayon on the CPU cores
     Cpu,
-    /// wgpu on any adapter, software Vulkan included; an error if there is none
     Gpu,
+}
+
+impl BackendChoice {
+    pub const ALL: [BackendChoice; 3] = [BackendChoice::Auto, BackendChoice::Cpu, BackendChoice::Gpu];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendChoice::Auto => "auto",
+            BackendChoice::Cpu => "cpu",
+            BackendChoice::Gpu => "gpu",
+        }
+    }
+
+    pub fn summary(self) -> &'static str {
+        match self {
+            BackendChoice::Auto => {
+                "A real GPU when one exists, else the CPU (software Vulkan is never picked: rayon is faster)"
+            }
+            BackendChoice::Cpu => "rayon on the CPU cores",
+            BackendChoice::Gpu => "wgpu on any adapter, software Vulkan included; an error if there is none",
+        }
+    }
+}
+
+impl std::fmt::Display for BackendChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// Open the backend asked for. With `auto`, a GPU that cannot be had is not an error: the CPU
@@ -70,7 +95,13 @@ impl Backend for Fallback {
         self.cpu.run(batch)
     }
 
-    fn kernel_seconds(&self, batch: &Batch, runs: usize, tick: &mut dyn FnMut()) -> Option<Result<Vec<f64>>> {
-        self.gpu.kernel_seconds(batch, runs, tick)
+    fn kernel_seconds(
+        &self,
+        batch: &Batch,
+        runs: usize,
+        min_run_s: f64,
+        tick: &mut dyn FnMut(),
+    ) -> Option<Result<Timing>> {
+        self.gpu.kernel_seconds(batch, runs, min_run_s, tick)
     }
 }

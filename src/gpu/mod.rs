@@ -2,8 +2,8 @@
 //! the CPU backend (`layout.rs`). Jobs are grouped by arrival table, 32 to a workgroup, so a
 //! workgroup streams its table's admission events through workgroup memory once for all of
 //! them; what a table leaves over (103 splits are 3 x 32 + 7) goes to mixed workgroups, so
-//! that no invocation idles. Batches larger than the device's limits are split into parts,
-//! each with the block of tables it reads, and the next part is uploaded and submitted while
+//! that no invocation idles. Batches larger than the device's limits are split into dispatches,
+//! each with the block of tables it reads, and the next dispatch is uploaded and submitted while
 //! the GPU still runs the previous one. A batch already in walk order (jobs table by table, as
 //! every command makes them) goes up as it is, without a host-side copy.
 
@@ -15,15 +15,15 @@ use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
-use crate::engine::batch::{Backend, Batch};
+use crate::engine::batch::{Backend, Batch, Timing};
 use crate::error::{Error, Result};
 use crate::engine::layout::*;
-use crate::gpu::workload::{Part, Schedule};
+use crate::gpu::workload::{Dispatch, Workload};
 
-/// Parts in flight at once (one being read back while the next runs).
+/// Dispatches in flight at once (one being read back while the next runs).
 const IN_FLIGHT: usize = 2;
-/// No part (its buffers together) is made larger than this, whatever the device allows.
-const MAX_PART_BYTES: u64 = 256 << 20;
+/// No dispatch (its buffers together) is made larger than this, whatever the device allows.
+const MAX_DISPATCH_BYTES: u64 = 256 << 20;
 
 pub const SHADER: &str = include_str!("../../shaders/plant.wgsl");
 
@@ -100,7 +100,7 @@ impl GpuBackend {
             return Err(format!("{}: plant.wgsl does not compile: {e}", info.name));
         }
         let max_binding =
-            (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size).min(MAX_PART_BYTES);
+            (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size).min(MAX_DISPATCH_BYTES);
         Ok(GpuBackend {
             device,
             queue,
@@ -112,8 +112,8 @@ impl GpuBackend {
         })
     }
 
-    /// The same backend with parts of at most `bytes` per buffer (to exercise splitting).
-    pub fn with_part_bytes(mut self, bytes: u64) -> Self {
+    /// The same backend with dispatches of at most `bytes` per buffer (to exercise splitting).
+    pub fn with_dispatch_bytes(mut self, bytes: u64) -> Self {
         self.max_binding = bytes;
         self
     }
@@ -136,20 +136,20 @@ impl GpuBackend {
         })
     }
 
-    /// Put one part's tables, entries, jobs and groups on the GPU, with room for its results.
-    fn upload(&self, batch: &Batch, schedule: &Schedule, part: &Part) -> Resident {
+    /// Put one dispatch's tables, entries, jobs and groups on the GPU, with room for its results.
+    fn upload(&self, batch: &Batch, workload: &Workload, dispatch: &Dispatch) -> Resident {
         use wgpu::util::DeviceExt;
         let params = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
             contents: bytemuck::bytes_of(&batch.params),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let tables = self.storage("tables", bytemuck::cast_slice(&part.rebased_tables(batch)));
-        let entries = self.storage("entries", bytemuck::cast_slice(&batch.entries[part.entries.clone()]));
-        let jobs = self.storage("jobs", bytemuck::cast_slice(&schedule.jobs(batch, part)));
-        let groups = self.storage("groups", bytemuck::cast_slice(&part.groups));
-        let slots = self.storage("slots", bytemuck::cast_slice(&part.slots));
-        let result_bytes = (part.span.len() * std::mem::size_of::<JobResult>()) as u64;
+        let tables = self.storage("tables", bytemuck::cast_slice(&dispatch.rebased_tables(batch)));
+        let entries = self.storage("entries", bytemuck::cast_slice(&batch.entries[dispatch.entries.clone()]));
+        let jobs = self.storage("jobs", bytemuck::cast_slice(&workload.jobs(batch, dispatch)));
+        let groups = self.storage("groups", bytemuck::cast_slice(&dispatch.groups));
+        let slots = self.storage("slots", bytemuck::cast_slice(&dispatch.slots));
+        let result_bytes = (dispatch.span.len() * std::mem::size_of::<JobResult>()) as u64;
         let results = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("results"),
             size: result_bytes,
@@ -165,28 +165,28 @@ impl GpuBackend {
                 .map(|(k, b)| wgpu::BindGroupEntry { binding: k as u32, resource: b.as_entire_binding() })
                 .collect::<Vec<_>>(),
         });
-        Resident { bind, groups: part.groups.len() as u32, results, result_bytes }
+        Resident { bind, groups: dispatch.groups.len() as u32, results, result_bytes }
     }
 
-    fn dispatch(&self, encoder: &mut wgpu::CommandEncoder, part: &Resident) {
-        let x = part.groups.min(self.max_groups_per_dim);
+    fn dispatch(&self, encoder: &mut wgpu::CommandEncoder, dispatch: &Resident) {
+        let x = dispatch.groups.min(self.max_groups_per_dim);
         let mut pass = encoder.begin_compute_pass(&Default::default());
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &part.bind, &[]);
-        pass.dispatch_workgroups(x, part.groups.div_ceil(x), 1);
+        pass.set_bind_group(0, &dispatch.bind, &[]);
+        pass.dispatch_workgroups(x, dispatch.groups.div_ceil(x), 1);
     }
 
-    /// Run a resident part and queue the copy of its results to a mappable buffer.
-    fn submit(&self, part: &Resident) -> wgpu::Buffer {
+    /// Run a resident dispatch and queue the copy of its results to a mappable buffer.
+    fn submit(&self, dispatch: &Resident) -> wgpu::Buffer {
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size: part.result_bytes,
+            size: dispatch.result_bytes,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let mut encoder = self.device.create_command_encoder(&Default::default());
-        self.dispatch(&mut encoder, part);
-        encoder.copy_buffer_to_buffer(&part.results, 0, &staging, 0, part.result_bytes);
+        self.dispatch(&mut encoder, dispatch);
+        encoder.copy_buffer_to_buffer(&dispatch.results, 0, &staging, 0, dispatch.result_bytes);
         self.queue.submit([encoder.finish()]);
         staging
     }
@@ -195,28 +195,33 @@ impl GpuBackend {
         Error::Backend(format!("GPU {}: {what}: {e}", self.info.name))
     }
 
-    /// Wall seconds of the plant kernel alone on `batch`, its data already resident on the GPU
-    /// (no packing, uploads or readbacks), for each of `runs` runs after one warm-up run.
-    fn kernel_run_seconds(&self, batch: &Batch, runs: usize, tick: &mut dyn FnMut()) -> Result<Vec<f64>> {
+    /// The plant kernel alone on `batch`, its data already resident on the GPU (no packing,
+    /// uploads or readbacks): `runs` timed runs after one warm-up run, each of as many runs of
+    /// the batch as last `min_run_s` (the warm-up says how many).
+    fn kernel_timing(&self, batch: &Batch, runs: usize, min_run_s: f64, tick: &mut dyn FnMut()) -> Result<Timing> {
         self.check()?;
-        let schedule = Schedule::new(batch, self.max_binding);
+        let workload = Workload::new(batch, self.max_binding);
         let resident: Vec<Resident> =
-            schedule.parts.iter().map(|p| self.upload(batch, &schedule, p)).collect();
-        let mut seconds = Vec::with_capacity(runs);
-        for run in 0..=runs {
+            workload.dispatches.iter().map(|d| self.upload(batch, &workload, d)).collect();
+        let run_all = |repeats: usize| -> Result<f64> {
             let t = std::time::Instant::now();
             let mut encoder = self.device.create_command_encoder(&Default::default());
-            for part in &resident {
-                self.dispatch(&mut encoder, part);
+            for _ in 0..repeats {
+                for dispatch in &resident {
+                    self.dispatch(&mut encoder, dispatch);
+                }
             }
             self.queue.submit([encoder.finish()]);
             self.wait()?;
-            if run > 0 {
-                seconds.push(t.elapsed().as_secs_f64());
-                tick();
-            }
+            Ok(t.elapsed().as_secs_f64())
+        };
+        let repeats = Timing::repeats_for(run_all(1)?, min_run_s);
+        let mut seconds = Vec::with_capacity(runs);
+        for _ in 0..runs {
+            seconds.push(run_all(repeats)?);
+            tick();
         }
-        Ok(seconds)
+        Ok(Timing { repeats, seconds })
     }
 
     fn wait(&self) -> Result<()> {
@@ -224,7 +229,7 @@ impl GpuBackend {
         self.check()
     }
 
-    /// Wait for a part's results and copy them to `out` (the part's span of the walk order).
+    /// Wait for a dispatch's results and copy them to `out` (the dispatch's span of the walk order).
     fn collect(&self, staging: wgpu::Buffer, out: &mut [JobResult]) -> Result<()> {
         let slice = staging.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
@@ -247,7 +252,7 @@ impl GpuBackend {
     }
 }
 
-/// One part of a batch on the GPU, bound and ready to dispatch.
+/// One dispatch of a batch on the GPU, bound and ready to dispatch.
 struct Resident {
     bind: wgpu::BindGroup,
     groups: u32,
@@ -262,15 +267,15 @@ impl Backend for GpuBackend {
 
     fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
         self.check()?;
-        let schedule = Schedule::new(batch, self.max_binding);
-        // Results in walk order; the next part is uploaded and submitted before the previous
+        let workload = Workload::new(batch, self.max_binding);
+        // Results in walk order; the next dispatch is uploaded and submitted before the previous
         // one is waited for, so packing overlaps the GPU's work.
         let mut walked = vec![JobResult::default(); batch.jobs.len()];
         let mut rest = walked.as_mut_slice();
         let mut in_flight = VecDeque::new();
-        for part in &schedule.parts {
-            let staging = self.submit(&self.upload(batch, &schedule, part));
-            let (out, tail) = std::mem::take(&mut rest).split_at_mut(part.span.len());
+        for dispatch in &workload.dispatches {
+            let staging = self.submit(&self.upload(batch, &workload, dispatch));
+            let (out, tail) = std::mem::take(&mut rest).split_at_mut(dispatch.span.len());
             rest = tail;
             in_flight.push_back((staging, out));
             if in_flight.len() >= IN_FLIGHT {
@@ -281,10 +286,16 @@ impl Backend for GpuBackend {
         for (staging, out) in in_flight {
             self.collect(staging, out)?;
         }
-        Ok(schedule.into_job_order(walked))
+        Ok(workload.into_job_order(walked))
     }
 
-    fn kernel_seconds(&self, batch: &Batch, runs: usize, tick: &mut dyn FnMut()) -> Option<Result<Vec<f64>>> {
-        Some(self.kernel_run_seconds(batch, runs, tick))
+    fn kernel_seconds(
+        &self,
+        batch: &Batch,
+        runs: usize,
+        min_run_s: f64,
+        tick: &mut dyn FnMut(),
+    ) -> Option<Result<Timing>> {
+        Some(self.kernel_timing(batch, runs, min_run_s, tick))
     }
 }

@@ -1,6 +1,6 @@
 //! How a batch is laid out on the GPU, worked out on the host: jobs grouped by arrival table,
 //! `WORKGROUP` to a workgroup, what each table leaves over gathered into mixed groups, and the
-//! whole cut into parts that stay under the device's buffer limits. Plain Rust, so its tests
+//! whole cut into dispatches that stay under the device's buffer limits. Plain Rust, so its tests
 //! run without an adapter.
 
 use std::borrow::Cow;
@@ -14,26 +14,26 @@ use crate::engine::layout::*;
 const GROUP: usize = WORKGROUP as usize;
 
 /// How a batch is laid out on the GPU: its jobs in walk order (by table, and within a table
-/// the longest horizon first, so that a workgroup's first job is its longest), cut into parts
+/// the longest horizon first, so that a workgroup's first job is its longest), cut into dispatches
 /// whose buffers each stay under the device's limits.
-pub struct Schedule {
+pub struct Workload {
     /// Job indices in walk order; `None` when the batch is in walk order already (the usual
     /// case: jobs are added table by table), which spares a gather on the way up and down.
     order: Option<Vec<u32>>,
-    pub parts: Vec<Part>,
+    pub dispatches: Vec<Dispatch>,
 }
 
 /// A self-contained piece of a batch: a span of the walk order, and the batch tables (with
 /// their block of entries) that its jobs read.
-pub struct Part {
+pub struct Dispatch {
     /// Positions in the walk order.
     pub span: Range<usize>,
-    /// Batch tables; a job's table `t` is the part's table `t - tables.start`.
+    /// Batch tables; a job's table `t` is the dispatch's table `t - tables.start`.
     pub tables: Range<usize>,
     /// The block of `batch.entries` that holds those tables' lanes and events.
     pub entries: Range<usize>,
     /// `WORKGROUP` jobs of one table each, and mixed groups of the jobs that tables leave over.
-    pub groups: Vec<Group>,
+    pub groups: Vec<Workgroup>,
     /// The mixed groups' jobs: positions relative to the span.
     pub slots: Vec<u32>,
 }
@@ -43,8 +43,8 @@ fn table_block(t: &ArrivalTable) -> Range<usize> {
     t.conflicts[0] as usize..(t.events + t.events_len) as usize
 }
 
-impl Part {
-    /// The part's tables, their offsets made relative to its block of entries.
+impl Dispatch {
+    /// The dispatch's tables, their offsets made relative to its block of entries.
     pub fn rebased_tables(&self, batch: &Batch) -> Vec<ArrivalTable> {
         let base = self.entries.start as u32;
         batch.tables[self.tables.clone()]
@@ -58,7 +58,7 @@ impl Part {
             .collect()
     }
 
-    /// Bytes on the GPU of a part reaching from `first` to `last` table with `jobs` jobs.
+    /// Bytes on the GPU of a dispatch reaching from `first` to `last` table with `jobs` jobs.
     fn bytes(batch: &Batch, first: usize, last: usize, jobs: usize) -> u64 {
         let words = table_block(&batch.tables[last]).end - table_block(&batch.tables[first]).start;
         // A job, its result, and its slot if it is in a mixed group.
@@ -67,11 +67,11 @@ impl Part {
     }
 }
 
-impl Schedule {
-    /// Group the jobs by table, `WORKGROUP` to a group, gather what each table leaves over into
-    /// mixed groups, and cut the groups into parts of at most `max_bytes` each (a part has one
+impl Workload {
+    /// Workgroup the jobs by table, `WORKGROUP` to a group, gather what each table leaves over into
+    /// mixed groups, and cut the groups into dispatches of at most `max_bytes` each (a dispatch has one
     /// group at least).
-    pub fn new(batch: &Batch, max_bytes: u64) -> Schedule {
+    pub fn new(batch: &Batch, max_bytes: u64) -> Workload {
         // Batch::add_table lays the tables out one after the other, each in one block.
         debug_assert!(batch.tables.windows(2).all(|w| table_block(&w[0]).end == table_block(&w[1]).start));
         let key = |j: &Job| (j.table, std::cmp::Reverse(j.horizon));
@@ -80,24 +80,24 @@ impl Schedule {
             order.par_sort_by_key(|&j| key(&batch.jobs[j as usize]));
             order
         });
-        let mut schedule = Schedule { order, parts: Vec::new() };
-        let mut cut = Cut { batch, max_bytes, parts: Vec::new(), open: None, pending: 0, pending_horizon: 0 };
+        let mut workload = Workload { order, dispatches: Vec::new() };
+        let mut cut = Cut { batch, max_bytes, dispatches: Vec::new(), open: None, pending: 0, pending_horizon: 0 };
         let n = batch.jobs.len();
         let mut p = 0;
         while p < n {
-            let table = schedule.job(batch, p).table;
-            let run = (p..n).take_while(|&q| schedule.job(batch, q).table == table).count();
+            let table = workload.job(batch, p).table;
+            let run = (p..n).take_while(|&q| workload.job(batch, q).table == table).count();
             let whole = run - run % GROUP;
             for first in (p..p + whole).step_by(GROUP) {
-                cut.group(first, table as usize, schedule.job(batch, first).horizon);
+                cut.group(first, table as usize, workload.job(batch, first).horizon);
             }
             for q in p + whole..p + run {
-                cut.leftover(q, table as usize, schedule.job(batch, q).horizon);
+                cut.leftover(q, table as usize, workload.job(batch, q).horizon);
             }
             p += run;
         }
-        schedule.parts = cut.finish();
-        schedule
+        workload.dispatches = cut.finish();
+        workload
     }
 
     /// The batch's index of the job at `position` in the walk order.
@@ -109,19 +109,19 @@ impl Schedule {
         &batch.jobs[self.job_index(position)]
     }
 
-    /// The jobs of `part`, in walk order.
-    pub fn jobs<'b>(&self, batch: &'b Batch, part: &Part) -> Cow<'b, [Job]> {
+    /// The jobs of `dispatch`, in walk order.
+    pub fn jobs<'b>(&self, batch: &'b Batch, dispatch: &Dispatch) -> Cow<'b, [Job]> {
         match &self.order {
-            None => Cow::Borrowed(&batch.jobs[part.span.clone()]),
+            None => Cow::Borrowed(&batch.jobs[dispatch.span.clone()]),
             Some(order) => {
-                Cow::Owned(order[part.span.clone()].par_iter().map(|&j| batch.jobs[j as usize]).collect())
+                Cow::Owned(order[dispatch.span.clone()].par_iter().map(|&j| batch.jobs[j as usize]).collect())
             }
         }
     }
 
-    /// The batch's job indices of `part`, in walk order.
-    pub fn job_ids(&self, part: &Part) -> Vec<usize> {
-        part.span.clone().map(|p| self.job_index(p)).collect()
+    /// The batch's job indices of `dispatch`, in walk order.
+    pub fn job_ids(&self, dispatch: &Dispatch) -> Vec<usize> {
+        dispatch.span.clone().map(|p| self.job_index(p)).collect()
     }
 
     /// Results in walk order, put back in job order.
@@ -135,57 +135,57 @@ impl Schedule {
     }
 }
 
-/// Cuts the walk order into parts as `Schedule::new` goes along it.
+/// Cuts the walk order into dispatches as `Workload::new` goes along it.
 struct Cut<'b> {
     batch: &'b Batch,
     max_bytes: u64,
-    parts: Vec<Part>,
-    open: Option<Part>,
-    /// The open part's last slots, not yet in a mixed group, and their longest horizon.
+    dispatches: Vec<Dispatch>,
+    open: Option<Dispatch>,
+    /// The open dispatch's last slots, not yet in a mixed group, and their longest horizon.
     pending: usize,
     pending_horizon: u32,
 }
 
 impl Cut<'_> {
-    /// The open part, stretched to walk position `end` and batch table `table`; a new part
+    /// The open dispatch, stretched to walk position `end` and batch table `table`; a new dispatch
     /// from `start` on if that would make the open one too big.
-    fn reach(&mut self, start: usize, end: usize, table: usize) -> &mut Part {
+    fn reach(&mut self, start: usize, end: usize, table: usize) -> &mut Dispatch {
         let (batch, max_bytes) = (self.batch, self.max_bytes);
         let overflows =
-            |part: &Part| Part::bytes(batch, part.tables.start, table, end - part.span.start) > max_bytes;
+            |dispatch: &Dispatch| Dispatch::bytes(batch, dispatch.tables.start, table, end - dispatch.span.start) > max_bytes;
         if self.open.as_ref().is_some_and(overflows) {
             self.close();
         }
         let block = table_block(&batch.tables[table]);
-        let part = self.open.get_or_insert_with(|| Part {
+        let dispatch = self.open.get_or_insert_with(|| Dispatch {
             span: start..start,
             tables: table..table,
             entries: block.start..block.start,
             groups: Vec::new(),
             slots: Vec::new(),
         });
-        part.span.end = end;
-        part.tables.end = table + 1;
-        part.entries.end = block.end;
-        part
+        dispatch.span.end = end;
+        dispatch.tables.end = table + 1;
+        dispatch.entries.end = block.end;
+        dispatch
     }
 
     /// A group of `WORKGROUP` jobs of one table from walk position `first` on.
     fn group(&mut self, first: usize, table: usize, horizon: u32) {
-        let part = self.reach(first, first + GROUP, table);
-        part.groups.push(Group {
-            first: (first - part.span.start) as u32,
+        let dispatch = self.reach(first, first + GROUP, table);
+        dispatch.groups.push(Workgroup {
+            first: (first - dispatch.span.start) as u32,
             count: GROUP as u32,
-            table: (table - part.tables.start) as u32,
+            table: (table - dispatch.tables.start) as u32,
             horizon,
-            table_base: part.tables.start as u32,
+            table_base: dispatch.tables.start as u32,
         });
     }
 
     /// A job that its table leaves over, for a mixed group.
     fn leftover(&mut self, p: usize, table: usize, horizon: u32) {
-        let part = self.reach(p, p + 1, table);
-        part.slots.push((p - part.span.start) as u32);
+        let dispatch = self.reach(p, p + 1, table);
+        dispatch.slots.push((p - dispatch.span.start) as u32);
         self.pending += 1;
         self.pending_horizon = self.pending_horizon.max(horizon);
         if self.pending == GROUP {
@@ -195,13 +195,13 @@ impl Cut<'_> {
 
     /// Gather the pending slots into a mixed group.
     fn mix(&mut self) {
-        let Some(part) = self.open.as_mut().filter(|_| self.pending > 0) else { return };
-        part.groups.push(Group {
-            first: (part.slots.len() - self.pending) as u32,
+        let Some(dispatch) = self.open.as_mut().filter(|_| self.pending > 0) else { return };
+        dispatch.groups.push(Workgroup {
+            first: (dispatch.slots.len() - self.pending) as u32,
             count: self.pending as u32,
             table: MIXED,
             horizon: self.pending_horizon,
-            table_base: part.tables.start as u32,
+            table_base: dispatch.tables.start as u32,
         });
         self.pending = 0;
         self.pending_horizon = 0;
@@ -209,11 +209,11 @@ impl Cut<'_> {
 
     fn close(&mut self) {
         self.mix();
-        self.parts.extend(self.open.take());
+        self.dispatches.extend(self.open.take());
     }
 
-    fn finish(mut self) -> Vec<Part> {
+    fn finish(mut self) -> Vec<Dispatch> {
         self.close();
-        self.parts
+        self.dispatches
     }
 }

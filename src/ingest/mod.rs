@@ -1,7 +1,9 @@
-//! Real data in: controller event logs, detector maps, turning-movement counts, and the
-//! scenarios made of them.
+//! Real data in: controller event logs and their tally per detector and period, detector
+//! maps, turning-movement counts, and the demand and scenario made of them.
 
-pub mod detectors;
+pub mod atspm;
+pub mod demand;
+pub mod detector_map;
 pub mod eventlog;
-pub mod import;
+pub mod tally;
 pub mod tmc;

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::controllers::Method;
+use crate::control::method::Method;
 use crate::error::Result;
 use crate::output::html::{Cell, Page};
 use crate::output::format::{csv_error, finish_csv};

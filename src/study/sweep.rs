@@ -1,221 +1,36 @@
-//! Monte-Carlo sweeps: many independent days for every method on common random numbers, in
-//! lockstep (one evaluation batch per period for all days and all methods), with
-//! means, 95% confidence intervals and paired differences against fuzzy-real.
+//! Monte-Carlo sweeps: many independent days for every method on common random numbers, at
+//! every demand level and detector-fault setting, each level's days and methods together (one
+//! evaluation batch per period for all of them); checkpointed, and cut into shards.
 
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
-use crate::model::arrivals::generate_day;
-use crate::output::checkpoint::Checkpoint;
-use crate::commands::options::CommonArgs;
-use crate::control::controllers::{Controller, Lineup, Method};
-use crate::control::day::{check_decision, lockstep_cost, run_lockstep, Day, Decision};
+use crate::control::day::{check_decision, run_days, Day, Decision, MethodRun};
+use crate::control::fuzzy::DEFAULT_RULES_NAME;
+use crate::control::method::Method;
+use crate::control::policy::Controller;
+use crate::control::lineup::Lineup;
 use crate::engine::batch::Backend;
 use crate::error::{Error, Result};
+use crate::model::arrivals::generate_day;
 use crate::model::faults::Faults;
-use crate::control::fuzzy::DEFAULT_RULES_NAME;
-use crate::output::format::{json_bytes, rows_csv};
-use crate::output::progress::progress;
-use crate::output::folder::Output;
-use crate::report::measures::{summarize, DayMeasures};
 use crate::model::scenario::Scenario;
-use crate::shard::{self, RunInfo, ShardArgs, ShardInfo, ShardSet, Units};
 use crate::model::streams::day_seed;
-use crate::report::sweep::{demand_chart, print_table, report_page, statistics, summary_csv, DayStats};
-
-#[derive(clap::Args, Debug)]
-#[command(mut_arg("out", |a| a.help("Folder for sweep_days.csv, sweep_summary.csv, sweep.json, report.html and delay_vs_demand.svg [default: results/sweep]; with --shard, the folder of the shards' folders [default: results/sweep-shards]")))]
-pub struct SweepArgs {
-    #[command(flatten)]
-    pub common: CommonArgs,
-    /// Independent simulated days per method (day 0 has the seed itself, as `compare`)
-    #[arg(long, default_value_t = 100)]
-    pub days: usize,
-    /// Demand levels A:B:STEP, multiplying every expected count (e.g. 0.8:1.3:0.1)
-    #[arg(long, value_name = "A:B:STEP", default_value = "1")]
-    pub demand_scale: String,
-    /// Detector faults, each another level of the sweep: settings separated by ';', each
-    /// `none` or `key=value` pairs of the [faults] table (e.g. "none;drop=0.05;over=0.2")
-    /// [default: the scenario's]
-    #[arg(long, value_name = "LIST")]
-    pub faults: Option<String>,
-    /// Continue an interrupted sweep from its checkpoint (OUT.partial.jsonl beside the output
-    /// folder, written after every period)
-    #[arg(long)]
-    pub resume: bool,
-    #[command(flatten)]
-    pub shard: ShardArgs,
-    #[command(flatten)]
-    pub lineup: Lineup,
-}
-
-pub fn run_command(a: &SweepArgs) -> Result<()> {
-    let setup = Setup::new(a)?;
-    let spec = setup.spec(a);
-    let shard = a.shard.shard()?;
-    let units = match shard {
-        Some(s) => s.units(spec.units(), "days x levels")?,
-        None => Units::all(spec.units()),
-    };
-    let out = match shard {
-        Some(s) => s.output(&a.common, "results/sweep-shards")?,
-        None => a.common.output("results/sweep")?,
-    };
-    out.check_folder()?;
-    let groups = spec.groups(units);
-    let widest = groups.iter().map(|g| g.days.len()).max().unwrap_or(0);
-    let max_scale = spec.scales.iter().copied().fold(0.0, f64::max);
-    let cost = lockstep_cost(&setup.scn, &setup.controllers, widest, groups.len(), max_scale);
-    a.common.afford(&cost, "sweep", "--days, --internal-reps, the --demand-scale levels or --faults")?;
-    let fingerprint = spec.fingerprint(&a.lineup, &setup.controllers);
-    // A shard's checkpoint is its own: another shard's is not resumed.
-    let run_fingerprint =
-        shard.map_or(fingerprint.clone(), |s| format!("{fingerprint}, shard {}", s.label()));
-    let backend = a.common.open_backend()?;
-    let checkpoint = out.checkpoint();
-    let bar = progress(groups.len() * setup.scn.periods, "sweep", "periods");
-    let t = std::time::Instant::now();
-    let days = run(
-        &spec,
-        units,
-        &setup.controllers,
-        &run_fingerprint,
-        &checkpoint,
-        a.resume,
-        backend.as_ref(),
-        || bar.inc(1),
-    )?;
-    bar.finish_and_clear();
-    let took = format!("on {} in {:.1} s", backend.name(), t.elapsed().as_secs_f64());
-    match shard {
-        None => render(a, &setup, &spec, &fingerprint, &days, &took, out)?,
-        Some(s) => {
-            println!("{fingerprint}");
-            println!("shard {}: {} of {} days x levels {took}", s.label(), units.len(), spec.units());
-            let (parts, compute_s): (Vec<DayPart>, Vec<f64>) = days.into_iter().map(DayPart::split).unzip();
-            let run = RunInfo { backend: backend.name(), compute_s };
-            let info = ShardInfo::new(fingerprint, a.common.seed, s, units);
-            shard::commit(out, "sweep", info, &parts, &run)?;
-        }
-    }
-    Checkpoint::discard(&checkpoint);
-    Ok(())
-}
-
-/// The shards of one sweep as its outputs, exactly as one process writes them: every record
-/// checked against the day, level and method it must be, in the order the sweep makes them.
-pub fn merge(a: &SweepArgs, set: &ShardSet) -> Result<()> {
-    let setup = Setup::new(a)?;
-    let spec = setup.spec(a);
-    let fingerprint = spec.fingerprint(&a.lineup, &setup.controllers);
-    set.check_fingerprint(&fingerprint)?;
-    let out = a.common.output("results/sweep")?;
-    out.check_folder()?;
-    let expected = spec.keys(Units::all(spec.units()), &setup.controllers);
-    let records = set.records::<DayPart>(setup.controllers.len())?;
-    let mut days = Vec::with_capacity(records.len());
-    for (record, key) in records.into_iter().zip(expected) {
-        let theirs = DayKey::of(&record.value.stats);
-        if theirs != key {
-            return Err(record.error(format!("record for {theirs}, expected {key}")));
-        }
-        let compute_s = record.compute_s.ok_or_else(|| record.error("no compute time in run.json".into()))?;
-        days.push(record.value.join(compute_s));
-    }
-    let took = format!("merged from {} shards of {}", set.parts.len(), set.backends());
-    render(a, &setup, &spec, &fingerprint, &days, &took, out)
-}
-
-/// What a sweep is made of, from its options.
-struct Setup {
-    scn: Scenario,
-    controllers: Vec<Controller>,
-    scales: Vec<f64>,
-    faults: Vec<Faults>,
-}
-
-impl Setup {
-    fn new(a: &SweepArgs) -> Result<Setup> {
-        let scn = a.common.scenario()?;
-        if a.days == 0 {
-            return Err(Error::Usage("--days must be at least 1".into()));
-        }
-        let controllers = a.lineup.controllers(&scn)?;
-        let faults = match &a.faults {
-            Some(list) => list.split(';').map(Faults::parse).collect::<Result<_>>()?,
-            None => vec![scn.faults],
-        };
-        let scales = parse_scales(&a.demand_scale)?;
-        for &scale in &scales {
-            scn.scaled(scale)?;
-        }
-        Ok(Setup { scn, controllers, scales, faults })
-    }
-
-    fn spec(&self, a: &SweepArgs) -> SweepSpec<'_> {
-        SweepSpec {
-            scn: &self.scn,
-            seed: a.common.seed,
-            days: a.days,
-            scales: self.scales.clone(),
-            faults: self.faults.clone(),
-        }
-    }
-}
-
-/// The outputs of a sweep from its days: the table on stdout and the folder.
-fn render(
-    a: &SweepArgs,
-    setup: &Setup,
-    spec: &SweepSpec,
-    fingerprint: &str,
-    days: &[DayStats],
-    took: &str,
-    out: Output,
-) -> Result<()> {
-    let (scn, levels) = (&setup.scn, spec.levels().count());
-    let methods: Vec<Option<Method>> = setup.controllers.iter().map(|c| c.method).collect();
-    let stats = statistics(scn, days, &spec.level_labels(), &methods);
-    println!("{fingerprint}");
-    println!(
-        "{} days x {} methods x {levels} levels (demand x faults) {took} (95% CIs: Student t; differences: paired t)",
-        a.days,
-        methods.len(),
-    );
-    print_table(&stats);
-    let json = serde_json::json!({ "sweep": fingerprint, "statistics": stats, "days": days });
-    let chart = demand_chart(&stats, &methods)?;
-    // No backend: the results are the same on every one, and a cluster's tasks may differ.
-    let meta = format!(
-        "{}: {} days x {} methods x {levels} levels (demand x faults), seed {}",
-        scn.origin,
-        a.days,
-        methods.len(),
-        a.common.seed,
-    );
-    let page = report_page(&format!("sifrc sweep: {}", scn.name), &meta, &stats, &chart);
-    out.commit_folder(
-        "sweep",
-        &[
-            ("sweep_days.csv", rows_csv(days)?),
-            ("sweep_summary.csv", summary_csv(&stats)?),
-            ("sweep.json", json_bytes(&json)?),
-            ("report.html", page.into_bytes()),
-            ("delay_vs_demand.svg", chart.into_bytes()),
-        ],
-    )
-}
+use crate::output::checkpoint::Checkpoint;
+use crate::report::measures::{summarize, DayMeasures};
+use crate::report::sweep::DayStats;
+use crate::shard::set::ShardSet;
+use crate::shard::Units;
 
 /// A day's record in a shard's part: its statistics and what it adds to the measures, without
 /// its compute time (kept in the shard's run.json, so that a rerun writes the same part).
 #[derive(Serialize, Deserialize)]
-struct DayPart {
+pub struct DayPart {
     stats: DayStats,
     measures: DayMeasures,
 }
 
 impl DayPart {
-    fn split(mut stats: DayStats) -> (DayPart, f64) {
+    pub fn split(mut stats: DayStats) -> (DayPart, f64) {
         let measures = std::mem::take(&mut stats.measures);
         let compute_s = std::mem::take(&mut stats.compute_s);
         (DayPart { stats, measures }, compute_s)
@@ -264,7 +79,7 @@ impl SweepSpec<'_> {
         self.scales.iter().flat_map(|&s| self.faults.iter().map(move |&f| (s, f)))
     }
 
-    fn level_labels(&self) -> Vec<(f64, String)> {
+    pub fn level_labels(&self) -> Vec<(f64, String)> {
         self.levels().map(|(s, f)| (s, f.label())).collect()
     }
 
@@ -273,10 +88,10 @@ impl SweepSpec<'_> {
         self.days.saturating_mul(self.levels().count())
     }
 
-    /// `units` as the days of each level run in one lockstep.
-    pub fn groups(&self, units: Units) -> Vec<Group> {
+    /// `units` as the days of each level, run together.
+    pub fn groups(&self, units: Units) -> Vec<LevelDays> {
         (0..self.levels().count())
-            .map(|level| Group { level, days: units.within(level * self.days..(level + 1) * self.days) })
+            .map(|level| LevelDays { level, days: units.within(level * self.days..(level + 1) * self.days) })
             .filter(|g| !g.days.is_empty())
             .collect()
     }
@@ -296,9 +111,9 @@ impl SweepSpec<'_> {
     }
 }
 
-/// Days `days` of level `level`, run in one lockstep.
+/// Days `days` of level `level`, run together.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Group {
+pub struct LevelDays {
     pub level: usize,
     pub days: Units,
 }
@@ -337,7 +152,7 @@ impl SweepSpec<'_> {
     /// by group, period by period, each with one valid decision per day and method.
     fn check_record(
         &self,
-        groups: &[Group],
+        groups: &[LevelDays],
         controllers: &[Controller],
         i: usize,
         c: &Checkpointed,
@@ -383,27 +198,25 @@ struct Checkpointed {
     decisions: Vec<Decision>,
 }
 
-/// Run the sweep's `units` (all of them, or a shard's): per demand level, its days and every
-/// method in lockstep, so each period's candidate evaluations form one batch. After every
-/// period the decisions so far are saved to `checkpoint` (JSON lines after a fingerprint line);
-/// with `resume`, a matching checkpoint's periods are replayed from their recorded decisions
-/// (only the plant is re-simulated) and the sweep goes on from the first period not recorded,
-/// with results identical to an uninterrupted run. `on_period` is called after every period.
-#[allow(clippy::too_many_arguments)]
-pub fn run(
-    spec: &SweepSpec,
-    units: Units,
-    controllers: &[Controller],
-    fingerprint: &str,
-    checkpoint: &Path,
-    resume: bool,
-    backend: &dyn Backend,
-    mut on_period: impl FnMut(),
-) -> Result<Vec<DayStats>> {
-    let groups = spec.groups(units);
-    let checkpoint = Checkpoint { path: checkpoint, fingerprint };
-    let mut saved: Vec<Checkpointed> =
-        checkpoint.load(resume, |i, c| spec.check_record(&groups, controllers, i, c))?;
+/// A sweep's `units` (all of them, or a shard's) with these controllers, kept in `checkpoint`.
+pub struct SweepRun<'a> {
+    pub spec: &'a SweepSpec<'a>,
+    pub units: Units,
+    pub controllers: &'a [Controller],
+    pub checkpoint: Checkpoint,
+}
+
+/// Run a sweep: per demand level, its days and every method together, so each period's
+/// candidate evaluations form one batch. After every period its decisions are appended to
+/// the checkpoint; with `resume`, a matching checkpoint's periods are replayed from their
+/// recorded decisions (only the plant is re-simulated) and the sweep goes on from the first
+/// period not recorded, with results identical to an uninterrupted run. `on_period` is called
+/// after every period.
+pub fn run_sweep(sweep: &SweepRun, backend: &dyn Backend, mut on_period: impl FnMut()) -> Result<Vec<DayStats>> {
+    let (spec, controllers) = (sweep.spec, sweep.controllers);
+    let groups = spec.groups(sweep.units);
+    let (saved, mut log) =
+        sweep.checkpoint.open(|i, c: &Checkpointed| spec.check_record(&groups, controllers, i, c))?;
     let levels: Vec<(f64, Faults)> = spec.levels().collect();
     let mut out = Vec::new();
     for group in &groups {
@@ -417,40 +230,69 @@ pub fn run(
             seeds.iter().zip(&arrivals).map(|(&seed, a)| Day { seed, arrivals: a }).collect();
         let replay: Vec<Vec<Decision>> =
             saved.iter().filter(|c| c.level == level).map(|c| c.decisions.clone()).collect();
-        let runs = run_lockstep(&scn, &days, controllers, backend, &replay, |k, decisions| {
+        let runs = run_days(&scn, &days, controllers, backend, &replay, |k, decisions| {
             if k >= replay.len() {
-                saved.push(Checkpointed { level, period: k, decisions: decisions.to_vec() });
-                checkpoint.save(&saved)?;
+                log.append(&Checkpointed { level, period: k, decisions: decisions.to_vec() })?;
             }
             on_period();
             Ok(())
         })?;
         for (k, day_runs) in runs.iter().enumerate() {
-            for run in day_runs {
-                let summary = summarize(&scn, &run.periods);
-                let measures = DayMeasures::of(&scn, &run.periods);
-                out.push(DayStats {
-                    scale,
-                    faults: faults.label(),
-                    day: day_numbers[k],
-                    seed: seeds[k],
-                    method: run.method,
-                    total_delay_veh_h: summary.total_delay_veh_h,
-                    avg_delay_s_per_veh: summary.avg_delay_s_per_veh,
-                    max_sqs: summary.max_sqs,
-                    mean_sqs: summary.mean_sqs,
-                    evaluations: run.evaluations(),
-                    evaluation_jobs: run.jobs,
-                    distrusted: run.distrusted(),
-                    level_of_service: summary.measures.level_of_service.to_string(),
-                    peak_critical_v_c: summary.measures.peak_critical_v_c,
-                    compute_s: run.compute_s,
-                    measures,
-                });
-            }
+            let at = DayAt { scale, faults: faults.label(), day: day_numbers[k], seed: seeds[k] };
+            out.extend(day_runs.iter().map(|run| at.stats(&scn, run)));
         }
     }
     Ok(out)
+}
+
+/// Which day of which level a run is.
+struct DayAt {
+    scale: f64,
+    faults: String,
+    day: usize,
+    seed: u64,
+}
+
+impl DayAt {
+    /// The record of one method's run on this day.
+    fn stats(&self, scn: &Scenario, run: &MethodRun) -> DayStats {
+        let summary = summarize(scn, &run.periods);
+        DayStats {
+            scale: self.scale,
+            faults: self.faults.clone(),
+            day: self.day,
+            seed: self.seed,
+            method: run.method,
+            total_delay_veh_h: summary.total_delay_veh_h,
+            avg_delay_s_per_veh: summary.avg_delay_s_per_veh,
+            max_sqs: summary.max_sqs,
+            mean_sqs: summary.mean_sqs,
+            evaluations: run.evaluations(),
+            evaluation_jobs: run.jobs,
+            distrusted: run.distrusted(),
+            level_of_service: summary.measures.level_of_service.to_string(),
+            peak_critical_v_c: summary.measures.peak_critical_v_c,
+            compute_s: run.compute_s,
+            measures: DayMeasures::of(scn, &run.periods),
+        }
+    }
+}
+
+/// The days of a set of shards of this sweep, in the order one process makes them: every
+/// record checked against the day, level and method it must be.
+pub fn merged_days(spec: &SweepSpec, controllers: &[Controller], set: &ShardSet) -> Result<Vec<DayStats>> {
+    let expected = spec.keys(Units::all(spec.units()), controllers);
+    let records = set.records::<DayPart>(controllers.len())?;
+    let mut days = Vec::with_capacity(records.len());
+    for (record, key) in records.into_iter().zip(expected) {
+        let theirs = DayKey::of(&record.value.stats);
+        if theirs != key {
+            return Err(record.error(format!("record for {theirs}, expected {key}")));
+        }
+        let compute_s = record.compute_s.ok_or_else(|| record.error("no compute time in run.json".into()))?;
+        days.push(record.value.join(compute_s));
+    }
+    Ok(days)
 }
 
 /// Parse `A:B:STEP` (inclusive of B, within rounding) or a single scale `A`.

@@ -4,7 +4,7 @@ mod common;
 
 use common::random_batch;
 use sifrc::engine::layout::MIXED;
-use sifrc::gpu::workload::{Part, Schedule};
+use sifrc::gpu::workload::{Dispatch, Workload};
 
 #[test]
 fn a_batch_is_cut_into_parts_that_cover_every_job_once() {
@@ -14,27 +14,27 @@ fn a_batch_is_cut_into_parts_that_cover_every_job_once() {
             // The usual layout (jobs table by table, longest first), which is uploaded as is.
             case.batch.jobs.sort_by_key(|j| (j.table, std::cmp::Reverse(j.horizon)));
         }
-        // Parts of at most ~20 KB hold one or two tables, and cut some tables' jobs in two.
-        let schedule = Schedule::new(&case.batch, 20_000);
-        assert!(schedule.parts.len() > 3, "{} parts", schedule.parts.len());
+        // Dispatches of at most ~20 KB hold one or two tables, and cut some tables' jobs in two.
+        let workload = Workload::new(&case.batch, 20_000);
+        assert!(workload.dispatches.len() > 3, "{} dispatches", workload.dispatches.len());
         assert!(
-            schedule.parts.windows(2).any(|w| w[0].tables.end > w[1].tables.start),
-            "a table in two parts"
+            workload.dispatches.windows(2).any(|w| w[0].tables.end > w[1].tables.start),
+            "a table in two dispatches"
         );
         // 40 jobs a table: 32 in a group of their own, 8 left over for mixed groups.
-        let mixed = |p: &Part| p.groups.iter().filter(|g| g.table == MIXED).count();
-        assert!(schedule.parts.iter().any(|p| mixed(p) > 0), "mixed groups in parts");
-        assert_eq!(Schedule::new(&case.batch, u64::MAX).parts.iter().map(mixed).collect::<Vec<_>>(), [3]);
-        let mut seen: Vec<usize> = schedule.parts.iter().flat_map(|p| schedule.job_ids(p)).collect();
+        let mixed = |p: &Dispatch| p.groups.iter().filter(|g| g.table == MIXED).count();
+        assert!(workload.dispatches.iter().any(|p| mixed(p) > 0), "mixed groups in dispatches");
+        assert_eq!(Workload::new(&case.batch, u64::MAX).dispatches.iter().map(mixed).collect::<Vec<_>>(), [3]);
+        let mut seen: Vec<usize> = workload.dispatches.iter().flat_map(|p| workload.job_ids(p)).collect();
         seen.sort();
         assert_eq!(seen, (0..case.batch.jobs.len()).collect::<Vec<_>>(), "every job exactly once");
-        for part in &schedule.parts {
-            let jobs = schedule.jobs(&case.batch, part);
-            for g in &part.groups {
+        for dispatch in &workload.dispatches {
+            let jobs = workload.jobs(&case.batch, dispatch);
+            for g in &dispatch.groups {
                 // A group of one table: its jobs read that table; a mixed group's slots are in the span.
                 if g.table == MIXED {
-                    let slots = &part.slots[g.first as usize..][..g.count as usize];
-                    assert!(slots.iter().all(|&s| (s as usize) < part.span.len()));
+                    let slots = &dispatch.slots[g.first as usize..][..g.count as usize];
+                    assert!(slots.iter().all(|&s| (s as usize) < dispatch.span.len()));
                 } else {
                     let table = g.table + g.table_base;
                     let members = &jobs[g.first as usize..][..g.count as usize];
@@ -52,12 +52,12 @@ fn walk_order_results_come_back_in_job_order() {
     let case = random_batch(5, 4, 37, 100);
     let mut shuffled = case.batch.clone();
     shuffled.jobs.reverse();
-    let schedule = Schedule::new(&shuffled, u64::MAX);
-    let walk: Vec<usize> = schedule.parts.iter().flat_map(|p| schedule.job_ids(p)).collect();
+    let workload = Workload::new(&shuffled, u64::MAX);
+    let walk: Vec<usize> = workload.dispatches.iter().flat_map(|p| workload.job_ids(p)).collect();
     // Mark each walked result with its job index; putting them back must sort them.
     let walked: Vec<sifrc::engine::layout::JobResult> =
         walk.iter().map(|&j| sifrc::engine::layout::JobResult { max_sqs: j as u32, ..Default::default() }).collect();
-    let back = schedule.into_job_order(walked);
+    let back = workload.into_job_order(walked);
     assert_eq!(
         back.iter().map(|r| r.max_sqs as usize).collect::<Vec<_>>(),
         (0..shuffled.jobs.len()).collect::<Vec<_>>()

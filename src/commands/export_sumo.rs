@@ -1,0 +1,77 @@
+//! `sifrc export-sumo`: one method's day (or one plan's) as an Eclipse SUMO scenario.
+
+use std::sync::Arc;
+
+use crate::commands::options::{choice, CommonArgs, SettingsArgs};
+use crate::control::day::{run_day, Day};
+use crate::control::fuzzy::RuleBase;
+use crate::control::method::Method;
+use crate::control::policy::Controller;
+use crate::engine::batch::Mode;
+use crate::error::{Error, Result};
+use crate::export::sumo::Export;
+use crate::model::arrivals::generate_day;
+
+#[derive(clap::Args, Debug)]
+#[command(mut_arg("out", |a| a.help("Folder for the SUMO scenario [default: results/sumo]")))]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// The method whose day (signal plans) is exported
+    #[arg(long, value_parser = choice::<Method>(), default_value_t = Method::FuzzyReal)]
+    pub method: Method,
+    /// Instead of a method's plans, one plan all day: `fixed` (equal greens) or the green of
+    /// phase A in seconds (as `sifrc simulate --plan`)
+    #[arg(long, value_name = "fixed|SECONDS", conflicts_with = "method")]
+    pub plan: Option<String>,
+    /// Rule base of `fuzzy` and `fuzzy-real` [default: the shipped one, for the built-in scenario]
+    #[arg(long, value_name = "FILE")]
+    pub rules: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub settings: SettingsArgs,
+    /// Export only the first N periods of the day
+    #[arg(long, value_name = "N")]
+    pub periods: Option<usize>,
+    /// Length of each approach from its upstream end to the stop line
+    #[arg(long, default_value_t = 300, value_name = "M")]
+    pub approach_m: u32,
+    /// Seconds SUMO goes on after the day, so that the last queues clear
+    #[arg(long, default_value_t = 3600, value_name = "S")]
+    pub tail_s: u32,
+}
+
+pub fn run(a: &ExportArgs) -> Result<()> {
+    let mut scn = a.common.scenario()?;
+    if let Some(n) = a.periods {
+        if !(1..=scn.periods).contains(&n) {
+            return Err(Error::Usage(format!("--periods must be within 1..={}", scn.periods)));
+        }
+        scn.periods = n;
+    }
+    let label = a.plan.as_ref().map_or(a.method.name().to_string(), |p| format!("plan {p}"));
+    let export = Export { label, seed: a.common.seed, approach_m: a.approach_m, tail_s: a.tail_s };
+    export.check()?;
+    let controller = match &a.plan {
+        Some(plan) => Controller::constant(scn.parse_plan(plan)?, scn.periods),
+        None => {
+            let rules = match a.method.needs_rules() {
+                true => Some(Arc::new(RuleBase::for_scenario(&scn, a.rules.as_deref())?)),
+                false => None,
+            };
+            Controller::new(a.method, &scn, &a.settings.settings(), rules)?
+        }
+    };
+    if controller.mode() != Mode::Plan {
+        return Err(Error::Usage(format!(
+            "export-sumo writes fixed-time signal programs, one per cycle; {} decides second by second in \
+             the plant and has none to export (pick a plan-based --method)",
+            a.method.name()
+        )));
+    }
+    let out = a.common.output("results/sumo")?;
+    out.check_folder()?;
+    let arrivals = generate_day(&scn, export.seed);
+    let backend = a.common.open_backend()?;
+    let run = run_day(&scn, Day { seed: export.seed, arrivals: &arrivals }, &controller, backend.as_ref())?;
+    out.commit_folder("export-sumo", &export.files(&scn, &run, &arrivals)?)
+}

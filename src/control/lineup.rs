@@ -1,0 +1,70 @@
+//! The methods a command runs, with their rule base and settings, made into controllers once
+//! every setting a chosen method uses has been checked against the scenario.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use crate::control::fuzzy::RuleBase;
+use crate::control::method::Method;
+use crate::control::policy::Controller;
+use crate::control::settings::{Settings, MAX_INTERNAL_REPS};
+use crate::error::{Error, Result};
+use crate::model::scenario::{Scenario, MAX_CYCLE_S};
+use crate::model::signal::SignalPlan;
+
+/// The methods a command runs, the rule base of the fuzzy ones, and how they decide.
+#[derive(Clone, Debug)]
+pub struct Lineup {
+    pub methods: Vec<Method>,
+    /// Rule base of the fuzzy methods; none: the shipped one, for the built-in scenario.
+    pub rules: Option<PathBuf>,
+    pub settings: Settings,
+}
+
+impl Lineup {
+    /// The methods in order, each once.
+    pub fn methods(&self) -> Vec<Method> {
+        let mut methods: Vec<Method> = Vec::new();
+        for &m in &self.methods {
+            if !methods.contains(&m) {
+                methods.push(m);
+            }
+        }
+        methods
+    }
+
+    /// One controller per method, sharing the settings and (if any method needs it) the rules.
+    pub fn controllers(&self, scn: &Scenario) -> Result<Vec<Controller>> {
+        let methods = self.methods();
+        self.check(scn, &methods)?;
+        let rules = match methods.iter().any(|m| m.needs_rules()) {
+            true => Some(Arc::new(RuleBase::for_scenario(scn, self.rules.as_deref())?)),
+            false => None,
+        };
+        methods.iter().map(|&m| Controller::new(m, scn, &self.settings, rules.clone())).collect()
+    }
+
+    /// Each setting checked against the scenario, where one of `methods` uses it.
+    fn check(&self, scn: &Scenario, methods: &[Method]) -> Result<()> {
+        let s = &self.settings;
+        let uses = |f: fn(Method) -> bool| methods.iter().any(|&m| f(m));
+        if uses(Method::searches) && !(1..=MAX_INTERNAL_REPS).contains(&s.internal_reps) {
+            return Err(Error::Usage(format!("--internal-reps must be within 1..={MAX_INTERNAL_REPS}")));
+        }
+        let infeasible = s.cycles.lengths().find(|&c| !scn.is_feasible(SignalPlan::balanced(c, scn.yellow)));
+        if let Some(c) = infeasible.filter(|_| uses(Method::uses_cycles)) {
+            return Err(Error::Usage(format!(
+                "--cycles {}: a {c} s cycle cannot hold two minimum greens of {} s and two yellows of {} s (or is \
+                 longer than {MAX_CYCLE_S} s)",
+                s.cycles, scn.min_green, scn.yellow,
+            )));
+        }
+        if uses(Method::uses_window) && s.window_s > scn.cycle {
+            return Err(Error::Usage(format!(
+                "--window {} s is longer than the {} s cycle",
+                s.window_s, scn.cycle
+            )));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,230 @@
+//! Controllers: each method's policy at a period boundary, from what it knows to the plan
+//! for the coming period or a search of candidate plans.
+
+use std::sync::Arc;
+
+use crate::control::estimate::Observation;
+use crate::control::fuzzy::RuleBase;
+use crate::control::method::{Method, Prediction};
+use crate::control::search::{all_splits, search_horizon, Search};
+use crate::control::settings::Settings;
+use crate::engine::batch::Mode;
+use crate::engine::layout::APPROACHES;
+use crate::error::{Error, Result};
+use crate::model::scenario::Scenario;
+use crate::model::signal::{round_green, SignalPlan};
+
+/// What a controller answers at a boundary.
+pub enum Proposal {
+    Plan(SignalPlan),
+    Search(Search),
+}
+
+enum Policy {
+    /// A plan for every period, fixed in advance (fixed, pretimed, segmented).
+    Schedule(Vec<SignalPlan>),
+    Fuzzy(Arc<RuleBase>),
+    Realtime,
+    FuzzyReal(Arc<RuleBase>),
+    /// The signal decides in the plant (`Job::mode`); its plan is only the first cycle's.
+    InPlant(Mode),
+    RealtimeCycle,
+    FuzzyRealCycle(Arc<RuleBase>),
+}
+
+pub struct Controller {
+    /// The method, or none for a schedule given outright (`sifrc simulate`).
+    pub method: Option<Method>,
+    policy: Policy,
+    settings: Settings,
+}
+
+impl Controller {
+    pub fn new(
+        method: Method,
+        scn: &Scenario,
+        settings: &Settings,
+        rules: Option<Arc<RuleBase>>,
+    ) -> Result<Controller> {
+        let rules = || {
+            rules.clone().ok_or_else(|| {
+                Error::Usage(format!("method {} needs a rule base (--rules FILE)", method.name()))
+            })
+        };
+        let policy = match method {
+            Method::Fixed => Policy::Schedule(vec![scn.balanced_plan(); scn.periods]),
+            Method::Pretimed => {
+                let plan = scn.webster_plan(0..scn.periods, settings.webster_cycle);
+                Policy::Schedule(vec![plan; scn.periods])
+            }
+            Method::Segmented => Policy::Schedule(segment_plans(scn, settings.webster_cycle)),
+            Method::Fuzzy => Policy::Fuzzy(rules()?),
+            Method::Realtime => Policy::Realtime,
+            Method::FuzzyReal => Policy::FuzzyReal(rules()?),
+            Method::Actuated => Policy::InPlant(Mode::Actuated),
+            Method::MaxPressure => Policy::InPlant(Mode::MaxPressure),
+            Method::RealtimeCycle => Policy::RealtimeCycle,
+            Method::FuzzyRealCycle => Policy::FuzzyRealCycle(rules()?),
+        };
+        Ok(Controller { method: Some(method), policy, settings: settings.clone() })
+    }
+
+    /// A controller that runs the given plan every period.
+    pub fn constant(plan: SignalPlan, periods: usize) -> Controller {
+        Controller::schedule(vec![plan; periods])
+    }
+
+    pub fn schedule(plans: Vec<SignalPlan>) -> Controller {
+        Controller { method: None, policy: Policy::Schedule(plans), settings: Settings::default() }
+    }
+
+    /// The most candidate plans one decision evaluates (each on every internal replication).
+    pub fn candidates(&self, scn: &Scenario) -> usize {
+        let window = 2 * self.settings.window_s as usize + 1;
+        let feasible = |c: u32| scn.feasible_greens(c).count();
+        match self.policy {
+            Policy::Schedule(_) | Policy::Fuzzy(_) | Policy::InPlant(_) => 0,
+            Policy::Realtime => feasible(scn.cycle),
+            Policy::FuzzyReal(_) => feasible(scn.cycle).min(window),
+            Policy::RealtimeCycle => self.settings.cycles.lengths().map(feasible).sum(),
+            Policy::FuzzyRealCycle(_) => {
+                self.settings.cycles.lengths().map(|c| feasible(c).min(window)).sum()
+            }
+        }
+    }
+
+    /// Simulated seconds of each of its candidate evaluations.
+    pub fn search_horizon(&self, scn: &Scenario) -> u32 {
+        match self.policy {
+            Policy::RealtimeCycle | Policy::FuzzyRealCycle(_) => {
+                search_horizon(scn, self.settings.cycles.lengths())
+            }
+            _ => scn.period_s,
+        }
+    }
+
+    /// How the plant runs this controller's signal (`Job::mode`).
+    pub fn mode(&self) -> Mode {
+        match self.policy {
+            Policy::InPlant(mode) => mode,
+            _ => Mode::Plan,
+        }
+    }
+
+    /// The digest of the rule base it uses, if it uses one.
+    pub fn rules_digest(&self) -> Option<u64> {
+        match &self.policy {
+            Policy::Fuzzy(rules) | Policy::FuzzyReal(rules) | Policy::FuzzyRealCycle(rules) => {
+                Some(rules.digest)
+            }
+            Policy::Schedule(_) | Policy::Realtime | Policy::InPlant(_) | Policy::RealtimeCycle => None,
+        }
+    }
+
+    /// The plan of `period` if it is fixed in advance (fixed, pretimed, segmented, schedules).
+    pub fn scheduled(&self, period: usize) -> Option<SignalPlan> {
+        match &self.policy {
+            Policy::Schedule(plans) => plans.get(period).copied(),
+            _ => None,
+        }
+    }
+
+    /// Replications of the internal model per candidate.
+    pub fn internal_reps(&self) -> usize {
+        self.settings.internal_reps
+    }
+
+    /// Whether the runner must hand this controller the true coming arrivals.
+    pub fn wants_oracle(&self) -> bool {
+        self.settings.prediction == Prediction::Oracle
+    }
+
+    pub fn propose(&self, scn: &Scenario, obs: &Observation) -> Proposal {
+        match &self.policy {
+            Policy::Schedule(plans) => Proposal::Plan(plans[obs.period]),
+            Policy::Fuzzy(rules) => Proposal::Plan(self.fuzzy_plan(scn, obs, rules)),
+            Policy::InPlant(_) => Proposal::Plan(scn.balanced_plan()),
+            Policy::Realtime => Proposal::Search(self.search(scn, obs, all_splits(scn, scn.cycle).collect())),
+            Policy::FuzzyReal(rules) => {
+                let centre = self.fuzzy_plan(scn, obs, rules).green_a;
+                Proposal::Search(self.search(scn, obs, self.window(scn, scn.cycle, centre).collect()))
+            }
+            Policy::RealtimeCycle => {
+                let plans = self.settings.cycles.lengths().flat_map(|c| all_splits(scn, c)).collect();
+                Proposal::Search(self.search(scn, obs, plans))
+            }
+            Policy::FuzzyRealCycle(rules) => {
+                // The rule base's share of effective green at the scenario's cycle, carried to
+                // each cycle length.
+                let share =
+                    self.fuzzy_plan(scn, obs, rules).green_a as f64 / (scn.cycle - 2 * scn.yellow) as f64;
+                let plans = self
+                    .settings
+                    .cycles
+                    .lengths()
+                    .flat_map(|c| {
+                        let centre = round_green(share * (c - 2 * scn.yellow) as f64, scn.feasible_greens(c));
+                        self.window(scn, c, centre)
+                    })
+                    .collect();
+                Proposal::Search(self.search(scn, obs, plans))
+            }
+        }
+    }
+
+    /// The plans of cycle `cycle` within ±window s of green `centre`, feasible ones only.
+    fn window(&self, scn: &Scenario, cycle: u32, centre: u32) -> impl Iterator<Item = SignalPlan> {
+        let feasible = scn.feasible_greens(cycle);
+        let lo = centre.saturating_sub(self.settings.window_s).max(*feasible.start());
+        let hi = centre.saturating_add(self.settings.window_s).min(*feasible.end());
+        (lo..=hi).map(move |green_a| SignalPlan { cycle, green_a })
+    }
+
+    /// The coming period's expected arrivals per approach.
+    pub fn predict(&self, scn: &Scenario, obs: &Observation) -> [f64; APPROACHES] {
+        let historical = std::array::from_fn(|i| scn.approaches[i].arrivals[obs.period]);
+        match self.settings.prediction {
+            Prediction::Historical => historical,
+            Prediction::Persistence => match obs.history.last() {
+                // An approach whose last counts are not trusted falls back to the profile.
+                Some(last) => std::array::from_fn(|i| match (obs.estimate.distrusted[i], last.fir[i]) {
+                    (None, Some(fir)) => fir as f64,
+                    _ => historical[i],
+                }),
+                None => historical,
+            },
+            Prediction::Oracle => obs.oracle_next.map_or(historical, |n| n.map(f64::from)),
+        }
+    }
+
+    /// Eq. 2: DeR = (q_w QR + FIR) / CR, with the predicted arrivals standing in for FIR
+    /// (under persistence they are the last FIR, as in the paper).
+    pub fn densities(&self, scn: &Scenario, obs: &Observation) -> [f64; APPROACHES] {
+        let predicted = self.predict(scn, obs);
+        let queues = obs.queues();
+        let (qw, cr) = (scn.cycles_per_period(), scn.lane_capacity_per_period());
+        std::array::from_fn(|i| (qw * queues[i] as f64 + predicted[i]) / cr)
+    }
+
+    fn fuzzy_plan(&self, scn: &Scenario, obs: &Observation, rules: &RuleBase) -> SignalPlan {
+        let green = rules.infer(self.densities(scn, obs));
+        SignalPlan { cycle: scn.cycle, green_a: round_green(green, scn.feasible_greens(scn.cycle)) }
+    }
+
+    /// The search of `plans` on the internal model of this controller's predictions.
+    fn search(&self, scn: &Scenario, obs: &Observation, plans: Vec<SignalPlan>) -> Search {
+        Search::new(scn, obs, plans, &self.predict(scn, obs), self.settings.internal_reps)
+    }
+}
+
+/// One Webster plan per time-of-day segment, repeated for each of its periods.
+fn segment_plans(scn: &Scenario, use_c0: bool) -> Vec<SignalPlan> {
+    (0..scn.periods)
+        .map(|k| {
+            let seg = scn.segment_of[k];
+            let first = scn.segment_of.iter().position(|&s| s == seg).unwrap_or(k);
+            let last = scn.segment_of.iter().rposition(|&s| s == seg).unwrap_or(k);
+            scn.webster_plan(first..last + 1, use_c0)
+        })
+        .collect()
+}

@@ -1,0 +1,76 @@
+//! How the controllers decide: plain settings, with the defaults the command line shows.
+
+use crate::control::method::Prediction;
+
+/// How the controllers decide.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// Prediction of the coming period's arrivals.
+    pub prediction: Prediction,
+    /// Replications of the internal model per candidate plan (the searching methods); see
+    /// docs/model.md for the choice of default.
+    pub internal_reps: usize,
+    /// Half-width of the fuzzy-real search window, seconds.
+    pub window_s: u32,
+    /// pretimed and segmented: Webster's optimal cycle C0 instead of the scenario's.
+    pub webster_cycle: bool,
+    /// Cycle lengths of the joint searches (realtime-cycle, fuzzy-real-cycle).
+    pub cycles: Cycles,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            prediction: Prediction::Persistence,
+            internal_reps: 10,
+            window_s: 5,
+            webster_cycle: false,
+            cycles: Cycles { first: 60, last: 180, step: 10 },
+        }
+    }
+}
+
+/// Most replications of the internal model per candidate.
+pub const MAX_INTERNAL_REPS: usize = 1000;
+
+/// `--cycles A:B:STEP`: the cycle lengths A, A + STEP, ... up to B.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cycles {
+    pub first: u32,
+    pub last: u32,
+    pub step: u32,
+}
+
+/// Most cycle lengths one joint search spans.
+pub const MAX_CYCLES: usize = 1000;
+
+impl std::str::FromStr for Cycles {
+    type Err = String;
+    fn from_str(text: &str) -> std::result::Result<Cycles, String> {
+        let bad = || format!("'{text}' is not FIRST:LAST:STEP in whole seconds, e.g. 60:180:10");
+        let parts: Vec<u32> = text
+            .split(':')
+            .map(|p| p.trim().parse().map_err(|_| bad()))
+            .collect::<std::result::Result<_, _>>()?;
+        let [first, last, step] = parts[..] else { return Err(bad()) };
+        if step == 0 || first > last {
+            return Err(format!("'{text}': STEP must be at least 1 and FIRST at most LAST"));
+        }
+        if (last - first) / step >= MAX_CYCLES as u32 {
+            return Err(format!("'{text}' gives more than {MAX_CYCLES} cycle lengths"));
+        }
+        Ok(Cycles { first, last, step })
+    }
+}
+
+impl std::fmt::Display for Cycles {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}:{}", self.first, self.last, self.step)
+    }
+}
+
+impl Cycles {
+    pub fn lengths(&self) -> impl Iterator<Item = u32> + Clone {
+        (self.first..=self.last).step_by(self.step as usize)
+    }
+}
