@@ -37,7 +37,7 @@ const LAYERS: &[&str] = &[
 
 /// The modules allowed `unsafe` code, each for one reason.
 const UNSAFE: &[(&str, &str)] = &[
-    ("engine::simd", "SIMD intrinsics behind a detected-CPU token"),
+    ("engine::simd::x86", "SIMD intrinsics behind a detected-CPU token"),
     ("output::folder", "renameat2, the atomic swap of an output folder"),
 ];
 

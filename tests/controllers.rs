@@ -13,7 +13,7 @@ use sifrc::control::day::{run_days, Day};
 use sifrc::engine::batch::{initial_state, Backend, Batch};
 use sifrc::model::signal::period_job;
 use sifrc::engine::cpu::CpuBackend;
-use sifrc::model::faults::Report;
+use sifrc::model::faults::Counts;
 use sifrc::control::fuzzy::{memberships, state_index, state_levels, RuleBase, CENTRES, STATES};
 use sifrc::engine::layout::*;
 use sifrc::engine::plant::run_job;
@@ -84,11 +84,11 @@ fn inference_hits_centres_interpolates_between_and_clamps() {
 }
 
 /// Honest counts of one period.
-fn counts(fir: [u32; 4], exits: [u32; 4]) -> Report {
-    Report { fir: fir.map(Some), exits: exits.map(Some) }
+fn counts(fir: [u32; 4], exits: [u32; 4]) -> Counts {
+    Counts { fir: fir.map(Some), exits: exits.map(Some) }
 }
 
-fn observation(history: &[Report], period: usize) -> Observation<'_> {
+fn observation(history: &[Counts], period: usize) -> Observation<'_> {
     let plans = vec![SignalPlan { cycle: 120, green_a: 56 }; history.len()];
     Observation {
         period,

@@ -8,7 +8,7 @@ use sifrc::control::method::Method;
 use sifrc::control::settings::Settings;
 use sifrc::control::day::{run_days, Day};
 use sifrc::engine::cpu::CpuBackend;
-use sifrc::model::faults::{Detectors, Faults, Report};
+use sifrc::model::faults::{Counters, Faults, Counts};
 use sifrc::model::scenario::Scenario;
 use sifrc::model::signal::SignalPlan;
 
@@ -16,9 +16,9 @@ fn faults(spec: &str) -> Faults {
     Faults::parse(spec).unwrap()
 }
 
-fn reports(f: Faults, periods: usize) -> Vec<Report> {
-    let mut d = Detectors::new(f, 7);
-    (0..periods).map(|k| d.report(k, [100 + k as u32; 4], [90 + k as u32; 4])).collect()
+fn reports(f: Faults, periods: usize) -> Vec<Counts> {
+    let mut d = Counters::new(f, 7);
+    (0..periods).map(|k| d.read(k, [100 + k as u32; 4], [90 + k as u32; 4])).collect()
 }
 
 #[test]
@@ -53,8 +53,8 @@ fn bad_settings_are_refused() {
     assert_eq!(faults("drop=0.05,over=0.2,over_factor=2").label(), "drop=0.05,over=0.2,over_factor=2");
 }
 
-fn honest(fir: [u32; 4], exits: [u32; 4]) -> Report {
-    Report { fir: fir.map(Some), exits: exits.map(Some) }
+fn honest(fir: [u32; 4], exits: [u32; 4]) -> Counts {
+    Counts { fir: fir.map(Some), exits: exits.map(Some) }
 }
 
 #[test]
@@ -86,7 +86,7 @@ fn a_queue_estimate_recovers_once_good_counts_return() {
     // the lost period's vehicles for the rest of the day.
     let scn = Scenario::builtin();
     let plan = SignalPlan { cycle: 120, green_a: 56 };
-    let mut history: Vec<Report> = (0..10).map(|_| honest([200; 4], [200; 4])).collect();
+    let mut history: Vec<Counts> = (0..10).map(|_| honest([200; 4], [200; 4])).collect();
     history[3].exits[0] = None;
     history[3].fir[0] = Some(500);
     let e = Estimate::of(&scn, &history, &[plan; 10]);

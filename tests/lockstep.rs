@@ -1,6 +1,6 @@
 //! The lockstep plant against the scalar plant, bit for bit, on every lockstep kernel this CPU
-//! runs (AVX-512 and AVX2 on the CI machine), for tables of 1, 7, 16, 103 and 1,000 jobs:
-//! full vectors, remainders and single jobs.
+//! runs (the portable one everywhere, AVX-512 and AVX2 on the CI machine), for tables of 1, 7,
+//! 16, 103 and 1,000 jobs: full vectors, remainders and single jobs.
 
 mod common;
 
@@ -17,9 +17,7 @@ fn lockstep_kernels() -> Vec<Kernel> {
         Kernel::ALL.into_iter().filter(|&k| k != Kernel::Scalar && k.available()).collect();
     let names: Vec<&str> = kernels.iter().map(|k| k.name()).collect();
     eprintln!("lockstep kernels on this CPU: {names:?}");
-    if kernels.is_empty() {
-        eprintln!("skipping: this CPU runs no lockstep kernel (only the scalar plant)");
-    }
+    assert!(kernels.contains(&Kernel::Portable), "every CPU runs the portable kernel");
     kernels
 }
 
@@ -104,7 +102,8 @@ fn saturated_tables_with_long_left_blockages() {
 fn the_environment_picks_the_kernel() {
     let run = |value: &str| {
         std::process::Command::new(env!("CARGO_BIN_EXE_sifrc"))
-            .args(["bench", "--tables", "1", "--runs", "1", "--horizon", "60", "--backend", "cpu", "--out"])
+            .args(["bench", "--tables", "1", "--runs", "1", "--horizon", "60", "--min-run-s", "0", "--backend", "cpu"])
+            .arg("--out")
             .arg(tempfile::tempdir().unwrap().path().join("b"))
             .env(sifrc::engine::cpu::KERNEL_VAR, value)
             .output()
@@ -112,6 +111,9 @@ fn the_environment_picks_the_kernel() {
     };
     let scalar = run("scalar");
     assert!(scalar.status.success(), "{}", String::from_utf8_lossy(&scalar.stderr));
+    let portable = run("portable");
+    let printed = String::from_utf8_lossy(&portable.stdout);
+    assert!(portable.status.success() && printed.contains("portable lockstep x8"), "{printed}");
     let bad = run("sse9");
     assert_eq!(bad.status.code(), Some(2));
     let err = String::from_utf8_lossy(&bad.stderr);

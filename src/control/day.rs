@@ -16,7 +16,7 @@ use crate::control::search::SearchOutcome;
 use crate::engine::batch::{initial_state, Backend, Batch, Mode};
 use crate::model::signal::period_job;
 use crate::error::{Error, Result};
-use crate::model::faults::{Detectors, Report};
+use crate::model::faults::{Counters, Counts};
 use crate::engine::layout::*;
 use crate::model::scenario::Scenario;
 use crate::model::signal::SignalPlan;
@@ -125,9 +125,9 @@ pub struct Day<'a> {
 /// One controller on one day, between periods.
 struct Run<'a> {
     plant: DayPlant<'a>,
-    detectors: Detectors,
+    counters: Counters,
     /// What the detectors reported, period by period.
-    history: Vec<Report>,
+    history: Vec<Counts>,
     out: MethodRun,
 }
 
@@ -269,7 +269,7 @@ pub fn run_days(
         .flat_map(|d| {
             controllers.iter().map(move |c| Run {
                 plant: DayPlant::new(scn, d.arrivals),
-                detectors: Detectors::new(scn.faults, d.seed),
+                counters: Counters::new(scn.faults, d.seed),
                 history: Vec::with_capacity(scn.periods),
                 out: MethodRun {
                     method: c.method,
@@ -299,7 +299,7 @@ pub fn run_days(
         let results = backend.run(&plant)?;
         for ((run, result), d) in runs.iter_mut().zip(&results).zip(&decisions) {
             run.plant.absorb(result);
-            run.history.push(run.detectors.report(k, result.arrived, result.departed));
+            run.history.push(run.counters.read(k, result.arrived, result.departed));
             run.out.periods.push(PeriodRecord {
                 plan: d.plan,
                 result: *result,

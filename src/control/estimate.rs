@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::engine::layout::{APPROACHES, LANES_PER_APPROACH};
-use crate::model::faults::Report;
+use crate::model::faults::Counts;
 use crate::model::scenario::Scenario;
 use crate::model::signal::SignalPlan;
 
@@ -13,7 +13,7 @@ pub struct Observation<'a> {
     /// The coming period.
     pub period: usize,
     /// What the detectors reported in every past period.
-    pub history: &'a [Report],
+    pub history: &'a [Counts],
     /// What it made of them (`Estimate::of`).
     pub estimate: Estimate,
     /// Its own signal: position in the cycle in progress, and that cycle's plan.
@@ -67,7 +67,7 @@ impl Estimate {
     /// below its capacity: it then ended each green with its queue cleared, so at most one
     /// cycle's arrivals wait, and the estimate is cut to that. `plans[j]` is the plan ordered
     /// for period j.
-    pub fn of(scn: &Scenario, history: &[Report], plans: &[SignalPlan]) -> Estimate {
+    pub fn of(scn: &Scenario, history: &[Counts], plans: &[SignalPlan]) -> Estimate {
         let mut out = Estimate::default();
         for i in 0..APPROACHES {
             let (mut q, mut recovering) = (0.0f64, false);
@@ -119,7 +119,7 @@ fn approach_capacity(scn: &Scenario, i: usize, plans: &[SignalPlan]) -> f64 {
 /// line), so only an upstream count repeated where the profile varies counts as stuck.
 fn data_fault(
     scn: &Scenario,
-    history: &[Report],
+    history: &[Counts],
     j: usize,
     i: usize,
     q: f64,
@@ -130,7 +130,7 @@ fn data_fault(
     };
     let profile = &scn.approaches[i].arrivals;
     let (fir_f, exits_f) = (fir as f64, exits as f64);
-    let repeated = |count: fn(&Report, usize) -> Option<u32>, value: u32| {
+    let repeated = |count: fn(&Counts, usize) -> Option<u32>, value: u32| {
         j >= 3 && value > 0 && (1..=3).all(|d| count(&history[j - d], i) == Some(value))
     };
     // A saturated stop line discharges the same count cycle after cycle: not a stuck counter.

@@ -1,6 +1,6 @@
-//! The CPU backend's plants: which one walks a batch (the lockstep kernel of the widest
-//! instruction set the CPU runs, or the scalar plant), how a batch is cut into groups of
-//! candidates for it, and rayon over the groups.
+//! The CPU backend's plants: which one walks a batch (the lockstep kernel on the widest
+//! instruction set the CPU runs, the portable one where it has none, or the scalar plant),
+//! how a batch is cut into groups of candidates for it, and rayon over the groups.
 
 use rayon::prelude::*;
 
@@ -9,29 +9,35 @@ use crate::error::{Error, Result};
 use crate::engine::layout::*;
 use crate::engine::lockstep::Candidates;
 use crate::engine::plant::run_job;
-use crate::engine::simd;
+use crate::engine::simd::portable::Portable;
+#[cfg(target_arch = "x86_64")]
+use crate::engine::simd::x86::{Avx2, Avx512};
 
 /// Which CPU plant walks a batch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kernel {
     /// One job at a time (`plant.rs`).
     Scalar,
+    /// 8 candidates in lockstep on plain arrays (any CPU).
+    Portable,
     /// 8 candidates in lockstep (AVX2).
     Avx2,
     /// 16 candidates in lockstep (AVX-512F).
     Avx512,
 }
 
-/// The environment variable that picks the CPU plant (`scalar`, `avx2`, `avx512`; unset or
-/// `auto`: the widest the CPU runs).
+/// The environment variable that picks the CPU plant (`scalar`, `portable`, `avx2`, `avx512`;
+/// unset or `auto`: the widest the CPU runs).
 pub const KERNEL_VAR: &str = "SIFRC_CPU_KERNEL";
 
 impl Kernel {
-    pub const ALL: [Kernel; 3] = [Kernel::Scalar, Kernel::Avx2, Kernel::Avx512];
+    /// Narrowest first; the last one this CPU runs is the best.
+    pub const ALL: [Kernel; 4] = [Kernel::Scalar, Kernel::Portable, Kernel::Avx2, Kernel::Avx512];
 
     pub fn name(self) -> &'static str {
         match self {
             Kernel::Scalar => "scalar",
+            Kernel::Portable => "portable",
             Kernel::Avx2 => "avx2",
             Kernel::Avx512 => "avx512",
         }
@@ -40,11 +46,11 @@ impl Kernel {
     /// Whether this CPU runs the kernel.
     pub fn available(self) -> bool {
         match self {
-            Kernel::Scalar => true,
+            Kernel::Scalar | Kernel::Portable => true,
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 => simd::Avx2::detect().is_some(),
+            Kernel::Avx2 => Avx2::detect().is_some(),
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 => simd::Avx512::detect().is_some(),
+            Kernel::Avx512 => Avx512::detect().is_some(),
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }
@@ -52,7 +58,7 @@ impl Kernel {
 
     /// The widest kernel this CPU runs.
     pub fn best() -> Kernel {
-        Kernel::ALL.into_iter().rev().find(|k| k.available()).unwrap_or(Kernel::Scalar)
+        Kernel::ALL.into_iter().rev().find(|k| k.available()).unwrap_or(Kernel::Portable)
     }
 
     /// The kernel `SIFRC_CPU_KERNEL` asks for, or the best one.
@@ -76,6 +82,7 @@ impl Kernel {
     pub fn width(self) -> usize {
         match self {
             Kernel::Scalar => 1,
+            Kernel::Portable => 8,
             Kernel::Avx2 => 8,
             Kernel::Avx512 => 16,
         }
@@ -117,26 +124,18 @@ pub fn run(
         work.push((these, results, k));
         (jobs, out) = (rest, rest_out);
     }
-    work.into_par_iter().for_each(|(jobs, out, k)| match k {
-        #[cfg(target_arch = "x86_64")]
-        Kernel::Avx512 => simd::Avx512::detect().expect("checked by Kernel::available").run(Candidates {
-            params,
-            tables,
-            entries,
-            jobs,
-            out,
-        }),
-        #[cfg(target_arch = "x86_64")]
-        Kernel::Avx2 => simd::Avx2::detect().expect("checked by Kernel::available").run(Candidates {
-            params,
-            tables,
-            entries,
-            jobs,
-            out,
-        }),
-        _ => {
-            for (job, r) in jobs.iter().zip(out) {
-                *r = run_job(params, tables, entries, job);
+    work.into_par_iter().for_each(|(jobs, out, k)| {
+        let group = Candidates { params, tables, entries, jobs, out };
+        match k {
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => Avx512::detect().expect("checked by Kernel::available").run(group),
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => Avx2::detect().expect("checked by Kernel::available").run(group),
+            Kernel::Portable => Portable.run(group),
+            _ => {
+                for (job, r) in group.jobs.iter().zip(group.out) {
+                    *r = run_job(params, tables, entries, job);
+                }
             }
         }
     });

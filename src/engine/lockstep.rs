@@ -13,8 +13,7 @@
 
 use crate::engine::layout::*;
 use crate::engine::plant::{event_time, next_conflict_after, Walk};
-use crate::engine::simd;
-use crate::engine::simd::Simd;
+use crate::engine::simd::{Simd, Vectorized};
 
 /// The widest lockstep kernel, in candidates.
 const MAX_WIDTH: usize = 16;
@@ -28,21 +27,21 @@ pub(crate) struct Candidates<'a, 'o> {
     pub(crate) out: &'o mut [JobResult],
 }
 
-impl simd::Kernel for Candidates<'_, '_> {
+impl Vectorized for Candidates<'_, '_> {
     type Output = ();
 
     #[inline(always)]
     fn run<S: Simd>(self, s: S) {
         let n = self.jobs.len();
-        // Idle lanes walk a copy of the last job; their results are dropped.
-        let lane_job = |j: usize| &self.jobs[j.min(n - 1)];
+        // Idle SIMD lanes walk a copy of the last job; their results are dropped.
+        let job_of = |j: usize| &self.jobs[j.min(n - 1)];
         let mut walks: Vec<Walk> =
-            (0..S::WIDTH).map(|j| Walk::new(self.params, self.tables, self.entries, lane_job(j))).collect();
-        let mut lanes = Lanes::new(s, &mut walks, lane_job);
-        for t in 0..lanes.horizon {
-            lanes.second(t, &mut walks);
+            (0..S::WIDTH).map(|j| Walk::new(self.params, self.tables, self.entries, job_of(j))).collect();
+        let mut wide = WideWalk::new(s, &mut walks, job_of);
+        for t in 0..wide.horizon {
+            wide.second(t, &mut walks);
         }
-        lanes.each_word(|v, word| scatter(s, *v, &mut walks, word));
+        wide.each_word(|v, word| scatter(s, *v, &mut walks, word));
         for ((w, job), r) in walks.into_iter().zip(self.jobs).zip(self.out) {
             *r = w.end(job);
         }
@@ -55,19 +54,19 @@ type Word<'a> = dyn for<'w> Fn(&'w mut Walk<'a>) -> &'w mut u32;
 /// Lane j of the vector is `word(walks[j])`.
 #[inline(always)]
 fn gather<'a, S: Simd>(s: S, walks: &mut [Walk<'a>], word: &Word<'a>) -> S::V {
-    let mut lanes = [0; MAX_WIDTH];
-    for (x, w) in lanes.iter_mut().zip(walks) {
+    let mut words = [0; MAX_WIDTH];
+    for (x, w) in words.iter_mut().zip(walks) {
         *x = *word(w);
     }
-    s.load(&lanes)
+    s.load(&words)
 }
 
 /// `word(walks[j])` becomes lane j of `v`.
 #[inline(always)]
 fn scatter<'a, S: Simd>(s: S, v: S::V, walks: &mut [Walk<'a>], word: &Word<'a>) {
-    let mut lanes = [0; MAX_WIDTH];
-    s.store(v, &mut lanes);
-    for (x, w) in lanes.iter().zip(walks) {
+    let mut words = [0; MAX_WIDTH];
+    s.store(v, &mut words);
+    for (x, w) in words.iter().zip(walks) {
         *word(w) = *x;
     }
 }
@@ -79,8 +78,9 @@ struct Stage<M> {
     green: M,
 }
 
-/// The walk state of `Walk`, one lane per candidate, and what all of them share.
-struct Lanes<'a, S: Simd> {
+/// The walk state of `Walk` for up to 16 candidates, one SIMD lane each, and what all of them
+/// share.
+struct WideWalk<'a, S: Simd> {
     s: S,
     params: &'a PlantParams,
     table: &'a ArrivalTable,
@@ -122,13 +122,13 @@ struct Lanes<'a, S: Simd> {
     left_blocked: [S::V; APPROACHES],
 }
 
-impl<'a, S: Simd> Lanes<'a, S> {
+impl<'a, S: Simd> WideWalk<'a, S> {
     /// The candidates as their walks began.
     #[inline(always)]
-    fn new(s: S, walks: &mut [Walk<'a>], job: impl Fn(usize) -> &'a Job) -> Lanes<'a, S> {
+    fn new(s: S, walks: &mut [Walk<'a>], job: impl Fn(usize) -> &'a Job) -> WideWalk<'a, S> {
         let zero = s.splat(0);
         let w0 = &walks[0];
-        let mut lanes = Lanes {
+        let mut wide = WideWalk {
             s,
             params: w0.params,
             table: w0.table,
@@ -162,7 +162,7 @@ impl<'a, S: Simd> Lanes<'a, S> {
             green: [zero; 2],
             left_blocked: [zero; APPROACHES],
         };
-        lanes.each_word(|v, word| *v = gather(s, walks, word));
+        wide.each_word(|v, word| *v = gather(s, walks, word));
         let per_job = |f: &dyn Fn(&Job) -> u32| {
             let mut words = [0; MAX_WIDTH];
             for (j, x) in words.iter_mut().enumerate().take(S::WIDTH) {
@@ -170,13 +170,13 @@ impl<'a, S: Simd> Lanes<'a, S> {
             }
             s.load(&words)
         };
-        lanes.next_cycle = per_job(&|j| j.next_cycle);
-        lanes.next_green_a = per_job(&|j| j.next_green_a);
-        if lanes.mode == MODE_MAX_PRESSURE {
-            let slot = lanes.params.pressure_slot;
-            lanes.slot_pos = per_job(&|j| j.state.interval_pos % slot);
+        wide.next_cycle = per_job(&|j| j.next_cycle);
+        wide.next_green_a = per_job(&|j| j.next_green_a);
+        if wide.mode == MODE_MAX_PRESSURE {
+            let slot = wide.params.pressure_slot;
+            wide.slot_pos = per_job(&|j| j.state.interval_pos % slot);
         }
-        lanes
+        wide
     }
 
     /// Every per-candidate word, with where it lives in a scalar walk.

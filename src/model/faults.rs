@@ -112,7 +112,7 @@ impl Faults {
 
 /// What the detectors of one period reported, per approach: `None` for a missing count.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-pub struct Report {
+pub struct Counts {
     pub fir: [Option<u32>; APPROACHES],
     pub exits: [Option<u32>; APPROACHES],
 }
@@ -124,23 +124,23 @@ struct Stuck {
     value: Option<u32>,
 }
 
-/// The detectors of one day's run, between periods.
+/// The FIR and FOR counters of one day's run, between periods.
 #[derive(Clone, Debug)]
-pub struct Detectors {
+pub struct Counters {
     faults: Faults,
     seed: u64,
     stuck: [[Stuck; 2]; APPROACHES],
     last: [[Option<u32>; 2]; APPROACHES],
 }
 
-impl Detectors {
-    pub fn new(faults: Faults, seed: u64) -> Detectors {
-        Detectors { faults, seed, stuck: Default::default(), last: Default::default() }
+impl Counters {
+    pub fn new(faults: Faults, seed: u64) -> Counters {
+        Counters { faults, seed, stuck: Default::default(), last: Default::default() }
     }
 
     /// What the counters report for `period`, whose true counts are `fir` and `exits`.
-    pub fn report(&mut self, period: usize, fir: [u32; APPROACHES], exits: [u32; APPROACHES]) -> Report {
-        let mut out = Report::default();
+    pub fn read(&mut self, period: usize, fir: [u32; APPROACHES], exits: [u32; APPROACHES]) -> Counts {
+        let mut out = Counts::default();
         for i in 0..APPROACHES {
             for (counter, truth) in [(FIR, fir[i]), (FOR, exits[i])] {
                 let value = self.count(period, i, counter, truth);

@@ -42,15 +42,15 @@ pub struct DayStats {
 
 /// Mean and 95% CI half-width.
 #[derive(Clone, Debug, Serialize)]
-pub struct Estimate {
+pub struct MeanCi {
     pub mean: f64,
     pub ci95: f64,
 }
 
-impl Estimate {
-    fn of(xs: &[f64]) -> Estimate {
+impl MeanCi {
+    fn of(xs: &[f64]) -> MeanCi {
         let (mean, ci95) = mean_ci95(xs);
-        Estimate { mean, ci95 }
+        MeanCi { mean, ci95 }
     }
 }
 
@@ -61,20 +61,20 @@ pub struct MethodStats {
     pub faults: String,
     pub method: Option<Method>,
     pub days: usize,
-    pub total_delay_veh_h: Estimate,
-    pub avg_delay_s_per_veh: Estimate,
-    pub max_sqs: Estimate,
-    pub mean_sqs: Estimate,
+    pub total_delay_veh_h: MeanCi,
+    pub avg_delay_s_per_veh: MeanCi,
+    pub max_sqs: MeanCi,
+    pub mean_sqs: MeanCi,
     /// Paired differences (this method - fuzzy-real, day by day), paired-t 95% CI; absent for
     /// fuzzy-real itself or when it did not run.
-    pub delay_minus_fuzzy_real_veh_h: Option<Estimate>,
-    pub max_sqs_minus_fuzzy_real: Option<Estimate>,
+    pub delay_minus_fuzzy_real_veh_h: Option<MeanCi>,
+    pub max_sqs_minus_fuzzy_real: Option<MeanCi>,
     /// Paired differences against the same method with honest detectors (same demand scale,
     /// same days); absent at the no-fault level or when it did not run.
-    pub delay_minus_no_fault_veh_h: Option<Estimate>,
+    pub delay_minus_no_fault_veh_h: Option<MeanCi>,
     /// A joint cycle-and-split search against its fixed-cycle counterpart (realtime-cycle -
     /// realtime, fuzzy-real-cycle - fuzzy-real), paired; absent for other methods.
-    pub delay_minus_fixed_cycle_veh_h: Option<Estimate>,
+    pub delay_minus_fixed_cycle_veh_h: Option<MeanCi>,
     pub distrusted: usize,
     pub evaluations: usize,
     pub compute_s: f64,
@@ -105,7 +105,7 @@ pub fn statistics(
             let col = |f: fn(&DayStats) -> f64| mine.iter().map(|d| f(d)).collect::<Vec<f64>>();
             let against = |other: &[&DayStats], f: fn(&DayStats) -> f64| {
                 (other.len() == mine.len() && !other.is_empty()).then(|| {
-                    Estimate::of(&mine.iter().zip(other).map(|(a, b)| f(a) - f(b)).collect::<Vec<f64>>())
+                    MeanCi::of(&mine.iter().zip(other).map(|(a, b)| f(a) - f(b)).collect::<Vec<f64>>())
                 })
             };
             let paired = |f: fn(&DayStats) -> f64| against(&fr, f).filter(|_| m != Some(Method::FuzzyReal));
@@ -115,10 +115,10 @@ pub fn statistics(
                 faults: faults.clone(),
                 method: m,
                 days: mine.len(),
-                total_delay_veh_h: Estimate::of(&col(|d| d.total_delay_veh_h)),
-                avg_delay_s_per_veh: Estimate::of(&col(|d| d.avg_delay_s_per_veh)),
-                max_sqs: Estimate::of(&col(|d| d.max_sqs as f64)),
-                mean_sqs: Estimate::of(&col(|d| d.mean_sqs)),
+                total_delay_veh_h: MeanCi::of(&col(|d| d.total_delay_veh_h)),
+                avg_delay_s_per_veh: MeanCi::of(&col(|d| d.avg_delay_s_per_veh)),
+                max_sqs: MeanCi::of(&col(|d| d.max_sqs as f64)),
+                mean_sqs: MeanCi::of(&col(|d| d.mean_sqs)),
                 delay_minus_fuzzy_real_veh_h: paired(|d| d.total_delay_veh_h),
                 max_sqs_minus_fuzzy_real: paired(|d| d.max_sqs as f64),
                 delay_minus_no_fault_veh_h: against(&honest, |d| d.total_delay_veh_h)
@@ -151,8 +151,8 @@ pub fn print_table(stats: &[MethodStats]) {
         "compute s"
     );
     for m in stats {
-        let pm = |e: &Estimate, p: usize| format!("{:.p$} ± {:.p$}", e.mean, e.ci95);
-        let opt = |e: &Option<Estimate>| e.as_ref().map_or("-".into(), |e| pm(e, 1));
+        let pm = |e: &MeanCi, p: usize| format!("{:.p$} ± {:.p$}", e.mean, e.ci95);
+        let opt = |e: &Option<MeanCi>| e.as_ref().map_or("-".into(), |e| pm(e, 1));
         println!(
             "{:>6.2} {:<18} {:<16} {:>22} {:>16} {:>16} {:>24} {:>22} {:>24} {:>10.2}",
             m.scale,
@@ -200,8 +200,8 @@ pub fn summary_csv(stats: &[MethodStats]) -> Result<Vec<u8>> {
     .to_vec();
     header.extend(measure_columns());
     w.write_record(&header).map_err(csv_error)?;
-    let e = |x: &Estimate| [format!("{:.4}", x.mean), format!("{:.4}", x.ci95)];
-    let opt = |x: &Option<Estimate>| x.as_ref().map_or([String::new(), String::new()], e);
+    let e = |x: &MeanCi| [format!("{:.4}", x.mean), format!("{:.4}", x.ci95)];
+    let opt = |x: &Option<MeanCi>| x.as_ref().map_or([String::new(), String::new()], e);
     for m in stats {
         let mut row = vec![
             format!("{}", m.scale),
@@ -238,8 +238,8 @@ pub fn report_page(title: &str, meta: &str, stats: &[MethodStats], chart: &str) 
         let same = stats.iter().filter(|o| o.scale == m.scale && o.faults == m.faults);
         same.map(|o| o.total_delay_veh_h.mean).fold(f64::INFINITY, f64::min) == m.total_delay_veh_h.mean
     };
-    let pm = |e: &Estimate, p: usize| Cell::Number(format!("{:.p$} ± {:.p$}", e.mean, e.ci95));
-    let opt = |e: &Option<Estimate>| e.as_ref().map_or(Cell::Text("-".into()), |e| pm(e, 1));
+    let pm = |e: &MeanCi, p: usize| Cell::Number(format!("{:.p$} ± {:.p$}", e.mean, e.ci95));
+    let opt = |e: &Option<MeanCi>| e.as_ref().map_or(Cell::Text("-".into()), |e| pm(e, 1));
     let lead = |m: &MethodStats| vec![Cell::Text(level(m)), Cell::Text(Method::label(m.method).into())];
     let rows: Vec<(String, bool, Vec<Cell>)> = stats
         .iter()

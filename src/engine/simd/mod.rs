@@ -1,0 +1,66 @@
+//! Vectors of u32 for the lockstep plant (`lockstep.rs`): one SIMD lane per candidate job. An
+//! instruction set is a zero-sized token whose methods are the vector operations: AVX-512F and
+//! AVX2 (`x86.rs`, the only SIMD `unsafe` code: a token there is proof that the CPU has the
+//! instruction set), and a portable one of plain arrays and bit masks (`portable.rs`), which
+//! every CPU runs and which lets the lockstep kernel be compared with the scalar plant on any
+//! machine.
+
+/// Lanes of u32, with masks (one bit or one all-ones lane per lane), for one instruction set.
+/// Every comparison is unsigned. A token is proof that the CPU runs the instruction set.
+pub trait Simd: Copy + Send + Sync {
+    /// Lanes per vector.
+    const WIDTH: usize;
+    type V: Copy;
+    type M: Copy;
+
+    fn splat(self, x: u32) -> Self::V;
+    /// The first `WIDTH` words of `x`.
+    fn load(self, x: &[u32]) -> Self::V;
+    /// Into the first `WIDTH` words of `out`.
+    fn store(self, v: Self::V, out: &mut [u32]);
+    fn add(self, a: Self::V, b: Self::V) -> Self::V;
+    fn sub(self, a: Self::V, b: Self::V) -> Self::V;
+    fn min(self, a: Self::V, b: Self::V) -> Self::V;
+    fn max(self, a: Self::V, b: Self::V) -> Self::V;
+    fn and(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `m ? a : b`, lane by lane.
+    fn select(self, m: Self::M, a: Self::V, b: Self::V) -> Self::V;
+    /// `a + (m ? b : 0)` and `a - (m ? b : 0)`.
+    fn add_if(self, m: Self::M, a: Self::V, b: Self::V) -> Self::V;
+    fn sub_if(self, m: Self::M, a: Self::V, b: Self::V) -> Self::V;
+    /// `a + (m ? 1 : 0)` and `a - (m ? 1 : 0)`.
+    fn inc_if(self, m: Self::M, a: Self::V) -> Self::V;
+    fn dec_if(self, m: Self::M, a: Self::V) -> Self::V;
+
+    fn eq(self, a: Self::V, b: Self::V) -> Self::M;
+    fn lt(self, a: Self::V, b: Self::V) -> Self::M;
+    fn ge(self, a: Self::V, b: Self::V) -> Self::M;
+    fn nonzero(self, a: Self::V) -> Self::M;
+
+    fn mask(self, all: bool) -> Self::M;
+    fn mand(self, a: Self::M, b: Self::M) -> Self::M;
+    fn mor(self, a: Self::M, b: Self::M) -> Self::M;
+    fn mnot(self, a: Self::M) -> Self::M;
+    /// `a & !b`.
+    fn mandnot(self, a: Self::M, b: Self::M) -> Self::M;
+    /// Bit j set where lane j is set.
+    fn bits(self, m: Self::M) -> u32;
+
+    /// `base[index]` in the lanes of `m`, 0 elsewhere. Panics if an index of `m` is out of
+    /// bounds (the check is what makes the hardware gather safe).
+    fn gather(self, base: &[u32], index: Self::V, m: Self::M) -> Self::V;
+
+    fn any(self, m: Self::M) -> bool {
+        self.bits(m) != 0
+    }
+}
+
+/// What runs on vectors of one instruction set: the kernel, generic over the token.
+pub trait Vectorized {
+    type Output;
+    fn run<S: Simd>(self, s: S) -> Self::Output;
+}
+
+pub mod portable;
+#[cfg(target_arch = "x86_64")]
+pub mod x86;

@@ -1,0 +1,277 @@
+//! AVX-512F and AVX2: the only `unsafe` code of the SIMD vectors. The intrinsics of
+//! `std::arch` are `unsafe` to call outside a function compiled for their instruction set, and
+//! entering such a function is `unsafe` because it is undefined behaviour on a CPU without that
+//! instruction set. Both are sound by construction here: a token (`Avx512`, `Avx2`) is made
+//! only by `detect`, after `is_x86_feature_detected!` has said the CPU has the instruction set,
+//! and every vector operation is a method of the token; `run` enters a function compiled for
+//! the token's instruction set, into which the kernel (all `#[inline(always)]`) and every
+//! operation here are inlined.
+
+use super::{Simd, Vectorized};
+use std::arch::x86_64::*;
+
+/// AVX-512F: 16 lanes, masks in k registers.
+#[derive(Clone, Copy, Debug)]
+pub struct Avx512(());
+
+/// AVX2: 8 lanes, masks as all-ones lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct Avx2(());
+
+impl Avx512 {
+    pub fn detect() -> Option<Avx512> {
+        is_x86_feature_detected!("avx512f").then_some(Avx512(()))
+    }
+
+    pub fn run<K: Vectorized>(self, k: K) -> K::Output {
+        #[target_feature(enable = "avx512f")]
+        fn enter<K: Vectorized>(s: Avx512, k: K) -> K::Output {
+            k.run(s)
+        }
+        // SAFETY: the token exists, so `detect` saw AVX-512F on this CPU.
+        unsafe { enter(self, k) }
+    }
+}
+
+impl Avx2 {
+    pub fn detect() -> Option<Avx2> {
+        is_x86_feature_detected!("avx2").then_some(Avx2(()))
+    }
+
+    pub fn run<K: Vectorized>(self, k: K) -> K::Output {
+        #[target_feature(enable = "avx2")]
+        fn enter<K: Vectorized>(s: Avx2, k: K) -> K::Output {
+            k.run(s)
+        }
+        // SAFETY: the token exists, so `detect` saw AVX2 on this CPU.
+        unsafe { enter(self, k) }
+    }
+}
+
+// SAFETY (every `unsafe` block of the two impls below): the intrinsic's instruction set is
+// the token's, which the CPU has (see `detect`); loads and stores are unaligned and
+// bounded by the slice-length checks just before them; the gathers read only indices
+// that were just checked to be within `base`.
+
+impl Simd for Avx512 {
+    const WIDTH: usize = 16;
+    type V = __m512i;
+    type M = __mmask16;
+
+    #[inline(always)]
+    fn splat(self, x: u32) -> __m512i {
+        unsafe { _mm512_set1_epi32(x as i32) }
+    }
+    #[inline(always)]
+    fn load(self, x: &[u32]) -> __m512i {
+        assert!(x.len() >= 16);
+        unsafe { _mm512_loadu_si512(x.as_ptr().cast()) }
+    }
+    #[inline(always)]
+    fn store(self, v: __m512i, out: &mut [u32]) {
+        assert!(out.len() >= 16);
+        unsafe { _mm512_storeu_si512(out.as_mut_ptr().cast(), v) }
+    }
+    #[inline(always)]
+    fn add(self, a: __m512i, b: __m512i) -> __m512i {
+        unsafe { _mm512_add_epi32(a, b) }
+    }
+    #[inline(always)]
+    fn sub(self, a: __m512i, b: __m512i) -> __m512i {
+        unsafe { _mm512_sub_epi32(a, b) }
+    }
+    #[inline(always)]
+    fn min(self, a: __m512i, b: __m512i) -> __m512i {
+        unsafe { _mm512_min_epu32(a, b) }
+    }
+    #[inline(always)]
+    fn max(self, a: __m512i, b: __m512i) -> __m512i {
+        unsafe { _mm512_max_epu32(a, b) }
+    }
+    #[inline(always)]
+    fn and(self, a: __m512i, b: __m512i) -> __m512i {
+        unsafe { _mm512_and_si512(a, b) }
+    }
+    #[inline(always)]
+    fn select(self, m: __mmask16, a: __m512i, b: __m512i) -> __m512i {
+        unsafe { _mm512_mask_blend_epi32(m, b, a) }
+    }
+    #[inline(always)]
+    fn add_if(self, m: __mmask16, a: __m512i, b: __m512i) -> __m512i {
+        unsafe { _mm512_mask_add_epi32(a, m, a, b) }
+    }
+    #[inline(always)]
+    fn sub_if(self, m: __mmask16, a: __m512i, b: __m512i) -> __m512i {
+        unsafe { _mm512_mask_sub_epi32(a, m, a, b) }
+    }
+    #[inline(always)]
+    fn inc_if(self, m: __mmask16, a: __m512i) -> __m512i {
+        self.add_if(m, a, self.splat(1))
+    }
+    #[inline(always)]
+    fn dec_if(self, m: __mmask16, a: __m512i) -> __m512i {
+        self.sub_if(m, a, self.splat(1))
+    }
+    #[inline(always)]
+    fn eq(self, a: __m512i, b: __m512i) -> __mmask16 {
+        unsafe { _mm512_cmpeq_epu32_mask(a, b) }
+    }
+    #[inline(always)]
+    fn lt(self, a: __m512i, b: __m512i) -> __mmask16 {
+        unsafe { _mm512_cmplt_epu32_mask(a, b) }
+    }
+    #[inline(always)]
+    fn ge(self, a: __m512i, b: __m512i) -> __mmask16 {
+        unsafe { _mm512_cmpge_epu32_mask(a, b) }
+    }
+    #[inline(always)]
+    fn nonzero(self, a: __m512i) -> __mmask16 {
+        unsafe { _mm512_test_epi32_mask(a, a) }
+    }
+    #[inline(always)]
+    fn mask(self, all: bool) -> __mmask16 {
+        if all {
+            0xffff
+        } else {
+            0
+        }
+    }
+    #[inline(always)]
+    fn mand(self, a: __mmask16, b: __mmask16) -> __mmask16 {
+        a & b
+    }
+    #[inline(always)]
+    fn mor(self, a: __mmask16, b: __mmask16) -> __mmask16 {
+        a | b
+    }
+    #[inline(always)]
+    fn mnot(self, a: __mmask16) -> __mmask16 {
+        !a
+    }
+    #[inline(always)]
+    fn mandnot(self, a: __mmask16, b: __mmask16) -> __mmask16 {
+        a & !b
+    }
+    #[inline(always)]
+    fn bits(self, m: __mmask16) -> u32 {
+        m as u32
+    }
+    #[inline(always)]
+    fn gather(self, base: &[u32], index: __m512i, m: __mmask16) -> __m512i {
+        let out_of_bounds = self.mandnot(m, self.lt(index, self.splat(base.len() as u32)));
+        assert!(out_of_bounds == 0 && base.len() <= i32::MAX as usize, "gather index out of bounds");
+        unsafe { _mm512_mask_i32gather_epi32::<4>(self.splat(0), m, index, base.as_ptr().cast()) }
+    }
+}
+
+impl Simd for Avx2 {
+    const WIDTH: usize = 8;
+    type V = __m256i;
+    type M = __m256i;
+
+    #[inline(always)]
+    fn splat(self, x: u32) -> __m256i {
+        unsafe { _mm256_set1_epi32(x as i32) }
+    }
+    #[inline(always)]
+    fn load(self, x: &[u32]) -> __m256i {
+        assert!(x.len() >= 8);
+        unsafe { _mm256_loadu_si256(x.as_ptr().cast()) }
+    }
+    #[inline(always)]
+    fn store(self, v: __m256i, out: &mut [u32]) {
+        assert!(out.len() >= 8);
+        unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), v) }
+    }
+    #[inline(always)]
+    fn add(self, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_add_epi32(a, b) }
+    }
+    #[inline(always)]
+    fn sub(self, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_sub_epi32(a, b) }
+    }
+    #[inline(always)]
+    fn min(self, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_min_epu32(a, b) }
+    }
+    #[inline(always)]
+    fn max(self, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_max_epu32(a, b) }
+    }
+    #[inline(always)]
+    fn and(self, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_and_si256(a, b) }
+    }
+    #[inline(always)]
+    fn select(self, m: __m256i, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_blendv_epi8(b, a, m) }
+    }
+    #[inline(always)]
+    fn add_if(self, m: __m256i, a: __m256i, b: __m256i) -> __m256i {
+        self.add(a, self.and(m, b))
+    }
+    #[inline(always)]
+    fn sub_if(self, m: __m256i, a: __m256i, b: __m256i) -> __m256i {
+        self.sub(a, self.and(m, b))
+    }
+    /// A set lane is -1, so subtracting the mask adds one.
+    #[inline(always)]
+    fn inc_if(self, m: __m256i, a: __m256i) -> __m256i {
+        self.sub(a, m)
+    }
+    #[inline(always)]
+    fn dec_if(self, m: __m256i, a: __m256i) -> __m256i {
+        self.add(a, m)
+    }
+    #[inline(always)]
+    fn eq(self, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_cmpeq_epi32(a, b) }
+    }
+    /// AVX2 compares signed only: a >= b (unsigned) exactly when max(a, b) == a.
+    #[inline(always)]
+    fn ge(self, a: __m256i, b: __m256i) -> __m256i {
+        self.eq(self.max(a, b), a)
+    }
+    #[inline(always)]
+    fn lt(self, a: __m256i, b: __m256i) -> __m256i {
+        self.mnot(self.ge(a, b))
+    }
+    #[inline(always)]
+    fn nonzero(self, a: __m256i) -> __m256i {
+        self.mnot(self.eq(a, self.splat(0)))
+    }
+    #[inline(always)]
+    fn mask(self, all: bool) -> __m256i {
+        self.splat(if all { u32::MAX } else { 0 })
+    }
+    #[inline(always)]
+    fn mand(self, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_and_si256(a, b) }
+    }
+    #[inline(always)]
+    fn mor(self, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_or_si256(a, b) }
+    }
+    #[inline(always)]
+    fn mnot(self, a: __m256i) -> __m256i {
+        unsafe { _mm256_xor_si256(a, _mm256_set1_epi32(-1)) }
+    }
+    #[inline(always)]
+    fn mandnot(self, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_andnot_si256(b, a) }
+    }
+    #[inline(always)]
+    fn bits(self, m: __m256i) -> u32 {
+        unsafe { _mm256_movemask_ps(_mm256_castsi256_ps(m)) as u32 }
+    }
+    #[inline(always)]
+    fn gather(self, base: &[u32], index: __m256i, m: __m256i) -> __m256i {
+        let out_of_bounds = self.mandnot(m, self.lt(index, self.splat(base.len() as u32)));
+        assert!(
+            self.bits(out_of_bounds) == 0 && base.len() <= i32::MAX as usize,
+            "gather index out of bounds"
+        );
+        unsafe { _mm256_mask_i32gather_epi32::<4>(self.splat(0), base.as_ptr().cast(), index, m) }
+    }
+}
