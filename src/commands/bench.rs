@@ -9,7 +9,8 @@ use crate::engine::batch::{Backend, Batch, Timing};
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::cpu::{CpuBackend, Kernel};
 use crate::error::{Error, Result};
-use crate::model::scenario::{Scenario, MAX_ARRIVALS_PER_S, MAX_DAY_S};
+use crate::model::scenario::limits::{MAX_ARRIVALS_PER_S, MAX_DAY_S};
+use crate::model::scenario::Scenario;
 use crate::output::format::json_bytes;
 use crate::output::progress::progress;
 

@@ -9,7 +9,8 @@ use crate::control::method::Method;
 use crate::control::policy::Controller;
 use crate::control::settings::{Settings, MAX_INTERNAL_REPS};
 use crate::error::{Error, Result};
-use crate::model::scenario::{Scenario, MAX_CYCLE_S};
+use crate::model::scenario::limits::MAX_CYCLE_S;
+use crate::model::scenario::Scenario;
 use crate::model::signal::SignalPlan;
 
 /// The methods a command runs, the rule base of the fuzzy ones, and how they decide.

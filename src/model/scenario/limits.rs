@@ -1,0 +1,35 @@
+//! What the model means, as bounds on every number of a scenario. They also keep every time,
+//! count and sum of the plant within its packed u32 formats with room to spare (vehicle times
+//! below 2^26 s). Validation refuses a value outside them (`validate.rs`); the parity tests
+//! draw the plant's parameters over them, bounds included.
+
+use std::ops::RangeInclusive;
+
+pub const MAX_CYCLE_S: u32 = 3600;
+pub const MAX_YELLOW_S: u32 = 60;
+pub const MAX_PERIOD_S: u32 = 86_400;
+/// The longest scenario: 31 days.
+pub const MAX_DAY_S: u32 = 31 * 86_400;
+pub const MAX_CV: f64 = 5.0;
+/// Expected arrivals per approach and second: three vehicles a second is six times what three
+/// saturated lanes discharge, far past any real demand.
+pub const MAX_ARRIVALS_PER_S: f64 = 3.0;
+
+/// Webster's C0 is clamped to this range (a cycle outside it is not a credible plan).
+pub const WEBSTER_CYCLE_RANGE: RangeInclusive<u32> = 40..=180;
+
+pub const PERIOD_S: RangeInclusive<u32> = 1..=MAX_PERIOD_S;
+pub const CYCLE_S: RangeInclusive<u32> = 1..=MAX_CYCLE_S;
+pub const YELLOW_S: RangeInclusive<u32> = 0..=MAX_YELLOW_S;
+/// A green of either phase, shortest (`signal.min_green_s`; the actuated and max-pressure
+/// minimum greens too) and longest (the actuated maximum greens, from the minimum green up).
+pub const GREEN_S: RangeInclusive<u32> = 1..=MAX_CYCLE_S;
+pub const SATURATION_HEADWAY_S: RangeInclusive<u32> = 1..=60;
+pub const LEFT_GAP_S: RangeInclusive<u32> = 0..=60;
+pub const CRITICAL_GAP_S: RangeInclusive<u32> = 0..=60;
+pub const FOLLOW_UP_S: RangeInclusive<u32> = 1..=60;
+pub const SNEAKERS: RangeInclusive<u32> = 0..=10;
+pub const VEHICLE_SPACING_M: RangeInclusive<u32> = 1..=100;
+pub const DETECTOR_DISTANCE_M: RangeInclusive<u32> = 0..=10_000;
+pub const PASSAGE_S: RangeInclusive<u32> = 1..=60;
+pub const PRESSURE_SLOT_S: RangeInclusive<u32> = 1..=MAX_CYCLE_S;

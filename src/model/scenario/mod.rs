@@ -1,0 +1,330 @@
+//! Scenarios: intersection geometry and timing parameters, and per approach and per data
+//! period the expected arrivals and turning shares. Read from TOML and validated before use.
+
+use serde::Deserialize;
+use std::path::Path;
+
+use crate::engine::layout::{PlantParams, APPROACHES, LANE_CHOICE_FIXED, LANE_CHOICE_SHORTEST};
+use crate::error::{line_of, Error, Result};
+use crate::model::faults::Faults;
+use crate::model::scenario::limits::{MAX_ARRIVALS_PER_S, MAX_CYCLE_S, WEBSTER_CYCLE_RANGE};
+use crate::model::scenario::schema::RawScenario;
+use crate::model::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
+use crate::output::digest::digest;
+
+pub mod limits;
+mod schema;
+mod validate;
+
+/// The built-in default scenario (an imitation of the paper's Abshar intersection).
+pub const DEFAULT_NAME: &str = "configs/abshar.toml (built in)";
+pub const DEFAULT_TOML: &str = include_str!("../../../configs/abshar.toml");
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Headways {
+    /// Normal headways with the configured coefficient of variation (the paper's choice).
+    Normal,
+    /// Exponential headways (Poisson arrivals).
+    Poisson,
+    /// Evenly spaced arrivals.
+    Uniform,
+}
+
+/// How a through vehicle picks its lane (`[plant] lane_choice`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LaneChoice {
+    /// The lane drawn on arrival with fixed probabilities (water-filling of the lane flows).
+    Fixed,
+    /// The permitted lane with the shortest queue on arrival (lane L only while no
+    /// left-turner waits in it).
+    Shortest,
+}
+
+#[derive(Clone, Debug)]
+pub struct Approach {
+    /// Expected arrivals per period.
+    pub arrivals: Vec<f64>,
+    /// Turning shares per period; left + through + right = 1.
+    pub left: Vec<f64>,
+    pub through: Vec<f64>,
+    pub right: Vec<f64>,
+}
+
+/// The fully actuated controller's timing (`[controllers.actuated]`, docs/model.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Actuated {
+    pub min_green: u32,
+    pub passage: u32,
+    /// Maximum green of phase A and of phase B.
+    pub max_green: [u32; 2],
+}
+
+/// The max-pressure controller's timing (`[controllers.max_pressure]`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MaxPressure {
+    pub slot: u32,
+    pub min_green: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Where the scenario came from, for error messages.
+    pub origin: String,
+    /// `output::digest` of its text, for the fingerprints of checkpoints.
+    pub digest: u64,
+    pub name: String,
+    /// Clock time of the first period, minutes after midnight.
+    pub start_min: u32,
+    pub period_s: u32,
+    pub periods: usize,
+    pub cycle: u32,
+    pub yellow: u32,
+    pub min_green: u32,
+    pub saturation_headway: u32,
+    pub left_gap: u32,
+    pub lane_choice: LaneChoice,
+    pub critical_gap: u32,
+    pub follow_up: u32,
+    pub sneakers: u32,
+    pub vehicle_spacing_m: u32,
+    pub detector_distance_m: u32,
+    pub headways: Headways,
+    pub cv: f64,
+    pub approaches: Vec<Approach>,
+    /// Time-of-day segment of each period (for the `segmented` method).
+    pub segment_of: Vec<usize>,
+    /// What the detectors get wrong in what the controllers are told.
+    pub faults: Faults,
+    pub actuated: Actuated,
+    pub max_pressure: MaxPressure,
+}
+
+/// Time-of-day segments used when a scenario names none: early morning, morning peak,
+/// late morning, midday peak, afternoon, evening peak, night.
+pub const DEFAULT_SEGMENTS: [&str; 7] = ["00:00", "07:00", "09:30", "12:00", "14:30", "16:30", "19:30"];
+
+impl Approach {
+    /// An approach of one period: `expected` arrivals with these turning shares.
+    pub fn one_period(expected: f64, left: f64, through: f64, right: f64) -> Approach {
+        Approach { arrivals: vec![expected], left: vec![left], through: vec![through], right: vec![right] }
+    }
+}
+
+impl Scenario {
+    pub fn builtin() -> Scenario {
+        Scenario::parse(DEFAULT_TOML, DEFAULT_NAME).expect("the built-in scenario is valid")
+    }
+
+    /// The given file, or the built-in default.
+    pub fn load_or_default(path: Option<&Path>) -> Result<Scenario> {
+        match path {
+            Some(p) => Scenario::load(p),
+            None => Ok(Scenario::builtin()),
+        }
+    }
+
+    pub fn load(path: &Path) -> Result<Scenario> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Scenario::parse(&text, &path.display().to_string())
+    }
+
+    pub fn parse(text: &str, origin: &str) -> Result<Scenario> {
+        let raw: RawScenario = toml::from_str(text).map_err(|e| Error::Parse {
+            file: origin.to_string(),
+            line: e.span().map_or(1, |s| line_of(text, s.start)),
+            msg: e.message().trim().replace('\n', " "),
+        })?;
+        let mut scn = Scenario::validate(raw, origin)?;
+        scn.digest = digest(text.as_bytes());
+        Ok(scn)
+    }
+
+    /// Webster plan from the scenario's historical flows over `periods`, at the scenario's
+    /// cycle or at Webster's C0.
+    pub fn webster_plan(&self, periods: std::ops::Range<usize>, use_c0: bool) -> SignalPlan {
+        let ratios = phase_ratios(&self.demand(periods), self.saturation_headway);
+        let cycle = if use_c0 {
+            let c0 = webster_cycle((2 * self.yellow) as f64, ratios[0] + ratios[1]);
+            let (lo, hi) = (*WEBSTER_CYCLE_RANGE.start(), *WEBSTER_CYCLE_RANGE.end());
+            c0.map_or(hi, |c| (c.ceil() as u32).clamp(lo, hi)).max(2 * self.yellow + 2 * self.min_green)
+        } else {
+            self.cycle
+        };
+        webster_split(ratios, cycle, self.yellow, self.feasible_greens(cycle))
+    }
+
+    /// The scenario with every expected arrival count multiplied by `scale` (plant and history
+    /// alike: another demand level of the same intersection), checked as a fresh one would be.
+    pub fn scaled(&self, scale: f64) -> Result<Scenario> {
+        let mut s = self.clone();
+        for (i, a) in s.approaches.iter_mut().enumerate() {
+            for (k, n) in a.arrivals.iter_mut().enumerate() {
+                *n *= scale;
+                check_arrivals(*n, self.period_s).map_err(|msg| {
+                    Error::Usage(format!(
+                        "--demand-scale {}: approach {} period {k}: {msg}",
+                        short(scale),
+                        i + 1
+                    ))
+                })?;
+            }
+        }
+        s.check_delay_fits().map_err(|(field, msg)| {
+            Error::Usage(format!("--demand-scale {}: {field}: {msg}", short(scale)))
+        })?;
+        Ok(s)
+    }
+
+    pub fn plant_params(&self) -> PlantParams {
+        PlantParams {
+            yellow: self.yellow,
+            saturation_headway: self.saturation_headway,
+            left_gap: self.left_gap,
+            lane_choice: match self.lane_choice {
+                LaneChoice::Fixed => LANE_CHOICE_FIXED,
+                LaneChoice::Shortest => LANE_CHOICE_SHORTEST,
+            },
+            critical_gap: self.critical_gap,
+            follow_up: self.follow_up,
+            sneakers: self.sneakers,
+            vehicle_spacing: self.vehicle_spacing_m,
+            detector_distance: self.detector_distance_m,
+            min_green: self.actuated.min_green,
+            passage: self.actuated.passage,
+            max_green_a: self.actuated.max_green[0],
+            max_green_b: self.actuated.max_green[1],
+            pressure_slot: self.max_pressure.slot,
+            pressure_min_green: self.max_pressure.min_green,
+            ..PlantParams::default()
+        }
+    }
+
+    /// Phase-A greens that leave both phases at least `min_green` in a cycle of `cycle` s.
+    pub fn feasible_greens(&self, cycle: u32) -> std::ops::RangeInclusive<u32> {
+        self.min_green..=cycle - 2 * self.yellow - self.min_green
+    }
+
+    /// The equal-split plan at the scenario's cycle.
+    pub fn balanced_plan(&self) -> SignalPlan {
+        SignalPlan::balanced(self.cycle, self.yellow)
+    }
+
+    /// Whether `plan` is one this scenario can run: a cycle that fits two minimum greens and two
+    /// yellows (and at most `MAX_CYCLE_S`), and a feasible green.
+    pub fn is_feasible(&self, plan: SignalPlan) -> bool {
+        let shortest = 2 * (self.yellow + self.min_green);
+        (shortest..=MAX_CYCLE_S).contains(&plan.cycle)
+            && self.feasible_greens(plan.cycle).contains(&plan.green_a)
+    }
+
+    /// `--plan`: `fixed` (the equal split) or a phase-A green in whole seconds.
+    pub fn parse_plan(&self, plan: &str) -> Result<SignalPlan> {
+        if plan == "fixed" {
+            return Ok(self.balanced_plan());
+        }
+        let green: u32 = plan.parse().map_err(|_| {
+            Error::Usage(format!("--plan: '{plan}' is neither `fixed` nor a whole number of seconds"))
+        })?;
+        self.check_green(green)
+    }
+
+    /// Checks a user-given phase-A green against the feasible range.
+    pub fn check_green(&self, green_a: u32) -> Result<SignalPlan> {
+        let range = self.feasible_greens(self.cycle);
+        if !range.contains(&green_a) {
+            return Err(Error::Usage(format!(
+                "green of phase A {green_a} s is outside the feasible range {}..={} s of {}",
+                range.start(),
+                range.end(),
+                self.origin
+            )));
+        }
+        Ok(SignalPlan { cycle: self.cycle, green_a })
+    }
+
+    /// Clock label "HH:MM" of the start of period `k`.
+    pub fn period_label(&self, k: usize) -> String {
+        let min = self.start_min as u64 + (k as u64 * self.period_s as u64) / 60;
+        format!("{:02}:{:02}", (min / 60) % 24, min % 60)
+    }
+
+    /// Flow-weighted mean demand of each approach over `periods`.
+    pub fn demand(&self, periods: impl Iterator<Item = usize> + Clone) -> [Demand; APPROACHES] {
+        let hours = self.period_s as f64 / 3600.0;
+        std::array::from_fn(|i| {
+            let a = &self.approaches[i];
+            let (mut n, mut count, mut l, mut t, mut r) = (0.0, 0usize, 0.0, 0.0, 0.0);
+            for k in periods.clone() {
+                let v = a.arrivals[k];
+                n += v;
+                count += 1;
+                l += v * a.left[k];
+                t += v * a.through[k];
+                r += v * a.right[k];
+            }
+            let flow_veh_h = if count > 0 { n / count as f64 / hours } else { 0.0 };
+            let share = |x: f64| if n > 0.0 { x / n } else { 0.0 };
+            let (left, right) = (share(l), share(r));
+            let through = if n > 0.0 { share(t) } else { 1.0 };
+            Demand { flow_veh_h, left, through, right }
+        })
+    }
+
+    /// The paper's CR: vehicles one lane discharges in a period of continuous green.
+    pub fn lane_capacity_per_period(&self) -> f64 {
+        self.period_s as f64 / self.saturation_headway as f64
+    }
+
+    /// The paper's 7.5: cycles per data period.
+    pub fn cycles_per_period(&self) -> f64 {
+        self.period_s as f64 / self.cycle as f64
+    }
+
+    /// Vehicles the scenario expects in its whole day, all approaches.
+    pub fn expected_vehicles(&self) -> f64 {
+        self.approaches.iter().flat_map(|a| a.arrivals.iter()).sum()
+    }
+
+    pub fn day_seconds(&self) -> u64 {
+        self.periods as u64 * self.period_s as u64
+    }
+}
+
+/// Expected arrivals of one approach in one period of `period_s` seconds: a number from 0 to
+/// `MAX_ARRIVALS_PER_S` a second, or why not.
+pub fn check_arrivals(n: f64, period_s: u32) -> std::result::Result<(), String> {
+    let max = MAX_ARRIVALS_PER_S * period_s as f64;
+    if n.is_finite() && (0.0..=max).contains(&n) {
+        Ok(())
+    } else {
+        Err(format!(
+            "expected arrivals must be a number within 0..={max} ({MAX_ARRIVALS_PER_S} a second), got {}",
+            short(n)
+        ))
+    }
+}
+
+/// A number for a message: as it is, or in scientific notation when it is huge or tiny.
+pub fn short(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:.3e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_scenario_matches_the_paper_day() {
+        let s = Scenario::builtin();
+        assert_eq!(s.periods, 64);
+        assert_eq!(s.period_label(0), "06:00");
+        assert_eq!(s.period_label(63), "21:45");
+        assert_eq!(s.feasible_greens(120).count(), 103);
+    }
+}

@@ -1,0 +1,163 @@
+//! The scenario file as written: its TOML tables with their defaults, before validation.
+
+use serde::Deserialize;
+
+use crate::model::faults::Faults;
+use crate::model::scenario::{Headways, LaneChoice};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawScenario {
+    pub(super) name: String,
+    #[serde(default = "default_start")]
+    pub(super) start: String,
+    #[serde(default = "default_period")]
+    pub(super) period_s: u32,
+    /// Optional explicit period count; every approach must then have exactly this many.
+    pub(super) periods: Option<usize>,
+    /// Clock times at which the time-of-day segments of `segmented` begin.
+    pub(super) segments: Option<Vec<String>>,
+    pub(super) signal: RawSignal,
+    pub(super) plant: RawPlant,
+    pub(super) arrivals: RawArrivals,
+    /// Faulty detectors (none by default).
+    pub(super) faults: Option<Faults>,
+    #[serde(default)]
+    pub(super) controllers: RawControllers,
+    pub(super) approach: Vec<RawApproach>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawControllers {
+    #[serde(default)]
+    pub(super) actuated: RawActuated,
+    #[serde(default)]
+    pub(super) max_pressure: RawMaxPressure,
+}
+
+/// Defaults: docs/model.md, "Plan modes".
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawActuated {
+    #[serde(default = "default_actuated_min_green")]
+    pub(super) min_green_s: u32,
+    #[serde(default = "default_passage")]
+    pub(super) passage_s: u32,
+    /// Default: 1.5 times the phase's green in the whole-day Webster plan at the cycle.
+    pub(super) max_green_a_s: Option<u32>,
+    pub(super) max_green_b_s: Option<u32>,
+}
+
+impl Default for RawActuated {
+    fn default() -> Self {
+        RawActuated {
+            min_green_s: default_actuated_min_green(),
+            passage_s: default_passage(),
+            max_green_a_s: None,
+            max_green_b_s: None,
+        }
+    }
+}
+
+fn default_actuated_min_green() -> u32 {
+    10
+}
+fn default_passage() -> u32 {
+    2
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawMaxPressure {
+    #[serde(default = "default_slot")]
+    pub(super) slot_s: u32,
+    #[serde(default = "default_slot")]
+    pub(super) min_green_s: u32,
+}
+
+impl Default for RawMaxPressure {
+    fn default() -> Self {
+        RawMaxPressure { slot_s: default_slot(), min_green_s: default_slot() }
+    }
+}
+
+fn default_slot() -> u32 {
+    10
+}
+
+fn default_start() -> String {
+    "06:00".into()
+}
+fn default_period() -> u32 {
+    900
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSignal {
+    pub(super) cycle_s: u32,
+    pub(super) yellow_s: u32,
+    pub(super) min_green_s: u32,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawPlant {
+    pub(super) saturation_headway_s: u32,
+    pub(super) left_gap_s: u32,
+    #[serde(default = "default_lane_choice")]
+    pub(super) lane_choice: LaneChoice,
+    #[serde(default = "default_critical_gap")]
+    pub(super) critical_gap_s: u32,
+    #[serde(default = "default_follow_up")]
+    pub(super) follow_up_s: u32,
+    pub(super) sneakers: u32,
+    pub(super) vehicle_spacing_m: u32,
+    pub(super) detector_distance_m: u32,
+}
+
+fn default_lane_choice() -> LaneChoice {
+    LaneChoice::Shortest
+}
+/// Calibrated against SUMO 1.28 on three of the eight validation states (docs/validation.md);
+/// the HCM's permitted-left values (4.5 s and 2.5 s: 5 and 3 on the 1-s grid) are stricter
+/// than SUMO's drivers (docs/model.md).
+fn default_critical_gap() -> u32 {
+    3
+}
+fn default_follow_up() -> u32 {
+    2
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawArrivals {
+    pub(super) headways: Headways,
+    #[serde(default = "default_cv")]
+    pub(super) cv: f64,
+}
+
+fn default_cv() -> f64 {
+    0.5
+}
+
+#[derive(Deserialize)]
+#[serde(
+    untagged,
+    expecting = "expected a share (a number from 0 to 1) or one share per period (an array of numbers)"
+)]
+pub(super) enum Share {
+    Constant(f64),
+    PerPeriod(Vec<f64>),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawApproach {
+    pub(super) name: String,
+    pub(super) left: Share,
+    pub(super) through: Share,
+    pub(super) right: Share,
+    pub(super) arrivals: Vec<f64>,
+}

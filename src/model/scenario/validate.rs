@@ -1,0 +1,321 @@
+//! A scenario file's tables checked, field by field, against what the model means
+//! (`limits.rs`), and made into a `Scenario`. Every refusal names the file and the field.
+
+use std::ops::RangeInclusive;
+
+use crate::engine::layout::{APPROACHES, CYCLE_SLOTS};
+use crate::error::{Error, Result};
+use crate::model::faults::Faults;
+use crate::model::scenario::limits::*;
+use crate::model::scenario::schema::*;
+use crate::model::scenario::{check_arrivals, Actuated, Approach, MaxPressure, Scenario, DEFAULT_SEGMENTS};
+
+/// The factor on the whole-day Webster greens that gives the default maximum greens.
+const MAX_GREEN_FACTOR: f64 = 1.5;
+
+/// The file being checked, for the errors' names.
+struct Check<'a> {
+    file: &'a str,
+}
+
+impl Check<'_> {
+    fn bad(&self, field: &str, msg: String) -> Error {
+        Error::invalid(self.file, field, msg)
+    }
+
+    fn within(&self, field: &str, value: u32, range: RangeInclusive<u32>, unit: &str) -> Result<()> {
+        if range.contains(&value) {
+            return Ok(());
+        }
+        Err(self.bad(field, format!("{value} {unit} is outside {}..={} {unit}", range.start(), range.end())))
+    }
+
+    fn signal(&self, s: &RawSignal) -> Result<()> {
+        self.within("signal.cycle_s", s.cycle_s, CYCLE_S, "s")?;
+        self.within("signal.yellow_s", s.yellow_s, YELLOW_S, "s")?;
+        self.within("signal.min_green_s", s.min_green_s, GREEN_S, "s")?;
+        // In u64: no sum of u32 fields may wrap.
+        if 2 * (s.yellow_s as u64 + s.min_green_s as u64) > s.cycle_s as u64 {
+            return Err(self.bad(
+                "signal.min_green_s",
+                format!(
+                    "two phases of {} s green plus two yellows of {} s do not fit the {} s cycle",
+                    s.min_green_s, s.yellow_s, s.cycle_s
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn plant(&self, p: &RawPlant) -> Result<()> {
+        self.within("plant.saturation_headway_s", p.saturation_headway_s, SATURATION_HEADWAY_S, "s")?;
+        self.within("plant.left_gap_s", p.left_gap_s, LEFT_GAP_S, "s")?;
+        self.within("plant.critical_gap_s", p.critical_gap_s, CRITICAL_GAP_S, "s")?;
+        self.within("plant.follow_up_s", p.follow_up_s, FOLLOW_UP_S, "s")?;
+        self.within("plant.sneakers", p.sneakers, SNEAKERS, "vehicles")?;
+        self.within("plant.vehicle_spacing_m", p.vehicle_spacing_m, VEHICLE_SPACING_M, "m")?;
+        self.within("plant.detector_distance_m", p.detector_distance_m, DETECTOR_DISTANCE_M, "m")
+    }
+
+    fn controllers(&self, c: &RawControllers) -> Result<()> {
+        let a = &c.actuated;
+        self.within("controllers.actuated.min_green_s", a.min_green_s, GREEN_S, "s")?;
+        self.within("controllers.actuated.passage_s", a.passage_s, PASSAGE_S, "s")?;
+        for (field, max) in [("max_green_a_s", a.max_green_a_s), ("max_green_b_s", a.max_green_b_s)] {
+            if let Some(max) = max {
+                let longest = a.min_green_s..=*GREEN_S.end();
+                self.within(&format!("controllers.actuated.{field}"), max, longest, "s")?;
+            }
+        }
+        let mp = &c.max_pressure;
+        self.within("controllers.max_pressure.slot_s", mp.slot_s, PRESSURE_SLOT_S, "s")?;
+        self.within("controllers.max_pressure.min_green_s", mp.min_green_s, GREEN_S, "s")
+    }
+
+    fn cv(&self, cv: f64) -> Result<()> {
+        if !(cv.is_finite() && (0.0..=MAX_CV).contains(&cv)) {
+            return Err(self.bad("arrivals.cv", format!("{cv} is not a number within 0..={MAX_CV}")));
+        }
+        Ok(())
+    }
+
+    fn approach_count(&self, raw: &RawScenario) -> Result<()> {
+        if raw.approach.len() != APPROACHES {
+            return Err(self.bad(
+                "approach",
+                format!("expected {APPROACHES} [[approach]] tables (N, E, S, W), found {}", raw.approach.len()),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The period count: as given, or the first approach's.
+    fn periods(&self, raw: &RawScenario) -> Result<usize> {
+        let max_periods = (MAX_DAY_S / raw.period_s) as usize;
+        let periods = match raw.periods {
+            Some(0) => return Err(self.bad("periods", "must be at least 1".into())),
+            Some(n) if n > max_periods => {
+                return Err(self.bad(
+                    "periods",
+                    format!("{n} periods of {} s exceed the longest day, {MAX_DAY_S} s", raw.period_s),
+                ))
+            }
+            Some(n) => n,
+            None => raw.approach[0].arrivals.len(),
+        };
+        // Lengths first, so that nothing is allocated for a period count the arrays belie.
+        for (i, a) in raw.approach.iter().enumerate() {
+            self.arrivals_length(a, i, periods, max_periods, raw.period_s)?;
+        }
+        Ok(periods)
+    }
+
+    /// The arrival array has `periods` entries (of at most `max_periods`).
+    fn arrivals_length(&self, a: &RawApproach, i: usize, periods: usize, max_periods: usize, period_s: u32) -> Result<()> {
+        let n = a.arrivals.len();
+        let msg = match n {
+            0 => "needs at least one period".to_string(),
+            _ if n > max_periods => format!("{n} periods of {period_s} s exceed the longest day, {MAX_DAY_S} s"),
+            _ if n != periods => format!("has {n} periods, expected {periods}"),
+            _ => return Ok(()),
+        };
+        Err(self.bad(&format!("approach[{}].arrivals", i + 1), format!("({}) {msg}", a.name)))
+    }
+
+    fn approach(&self, a: RawApproach, i: usize, periods: usize, period_s: u32) -> Result<Approach> {
+        let field = |name: &str| format!("approach[{}].{name}", i + 1);
+        // Messages name the approach as the file does, e.g. "(N) has 63 periods".
+        let bad = |field: String, msg: String| self.bad(&field, format!("({}) {msg}", a.name));
+        for (k, &n) in a.arrivals.iter().enumerate() {
+            check_arrivals(n, period_s).map_err(|msg| bad(format!("{}[{k}]", field("arrivals")), msg))?;
+        }
+        let expand = |name: &str, s: Share| -> Result<Vec<f64>> {
+            let v = match s {
+                Share::Constant(x) => vec![x; periods],
+                Share::PerPeriod(v) if v.len() == periods => v,
+                Share::PerPeriod(v) => {
+                    return Err(bad(field(name), format!("has {} periods, expected {periods}", v.len())))
+                }
+            };
+            if let Some(x) = v.iter().find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x))) {
+                return Err(bad(field(name), format!("share {x} is not within 0..1")));
+            }
+            Ok(v)
+        };
+        let left = expand("left", a.left)?;
+        let through = expand("through", a.through)?;
+        let right = expand("right", a.right)?;
+        for k in 0..periods {
+            let sum = left[k] + through[k] + right[k];
+            if (sum - 1.0).abs() > 1e-6 {
+                return Err(bad(field("left/through/right"), format!("turning shares of period {k} sum to {sum}, not 1")));
+            }
+        }
+        Ok(Approach { arrivals: a.arrivals, left, through, right })
+    }
+
+    /// Each period belongs to the last segment that starts at or before its clock time of day
+    /// (the first segment if none does); a scenario of several days repeats the segments each
+    /// day.
+    fn segments(&self, starts: &[String], start_min: u32, period_s: u32, periods: usize) -> Result<Vec<usize>> {
+        let mut mins = Vec::with_capacity(starts.len());
+        for (k, s) in starts.iter().enumerate() {
+            let field = format!("segments[{k}]");
+            let m = parse_clock(s).ok_or_else(|| self.bad(&field, format!("'{s}' is not a clock time HH:MM")))?;
+            if mins.last().is_some_and(|&prev| m <= prev) {
+                return Err(self.bad(&field, "segment starts must increase".to_string()));
+            }
+            mins.push(m);
+        }
+        if mins.is_empty() {
+            return Err(self.bad("segments", "needs at least one segment start".into()));
+        }
+        Ok((0..periods)
+            .map(|k| {
+                let clock = (start_min as u64 + k as u64 * period_s as u64 / 60) % (24 * 60);
+                mins.iter().rposition(|&m| m as u64 <= clock).unwrap_or(0)
+            })
+            .collect())
+    }
+}
+
+impl Scenario {
+    /// The scenario of `raw`, every field checked.
+    pub(super) fn validate(raw: RawScenario, file: &str) -> Result<Scenario> {
+        let check = Check { file };
+        if raw.name.is_empty() || raw.name.chars().count() > 200 || raw.name.chars().any(char::is_control) {
+            return Err(check.bad("name", "must be 1 to 200 characters with no control characters".into()));
+        }
+        let start_min = parse_clock(&raw.start).ok_or_else(|| {
+            check.bad("start", format!("'{}' is not a clock time HH:MM", raw.start.escape_debug()))
+        })?;
+        check.within("period_s", raw.period_s, PERIOD_S, "s")?;
+        check.signal(&raw.signal)?;
+        check.plant(&raw.plant)?;
+        check.controllers(&raw.controllers)?;
+        check.cv(raw.arrivals.cv)?;
+        check.approach_count(&raw)?;
+        let faults = raw.faults.unwrap_or(Faults::NONE);
+        faults.check().map_err(|msg| check.bad("faults", msg))?;
+        let periods = check.periods(&raw)?;
+        let segment_starts =
+            raw.segments.clone().unwrap_or_else(|| DEFAULT_SEGMENTS.iter().map(|s| s.to_string()).collect());
+        let segment_of = check.segments(&segment_starts, start_min, raw.period_s, periods)?;
+        let mut scn = Scenario::assemble(&raw, file, start_min, periods, segment_of, faults);
+        scn.approaches = (raw.approach.into_iter().enumerate())
+            .map(|(i, a)| check.approach(a, i, periods, raw.period_s))
+            .collect::<Result<_>>()?;
+        scn.actuated.max_green = scn.max_greens(&raw.controllers.actuated);
+        scn.check_delay_fits().map_err(|(field, msg)| check.bad(&field, msg))?;
+        scn.check_cycle_slots().map_err(|(field, msg)| check.bad(field, msg))?;
+        Ok(scn)
+    }
+
+    /// The scenario of the checked fields of `raw`, its approaches and maximum greens yet to
+    /// come.
+    fn assemble(
+        raw: &RawScenario,
+        file: &str,
+        start_min: u32,
+        periods: usize,
+        segment_of: Vec<usize>,
+        faults: Faults,
+    ) -> Scenario {
+        let (s, p, c) = (&raw.signal, &raw.plant, &raw.controllers);
+        Scenario {
+            origin: file.to_string(),
+            digest: 0,
+            name: raw.name.clone(),
+            start_min,
+            period_s: raw.period_s,
+            periods,
+            cycle: s.cycle_s,
+            yellow: s.yellow_s,
+            min_green: s.min_green_s,
+            saturation_headway: p.saturation_headway_s,
+            left_gap: p.left_gap_s,
+            lane_choice: p.lane_choice,
+            critical_gap: p.critical_gap_s,
+            follow_up: p.follow_up_s,
+            sneakers: p.sneakers,
+            vehicle_spacing_m: p.vehicle_spacing_m,
+            detector_distance_m: p.detector_distance_m,
+            headways: raw.arrivals.headways,
+            cv: raw.arrivals.cv,
+            approaches: Vec::new(),
+            segment_of,
+            faults,
+            actuated: Actuated { min_green: c.actuated.min_green_s, passage: c.actuated.passage_s, max_green: [0; 2] },
+            max_pressure: MaxPressure { slot: c.max_pressure.slot_s, min_green: c.max_pressure.min_green_s },
+        }
+    }
+
+    /// The actuated maximum greens: as given, else 1.5 times the phase's green in the scenario's
+    /// own whole-day Webster plan (and at least the minimum green).
+    fn max_greens(&self, a: &RawActuated) -> [u32; 2] {
+        let webster = self.webster_plan(0..self.periods, false);
+        let default_max = |green: u32| ((MAX_GREEN_FACTOR * green as f64).round() as u32).max(a.min_green_s);
+        [
+            a.max_green_a_s.unwrap_or_else(|| default_max(webster.green_a)),
+            a.max_green_b_s.unwrap_or_else(|| default_max(webster.green_b(self.yellow))),
+        ]
+    }
+
+    /// A job records the maximum queues of at most `CYCLE_SLOTS` cycles: no period may hold
+    /// more of the shortest cycle any mode can run (two minimum greens and two yellows).
+    fn check_cycle_slots(&self) -> std::result::Result<(), (&'static str, String)> {
+        let mp = &self.max_pressure;
+        // Max-pressure greens last whole slots.
+        let mp_green = mp.min_green.max(1).div_ceil(mp.slot) * mp.slot;
+        let modes = [
+            ("signal.min_green_s", "plan", self.min_green),
+            ("controllers.actuated.min_green_s", "actuated", self.actuated.min_green),
+            ("controllers.max_pressure.min_green_s", "max-pressure", mp_green),
+        ];
+        for (field, mode, green) in modes {
+            let shortest = 2 * (green as u64 + self.yellow as u64);
+            if self.period_s as u64 / shortest + 1 > CYCLE_SLOTS as u64 {
+                return Err((
+                    field,
+                    format!(
+                        "a {} s period could hold more than {CYCLE_SLOTS} {mode} cycles of {shortest} s, more than \
+                         the plant records; use longer minimum greens or shorter periods",
+                        self.period_s
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The plant sums a lane's delay over a period in u32: even if every vehicle an approach
+    /// expects in the day (twice over, for chance) waited the whole period, it must fit.
+    pub(super) fn check_delay_fits(&self) -> std::result::Result<(), (String, String)> {
+        for (i, a) in self.approaches.iter().enumerate() {
+            let vehicles: f64 = a.arrivals.iter().sum();
+            if (2.0 * vehicles + 1000.0) * self.period_s as f64 > u32::MAX as f64 {
+                return Err((
+                    format!("approach[{}].arrivals", i + 1),
+                    format!(
+                        "{vehicles:.0} vehicles a day with {} s periods: a period's delay could overflow the plant's \
+                         32-bit sums; use shorter periods or fewer vehicles",
+                        self.period_s
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// "HH:MM" (or "H:MM"), digits only, 00:00 to 23:59.
+fn parse_clock(s: &str) -> Option<u32> {
+    let (h, m) = s.split_once(':')?;
+    let digits =
+        |x: &str, max_len: usize| (1..=max_len).contains(&x.len()) && x.bytes().all(|b| b.is_ascii_digit());
+    if !(digits(h, 2) && digits(m, 2) && m.len() == 2) {
+        return None;
+    }
+    let (h, m): (u32, u32) = (h.parse().ok()?, m.parse().ok()?);
+    (h < 24 && m < 60).then_some(h * 60 + m)
+}
