@@ -152,3 +152,58 @@ fn export_sumo_refuses_the_controllers_that_decide_in_the_plant() {
         assert!(stderr.contains(&format!("{method} decides second by second")), "{stderr}");
     }
 }
+
+/// `--backend auto` says nothing on stderr when it falls back to the CPU (on a headless
+/// machine with Mesa, probing GL used to print two lines of EGL errors), nor on a GPU.
+#[test]
+fn auto_backend_is_silent() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sifrc(&["simulate", "--backend", "auto", "--out", "res"], dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(String::from_utf8_lossy(&out.stderr), "", "stderr");
+}
+
+/// A path that is not UTF-8 (a Latin-1 file name) works as a scenario, and as the scenario of
+/// a shard, whose manifest records the command line.
+#[cfg(unix)]
+#[test]
+fn a_config_path_that_is_not_utf8_works() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = tempfile::tempdir().unwrap();
+    let name = std::ffi::OsStr::from_bytes(b"abshar-\xe9t\xe9.toml");
+    std::fs::write(dir.path().join(name), DEFAULT).unwrap();
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_sifrc"))
+            .args(&args[..1])
+            .arg("--config")
+            .arg(name)
+            .args(&args[1..])
+            .current_dir(dir.path())
+            .output()
+            .unwrap()
+    };
+    let simulate = run(&["simulate", "--out", "res", "--backend", "cpu"]);
+    assert!(simulate.status.success(), "{}", String::from_utf8_lossy(&simulate.stderr));
+    let shard = run(&["sweep", "--days", "1", "--methods", "fixed", "--shard", "0/1", "--out", "sh", "--backend", "cpu"]);
+    assert!(shard.status.success(), "{}", String::from_utf8_lossy(&shard.stderr));
+}
+
+/// An option is checked only where a chosen method uses it: a minimum green that fits the
+/// scenario's cycle but not the joint searches' shortest cycles is no error for the methods
+/// that do not search cycles.
+#[test]
+fn options_are_checked_only_for_the_methods_that_use_them() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("long.toml"), DEFAULT.replace("min_green_s = 5", "min_green_s = 56")).unwrap();
+    let compare = |methods: &str| {
+        sifrc(
+            &["compare", "--config", "long.toml", "--methods", methods, "--internal-reps", "1", "--out", "res"],
+            dir.path(),
+        )
+    };
+    let out = compare("fixed,pretimed,segmented,realtime");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = compare("fixed,realtime-cycle");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--cycles 60:180:10: a 60 s cycle cannot hold"));
+}

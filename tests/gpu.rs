@@ -25,20 +25,22 @@ fn gpu() -> Option<GpuBackend> {
     }
 }
 
+/// Random batch `seed` of the parity test: tables of 1 to 5, 1 to 45 jobs each.
+fn parity_batch(seed: u64) -> common::RandomCase {
+    random_batch(1000 + seed, 1 + seed as usize % 5, 1 + (seed as usize * 7) % 45, 1200)
+}
+
 #[test]
 fn random_batches_are_bit_identical_on_cpu_and_gpu() {
     let Some(gpu) = gpu() else { return };
     eprintln!("GPU backend: {}", gpu.name());
-    let mut plants = std::collections::BTreeSet::new();
-    let mut modes = std::collections::BTreeSet::new();
-    for seed in 0..16 {
-        // Random plants (fixed lanes or lane choice, gaps with or without look-ahead),
-        // scenarios, states, plans and horizons; about a third oversaturated, some with lane L
-        // full of left-turners; table sizes not multiples of the workgroup.
-        let case = random_batch(1000 + seed, 1 + seed as usize % 5, 1 + (seed as usize * 7) % 45, 1200);
-        let p = case.batch.params;
-        plants.insert((p.lane_choice, p.critical_gap > 0));
-        modes.extend(case.batch.jobs.iter().map(|j| j.mode));
+    let mut reached = std::collections::BTreeSet::new();
+    for seed in 0..32 {
+        // Random plants (every parameter over its accepted range, bounds included), states,
+        // plans and horizons; about a third oversaturated, some with lane L full of
+        // left-turners; table sizes not multiples of the workgroup.
+        let case = parity_batch(seed);
+        reached.extend(common::bounds_reached(&case));
         let cpu = CpuBackend::default().run(&case.batch).unwrap();
         let on_gpu = gpu.run(&case.batch).unwrap();
         assert_eq!(cpu.len(), on_gpu.len());
@@ -46,8 +48,7 @@ fn random_batches_are_bit_identical_on_cpu_and_gpu() {
             assert_eq!(c, g, "seed {seed}, job {k}");
         }
     }
-    assert_eq!(plants.len(), 4, "both lane choices, with and without look-ahead gaps: {plants:?}");
-    assert_eq!(modes.len(), 3, "plan, actuated and max-pressure jobs: {modes:?}");
+    common::assert_every_bound(&reached);
 }
 
 #[test]
@@ -107,4 +108,16 @@ fn reduced_rule_base_and_compare_match_byte_for_byte() {
         v
     };
     assert_eq!(json(0), json(1));
+}
+
+#[test]
+fn the_gpu_parity_batches_reach_every_bound() {
+    // The same batches as above, without a GPU: they must reach every bound for the parity
+    // test to mean what it says.
+    let mut reached = std::collections::BTreeSet::new();
+    for seed in 0..32 {
+        let case = parity_batch(seed);
+        reached.extend(common::bounds_reached(&case));
+    }
+    common::assert_every_bound(&reached);
 }

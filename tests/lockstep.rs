@@ -6,6 +6,7 @@ mod common;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use common::RandomCase;
 use sifrc::engine::cpu::Kernel;
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
@@ -21,30 +22,26 @@ fn lockstep_kernels() -> Vec<Kernel> {
     kernels
 }
 
-/// A random batch (tests/common: random plants, oversaturated tables, long left blockages,
-/// queues carried in) whose jobs come table by table in runs of one mode, as commands lay
-/// them out, each candidate with its own plan and its own signal state at the start.
-fn decision_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: u32) -> Batch {
+/// A random batch (tests/common: every parameter over its accepted range, oversaturated
+/// tables, long left blockages, queues carried in) whose jobs come table by table in runs of
+/// one mode, as commands lay them out, each candidate with its own plan and its own signal
+/// state at the start.
+fn decision_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: u32) -> RandomCase {
     let mut case = common::random_batch(seed, tables, jobs_per_table, max_horizon);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
-    let batch = &mut case.batch;
-    let yellow = batch.params.yellow;
-    batch.jobs.sort_by_key(|j| (j.table, j.mode));
-    for job in &mut batch.jobs {
+    let (yellow, min_green) = (case.batch.params.yellow, case.min_green);
+    case.batch.jobs.sort_by_key(|j| (j.table, j.mode));
+    for job in &mut case.batch.jobs {
         let s = &mut job.state;
         if rng.random::<bool>() {
-            s.cycle = rng.random_range(2 * yellow + 10..=150);
-            s.green_a = rng.random_range(5..=s.cycle - 2 * yellow - 5);
+            (s.cycle, s.green_a) = common::random_plan(&mut rng, yellow, min_green);
             s.cycle_pos = rng.random_range(0..s.cycle);
         }
         if rng.random::<bool>() {
-            s.interval = rng.random_range(GREEN_A..=YELLOW_B);
-            s.interval_pos =
-                if s.interval % 2 == 1 { rng.random_range(0..yellow) } else { rng.random_range(0..70) };
-            s.gap = rng.random_range(0..8);
+            common::random_interval(&mut rng, s, yellow);
         }
     }
-    case.batch
+    case
 }
 
 fn assert_same(batch: &Batch, kernel: Kernel, what: &str) {
@@ -59,34 +56,33 @@ fn assert_same(batch: &Batch, kernel: Kernel, what: &str) {
 #[test]
 fn lockstep_equals_the_scalar_plant_for_every_table_size() {
     let kernels = lockstep_kernels();
-    let (mut plants, mut modes) = (std::collections::BTreeSet::new(), std::collections::BTreeSet::new());
+    let mut reached = std::collections::BTreeSet::new();
     for &jobs in &[1usize, 7, 16, 103, 1000] {
-        for seed in 0..6u64 {
+        for seed in 0..8u64 {
             let tables = if jobs == 1000 { 1 } else { 3 };
             let horizon = if jobs == 1000 { 400 } else { 900 };
-            let batch = decision_batch(100 * jobs as u64 + seed, tables, jobs, horizon);
-            let p = batch.params;
-            plants.insert((p.lane_choice, p.critical_gap > 0));
-            modes.extend(batch.jobs.iter().map(|j| j.mode));
+            let case = decision_batch(100 * jobs as u64 + seed, tables, jobs, horizon);
+            reached.extend(common::bounds_reached(&case));
             for &kernel in &kernels {
-                assert_same(&batch, kernel, &format!("{jobs} jobs a table, seed {seed}"));
+                assert_same(&case.batch, kernel, &format!("{jobs} jobs a table, seed {seed}"));
             }
         }
     }
-    // Both lane choices, with and without look-ahead, and every plan mode.
-    assert_eq!(plants.len(), 4, "{plants:?}");
-    assert_eq!(modes.len(), 3, "{modes:?}");
+    // Every parameter at both ends of its accepted range, every plan mode, both lane choices.
+    common::assert_every_bound(&reached);
 }
 
 #[test]
 fn saturated_tables_with_long_left_blockages() {
     let kernels = lockstep_kernels();
     let mut lane_choices = std::collections::BTreeSet::new();
-    for seed in 0..6u64 {
-        let mut batch = decision_batch(7_000 + seed, 2, 103, 1200);
-        // A long look-ahead and a wide gap: lefts wait long at the head of lane L.
-        batch.params.critical_gap = 7;
-        batch.params.left_gap = 4;
+    // Batches whose jobs all run at least ten minutes: time for queues to build.
+    let long = (7_000u64..).map(|seed| (seed, decision_batch(seed, 2, 103, 1200).batch));
+    for (seed, mut batch) in long.filter(|(_, b)| b.jobs.iter().all(|j| j.horizon >= 600)).take(6) {
+        // Lanes that discharge briskly, a long look-ahead and a wide gap: lefts wait long at the
+        // head of lane L.
+        let p = &mut batch.params;
+        (p.saturation_headway, p.follow_up, p.critical_gap, p.left_gap) = (2, 3, 7, 4);
         lane_choices.insert(batch.params.lane_choice);
         let scalar = CpuBackend { kernel: Kernel::Scalar }.run(&batch).unwrap();
         let blocked: u32 = scalar.iter().map(|r| r.left_blocked.iter().sum::<u32>()).sum();

@@ -46,7 +46,7 @@ impl std::fmt::Display for BackendChoice {
 }
 
 /// Open the backend asked for. With `auto`, a GPU that cannot be had is not an error: the CPU
-/// backend is used and stderr says why.
+/// backend is used.
 pub fn open(choice: BackendChoice) -> Result<Box<dyn Backend>> {
     let cpu = CpuBackend::from_env()?;
     match choice {
@@ -57,10 +57,8 @@ pub fn open(choice: BackendChoice) -> Result<Box<dyn Backend>> {
         },
         BackendChoice::Auto => match GpuBackend::new(Adapters::Hardware) {
             Ok(gpu) => Ok(Box::new(Fallback { gpu, cpu, failed: AtomicBool::new(false) })),
-            Err(e) => {
-                eprintln!("sifrc: no GPU backend ({e}); using the CPU");
-                Ok(Box::new(cpu))
-            }
+            // Silent: the CPU gives the same results, and the commands name the backend they used.
+            Err(_) => Ok(Box::new(cpu)),
         },
     }
 }

@@ -11,6 +11,7 @@ pub mod fallback;
 pub mod workload;
 
 use std::collections::VecDeque;
+use std::path::Path;
 use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
@@ -50,8 +51,17 @@ pub struct GpuBackend {
 impl GpuBackend {
     /// Open the best adapter allowed by `adapters`, or say why none could be had.
     pub fn new(adapters: Adapters) -> std::result::Result<GpuBackend, String> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let found = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY));
+        if adapters == Adapters::Hardware && !gpu_device_present() {
+            return Err("no GPU device (no /dev/dri/renderD*, /dev/nvidia* or /dev/dxg)".into());
+        }
+        // Vulkan, Metal and DX12 only (unless WGPU_BACKEND says otherwise): the plant needs
+        // compute shaders, and probing GL through EGL prints errors on a headless machine.
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = wgpu::Backends::PRIMARY;
+        let desc = desc.with_env();
+        let backends = desc.backends;
+        let instance = wgpu::Instance::new(desc);
+        let found = pollster::block_on(instance.enumerate_adapters(backends));
         let software = |a: &wgpu::Adapter| a.get_info().device_type == wgpu::DeviceType::Cpu;
         let adapter = found
             .iter()
@@ -250,6 +260,19 @@ impl GpuBackend {
         staging.unmap();
         Ok(())
     }
+}
+
+/// Whether this machine has a GPU's device file, so that looking for a hardware adapter can
+/// find one. Without one, no Vulkan instance is made at all: Mesa's device-select layer would
+/// try to reach a Wayland display and print errors on a headless machine, only to find the
+/// software rasterizer that `auto` does not take. Other systems have no such files to look for.
+fn gpu_device_present() -> bool {
+    if !cfg!(target_os = "linux") {
+        return true;
+    }
+    let render_node = std::fs::read_dir("/dev/dri")
+        .is_ok_and(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with("renderD")));
+    render_node || Path::new("/dev/nvidia0").exists() || Path::new("/dev/nvidiactl").exists() || Path::new("/dev/dxg").exists()
 }
 
 /// One dispatch of a batch on the GPU, bound and ready to dispatch.

@@ -3,6 +3,9 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use sifrc::model::scenario::limits::*;
+use std::collections::BTreeSet;
+use std::ops::RangeInclusive;
 use sifrc::engine::batch::{initial_state, Batch};
 use sifrc::engine::layout::*;
 use sifrc::engine::plant::{run_job, signal_stage, Stage};
@@ -44,86 +47,210 @@ pub struct RandomCase {
     pub batch: Batch,
     /// Each table's vehicles per approach, as given to the batch.
     pub tables: Vec<Vec<Vec<u32>>>,
+    /// The scenario's minimum green (`signal.min_green_s`) that the plans respect.
+    pub min_green: u32,
 }
 
-/// Random plant parameters: either lane choice, with or without a look-ahead gap, and
-/// random actuated and max-pressure timings.
+/// A value of `range`, a quarter of the time each: its lower bound, its upper bound, anywhere
+/// in it, or anywhere in `usual` (clipped to it: where most scenarios are).
+pub fn draw(rng: &mut ChaCha8Rng, range: RangeInclusive<u32>, usual: RangeInclusive<u32>) -> u32 {
+    let (lo, hi) = (*range.start(), *range.end());
+    match rng.random_range(0..4) {
+        0 => lo,
+        1 => hi,
+        2 => rng.random_range(range),
+        _ => rng.random_range((*usual.start()).clamp(lo, hi)..=(*usual.end()).clamp(lo, hi)),
+    }
+}
+
+/// Random plant parameters, each over the whole range a scenario accepts (`limits`), bounds
+/// included: either lane choice, any look-ahead gap, any actuated and max-pressure timing.
 pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
-    let min_green = rng.random_range(1..=12);
+    let min_green = draw(rng, GREEN_S, 1..=12);
     PlantParams {
         min_green,
-        passage: rng.random_range(1..=5),
-        max_green_a: rng.random_range(min_green..=60),
-        max_green_b: rng.random_range(min_green..=60),
-        pressure_slot: rng.random_range(1..=15),
-        pressure_min_green: rng.random_range(1..=20),
-        yellow: rng.random_range(2..=5),
-        saturation_headway: rng.random_range(1..=3),
-        left_gap: rng.random_range(0..=4),
-        sneakers: rng.random_range(0..=3),
-        vehicle_spacing: rng.random_range(5..=8),
-        detector_distance: rng.random_range(50..=150),
+        passage: draw(rng, PASSAGE_S, 1..=5),
+        max_green_a: draw(rng, min_green..=*GREEN_S.end(), min_green..=60),
+        max_green_b: draw(rng, min_green..=*GREEN_S.end(), min_green..=60),
+        pressure_slot: draw(rng, PRESSURE_SLOT_S, 1..=15),
+        pressure_min_green: draw(rng, GREEN_S, 1..=20),
+        yellow: draw(rng, YELLOW_S, 2..=5),
+        saturation_headway: draw(rng, SATURATION_HEADWAY_S, 1..=3),
+        left_gap: draw(rng, LEFT_GAP_S, 0..=4),
+        sneakers: draw(rng, SNEAKERS, 0..=3),
+        vehicle_spacing: draw(rng, VEHICLE_SPACING_M, 5..=8),
+        detector_distance: draw(rng, DETECTOR_DISTANCE_M, 50..=150),
         lane_choice: rng.random_range(LANE_CHOICE_FIXED..=LANE_CHOICE_SHORTEST),
-        critical_gap: if rng.random::<bool>() { 0 } else { rng.random_range(1..=7) },
-        follow_up: rng.random_range(1..=4),
+        critical_gap: draw(rng, CRITICAL_GAP_S, 1..=7),
+        follow_up: draw(rng, FOLLOW_UP_S, 1..=4),
         ..PlantParams::default()
     }
 }
 
+/// A random plan a scenario of this yellow and minimum green accepts: a cycle that holds two
+/// minimum greens and two yellows (at that bound too), and a feasible green (at its ends too).
+pub fn random_plan(rng: &mut ChaCha8Rng, yellow: u32, min_green: u32) -> (u32, u32) {
+    let shortest = 2 * (yellow + min_green);
+    let cycle = draw(rng, shortest..=MAX_CYCLE_S, shortest..=shortest + 140);
+    let greens = min_green..=cycle - 2 * yellow - min_green;
+    (cycle, draw(rng, greens.clone(), greens))
+}
+
 /// A random batch: random plant parameters, tables (some oversaturated, some with long
-/// left-turn blockages), start states (queues carried in), plans and horizons.
+/// left-turn blockages, some approaches without demand), start states (queues carried in),
+/// plans and horizons (some a whole number of cycles, most not).
 pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: u32) -> RandomCase {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let params = random_params(&mut rng);
     let yellow = params.yellow;
+    let min_green = draw(&mut rng, 1..=MAX_CYCLE_S / 2 - yellow, 1..=10);
     let mut batch = Batch::new(params);
     let mut all = Vec::new();
     for _ in 0..tables {
-        let horizon = rng.random_range(1..=max_horizon);
+        let (cycle, green_a) = random_plan(&mut rng, yellow, min_green);
+        let mut horizon = draw(&mut rng, 1..=max_horizon, 1..=max_horizon);
+        if rng.random::<f64>() < 0.2 && cycle <= max_horizon {
+            horizon = cycle * rng.random_range(1..=max_horizon / cycle);
+        }
         let oversaturated = rng.random::<f64>() < 0.3;
         let left_share = if rng.random::<f64>() < 0.3 { 0.9 } else { rng.random_range(0.0..0.4) };
         let mut state = random_queues(&mut rng, params.lane_choice, left_share);
         let vehicles: Vec<Vec<u32>> = (0..APPROACHES)
             .map(|i| {
-                let rate =
-                    if oversaturated { rng.random_range(0.6..2.0) } else { rng.random_range(0.0..0.6) };
+                let rate = match rng.random_range(0..5) {
+                    0 => 0.0,
+                    _ if oversaturated => rng.random_range(0.6..2.0),
+                    _ => rng.random_range(0.0..0.6),
+                };
                 random_approach(&mut rng, i, rate, horizon, left_share)
             })
             .collect();
         let table = batch.add_queued_table(&state.1, &vehicles);
-        let cycle = rng.random_range(2 * yellow + 10..=150);
-        let s = &mut state.0;
-        s.cycle = cycle;
-        s.cycle_pos = rng.random_range(0..cycle);
-        s.green_a = rng.random_range(5..=cycle - 2 * yellow - 5);
-        for wait in &mut s.wait {
-            *wait = rng.random_range(0..=params.saturation_headway.max(params.follow_up));
-        }
-        for i in 0..APPROACHES {
-            s.cross_age[i] = rng.random_range(0..=AGE_CAP);
-            s.sneaked[i] = rng.random_range(0..=params.sneakers);
-            s.cycle_max[i] = rng.random_range(0..60);
-        }
-        // Where an actuated or max-pressure signal may stand at the job start.
-        s.interval = rng.random_range(GREEN_A..=YELLOW_B);
-        s.interval_pos =
-            if s.interval % 2 == 1 { rng.random_range(0..yellow) } else { rng.random_range(0..70) };
-        s.gap = rng.random_range(0..8);
+        random_signal_state(&mut rng, &mut state.0, &params, cycle, green_a);
         for _ in 0..jobs_per_table {
-            let next_cycle =
-                if rng.random::<bool>() { cycle } else { rng.random_range(2 * yellow + 10..=150) };
+            let (next_cycle, next_green_a) =
+                if rng.random::<bool>() { (cycle, green_a) } else { random_plan(&mut rng, yellow, min_green) };
             batch.jobs.push(Job {
                 table,
                 horizon,
                 next_cycle,
-                next_green_a: rng.random_range(5..=next_cycle - 2 * yellow - 5),
+                next_green_a,
                 mode: rng.random_range(MODE_PLAN..=MODE_MAX_PRESSURE),
                 state: state.0,
             });
         }
         all.push(vehicles);
     }
-    RandomCase { batch, tables: all }
+    RandomCase { batch, tables: all, min_green }
+}
+
+/// Where the signal and the timers may stand at a job start: any second of the cycle in
+/// progress, any interval of an actuated or max-pressure signal, headway timers, the last
+/// crossing up to its cap.
+fn random_signal_state(rng: &mut ChaCha8Rng, s: &mut PlantState, params: &PlantParams, cycle: u32, green_a: u32) {
+    s.cycle = cycle;
+    s.cycle_pos = draw(rng, 0..=cycle - 1, 0..=cycle - 1);
+    s.green_a = green_a;
+    for wait in &mut s.wait {
+        *wait = rng.random_range(0..=params.saturation_headway.max(params.follow_up));
+    }
+    for i in 0..APPROACHES {
+        s.cross_age[i] = draw(rng, 0..=AGE_CAP, 0..=60);
+        s.sneaked[i] = rng.random_range(0..=params.sneakers);
+        s.cycle_max[i] = rng.random_range(0..60);
+    }
+    random_interval(rng, s, params.yellow);
+}
+
+/// Where an actuated or max-pressure signal may stand: any interval (no yellow one when
+/// yellows last 0 s), any second into it, any time since its detectors were occupied.
+pub fn random_interval(rng: &mut ChaCha8Rng, s: &mut PlantState, yellow: u32) {
+    s.interval = match yellow {
+        0 => [GREEN_A, GREEN_B][rng.random_range(0..2)],
+        _ => rng.random_range(GREEN_A..=YELLOW_B),
+    };
+    s.interval_pos = if s.interval % 2 == 1 { rng.random_range(0..yellow) } else { draw(rng, 0..=70, 0..=20) };
+    s.gap = draw(rng, 0..=AGE_CAP, 0..=8);
+}
+
+/// The plant parameters whose accepted range the random batches must cover, bounds included.
+fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 13] {
+    [
+        ("yellow", p.yellow, YELLOW_S),
+        ("saturation headway", p.saturation_headway, SATURATION_HEADWAY_S),
+        ("left gap", p.left_gap, LEFT_GAP_S),
+        ("critical gap", p.critical_gap, CRITICAL_GAP_S),
+        ("follow-up", p.follow_up, FOLLOW_UP_S),
+        ("sneakers", p.sneakers, SNEAKERS),
+        ("vehicle spacing", p.vehicle_spacing, VEHICLE_SPACING_M),
+        ("detector distance", p.detector_distance, DETECTOR_DISTANCE_M),
+        ("actuated min green", p.min_green, GREEN_S),
+        ("actuated max green", p.max_green_a.max(p.max_green_b), p.min_green..=*GREEN_S.end()),
+        ("passage", p.passage, PASSAGE_S),
+        ("pressure slot", p.pressure_slot, PRESSURE_SLOT_S),
+        ("pressure min green", p.pressure_min_green, GREEN_S),
+    ]
+}
+
+/// What else the batches must reach: plans, horizons, tables, lane choices and modes.
+const CASES: [&str; 13] = [
+    "fixed lanes",
+    "shortest-queue lanes",
+    "a cycle of two minimum greens and yellows",
+    "the longest cycle",
+    "phase A at its minimum green",
+    "phase B at its minimum green",
+    "a horizon of whole cycles",
+    "a horizon of part of a cycle",
+    "plan mode",
+    "actuated mode",
+    "max-pressure mode",
+    "an approach without demand",
+    "an approach with demand",
+];
+
+/// Which bounds of the accepted ranges, and which of `CASES`, a batch reached.
+pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
+    let p = &case.batch.params;
+    let mut hit = BTreeSet::new();
+    for (name, v, range) in parameters(p) {
+        if v == *range.start() {
+            hit.insert(format!("{name} at its lower bound"));
+        }
+        if v == *range.end() {
+            hit.insert(format!("{name} at its upper bound"));
+        }
+    }
+    let mut cases: Vec<(&str, bool)> = vec![
+        (CASES[0], p.lane_choice == LANE_CHOICE_FIXED),
+        (CASES[1], p.lane_choice == LANE_CHOICE_SHORTEST),
+        (CASES[11], case.tables.iter().flatten().any(|v| v.is_empty())),
+        (CASES[12], case.tables.iter().flatten().any(|v| !v.is_empty())),
+    ];
+    for job in &case.batch.jobs {
+        let (s, g, y) = (&job.state, case.min_green, p.yellow);
+        cases.extend([
+            (CASES[2], s.cycle == 2 * (y + g)),
+            (CASES[3], s.cycle == MAX_CYCLE_S),
+            (CASES[4], s.green_a == g),
+            (CASES[5], s.green_a == s.cycle - 2 * y - g),
+            (CASES[6], job.horizon % s.cycle == 0),
+            (CASES[7], job.horizon % s.cycle != 0),
+            (CASES[8 + job.mode as usize], true),
+        ]);
+    }
+    hit.extend(cases.into_iter().filter(|c| c.1).map(|c| c.0.to_string()));
+    hit
+}
+
+/// Fails naming every bound and case the random batches never reached.
+pub fn assert_every_bound(reached: &BTreeSet<String>) {
+    let mut all: BTreeSet<String> = CASES.iter().map(|c| c.to_string()).collect();
+    for (name, _, _) in parameters(&PlantParams::default()) {
+        all.extend([format!("{name} at its lower bound"), format!("{name} at its upper bound")]);
+    }
+    let missing: Vec<&String> = all.difference(reached).collect();
+    assert!(missing.is_empty(), "the random batches never reached: {missing:?}");
 }
 
 /// Random queues carried into a job, as the plant leaves them: under the shortest-queue choice
