@@ -262,6 +262,37 @@ impl<'a, S: Simd> WideWalk<'a, S> {
         s.mand(queued, s.eq(s.gather(self.entries, at, queued), s.splat(LEFT)))
     }
 
+    /// The lane vehicle `v` joins in every candidate, unless it is a through vehicle choosing
+    /// by each candidate's queues (`Walk::join_lane`).
+    #[inline(always)]
+    fn uniform_lane(&self, v: u32) -> Option<usize> {
+        if self.params.lane_choice == LANE_CHOICE_FIXED {
+            return Some(vehicle_lane(v));
+        }
+        match vehicle_movement(v) {
+            LEFT => Some(LANE_L),
+            RIGHT => Some(LANE_R),
+            _ => None,
+        }
+    }
+
+    /// Per lane of approach `i`, the candidates whose through vehicle joins it: the shortest
+    /// of M, R and L (L only while no left-turner waits in it), ties in that order.
+    #[inline(always)]
+    fn join_lane(&self, i: usize) -> [S::M; LANES_PER_APPROACH] {
+        let s = self.s;
+        let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
+        let to_r = s.lt(q[LANE_R], q[LANE_M]);
+        let shortest = s.min(q[LANE_R], q[LANE_M]);
+        let to_l = s.mand(s.eq(self.lefts[i], s.splat(0)), s.lt(q[LANE_L], shortest));
+        let to_r = s.mandnot(to_r, to_l);
+        let to_m = s.mnot(s.mor(to_l, to_r));
+        let mut joins = [to_l; LANES_PER_APPROACH];
+        joins[LANE_M] = to_m;
+        joins[LANE_R] = to_r;
+        joins
+    }
+
     /// `Walk::admit_arrivals`: the second's arrivals are the same for all candidates; only a
     /// through vehicle's lane (under the shortest-queue choice) is each candidate's own.
     #[inline(always)]
@@ -293,35 +324,15 @@ impl<'a, S: Simd> WideWalk<'a, S> {
         }
     }
 
-    /// The lane vehicle `v` joins in every candidate, unless it is a through vehicle choosing
-    /// by each candidate's queues (`Walk::join_lane`).
+    /// `Walk::depart` of lane `l`'s head in the candidates `goes`, the lane next free after
+    /// `headway`.
     #[inline(always)]
-    fn uniform_lane(&self, v: u32) -> Option<usize> {
-        if self.params.lane_choice == LANE_CHOICE_FIXED {
-            return Some(vehicle_lane(v));
-        }
-        match vehicle_movement(v) {
-            LEFT => Some(LANE_L),
-            RIGHT => Some(LANE_R),
-            _ => None,
-        }
-    }
-
-    /// Per lane of approach `i`, the candidates whose through vehicle joins it: the shortest
-    /// of M, R and L (L only while no left-turner waits in it), ties in that order.
-    #[inline(always)]
-    fn join_lane(&self, i: usize) -> [S::M; LANES_PER_APPROACH] {
+    fn depart(&mut self, l: usize, goes: S::M, headway: S::V, t: u32) {
         let s = self.s;
-        let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
-        let to_r = s.lt(q[LANE_R], q[LANE_M]);
-        let shortest = s.min(q[LANE_R], q[LANE_M]);
-        let to_l = s.mand(s.eq(self.lefts[i], s.splat(0)), s.lt(q[LANE_L], shortest));
-        let to_r = s.mandnot(to_r, to_l);
-        let to_m = s.mnot(s.mor(to_l, to_r));
-        let mut joins = [to_l; LANES_PER_APPROACH];
-        joins[LANE_M] = to_m;
-        joins[LANE_R] = to_r;
-        joins
+        self.delay[l] = s.sub_if(goes, self.delay[l], s.splat(self.horizon - t));
+        self.head[l] = s.inc_if(goes, self.head[l]);
+        self.queue[l] = s.dec_if(goes, self.queue[l]);
+        self.free_at[l] = s.select(goes, s.add(s.splat(t), headway), self.free_at[l]);
     }
 
     /// `Walk::left_blocked` for the candidates `green` (serving approach `i` in green).
@@ -407,17 +418,6 @@ impl<'a, S: Simd> WideWalk<'a, S> {
         self.lefts[i] = s.dec_if(left, self.lefts[i]);
         let crossing = s.mor(s.mandnot(goes_l, left), s.mor(goes_m, goes_r));
         self.crossed_at[i] = s.select(crossing, s.splat(t + AGE_CAP), self.crossed_at[i]);
-    }
-
-    /// `Walk::depart` of lane `l`'s head in the candidates `goes`, the lane next free after
-    /// `headway`.
-    #[inline(always)]
-    fn depart(&mut self, l: usize, goes: S::M, headway: S::V, t: u32) {
-        let s = self.s;
-        self.delay[l] = s.sub_if(goes, self.delay[l], s.splat(self.horizon - t));
-        self.head[l] = s.inc_if(goes, self.head[l]);
-        self.queue[l] = s.dec_if(goes, self.queue[l]);
-        self.free_at[l] = s.select(goes, s.add(s.splat(t), headway), self.free_at[l]);
     }
 
     /// `Walk::measure`; returns the approach queues. A lane is critical when its queue exceeds

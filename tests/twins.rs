@@ -1,0 +1,106 @@
+//! The three plants read side by side: `src/engine/plant.rs`, the WGSL shader and the lockstep
+//! kernel define the same rule functions, under the same names, in the same order. What one
+//! of them does not have is listed here with the reason.
+
+use std::path::Path;
+
+fn source(path: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(path)).unwrap()
+}
+
+/// The names of the functions `text` defines, in order (comments left out).
+fn functions(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for line in text.lines().map(|l| l.split("//").next().unwrap_or("")) {
+        for (at, _) in line.match_indices("fn ") {
+            if line[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_') {
+                continue;
+            }
+            let name: String =
+                line[at + 3..].chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            if !name.is_empty() && line[at + 3 + name.len()..].starts_with(['(', '<']) {
+                out.push(name);
+            }
+        }
+    }
+    out
+}
+
+/// The scalar plant's functions that are not rules of a second: the walk's life around them,
+/// and the two table reads the lockstep kernel shares.
+const PLANT_ONLY: &[(&str, &str)] = &[
+    ("event_time", "the table read both CPU plants share; the shader reads its cache (event_at)"),
+    ("next_conflict_after", "the look-ahead both CPU plants share; the shader has it in next_conflict"),
+    ("new", "a walk begins: the shader's run_jobs sets up its invocation's variables"),
+    ("second", "one second of the walk: the shader's run_jobs loop"),
+    ("end", "a walk ends: the shader's run_jobs writes its result"),
+    ("run_job", "one job: the shader's entry point run_jobs"),
+];
+
+/// The shader's functions that are not rules: the layout helpers of `layout.rs` (WGSL has no
+/// modules), its event cache, its entry point.
+const SHADER_ONLY: &[(&str, &str)] = &[
+    ("lane_index", "layout.rs"),
+    ("vehicle_time", "layout.rs"),
+    ("vehicle_approach", "layout.rs"),
+    ("vehicle_lane", "layout.rs"),
+    ("vehicle_movement", "layout.rs"),
+    ("pack_cycle_queues", "layout.rs"),
+    ("fill_cache", "the workgroup's cache of the table's events"),
+    ("run_jobs", "the entry point: Walk::new, second and end of plant.rs"),
+];
+
+/// Rules of the scalar plant that the lockstep kernel has in another form.
+const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
+    ("event_entry", "the second's arrivals are the same for every candidate: read once, inline"),
+    ("event_at", "likewise, through the shared event_time"),
+    ("queue_changed", "critical lanes are recomputed from the queues in measure"),
+    ("next_conflict", "one search for all candidates, through next_conflict_after in left_blocked"),
+    ("left_clear", "a mask within left_blocked"),
+    ("phase_queue", "phase_queues: both phases at once"),
+    ("record_cycle", "done by each candidate's scalar walk"),
+    ("begin", "done by each candidate's scalar walk (Walk::new)"),
+    ("finish", "done by each candidate's scalar walk (Walk::end)"),
+];
+
+/// The lockstep kernel's functions that the scalar plant has not: its life around the rules
+/// and the masks of the per-candidate decisions.
+const LOCKSTEP_ONLY: &[&str] =
+    &["new", "each_word", "second", "served", "uniform_lane", "discharge_approach", "phase_queues"];
+
+fn names(list: &[(&'static str, &'static str)]) -> Vec<&'static str> {
+    list.iter().map(|(n, _)| *n).collect()
+}
+
+/// The scalar plant's rule functions, in order.
+fn plant_rules() -> Vec<String> {
+    let skip = names(PLANT_ONLY);
+    functions(&source("src/engine/plant.rs")).into_iter().filter(|f| !skip.contains(&f.as_str())).collect()
+}
+
+#[test]
+fn the_shader_defines_the_plants_rules_in_the_same_order() {
+    let skip = names(SHADER_ONLY);
+    let shader: Vec<String> =
+        functions(&source("shaders/plant.wgsl")).into_iter().filter(|f| !skip.contains(&f.as_str())).collect();
+    assert_eq!(shader, plant_rules(), "plant.wgsl (left) against plant.rs (right)");
+}
+
+#[test]
+fn the_lockstep_kernel_defines_the_plants_rules_in_the_same_order() {
+    let text = source("src/engine/lockstep.rs");
+    let start = text.find("impl<'a, S: Simd> WideWalk<'a, S> {").expect("the kernel's impl block");
+    let kernel: Vec<String> = functions(&text[start..])
+        .into_iter()
+        .filter(|f| !LOCKSTEP_ONLY.contains(&f.as_str()))
+        .collect();
+    let folded = names(NOT_IN_LOCKSTEP);
+    let rules: Vec<String> = plant_rules().into_iter().filter(|f| !folded.contains(&f.as_str())).collect();
+    assert_eq!(kernel, rules, "lockstep.rs (left) against plant.rs (right)");
+}
+
+#[test]
+fn the_reader_finds_functions_in_rust_and_wgsl() {
+    let text = "fn a(x: u32) {}\n    pub(crate) fn b<'a>(\n// fn c()\nfn d() -> u32 { f() } // fn e(\nlet g = |x| x; nfn h()";
+    assert_eq!(functions(text), ["a", "b", "d"]);
+}
