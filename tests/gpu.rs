@@ -1,28 +1,30 @@
-//! The GPU backend against the CPU backend, bit for bit. Without an adapter these tests skip
-//! with the reason, unless SIFRC_REQUIRE_GPU=1 (as in CI, on software Vulkan) makes that a
-//! failure.
+//! The GPU backend against the CPU backend, bit for bit. Without an adapter these tests are
+//! ignored with the reason, unless SIFRC_REQUIRE_GPU=1 (as in CI, on software Vulkan) makes that
+//! a failure (tests/common/tools.rs).
 
 mod common;
 
 use std::process::Command;
 
 use common::random_batch;
+use common::tools::{self, Tool};
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::gpu::{Adapters, GpuBackend};
 use sifrc::gpu::workload::Workload;
 
-fn gpu() -> Option<GpuBackend> {
-    match GpuBackend::new(Adapters::Any) {
-        Ok(g) => Some(g),
-        Err(e) if std::env::var("SIFRC_REQUIRE_GPU").as_deref() == Ok("1") => {
-            panic!("SIFRC_REQUIRE_GPU=1 but no GPU backend: {e}")
-        }
-        Err(e) => {
-            eprintln!("skipping GPU test: {e}");
-            None
-        }
-    }
+fn main() {
+    let gpu = Tool { require: "SIFRC_REQUIRE_GPU", missing: GpuBackend::new(Adapters::Any).err() };
+    tools::run(vec![
+        gpu.trial("random_batches_are_bit_identical_on_cpu_and_gpu", random_batches_are_bit_identical_on_cpu_and_gpu),
+        gpu.trial("a_batch_split_into_many_parts_gives_the_same_results", a_batch_split_into_many_parts_gives_the_same_results),
+        gpu.trial("reduced_rule_base_and_compare_match_byte_for_byte", reduced_rule_base_and_compare_match_byte_for_byte),
+        tools::trial("the_gpu_parity_batches_reach_every_bound", the_gpu_parity_batches_reach_every_bound),
+    ]);
+}
+
+fn gpu() -> GpuBackend {
+    GpuBackend::new(Adapters::Any).expect("found when the tests began")
 }
 
 /// Random batch `seed` of the parity test: tables of 1 to 5, 1 to 45 jobs each.
@@ -30,9 +32,8 @@ fn parity_batch(seed: u64) -> common::RandomCase {
     random_batch(1000 + seed, 1 + seed as usize % 5, 1 + (seed as usize * 7) % 45, 1200)
 }
 
-#[test]
 fn random_batches_are_bit_identical_on_cpu_and_gpu() {
-    let Some(gpu) = gpu() else { return };
+    let gpu = gpu();
     eprintln!("GPU backend: {}", gpu.name());
     let mut reached = std::collections::BTreeSet::new();
     for seed in 0..32 {
@@ -51,9 +52,8 @@ fn random_batches_are_bit_identical_on_cpu_and_gpu() {
     common::assert_every_bound(&reached);
 }
 
-#[test]
 fn a_batch_split_into_many_parts_gives_the_same_results() {
-    let Some(gpu) = gpu() else { return };
+    let gpu = gpu();
     let small = gpu.with_dispatch_bytes(20_000);
     let mut case = random_batch(77, 9, 40, 600);
     for walk_ordered in [false, true] {
@@ -77,11 +77,7 @@ fn sifrc(args: &[&str], dir: &std::path::Path) {
     assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
 }
 
-#[test]
 fn reduced_rule_base_and_compare_match_byte_for_byte() {
-    if gpu().is_none() {
-        return;
-    }
     let dirs = [tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap()];
     for (dir, backend) in dirs.iter().zip(["cpu", "gpu"]) {
         sifrc(
@@ -110,7 +106,6 @@ fn reduced_rule_base_and_compare_match_byte_for_byte() {
     assert_eq!(json(0), json(1));
 }
 
-#[test]
 fn the_gpu_parity_batches_reach_every_bound() {
     // The same batches as above, without a GPU: they must reach every bound for the parity
     // test to mean what it says.

@@ -10,7 +10,6 @@ use common::RandomCase;
 use sifrc::engine::cpu::Kernel;
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
-use sifrc::engine::layout::*;
 
 /// The lockstep kernels this CPU runs (printed, so the log says what was compared).
 fn lockstep_kernels() -> Vec<Kernel> {

@@ -2,9 +2,12 @@
 //! every method's row, its tables and its plots, and loads nothing over the network. The
 //! screenshots and network logs are kept under the target folder's test scratch space.
 //!
-//! Skips with a reason when no Chromium is installed, unless SIFRC_REQUIRE_BROWSER=1 (as in
+//! Ignored with the reason when no Chromium is installed, unless SIFRC_REQUIRE_BROWSER=1 (as in
 //! CI), which makes a missing browser a failure.
 
+mod common;
+
+use common::tools::{self, Tool};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -34,16 +37,15 @@ fn chromium() -> Option<PathBuf> {
     None
 }
 
-fn browser_or_skip() -> Option<PathBuf> {
-    let found = chromium();
-    if found.is_none() {
-        assert!(
-            std::env::var("SIFRC_REQUIRE_BROWSER").as_deref() != Ok("1"),
-            "SIFRC_REQUIRE_BROWSER=1 but no chromium on the PATH"
-        );
-        eprintln!("skipped: no chromium on the PATH (install Debian's chromium to run the report test)");
-    }
-    found
+fn main() {
+    let missing = chromium()
+        .is_none()
+        .then(|| "no chromium on the PATH (install Debian's chromium to run the report test)".to_string());
+    let browser = Tool { require: "SIFRC_REQUIRE_BROWSER", missing };
+    tools::run(vec![browser.trial(
+        "reports_render_every_method_with_no_network_request",
+        reports_render_every_method_with_no_network_request,
+    )]);
 }
 
 fn sifrc(args: &[&str], dir: &Path) {
@@ -113,9 +115,8 @@ fn check_report(browser: &Path, report: &Path, keep: &Path, name: &str, rows: &[
     );
 }
 
-#[test]
 fn reports_render_every_method_with_no_network_request() {
-    let Some(browser) = browser_or_skip() else { return };
+    let browser = chromium().expect("found when the tests began");
     let keep = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-html");
     std::fs::create_dir_all(&keep).unwrap();
 

@@ -2,13 +2,14 @@
 //! merged by a job that depends on it, equals the same command run as one process, byte for
 //! byte apart from compute times; a task cancelled while it runs and resubmitted alone gives
 //! the same result. Needs a running Slurm (`scripts/slurm/ci-start.sh` starts a one-node one
-//! as root); skips with the reason without one, unless SIFRC_REQUIRE_SLURM=1 (as in CI).
+//! as root); ignored with the reason without one, unless SIFRC_REQUIRE_SLURM=1 (as in CI).
 
 mod common;
 
+use common::tools::{self, Tool};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::{Mutex, OnceLock};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// One array at a time: the node has few CPUs, and the cancel test watches its own tasks.
@@ -20,39 +21,45 @@ fn scripts() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/slurm")
 }
 
-/// Whether a Slurm controller answers with a node up (asked once: sinfo takes seconds to give
-/// up on a controller that is not there); panics instead under SIFRC_REQUIRE_SLURM=1.
-fn slurm_up() -> bool {
-    static DOWN: OnceLock<Option<String>> = OnceLock::new();
-    let down = DOWN.get_or_init(|| {
-        let state = Command::new("sinfo").args(["-h", "-N", "-o", "%T"]).output();
-        match &state {
-            Err(e) => Some(format!("sinfo: {e}")),
-            Ok(o)
-                if o.status.success()
-                    && String::from_utf8_lossy(&o.stdout)
-                        .lines()
-                        .any(|s| ["idle", "mixed", "allocated"].contains(&s.trim())) =>
-            {
-                None
-            }
-            Ok(o) => Some(format!("sinfo: {}", String::from_utf8_lossy(&o.stderr).trim())),
-        }
-    });
-    if let Some(why) = down {
-        assert!(
-            std::env::var("SIFRC_REQUIRE_SLURM").as_deref() != Ok("1"),
-            "SIFRC_REQUIRE_SLURM=1 but no Slurm node is up ({why}); scripts/slurm/ci-start.sh starts one"
-        );
-        eprintln!("skipped: no Slurm node is up ({why}); scripts/slurm/ci-start.sh starts one");
-    }
-    down.is_none()
+fn main() {
+    let slurm = Tool { require: "SIFRC_REQUIRE_SLURM", missing: slurm_missing() };
+    tools::run(vec![
+        slurm.trial(
+            "a_sweep_as_a_job_array_merges_to_the_single_machine_outputs",
+            a_sweep_as_a_job_array_merges_to_the_single_machine_outputs,
+        ),
+        slurm.trial(
+            "a_rule_base_as_a_job_array_merges_to_the_single_machine_table",
+            a_rule_base_as_a_job_array_merges_to_the_single_machine_table,
+        ),
+        slurm.trial(
+            "a_cancelled_task_resubmitted_alone_gives_the_same_result",
+            a_cancelled_task_resubmitted_alone_gives_the_same_result,
+        ),
+    ]);
 }
 
-/// The cluster, held for one test, if a node is up.
-fn cluster() -> Option<std::sync::MutexGuard<'static, ()>> {
-    let held = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
-    slurm_up().then_some(held)
+/// Why no Slurm job can run here, if none can: no controller answers with a node up.
+fn slurm_missing() -> Option<String> {
+    let state = Command::new("sinfo").args(["-h", "-N", "-o", "%T"]).output();
+    let why = match &state {
+        Err(e) => format!("sinfo: {e}"),
+        Ok(o)
+            if o.status.success()
+                && String::from_utf8_lossy(&o.stdout)
+                    .lines()
+                    .any(|s| ["idle", "mixed", "allocated"].contains(&s.trim())) =>
+        {
+            return None
+        }
+        Ok(o) => format!("sinfo: {}", String::from_utf8_lossy(&o.stderr).trim()),
+    };
+    Some(format!("no Slurm node is up ({why}); scripts/slurm/ci-start.sh starts one"))
+}
+
+/// The cluster, held for one test.
+fn cluster() -> std::sync::MutexGuard<'static, ()> {
+    CLUSTER.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// A command in `dir` with the sifrc under test for the jobs.
@@ -102,9 +109,8 @@ fn submit(command_name: &str, args: &[&str], dir: &Path) {
     println!("{command_name}: 4-task array and merge in {:.1} s: {}", t.elapsed().as_secs_f64(), text.trim());
 }
 
-#[test]
 fn a_sweep_as_a_job_array_merges_to_the_single_machine_outputs() {
-    let Some(_cluster) = cluster() else { return };
+    let _cluster = cluster();
     let dir = common::small_scenario_dir();
     let d = dir.path();
     sifrc(&[&["sweep"], SWEEP, &["--out", "single"]].concat(), d);
@@ -116,9 +122,8 @@ fn a_sweep_as_a_job_array_merges_to_the_single_machine_outputs() {
     common::assert_same_outputs(&d.join("merged"), &d.join("single"));
 }
 
-#[test]
 fn a_rule_base_as_a_job_array_merges_to_the_single_machine_table() {
-    let Some(_cluster) = cluster() else { return };
+    let _cluster = cluster();
     let (one, cluster) = (common::small_scenario_dir(), common::small_scenario_dir());
     sifrc(&[&["rulebase"], RULEBASE, &["--out", "merged"]].concat(), one.path());
     submit("rulebase", RULEBASE, cluster.path());
@@ -141,9 +146,8 @@ fn wait_for(what: &str, limit: Duration, done: impl Fn() -> bool) {
     }
 }
 
-#[test]
 fn a_cancelled_task_resubmitted_alone_gives_the_same_result() {
-    let Some(_cluster) = cluster() else { return };
+    let _cluster = cluster();
     let dir = common::small_scenario_dir();
     let d = dir.path();
     sifrc(&[&["sweep"], SWEEP, &["--out", "single"]].concat(), d);

@@ -1,25 +1,23 @@
 //! The SUMO export runs in Eclipse SUMO as it is: the network and the signal program load
-//! without warnings and every exported vehicle arrives. Without SUMO this skips with the
+//! without warnings and every exported vehicle arrives. Without SUMO this is ignored with the
 //! reason, unless SIFRC_REQUIRE_SUMO=1 (as in CI, which installs it) makes that a failure.
 
+mod common;
+
+use common::tools::{self, Tool};
 use std::process::Command;
 
-fn sumo_available() -> bool {
+fn main() {
     let found = Command::new("sumo").arg("--version").output().is_ok_and(|o| o.status.success());
-    if !found && std::env::var("SIFRC_REQUIRE_SUMO").as_deref() == Ok("1") {
-        panic!("SIFRC_REQUIRE_SUMO=1 but `sumo` is not on the PATH (pip install eclipse-sumo==1.28.0)");
-    }
-    if !found {
-        eprintln!("skipping SUMO test: `sumo` is not on the PATH (pip install eclipse-sumo==1.28.0)");
-    }
-    found
+    let missing = (!found).then(|| "`sumo` is not on the PATH (pip install eclipse-sumo==1.28.0)".to_string());
+    let sumo = Tool { require: "SIFRC_REQUIRE_SUMO", missing };
+    tools::run(vec![sumo.trial(
+        "an_exported_day_runs_in_sumo_and_every_vehicle_arrives",
+        an_exported_day_runs_in_sumo_and_every_vehicle_arrives,
+    )]);
 }
 
-#[test]
 fn an_exported_day_runs_in_sumo_and_every_vehicle_arrives() {
-    if !sumo_available() {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     for (flag, method) in [("--method", "fixed"), ("--method", "fuzzy-real"), ("--plan", "70")] {
         let out = format!("ex-{method}");

@@ -1,6 +1,8 @@
 //! Shared test helpers: random batches and a per-second trace of one job.
 #![allow(dead_code)]
 
+pub mod tools;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sifrc::model::scenario::limits::*;
