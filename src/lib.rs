@@ -8,9 +8,6 @@
 //! `commands` at the top. `tests/architecture.rs` declares the order and fails on any import
 //! against it.
 
-// Index loops over lanes and approaches are kept on purpose: they read like the WGSL twin.
-#![allow(clippy::needless_range_loop)]
-
 pub mod bench;
 pub mod commands;
 pub mod control;

@@ -10,28 +10,16 @@ use std::path::Path;
 
 /// The top-level modules (folders of `src/`, or files at its top), from the bottom up.
 const LAYERS: &[&str] = &[
-    "error",
-    // Files and formats, nothing of the domain.
-    "output",
-    // The plant, the lockstep kernel, the CPU backend and batches.
-    "engine",
-    // The wgpu backend, and the choice between it and the CPU.
-    "gpu",
-    // The intersection, its demand and signal plans, seeded streams, detector faults.
-    "model",
-    // Real data in.
-    "ingest",
-    // Cutting a command into shards and checking a set of them.
-    "shard",
-    // The timing methods, the days they run, the rule base.
-    "control",
-    // The engineers' measures and the statistics of many days.
-    "report",
-    // Sweeps over many days and levels.
-    "study",
-    "export",
-    "bench",
-    // The command line: options in, one call per command.
+    "error",   // Files and formats, nothing of the domain.
+    "output",  // The plant, the lockstep kernel, the CPU backend and batches.
+    "engine",  // The wgpu backend, and the choice between it and the CPU.
+    "gpu",     // The intersection, its demand and signal plans, seeded streams, detector faults.
+    "model",   // Real data in.
+    "ingest",  // Cutting a command into shards and checking a set of them.
+    "shard",   // The timing methods, the days they run, the rule base.
+    "control", // The engineers' measures and the statistics of many days.
+    "report",  // Sweeps over many days and levels.
+    "study", "export", "bench", // The command line: options in, one call per command.
     "commands",
 ];
 
@@ -54,7 +42,9 @@ fn read_tree(src: &Path) -> Tree {
                 walk(&path, &[prefix, &[name]].concat(), tree);
                 continue;
             }
-            if path.extension().is_none_or(|e| e != "rs") || (prefix.is_empty() && ["lib", "main"].contains(&&*name)) {
+            if path.extension().is_none_or(|e| e != "rs")
+                || (prefix.is_empty() && ["lib", "main"].contains(&&*name))
+            {
                 continue;
             }
             let module = if name == "mod" { prefix.to_vec() } else { [prefix, &[name]].concat() };
@@ -123,7 +113,8 @@ fn imports(tree: &Tree) -> BTreeMap<String, BTreeSet<String>> {
         .map(|(module, code)| {
             let parent: Vec<String> = module.split("::").map(String::from).collect();
             let parent = &parent[..parent.len().saturating_sub(1)];
-            let mut used: BTreeSet<String> = paths_after(code, "crate::").iter().filter_map(|p| resolve(p)).collect();
+            let mut used: BTreeSet<String> =
+                paths_after(code, "crate::").iter().filter_map(|p| resolve(p)).collect();
             used.extend(paths_after(code, "super::").iter().filter_map(|p| resolve(&[parent, p].concat())));
             used.remove(module);
             (module.clone(), used)
@@ -141,7 +132,9 @@ fn layer_violations(tree: &Tree, layers: &[&str]) -> Vec<String> {
     let mut wrong = Vec::new();
     let tops: BTreeSet<&str> = tree.keys().map(|m| top(m)).collect();
     wrong.extend(tops.iter().filter(|t| !layers.contains(t)).map(|t| format!("src/{t} is in no layer")));
-    wrong.extend(layers.iter().filter(|l| !tops.contains(*l)).map(|l| format!("layer {l} names nothing in src/")));
+    wrong.extend(
+        layers.iter().filter(|l| !tops.contains(*l)).map(|l| format!("layer {l} names nothing in src/")),
+    );
     for (module, used) in imports(tree) {
         let Some(mine) = layer_of(&module) else { continue };
         for u in used {
@@ -189,7 +182,8 @@ fn cycles(tree: &Tree) -> Vec<String> {
 /// Modules with `unsafe` that may not have it, and modules allowed it that no longer need it.
 fn unsafe_violations(tree: &Tree, allowed: &[(&str, &str)]) -> Vec<String> {
     let allowed: BTreeSet<&str> = allowed.iter().map(|(m, _)| *m).collect();
-    let with: BTreeSet<&str> = tree.iter().filter(|(_, c)| c.contains("unsafe")).map(|(m, _)| m.as_str()).collect();
+    let with: BTreeSet<&str> =
+        tree.iter().filter(|(_, c)| c.contains("unsafe")).map(|(m, _)| m.as_str()).collect();
     let mut wrong: Vec<String> =
         with.difference(&allowed).map(|m| format!("{m} has `unsafe` code; only {allowed:?} may")).collect();
     wrong.extend(allowed.difference(&with).map(|m| format!("{m} is allowed `unsafe` but no longer has any")));
@@ -222,9 +216,16 @@ fn unsafe_code_stays_in_its_modules() {
 fn the_readme_maps_every_folder() {
     let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
     let tree = src_tree();
-    let folders: BTreeSet<&str> = tree.keys().filter(|m| tree.keys().any(|k| k.starts_with(&format!("{m}::")))).map(|m| top(m)).collect();
+    let folders: BTreeSet<&str> = tree
+        .keys()
+        .filter(|m| tree.keys().any(|k| k.starts_with(&format!("{m}::"))))
+        .map(|m| top(m))
+        .collect();
     for folder in folders {
-        assert!(readme.contains(&format!("- `src/{folder}/`")), "README's \"Where things are\" has no line for src/{folder}/");
+        assert!(
+            readme.contains(&format!("- `src/{folder}/`")),
+            "README's \"Where things are\" has no line for src/{folder}/"
+        );
     }
 }
 
@@ -267,7 +268,13 @@ fn the_checker_refuses_an_import_up_the_layers_and_a_circle() {
     assert_eq!(wrong.len(), 3, "{wrong:?}");
     let found = cycles(&tree);
     assert!(found.iter().any(|c| c == "mid::a -> mid::b -> mid::a"), "{found:?}");
-    assert!(found.iter().any(|c| c.contains("low -> high -> low") || c.contains("high -> low -> high")), "{found:?}");
-    let unsafe_tree: Tree = [("x", "unsafe { f() }".to_string()), ("y", String::new())].into_iter().map(|(m, t)| (m.to_string(), t)).collect();
+    assert!(
+        found.iter().any(|c| c.contains("low -> high -> low") || c.contains("high -> low -> high")),
+        "{found:?}"
+    );
+    let unsafe_tree: Tree = [("x", "unsafe { f() }".to_string()), ("y", String::new())]
+        .into_iter()
+        .map(|(m, t)| (m.to_string(), t))
+        .collect();
     assert_eq!(unsafe_violations(&unsafe_tree, &[("y", "")]).len(), 2);
 }

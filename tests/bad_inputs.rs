@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use sifrc::control::policy::Controller;
 use sifrc::control::method::Method;
+use sifrc::control::policy::Controller;
 use sifrc::control::settings::Settings;
 use sifrc::model::scenario::Scenario;
 
@@ -106,7 +106,8 @@ impl Corpus {
 /// A message as `tests/data/bad/messages/` records it: the case's folder and the repository as
 /// `<dir>` and `<repo>`, and the memory this machine has free as `<free>`.
 fn recorded_form(err: &str, dir: &Path) -> String {
-    let mut m = err.replace(&dir.display().to_string(), "<dir>").replace(env!("CARGO_MANIFEST_DIR"), "<repo>");
+    let mut m =
+        err.replace(&dir.display().to_string(), "<dir>").replace(env!("CARGO_MANIFEST_DIR"), "<repo>");
     if let Some(at) = m.find("has free ") {
         let from = at + "has free ".len();
         let to = m[from..].find(' ').map_or(m.len(), |k| from + k);

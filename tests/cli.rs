@@ -184,7 +184,19 @@ fn a_config_path_that_is_not_utf8_works() {
     };
     let simulate = run(&["simulate", "--out", "res", "--backend", "cpu"]);
     assert!(simulate.status.success(), "{}", String::from_utf8_lossy(&simulate.stderr));
-    let shard = run(&["sweep", "--days", "1", "--methods", "fixed", "--shard", "0/1", "--out", "sh", "--backend", "cpu"]);
+    let shard = run(&[
+        "sweep",
+        "--days",
+        "1",
+        "--methods",
+        "fixed",
+        "--shard",
+        "0/1",
+        "--out",
+        "sh",
+        "--backend",
+        "cpu",
+    ]);
     assert!(shard.status.success(), "{}", String::from_utf8_lossy(&shard.stderr));
 }
 
@@ -194,10 +206,21 @@ fn a_config_path_that_is_not_utf8_works() {
 #[test]
 fn options_are_checked_only_for_the_methods_that_use_them() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("long.toml"), DEFAULT.replace("min_green_s = 5", "min_green_s = 56")).unwrap();
+    std::fs::write(dir.path().join("long.toml"), DEFAULT.replace("min_green_s = 5", "min_green_s = 56"))
+        .unwrap();
     let compare = |methods: &str| {
         sifrc(
-            &["compare", "--config", "long.toml", "--methods", methods, "--internal-reps", "1", "--out", "res"],
+            &[
+                "compare",
+                "--config",
+                "long.toml",
+                "--methods",
+                methods,
+                "--internal-reps",
+                "1",
+                "--out",
+                "res",
+            ],
             dir.path(),
         )
     };

@@ -3,21 +3,21 @@
 
 use std::sync::Arc;
 
-use sifrc::model::arrivals::{generate_day, DayArrivals};
-use sifrc::control::search::model_table;
-use sifrc::control::policy::{Controller, Proposal};
-use sifrc::control::estimate::{Estimate, Observation};
-use sifrc::control::method::{Method, Prediction};
-use sifrc::control::settings::Settings;
 use sifrc::control::day::{run_days, Day};
-use sifrc::engine::batch::{initial_state, Backend, Batch};
-use sifrc::model::signal::period_job;
-use sifrc::engine::cpu::CpuBackend;
-use sifrc::model::faults::Counts;
+use sifrc::control::estimate::{Estimate, Observation};
 use sifrc::control::fuzzy::{memberships, state_index, state_levels, RuleBase, CENTRES, STATES};
+use sifrc::control::method::{Method, Prediction};
+use sifrc::control::policy::{Controller, Proposal};
+use sifrc::control::search::model_table;
+use sifrc::control::settings::Settings;
+use sifrc::engine::batch::{initial_state, Backend, Batch};
+use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::layout::*;
 use sifrc::engine::plant::run_job;
+use sifrc::model::arrivals::{generate_day, DayArrivals};
+use sifrc::model::faults::Counts;
 use sifrc::model::scenario::Scenario;
+use sifrc::model::signal::period_job;
 use sifrc::model::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
 
 /// A complete 625-row rule file whose green is `f(levels)`.

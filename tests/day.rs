@@ -1,13 +1,13 @@
 //! A day as a sequence of period jobs: carry-over and reproducibility.
 
-use sifrc::model::arrivals::generate_day;
-use sifrc::control::policy::Controller;
-use sifrc::control::method::Method;
-use sifrc::control::settings::Settings;
 use sifrc::control::day::{run_day, Day, PeriodRecord};
+use sifrc::control::method::Method;
+use sifrc::control::policy::Controller;
+use sifrc::control::settings::Settings;
 use sifrc::engine::batch::{initial_state, Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::layout::*;
+use sifrc::model::arrivals::generate_day;
 use sifrc::model::scenario::{Headways, LaneChoice, Scenario};
 
 fn fixed_day(

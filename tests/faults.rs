@@ -1,14 +1,14 @@
 //! Faulty detectors: what is injected into the controllers' counts, how the controllers see
 //! through it, and that the plant never sees any of it.
 
-use sifrc::model::arrivals::generate_day;
-use sifrc::control::policy::Controller;
+use sifrc::control::day::{run_days, Day};
 use sifrc::control::estimate::{DataFault, Estimate};
 use sifrc::control::method::Method;
+use sifrc::control::policy::Controller;
 use sifrc::control::settings::Settings;
-use sifrc::control::day::{run_days, Day};
 use sifrc::engine::cpu::CpuBackend;
-use sifrc::model::faults::{Counters, Faults, Counts};
+use sifrc::model::arrivals::generate_day;
+use sifrc::model::faults::{Counters, Counts, Faults};
 use sifrc::model::scenario::Scenario;
 use sifrc::model::signal::SignalPlan;
 

@@ -10,15 +10,24 @@ use common::random_batch;
 use common::tools::{self, Tool};
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
-use sifrc::gpu::{Adapters, GpuBackend};
 use sifrc::gpu::workload::Workload;
+use sifrc::gpu::{Adapters, GpuBackend};
 
 fn main() {
     let gpu = Tool { require: "SIFRC_REQUIRE_GPU", missing: GpuBackend::new(Adapters::Any).err() };
     tools::run(vec![
-        gpu.trial("random_batches_are_bit_identical_on_cpu_and_gpu", random_batches_are_bit_identical_on_cpu_and_gpu),
-        gpu.trial("a_batch_split_into_many_parts_gives_the_same_results", a_batch_split_into_many_parts_gives_the_same_results),
-        gpu.trial("reduced_rule_base_and_compare_match_byte_for_byte", reduced_rule_base_and_compare_match_byte_for_byte),
+        gpu.trial(
+            "random_batches_are_bit_identical_on_cpu_and_gpu",
+            random_batches_are_bit_identical_on_cpu_and_gpu,
+        ),
+        gpu.trial(
+            "a_batch_split_into_many_parts_gives_the_same_results",
+            a_batch_split_into_many_parts_gives_the_same_results,
+        ),
+        gpu.trial(
+            "reduced_rule_base_and_compare_match_byte_for_byte",
+            reduced_rule_base_and_compare_match_byte_for_byte,
+        ),
         tools::trial("the_gpu_parity_batches_reach_every_bound", the_gpu_parity_batches_reach_every_bound),
     ]);
 }

@@ -2,13 +2,13 @@
 //! for the model they assume (a fixed-time signal, uniform arrivals, through traffic only), and
 //! the 95th-percentile queue where the queue a red builds is known.
 
-use sifrc::model::arrivals::generate_day;
-use sifrc::control::policy::Controller;
 use sifrc::control::day::{run_day, Day};
+use sifrc::control::policy::Controller;
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::layout::APPROACHES;
-use sifrc::report::measures::{capacity, critical_v_c, summarize, DaySummary};
+use sifrc::model::arrivals::generate_day;
 use sifrc::model::scenario::{Headways, Scenario};
+use sifrc::report::measures::{capacity, critical_v_c, summarize, DaySummary};
 
 /// The built-in intersection with `per_period` uniform arrivals on every approach, `left` of
 /// them turning left and the rest going through, under the equal split (56 s greens in the

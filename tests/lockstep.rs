@@ -4,12 +4,12 @@
 
 mod common;
 
+use common::RandomCase;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use common::RandomCase;
-use sifrc::engine::cpu::Kernel;
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
+use sifrc::engine::cpu::Kernel;
 
 /// The lockstep kernels this CPU runs (printed, so the log says what was compared).
 fn lockstep_kernels() -> Vec<Kernel> {
@@ -97,7 +97,19 @@ fn saturated_tables_with_long_left_blockages() {
 fn the_environment_picks_the_kernel() {
     let run = |value: &str| {
         std::process::Command::new(env!("CARGO_BIN_EXE_sifrc"))
-            .args(["bench", "--tables", "1", "--runs", "1", "--horizon", "60", "--min-run-s", "0", "--backend", "cpu"])
+            .args([
+                "bench",
+                "--tables",
+                "1",
+                "--runs",
+                "1",
+                "--horizon",
+                "60",
+                "--min-run-s",
+                "0",
+                "--backend",
+                "cpu",
+            ])
             .arg("--out")
             .arg(tempfile::tempdir().unwrap().path().join("b"))
             .env(sifrc::engine::cpu::KERNEL_VAR, value)

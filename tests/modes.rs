@@ -140,7 +140,7 @@ fn phase_queue(s: &Second, phase: u32) -> u32 {
 /// every change, and when a green may and must end.
 fn check_rules(p: &PlantParams, job: &Job, tr: &[Second]) {
     let (mut stage, mut elapsed, mut gap) = (
-        Stage { phase: job.state.interval / 2, green: job.state.interval % 2 == 0 },
+        Stage { phase: job.state.interval / 2, green: job.state.interval.is_multiple_of(2) },
         job.state.interval_pos,
         job.state.gap,
     );

@@ -5,15 +5,15 @@
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 
-use sifrc::control::policy::Controller;
 use sifrc::control::method::Method;
+use sifrc::control::policy::Controller;
 use sifrc::control::settings::Settings;
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::model::faults::Faults;
 use sifrc::model::scenario::limits::{MAX_ARRIVALS_PER_S, MAX_DAY_S};
 use sifrc::model::scenario::Scenario;
-use sifrc::shard::Units;
 use sifrc::output::checkpoint::Checkpoint;
+use sifrc::shard::Units;
 use sifrc::study::sweep::{run_sweep, SweepRun, SweepSpec};
 
 /// The whole sweep of `spec` with `controllers`, checkpointed at `path` under `fingerprint`.

@@ -1,12 +1,12 @@
 //! The 625-state rule base: the shipped file is reproducible, and a reduced build behaves as a
 //! traffic engineer expects.
 
-use sifrc::engine::cpu::CpuBackend;
 use sifrc::control::fuzzy::{state_index, state_levels, RuleBase, RuleRow, STATES};
 use sifrc::control::rulebase;
 use sifrc::control::rulebase::{state_densities, Build, BuildSpec, Builder};
-use sifrc::output::checkpoint::Checkpoint;
+use sifrc::engine::cpu::CpuBackend;
 use sifrc::model::scenario::Scenario;
+use sifrc::output::checkpoint::Checkpoint;
 use sifrc::shard::Units;
 
 const SHIPPED: &str = include_str!("../configs/rulebase-abshar.csv");
@@ -118,7 +118,8 @@ fn an_interrupted_build_resumes_to_the_same_table() {
         checkpoint: Checkpoint { path: path.to_path_buf(), fingerprint: fingerprint.to_string(), resume },
     };
     let (full_ckpt, ckpt) = (dir.path().join("full.partial"), dir.path().join("x.partial"));
-    let full = rulebase::build(&job(&fingerprint, &full_ckpt, false), &CpuBackend::default(), |_| {}).unwrap();
+    let full =
+        rulebase::build(&job(&fingerprint, &full_ckpt, false), &CpuBackend::default(), |_| {}).unwrap();
 
     // Interrupt after the second batch of 150 states (its rows are on disk by then).
     let mut seen = 0;
@@ -143,7 +144,10 @@ fn an_interrupted_build_resumes_to_the_same_table() {
     assert_eq!(resumed_from, Some(300), "it started from the checkpoint");
     assert_eq!(resumed, full);
     let lines: Vec<String> = std::fs::read_to_string(&ckpt).unwrap().lines().map(String::from).collect();
-    assert_eq!(lines, std::fs::read_to_string(&full_ckpt).unwrap().lines().map(String::from).collect::<Vec<_>>());
+    assert_eq!(
+        lines,
+        std::fs::read_to_string(&full_ckpt).unwrap().lines().map(String::from).collect::<Vec<_>>()
+    );
 
     // A checkpoint from other settings is refused.
     let other = rulebase::fingerprint(&rulebase::header(&scn, &BuildSpec { reps: 2, seed: 8 }, "test"), &scn);

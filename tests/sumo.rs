@@ -9,7 +9,8 @@ use std::process::Command;
 
 fn main() {
     let found = Command::new("sumo").arg("--version").output().is_ok_and(|o| o.status.success());
-    let missing = (!found).then(|| "`sumo` is not on the PATH (pip install eclipse-sumo==1.28.0)".to_string());
+    let missing =
+        (!found).then(|| "`sumo` is not on the PATH (pip install eclipse-sumo==1.28.0)".to_string());
     let sumo = Tool { require: "SIFRC_REQUIRE_SUMO", missing };
     tools::run(vec![sumo.trial(
         "an_exported_day_runs_in_sumo_and_every_vehicle_arrives",

@@ -1,25 +1,25 @@
 //! Sweeps: day 0 is `compare`, an interrupted sweep resumes to the same answer, and the
 //! statistics are the textbook ones.
 
-use sifrc::model::arrivals::generate_day;
-use sifrc::report::compare::summarize_methods;
-use sifrc::control::policy::Controller;
-use sifrc::control::method::Method;
-use sifrc::control::settings::Settings;
 use sifrc::control::day::{run_days, Day};
+use sifrc::control::fuzzy::RuleBase;
+use sifrc::control::method::Method;
+use sifrc::control::policy::Controller;
+use sifrc::control::settings::Settings;
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
-use sifrc::model::faults::Faults;
-use sifrc::control::fuzzy::RuleBase;
 use sifrc::engine::layout::JobResult;
+use sifrc::model::arrivals::generate_day;
+use sifrc::model::faults::Faults;
 use sifrc::model::scenario::Scenario;
-use sifrc::shard::Units;
 use sifrc::model::streams::day_seed;
-use sifrc::study::sweep;
 use sifrc::output::checkpoint::Checkpoint;
-use sifrc::study::sweep::{run_sweep, SweepRun, SweepSpec};
+use sifrc::report::compare::summarize_methods;
 use sifrc::report::sweep::statistics;
 use sifrc::report::sweep::DayStats;
+use sifrc::shard::Units;
+use sifrc::study::sweep;
+use sifrc::study::sweep::{run_sweep, SweepRun, SweepSpec};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
@@ -84,26 +84,17 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
     let scn = short_scenario();
     let cs = controllers(&scn);
     let arrivals = generate_day(&scn, 11);
-    let compare = run_days(
-        &scn,
-        &[Day { seed: 11, arrivals: &arrivals }],
-        &cs,
-        &CpuBackend::default(),
-        &[],
-        |_, _| Ok(()),
-    )
-    .unwrap();
+    let compare =
+        run_days(&scn, &[Day { seed: 11, arrivals: &arrivals }], &cs, &CpuBackend::default(), &[], |_, _| {
+            Ok(())
+        })
+        .unwrap();
     let compare = summarize_methods(&scn, &compare[0]);
 
     let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days = run_checkpointed(&spec, &cs, "t",
-        &dir.path().join("c"),
-        false,
-        &CpuBackend::default(),
-        || {},
-    )
-    .unwrap();
+    let days = run_checkpointed(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {})
+        .unwrap();
     assert_eq!(days.len(), 3 * cs.len());
     for m in &compare {
         let d0 = days.iter().find(|d| d.day == 0 && d.method == m.method).unwrap();
@@ -123,13 +114,9 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let whole = run_checkpointed(&spec, &cs, "fp",
-        &dir.path().join("a.jsonl"),
-        false,
-        &CpuBackend::default(),
-        || {},
-    )
-    .unwrap();
+    let whole =
+        run_checkpointed(&spec, &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend::default(), || {})
+            .unwrap();
 
     let ckpt = dir.path().join("b.jsonl");
     let mut periods = 0;
@@ -145,24 +132,16 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     assert_eq!(saved.lines().count(), 1 + 12 + 5, "fingerprint + one line per period done");
 
     let counting = Counting::default();
-    let resumed =
-        run_checkpointed(&spec, &cs, "fp", &ckpt, true, &counting, || {}).unwrap();
+    let resumed = run_checkpointed(&spec, &cs, "fp", &ckpt, true, &counting, || {}).unwrap();
     assert_eq!(strip_time(resumed), strip_time(whole));
     // Replayed periods re-run only the plant (one job per day and method), not the searches.
     let first_level_plant_jobs = 12 * 5 * cs.len();
     let jobs = counting.jobs.load(Ordering::Relaxed);
     let whole_counting = Counting::default();
-    run_checkpointed(&spec, &cs, "fp",
-        &dir.path().join("c.jsonl"),
-        false,
-        &whole_counting,
-        || {},
-    )
-    .unwrap();
+    run_checkpointed(&spec, &cs, "fp", &dir.path().join("c.jsonl"), false, &whole_counting, || {}).unwrap();
     let whole_jobs = whole_counting.jobs.load(Ordering::Relaxed);
     assert!(jobs < whole_jobs / 2 + first_level_plant_jobs, "resumed {jobs} jobs, whole {whole_jobs}");
-    let refused =
-        run_checkpointed(&spec, &cs, "other", &ckpt, true, &CpuBackend::default(), || {});
+    let refused = run_checkpointed(&spec, &cs, "other", &ckpt, true, &CpuBackend::default(), || {});
     assert!(refused.unwrap_err().to_string().contains("other settings"));
 }
 
@@ -227,13 +206,8 @@ fn sweep_measures_pool_every_days_cycles() {
     let cs = controllers(&scn);
     let spec = SweepSpec { scn: &scn, seed: 5, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
     let dir = tempfile::tempdir().unwrap();
-    let days = run_checkpointed(&spec, &cs, "t",
-        &dir.path().join("c"),
-        false,
-        &CpuBackend::default(),
-        || {},
-    )
-    .unwrap();
+    let days = run_checkpointed(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {})
+        .unwrap();
     let stats = statistics(&scn, &days, &[(1.0, "none".into())], &[Some(Method::Fixed)]);
     let fixed = cs.iter().find(|c| c.method == Some(Method::Fixed)).unwrap();
     let mut maxima: [Vec<u32>; 4] = Default::default();
@@ -241,9 +215,14 @@ fn sweep_measures_pool_every_days_cycles() {
     for d in 0..3 {
         let seed = day_seed(5, d);
         let arrivals = generate_day(&scn, seed);
-        let day = sifrc::control::day::run_day(&scn, Day { seed, arrivals: &arrivals }, fixed, &CpuBackend::default())
-            .unwrap()
-            .periods;
+        let day = sifrc::control::day::run_day(
+            &scn,
+            Day { seed, arrivals: &arrivals },
+            fixed,
+            &CpuBackend::default(),
+        )
+        .unwrap()
+        .periods;
         for p in &day {
             for c in p.result.cycle_maxima() {
                 (0..4).for_each(|i| maxima[i].push(c[i]));

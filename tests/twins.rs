@@ -81,8 +81,10 @@ fn plant_rules() -> Vec<String> {
 #[test]
 fn the_shader_defines_the_plants_rules_in_the_same_order() {
     let skip = names(SHADER_ONLY);
-    let shader: Vec<String> =
-        functions(&source("shaders/plant.wgsl")).into_iter().filter(|f| !skip.contains(&f.as_str())).collect();
+    let shader: Vec<String> = functions(&source("shaders/plant.wgsl"))
+        .into_iter()
+        .filter(|f| !skip.contains(&f.as_str()))
+        .collect();
     assert_eq!(shader, plant_rules(), "plant.wgsl (left) against plant.rs (right)");
 }
 
@@ -90,10 +92,8 @@ fn the_shader_defines_the_plants_rules_in_the_same_order() {
 fn the_lockstep_kernel_defines_the_plants_rules_in_the_same_order() {
     let text = source("src/engine/lockstep.rs");
     let start = text.find("impl<'a, S: Simd> WideWalk<'a, S> {").expect("the kernel's impl block");
-    let kernel: Vec<String> = functions(&text[start..])
-        .into_iter()
-        .filter(|f| !LOCKSTEP_ONLY.contains(&f.as_str()))
-        .collect();
+    let kernel: Vec<String> =
+        functions(&text[start..]).into_iter().filter(|f| !LOCKSTEP_ONLY.contains(&f.as_str())).collect();
     let folded = names(NOT_IN_LOCKSTEP);
     let rules: Vec<String> = plant_rules().into_iter().filter(|f| !folded.contains(&f.as_str())).collect();
     assert_eq!(kernel, rules, "lockstep.rs (left) against plant.rs (right)");

@@ -24,7 +24,10 @@ fn a_batch_is_cut_into_parts_that_cover_every_job_once() {
         // 40 jobs a table: 32 in a group of their own, 8 left over for mixed groups.
         let mixed = |p: &Dispatch| p.groups.iter().filter(|g| g.table == MIXED).count();
         assert!(workload.dispatches.iter().any(|p| mixed(p) > 0), "mixed groups in dispatches");
-        assert_eq!(Workload::new(&case.batch, u64::MAX).dispatches.iter().map(mixed).collect::<Vec<_>>(), [3]);
+        assert_eq!(
+            Workload::new(&case.batch, u64::MAX).dispatches.iter().map(mixed).collect::<Vec<_>>(),
+            [3]
+        );
         let mut seen: Vec<usize> = workload.dispatches.iter().flat_map(|p| workload.job_ids(p)).collect();
         seen.sort();
         assert_eq!(seen, (0..case.batch.jobs.len()).collect::<Vec<_>>(), "every job exactly once");
@@ -55,8 +58,10 @@ fn walk_order_results_come_back_in_job_order() {
     let workload = Workload::new(&shuffled, u64::MAX);
     let walk: Vec<usize> = workload.dispatches.iter().flat_map(|p| workload.job_ids(p)).collect();
     // Mark each walked result with its job index; putting them back must sort them.
-    let walked: Vec<sifrc::engine::layout::JobResult> =
-        walk.iter().map(|&j| sifrc::engine::layout::JobResult { max_sqs: j as u32, ..Default::default() }).collect();
+    let walked: Vec<sifrc::engine::layout::JobResult> = walk
+        .iter()
+        .map(|&j| sifrc::engine::layout::JobResult { max_sqs: j as u32, ..Default::default() })
+        .collect();
     let back = workload.into_job_order(walked);
     assert_eq!(
         back.iter().map(|r| r.max_sqs as usize).collect::<Vec<_>>(),

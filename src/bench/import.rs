@@ -7,11 +7,11 @@ use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 
-use crate::ingest::detector_map::{Detector, DetectorMap, Movement, Role};
-use crate::ingest::tally::tally_log;
 use crate::error::{Error, Result};
+use crate::ingest::detector_map::{Detector, DetectorMap, Movement, Role};
 use crate::ingest::eventlog;
 use crate::ingest::eventlog::Event;
+use crate::ingest::tally::tally_log;
 
 /// Thirty days of one controller, from 2024-04-01.
 const START_MS: i64 = 1_711_929_600_000;
@@ -108,11 +108,7 @@ fn timed_import(path: &Path, events: u64) -> Result<(f64, Option<u64>)> {
     let seconds = t.elapsed().as_secs_f64();
     let peak = peak_rss();
     if tally.events != events {
-        return Err(Error::Backend(format!(
-            "{}: read {} events of {events}",
-            path.display(),
-            tally.events
-        )));
+        return Err(Error::Backend(format!("{}: read {} events of {events}", path.display(), tally.events)));
     }
     Ok((seconds, peak))
 }

@@ -94,6 +94,9 @@ fn cost(a: &BenchArgs, scn: &Scenario, splits: usize) -> Cost {
     }
 }
 
+/// Times a batch, ticking once a run: `None` for a backend that cannot be timed this way.
+type Timer<'a> = dyn FnMut(&mut dyn FnMut()) -> Option<Result<Timing>> + 'a;
+
 /// `backend` end to end; a device backend also kernel only and against the CPU in the same
 /// run, the CPU backend against its scalar plant (the lockstep kernel's gain).
 fn measure_backends(
@@ -101,7 +104,7 @@ fn measure_backends(
     backend: &dyn Backend,
     batch: &Batch,
 ) -> Result<(Vec<Measurement>, Option<serde_json::Value>)> {
-    let timed = |name: String, time: &mut dyn FnMut(&mut dyn FnMut()) -> Option<Result<Timing>>| {
+    let timed = |name: String, time: &mut Timer| {
         let bar = progress(a.runs, &name, "runs");
         let timing = time(&mut || bar.inc(1)).transpose();
         bar.finish_and_clear();

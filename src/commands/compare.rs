@@ -9,7 +9,8 @@ use crate::model::faults::Faults;
 use crate::output::format::json_bytes;
 use crate::output::progress::progress;
 use crate::report::compare::{
-    comparison_csv, day_charts, improvements, periods_json, print_table, report_page, start_charts, summarize_methods,
+    comparison_csv, day_charts, improvements, periods_json, print_table, report_page, start_charts,
+    summarize_methods,
 };
 
 #[derive(clap::Args, Debug)]
@@ -92,4 +93,3 @@ pub fn run(a: &CompareArgs) -> Result<()> {
     files.push(("compare.json", json_bytes(&json)?));
     out.commit_folder("compare", &files)
 }
-

@@ -187,8 +187,9 @@ fn run_counts(a: &CountsArgs) -> Result<()> {
         eprintln!("warning: columns {} are not vehicle movements: not used", counts.skipped.join(", "));
     }
     let period_min = counts.period_min;
-    let demand =
-        MovementCounts { counts: counts.rows.iter().map(|row| row.map(|[l, t, r]| [l, t, r, 0.0])).collect() };
+    let demand = MovementCounts {
+        counts: counts.rows.iter().map(|row| row.map(|[l, t, r]| [l, t, r, 0.0])).collect(),
+    };
     let name = default_name(&a.template, &a.csv);
     let header = format!(
         "Imported by `sifrc import counts` from {}: {} rows of {period_min} minutes.",

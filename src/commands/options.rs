@@ -5,8 +5,8 @@
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use std::path::{Path, PathBuf};
 
-use crate::control::method::{Method, Prediction};
 use crate::control::lineup::Lineup;
+use crate::control::method::{Method, Prediction};
 use crate::control::settings::{Cycles, Settings};
 use crate::engine::batch::Backend;
 use crate::engine::budget::{self, Cost};
@@ -220,7 +220,11 @@ pub struct LineupArgs {
 
 impl LineupArgs {
     pub fn lineup(&self) -> Lineup {
-        Lineup { methods: self.methods.clone(), rules: self.rules.clone(), settings: self.settings.settings() }
+        Lineup {
+            methods: self.methods.clone(),
+            rules: self.rules.clone(),
+            settings: self.settings.settings(),
+        }
     }
 }
 

@@ -47,7 +47,8 @@ impl RulebaseArgs {
 
     /// The command that makes the rule base again (at `out`, where there is one).
     fn made_by(&self, out: Option<&Path>) -> String {
-        let config = self.common.config.as_ref().map_or(String::new(), |c| format!(" --config {}", c.display()));
+        let config =
+            self.common.config.as_ref().map_or(String::new(), |c| format!(" --config {}", c.display()));
         let out = out.map_or(String::new(), |o| format!(" --out {}", o.display()));
         format!("sifrc rulebase{config} --reps {} --seed {}{out}", self.reps, self.common.seed)
     }

@@ -1,11 +1,11 @@
 //! `sifrc simulate`: one day under one plan, a per-period table and a day summary.
 
-use crate::model::arrivals::generate_day;
 use crate::commands::options::CommonArgs;
-use crate::control::policy::Controller;
 use crate::control::day::{run_day, Day};
-use crate::error::Result;
+use crate::control::policy::Controller;
 use crate::engine::layout::APPROACHES;
+use crate::error::Result;
+use crate::model::arrivals::generate_day;
 use crate::output::format::json_bytes;
 use crate::report::measures;
 use crate::report::measures::approach_queue;

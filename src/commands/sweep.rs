@@ -3,9 +3,9 @@
 
 use crate::commands::options::{recorded_args, CommonArgs, LineupArgs, ShardArgs};
 use crate::control::day::days_cost;
+use crate::control::lineup::Lineup;
 use crate::control::method::Method;
 use crate::control::policy::Controller;
-use crate::control::lineup::Lineup;
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
 use crate::model::scenario::Scenario;
@@ -135,7 +135,13 @@ pub fn run(a: &SweepArgs) -> Result<()> {
 }
 
 /// A shard's folder: its days without their compute times, which go to run.json.
-fn commit_shard(shard: Shard, setup: &Setup, days: Vec<DayStats>, backend: String, out: Output) -> Result<()> {
+fn commit_shard(
+    shard: Shard,
+    setup: &Setup,
+    days: Vec<DayStats>,
+    backend: String,
+    out: Output,
+) -> Result<()> {
     let units = shard.units(setup.spec().units(), "days x levels")?;
     let (parts, compute_s): (Vec<DayPart>, Vec<f64>) = days.into_iter().map(DayPart::split).unzip();
     let info = ShardInfo::new(recorded_args(), setup.fingerprint(), setup.seed, shard, units);

@@ -7,18 +7,18 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::arrivals::DayArrivals;
-use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
-use crate::control::policy::{Controller, Proposal};
 use crate::control::estimate::{DataFault, Estimate, Observation};
 use crate::control::method::Method;
+use crate::control::policy::{Controller, Proposal};
 use crate::control::search::SearchOutcome;
 use crate::engine::batch::{initial_state, Backend, Batch, Mode};
-use crate::model::signal::period_job;
-use crate::error::{Error, Result};
-use crate::model::faults::{Counters, Counts};
+use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::layout::*;
+use crate::error::{Error, Result};
+use crate::model::arrivals::DayArrivals;
+use crate::model::faults::{Counters, Counts};
 use crate::model::scenario::Scenario;
+use crate::model::signal::period_job;
 use crate::model::signal::SignalPlan;
 
 /// One period as it happened: the plan ordered for it and what the plant did.

@@ -5,11 +5,11 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use crate::error::{Error, Result};
 use crate::engine::layout::APPROACHES;
+use crate::error::{Error, Result};
+use crate::model::scenario::{Scenario, DEFAULT_NAME};
 use crate::output::digest::digest;
 use crate::output::format::rows_csv;
-use crate::model::scenario::{Scenario, DEFAULT_NAME};
 
 /// The shipped rule base of the built-in scenario (docs/rulebase.md says how it is made).
 pub const DEFAULT_RULES_NAME: &str = "configs/rulebase-abshar.csv (built in)";

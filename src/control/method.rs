@@ -56,10 +56,18 @@ impl Method {
             Method::Fuzzy => "Eq. 2 densities through the 625-rule fuzzy base",
             Method::Realtime => "Every feasible split evaluated on the internal model",
             Method::FuzzyReal => "The fuzzy split, then the real-time search within ±window s of it",
-            Method::Actuated => "Fully actuated control in the plant: minimum green, passage time, gap-out, max-out",
-            Method::MaxPressure => "Max-pressure in the plant: each slot to the phase with more vehicles queued",
-            Method::RealtimeCycle => "Every feasible (cycle, split) pair over --cycles evaluated on the internal model",
-            Method::FuzzyRealCycle => "The fuzzy share of effective green at every cycle of --cycles, searched ±window s",
+            Method::Actuated => {
+                "Fully actuated control in the plant: minimum green, passage time, gap-out, max-out"
+            }
+            Method::MaxPressure => {
+                "Max-pressure in the plant: each slot to the phase with more vehicles queued"
+            }
+            Method::RealtimeCycle => {
+                "Every feasible (cycle, split) pair over --cycles evaluated on the internal model"
+            }
+            Method::FuzzyRealCycle => {
+                "The fuzzy share of effective green at every cycle of --cycles, searched ±window s"
+            }
         }
     }
 
@@ -125,9 +133,13 @@ impl Prediction {
 
     pub fn summary(self) -> &'static str {
         match self {
-            Prediction::Persistence => "The last period's FIR (the scenario's profile before any data has come in)",
+            Prediction::Persistence => {
+                "The last period's FIR (the scenario's profile before any data has come in)"
+            }
             Prediction::Historical => "The scenario's expected arrivals for the period",
-            Prediction::Oracle => "The number of vehicles that will really arrive (an upper bound on prediction)",
+            Prediction::Oracle => {
+                "The number of vehicles that will really arrive (an upper bound on prediction)"
+            }
         }
     }
 }

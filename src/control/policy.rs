@@ -17,7 +17,7 @@ use crate::model::signal::{round_green, SignalPlan};
 /// What a controller answers at a boundary.
 pub enum Proposal {
     Plan(SignalPlan),
-    Search(Search),
+    Search(Box<Search>),
 }
 
 enum Policy {
@@ -144,14 +144,14 @@ impl Controller {
             Policy::Schedule(plans) => Proposal::Plan(plans[obs.period]),
             Policy::Fuzzy(rules) => Proposal::Plan(self.fuzzy_plan(scn, obs, rules)),
             Policy::InPlant(_) => Proposal::Plan(scn.balanced_plan()),
-            Policy::Realtime => Proposal::Search(self.search(scn, obs, all_splits(scn, scn.cycle).collect())),
+            Policy::Realtime => self.search(scn, obs, all_splits(scn, scn.cycle).collect()),
             Policy::FuzzyReal(rules) => {
                 let centre = self.fuzzy_plan(scn, obs, rules).green_a;
-                Proposal::Search(self.search(scn, obs, self.window(scn, scn.cycle, centre).collect()))
+                self.search(scn, obs, self.window(scn, scn.cycle, centre).collect())
             }
             Policy::RealtimeCycle => {
                 let plans = self.settings.cycles.lengths().flat_map(|c| all_splits(scn, c)).collect();
-                Proposal::Search(self.search(scn, obs, plans))
+                self.search(scn, obs, plans)
             }
             Policy::FuzzyRealCycle(rules) => {
                 // The rule base's share of effective green at the scenario's cycle, carried to
@@ -167,7 +167,7 @@ impl Controller {
                         self.window(scn, c, centre)
                     })
                     .collect();
-                Proposal::Search(self.search(scn, obs, plans))
+                self.search(scn, obs, plans)
             }
         }
     }
@@ -212,8 +212,9 @@ impl Controller {
     }
 
     /// The search of `plans` on the internal model of this controller's predictions.
-    fn search(&self, scn: &Scenario, obs: &Observation, plans: Vec<SignalPlan>) -> Search {
-        Search::new(scn, obs, plans, &self.predict(scn, obs), self.settings.internal_reps)
+    fn search(&self, scn: &Scenario, obs: &Observation, plans: Vec<SignalPlan>) -> Proposal {
+        let search = Search::new(scn, obs, plans, &self.predict(scn, obs), self.settings.internal_reps);
+        Proposal::Search(Box::new(search))
     }
 }
 

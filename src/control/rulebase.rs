@@ -5,18 +5,18 @@
 
 use rayon::prelude::*;
 
-use crate::model::arrivals::generate_approach;
-use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
-use crate::output::checkpoint::Checkpoint;
-use crate::engine::batch::{initial_state, Backend, Batch};
-use crate::model::signal::period_job;
-use crate::error::{Error, Result};
 use crate::control::fuzzy::{state_index, state_levels, RuleRow, CENTRES, LEVELS, STATES};
+use crate::engine::batch::{initial_state, Backend, Batch};
+use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::layout::*;
+use crate::error::{Error, Result};
+use crate::model::arrivals::generate_approach;
 use crate::model::scenario::{check_arrivals, short, Approach, Scenario};
-use crate::shard::Units;
+use crate::model::signal::period_job;
 use crate::model::signal::{least_delay, Demand, SignalPlan};
 use crate::model::streams;
+use crate::output::checkpoint::Checkpoint;
+use crate::shard::Units;
 
 /// What a build depends on; printed in the file header and checked on resume.
 #[derive(Clone, Debug, PartialEq)]
@@ -202,8 +202,6 @@ impl StateEval {
             reps: Some(optima.len() as u32),
         }
     }
-
-
 }
 
 fn mode(values: &[u32]) -> u32 {

@@ -1,8 +1,8 @@
 //! A batch is many plant jobs over shared arrival tables; a backend runs it. The CPU backend
 //! (`cpu.rs`) and the GPU backend consume the same flat buffers.
 
-use crate::error::Result;
 use crate::engine::layout::*;
+use crate::error::Result;
 
 /// Jobs and the arrival tables they read, laid out flat for either backend. Tables are made
 /// only by `add_table`, so each table's lanes and events are one block of `entries`, right

@@ -5,8 +5,8 @@
 use crate::error::{Error, Result};
 
 /// Bytes a plant job costs while its batch is alive: the job and its result.
-pub const JOB_BYTES: f64 =
-    (std::mem::size_of::<crate::engine::layout::Job>() + std::mem::size_of::<crate::engine::layout::JobResult>()) as f64;
+pub const JOB_BYTES: f64 = (std::mem::size_of::<crate::engine::layout::Job>()
+    + std::mem::size_of::<crate::engine::layout::JobResult>()) as f64;
 /// Bytes an arrival costs in a batch: its lane entry and its admission event.
 pub const ENTRY_BYTES: f64 = 8.0;
 /// Simulated seconds above which a command says how long it will take before it starts.
@@ -64,7 +64,7 @@ impl Cost {
                 (available_memory().map_or(8.0 * (1u64 << 30) as f64, |m| m as f64), "this machine has free")
             }
         };
-        if !(self.bytes <= limit) {
+        if self.bytes.is_nan() || self.bytes > limit {
             return Err(Error::Usage(format!(
                 "{command} would need about {} of memory ({:.2e} jobs, {:.2e} simulated intersection-seconds) \
                  but {whose} {}; lower {flags}, or set --max-memory",

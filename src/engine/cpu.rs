@@ -5,13 +5,13 @@
 use rayon::prelude::*;
 
 use crate::engine::batch::{Backend, Batch};
-use crate::error::{Error, Result};
 use crate::engine::layout::*;
 use crate::engine::lockstep::Candidates;
 use crate::engine::plant::run_job;
 use crate::engine::simd::portable::Portable;
 #[cfg(target_arch = "x86_64")]
 use crate::engine::simd::x86::{Avx2, Avx512};
+use crate::error::{Error, Result};
 
 /// Which CPU plant walks a batch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -17,6 +17,9 @@
 //! long job; it is kept modulo 2^32 (wrapping, as WGSL's u32 does) and the final value,
 //! which fits, is exact.
 
+// `x % 2 == 0` as the WGSL twin writes it (WGSL has no is_multiple_of).
+#![allow(clippy::manual_is_multiple_of)]
+
 use crate::engine::layout::*;
 
 /// What the signal shows the phase it serves this second.

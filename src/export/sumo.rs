@@ -96,7 +96,12 @@ impl Export {
     /// The scenario's files: the network (and, where `netconvert` is on the PATH, the built
     /// one), the program of every cycle `run` ran, the vehicles of `arrivals`, detectors, the
     /// config and a README.
-    pub fn files(&self, scn: &Scenario, run: &MethodRun, arrivals: &DayArrivals) -> Result<Vec<(&'static str, Vec<u8>)>> {
+    pub fn files(
+        &self,
+        scn: &Scenario,
+        run: &MethodRun,
+        arrivals: &DayArrivals,
+    ) -> Result<Vec<(&'static str, Vec<u8>)>> {
         let travel_s = (self.approach_m as f64 / SPEED_M_S).round().max(1.0) as u32;
         let end = scn.day_seconds() + self.tail_s as u64;
         let (network, vehicles) = (network(self.approach_m, travel_s), routes(scn, arrivals));

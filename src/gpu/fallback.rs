@@ -5,9 +5,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::engine::batch::{Backend, Batch, Timing};
 use crate::engine::cpu::CpuBackend;
+use crate::engine::layout::JobResult;
 use crate::error::{Error, Result};
 use crate::gpu::{Adapters, GpuBackend};
-use crate::engine::layout::JobResult;
 
 /// Where the plant runs (`--backend` on every command that simulates).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

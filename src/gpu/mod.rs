@@ -17,8 +17,8 @@ use std::sync::{Arc, Mutex};
 use rayon::prelude::*;
 
 use crate::engine::batch::{Backend, Batch, Timing};
-use crate::error::{Error, Result};
 use crate::engine::layout::*;
+use crate::error::{Error, Result};
 use crate::gpu::workload::{Dispatch, Workload};
 
 /// Dispatches in flight at once (one being read back while the next runs).
@@ -109,8 +109,9 @@ impl GpuBackend {
             let e = e.to_string().split_whitespace().collect::<Vec<_>>().join(" ");
             return Err(format!("{}: plant.wgsl does not compile: {e}", info.name));
         }
-        let max_binding =
-            (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size).min(MAX_DISPATCH_BYTES);
+        let max_binding = (limits.max_storage_buffer_binding_size as u64)
+            .min(limits.max_buffer_size)
+            .min(MAX_DISPATCH_BYTES);
         Ok(GpuBackend {
             device,
             queue,
@@ -208,7 +209,13 @@ impl GpuBackend {
     /// The plant kernel alone on `batch`, its data already resident on the GPU (no packing,
     /// uploads or readbacks): `runs` timed runs after one warm-up run, each of as many runs of
     /// the batch as last `min_run_s` (the warm-up says how many).
-    fn kernel_timing(&self, batch: &Batch, runs: usize, min_run_s: f64, tick: &mut dyn FnMut()) -> Result<Timing> {
+    fn kernel_timing(
+        &self,
+        batch: &Batch,
+        runs: usize,
+        min_run_s: f64,
+        tick: &mut dyn FnMut(),
+    ) -> Result<Timing> {
         self.check()?;
         let workload = Workload::new(batch, self.max_binding);
         let resident: Vec<Resident> =
@@ -272,7 +279,10 @@ fn gpu_device_present() -> bool {
     }
     let render_node = std::fs::read_dir("/dev/dri")
         .is_ok_and(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with("renderD")));
-    render_node || Path::new("/dev/nvidia0").exists() || Path::new("/dev/nvidiactl").exists() || Path::new("/dev/dxg").exists()
+    render_node
+        || Path::new("/dev/nvidia0").exists()
+        || Path::new("/dev/nvidiactl").exists()
+        || Path::new("/dev/dxg").exists()
 }
 
 /// One dispatch of a batch on the GPU, bound and ready to dispatch.

@@ -81,7 +81,8 @@ impl Workload {
             order
         });
         let mut workload = Workload { order, dispatches: Vec::new() };
-        let mut cut = Cut { batch, max_bytes, dispatches: Vec::new(), open: None, pending: 0, pending_horizon: 0 };
+        let mut cut =
+            Cut { batch, max_bytes, dispatches: Vec::new(), open: None, pending: 0, pending_horizon: 0 };
         let n = batch.jobs.len();
         let mut p = 0;
         while p < n {
@@ -151,8 +152,9 @@ impl Cut<'_> {
     /// from `start` on if that would make the open one too big.
     fn reach(&mut self, start: usize, end: usize, table: usize) -> &mut Dispatch {
         let (batch, max_bytes) = (self.batch, self.max_bytes);
-        let overflows =
-            |dispatch: &Dispatch| Dispatch::bytes(batch, dispatch.tables.start, table, end - dispatch.span.start) > max_bytes;
+        let overflows = |dispatch: &Dispatch| {
+            Dispatch::bytes(batch, dispatch.tables.start, table, end - dispatch.span.start) > max_bytes
+        };
         if self.open.as_ref().is_some_and(overflows) {
             self.close();
         }

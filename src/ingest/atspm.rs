@@ -187,7 +187,8 @@ fn coverage(imp: &AtspmImport, tally: &Tally, warnings: &mut Vec<String>) -> Res
             continue;
         }
         let fraction = covered as f64 / tally.period_ms() as f64;
-        out.incomplete.push(IncompletePeriod { start: period_start(k), covered: (fraction * 1e4).round() / 1e4 });
+        out.incomplete
+            .push(IncompletePeriod { start: period_start(k), covered: (fraction * 1e4).round() / 1e4 });
         match imp.gaps {
             GapPolicy::Fail => {
                 return Err(Error::invalid(
@@ -236,7 +237,11 @@ fn coverage(imp: &AtspmImport, tally: &Tally, warnings: &mut Vec<String>) -> Res
 
 /// The counting detectors' events (times the periods' scale) per approach and movement, a row
 /// per detector and period, and the events of detectors the map does not know (nor ignores).
-fn count(map: &DetectorMap, tally: &Tally, scale: &[f64]) -> (MovementCounts, Vec<CountRow>, BTreeMap<i64, u64>) {
+fn count(
+    map: &DetectorMap,
+    tally: &Tally,
+    scale: &[f64],
+) -> (MovementCounts, Vec<CountRow>, BTreeMap<i64, u64>) {
     let periods = tally.counted_periods();
     let mut demand = MovementCounts::new(periods.len());
     let mut rows = Vec::new();
@@ -260,7 +265,14 @@ fn count(map: &DetectorMap, tally: &Tally, scale: &[f64]) -> (MovementCounts, Ve
     (demand, rows, unmapped)
 }
 
-fn count_row(tally: &Tally, k: usize, det: i64, n: u32, mapped: Option<&Detector>, counted: bool) -> CountRow {
+fn count_row(
+    tally: &Tally,
+    k: usize,
+    det: i64,
+    n: u32,
+    mapped: Option<&Detector>,
+    counted: bool,
+) -> CountRow {
     CountRow {
         period_start: format_timestamp(tally.period_start_ms(k)),
         detector: det,
@@ -282,7 +294,11 @@ fn silent_detectors(map: &DetectorMap, tally: &Tally) -> Vec<u32> {
 }
 
 /// Per approach: what counted it, its vehicles, and where its turning shares come from.
-fn approach_reports(map: &DetectorMap, demand: &MovementCounts, warnings: &mut Vec<String>) -> Vec<ApproachReport> {
+fn approach_reports(
+    map: &DetectorMap,
+    demand: &MovementCounts,
+    warnings: &mut Vec<String>,
+) -> Vec<ApproachReport> {
     let mut approaches = Vec::new();
     for i in 0..APPROACHES {
         let role = map.counting_role(i);
@@ -296,10 +312,18 @@ fn approach_reports(map: &DetectorMap, demand: &MovementCounts, warnings: &mut V
         if role.is_none() {
             warnings.push(format!("approach {} has no detector in the map: its demand is zero", i + 1));
         } else if vehicles == 0.0 {
-            warnings.push(format!("approach {}: its counting detectors never fired: its demand is zero", i + 1));
+            warnings
+                .push(format!("approach {}: its counting detectors never fired: its demand is zero", i + 1));
         }
-        let turning_shares = if role.is_some() && demand.distinguishes_turns(i) { "counted" } else { "template" };
-        approaches.push(ApproachReport { approach: i + 1, counted_by: role, detectors, vehicles, turning_shares });
+        let turning_shares =
+            if role.is_some() && demand.distinguishes_turns(i) { "counted" } else { "template" };
+        approaches.push(ApproachReport {
+            approach: i + 1,
+            counted_by: role,
+            detectors,
+            vehicles,
+            turning_shares,
+        });
     }
     approaches
 }
@@ -333,6 +357,9 @@ pub fn print_report(r: &ImportReport) {
         let by = a.counted_by.map_or("no detector".to_string(), |role| {
             format!("{} detectors {:?}", kebab(&role), a.detectors)
         });
-        println!("  approach {}: {:.0} vehicles, {by}, turning shares {}", a.approach, a.vehicles, a.turning_shares);
+        println!(
+            "  approach {}: {:.0} vehicles, {by}, turning shares {}",
+            a.approach, a.vehicles, a.turning_shares
+        );
     }
 }

@@ -69,9 +69,8 @@ pub fn scenario_toml(
     let _ = writeln!(text, "start = \"{:02}:{:02}\"", start_min / 60 % 24, start_min % 60);
     let _ = writeln!(text, "period_s = {period_s}\nperiods = {periods}\n");
     text += &toml::to_string(&table).map_err(|e| Error::Output(format!("toml: {e}")))?;
-    let names = ["N", "E", "S", "W"];
-    for i in 0..APPROACHES {
-        let _ = writeln!(text, "\n[[approach]]\nname = \"{}\"", names[i]);
+    for (i, name) in ["N", "E", "S", "W"].iter().enumerate().take(APPROACHES) {
+        let _ = writeln!(text, "\n[[approach]]\nname = \"{name}\"");
         // Whether the turns were counted is a property of the whole day: asked once.
         let counted = demand.distinguishes_turns(i);
         let per_period: Vec<[f64; 3]> =

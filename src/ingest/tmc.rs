@@ -3,9 +3,9 @@
 
 use std::path::Path;
 
+use crate::engine::layout::APPROACHES;
 use crate::error::{Error, Result};
 use crate::ingest::eventlog;
-use crate::engine::layout::APPROACHES;
 
 /// A count CSV's vehicles per interval, approach and movement (left, through, right).
 pub struct TurningCounts {

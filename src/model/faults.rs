@@ -7,8 +7,8 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
 use crate::engine::layout::APPROACHES;
+use crate::error::{Error, Result};
 use crate::model::streams;
 
 /// Rates per counter and period, and the sizes of the faults. All rates 0: honest detectors.

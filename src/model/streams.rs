@@ -52,6 +52,7 @@ pub fn rule_state(seed: u64, key: u64, rep: usize, i: usize) -> ChaCha8Rng {
 /// Counter `counter` (0 FIR, 1 FOR) of approach `i` at `period` on the day with seed `seed`:
 /// the detector faults' draws, apart from every stream above.
 pub fn detector(seed: u64, period: usize, i: usize, counter: usize) -> ChaCha8Rng {
-    let key = seed.wrapping_mul(GOLDEN) ^ (period as u64 + 1).wrapping_mul(0xA24B_AED4_963E_E407) ^ 0xDE7E_C7;
+    let key =
+        seed.wrapping_mul(GOLDEN) ^ (period as u64 + 1).wrapping_mul(0xA24B_AED4_963E_E407) ^ 0x00DE_7EC7;
     stream(key, (i * 2 + counter) as u64)
 }

@@ -51,7 +51,10 @@ impl Checkpoint {
     }
 
     /// The complete records of the file, checked; a cut last line is cut off the file too.
-    fn load<T: DeserializeOwned>(&self, check: impl Fn(usize, &T) -> std::result::Result<(), String>) -> Result<Vec<T>> {
+    fn load<T: DeserializeOwned>(
+        &self,
+        check: impl Fn(usize, &T) -> std::result::Result<(), String>,
+    ) -> Result<Vec<T>> {
         let text = std::fs::read_to_string(&self.path).map_err(|e| Error::io(&self.path, e))?;
         let whole = text.rfind('\n').map_or(0, |k| k + 1);
         let mut lines = text[..whole].lines().enumerate();
@@ -62,7 +65,8 @@ impl Checkpoint {
                 self.path.display()
             )));
         }
-        let at = |k: usize, msg: String| Error::Parse { file: self.path.display().to_string(), line: k + 1, msg };
+        let at =
+            |k: usize, msg: String| Error::Parse { file: self.path.display().to_string(), line: k + 1, msg };
         let mut records = Vec::new();
         for (k, l) in lines {
             let record: T = serde_json::from_str(l).map_err(|e| at(k, e.to_string()))?;
@@ -86,7 +90,10 @@ impl Log {
     /// One more record, on disk when this returns.
     pub fn append<T: Serialize>(&mut self, record: &T) -> Result<()> {
         let line = json_line(&self.path, record)?;
-        self.file.write_all(line.as_bytes()).and_then(|()| self.file.sync_data()).map_err(|e| Error::io(&self.path, e))
+        self.file
+            .write_all(line.as_bytes())
+            .and_then(|()| self.file.sync_data())
+            .map_err(|e| Error::io(&self.path, e))
     }
 }
 

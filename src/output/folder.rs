@@ -248,4 +248,3 @@ fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
     std::fs::rename(a, b)?;
     std::fs::rename(old, a)
 }
-

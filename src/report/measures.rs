@@ -3,11 +3,11 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::day::PeriodRecord;
-use crate::error::Result;
-use crate::output::html::{Cell, Page};
 use crate::engine::layout::*;
-use crate::output::format::{csv_error, finish_csv};
+use crate::error::Result;
 use crate::model::scenario::Scenario;
+use crate::output::format::{csv_error, finish_csv};
+use crate::output::html::{Cell, Page};
 
 /// Whole-day figures, the paper's measures of effectiveness.
 #[derive(Clone, Debug, Serialize, PartialEq)]

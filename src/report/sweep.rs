@@ -6,12 +6,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::method::Method;
 use crate::error::Result;
-use crate::output::html::{Cell, Page};
+use crate::model::scenario::Scenario;
 use crate::output::format::{csv_error, finish_csv};
+use crate::output::html::{Cell, Page};
 use crate::output::svg::{line_chart, Chart, Series};
 use crate::report::measures;
 use crate::report::measures::{measure_columns, measure_values, DayMeasures, Measures};
-use crate::model::scenario::Scenario;
 use crate::report::stats::mean_ci95;
 
 /// One method on one day at one level (demand scale and detector faults).

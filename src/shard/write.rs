@@ -68,4 +68,3 @@ pub fn commit<T: Serialize>(
     info.digest = format!("{:016x}", digest(&part));
     out.commit_folder_with(command, &[(PART, part), (RUN, json_bytes(run)?)], Some(&info))
 }
-

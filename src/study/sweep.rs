@@ -6,9 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::day::{check_decision, run_days, Day, Decision, MethodRun};
 use crate::control::fuzzy::DEFAULT_RULES_NAME;
+use crate::control::lineup::Lineup;
 use crate::control::method::Method;
 use crate::control::policy::Controller;
-use crate::control::lineup::Lineup;
 use crate::engine::batch::Backend;
 use crate::error::{Error, Result};
 use crate::model::arrivals::generate_day;
@@ -212,7 +212,11 @@ pub struct SweepRun<'a> {
 /// recorded decisions (only the plant is re-simulated) and the sweep goes on from the first
 /// period not recorded, with results identical to an uninterrupted run. `on_period` is called
 /// after every period.
-pub fn run_sweep(sweep: &SweepRun, backend: &dyn Backend, mut on_period: impl FnMut()) -> Result<Vec<DayStats>> {
+pub fn run_sweep(
+    sweep: &SweepRun,
+    backend: &dyn Backend,
+    mut on_period: impl FnMut(),
+) -> Result<Vec<DayStats>> {
     let (spec, controllers) = (sweep.spec, sweep.controllers);
     let groups = spec.groups(sweep.units);
     let (saved, mut log) =
@@ -312,7 +316,7 @@ pub fn parse_scales(text: &str) -> Result<Vec<f64>> {
                 return Err(bad("STEP must be positive and B at least A"));
             }
             let n = ((b - a) / step + 1e-9).floor();
-            if !(n < 1000.0) {
+            if n.is_nan() || n >= 1000.0 {
                 return Err(bad("more than 1000 levels"));
             }
             let n = n as usize;

@@ -5,12 +5,12 @@ pub mod tools;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sifrc::model::scenario::limits::*;
-use std::collections::BTreeSet;
-use std::ops::RangeInclusive;
 use sifrc::engine::batch::{initial_state, Batch};
 use sifrc::engine::layout::*;
 use sifrc::engine::plant::{run_job, signal_stage, Stage};
+use sifrc::model::scenario::limits::*;
+use std::collections::BTreeSet;
+use std::ops::RangeInclusive;
 
 /// Random vehicles of approach `i` at rate `per_s` a second until `horizon`, up to two in one
 /// second (to exercise bunching): lefts with share `left_share`, rights a fifth of the rest;
@@ -130,8 +130,11 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
         let table = batch.add_queued_table(&state.1, &vehicles);
         random_signal_state(&mut rng, &mut state.0, &params, cycle, green_a);
         for _ in 0..jobs_per_table {
-            let (next_cycle, next_green_a) =
-                if rng.random::<bool>() { (cycle, green_a) } else { random_plan(&mut rng, yellow, min_green) };
+            let (next_cycle, next_green_a) = if rng.random::<bool>() {
+                (cycle, green_a)
+            } else {
+                random_plan(&mut rng, yellow, min_green)
+            };
             batch.jobs.push(Job {
                 table,
                 horizon,
@@ -149,7 +152,13 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
 /// Where the signal and the timers may stand at a job start: any second of the cycle in
 /// progress, any interval of an actuated or max-pressure signal, headway timers, the last
 /// crossing up to its cap.
-fn random_signal_state(rng: &mut ChaCha8Rng, s: &mut PlantState, params: &PlantParams, cycle: u32, green_a: u32) {
+fn random_signal_state(
+    rng: &mut ChaCha8Rng,
+    s: &mut PlantState,
+    params: &PlantParams,
+    cycle: u32,
+    green_a: u32,
+) {
     s.cycle = cycle;
     s.cycle_pos = draw(rng, 0..=cycle - 1, 0..=cycle - 1);
     s.green_a = green_a;
@@ -171,7 +180,8 @@ pub fn random_interval(rng: &mut ChaCha8Rng, s: &mut PlantState, yellow: u32) {
         0 => [GREEN_A, GREEN_B][rng.random_range(0..2)],
         _ => rng.random_range(GREEN_A..=YELLOW_B),
     };
-    s.interval_pos = if s.interval % 2 == 1 { rng.random_range(0..yellow) } else { draw(rng, 0..=70, 0..=20) };
+    s.interval_pos =
+        if s.interval % 2 == 1 { rng.random_range(0..yellow) } else { draw(rng, 0..=70, 0..=20) };
     s.gap = draw(rng, 0..=AGE_CAP, 0..=8);
 }
 
@@ -265,12 +275,11 @@ fn random_queues(rng: &mut ChaCha8Rng, lane_choice: u32, left_share: f64) -> (Pl
             s.queue[l] = rng.random_range(0..40);
         }
     }
-    for i in 0..APPROACHES {
+    for (i, listed) in lane_l.iter_mut().enumerate() {
         let q = s.queue[lane_index(i, LANE_L)];
         if lane_choice == LANE_CHOICE_FIXED {
-            lane_l[i] =
-                (0..q).map(|_| if rng.random::<f64>() < left_share { LEFT } else { THROUGH }).collect();
-            s.lefts[i] = lane_l[i].iter().filter(|&&m| m == LEFT).count() as u32;
+            *listed = (0..q).map(|_| if rng.random::<f64>() < left_share { LEFT } else { THROUGH }).collect();
+            s.lefts[i] = listed.iter().filter(|&&m| m == LEFT).count() as u32;
         } else {
             s.lefts[i] = rng.random_range(0..=q);
         }

@@ -19,7 +19,9 @@ impl Tool {
     pub fn trial(&self, name: &str, test: fn()) -> Trial {
         let (require, missing) = (self.require, self.missing.clone());
         Trial::ignorable_test(name, move || match missing {
-            Some(why) if std::env::var(require).as_deref() == Ok("1") => Err(format!("{require}=1 but {why}").into()),
+            Some(why) if std::env::var(require).as_deref() == Ok("1") => {
+                Err(format!("{require}=1 but {why}").into())
+            }
             Some(why) => Ok(Completion::ignored_with(why)),
             None => {
                 test();

@@ -83,7 +83,10 @@ impl Check<'_> {
         if raw.approach.len() != APPROACHES {
             return Err(self.bad(
                 "approach",
-                format!("expected {APPROACHES} [[approach]] tables (N, E, S, W), found {}", raw.approach.len()),
+                format!(
+                    "expected {APPROACHES} [[approach]] tables (N, E, S, W), found {}",
+                    raw.approach.len()
+                ),
             ));
         }
         Ok(())
@@ -111,11 +114,20 @@ impl Check<'_> {
     }
 
     /// The arrival array has `periods` entries (of at most `max_periods`).
-    fn arrivals_length(&self, a: &RawApproach, i: usize, periods: usize, max_periods: usize, period_s: u32) -> Result<()> {
+    fn arrivals_length(
+        &self,
+        a: &RawApproach,
+        i: usize,
+        periods: usize,
+        max_periods: usize,
+        period_s: u32,
+    ) -> Result<()> {
         let n = a.arrivals.len();
         let msg = match n {
             0 => "needs at least one period".to_string(),
-            _ if n > max_periods => format!("{n} periods of {period_s} s exceed the longest day, {MAX_DAY_S} s"),
+            _ if n > max_periods => {
+                format!("{n} periods of {period_s} s exceed the longest day, {MAX_DAY_S} s")
+            }
             _ if n != periods => format!("has {n} periods, expected {periods}"),
             _ => return Ok(()),
         };
@@ -148,7 +160,10 @@ impl Check<'_> {
         for k in 0..periods {
             let sum = left[k] + through[k] + right[k];
             if (sum - 1.0).abs() > 1e-6 {
-                return Err(bad(field("left/through/right"), format!("turning shares of period {k} sum to {sum}, not 1")));
+                return Err(bad(
+                    field("left/through/right"),
+                    format!("turning shares of period {k} sum to {sum}, not 1"),
+                ));
             }
         }
         Ok(Approach { arrivals: a.arrivals, left, through, right })
@@ -157,11 +172,18 @@ impl Check<'_> {
     /// Each period belongs to the last segment that starts at or before its clock time of day
     /// (the first segment if none does); a scenario of several days repeats the segments each
     /// day.
-    fn segments(&self, starts: &[String], start_min: u32, period_s: u32, periods: usize) -> Result<Vec<usize>> {
+    fn segments(
+        &self,
+        starts: &[String],
+        start_min: u32,
+        period_s: u32,
+        periods: usize,
+    ) -> Result<Vec<usize>> {
         let mut mins = Vec::with_capacity(starts.len());
         for (k, s) in starts.iter().enumerate() {
             let field = format!("segments[{k}]");
-            let m = parse_clock(s).ok_or_else(|| self.bad(&field, format!("'{s}' is not a clock time HH:MM")))?;
+            let m =
+                parse_clock(s).ok_or_else(|| self.bad(&field, format!("'{s}' is not a clock time HH:MM")))?;
             if mins.last().is_some_and(|&prev| m <= prev) {
                 return Err(self.bad(&field, "segment starts must increase".to_string()));
             }
@@ -245,7 +267,11 @@ impl Scenario {
             approaches: Vec::new(),
             segment_of,
             faults,
-            actuated: Actuated { min_green: c.actuated.min_green_s, passage: c.actuated.passage_s, max_green: [0; 2] },
+            actuated: Actuated {
+                min_green: c.actuated.min_green_s,
+                passage: c.actuated.passage_s,
+                max_green: [0; 2],
+            },
             max_pressure: MaxPressure { slot: c.max_pressure.slot_s, min_green: c.max_pressure.min_green_s },
         }
     }
