@@ -1,6 +1,8 @@
 // The intersection plant on the GPU: one invocation per job. This is the WGSL twin of
-// src/plant.rs: the same functions, in the same order, with the same names. The buffer
-// structs and constants are those of src/layout.rs, under the same names (all u32, so storage
+// src/engine/plant.rs: the same functions, in the same order, with the same names; one of the
+// plant's three twins (with the lockstep kernel, tests/twins.rs), each keeping every rule of a
+// second in one file, and so longer than the 500 lines of any other file. The buffer
+// structs and constants are those of src/engine/layout.rs, under the same names (all u32, so storage
 // layout = repr(C)); tests/shader_layout.rs checks them against it with naga.
 //
 // WGSL differs from Rust where it matters here:
@@ -143,7 +145,7 @@ struct Workgroup {
 var<workgroup> cache: array<u32, EVENT_CACHE>;
 var<workgroup> wg_cursor: u32;
 
-// The Walk of src/plant.rs, one per invocation.
+// The Walk of src/engine/plant.rs, one per invocation.
 var<private> table: ArrivalTable;
 var<private> s: PlantState;
 var<private> head: array<u32, LANES>;

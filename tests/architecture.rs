@@ -278,3 +278,37 @@ fn the_checker_refuses_an_import_up_the_layers_and_a_circle() {
         .collect();
     assert_eq!(unsafe_violations(&unsafe_tree, &[("y", "")]).len(), 2);
 }
+
+/// The three twins of the plant, which keep every rule of a second in one file each.
+const TWINS: [&str; 3] = ["src/engine/plant.rs", "src/engine/lockstep.rs", "shaders/plant.wgsl"];
+
+#[test]
+fn no_file_is_over_500_lines_but_the_plants_twins_which_say_so() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                files(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs" || e == "wgsl") {
+                out.push(path);
+            }
+        }
+    }
+    let mut all = Vec::new();
+    files(&root.join("src"), &mut all);
+    files(&root.join("shaders"), &mut all);
+    for path in all {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let name = path.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+        if TWINS.contains(&name.as_str()) {
+            let head: String = text.lines().take_while(|l| l.starts_with("//")).collect::<Vec<_>>().join(" ");
+            assert!(
+                head.contains("one of the") || head.contains("One of the"),
+                "{name} does not say it is a twin"
+            );
+        } else {
+            assert!(text.lines().count() <= 500, "{name} has {} lines (at most 500)", text.lines().count());
+        }
+    }
+}

@@ -1,4 +1,4 @@
-//! Properties of the plant (SPEC.md, "The intersection model").
+//! Properties of the plant (docs/model.md, "Plant").
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! The WGSL plant against `src/layout.rs`, without a GPU: `shaders/plant.wgsl` is parsed with
+//! The WGSL plant against `src/engine/layout.rs`, without a GPU: `shaders/plant.wgsl` is parsed with
 //! naga and every struct it binds (and every struct inside those) must have its `layout.rs`
 //! twin with the same size, field names, offsets and types; every constant it declares must
 //! have the same value as in `layout::SHADER_CONSTANTS`, and every entry there must be in it.

@@ -10,6 +10,10 @@
 //! those rules have one home. Only the seconds in between are walked here, function by function
 //! in the order of `plant.rs`, and the results are the scalar plant's bit for bit
 //! (tests/lockstep.rs).
+//!
+//! One of the plant's three twins (with `plant.rs` and `shaders/plant.wgsl`, tests/twins.rs):
+//! each keeps every rule of a second in one file, and so may be longer than the 500 lines of
+//! any other file.
 
 use crate::engine::layout::*;
 use crate::engine::plant::{event_time, next_conflict_after, Walk};

@@ -1,6 +1,8 @@
 //! The intersection plant: an integer, 1-second, vertical-queue model (docs/model.md, "The
 //! intersection model"). This is the Rust mirror of `shaders/plant.wgsl`: the same functions,
-//! in the same order, with the same names, so the two can be read side by side.
+//! in the same order, with the same names, so the two can be read side by side. One of the
+//! plant's three twins (with `lockstep.rs` and the shader, tests/twins.rs): each keeps every
+//! rule of a second in one file, and so may be longer than the 500 lines of any other file.
 //!
 //! Within one second: admit arrivals, read the stop-bar detectors, discharge, measure,
 //! advance the signal. The signal runs a plan (cycle and split) or decides as it goes

@@ -5,12 +5,10 @@ use serde::Deserialize;
 use std::path::Path;
 
 use crate::engine::layout::{PlantParams, APPROACHES, LANE_CHOICE_FIXED, LANE_CHOICE_SHORTEST};
-use crate::error::{line_of, Error, Result};
+use crate::error::{Error, Result};
 use crate::model::faults::Faults;
 use crate::model::scenario::limits::{MAX_ARRIVALS_PER_S, MAX_CYCLE_S, WEBSTER_CYCLE_RANGE};
-use crate::model::scenario::schema::RawScenario;
 use crate::model::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
-use crate::output::digest::digest;
 
 pub mod limits;
 mod schema;
@@ -128,17 +126,6 @@ impl Scenario {
     pub fn load(path: &Path) -> Result<Scenario> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         Scenario::parse(&text, &path.display().to_string())
-    }
-
-    pub fn parse(text: &str, origin: &str) -> Result<Scenario> {
-        let raw: RawScenario = toml::from_str(text).map_err(|e| Error::Parse {
-            file: origin.to_string(),
-            line: e.span().map_or(1, |s| line_of(text, s.start)),
-            msg: e.message().trim().replace('\n', " "),
-        })?;
-        let mut scn = Scenario::validate(raw, origin)?;
-        scn.digest = digest(text.as_bytes());
-        Ok(scn)
     }
 
     /// Webster plan from the scenario's historical flows over `periods`, at the scenario's

@@ -1,14 +1,16 @@
-//! A scenario file's tables checked, field by field, against what the model means
-//! (`limits.rs`), and made into a `Scenario`. Every refusal names the file and the field.
+//! A scenario file read (`schema.rs`), its tables checked, field by field, against what the
+//! model means (`limits.rs`), and made into a `Scenario`. Every refusal names the file and the
+//! field (or the line, for TOML that does not parse).
 
 use std::ops::RangeInclusive;
 
 use crate::engine::layout::{APPROACHES, CYCLE_SLOTS};
-use crate::error::{Error, Result};
+use crate::error::{line_of, Error, Result};
 use crate::model::faults::Faults;
 use crate::model::scenario::limits::*;
 use crate::model::scenario::schema::*;
 use crate::model::scenario::{check_arrivals, Actuated, Approach, MaxPressure, Scenario, DEFAULT_SEGMENTS};
+use crate::output::digest::digest;
 
 /// The factor on the whole-day Webster greens that gives the default maximum greens.
 const MAX_GREEN_FACTOR: f64 = 1.5;
@@ -202,8 +204,20 @@ impl Check<'_> {
 }
 
 impl Scenario {
+    /// The scenario in `text` (from `origin`, for messages), every field checked.
+    pub fn parse(text: &str, origin: &str) -> Result<Scenario> {
+        let raw: RawScenario = toml::from_str(text).map_err(|e| Error::Parse {
+            file: origin.to_string(),
+            line: e.span().map_or(1, |s| line_of(text, s.start)),
+            msg: e.message().trim().replace('\n', " "),
+        })?;
+        let mut scn = Scenario::validate(raw, origin)?;
+        scn.digest = digest(text.as_bytes());
+        Ok(scn)
+    }
+
     /// The scenario of `raw`, every field checked.
-    pub(super) fn validate(raw: RawScenario, file: &str) -> Result<Scenario> {
+    fn validate(raw: RawScenario, file: &str) -> Result<Scenario> {
         let check = Check { file };
         if raw.name.is_empty() || raw.name.chars().count() > 200 || raw.name.chars().any(char::is_control) {
             return Err(check.bad("name", "must be 1 to 200 characters with no control characters".into()));
