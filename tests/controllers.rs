@@ -1,4 +1,4 @@
-//! The six timing methods: Webster, fuzzy inference, the real-time search and what
+//! The timing methods: Webster, fuzzy inference, the real-time search and what
 //! controllers may see.
 
 use std::sync::Arc;

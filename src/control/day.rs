@@ -1,7 +1,7 @@
 //! Simulated days: the plant advanced one data period at a time, each period one job, with
 //! queues, headway timers and the cycle in progress carried over. Many days and methods
-//! advance in lockstep, so that one period's candidate evaluations for all of them form one
-//! batch and their plant periods another.
+//! advance together, period by period, so that one period's candidate evaluations for all of
+//! them form one batch and their plant periods another.
 
 use std::time::Instant;
 
