@@ -2,9 +2,12 @@
 //! the validator, and what it accepts is a consistent plan; arbitrary checkpoint records never
 //! panic a resumed sweep, and what it accepts replays to finite results.
 
+mod common;
+
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 
+use common::run_checkpointed;
 use sifrc::control::method::Method;
 use sifrc::control::policy::Controller;
 use sifrc::control::settings::Settings;
@@ -12,24 +15,7 @@ use sifrc::engine::cpu::CpuBackend;
 use sifrc::model::faults::Faults;
 use sifrc::model::scenario::limits::{MAX_ARRIVALS_PER_S, MAX_DAY_S};
 use sifrc::model::scenario::Scenario;
-use sifrc::output::checkpoint::Checkpoint;
-use sifrc::shard::Units;
-use sifrc::study::sweep::{run_sweep, SweepRun, SweepSpec};
-
-/// The whole sweep of `spec` with `controllers`, checkpointed at `path` under `fingerprint`.
-fn run_checkpointed(
-    spec: &SweepSpec,
-    controllers: &[Controller],
-    fingerprint: &str,
-    path: &std::path::Path,
-    resume: bool,
-    backend: &dyn sifrc::engine::batch::Backend,
-    on_period: impl FnMut(),
-) -> sifrc::error::Result<Vec<sifrc::report::sweep::DayStats>> {
-    let checkpoint = Checkpoint { path: path.to_path_buf(), fingerprint: fingerprint.to_string(), resume };
-    let sweep = SweepRun { spec, units: Units::all(spec.units()), controllers, checkpoint };
-    run_sweep(&sweep, backend, on_period)
-}
+use sifrc::study::sweep::SweepSpec;
 
 /// Values that hit the edges of u32 and of the model's bounds as often as the middle.
 fn number() -> impl Strategy<Value = String> {

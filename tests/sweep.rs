@@ -1,6 +1,9 @@
 //! Sweeps: day 0 is `compare`, an interrupted sweep resumes to the same answer, and the
 //! statistics are the textbook ones.
 
+mod common;
+
+use common::run_checkpointed;
 use sifrc::control::day::{run_days, Day};
 use sifrc::control::fuzzy::RuleBase;
 use sifrc::control::method::Method;
@@ -13,30 +16,13 @@ use sifrc::model::arrivals::generate_day;
 use sifrc::model::faults::Faults;
 use sifrc::model::scenario::Scenario;
 use sifrc::model::streams::day_seed;
-use sifrc::output::checkpoint::Checkpoint;
 use sifrc::report::compare::summarize_methods;
 use sifrc::report::sweep::statistics;
 use sifrc::report::sweep::DayStats;
-use sifrc::shard::Units;
 use sifrc::study::sweep;
-use sifrc::study::sweep::{run_sweep, SweepRun, SweepSpec};
+use sifrc::study::sweep::SweepSpec;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
-
-/// The whole sweep of `spec` with `controllers`, checkpointed at `path` under `fingerprint`.
-fn run_checkpointed(
-    spec: &SweepSpec,
-    controllers: &[Controller],
-    fingerprint: &str,
-    path: &std::path::Path,
-    resume: bool,
-    backend: &dyn sifrc::engine::batch::Backend,
-    on_period: impl FnMut(),
-) -> sifrc::error::Result<Vec<sifrc::report::sweep::DayStats>> {
-    let checkpoint = Checkpoint { path: path.to_path_buf(), fingerprint: fingerprint.to_string(), resume };
-    let sweep = SweepRun { spec, units: Units::all(spec.units()), controllers, checkpoint };
-    run_sweep(&sweep, backend, on_period)
-}
 
 /// The first three hours of the built-in day, to keep the tests short.
 fn short_scenario() -> Scenario {

@@ -38,41 +38,24 @@ pub fn choice<T: Choice>() -> impl TypedValueParser<Value = T> {
         .map(|name| *T::all().iter().find(|v| v.name() == name).expect("one of the possible values"))
 }
 
-impl Choice for Method {
-    fn all() -> &'static [Self] {
-        &Method::ALL
-    }
-    fn name(self) -> &'static str {
-        Method::name(self)
-    }
-    fn help(self) -> Option<&'static str> {
-        Some(self.summary())
-    }
+/// `Choice` for enums with `ALL`, `name` and `summary` (the help of each value).
+macro_rules! summarized_choice {
+    ($($t:ty),*) => {$(
+        impl Choice for $t {
+            fn all() -> &'static [Self] {
+                &<$t>::ALL
+            }
+            fn name(self) -> &'static str {
+                <$t>::name(self)
+            }
+            fn help(self) -> Option<&'static str> {
+                Some(self.summary())
+            }
+        }
+    )*};
 }
 
-impl Choice for Prediction {
-    fn all() -> &'static [Self] {
-        &Prediction::ALL
-    }
-    fn name(self) -> &'static str {
-        Prediction::name(self)
-    }
-    fn help(self) -> Option<&'static str> {
-        Some(self.summary())
-    }
-}
-
-impl Choice for BackendChoice {
-    fn all() -> &'static [Self] {
-        &BackendChoice::ALL
-    }
-    fn name(self) -> &'static str {
-        BackendChoice::name(self)
-    }
-    fn help(self) -> Option<&'static str> {
-        Some(self.summary())
-    }
-}
+summarized_choice!(Method, Prediction, BackendChoice);
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct CommonArgs {

@@ -450,3 +450,21 @@ pub fn small_scenario_dir() -> tempfile::TempDir {
     std::fs::copy(SMALL_SCENARIO, dir.path().join("small.toml")).unwrap();
     dir
 }
+
+/// The whole sweep of `spec` with `controllers`, checkpointed at `path` under `fingerprint`.
+pub fn run_checkpointed(
+    spec: &sifrc::study::sweep::SweepSpec,
+    controllers: &[sifrc::control::policy::Controller],
+    fingerprint: &str,
+    path: &std::path::Path,
+    resume: bool,
+    backend: &dyn sifrc::engine::batch::Backend,
+    on_period: impl FnMut(),
+) -> sifrc::error::Result<Vec<sifrc::report::sweep::DayStats>> {
+    use sifrc::output::checkpoint::Checkpoint;
+    use sifrc::shard::Units;
+    use sifrc::study::sweep::{run_sweep, SweepRun};
+    let checkpoint = Checkpoint { path: path.to_path_buf(), fingerprint: fingerprint.to_string(), resume };
+    let sweep = SweepRun { spec, units: Units::all(spec.units()), controllers, checkpoint };
+    run_sweep(&sweep, backend, on_period)
+}
