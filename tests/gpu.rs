@@ -21,8 +21,8 @@ fn main() {
             random_batches_are_bit_identical_on_cpu_and_gpu,
         ),
         gpu.trial(
-            "a_batch_split_into_many_parts_gives_the_same_results",
-            a_batch_split_into_many_parts_gives_the_same_results,
+            "a_batch_split_into_many_dispatches_gives_the_same_results",
+            a_batch_split_into_many_dispatches_gives_the_same_results,
         ),
         gpu.trial(
             "reduced_rule_base_and_compare_match_byte_for_byte",
@@ -61,7 +61,7 @@ fn random_batches_are_bit_identical_on_cpu_and_gpu() {
     common::assert_every_bound(&reached);
 }
 
-fn a_batch_split_into_many_parts_gives_the_same_results() {
+fn a_batch_split_into_many_dispatches_gives_the_same_results() {
     let gpu = gpu();
     let small = gpu.with_dispatch_bytes(20_000);
     let mut case = random_batch(77, 9, 40, 600);

@@ -7,7 +7,7 @@ use sifrc::engine::layout::MIXED;
 use sifrc::gpu::workload::{Dispatch, Workload};
 
 #[test]
-fn a_batch_is_cut_into_parts_that_cover_every_job_once() {
+fn a_batch_is_cut_into_dispatches_that_cover_every_job_once() {
     let mut case = random_batch(77, 9, 40, 600);
     for walk_ordered in [false, true] {
         if walk_ordered {

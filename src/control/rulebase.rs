@@ -104,14 +104,15 @@ impl<'a> Builder<'a> {
             .collect())
     }
 
-    /// Where in the cycle replication `rep` starts: where the rep-th period boundary of a day
-    /// falls (0 and C/2 alternately with the defaults, as 900 s is 7.5 cycles). Starting all
-    /// replications at a cycle start would favour phase A, which would then get the extra
-    /// half cycle of every period.
+    /// The scenario the rule base is built for.
     pub fn scenario(&self) -> &'a Scenario {
         self.scn
     }
 
+    /// Where in the cycle replication `rep` starts: where the rep-th period boundary of a day
+    /// falls (0 and C/2 alternately with the defaults, as 900 s is 7.5 cycles). Starting all
+    /// replications at a cycle start would favour phase A, which would then get the extra
+    /// half cycle of every period.
     pub fn start_position(&self, rep: usize) -> u32 {
         ((rep as u64 * self.scn.period_s as u64) % self.scn.cycle as u64) as u32
     }

@@ -179,25 +179,25 @@ impl GpuBackend {
         Resident { bind, groups: dispatch.groups.len() as u32, results, result_bytes }
     }
 
-    fn dispatch(&self, encoder: &mut wgpu::CommandEncoder, dispatch: &Resident) {
-        let x = dispatch.groups.min(self.max_groups_per_dim);
+    fn dispatch(&self, encoder: &mut wgpu::CommandEncoder, resident: &Resident) {
+        let x = resident.groups.min(self.max_groups_per_dim);
         let mut pass = encoder.begin_compute_pass(&Default::default());
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &dispatch.bind, &[]);
-        pass.dispatch_workgroups(x, dispatch.groups.div_ceil(x), 1);
+        pass.set_bind_group(0, &resident.bind, &[]);
+        pass.dispatch_workgroups(x, resident.groups.div_ceil(x), 1);
     }
 
     /// Run a resident dispatch and queue the copy of its results to a mappable buffer.
-    fn submit(&self, dispatch: &Resident) -> wgpu::Buffer {
+    fn submit(&self, resident: &Resident) -> wgpu::Buffer {
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size: dispatch.result_bytes,
+            size: resident.result_bytes,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let mut encoder = self.device.create_command_encoder(&Default::default());
-        self.dispatch(&mut encoder, dispatch);
-        encoder.copy_buffer_to_buffer(&dispatch.results, 0, &staging, 0, dispatch.result_bytes);
+        self.dispatch(&mut encoder, resident);
+        encoder.copy_buffer_to_buffer(&resident.results, 0, &staging, 0, resident.result_bytes);
         self.queue.submit([encoder.finish()]);
         staging
     }
@@ -224,8 +224,8 @@ impl GpuBackend {
             let t = std::time::Instant::now();
             let mut encoder = self.device.create_command_encoder(&Default::default());
             for _ in 0..repeats {
-                for dispatch in &resident {
-                    self.dispatch(&mut encoder, dispatch);
+                for one in &resident {
+                    self.dispatch(&mut encoder, one);
                 }
             }
             self.queue.submit([encoder.finish()]);
