@@ -317,7 +317,10 @@ fn no_file_is_over_500_lines_but_the_plants_twins_which_say_so() {
 fn command_line_parsing_stays_in_the_commands_layer() {
     for (module, code) in src_tree() {
         if top(&module) != "commands" {
-            assert!(!code.contains("clap"), "{module} uses clap: the domain takes plain settings from commands/");
+            assert!(
+                !code.contains("clap"),
+                "{module} uses clap: the domain takes plain settings from commands/"
+            );
         }
     }
 }
