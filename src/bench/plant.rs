@@ -5,7 +5,6 @@
 
 use rayon::prelude::*;
 use serde::Serialize;
-use std::time::Instant;
 
 use crate::engine::batch::{initial_state, Backend, Batch, Timing};
 use crate::engine::layout::*;
@@ -114,8 +113,7 @@ impl Measurement {
 }
 
 /// `runs` timed runs of `batch` on `backend` end to end (packing, uploads, the plant,
-/// readbacks), each the batch run back to back as often as lasts `min_run_s`, after one untimed
-/// warm-up run that says how often that is.
+/// readbacks), each the batch run back to back as often as lasts `min_run_s` (`Timing::take`).
 pub fn measure(
     backend: &dyn Backend,
     batch: &Batch,
@@ -123,17 +121,10 @@ pub fn measure(
     min_run_s: f64,
     tick: &mut dyn FnMut(),
 ) -> Result<Timing> {
-    let t = Instant::now();
-    backend.run(batch)?;
-    let repeats = Timing::repeats_for(t.elapsed().as_secs_f64(), min_run_s);
-    let mut seconds = Vec::with_capacity(runs);
-    for _ in 0..runs {
-        let t = Instant::now();
+    Timing::take(runs, min_run_s, tick, |repeats| {
         for _ in 0..repeats {
             std::hint::black_box(backend.run(batch)?);
         }
-        seconds.push(t.elapsed().as_secs_f64());
-        tick();
-    }
-    Ok(Timing { repeats, seconds })
+        Ok(())
+    })
 }

@@ -116,7 +116,7 @@ fn build_rules(a: &RulebaseArgs, builder: &Builder) -> Result<()> {
     );
     match shard {
         None => write(a, builder, rows, out)?,
-        Some(s) => commit_shard(s, settings, a, &rows, backend.as_ref(), out)?,
+        Some(s) => commit_shard(s, states, settings, a, &rows, backend.as_ref(), out)?,
     }
     Checkpoint::discard(&job.checkpoint.path);
     Ok(())
@@ -124,13 +124,13 @@ fn build_rules(a: &RulebaseArgs, builder: &Builder) -> Result<()> {
 
 fn commit_shard(
     shard: Shard,
+    states: Units,
     settings: String,
     a: &RulebaseArgs,
     rows: &[RuleRow],
     backend: &dyn Backend,
     out: Output,
 ) -> Result<()> {
-    let states = shard.units(STATES, "states")?;
     let info = ShardInfo::new(recorded_args(), settings, a.common.seed, shard, states);
     let run = RunInfo { backend: backend.name(), compute_s: Vec::new() };
     commit(out, "rulebase", info, rows, &run)

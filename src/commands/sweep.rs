@@ -54,6 +54,8 @@ struct Setup {
     faults: Vec<Faults>,
     seed: u64,
     days: usize,
+    /// Every setting the results depend on (`SweepSpec::fingerprint`).
+    fingerprint: String,
 }
 
 impl Setup {
@@ -72,7 +74,18 @@ impl Setup {
         for &scale in &scales {
             scn.scaled(scale)?;
         }
-        Ok(Setup { scn, lineup, controllers, scales, faults, seed: a.common.seed, days: a.days })
+        let mut setup = Setup {
+            scn,
+            lineup,
+            controllers,
+            scales,
+            faults,
+            seed: a.common.seed,
+            days: a.days,
+            fingerprint: String::new(),
+        };
+        setup.fingerprint = setup.spec().fingerprint(&setup.lineup, &setup.controllers);
+        Ok(setup)
     }
 
     fn spec(&self) -> SweepSpec<'_> {
@@ -83,10 +96,6 @@ impl Setup {
             scales: self.scales.clone(),
             faults: self.faults.clone(),
         }
-    }
-
-    fn fingerprint(&self) -> String {
-        self.spec().fingerprint(&self.lineup, &self.controllers)
     }
 }
 
@@ -108,7 +117,7 @@ pub fn run(a: &SweepArgs) -> Result<()> {
     let max_scale = spec.scales.iter().copied().fold(0.0, f64::max);
     let cost = days_cost(&setup.scn, &setup.controllers, widest, groups.len(), max_scale);
     a.common.afford(&cost, "sweep", "--days, --internal-reps, the --demand-scale levels or --faults")?;
-    let fingerprint = setup.fingerprint();
+    let fingerprint = &setup.fingerprint;
     // A shard's checkpoint is its own: another shard's is not resumed.
     let checkpoint = Checkpoint {
         path: out.checkpoint(),
@@ -127,7 +136,7 @@ pub fn run(a: &SweepArgs) -> Result<()> {
         Some(s) => {
             println!("{fingerprint}");
             println!("shard {}: {} of {} days x levels {took}", s.label(), units.len(), spec.units());
-            commit_shard(s, &setup, days, backend.name(), out)?;
+            commit_shard(s, units, &setup, days, backend.name(), out)?;
         }
     }
     Checkpoint::discard(&sweep.checkpoint.path);
@@ -137,21 +146,21 @@ pub fn run(a: &SweepArgs) -> Result<()> {
 /// A shard's folder: its days without their compute times, which go to run.json.
 fn commit_shard(
     shard: Shard,
+    units: Units,
     setup: &Setup,
     days: Vec<DayStats>,
     backend: String,
     out: Output,
 ) -> Result<()> {
-    let units = shard.units(setup.spec().units(), "days x levels")?;
     let (parts, compute_s): (Vec<DayPart>, Vec<f64>) = days.into_iter().map(DayPart::split).unzip();
-    let info = ShardInfo::new(recorded_args(), setup.fingerprint(), setup.seed, shard, units);
+    let info = ShardInfo::new(recorded_args(), setup.fingerprint.clone(), setup.seed, shard, units);
     commit(out, "sweep", info, &parts, &RunInfo { backend, compute_s })
 }
 
 /// The shards of one sweep as its outputs, exactly as one process writes them.
 pub fn merge(a: &SweepArgs, set: &ShardSet) -> Result<()> {
     let setup = Setup::new(a)?;
-    set.check_fingerprint(&setup.fingerprint())?;
+    set.check_fingerprint(&setup.fingerprint)?;
     let out = a.common.output("results/sweep")?;
     out.check_folder()?;
     let days = merged_days(&setup.spec(), &setup.controllers, set)?;
@@ -165,7 +174,7 @@ fn render(setup: &Setup, days: &[DayStats], took: &str, out: Output) -> Result<(
     let (scn, levels) = (&setup.scn, spec.levels().count());
     let methods: Vec<Option<Method>> = setup.controllers.iter().map(|c| c.method).collect();
     let stats = statistics(scn, days, &spec.level_labels(), &methods);
-    let fingerprint = setup.fingerprint();
+    let fingerprint = &setup.fingerprint;
     println!("{fingerprint}");
     println!(
         "{} days x {} methods x {levels} levels (demand x faults) {took} (95% CIs: Student t; differences: paired t)",

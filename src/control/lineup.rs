@@ -52,8 +52,9 @@ impl Lineup {
         if uses(Method::searches) && !(1..=MAX_INTERNAL_REPS).contains(&s.internal_reps) {
             return Err(Error::Usage(format!("--internal-reps must be within 1..={MAX_INTERNAL_REPS}")));
         }
-        let infeasible = s.cycles.lengths().find(|&c| !scn.is_feasible(SignalPlan::balanced(c, scn.yellow)));
-        if let Some(c) = infeasible.filter(|_| uses(Method::uses_cycles)) {
+        let infeasible =
+            || s.cycles.lengths().find(|&c| !scn.is_feasible(SignalPlan::balanced(c, scn.yellow)));
+        if let Some(c) = uses(Method::uses_cycles).then(infeasible).flatten() {
             return Err(Error::Usage(format!(
                 "--cycles {}: a {c} s cycle cannot hold two minimum greens of {} s and two yellows of {} s (or is \
                  longer than {MAX_CYCLE_S} s)",

@@ -106,6 +106,9 @@ pub trait Backend: Send + Sync {
     }
 }
 
+/// Most runs of a batch in one timed run.
+const MAX_REPEATS: usize = 1_000_000;
+
 /// Timed runs of a batch: each the batch run `repeats` times back to back.
 #[derive(Clone, Debug)]
 pub struct Timing {
@@ -115,8 +118,37 @@ pub struct Timing {
 }
 
 impl Timing {
-    /// Runs of a batch that took `once_s` that last at least `min_run_s` together.
-    pub fn repeats_for(once_s: f64, min_run_s: f64) -> usize {
-        ((min_run_s / once_s.max(1e-9)).ceil() as usize).clamp(1, 1_000_000)
+    /// `runs` timed runs of `run(n)`, which runs a batch `n` times back to back, each at least
+    /// `min_run_s` long: after one warm-up run (whose first-touch costs would make the batch
+    /// look slower than it is), untimed calibration runs grow `n` until one lasts that long;
+    /// `tick` after each timed run.
+    pub fn take(
+        runs: usize,
+        min_run_s: f64,
+        tick: &mut dyn FnMut(),
+        mut run: impl FnMut(usize) -> Result<()>,
+    ) -> Result<Timing> {
+        run(1)?;
+        let mut timed = |n: usize| -> Result<f64> {
+            let t = std::time::Instant::now();
+            run(n)?;
+            Ok(t.elapsed().as_secs_f64())
+        };
+        let mut repeats = 1;
+        loop {
+            let s = timed(repeats)?;
+            if s >= min_run_s || repeats >= MAX_REPEATS {
+                break;
+            }
+            // A tenth more than the last run asks for, and at least twice as many.
+            let enough = (repeats as f64 * 1.1 * min_run_s / s.max(1e-9)).ceil() as usize;
+            repeats = enough.max(2 * repeats).min(MAX_REPEATS);
+        }
+        let mut seconds = Vec::with_capacity(runs);
+        for _ in 0..runs {
+            seconds.push(timed(repeats)?);
+            tick();
+        }
+        Ok(Timing { repeats, seconds })
     }
 }

@@ -220,8 +220,7 @@ impl GpuBackend {
         let workload = Workload::new(batch, self.max_binding);
         let resident: Vec<Resident> =
             workload.dispatches.iter().map(|d| self.upload(batch, &workload, d)).collect();
-        let run_all = |repeats: usize| -> Result<f64> {
-            let t = std::time::Instant::now();
+        Timing::take(runs, min_run_s, tick, |repeats| {
             let mut encoder = self.device.create_command_encoder(&Default::default());
             for _ in 0..repeats {
                 for one in &resident {
@@ -229,16 +228,8 @@ impl GpuBackend {
                 }
             }
             self.queue.submit([encoder.finish()]);
-            self.wait()?;
-            Ok(t.elapsed().as_secs_f64())
-        };
-        let repeats = Timing::repeats_for(run_all(1)?, min_run_s);
-        let mut seconds = Vec::with_capacity(runs);
-        for _ in 0..runs {
-            seconds.push(run_all(repeats)?);
-            tick();
-        }
-        Ok(Timing { repeats, seconds })
+            self.wait()
+        })
     }
 
     fn wait(&self) -> Result<()> {
