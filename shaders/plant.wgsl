@@ -33,7 +33,9 @@ const LANE_SHIFT: u32 = 2u;
 const APPROACH_SHIFT: u32 = 4u;
 const TIME_SHIFT: u32 = 6u;
 const LANE_CHOICE_FIXED: u32 = 0u;
+const LANE_CHOICE_SHORTEST: u32 = 1u;
 const LANE_CHOICE_SHARED: u32 = 2u;
+const LANE_CHOICE_CHANGING: u32 = 3u;
 const MODE_PLAN: u32 = 0u;
 const MODE_ACTUATED: u32 = 1u;
 const MODE_MAX_PRESSURE: u32 = 2u;
@@ -131,6 +133,7 @@ struct JobResult {
     effective_green: array<u32, 2>,
     left_blocked: array<u32, APPROACHES>,
     stops: array<u32, APPROACHES>,
+    lane_changes: array<u32, APPROACHES>,
     end: PlantState,
 }
 
@@ -258,15 +261,23 @@ fn passes_loop(q: u32) -> bool {
     return params.advance_at != UNBOUNDED && q >= params.stop_bar_zone && q < params.advance_at;
 }
 
+fn drawn_lanes() -> bool {
+    return params.lane_choice == LANE_CHOICE_FIXED || params.lane_choice == LANE_CHOICE_CHANGING;
+}
+
+fn lane_l_ordered() -> bool {
+    return params.lane_choice == LANE_CHOICE_SHARED || params.lane_choice == LANE_CHOICE_CHANGING;
+}
+
 fn head_is_left(i: u32) -> bool {
     if params.lane_choice == LANE_CHOICE_FIXED {
         let l = lane_index(i, LANE_L);
         return entries[table.lane_l[i] + head[l]] == LEFT;
     }
-    if params.lane_choice == LANE_CHOICE_SHARED {
-        return (s.lane_l_lefts[2u * i] & 1u) == 1u;
+    if params.lane_choice == LANE_CHOICE_SHORTEST {
+        return s.queue[lane_index(i, LANE_L)] == s.lefts[i];
     }
-    return s.queue[lane_index(i, LANE_L)] == s.lefts[i];
+    return (s.lane_l_lefts[2u * i] & 1u) == 1u;
 }
 
 // Event `index` of the table, from the workgroup cache when it holds it.
@@ -298,7 +309,7 @@ fn queue_changed(l: u32, grew: bool) {
 fn join_lane(v: u32) -> u32 {
     let i = vehicle_approach(v);
     let movement = vehicle_movement(v);
-    if params.lane_choice == LANE_CHOICE_FIXED {
+    if drawn_lanes() {
         return vehicle_lane(v);
     }
     if movement == LEFT {
@@ -320,13 +331,13 @@ fn join_lane(v: u32) -> u32 {
 }
 
 fn mark_left(i: u32, k: u32) {
-    if params.lane_choice == LANE_CHOICE_SHARED {
+    if lane_l_ordered() {
         s.lane_l_lefts[2u * i + k / 32u] |= 1u << (k % 32u);
     }
 }
 
 fn lane_l_moves_up(i: u32) {
-    if params.lane_choice == LANE_CHOICE_SHARED {
+    if lane_l_ordered() {
         let lo = s.lane_l_lefts[2u * i];
         let hi = s.lane_l_lefts[2u * i + 1u];
         s.lane_l_lefts[2u * i] = (lo >> 1u) | (hi << 31u);
@@ -435,6 +446,26 @@ fn depart(i: u32, lane: u32, t: u32, horizon: u32) {
     }
 }
 
+fn change_out_of_lane_l(i: u32, t: u32, horizon: u32) {
+    let l = lane_index(i, LANE_L);
+    let m = lane_index(i, LANE_M);
+    let through_behind = s.queue[l] > 1u && (s.lane_l_lefts[2u * i] & 2u) == 0u;
+    if params.lane_choice != LANE_CHOICE_CHANGING || !through_behind || s.queue[m] >= params.storage[m] {
+        return;
+    }
+    r.delay[l] = r.delay[l] - (horizon - t);
+    r.delay[m] = r.delay[m] + (horizon - t);
+    s.queue[l] -= 1u;
+    queue_changed(l, false);
+    s.queue[m] += 1u;
+    queue_changed(m, true);
+    r.lane_changes[i] += 1u;
+    let lo = s.lane_l_lefts[2u * i];
+    let hi = s.lane_l_lefts[2u * i + 1u];
+    s.lane_l_lefts[2u * i] = (lo & 1u) | ((lo >> 1u) & ~1u) | (hi << 31u);
+    s.lane_l_lefts[2u * i + 1u] = hi >> 1u;
+}
+
 fn left_blocked(i: u32, t: u32) -> bool {
     let l = lane_index(i, LANE_L);
     return s.queue[l] > 0u && t >= free_at[l] && head_is_left(i) && !left_clear(i, t);
@@ -454,6 +485,9 @@ fn discharge(stage: Stage, t: u32, horizon: u32) {
                 if s.queue[l] > 0u && t >= free_at[l] && !(lane == LANE_L && blocked[k]) {
                     depart(i, lane, t, horizon);
                 }
+            }
+            if blocked[k] {
+                change_out_of_lane_l(i, t, horizon);
             }
         }
     } else if !stage.green {

@@ -91,7 +91,11 @@ fn saturated_tables_with_long_left_blockages() {
             assert_same(&batch, kernel, &format!("blockages, seed {seed}"));
         }
     }
-    assert_eq!(lane_choices.len(), 3, "every lane choice: {lane_choices:?}");
+    assert_eq!(
+        lane_choices.len(),
+        sifrc::engine::layout::LANE_CHOICE_CHANGING as usize + 1,
+        "every lane choice: {lane_choices:?}"
+    );
 }
 
 #[test]

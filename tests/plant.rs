@@ -269,6 +269,33 @@ fn shared_lane_l_takes_throughs_behind_its_left_turners_who_hold_them() {
 }
 
 #[test]
+fn a_through_behind_a_blocked_left_turner_changes_to_lane_m() {
+    let changing = PlantParams { lane_choice: LANE_CHOICE_CHANGING, storage: [40; LANES], ..choosing() };
+    let (l, m) = (lane_index(0, LANE_L), lane_index(0, LANE_M));
+    // Lane L of approach 0: a left-turner, then three throughs drawn into L; a steady opposing
+    // stream, so the left-turner is blocked all through phase A's green (from second 20).
+    let mut v = vec![(0, LANE_L, 0, LEFT)];
+    v.extend([(0, LANE_L, 0, THROUGH); 3]);
+    v.extend((0..60).map(|t| (2, LANE_M, t, THROUGH)));
+    let (batch, table, job) = starting_at(changing, &v, 100, 40);
+    let tr = trace(&batch, &table, &job);
+    let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
+    assert_eq!(r.lane_changes[0], 3, "each through changed out of lane L");
+    assert_eq!(r.lane_departed[l], 0, "the left-turner never found a gap");
+    assert_eq!(r.lane_departed[m], 3, "the throughs left by lane M");
+    // One a second, from the green's first second (the cycle's second 0, the job's 20).
+    let shrank: Vec<usize> = (1..tr.len()).filter(|&t| tr[t].queue[l] < tr[t - 1].queue[l]).collect();
+    assert_eq!(shrank, [20, 21, 22]);
+    assert_eq!(tr[39].end.lane_l_lefts[0], 0b1, "lane L: the left-turner alone");
+    // Behind a second left-turner nobody changes: only the place right behind the head does.
+    let mut v = vec![(0, LANE_L, 0, LEFT), (0, LANE_L, 0, LEFT), (0, LANE_L, 0, THROUGH)];
+    v.extend((0..60).map(|t| (2, LANE_M, t, THROUGH)));
+    let (batch, _, job) = starting_at(changing, &v, 100, 40);
+    let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
+    assert_eq!((r.lane_changes[0], r.end.queue[l]), (0, 3));
+}
+
+#[test]
 fn delay_is_the_area_under_the_queue() {
     for seed in 30..36 {
         let case = random_batch(seed, 2, 2, 200);

@@ -60,6 +60,8 @@ const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
     ("phase_queue", "phase_queues: both phases at once"),
     ("lane_detected", "a closure of detected_queue, for every lane at once"),
     ("pedestrian_time_at", "the candidates' shared cursor calls plant::pedestrian_time_at"),
+    ("drawn_lanes", "a batch-wide test: calls plant::drawn_lanes"),
+    ("lane_l_ordered", "a batch-wide test: calls plant::lane_l_ordered"),
     ("record_cycle", "done by each candidate's scalar walk"),
     ("begin", "done by each candidate's scalar walk (Walk::new)"),
     ("finish", "done by each candidate's scalar walk (Walk::end)"),

@@ -39,6 +39,9 @@ pub const LANE_CHOICE_SHORTEST: u32 = 1;
 /// order is then kept in `PlantState::lane_l_lefts`, so its lanes hold at most
 /// `SHARED_LANE_STORAGE` vehicles.
 pub const LANE_CHOICE_SHARED: u32 = 2;
+/// Throughs keep their drawn lane, and the one right behind a blocked left-turner in lane L
+/// changes to lane M (`"changing"`): lane L's order is kept as under `"shared"`.
+pub const LANE_CHOICE_CHANGING: u32 = 3;
 pub const SHARED_LANE_STORAGE: u32 = 64;
 
 /// `Job::mode`: how the signal decides, second by second. A fixed plan runs the job's cycle
@@ -91,7 +94,9 @@ pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
     ("LANE_SHIFT", LANE_SHIFT),
     ("APPROACH_SHIFT", APPROACH_SHIFT),
     ("TIME_SHIFT", TIME_SHIFT),
+    ("LANE_CHOICE_CHANGING", LANE_CHOICE_CHANGING),
     ("LANE_CHOICE_FIXED", LANE_CHOICE_FIXED),
+    ("LANE_CHOICE_SHORTEST", LANE_CHOICE_SHORTEST),
     ("LANE_CHOICE_SHARED", LANE_CHOICE_SHARED),
     ("MODE_PLAN", MODE_PLAN),
     ("MODE_ACTUATED", MODE_ACTUATED),
@@ -354,6 +359,8 @@ mirrored! {
         /// Vehicles that stopped, each once: all that joined the approach but those that left
         /// in the second they arrived.
         pub stops: [u32; APPROACHES],
+        /// Through vehicles that changed out of the approach's lane L (`"changing"`).
+        pub lane_changes: [u32; APPROACHES],
         pub end: PlantState,
     }
 }

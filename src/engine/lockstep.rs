@@ -16,7 +16,9 @@
 //! any other file.
 
 use crate::engine::layout::*;
-use crate::engine::plant::{event_time, next_conflict_after, pedestrian_time_at, Walk};
+use crate::engine::plant::{
+    drawn_lanes, event_time, lane_l_ordered, next_conflict_after, pedestrian_time_at, Walk,
+};
 use crate::engine::simd::{Simd, Vectorized};
 
 /// The widest lockstep kernel, in candidates.
@@ -170,6 +172,7 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     effective_green: [S::V; 2],
     left_blocked: [S::V; APPROACHES],
     stops: [S::V; APPROACHES],
+    lane_changes: [S::V; APPROACHES],
     joined_empty: [S::V; LANES],
     loop_passed_at: [S::V; LANES],
 }
@@ -224,6 +227,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             effective_green: [zero; 2],
             left_blocked: [zero; APPROACHES],
             stops: [zero; APPROACHES],
+            lane_changes: [zero; APPROACHES],
             joined_empty: [zero; LANES],
             loop_passed_at: [zero; LANES],
         };
@@ -244,16 +248,21 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         wide
     }
 
-    /// Every per-candidate word, with where it lives in a scalar walk.
+    /// Every per-candidate word the batch's rules use, with where it lives in a scalar walk;
+    /// the words of rules left out stay as the walk began (and are never read).
     #[inline(always)]
     fn each_word(&mut self, mut f: impl FnMut(&mut S::V, &Word<'a>)) {
+        let p = self.params;
+        let detectors = p.stop_bar_zone != UNBOUNDED || p.advance_at != UNBOUNDED;
         f(&mut self.cycle_pos, &move |w| &mut w.s.cycle_pos);
         f(&mut self.cycle, &move |w| &mut w.s.cycle);
         f(&mut self.green_a, &move |w| &mut w.s.green_a);
-        f(&mut self.walk, &move |w| &mut w.s.walk);
-        f(&mut self.interval, &move |w| &mut w.s.interval);
-        f(&mut self.interval_pos, &move |w| &mut w.s.interval_pos);
-        f(&mut self.gap, &move |w| &mut w.s.gap);
+        if self.mode != MODE_PLAN {
+            f(&mut self.walk, &move |w| &mut w.s.walk);
+            f(&mut self.interval, &move |w| &mut w.s.interval);
+            f(&mut self.interval_pos, &move |w| &mut w.s.interval_pos);
+            f(&mut self.gap, &move |w| &mut w.s.gap);
+        }
         f(&mut self.max_sqs, &move |w| &mut w.r.max_sqs);
         for l in 0..LANES {
             f(&mut self.queue[l], &move |w| &mut w.s.queue[l]);
@@ -261,7 +270,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             f(&mut self.free_at[l], &move |w| &mut w.free_at[l]);
             f(&mut self.delay[l], &move |w| &mut w.r.delay[l]);
             f(&mut self.joined_empty[l], &move |w| &mut w.joined_empty[l]);
-            f(&mut self.loop_passed_at[l], &move |w| &mut w.loop_passed_at[l]);
+            if detectors {
+                f(&mut self.loop_passed_at[l], &move |w| &mut w.loop_passed_at[l]);
+            }
         }
         for i in 0..APPROACHES {
             f(&mut self.lefts[i], &move |w| &mut w.s.lefts[i]);
@@ -272,12 +283,21 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             f(&mut self.critical[i], &move |w| &mut w.r.critical[i]);
             f(&mut self.left_blocked[i], &move |w| &mut w.r.left_blocked[i]);
             f(&mut self.stops[i], &move |w| &mut w.r.stops[i]);
-            f(&mut self.entry[i], &move |w| &mut w.s.entry[i]);
-            f(&mut self.entry_delay[i], &move |w| &mut w.r.entry_delay[i]);
-            f(&mut self.joined[i], &move |w| &mut w.joined[i]);
+            if BOUNDED {
+                f(&mut self.entry[i], &move |w| &mut w.s.entry[i]);
+                f(&mut self.entry_delay[i], &move |w| &mut w.r.entry_delay[i]);
+                f(&mut self.joined[i], &move |w| &mut w.joined[i]);
+            }
         }
-        for k in 0..2 * APPROACHES {
-            f(&mut self.lane_l_lefts[k], &move |w| &mut w.s.lane_l_lefts[k]);
+        if lane_l_ordered(p) {
+            for k in 0..2 * APPROACHES {
+                f(&mut self.lane_l_lefts[k], &move |w| &mut w.s.lane_l_lefts[k]);
+            }
+        }
+        if p.lane_choice == LANE_CHOICE_CHANGING {
+            for i in 0..APPROACHES {
+                f(&mut self.lane_changes[i], &move |w| &mut w.r.lane_changes[i]);
+            }
         }
         for p in 0..2 {
             f(&mut self.green[p], &move |w| &mut w.r.green[p]);
@@ -371,7 +391,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     fn head_is_left(&self, i: usize) -> S::M {
         let s = self.s;
         let l = lane_index(i, LANE_L);
-        if self.params.lane_choice == LANE_CHOICE_SHARED {
+        if lane_l_ordered(self.params) {
             return s.nonzero(s.and(self.lane_l_lefts[2 * i], s.splat(1)));
         }
         let queued = s.nonzero(self.queue[l]);
@@ -389,7 +409,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     /// by each candidate's queues (`Walk::join_lane`).
     #[inline(always)]
     fn uniform_lane(&self, v: u32) -> Option<usize> {
-        if self.params.lane_choice == LANE_CHOICE_FIXED {
+        if drawn_lanes(self.params) {
             return Some(vehicle_lane(v));
         }
         match vehicle_movement(v) {
@@ -421,7 +441,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     /// (at the place before its new length).
     #[inline(always)]
     fn mark_left(&mut self, i: usize, joined: S::M) {
-        if self.params.lane_choice != LANE_CHOICE_SHARED {
+        if !lane_l_ordered(self.params) {
             return;
         }
         let s = self.s;
@@ -437,7 +457,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     /// `Walk::lane_l_moves_up` for the candidates `goes`.
     #[inline(always)]
     fn lane_l_moves_up(&mut self, i: usize, goes: S::M) {
-        if self.params.lane_choice != LANE_CHOICE_SHARED {
+        if !lane_l_ordered(self.params) {
             return;
         }
         let s = self.s;
@@ -461,7 +481,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let s = self.s;
         let is =
             |bits: S::V, mask: u32, value: u32| s.mand(has, s.eq(s.and(bits, s.splat(mask)), s.splat(value)));
-        if self.params.lane_choice == LANE_CHOICE_FIXED {
+        if drawn_lanes(self.params) {
             let lane = |k: usize| is(v, 3 << LANE_SHIFT, (k as u32) << LANE_SHIFT);
             return [lane(LANE_L), lane(LANE_M), lane(LANE_R)];
         }
@@ -616,6 +636,36 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.free_at[l] = s.select(goes, s.add(s.splat(t), headway), self.free_at[l]);
     }
 
+    /// `Walk::change_out_of_lane_l` for the candidates `blocked`.
+    #[inline(always)]
+    fn change_out_of_lane_l(&mut self, i: usize, blocked: S::M, t: u32) {
+        if self.params.lane_choice != LANE_CHOICE_CHANGING {
+            return;
+        }
+        let s = self.s;
+        let (l, m) = (lane_index(i, LANE_L), lane_index(i, LANE_M));
+        let [lo, hi] = [self.lane_l_lefts[2 * i], self.lane_l_lefts[2 * i + 1]];
+        let through_behind = s.mandnot(s.lt(s.splat(1), self.queue[l]), s.nonzero(s.and(lo, s.splat(2))));
+        let mut changes = s.mand(blocked, through_behind);
+        if BOUNDED {
+            changes = s.mand(changes, s.lt(self.queue[m], s.splat(self.params.storage[m])));
+        }
+        if !s.any(changes) {
+            return;
+        }
+        let waits = s.splat(self.horizon - t);
+        self.delay[l] = s.sub_if(changes, self.delay[l], waits);
+        self.delay[m] = s.add_if(changes, self.delay[m], waits);
+        self.queue[l] = s.dec_if(changes, self.queue[l]);
+        self.queue[m] = s.inc_if(changes, self.queue[m]);
+        self.lane_changes[i] = s.inc_if(changes, self.lane_changes[i]);
+        // Place 1 drops out: the places behind it move up, the head stays (the bits are disjoint,
+        // so the sum is their union).
+        let moved_up = s.add(s.and(s.shr1(lo), s.splat(!1)), s.shl31(hi));
+        self.lane_l_lefts[2 * i] = s.select(changes, s.add(s.and(lo, s.splat(1)), moved_up), lo);
+        self.lane_l_lefts[2 * i + 1] = s.select(changes, s.shr1(hi), hi);
+    }
+
     /// `Walk::left_blocked` for the candidates `green` (serving approach `i` in green).
     #[inline(always)]
     fn left_blocked(&mut self, i: usize, green: S::M, head_left: &[S::M; APPROACHES], t: u32) -> S::M {
@@ -654,6 +704,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         for i in 0..APPROACHES {
             if s.any(served[i]) {
                 self.discharge_approach(i, served[i], stage, blocked[i], head_left[i], t);
+                self.change_out_of_lane_l(i, blocked[i], t);
             }
         }
     }

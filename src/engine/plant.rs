@@ -119,6 +119,16 @@ pub(crate) fn passes_loop(p: &PlantParams, q: u32) -> bool {
     p.advance_at != UNBOUNDED && q >= p.stop_bar_zone && q < p.advance_at
 }
 
+/// Whether throughs keep the lane drawn with their arrival (`"fixed"`, `"changing"`).
+pub fn drawn_lanes(p: &PlantParams) -> bool {
+    p.lane_choice == LANE_CHOICE_FIXED || p.lane_choice == LANE_CHOICE_CHANGING
+}
+
+/// Whether lane L's order is kept as a bit per place (`PlantState::lane_l_lefts`).
+pub fn lane_l_ordered(p: &PlantParams) -> bool {
+    p.lane_choice == LANE_CHOICE_SHARED || p.lane_choice == LANE_CHOICE_CHANGING
+}
+
 /// One job in flight. The WGSL kernel keeps the same fields in private variables.
 pub struct Walk<'a> {
     pub(crate) params: &'a PlantParams,
@@ -168,8 +178,8 @@ impl<'a> Walk<'a> {
                 let l = lane_index(i, LANE_L);
                 self.entries[(self.table.lane_l[i] + self.head[l]) as usize] == LEFT
             }
-            LANE_CHOICE_SHARED => self.s.lane_l_lefts[2 * i] & 1 == 1,
-            _ => self.s.queue[lane_index(i, LANE_L)] == self.s.lefts[i],
+            LANE_CHOICE_SHORTEST => self.s.queue[lane_index(i, LANE_L)] == self.s.lefts[i],
+            _ => self.s.lane_l_lefts[2 * i] & 1 == 1,
         }
     }
 
@@ -194,13 +204,13 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// The lane an arriving vehicle joins: its drawn lane under the fixed assignment; else
+    /// The lane an arriving vehicle joins: its drawn lane under the fixed and changing choices; else
     /// lefts take L, rights R, and a through vehicle the shortest of M, R and L (L only while
     /// no left-turner waits in it), ties in that order.
     fn join_lane(&self, v: u32) -> usize {
         let i = vehicle_approach(v);
         let movement = vehicle_movement(v);
-        if self.params.lane_choice == LANE_CHOICE_FIXED {
+        if drawn_lanes(self.params) {
             return vehicle_lane(v);
         }
         if movement == LEFT {
@@ -221,17 +231,17 @@ impl<'a> Walk<'a> {
         lane
     }
 
-    /// Under the shared choice: the vehicle joining approach `i`'s lane L at place `k` from
+    /// Where lane L is ordered: the vehicle joining approach `i`'s lane L at place `k` from
     /// the stop line is a left-turner.
     fn mark_left(&mut self, i: usize, k: u32) {
-        if self.params.lane_choice == LANE_CHOICE_SHARED {
+        if lane_l_ordered(self.params) {
             self.s.lane_l_lefts[2 * i + (k / 32) as usize] |= 1 << (k % 32);
         }
     }
 
-    /// Under the shared choice: approach `i`'s lane L moves up one place (its head left).
+    /// Where lane L is ordered: approach `i`'s lane L moves up one place (its head left).
     fn lane_l_moves_up(&mut self, i: usize) {
-        if self.params.lane_choice == LANE_CHOICE_SHARED {
+        if lane_l_ordered(self.params) {
             let [lo, hi] = [self.s.lane_l_lefts[2 * i], self.s.lane_l_lefts[2 * i + 1]];
             self.s.lane_l_lefts[2 * i] = (lo >> 1) | (hi << 31);
             self.s.lane_l_lefts[2 * i + 1] = hi >> 1;
@@ -351,6 +361,31 @@ impl<'a> Walk<'a> {
         }
     }
 
+    /// Under the changing choice, with approach `i`'s left-turner blocked at the head of lane L:
+    /// the through vehicle right behind it changes to the back of lane M if M has room (one a
+    /// second: SUMO's drivers leave a lane stopped behind a left-turner; docs/model.md).
+    fn change_out_of_lane_l(&mut self, i: usize, t: u32, horizon: u32) {
+        let (l, m) = (lane_index(i, LANE_L), lane_index(i, LANE_M));
+        let through_behind = self.s.queue[l] > 1 && self.s.lane_l_lefts[2 * i] & 2 == 0;
+        if self.params.lane_choice != LANE_CHOICE_CHANGING
+            || !through_behind
+            || self.s.queue[m] >= self.params.storage[m]
+        {
+            return;
+        }
+        // Its delay so far stays with lane L; from now on it waits in M.
+        self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);
+        self.r.delay[m] = self.r.delay[m].wrapping_add(horizon - t);
+        self.s.queue[l] -= 1;
+        self.queue_changed(l, false);
+        self.s.queue[m] += 1;
+        self.queue_changed(m, true);
+        self.r.lane_changes[i] += 1;
+        let [lo, hi] = [self.s.lane_l_lefts[2 * i], self.s.lane_l_lefts[2 * i + 1]];
+        self.s.lane_l_lefts[2 * i] = (lo & 1) | ((lo >> 1) & !1) | (hi << 31);
+        self.s.lane_l_lefts[2 * i + 1] = hi >> 1;
+    }
+
     /// Whether the head of approach `i`'s lane L is a left-turner that may not go at `t`.
     fn left_blocked(&mut self, i: usize, t: u32) -> bool {
         let l = lane_index(i, LANE_L);
@@ -374,6 +409,9 @@ impl<'a> Walk<'a> {
                     if self.s.queue[l] > 0 && t >= self.free_at[l] && !(lane == LANE_L && blocked[k]) {
                         self.depart(i, lane, t, horizon);
                     }
+                }
+                if blocked[k] {
+                    self.change_out_of_lane_l(i, t, horizon);
                 }
             }
         } else if !stage.green {

@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sifrc::engine::batch::{initial_state, Batch, Carried};
 use sifrc::engine::layout::*;
-use sifrc::engine::plant::{run_job, signal_stage, Stage};
+use sifrc::engine::plant::{lane_l_ordered, run_job, signal_stage, Stage};
 use sifrc::model::scenario::limits::*;
 use sifrc::model::scenario::Detectors;
 use std::collections::BTreeSet;
@@ -92,14 +92,14 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         sneakers: draw(rng, SNEAKERS, 0..=3),
         vehicle_spacing: draw(rng, VEHICLE_SPACING_M, 5..=8),
         detector_distance: draw(rng, DETECTOR_DISTANCE_M, 50..=150),
-        lane_choice: rng.random_range(LANE_CHOICE_FIXED..=LANE_CHOICE_SHARED),
+        lane_choice: rng.random_range(LANE_CHOICE_FIXED..=LANE_CHOICE_CHANGING),
         critical_gap: draw(rng, CRITICAL_GAP_S, 1..=7),
         follow_up: draw(rng, FOLLOW_UP_S, 1..=4),
         storage: random_storage(rng),
         ..PlantParams::default()
     };
-    // The shared lane choice keeps lane L's order for at most SHARED_LANE_STORAGE places.
-    if p.lane_choice == LANE_CHOICE_SHARED {
+    // The shared and changing choices keep lane L's order for at most SHARED_LANE_STORAGE places.
+    if lane_l_ordered(&p) {
         let short = draw(rng, 1..=SHARED_LANE_STORAGE, 2..=30);
         p.storage = p.storage.map(|c| if c == UNBOUNDED { short } else { c.min(SHARED_LANE_STORAGE) });
     }
@@ -276,7 +276,7 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 23]
 }
 
 /// What else the batches must reach: plans, horizons, tables, lane choices and modes.
-const CASES: [&str; 30] = [
+const CASES: [&str; 32] = [
     "fixed lanes",
     "shortest-queue lanes",
     "a cycle of two minimum greens and change intervals",
@@ -307,6 +307,8 @@ const CASES: [&str; 30] = [
     "a walk in progress at the job start",
     "shared lane L",
     "shared lane L at its longest",
+    "a lane change out of lane L",
+    "changing lane L at its longest",
 ];
 
 /// Which bounds of the accepted ranges, and which of `CASES`, a batch reached.
@@ -326,6 +328,7 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
         (CASES[1], p.lane_choice == LANE_CHOICE_SHORTEST),
         (CASES[28], p.lane_choice == LANE_CHOICE_SHARED),
         (CASES[29], p.lane_choice == LANE_CHOICE_SHARED && p.storage.contains(&SHARED_LANE_STORAGE)),
+        (CASES[31], p.lane_choice == LANE_CHOICE_CHANGING && p.storage.contains(&SHARED_LANE_STORAGE)),
         (CASES[11], case.tables.iter().flatten().any(|v| v.is_empty())),
         (CASES[12], case.tables.iter().flatten().any(|v| !v.is_empty())),
         (CASES[13], p.storage.contains(&UNBOUNDED)),
@@ -364,6 +367,10 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
             (CASES[26], job.mode == MODE_ACTUATED && s.walk & 3 != 0),
             (CASES[27], job.mode == MODE_ACTUATED && s.walk & 12 != 0),
         ]);
+        if p.lane_choice == LANE_CHOICE_CHANGING {
+            let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
+            cases.push((CASES[30], r.lane_changes.iter().any(|&n| n > 0)));
+        }
     }
     hit.extend(cases.into_iter().filter(|c| c.1).map(|c| c.0.to_string()));
     hit
@@ -406,7 +413,7 @@ fn random_queues(rng: &mut ChaCha8Rng, params: &PlantParams, left_share: f64) ->
         if lane_choice == LANE_CHOICE_FIXED {
             *listed = (0..q).map(|_| if rng.random::<f64>() < left_share { LEFT } else { THROUGH }).collect();
             s.lefts[i] = listed.iter().filter(|&&m| m == LEFT).count() as u32;
-        } else if lane_choice == LANE_CHOICE_SHARED {
+        } else if lane_l_ordered(params) {
             // Any order: each of its places a left-turner or not.
             for k in (0..q).filter(|_| rng.random::<f64>() < left_share) {
                 s.lane_l_lefts[2 * i + (k / 32) as usize] |= 1 << (k % 32);
@@ -438,7 +445,7 @@ pub struct Second {
 /// waiting in it, but for the shared choice), ties in that order.
 pub fn rule_lane(params: &PlantParams, queue: &[u32; LANES], lefts: &[u32; APPROACHES], v: u32) -> usize {
     let i = vehicle_approach(v);
-    if params.lane_choice == LANE_CHOICE_FIXED {
+    if params.lane_choice == LANE_CHOICE_FIXED || params.lane_choice == LANE_CHOICE_CHANGING {
         return vehicle_lane(v);
     }
     match vehicle_movement(v) {
@@ -476,6 +483,7 @@ pub fn trace(batch: &Batch, vehicles: &[Vec<u32>], job: &Job) -> Vec<Second> {
         .collect();
     let mut out = Vec::new();
     let mut state = job.state;
+    let mut changes = [0; APPROACHES];
     for h in 1..=job.horizon {
         let stage = signal_stage(&state, p, job.mode);
         let r = run_job(p, &batch.tables, &batch.entries, &Job { horizon: h, ..*job });
@@ -505,6 +513,13 @@ pub fn trace(batch: &Batch, vehicles: &[Vec<u32>], job: &Job) -> Vec<Second> {
         }
         let entry: Vec<u32> = waiting.iter().map(|w| w.len() as u32).collect();
         assert_eq!(entry, r.end.entry, "second {}: the entry queues", h - 1);
+        // A lane change (counted by the plant) moves a through from lane L to the back of M.
+        for i in 0..APPROACHES {
+            let changed = r.lane_changes[i] - changes[i];
+            queue[lane_index(i, LANE_L)] -= changed;
+            queue[lane_index(i, LANE_M)] += changed;
+            changes[i] = r.lane_changes[i];
+        }
         let departed: [u32; LANES] = std::array::from_fn(|l| {
             queue[l]
                 .checked_sub(r.end.queue[l])

@@ -5,7 +5,8 @@ use serde::Deserialize;
 use std::path::Path;
 
 use crate::engine::layout::{
-    PlantParams, APPROACHES, LANES, LANE_CHOICE_FIXED, LANE_CHOICE_SHARED, LANE_CHOICE_SHORTEST, UNBOUNDED,
+    PlantParams, APPROACHES, LANES, LANE_CHOICE_CHANGING, LANE_CHOICE_FIXED, LANE_CHOICE_SHARED,
+    LANE_CHOICE_SHORTEST, UNBOUNDED,
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
@@ -95,6 +96,10 @@ pub enum LaneChoice {
     /// The shortest of all three, lane L even behind its left-turners, as SUMO's drivers
     /// share it (lanes of at most 64 vehicles).
     Shared,
+    /// The drawn lane, as `Fixed`; the through vehicle right behind a left-turner blocked at
+    /// the head of lane L changes to lane M, one a second, where M has room (lanes of at most
+    /// 64 vehicles).
+    Changing,
 }
 
 #[derive(Clone, Debug)]
@@ -259,6 +264,7 @@ impl Scenario {
                 LaneChoice::Fixed => LANE_CHOICE_FIXED,
                 LaneChoice::Shortest => LANE_CHOICE_SHORTEST,
                 LaneChoice::Shared => LANE_CHOICE_SHARED,
+                LaneChoice::Changing => LANE_CHOICE_CHANGING,
             },
             critical_gap: self.critical_gap,
             follow_up: self.follow_up,

@@ -62,11 +62,14 @@ impl Check<'_> {
         self.shared_lane_fits(p)
     }
 
-    /// The shared lane choice keeps the order of at most `SHARED_LANE_STORAGE` vehicles a lane.
+    /// The shared and changing lane choices keep the order of at most `SHARED_LANE_STORAGE`
+    /// vehicles a lane.
     fn shared_lane_fits(&self, p: &RawPlant) -> Result<()> {
-        if p.lane_choice != LaneChoice::Shared {
-            return Ok(());
-        }
+        let name = match p.lane_choice {
+            LaneChoice::Shared => "shared",
+            LaneChoice::Changing => "changing",
+            _ => return Ok(()),
+        };
         let holds = p.approach_length_m.map(|m| m / p.vehicle_spacing_m);
         if holds.is_some_and(|n| n <= SHARED_LANE_STORAGE) {
             return Ok(());
@@ -75,7 +78,7 @@ impl Check<'_> {
         Err(self.bad(
             "plant.lane_choice",
             format!(
-                "\"shared\" keeps at most {SHARED_LANE_STORAGE} vehicles a lane in order: give plant.approach_length_m, \
+                "\"{name}\" keeps at most {SHARED_LANE_STORAGE} vehicles a lane in order: give plant.approach_length_m, \
                  at most {longest} m at the {} m jam spacing",
                 p.vehicle_spacing_m
             ),
