@@ -449,8 +449,12 @@ fn depart(i: u32, lane: u32, t: u32, horizon: u32) {
 fn change_out_of_lane_l(i: u32, t: u32, horizon: u32) {
     let l = lane_index(i, LANE_L);
     let m = lane_index(i, LANE_M);
-    let through_behind = s.queue[l] > 1u && (s.lane_l_lefts[2u * i] & 2u) == 0u;
-    if params.lane_choice != LANE_CHOICE_CHANGING || !through_behind || s.queue[m] >= params.storage[m] {
+    let lo = s.lane_l_lefts[2u * i];
+    let hi = s.lane_l_lefts[2u * i + 1u];
+    let q = s.queue[l];
+    let through = ~lo & (lo + 1u);
+    let in_queue = through != 0u && (q >= 32u || through < (1u << q));
+    if params.lane_choice != LANE_CHOICE_CHANGING || !in_queue || s.queue[m] >= params.storage[m] {
         return;
     }
     r.delay[l] = r.delay[l] - (horizon - t);
@@ -460,9 +464,8 @@ fn change_out_of_lane_l(i: u32, t: u32, horizon: u32) {
     s.queue[m] += 1u;
     queue_changed(m, true);
     r.lane_changes[i] += 1u;
-    let lo = s.lane_l_lefts[2u * i];
-    let hi = s.lane_l_lefts[2u * i + 1u];
-    s.lane_l_lefts[2u * i] = (lo & 1u) | ((lo >> 1u) & ~1u) | (hi << 31u);
+    let ahead = through - 1u;
+    s.lane_l_lefts[2u * i] = (lo & ahead) | ((lo >> 1u) & ~ahead) | (hi << 31u);
     s.lane_l_lefts[2u * i + 1u] = hi >> 1u;
 }
 

@@ -287,12 +287,17 @@ fn a_through_behind_a_blocked_left_turner_changes_to_lane_m() {
     let shrank: Vec<usize> = (1..tr.len()).filter(|&t| tr[t].queue[l] < tr[t - 1].queue[l]).collect();
     assert_eq!(shrank, [20, 21, 22]);
     assert_eq!(tr[39].end.lane_l_lefts[0], 0b1, "lane L: the left-turner alone");
-    // Behind a second left-turner nobody changes: only the place right behind the head does.
+    // The first through behind the head changes, here behind a second left-turner; one a
+    // second, the throughs behind it move up.
     let mut v = vec![(0, LANE_L, 0, LEFT), (0, LANE_L, 0, LEFT), (0, LANE_L, 0, THROUGH)];
+    v.extend([(0, LANE_L, 0, LEFT), (0, LANE_L, 0, THROUGH)]);
     v.extend((0..60).map(|t| (2, LANE_M, t, THROUGH)));
-    let (batch, _, job) = starting_at(changing, &v, 100, 40);
-    let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
-    assert_eq!((r.lane_changes[0], r.end.queue[l]), (0, 3));
+    let (batch, table, job) = starting_at(changing, &v, 100, 40);
+    let tr = trace(&batch, &table, &job);
+    assert_eq!(tr[19].end.lane_l_lefts[0], 0b01011, "before the green: L L T L T");
+    assert_eq!(tr[20].end.lane_l_lefts[0], 0b0111, "the first through changed: L L L T");
+    assert_eq!(tr[21].end.lane_l_lefts[0], 0b111, "then the second: L L L");
+    assert_eq!(tr[39].end.queue[l], 3);
 }
 
 #[test]

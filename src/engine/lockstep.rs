@@ -644,9 +644,12 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
         let s = self.s;
         let (l, m) = (lane_index(i, LANE_L), lane_index(i, LANE_M));
-        let [lo, hi] = [self.lane_l_lefts[2 * i], self.lane_l_lefts[2 * i + 1]];
-        let through_behind = s.mandnot(s.lt(s.splat(1), self.queue[l]), s.nonzero(s.and(lo, s.splat(2))));
-        let mut changes = s.mand(blocked, through_behind);
+        let [lo, hi, q] = [self.lane_l_lefts[2 * i], self.lane_l_lefts[2 * i + 1], self.queue[l]];
+        let ones = s.splat(!0);
+        let through = s.and(s.sub(ones, lo), s.add(lo, s.splat(1)));
+        // A shift by 32 or more gives 0.
+        let within = s.mor(s.lt(through, s.shl_var(s.splat(1), q)), s.ge(q, s.splat(32)));
+        let mut changes = s.mand(blocked, s.mand(s.nonzero(through), within));
         if BOUNDED {
             changes = s.mand(changes, s.lt(self.queue[m], s.splat(self.params.storage[m])));
         }
@@ -659,10 +662,10 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.queue[l] = s.dec_if(changes, self.queue[l]);
         self.queue[m] = s.inc_if(changes, self.queue[m]);
         self.lane_changes[i] = s.inc_if(changes, self.lane_changes[i]);
-        // Place 1 drops out: the places behind it move up, the head stays (the bits are disjoint,
-        // so the sum is their union).
-        let moved_up = s.add(s.and(s.shr1(lo), s.splat(!1)), s.shl31(hi));
-        self.lane_l_lefts[2 * i] = s.select(changes, s.add(s.and(lo, s.splat(1)), moved_up), lo);
+        // Its place drops out (the bits are disjoint, so the sum is their union).
+        let ahead = s.sub(through, s.splat(1));
+        let moved_up = s.add(s.and(s.shr1(lo), s.sub(ones, ahead)), s.shl31(hi));
+        self.lane_l_lefts[2 * i] = s.select(changes, s.add(s.and(lo, ahead), moved_up), lo);
         self.lane_l_lefts[2 * i + 1] = s.select(changes, s.shr1(hi), hi);
     }
 

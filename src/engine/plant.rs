@@ -362,13 +362,17 @@ impl<'a> Walk<'a> {
     }
 
     /// Under the changing choice, with approach `i`'s left-turner blocked at the head of lane L:
-    /// the through vehicle right behind it changes to the back of lane M if M has room (one a
-    /// second: SUMO's drivers leave a lane stopped behind a left-turner; docs/model.md).
+    /// the first through vehicle behind it, within its first 32 places, changes to the back of
+    /// lane M if M has room (one a second: SUMO's drivers leave a lane stopped behind a
+    /// left-turner; docs/model.md).
     fn change_out_of_lane_l(&mut self, i: usize, t: u32, horizon: u32) {
         let (l, m) = (lane_index(i, LANE_L), lane_index(i, LANE_M));
-        let through_behind = self.s.queue[l] > 1 && self.s.lane_l_lefts[2 * i] & 2 == 0;
+        let (lo, hi, q) = (self.s.lane_l_lefts[2 * i], self.s.lane_l_lefts[2 * i + 1], self.s.queue[l]);
+        // The lowest clear bit of the low word (bit 0, the head, is set): the first through.
+        let through = !lo & lo.wrapping_add(1);
+        let in_queue = through != 0 && (q >= 32 || through < 1 << q);
         if self.params.lane_choice != LANE_CHOICE_CHANGING
-            || !through_behind
+            || !in_queue
             || self.s.queue[m] >= self.params.storage[m]
         {
             return;
@@ -381,8 +385,9 @@ impl<'a> Walk<'a> {
         self.s.queue[m] += 1;
         self.queue_changed(m, true);
         self.r.lane_changes[i] += 1;
-        let [lo, hi] = [self.s.lane_l_lefts[2 * i], self.s.lane_l_lefts[2 * i + 1]];
-        self.s.lane_l_lefts[2 * i] = (lo & 1) | ((lo >> 1) & !1) | (hi << 31);
+        // Its place drops out: the places ahead stay, those behind move up one.
+        let ahead = through - 1;
+        self.s.lane_l_lefts[2 * i] = (lo & ahead) | ((lo >> 1) & !ahead) | (hi << 31);
         self.s.lane_l_lefts[2 * i + 1] = hi >> 1;
     }
 

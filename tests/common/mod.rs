@@ -518,8 +518,8 @@ pub fn trace(batch: &Batch, vehicles: &[Vec<u32>], job: &Job) -> Vec<Second> {
             let changed = r.lane_changes[i] - changes[i];
             queue[lane_index(i, LANE_L)] -= changed;
             queue[lane_index(i, LANE_M)] += changed;
-            changes[i] = r.lane_changes[i];
         }
+        changes = r.lane_changes;
         let departed: [u32; LANES] = std::array::from_fn(|l| {
             queue[l]
                 .checked_sub(r.end.queue[l])

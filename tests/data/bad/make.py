@@ -85,6 +85,8 @@ case("shared-lane-unbounded", 'lane_choice = "shortest"', 'lane_choice = "shared
      'plant.lane_choice: "shared" keeps at most 64 vehicles a lane in order')
 case("shared-lane-too-long", 'lane_choice = "shortest"', 'lane_choice = "shared"\napproach_length_m = 455',
      "at most 454 m at the 7 m jam spacing")
+case("changing-lane-unbounded", 'lane_choice = "shortest"', 'lane_choice = "changing"',
+     'plant.lane_choice: "changing" keeps at most 64 vehicles a lane in order')
 case("scale-negative", 'cv = 0.5 ', 'cv = 0.5\nscale = -1\n', "arrivals.scale: -1 is not a factor")
 case("scale-overflows-a-count", 'cv = 0.5 ', 'cv = 0.5\nscale = 9.9\n', "arrivals.scale: approach")
 case("cowan-free-share-zero", 'cv = 0.5 ', 'cv = 0.5\nfree_share = 0\n', "arrivals.free_share")
