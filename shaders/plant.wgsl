@@ -63,6 +63,7 @@ struct PlantParams {
     saturation_headway: u32,
     left_gap: u32,
     sneakers: u32,
+    lefts_in_junction: u32,
     vehicle_spacing: u32,
     detector_distance: u32,
     lane_choice: u32,
@@ -336,11 +337,11 @@ fn mark_left(i: u32, k: u32) {
     }
 }
 
-fn lane_l_moves_up(i: u32) {
+fn lane_l_moves_up(i: u32, ahead: u32) {
     if lane_l_ordered() {
         let lo = s.lane_l_lefts[2u * i];
         let hi = s.lane_l_lefts[2u * i + 1u];
-        s.lane_l_lefts[2u * i] = (lo >> 1u) | (hi << 31u);
+        s.lane_l_lefts[2u * i] = (lo & ahead) | ((lo >> 1u) & ~ahead) | (hi << 31u);
         s.lane_l_lefts[2u * i + 1u] = hi >> 1u;
     }
 }
@@ -435,7 +436,7 @@ fn depart(i: u32, lane: u32, t: u32, horizon: u32) {
     sqs -= 1u;
     queue_changed(l, false);
     if lane == LANE_L {
-        lane_l_moves_up(i);
+        lane_l_moves_up(i, 0u);
     }
     if left {
         s.lefts[i] -= 1u;
@@ -446,11 +447,27 @@ fn depart(i: u32, lane: u32, t: u32, horizon: u32) {
     }
 }
 
+fn pass_waiting_left(i: u32, t: u32, horizon: u32) -> bool {
+    let l = lane_index(i, LANE_L);
+    let through_behind = s.queue[l] > 1u && (s.lane_l_lefts[2u * i] & 2u) == 0u;
+    if params.lefts_in_junction == 0u || !lane_l_ordered() || !through_behind {
+        return false;
+    }
+    r.delay[l] = r.delay[l] - (horizon - t);
+    head[l] += 1u;
+    s.queue[l] -= 1u;
+    sqs -= 1u;
+    queue_changed(l, false);
+    lane_l_moves_up(i, 1u);
+    free_at[l] = t + params.saturation_headway;
+    crossed_at[i] = t + AGE_CAP;
+    return true;
+}
+
 fn change_out_of_lane_l(i: u32, t: u32, horizon: u32) {
     let l = lane_index(i, LANE_L);
     let m = lane_index(i, LANE_M);
     let lo = s.lane_l_lefts[2u * i];
-    let hi = s.lane_l_lefts[2u * i + 1u];
     let q = s.queue[l];
     let through = ~lo & (lo + 1u);
     let in_queue = through != 0u && (q >= 32u || through < (1u << q));
@@ -464,9 +481,7 @@ fn change_out_of_lane_l(i: u32, t: u32, horizon: u32) {
     s.queue[m] += 1u;
     queue_changed(m, true);
     r.lane_changes[i] += 1u;
-    let ahead = through - 1u;
-    s.lane_l_lefts[2u * i] = (lo & ahead) | ((lo >> 1u) & ~ahead) | (hi << 31u);
-    s.lane_l_lefts[2u * i + 1u] = hi >> 1u;
+    lane_l_moves_up(i, through - 1u);
 }
 
 fn left_blocked(i: u32, t: u32) -> bool {
@@ -482,13 +497,15 @@ fn discharge(stage: Stage, t: u32, horizon: u32) {
         for (var k = 0u; k < 2u; k++) {
             let i = served[k];
             s.sneaked[i] = 0u;
-            r.left_blocked[i] += select(0u, 1u, blocked[k]);
             for (var lane = 0u; lane < LANES_PER_APPROACH; lane++) {
                 let l = lane_index(i, lane);
                 if s.queue[l] > 0u && t >= free_at[l] && !(lane == LANE_L && blocked[k]) {
                     depart(i, lane, t, horizon);
                 }
             }
+            // Lane L lost the second unless a through went past the waiting left-turner.
+            let passed = blocked[k] && pass_waiting_left(i, t, horizon);
+            r.left_blocked[i] += select(0u, 1u, blocked[k] && !passed);
             if blocked[k] {
                 change_out_of_lane_l(i, t, horizon);
             }

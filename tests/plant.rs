@@ -301,6 +301,38 @@ fn a_through_behind_a_blocked_left_turner_changes_to_lane_m() {
 }
 
 #[test]
+fn throughs_go_past_a_left_turner_waiting_in_the_junction() {
+    let junction = PlantParams {
+        lane_choice: LANE_CHOICE_SHARED,
+        lefts_in_junction: 1,
+        storage: [40; LANES],
+        ..choosing()
+    };
+    let l = lane_index(0, LANE_L);
+    // Lane L of approach 0 holds left, through, left, through; a steady opposing stream keeps
+    // the left-turners from going all through phase A's green (from the job's second 20).
+    let v: Vec<_> = (0..60).map(|t| (2, LANE_M, t, THROUGH)).collect();
+    let run = |params: PlantParams| {
+        let (mut batch, table, mut job) = starting_at(params, &v, 100, 40);
+        (job.state.queue[l], job.state.lefts[0], job.state.lane_l_lefts[0]) = (4, 2, 0b0101);
+        batch.jobs[0] = job;
+        let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
+        (trace(&batch, &table, &job), r)
+    };
+    let (tr, r) = run(junction);
+    let departed: Vec<usize> = (0..tr.len()).filter(|&t| tr[t].departed[l] > 0).collect();
+    assert_eq!(departed, [20], "the through behind the first left-turner goes on the green's first second");
+    assert_eq!(tr[20].end.lane_l_lefts[0], 0b011, "left-turner, left-turner (at the stop line), through");
+    assert_eq!(tr[20].lefts_departed[0], 0, "the left-turner still waits");
+    // Lane L lost every second of the green but the first and the through's headway.
+    assert_eq!(r.left_blocked[0], 18);
+    // Waiting at the stop line, the first left-turner holds the lane the whole green.
+    let (tr, r) = run(PlantParams { lefts_in_junction: 0, ..junction });
+    assert_eq!(tr.iter().map(|s| s.departed[l]).sum::<u32>(), 0);
+    assert_eq!(r.left_blocked[0], 20);
+}
+
+#[test]
 fn delay_is_the_area_under_the_queue() {
     for seed in 30..36 {
         let case = random_batch(seed, 2, 2, 200);

@@ -218,9 +218,12 @@ mirrored! {
         pub saturation_headway: u32,
         pub left_gap: u32,
         pub sneakers: u32,
+        /// Left-turners of an approach that wait for their gap inside the junction (0 or 1)
+        /// rather than at the stop line: behind one, lane L's throughs go on (ordered lane L).
+        pub lefts_in_junction: u32,
         pub vehicle_spacing: u32,
         pub detector_distance: u32,
-        /// LANE_CHOICE_FIXED, LANE_CHOICE_SHORTEST or LANE_CHOICE_SHARED.
+        /// LANE_CHOICE_FIXED, LANE_CHOICE_SHORTEST, LANE_CHOICE_SHARED or LANE_CHOICE_CHANGING.
         pub lane_choice: u32,
         /// A permissive left goes only if no opposing through/right vehicle reaches the stop
         /// line within this many seconds (0: no look ahead).

@@ -454,15 +454,18 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.lane_l_lefts[2 * i + 1] = s.add_if(joined, self.lane_l_lefts[2 * i + 1], high);
     }
 
-    /// `Walk::lane_l_moves_up` for the candidates `goes`.
+    /// `Walk::lane_l_moves_up` for the candidates `goes`, each with its own mask `ahead`.
     #[inline(always)]
-    fn lane_l_moves_up(&mut self, i: usize, goes: S::M) {
+    fn lane_l_moves_up(&mut self, i: usize, goes: S::M, ahead: S::V) {
         if !lane_l_ordered(self.params) {
             return;
         }
         let s = self.s;
         let [lo, hi] = [self.lane_l_lefts[2 * i], self.lane_l_lefts[2 * i + 1]];
-        self.lane_l_lefts[2 * i] = s.select(goes, s.add(s.shr1(lo), s.shl31(hi)), lo);
+        // The three parts are disjoint bits, so their sum is their union.
+        let behind = s.and(s.shr1(lo), s.sub(s.splat(!0), ahead));
+        let moved = s.add(s.add(s.and(lo, ahead), behind), s.shl31(hi));
+        self.lane_l_lefts[2 * i] = s.select(goes, moved, lo);
         self.lane_l_lefts[2 * i + 1] = s.select(goes, s.shr1(hi), hi);
     }
 
@@ -636,6 +639,26 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.free_at[l] = s.select(goes, s.add(s.splat(t), headway), self.free_at[l]);
     }
 
+    /// `Walk::pass_waiting_left` for the candidates `blocked`; returns those whose through went.
+    #[inline(always)]
+    fn pass_waiting_left(&mut self, i: usize, blocked: S::M, t: u32) -> S::M {
+        let s = self.s;
+        if self.params.lefts_in_junction == 0 || !lane_l_ordered(self.params) || !s.any(blocked) {
+            return s.mask(false);
+        }
+        let l = lane_index(i, LANE_L);
+        let second = s.nonzero(s.and(self.lane_l_lefts[2 * i], s.splat(2)));
+        let goes = s.mand(blocked, s.mandnot(s.lt(s.splat(1), self.queue[l]), second));
+        self.delay[l] = s.sub_if(goes, self.delay[l], s.splat(self.horizon - t));
+        self.head[l] = s.inc_if(goes, self.head[l]);
+        self.queue[l] = s.dec_if(goes, self.queue[l]);
+        self.lane_l_moves_up(i, goes, s.splat(1));
+        let next_free = s.splat(t + self.params.saturation_headway);
+        self.free_at[l] = s.select(goes, next_free, self.free_at[l]);
+        self.crossed_at[i] = s.select(goes, s.splat(t + AGE_CAP), self.crossed_at[i]);
+        goes
+    }
+
     /// `Walk::change_out_of_lane_l` for the candidates `blocked`.
     #[inline(always)]
     fn change_out_of_lane_l(&mut self, i: usize, blocked: S::M, t: u32) {
@@ -644,9 +667,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
         let s = self.s;
         let (l, m) = (lane_index(i, LANE_L), lane_index(i, LANE_M));
-        let [lo, hi, q] = [self.lane_l_lefts[2 * i], self.lane_l_lefts[2 * i + 1], self.queue[l]];
-        let ones = s.splat(!0);
-        let through = s.and(s.sub(ones, lo), s.add(lo, s.splat(1)));
+        let [lo, q] = [self.lane_l_lefts[2 * i], self.queue[l]];
+        let through = s.and(s.sub(s.splat(!0), lo), s.add(lo, s.splat(1)));
         // A shift by 32 or more gives 0.
         let within = s.mor(s.lt(through, s.shl_var(s.splat(1), q)), s.ge(q, s.splat(32)));
         let mut changes = s.mand(blocked, s.mand(s.nonzero(through), within));
@@ -662,11 +684,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.queue[l] = s.dec_if(changes, self.queue[l]);
         self.queue[m] = s.inc_if(changes, self.queue[m]);
         self.lane_changes[i] = s.inc_if(changes, self.lane_changes[i]);
-        // Its place drops out (the bits are disjoint, so the sum is their union).
-        let ahead = s.sub(through, s.splat(1));
-        let moved_up = s.add(s.and(s.shr1(lo), s.sub(ones, ahead)), s.shl31(hi));
-        self.lane_l_lefts[2 * i] = s.select(changes, s.add(s.and(lo, ahead), moved_up), lo);
-        self.lane_l_lefts[2 * i + 1] = s.select(changes, s.shr1(hi), hi);
+        self.lane_l_moves_up(i, changes, s.sub(through, s.splat(1)));
     }
 
     /// `Walk::left_blocked` for the candidates `green` (serving approach `i` in green).
@@ -740,7 +758,6 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         if !s.any(s.mand(served, queued)) {
             return; // nothing to discharge (and so nothing blocked)
         }
-        self.left_blocked[i] = s.inc_if(blocked, self.left_blocked[i]);
         let mut sneaks = s.mask(false);
         if s.any(yellow) {
             sneaks = s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers)));
@@ -753,12 +770,14 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let (saturation, follow_up) =
             (s.splat(self.params.saturation_headway), s.splat(self.params.follow_up));
         self.depart(lane(LANE_L), goes_l, s.select(head_left, follow_up, saturation), t);
-        self.lane_l_moves_up(i, goes_l);
+        self.lane_l_moves_up(i, goes_l, s.splat(0));
         self.depart(lane(LANE_M), goes_m, saturation, t);
         self.depart(lane(LANE_R), goes_r, saturation, t);
         self.lefts[i] = s.dec_if(left, self.lefts[i]);
         let crossing = s.mor(s.mandnot(goes_l, left), s.mor(goes_m, goes_r));
         self.crossed_at[i] = s.select(crossing, s.splat(t + AGE_CAP), self.crossed_at[i]);
+        let passed = self.pass_waiting_left(i, blocked, t);
+        self.left_blocked[i] = s.inc_if(s.mandnot(blocked, passed), self.left_blocked[i]);
     }
 
     /// `Walk::measure`; returns the approach queues. A lane is critical when its queue exceeds

@@ -239,11 +239,12 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// Where lane L is ordered: approach `i`'s lane L moves up one place (its head left).
-    fn lane_l_moves_up(&mut self, i: usize) {
+    /// Where lane L is ordered: a vehicle left approach `i`'s lane L, the places `ahead` of it
+    /// (a mask of the low word: 0 for the head) stay, those behind it move up one.
+    fn lane_l_moves_up(&mut self, i: usize, ahead: u32) {
         if lane_l_ordered(self.params) {
             let [lo, hi] = [self.s.lane_l_lefts[2 * i], self.s.lane_l_lefts[2 * i + 1]];
-            self.s.lane_l_lefts[2 * i] = (lo >> 1) | (hi << 31);
+            self.s.lane_l_lefts[2 * i] = (lo & ahead) | ((lo >> 1) & !ahead) | (hi << 31);
             self.s.lane_l_lefts[2 * i + 1] = hi >> 1;
         }
     }
@@ -350,7 +351,7 @@ impl<'a> Walk<'a> {
         self.sqs -= 1;
         self.queue_changed(l, false);
         if lane == LANE_L {
-            self.lane_l_moves_up(i);
+            self.lane_l_moves_up(i, 0);
         }
         if left {
             self.s.lefts[i] -= 1;
@@ -361,13 +362,35 @@ impl<'a> Walk<'a> {
         }
     }
 
+    /// With approach `i`'s left-turner blocked at the head of lane L and waiting inside the
+    /// junction (`lefts_in_junction`, ordered lane L): the through behind it goes at the
+    /// saturation headway, as it does in SUMO (docs/model.md); a left-turner behind it waits at
+    /// the stop line. Returns whether it went.
+    fn pass_waiting_left(&mut self, i: usize, t: u32, horizon: u32) -> bool {
+        let l = lane_index(i, LANE_L);
+        let through_behind = self.s.queue[l] > 1 && self.s.lane_l_lefts[2 * i] & 2 == 0;
+        if self.params.lefts_in_junction == 0 || !lane_l_ordered(self.params) || !through_behind {
+            return false;
+        }
+        // It never joined an empty lane, so it stopped (unlike the head in `depart`).
+        self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);
+        self.head[l] += 1;
+        self.s.queue[l] -= 1;
+        self.sqs -= 1;
+        self.queue_changed(l, false);
+        self.lane_l_moves_up(i, 1);
+        self.free_at[l] = t + self.params.saturation_headway;
+        self.crossed_at[i] = t + AGE_CAP;
+        true
+    }
+
     /// Under the changing choice, with approach `i`'s left-turner blocked at the head of lane L:
     /// the first through vehicle behind it, within its first 32 places, changes to the back of
     /// lane M if M has room (one a second: SUMO's drivers leave a lane stopped behind a
     /// left-turner; docs/model.md).
     fn change_out_of_lane_l(&mut self, i: usize, t: u32, horizon: u32) {
         let (l, m) = (lane_index(i, LANE_L), lane_index(i, LANE_M));
-        let (lo, hi, q) = (self.s.lane_l_lefts[2 * i], self.s.lane_l_lefts[2 * i + 1], self.s.queue[l]);
+        let (lo, q) = (self.s.lane_l_lefts[2 * i], self.s.queue[l]);
         // The lowest clear bit of the low word (bit 0, the head, is set): the first through.
         let through = !lo & lo.wrapping_add(1);
         let in_queue = through != 0 && (q >= 32 || through < 1 << q);
@@ -385,10 +408,7 @@ impl<'a> Walk<'a> {
         self.s.queue[m] += 1;
         self.queue_changed(m, true);
         self.r.lane_changes[i] += 1;
-        // Its place drops out: the places ahead stay, those behind move up one.
-        let ahead = through - 1;
-        self.s.lane_l_lefts[2 * i] = (lo & ahead) | ((lo >> 1) & !ahead) | (hi << 31);
-        self.s.lane_l_lefts[2 * i + 1] = hi >> 1;
+        self.lane_l_moves_up(i, through - 1);
     }
 
     /// Whether the head of approach `i`'s lane L is a left-turner that may not go at `t`.
@@ -408,13 +428,15 @@ impl<'a> Walk<'a> {
             let blocked = [self.left_blocked(served[0], t), self.left_blocked(served[1], t)];
             for (k, &i) in served.iter().enumerate() {
                 self.s.sneaked[i] = 0;
-                self.r.left_blocked[i] += blocked[k] as u32;
                 for lane in 0..LANES_PER_APPROACH {
                     let l = lane_index(i, lane);
                     if self.s.queue[l] > 0 && t >= self.free_at[l] && !(lane == LANE_L && blocked[k]) {
                         self.depart(i, lane, t, horizon);
                     }
                 }
+                // Lane L lost the second unless a through went past the waiting left-turner.
+                let passed = blocked[k] && self.pass_waiting_left(i, t, horizon);
+                self.r.left_blocked[i] += (blocked[k] && !passed) as u32;
                 if blocked[k] {
                     self.change_out_of_lane_l(i, t, horizon);
                 }

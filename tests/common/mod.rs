@@ -90,6 +90,7 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         saturation_headway: draw(rng, SATURATION_HEADWAY_S, 1..=3),
         left_gap: draw(rng, LEFT_GAP_S, 0..=4),
         sneakers: draw(rng, SNEAKERS, 0..=3),
+        lefts_in_junction: rng.random_range(LEFTS_IN_JUNCTION),
         vehicle_spacing: draw(rng, VEHICLE_SPACING_M, 5..=8),
         detector_distance: draw(rng, DETECTOR_DISTANCE_M, 50..=150),
         lane_choice: rng.random_range(LANE_CHOICE_FIXED..=LANE_CHOICE_CHANGING),
@@ -98,6 +99,10 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         storage: random_storage(rng),
         ..PlantParams::default()
     };
+    // A left-turner waits in the junction only where lane L keeps its order (as validated).
+    if !lane_l_ordered(&p) {
+        p.lefts_in_junction = 0;
+    }
     // The shared and changing choices keep lane L's order for at most SHARED_LANE_STORAGE places.
     if lane_l_ordered(&p) {
         let short = draw(rng, 1..=SHARED_LANE_STORAGE, 2..=30);
@@ -247,7 +252,7 @@ pub fn random_interval(rng: &mut ChaCha8Rng, s: &mut PlantState, clearance: [u32
 }
 
 /// The plant parameters whose accepted range the random batches must cover, bounds included.
-fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 23] {
+fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 24] {
     [
         ("change interval A", p.clearance[0], 0..=MAX_CLEARANCE_S),
         ("change interval B", p.clearance[1], 0..=MAX_CLEARANCE_S),
@@ -260,6 +265,7 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 23]
         ("critical gap", p.critical_gap, CRITICAL_GAP_S),
         ("follow-up", p.follow_up, FOLLOW_UP_S),
         ("sneakers", p.sneakers, SNEAKERS),
+        ("lefts in junction", p.lefts_in_junction, LEFTS_IN_JUNCTION),
         ("vehicle spacing", p.vehicle_spacing, VEHICLE_SPACING_M),
         ("detector distance", p.detector_distance, DETECTOR_DISTANCE_M),
         ("actuated min green A", p.min_green[0], GREEN_S),
@@ -276,7 +282,7 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 23]
 }
 
 /// What else the batches must reach: plans, horizons, tables, lane choices and modes.
-const CASES: [&str; 32] = [
+const CASES: [&str; 33] = [
     "fixed lanes",
     "shortest-queue lanes",
     "a cycle of two minimum greens and change intervals",
@@ -309,6 +315,7 @@ const CASES: [&str; 32] = [
     "shared lane L at its longest",
     "a lane change out of lane L",
     "changing lane L at its longest",
+    "a through going past a left-turner waiting in the junction",
 ];
 
 /// Which bounds of the accepted ranges, and which of `CASES`, a batch reached.
@@ -370,6 +377,13 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
         if p.lane_choice == LANE_CHOICE_CHANGING {
             let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
             cases.push((CASES[30], r.lane_changes.iter().any(|&n| n > 0)));
+        }
+        if p.lefts_in_junction > 0 {
+            // Where a through went past, the second is no longer lost to lane L.
+            let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
+            let at_stop_line = PlantParams { lefts_in_junction: 0, ..*p };
+            let held = run_job(&at_stop_line, &case.batch.tables, &case.batch.entries, job);
+            cases.push((CASES[32], r.left_blocked != held.left_blocked));
         }
     }
     hit.extend(cases.into_iter().filter(|c| c.1).map(|c| c.0.to_string()));

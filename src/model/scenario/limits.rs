@@ -44,6 +44,8 @@ pub const LEFT_GAP_S: RangeInclusive<u32> = 0..=60;
 pub const CRITICAL_GAP_S: RangeInclusive<u32> = 0..=60;
 pub const FOLLOW_UP_S: RangeInclusive<u32> = 1..=60;
 pub const SNEAKERS: RangeInclusive<u32> = 0..=10;
+/// SUMO's internal junction lane holds one waiting left-turner (docs/validation.md).
+pub const LEFTS_IN_JUNCTION: RangeInclusive<u32> = 0..=1;
 pub const VEHICLE_SPACING_M: RangeInclusive<u32> = 1..=100;
 pub const DETECTOR_DISTANCE_M: RangeInclusive<u32> = 0..=10_000;
 /// A lane's length, and so (over the jam spacing) the vehicles it holds: at least one.

@@ -149,6 +149,8 @@ pub struct Scenario {
     pub critical_gap: u32,
     pub follow_up: u32,
     pub sneakers: u32,
+    /// Left-turners an approach keeps waiting inside the junction (0: at the stop line).
+    pub lefts_in_junction: u32,
     pub vehicle_spacing_m: u32,
     pub detector_distance_m: u32,
     /// Every lane's length (none: unbounded storage).
@@ -269,6 +271,7 @@ impl Scenario {
             critical_gap: self.critical_gap,
             follow_up: self.follow_up,
             sneakers: self.sneakers,
+            lefts_in_junction: self.lefts_in_junction,
             vehicle_spacing: self.vehicle_spacing_m,
             detector_distance: self.detector_distance_m,
             min_green: [self.actuated.min_green; 2],

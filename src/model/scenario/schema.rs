@@ -207,6 +207,10 @@ pub(super) struct RawPlant {
     #[serde(default = "default_follow_up")]
     pub(super) follow_up_s: u32,
     pub(super) sneakers: u32,
+    /// Left-turners an approach keeps waiting inside the junction; 0: at the stop line (the
+    /// paper's and the HCM's plant).
+    #[serde(default)]
+    pub(super) lefts_in_junction: u32,
     pub(super) vehicle_spacing_m: u32,
     pub(super) detector_distance_m: u32,
     /// Length of every lane from the stop line to the upstream junction; none: a vertical

@@ -45,6 +45,15 @@ impl Check<'_> {
         self.within("plant.critical_gap_s", p.critical_gap_s, CRITICAL_GAP_S, "s")?;
         self.within("plant.follow_up_s", p.follow_up_s, FOLLOW_UP_S, "s")?;
         self.within("plant.sneakers", p.sneakers, SNEAKERS, "vehicles")?;
+        self.within("plant.lefts_in_junction", p.lefts_in_junction, LEFTS_IN_JUNCTION, "vehicles")?;
+        if p.lefts_in_junction > 0 && !matches!(p.lane_choice, LaneChoice::Shared | LaneChoice::Changing) {
+            return Err(self.bad(
+                "plant.lefts_in_junction",
+                "a left-turner waiting in the junction lets throughs behind it go only where lane L keeps \
+                 its order: set plant.lane_choice to \"shared\" or \"changing\""
+                    .to_string(),
+            ));
+        }
         self.within("plant.vehicle_spacing_m", p.vehicle_spacing_m, VEHICLE_SPACING_M, "m")?;
         self.within("plant.detector_distance_m", p.detector_distance_m, DETECTOR_DISTANCE_M, "m")?;
         if let Some(length) = p.approach_length_m {
@@ -367,6 +376,7 @@ impl Scenario {
             critical_gap: p.critical_gap_s,
             follow_up: p.follow_up_s,
             sneakers: p.sneakers,
+            lefts_in_junction: p.lefts_in_junction,
             vehicle_spacing_m: p.vehicle_spacing_m,
             detector_distance_m: p.detector_distance_m,
             approach_length_m: p.approach_length_m,

@@ -87,6 +87,9 @@ case("shared-lane-too-long", 'lane_choice = "shortest"', 'lane_choice = "shared"
      "at most 454 m at the 7 m jam spacing")
 case("changing-lane-unbounded", 'lane_choice = "shortest"', 'lane_choice = "changing"',
      'plant.lane_choice: "changing" keeps at most 64 vehicles a lane in order')
+plant_key("lefts-in-junction-2", 'lefts_in_junction = 2', "plant.lefts_in_junction: 2 vehicles is outside 0..=1")
+plant_key("lefts-in-junction-unordered", 'lefts_in_junction = 1',
+          'plant.lefts_in_junction: a left-turner waiting in the junction lets throughs behind it go only where')
 case("scale-negative", 'cv = 0.5 ', 'cv = 0.5\nscale = -1\n', "arrivals.scale: -1 is not a factor")
 case("scale-overflows-a-count", 'cv = 0.5 ', 'cv = 0.5\nscale = 9.9\n', "arrivals.scale: approach")
 case("cowan-free-share-zero", 'cv = 0.5 ', 'cv = 0.5\nfree_share = 0\n', "arrivals.free_share")
