@@ -1,5 +1,8 @@
-"""The [[approach]] tables of the scenarios that scripts/validate-sumo.py and
-scripts/discharge-sumo.py write for sifrc (imported by both; not a command)."""
+"""The scenarios that scripts/validate-sumo.py and scripts/discharge-sumo.py write for sifrc:
+a scenario file's settings with demand states of their own (imported by both; not a command)."""
+
+import json
+import tomllib
 
 
 def approach_tables(approaches):
@@ -15,3 +18,45 @@ right = {right}
 arrivals = [{", ".join(str(a) for a in arrivals)}]
 """
     return text
+
+
+def read_config(path):
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+def toml_value(text):
+    """A `--plant key=value` value, as TOML reads it (`300`, `"shared"`, `[2, 3]`)."""
+    return tomllib.loads(f"v = {text}")["v"]
+
+
+def with_state(config, top, signal, plant):
+    """`config` (as read_config gives it) with its top-level keys, [signal] and [plant] updated
+    from the dicts `top`, `signal` and `plant`, and without its [[approach]] tables (append a
+    state's with approach_tables)."""
+    out = {k: v for k, v in config.items() if k != "approach"}
+    out.update(top)
+    out["signal"] = {**config.get("signal", {}), **signal}
+    out["plant"] = {**config.get("plant", {}), **plant}
+    return out
+
+
+def dumps(doc):
+    """TOML text of a document of tables, arrays of tables, and scalars or arrays of them."""
+    scalar = lambda v: json.dumps(v) if not isinstance(v, bool) else str(v).lower()
+    value = lambda v: "[" + ", ".join(scalar(x) for x in v) + "]" if isinstance(v, list) else scalar(v)
+    is_tables = lambda v: isinstance(v, list) and v and all(isinstance(x, dict) for x in v)
+
+    def body(table, name):
+        lines = [f"{k} = {value(v)}" for k, v in table.items() if not isinstance(v, dict) and not is_tables(v)]
+        text = "\n".join(lines) + ("\n" if lines else "")
+        for k, v in table.items():
+            path = f"{name}.{k}" if name else k
+            if isinstance(v, dict):
+                text += f"\n[{path}]\n" + body(v, path)
+            elif is_tables(v):
+                for t in v:
+                    text += f"\n[[{path}]]\n" + body(t, path)
+        return text
+
+    return body(doc, "")

@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
 """sifrc against Eclipse SUMO on a grid of fixed splits: the validation of docs/validation.md.
 
-For every demand state (constant flows for half an hour, then half an hour with no
-arrivals), every seed and every phase-A green of the grid, it runs `sifrc simulate --plan G` and
+Each demand state (constant flows for half an hour, then half an hour with no arrivals) is a
+scenario made from --config (its signal, plant, detector, arrival and crosswalk settings,
+with the state's demand, at a 120-s cycle; default configs/abshar-realistic.toml). For every
+state, every seed and every phase-A green of the grid that the state's minimum and pedestrian
+greens allow, it runs `sifrc simulate --plan G` and
 SUMO on `sifrc export-sumo --plan G` (the very vehicles sifrc simulated, same arrival times
 and movements), and prints per state: both optima, Spearman's rho of the two mean delay
 curves, the regret (SUMO's delay at sifrc's optimum over SUMO's best), the delay level ratio,
@@ -11,13 +14,15 @@ the lane-L queue area of both and the share of through vehicles that use lane L.
 Measures, over the same window (the demand, then the clearing periods). sifrc: the area under its vertical queues (veh·h). SUMO: per vehicle timeLoss plus
 departDelay (the time it could not yet enter the network), from tripinfo.xml; lane L's area
 is the timeLoss that SUMO's lane data counts on the four approaches' lane L (in_X_2). Means
-over seeds first, then the comparison. SUMO runs are cached under OUT/sumo (they depend only
-on the state, seed and green), so rerunning after a change of the plant re-simulates sifrc
-alone.
+over seeds first, then the comparison. SUMO runs are cached under OUT/sumo, per state under
+the hash of SUMO's side of its scenario, so rerunning after a change of the plant settings
+re-simulates sifrc alone.
 
-Usage: python3 scripts/validate-sumo.py [--sifrc target/release/sifrc] [--seeds 5]
-         [--greens 8:104:8] [--states light,balanced,...] [--jobs N] [--out results/validation]
-         [--plant key=value ...]   (extra [plant] settings for sifrc's side, e.g. critical_gap_s=4)
+Usage: python3 scripts/validate-sumo.py [--sifrc target/release/sifrc] [--config FILE]
+         [--seeds 5] [--greens 8:104:8] [--states light,balanced,...] [--jobs N]
+         [--out results/validation]
+         [--plant key=value ...]   (extra [plant] settings for sifrc's side, as TOML values,
+                                    e.g. critical_gap_s=4 'lane_choice="shared"')
 Needs `sumo` and `netconvert` on the PATH (pip install eclipse-sumo==1.28.0).
 """
 
@@ -30,14 +35,17 @@ import os
 import shutil
 import subprocess
 import sys
+import hashlib
+import re
+import tomllib
 import xml.etree.ElementTree as ET
 
-from sumo_scenario import approach_tables
+from sumo_scenario import approach_tables, dumps, read_config, toml_value, with_state
 
 PERIOD_S = 900
 DEMAND_PERIODS = 2  # half an hour of constant demand
 CLEAR_PERIODS = 2  # then half an hour with no arrivals: both count every vehicle's delay to the end
-CYCLE, YELLOW, MIN_GREEN = 120, 4, 5
+CYCLE = 120
 SATURATION_VEH_H = 1800
 
 # name: (vehicles per 15 min per approach N, E, S, W; left share per approach; right share)
@@ -53,40 +61,48 @@ STATES = {
 }
 
 
-def scenario_toml(name, plant):
+def scenario_toml(name, config, plant):
+    """The state's scenario: the config's signal, plant, detector, controller, arrival and
+    crosswalk settings (with `plant` over its [plant]), the state's demand, at CYCLE."""
     flows, lefts, right = STATES[name]
-    text = f"""name = "validation-{name}"
-start = "06:00"
-period_s = {PERIOD_S}
-segments = ["06:00"]
-
-[signal]
-cycle_s = {CYCLE}
-yellow_s = {YELLOW}
-min_green_s = {MIN_GREEN}
-
-[plant]
-"""
-    for key, value in plant.items():
-        text += f"{key} = {value}\n"
-    text += '\n[arrivals]\nheadways = "normal"\ncv = 0.5\n'
+    top = {"name": f"validation-{name}", "start": "06:00", "period_s": PERIOD_S, "segments": ["06:00"]}
+    doc = with_state(config, top, {"cycle_s": CYCLE}, plant)
     counts = lambda flow: [flow] * DEMAND_PERIODS + [0] * CLEAR_PERIODS
-    return text + approach_tables((n, left, right, counts(flow)) for n, flow, left in zip("NESW", flows, lefts))
+    return dumps(doc) + approach_tables((n, left, right, counts(flow)) for n, flow, left in zip("NESW", flows, lefts))
 
 
-def default_plant(overrides):
-    # The plant settings of configs/abshar.toml; everything else is sifrc's default.
-    plant = {
-        "saturation_headway_s": 2,
-        "left_gap_s": 1,
-        "sneakers": 2,
-        "vehicle_spacing_m": 7,
-        "detector_distance_m": 150,
-    }
-    for item in overrides:
-        key, _, value = item.partition("=")
-        plant[key] = value
+def overrides(items):
+    """`--plant KEY=VALUE ...` as a dict of TOML values."""
+    plant = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep:
+            sys.exit(f"validate-sumo: --plant {item}: expected KEY=VALUE")
+        try:
+            plant[key] = toml_value(value)
+        except tomllib.TOMLDecodeError as e:
+            sys.exit(f"validate-sumo: --plant {item}: {value} is not a TOML value ({e})")
     return plant
+
+
+def intergreens(config):
+    """Each phase's yellow plus all-red, from the config's [signal]."""
+    per_phase = lambda v: v if isinstance(v, list) else [v, v]
+    signal = config.get("signal", {})
+    return [y + r for y, r in zip(per_phase(signal.get("yellow_s", 0)), per_phase(signal.get("all_red_s", 0)))]
+
+
+def feasible_greens(sifrc, toml):
+    """Phase A's greens the state's scenario allows at CYCLE (minimum and pedestrian greens),
+    as sifrc states them when refusing a plan outside them."""
+    probe = toml + ".probe"
+    p = subprocess.run([sifrc, "simulate", "-c", toml, "--plan", "0", "--backend", "cpu", "--out", probe],
+                       capture_output=True, text=True)
+    shutil.rmtree(probe, ignore_errors=True)
+    m = re.search(r"feasible range (\d+)\.\.=(\d+) s", p.stderr)
+    if p.returncode != 2 or m is None:
+        sys.exit(f"validate-sumo: cannot tell the feasible greens of {toml}: {p.stderr.strip()}")
+    return int(m.group(1)), int(m.group(2))
 
 
 def run(cmd, cwd=None):
@@ -205,17 +221,19 @@ def interpolate(greens, curve, g):
     return curve[0] if g < greens[0] else curve[-1]
 
 
-def critical_vc(name, green_a):
+def critical_vc(name, green_a, intergreen):
     """Degree of saturation of the critical phase at this split: the busiest approach's flow
     per lane (three lanes, left-turn impedance ignored) over the lane capacity in its green."""
     flows = [f * 3600 / PERIOD_S for f in STATES[name][0]]
-    greens = [green_a, CYCLE - 2 * YELLOW - green_a]
+    greens = [green_a, CYCLE - sum(intergreen) - green_a]
     return max(max(flows[p], flows[p + 2]) / 3 / (SATURATION_VEH_H * greens[p] / CYCLE) for p in (0, 1))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sifrc", default="target/release/sifrc")
+    ap.add_argument("--config", default="configs/abshar-realistic.toml",
+                    help="scenario whose signal, plant, detector, arrival and crosswalk settings the states use")
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--greens", default="8:104:8", help="START:END:STEP of phase A's green, s")
     ap.add_argument("--states", default=",".join(STATES))
@@ -232,22 +250,33 @@ def main():
         if s not in STATES:
             sys.exit(f"validate-sumo: unknown state '{s}' (known: {', '.join(STATES)})")
     sifrc = os.path.abspath(a.sifrc)
-    plant = default_plant(a.plant)
+    if not os.path.exists(a.config):
+        sys.exit(f"validate-sumo: --config {a.config}: no such file")
+    config, plant = read_config(a.config), overrides(a.plant)
     os.makedirs(a.out, exist_ok=True)
-    tasks = []
+    tasks, greens_of = [], {}
     for s in states:
-        base = os.path.join(a.out, "sumo", s)
+        # SUMO's side gets the config's settings (its vehicles, signal program and approach
+        # length come from them), sifrc's side also the plant settings under test. SUMO's runs
+        # are cached under the hash of SUMO's scenario, so they follow any change of it.
+        sumo_text = scenario_toml(s, config, {})
+        digest = hashlib.sha256(sumo_text.encode()).hexdigest()[:12]
+        base = os.path.join(a.out, "sumo", f"{s}-{digest}")
         os.makedirs(base, exist_ok=True)
-        # SUMO's side uses the scenario only for its vehicles and plans, which the plant
-        # settings do not change; sifrc's side gets the settings under test.
         sumo_toml = os.path.join(base, "state.toml")
         with open(sumo_toml, "w") as f:
-            f.write(scenario_toml(s, default_plant([])))
+            f.write(sumo_text)
         sifrc_toml = os.path.join(a.out, f"{s}.toml")
         with open(sifrc_toml, "w") as f:
-            f.write(scenario_toml(s, plant))
+            f.write(scenario_toml(s, config, plant))
+        low, high = feasible_greens(sifrc, sifrc_toml)
+        greens_of[s] = [g for g in greens if low <= g <= high]
+        if len(greens_of[s]) < 3:
+            sys.exit(f"validate-sumo: {s}: fewer than 3 of the greens lie in its feasible {low}..={high} s")
+        if len(greens_of[s]) < len(greens):
+            print(f"  {s}: greens outside its feasible {low}..={high} s left out", file=sys.stderr)
         for seed in range(1, a.seeds + 1):
-            for g in greens:
+            for g in greens_of[s]:
                 tasks.append((s, seed, g, sumo_toml, sifrc_toml, os.path.join(base, f"seed{seed}", f"g{g}")))
 
     def one(t):
@@ -264,6 +293,7 @@ def main():
 
     rows = []
     for s in states:
+        greens = greens_of[s]
         mean = lambda side, key: [
             sum(results[(s, seed, g)][side][key] for seed in range(1, a.seeds + 1)) / a.seeds for g in greens
         ]
@@ -284,7 +314,7 @@ def main():
         ours_throughs = sum(r["departed"] - m["lefts"] - m["rights"] for m, r in at_k)
         rows.append({
             "state": s,
-            "vc": critical_vc(s, g_sumo),
+            "vc": critical_vc(s, g_sumo, intergreens(config)),
             "opt_sumo": g_sumo,
             "opt_sifrc": g_ours,
             "rho": spearman(sumo, ours),
@@ -295,11 +325,12 @@ def main():
             "share_l_sumo": mean(0, "through_share_l")[k],
             "share_l_sifrc": ours_l / max(ours_throughs, 1),
             "arrived_pct": 100 * arrived / vehicles,
+            "greens": greens,
             "curve_sumo": sumo,
             "curve_sifrc": ours,
         })
     with open(os.path.join(a.out, "validation.json"), "w") as f:
-        json.dump({"greens": greens, "seeds": a.seeds, "plant": plant, "states": rows}, f, indent=1)
+        json.dump({"config": a.config, "seeds": a.seeds, "plant": plant, "states": rows}, f, indent=1)
     head = ("| state | crit. v/c | optimum SUMO | optimum sifrc | rho | regret | level sifrc/SUMO "
             "| lane L area SUMO / sifrc (veh·h) | throughs in L, SUMO / sifrc |")
     lines = [head, "|" + "---|" * 9]

@@ -153,6 +153,28 @@ fn export_sumo_refuses_the_controllers_that_decide_in_the_plant() {
     }
 }
 
+/// SUMO's approaches are as long as the scenario's lanes, unless `--approach-m` says otherwise.
+#[test]
+fn export_sumo_takes_the_scenarios_approach_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let bounded =
+        DEFAULT.replace("detector_distance_m = 150", "detector_distance_m = 150\napproach_length_m = 210");
+    std::fs::write(dir.path().join("s.toml"), bounded).unwrap();
+    let north_at = |args: &[&str]| {
+        let out = sifrc(
+            &[&["export-sumo", "-c", "s.toml", "--plan", "56", "--periods", "1", "--out", "x"], args]
+                .concat(),
+            dir.path(),
+        );
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let nodes = std::fs::read_to_string(dir.path().join("x/sifrc.nod.xml")).unwrap();
+        std::fs::remove_dir_all(dir.path().join("x")).unwrap();
+        nodes.lines().find(|l| l.contains("id=\"N\"")).unwrap().to_string()
+    };
+    assert!(north_at(&[]).contains("y=\"210\""), "the scenario's 210 m");
+    assert!(north_at(&["--approach-m", "400"]).contains("y=\"400\""), "the option's 400 m");
+}
+
 /// `--backend auto` says nothing on stderr when it falls back to the CPU (on a headless
 /// machine with Mesa, probing GL used to print two lines of EGL errors), nor on a GPU.
 #[test]

@@ -12,6 +12,10 @@ use crate::error::{Error, Result};
 use crate::export::sumo::Export;
 use crate::model::arrivals::generate_day;
 
+/// SUMO's approach length where the scenario's lanes are unbounded (a vertical queue has no
+/// length): the 300 m of the validation's runs (docs/validation.md).
+const DEFAULT_APPROACH_M: u32 = 300;
+
 #[derive(clap::Args, Debug)]
 #[command(mut_arg("out", |a| a.help("Folder for the SUMO scenario [default: results/sumo]")))]
 pub struct ExportArgs {
@@ -32,9 +36,10 @@ pub struct ExportArgs {
     /// Export only the first N periods of the day
     #[arg(long, value_name = "N")]
     pub periods: Option<usize>,
-    /// Length of each approach from its upstream end to the stop line
-    #[arg(long, default_value_t = 300, value_name = "M")]
-    pub approach_m: u32,
+    /// Length of each approach from its upstream end to the stop line [default: the
+    /// scenario's plant.approach_length_m, else 300]
+    #[arg(long, value_name = "M")]
+    pub approach_m: Option<u32>,
     /// Seconds SUMO goes on after the day, so that the last queues clear
     #[arg(long, default_value_t = 3600, value_name = "S")]
     pub tail_s: u32,
@@ -49,7 +54,9 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         scn.periods = n;
     }
     let label = a.plan.as_ref().map_or(a.method.name().to_string(), |p| format!("plan {p}"));
-    let export = Export { label, seed: a.common.seed, approach_m: a.approach_m, tail_s: a.tail_s };
+    // SUMO's lanes as long as the plant's, where the scenario bounds them.
+    let approach_m = a.approach_m.or(scn.approach_length_m).unwrap_or(DEFAULT_APPROACH_M);
+    let export = Export { label, seed: a.common.seed, approach_m, tail_s: a.tail_s };
     export.check()?;
     let controller = match &a.plan {
         Some(plan) => Controller::constant(scn.parse_plan(plan)?, scn.periods),
