@@ -40,6 +40,7 @@ import re
 import tomllib
 import xml.etree.ElementTree as ET
 
+from sumo_runs import SUMO_ARGS, outcome
 from sumo_scenario import approach_tables, dumps, read_config, toml_value, with_state
 
 PERIOD_S = 900
@@ -122,16 +123,13 @@ def sumo_run(sifrc, toml, folder, seed, green):
     shutil.rmtree(ex, ignore_errors=True)
     run([sifrc, "export-sumo", "-c", toml, "--plan", str(green), "--seed", str(seed),
          "--backend", "cpu", "--tail-s", "0", "--out", ex])
-    # Vehicles still in the network (or not yet in it) at the end count their delay so far,
-    # as sifrc counts the vehicles it still has queued.
-    run(["sumo", "-c", "sifrc.sumocfg", "--no-step-log", "--no-warnings",
-         "--tripinfo-output.write-unfinished", "true"], cwd=ex)
+    run(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS], cwd=ex)
     movement = {}
     for v in ET.parse(os.path.join(ex, "sifrc.rou.xml")).getroot().iter("vehicle"):
         movement[v.get("id")] = v.get("route").split("_")[1]
     trips = ET.parse(os.path.join(ex, "tripinfo.xml")).getroot()
     delay = sum(float(t.get("timeLoss")) + float(t.get("departDelay")) for t in trips.iter("tripinfo"))
-    arrived = sum(1 for _ in trips.iter("tripinfo"))
+    arrived = sum(1 for t in trips.iter("tripinfo") if float(t.get("arrival")) >= 0)
     lane_l = 0.0
     for lane in ET.parse(os.path.join(ex, "lanes.xml")).getroot().iter("lane"):
         if lane.get("id").startswith("in_") and lane.get("id").endswith("_2"):
@@ -153,6 +151,7 @@ def sumo_run(sifrc, toml, folder, seed, green):
         "through_share_l": through_in_l / max(throughs, 1),
         "lefts": sum(1 for v in movement.values() if v == "left"),
         "rights": sum(1 for v in movement.values() if v == "right"),
+        "outcome": outcome(os.path.join(ex, "summary.xml")),
     }
     os.makedirs(folder, exist_ok=True)
     with open(done, "w") as f:
@@ -260,7 +259,7 @@ def main():
         # length come from them), sifrc's side also the plant settings under test. SUMO's runs
         # are cached under the hash of SUMO's scenario, so they follow any change of it.
         sumo_text = scenario_toml(s, config, {})
-        digest = hashlib.sha256(sumo_text.encode()).hexdigest()[:12]
+        digest = hashlib.sha256((sumo_text + " ".join(SUMO_ARGS)).encode()).hexdigest()[:12]
         base = os.path.join(a.out, "sumo", f"{s}-{digest}")
         os.makedirs(base, exist_ok=True)
         sumo_toml = os.path.join(base, "state.toml")
@@ -293,7 +292,14 @@ def main():
 
     rows = []
     for s in states:
-        greens = greens_of[s]
+        # A SUMO run locked up is reported, not averaged in: its green leaves both curves.
+        ended = lambda g, how: [seed for seed in range(1, a.seeds + 1) if results[(s, seed, g)][0]["outcome"] == how]
+        locked = [g for g in greens_of[s] if ended(g, "deadlock")]
+        spilled = [g for g in greens_of[s] if ended(g, "spill-back")]
+        greens = [g for g in greens_of[s] if g not in locked]
+        if len(greens) < 3:
+            rows.append({"state": s, "locked": locked, "spilled": spilled})
+            continue
         mean = lambda side, key: [
             sum(results[(s, seed, g)][side][key] for seed in range(1, a.seeds + 1)) / a.seeds for g in greens
         ]
@@ -326,19 +332,26 @@ def main():
             "share_l_sifrc": ours_l / max(ours_throughs, 1),
             "arrived_pct": 100 * arrived / vehicles,
             "greens": greens,
+            "locked": locked,
+            "spilled": spilled,
             "curve_sumo": sumo,
             "curve_sifrc": ours,
         })
     with open(os.path.join(a.out, "validation.json"), "w") as f:
         json.dump({"config": a.config, "seeds": a.seeds, "plant": plant, "states": rows}, f, indent=1)
     head = ("| state | crit. v/c | optimum SUMO | optimum sifrc | rho | regret | level sifrc/SUMO "
-            "| lane L area SUMO / sifrc (veh·h) | throughs in L, SUMO / sifrc |")
-    lines = [head, "|" + "---|" * 9]
+            "| lane L area SUMO / sifrc (veh·h) | throughs in L, SUMO / sifrc | SUMO locked up / spilled back at |")
+    lines = [head, "|" + "---|" * 10]
+    greens_list = lambda gs: ", ".join(f"{g} s" for g in gs) or "none"
     for r in rows:
+        jams = f"| {greens_list(r['locked'])} / {greens_list(r['spilled'])} |"
+        if "rho" not in r:
+            lines.append(f"| {r['state']} | | | | | | | | | " + jams[2:])
+            continue
         lines.append(
             f"| {r['state']} | {r['vc']:.2f} | {r['opt_sumo']:.1f} | {r['opt_sifrc']:.1f} | {r['rho']:.3f} "
             f"| {r['regret_pct']:.2f} % | {r['level']:.2f} | {r['lane_l_sumo']:.1f} / {r['lane_l_sifrc']:.1f} "
-            f"| {100 * r['share_l_sumo']:.0f} % / {100 * r['share_l_sifrc']:.0f} % |"
+            f"| {100 * r['share_l_sumo']:.0f} % / {100 * r['share_l_sifrc']:.0f} % " + jams
         )
     table = "\n".join(lines)
     with open(os.path.join(a.out, "validation.md"), "w") as f:

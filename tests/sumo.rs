@@ -1,6 +1,8 @@
 //! The SUMO export runs in Eclipse SUMO as it is: the network and the signal program load
-//! without warnings and every exported vehicle arrives. Without SUMO this is ignored with the
-//! reason, unless SIFRC_REQUIRE_SUMO=1 (as in CI, which installs it) makes that a failure.
+//! without warnings and every exported vehicle arrives; and the validation's jam detector
+//! (scripts/sumo_runs.py) tells a run that locks up from one that clears. Without SUMO these
+//! are ignored with the reason, unless SIFRC_REQUIRE_SUMO=1 (as in CI, which installs it)
+//! makes that a failure.
 
 mod common;
 
@@ -12,10 +14,62 @@ fn main() {
     let missing =
         (!found).then(|| "`sumo` is not on the PATH (pip install eclipse-sumo==1.28.0)".to_string());
     let sumo = Tool { require: "SIFRC_REQUIRE_SUMO", missing };
-    tools::run(vec![sumo.trial(
-        "an_exported_day_runs_in_sumo_and_every_vehicle_arrives",
-        an_exported_day_runs_in_sumo_and_every_vehicle_arrives,
-    )]);
+    tools::run(vec![
+        sumo.trial(
+            "an_exported_day_runs_in_sumo_and_every_vehicle_arrives",
+            an_exported_day_runs_in_sumo_and_every_vehicle_arrives,
+        ),
+        sumo.trial(
+            "the_jam_detector_flags_a_run_made_to_lock_up",
+            the_jam_detector_flags_a_run_made_to_lock_up,
+        ),
+    ]);
+}
+
+/// What `scripts/sumo_runs.py` says of a SUMO run in `ex`, run with the validation's options.
+fn sumo_outcome(ex: &std::path::Path) -> String {
+    let sumo_args = ["--no-step-log", "--no-warnings", "--tripinfo-output.write-undeparted", "true"];
+    let run =
+        Command::new("sumo").args(["-c", "sifrc.sumocfg"]).args(sumo_args).current_dir(ex).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/sumo_runs.py");
+    let out = Command::new("python3").arg(script).arg(ex.join("summary.xml")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
+
+/// Half an hour of the built-in day's morning at a 56-s green clears; the same vehicles under a
+/// program held at red (the network rebuilt with it) fill the approaches and stand still to the
+/// end: a lock-up, which the detector must flag rather than average in.
+fn the_jam_detector_flags_a_run_made_to_lock_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let export = Command::new(env!("CARGO_BIN_EXE_sifrc"))
+        .args(["export-sumo", "--plan", "56", "--periods", "2", "--tail-s", "900", "--backend", "cpu"])
+        .args(["--out", "ex"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(export.status.success(), "{}", String::from_utf8_lossy(&export.stderr));
+    let ex = dir.path().join("ex");
+    let clears = sumo_outcome(&ex);
+    assert!(clears == "clear" || clears == "spill-back", "the signalized run: {clears}");
+    let tll = std::fs::read_to_string(ex.join("sifrc.tll.xml")).unwrap();
+    let red: String = tll
+        .split("state=\"")
+        .enumerate()
+        .map(|(k, part)| match (k, part.split_once('"')) {
+            (1.., Some((state, rest))) => format!("{}\"{rest}", "r".repeat(state.len())),
+            _ => part.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("state=\"");
+    assert_ne!(red, tll);
+    std::fs::write(ex.join("sifrc.tll.xml"), red).unwrap();
+    let readme = std::fs::read_to_string(ex.join("README.md")).unwrap();
+    let netconvert = readme.lines().map(str::trim).find(|l| l.starts_with("netconvert ")).unwrap();
+    let built = Command::new("sh").args(["-c", netconvert]).current_dir(&ex).output().unwrap();
+    assert!(built.status.success(), "{}", String::from_utf8_lossy(&built.stderr));
+    assert_eq!(sumo_outcome(&ex), "deadlock", "every signal red");
 }
 
 fn an_exported_day_runs_in_sumo_and_every_vehicle_arrives() {

@@ -1,0 +1,40 @@
+#!/usr/bin/env python3
+"""How the SUMO scripts run SUMO, and how a run ended (imported by scripts/validate-sumo.py).
+
+    python3 scripts/sumo_runs.py SUMMARY.xml   prints the run's outcome (tests/sumo.rs uses it)
+"""
+
+import sys
+import xml.etree.ElementTree as ET
+
+# SUMO's command line for every run (part of the cache key): vehicles still driving at the end
+# and vehicles never inserted count their delay so far, as sifrc counts the ones it still has
+# queued (without write-undeparted a jammed run's backlog would simply be missing).
+SUMO_ARGS = ["--no-step-log", "--no-warnings", "--tripinfo-output.write-unfinished", "true",
+             "--tripinfo-output.write-undeparted", "true"]
+# A deadlock: for this long up to the end, every vehicle in the network halts and none arrives.
+LOCKED_S = 300
+
+
+def outcome(summary):
+    """How a SUMO run ended, from its summary.xml (SUMO runs without teleports, so a junction
+    deadlock lasts to the end): "deadlock" (nothing moved for the last LOCKED_S s with vehicles
+    in the network), "unfinished" (vehicles left at the end, still moving), "spill-back" (some
+    vehicles had to wait to enter the network, and every vehicle got through) or "clear"."""
+    steps = [(float(s.get("time")), int(s.get("running")), int(s.get("waiting")), int(s.get("halting")),
+              int(s.get("arrived"))) for s in ET.parse(summary).getroot().iter("step")]
+    end, running, waiting, _, arrived = steps[-1]
+    if running == 0 and waiting == 0:
+        return "spill-back" if any(s[2] > 0 for s in steps) else "clear"
+    since = end
+    for t, r, _, h, a in reversed(steps):
+        if r == 0 or h < r or a != arrived:
+            break
+        since = t
+    return "deadlock" if end - since >= LOCKED_S else "unfinished"
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__.strip())
+    print(outcome(sys.argv[1]))
