@@ -14,24 +14,40 @@ SUMO_ARGS = ["--no-step-log", "--no-warnings", "--tripinfo-output.write-unfinish
              "--tripinfo-output.write-undeparted", "true"]
 # A deadlock: for this long up to the end, every vehicle in the network halts and none arrives.
 LOCKED_S = 300
+# Spill-back: vehicles wait this long on end to enter the network (a second or two is only
+# vehicles of one second inserted one after the other).
+SPILLED_S = 60
 
 
 def outcome(summary):
     """How a SUMO run ended, from its summary.xml (SUMO runs without teleports, so a junction
     deadlock lasts to the end): "deadlock" (nothing moved for the last LOCKED_S s with vehicles
-    in the network), "unfinished" (vehicles left at the end, still moving), "spill-back" (some
-    vehicles had to wait to enter the network, and every vehicle got through) or "clear"."""
+    in the network), "unfinished" (vehicles left at the end, still moving), "spill-back"
+    (vehicles waited SPILLED_S s on end to enter the network, and every vehicle got through) or
+    "clear"."""
     steps = [(float(s.get("time")), int(s.get("running")), int(s.get("waiting")), int(s.get("halting")),
               int(s.get("arrived"))) for s in ET.parse(summary).getroot().iter("step")]
     end, running, waiting, _, arrived = steps[-1]
     if running == 0 and waiting == 0:
-        return "spill-back" if any(s[2] > 0 for s in steps) else "clear"
+        return "spill-back" if longest(steps, lambda s: s[2] > 0) >= SPILLED_S else "clear"
     since = end
     for t, r, _, h, a in reversed(steps):
         if r == 0 or h < r or a != arrived:
             break
         since = t
     return "deadlock" if end - since >= LOCKED_S else "unfinished"
+
+
+def longest(steps, holds):
+    """The longest stretch of consecutive steps for which `holds`, in seconds."""
+    best, start = 0.0, None
+    for s in steps:
+        if holds(s):
+            start = s[0] if start is None else start
+            best = max(best, s[0] - start + 1)
+        else:
+            start = None
+    return best
 
 
 if __name__ == "__main__":
