@@ -40,9 +40,12 @@ import re
 import tomllib
 import xml.etree.ElementTree as ET
 
+import sumo_runs
 from sumo_runs import SUMO_ARGS, outcome
 from sumo_scenario import approach_tables, dumps, read_config, toml_value, with_state
 
+with open(sumo_runs.__file__) as f:
+    RUNS_SOURCE = f.read()
 PERIOD_S = 900
 DEMAND_PERIODS = 2  # half an hour of constant demand
 CLEAR_PERIODS = 2  # then half an hour with no arrivals: both count every vehicle's delay to the end
@@ -257,9 +260,10 @@ def main():
     for s in states:
         # SUMO's side gets the config's settings (its vehicles, signal program and approach
         # length come from them), sifrc's side also the plant settings under test. SUMO's runs
-        # are cached under the hash of SUMO's scenario, so they follow any change of it.
+        # are cached under the hash of SUMO's scenario and of how runs are made and read
+        # (sumo_runs.py), so they follow any change of either.
         sumo_text = scenario_toml(s, config, {})
-        digest = hashlib.sha256((sumo_text + " ".join(SUMO_ARGS)).encode()).hexdigest()[:12]
+        digest = hashlib.sha256((sumo_text + RUNS_SOURCE).encode()).hexdigest()[:12]
         base = os.path.join(a.out, "sumo", f"{s}-{digest}")
         os.makedirs(base, exist_ok=True)
         sumo_toml = os.path.join(base, "state.toml")
