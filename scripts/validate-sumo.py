@@ -204,9 +204,12 @@ def spearman(a, b):
 
 
 def optimum(greens, curve):
-    """The least-delay green, refined by a parabola through the grid minimum and its neighbours."""
+    """The least-delay green, refined by a parabola through the grid minimum and its neighbours
+    where they are one grid step either side (a green left out for a SUMO lock-up leaves a gap,
+    across which a parabola says nothing)."""
     k = min(range(len(curve)), key=lambda j: curve[j])
-    if 0 < k < len(curve) - 1:
+    if 0 < k < len(curve) - 1 and greens[k + 1] - greens[k] == greens[k] - greens[k - 1] == min(
+            b - a for a, b in zip(greens, greens[1:])):
         y0, y1, y2 = curve[k - 1], curve[k], curve[k + 1]
         den = y0 - 2 * y1 + y2
         if den > 0:
