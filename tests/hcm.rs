@@ -127,3 +127,63 @@ fn capacity_charges_the_lefts_that_block_their_lane() {
         assert!(plant < 0.8 * hcm, "approach {}: {plant} against the HCM's {hcm}", i + 1);
     }
 }
+
+/// HCM incremental delay d2 = 900 T [(X - 1) + sqrt((X - 1)^2 + 8 k I X / (c T))], s/veh,
+/// for an analysis period of T hours and a lane group of capacity c veh/h.
+fn hcm_d2(x: f64, capacity: f64, t: f64, k: f64, i: f64) -> f64 {
+    900.0 * t * ((x - 1.0) + ((x - 1.0).powi(2) + 8.0 * k * i * x / (capacity * t)).sqrt())
+}
+
+/// The plant's delay against the HCM's d1 + d2 (T = 0.25 h, k = 0.5 for a pretimed signal,
+/// I = 1 for isolated Poisson arrivals) on a grid of cycles, with the lost time in its parts
+/// (Y = 4 s, AR = 2 s, l1 = 3 s, e = 1 s: the effective green g = G - l1 + e is 2 s short of
+/// the green shown) and
+/// through traffic at X = 0.7 and 0.9 of the effective green's capacity. Three seeded days of
+/// constant Poisson demand per case. Tolerance: the plant's delay must exceed d1 (random
+/// arrivals only add delay) and stay within 15 % under d1 + d2. Under, because the HCM's d2
+/// treats the lane group as one queue fed at random, where the plant's through vehicles join
+/// the shortest of the three lanes, which pools their random overflow; on this grid it sits
+/// 4-12 % under (the printed ratios).
+#[test]
+fn random_delay_agrees_with_hcm_d1_plus_d2_on_a_grid_of_cycles() {
+    for x in [0.7, 0.9] {
+        for cycle in (40..=160).step_by(20) {
+            let mut scn = Scenario::builtin();
+            scn.headways = Headways::Poisson;
+            scn.cycle = cycle;
+            for p in &mut scn.phases {
+                (p.yellow, p.all_red, p.start_lost, p.extension) = (4, 2, 3, 1);
+            }
+            let plan = scn.balanced_at(cycle);
+            let green = plan.green_a as f64 - 3.0 + 1.0;
+            let capacity = 3.0 * 3600.0 / scn.saturation_headway as f64 * green / cycle as f64;
+            let per_period = x * capacity * scn.period_s as f64 / 3600.0;
+            for a in &mut scn.approaches {
+                a.arrivals = vec![per_period; scn.periods];
+                (a.left, a.through, a.right) =
+                    (vec![0.0; scn.periods], vec![1.0; scn.periods], vec![0.0; scn.periods]);
+            }
+            let delay: f64 = (1..=3)
+                .map(|seed| {
+                    let arrivals = generate_day(&scn, seed);
+                    let controller = Controller::constant(plan, scn.periods);
+                    let day =
+                        run_day(&scn, Day { seed, arrivals: &arrivals }, &controller, &CpuBackend::default());
+                    let s = summarize(&scn, &day.unwrap().periods);
+                    s.measures.approach_delay_s_per_veh.iter().sum::<f64>() / APPROACHES as f64
+                })
+                .sum::<f64>()
+                / 3.0;
+            let d1 = hcm_d1(cycle as f64, green, x);
+            let hcm = d1 + hcm_d2(x, capacity, 0.25, 0.5, 1.0);
+            println!(
+                "X = {x}, C = {cycle} s: plant {delay:.2} s/veh, d1 {d1:.2}, d1 + d2 {hcm:.2}, ratio {:.3}",
+                delay / hcm
+            );
+            assert!(
+                delay > d1 && delay <= hcm && delay >= 0.85 * hcm,
+                "X = {x}, C = {cycle} s: {delay:.2} against {d1:.2}..{hcm:.2}"
+            );
+        }
+    }
+}
