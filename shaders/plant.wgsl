@@ -427,16 +427,21 @@ fn left_clear(i: u32, t: u32) -> bool {
 fn depart(i: u32, lane: u32, t: u32, horizon: u32) {
     let l = lane_index(i, lane);
     let left = lane == LANE_L && head_is_left(i);
-    r.delay[l] = r.delay[l] - (horizon - t); // wraps like Rust's wrapping_sub
     if joined_empty[l] == t {
         r.stops[i] -= 1u;
     }
+    leave(i, lane, 0u, left, t, horizon);
+}
+
+fn leave(i: u32, lane: u32, ahead: u32, left: bool, t: u32, horizon: u32) {
+    let l = lane_index(i, lane);
+    r.delay[l] = r.delay[l] - (horizon - t); // wraps like Rust's wrapping_sub
     head[l] += 1u;
     s.queue[l] -= 1u;
     sqs -= 1u;
     queue_changed(l, false);
     if lane == LANE_L {
-        lane_l_moves_up(i, 0u);
+        lane_l_moves_up(i, ahead);
     }
     if left {
         s.lefts[i] -= 1u;
@@ -453,14 +458,7 @@ fn pass_waiting_left(i: u32, t: u32, horizon: u32) -> bool {
     if params.lefts_in_junction == 0u || !lane_l_ordered() || !through_behind {
         return false;
     }
-    r.delay[l] = r.delay[l] - (horizon - t);
-    head[l] += 1u;
-    s.queue[l] -= 1u;
-    sqs -= 1u;
-    queue_changed(l, false);
-    lane_l_moves_up(i, 1u);
-    free_at[l] = t + params.saturation_headway;
-    crossed_at[i] = t + AGE_CAP;
+    leave(i, LANE_L, 1u, false, t, horizon);
     return true;
 }
 

@@ -39,7 +39,7 @@ pub const LANE_CHOICE_SHORTEST: u32 = 1;
 /// order is then kept in `PlantState::lane_l_lefts`, so its lanes hold at most
 /// `SHARED_LANE_STORAGE` vehicles.
 pub const LANE_CHOICE_SHARED: u32 = 2;
-/// Throughs keep their drawn lane, and the one right behind a blocked left-turner in lane L
+/// Throughs keep their drawn lane, and the first one behind a blocked left-turner in lane L
 /// changes to lane M (`"changing"`): lane L's order is kept as under `"shared"`.
 pub const LANE_CHOICE_CHANGING: u32 = 3;
 pub const SHARED_LANE_STORAGE: u32 = 64;
@@ -311,7 +311,7 @@ mirrored! {
         pub cycle_max: [u32; APPROACHES],
         /// Vehicles waiting upstream of each approach's full lanes (its entry queue).
         pub entry: [u32; APPROACHES],
-        /// Under the shared lane choice, approach i's lane L in words 2i (its first 32 places
+        /// Under the shared and changing lane choices, approach i's lane L in words 2i (its first 32 places
         /// from the stop line) and 2i + 1 (the next 32): bit k set, the k-th is a left-turner.
         pub lane_l_lefts: [u32; 2 * APPROACHES],
     }

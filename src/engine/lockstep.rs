@@ -633,6 +633,14 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             let i = l / LANES_PER_APPROACH;
             self.stops[i] = s.dec_if(unstopped, self.stops[i]);
         }
+        self.leave(l, goes, headway, t);
+    }
+
+    /// `Walk::leave` of lane `l`'s vehicle in the candidates `goes`, the lane next free after
+    /// `headway` (lane L's order and the crossing are their callers').
+    #[inline(always)]
+    fn leave(&mut self, l: usize, goes: S::M, headway: S::V, t: u32) {
+        let s = self.s;
         self.delay[l] = s.sub_if(goes, self.delay[l], s.splat(self.horizon - t));
         self.head[l] = s.inc_if(goes, self.head[l]);
         self.queue[l] = s.dec_if(goes, self.queue[l]);
@@ -649,12 +657,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let l = lane_index(i, LANE_L);
         let second = s.nonzero(s.and(self.lane_l_lefts[2 * i], s.splat(2)));
         let goes = s.mand(blocked, s.mandnot(s.lt(s.splat(1), self.queue[l]), second));
-        self.delay[l] = s.sub_if(goes, self.delay[l], s.splat(self.horizon - t));
-        self.head[l] = s.inc_if(goes, self.head[l]);
-        self.queue[l] = s.dec_if(goes, self.queue[l]);
+        self.leave(l, goes, s.splat(self.params.saturation_headway), t);
         self.lane_l_moves_up(i, goes, s.splat(1));
-        let next_free = s.splat(t + self.params.saturation_headway);
-        self.free_at[l] = s.select(goes, next_free, self.free_at[l]);
         self.crossed_at[i] = s.select(goes, s.splat(t + AGE_CAP), self.crossed_at[i]);
         goes
     }

@@ -342,16 +342,25 @@ impl<'a> Walk<'a> {
     fn depart(&mut self, i: usize, lane: usize, t: u32, horizon: u32) {
         let l = lane_index(i, lane);
         let left = lane == LANE_L && self.head_is_left(i);
-        self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);
         if self.joined_empty[l] == t {
             self.r.stops[i] -= 1;
         }
+        self.leave(i, lane, 0, left, t, horizon);
+    }
+
+    /// A vehicle of lane `lane` of approach `i` leaves at second `t`: its head, or in lane L the
+    /// one behind the places `ahead` (a mask of its low word). A left-turner holds the lane for
+    /// the follow-up headway; anyone else for the saturation headway, and crosses the opposing
+    /// left-turners' path.
+    fn leave(&mut self, i: usize, lane: usize, ahead: u32, left: bool, t: u32, horizon: u32) {
+        let l = lane_index(i, lane);
+        self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);
         self.head[l] += 1;
         self.s.queue[l] -= 1;
         self.sqs -= 1;
         self.queue_changed(l, false);
         if lane == LANE_L {
-            self.lane_l_moves_up(i, 0);
+            self.lane_l_moves_up(i, ahead);
         }
         if left {
             self.s.lefts[i] -= 1;
@@ -373,14 +382,7 @@ impl<'a> Walk<'a> {
             return false;
         }
         // It never joined an empty lane, so it stopped (unlike the head in `depart`).
-        self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);
-        self.head[l] += 1;
-        self.s.queue[l] -= 1;
-        self.sqs -= 1;
-        self.queue_changed(l, false);
-        self.lane_l_moves_up(i, 1);
-        self.free_at[l] = t + self.params.saturation_headway;
-        self.crossed_at[i] = t + AGE_CAP;
+        self.leave(i, LANE_L, 1, false, t, horizon);
         true
     }
 
