@@ -24,9 +24,9 @@ pub struct ExportArgs {
     /// The method whose day (signal plans) is exported
     #[arg(long, value_parser = choice::<Method>(), default_value_t = Method::FuzzyReal)]
     pub method: Method,
-    /// Instead of a method's plans, one plan all day: `fixed` (equal greens) or the green of
-    /// phase A in seconds (as `sifrc simulate --plan`)
-    #[arg(long, value_name = "fixed|SECONDS", conflicts_with = "method")]
+    /// Instead of a method's plans, one plan all day, as `sifrc simulate --plan` takes it:
+    /// `fixed`, `webster` or the green of phase A in seconds
+    #[arg(long, value_name = "fixed|webster|SECONDS", conflicts_with = "method")]
     pub plan: Option<String>,
     /// Rule base of `fuzzy` and `fuzzy-real` [default: the shipped one, for the built-in scenario]
     #[arg(long, value_name = "FILE")]

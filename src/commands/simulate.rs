@@ -15,8 +15,9 @@ use crate::report::measures::approach_queue;
 pub struct SimulateArgs {
     #[command(flatten)]
     pub common: CommonArgs,
-    /// `fixed` (equal greens) or the green of phase A in seconds
-    #[arg(long, default_value = "fixed", value_name = "fixed|SECONDS")]
+    /// `fixed` (equal greens), `webster` (Webster's split of the design hour's flows) or the
+    /// green of phase A in seconds, at the scenario's cycle
+    #[arg(long, default_value = "fixed", value_name = "fixed|webster|SECONDS")]
     pub plan: String,
 }
 

@@ -340,13 +340,18 @@ impl Scenario {
         self.runs_cycle(plan.cycle) && self.feasible_greens(plan.cycle).contains(&plan.green_a)
     }
 
-    /// `--plan`: `fixed` (the equal split) or a phase-A green in whole seconds.
+    /// `--plan`: `fixed` (the equal split), `webster` (Webster's split of the design hour's
+    /// flows) or a phase-A green in whole seconds, all at the scenario's cycle.
     pub fn parse_plan(&self, plan: &str) -> Result<SignalPlan> {
-        if plan == "fixed" {
-            return Ok(self.balanced_plan());
+        match plan {
+            "fixed" => return Ok(self.balanced_plan()),
+            "webster" => return Ok(self.webster_plan(self.design_hour(), false)),
+            _ => {}
         }
         let green: u32 = plan.parse().map_err(|_| {
-            Error::Usage(format!("--plan: '{plan}' is neither `fixed` nor a whole number of seconds"))
+            Error::Usage(format!(
+                "--plan: '{plan}' is neither `fixed`, `webster` nor a whole number of seconds"
+            ))
         })?;
         self.check_green(green)
     }
