@@ -213,7 +213,8 @@ fn permitted_left_case(opposing: f64, critical: u32, follow_up: u32) -> Scenario
             _ => (0.0, 0.0),
         };
         a.arrivals = vec![flow; scn.periods];
-        (a.left, a.through, a.right) = (vec![left; scn.periods], vec![1.0 - left; scn.periods], vec![0.0; scn.periods]);
+        (a.left, a.through, a.right) =
+            (vec![left; scn.periods], vec![1.0 - left; scn.periods], vec![0.0; scn.periods]);
     }
     scn
 }
@@ -260,13 +261,22 @@ fn permitted_left_capacity_agrees_with_hcm_filter_flow_plus_sneakers() {
         let mut plant = Vec::new();
         for (c, f) in [(4, 2), (4, 3), (5, 3)] {
             let scn = permitted_left_case(opposing, c, f);
-            let (ours, hcm) = (plant_left_capacity(&scn), hcm_left_capacity(&scn, opposing, c as f64 + 0.5, f as f64));
+            let (ours, hcm) =
+                (plant_left_capacity(&scn), hcm_left_capacity(&scn, opposing, c as f64 + 0.5, f as f64));
             println!("v_o = {opposing} veh/h, c = {c} s, f = {f} s: plant {ours:.0} veh/h, HCM {hcm:.0}, ratio {:.3}", ours / hcm);
-            assert!((ours / hcm - 1.0).abs() <= 0.07, "v_o = {opposing}, c = {c}, f = {f}: {ours:.0} against {hcm:.0}");
+            assert!(
+                (ours / hcm - 1.0).abs() <= 0.07,
+                "v_o = {opposing}, c = {c}, f = {f}: {ours:.0} against {hcm:.0}"
+            );
             plant.push(ours);
         }
         let hcm = hcm_left_capacity(&permitted_left_case(opposing, 4, 2), opposing, 4.5, 2.5);
         println!("v_o = {opposing} veh/h: the HCM's t_c = 4.5 s, t_f = 2.5 s: {hcm:.0} veh/h");
-        assert!(plant[1] < hcm && hcm < plant[0], "v_o = {opposing}: {hcm:.0} outside {:.0}..{:.0}", plant[1], plant[0]);
+        assert!(
+            plant[1] < hcm && hcm < plant[0],
+            "v_o = {opposing}: {hcm:.0} outside {:.0}..{:.0}",
+            plant[1],
+            plant[0]
+        );
     }
 }

@@ -74,7 +74,9 @@ fn the_jam_detector_flags_a_run_made_to_lock_up() {
 
 fn an_exported_day_runs_in_sumo_and_every_vehicle_arrives() {
     let dir = tempfile::tempdir().unwrap();
-    for (flag, method) in [("--method", "fixed"), ("--method", "fuzzy-real"), ("--plan", "70")] {
+    for (flag, method) in
+        [("--method", "fixed"), ("--method", "fuzzy-real"), ("--method", "actuated"), ("--plan", "70")]
+    {
         let out = format!("ex-{method}");
         let export = Command::new(env!("CARGO_BIN_EXE_sifrc"))
             .args(["export-sumo", flag, method, "--periods", "3", "--backend", "cpu", "--out", &out])

@@ -3,13 +3,13 @@
 use std::sync::Arc;
 
 use crate::commands::options::{choice, CommonArgs, SettingsArgs};
-use crate::control::day::{run_day, Day};
+use crate::control::day::{realised_intervals, run_day, Day};
 use crate::control::fuzzy::RuleBase;
 use crate::control::method::Method;
 use crate::control::policy::Controller;
 use crate::engine::batch::Mode;
 use crate::error::{Error, Result};
-use crate::export::sumo::Export;
+use crate::export::sumo::{Export, Signal};
 use crate::model::arrivals::generate_day;
 
 /// SUMO's approach length where the scenario's lanes are unbounded (a vertical queue has no
@@ -68,17 +68,17 @@ pub fn run(a: &ExportArgs) -> Result<()> {
             Controller::new(a.method, &scn, &a.settings.settings(), rules)?
         }
     };
-    if controller.mode() != Mode::Plan {
-        return Err(Error::Usage(format!(
-            "export-sumo writes fixed-time signal programs, one per cycle; {} decides second by second in \
-             the plant and has none to export (pick a plan-based --method)",
-            a.method.name()
-        )));
-    }
     let out = a.common.output("results/sumo")?;
     out.check_folder()?;
     let arrivals = generate_day(&scn, export.seed);
     let backend = a.common.open_backend()?;
     let run = run_day(&scn, Day { seed: export.seed, arrivals: &arrivals }, &controller, backend.as_ref())?;
-    out.commit_folder("export-sumo", &export.files(&scn, &run, &arrivals)?)
+    let files = match controller.mode() {
+        Mode::Plan => export.files(&scn, &Signal::Plans(&run), &arrivals)?,
+        mode => {
+            let intervals = realised_intervals(&scn, &arrivals, &run, mode, backend.as_ref())?;
+            export.files(&scn, &Signal::Realised(&intervals), &arrivals)?
+        }
+    };
+    out.commit_folder("export-sumo", &files)
 }

@@ -52,6 +52,12 @@ impl<'a> DayPlant<'a> {
     /// ahead to (a job never admits vehicles past its horizon); and, actuated, the period's
     /// pedestrians.
     pub fn push_job(&self, batch: &mut Batch, plan: SignalPlan, mode: Mode) {
+        let table = self.add_table(batch, mode);
+        batch.jobs.push(Job { mode: mode.code(), ..period_job(self.state, plan, table, self.scn.period_s) });
+    }
+
+    /// The coming period's table (as `push_job` describes it) in `batch`; returns its index.
+    fn add_table(&self, batch: &mut Batch, mode: Mode) -> u32 {
         let t0 = self.period as u32 * self.scn.period_s;
         let (queued, waiting) =
             (|i: usize| self.state.queue[lane_index(i, LANE_L)], |i: usize| self.state.entry[i]);
@@ -68,9 +74,7 @@ impl<'a> DayPlant<'a> {
             Mode::Actuated => self.arrivals.pedestrian_window(t0, self.scn.period_s),
             _ => Vec::new(),
         };
-        let table =
-            batch.add_queued_table(&Carried { lane_l, entry }, &self.arrivals.windows(t0, len), &pedestrians);
-        batch.jobs.push(Job { mode: mode.code(), ..period_job(self.state, plan, table, self.scn.period_s) });
+        batch.add_queued_table(&Carried { lane_l, entry }, &self.arrivals.windows(t0, len), &pedestrians)
     }
 
     pub fn absorb(&mut self, result: &JobResult) {
@@ -340,6 +344,41 @@ pub fn run_day(
 ) -> Result<MethodRun> {
     let mut runs = run_days(scn, &[day], std::slice::from_ref(controller), backend, &[], |_, _| Ok(()))?;
     Ok(runs.remove(0).remove(0))
+}
+
+/// The signal interval (`PlantState::interval`, GREEN_A .. YELLOW_B) shown in every second of
+/// a day that an in-plant controller (`mode`) ran as `run`, with the seconds into it: each
+/// period re-run from the state the run left it in, one job per second of the period (a
+/// state holds the interval its next second shows). Each period's last job must end where
+/// the run's period did.
+pub fn realised_intervals(
+    scn: &Scenario,
+    arrivals: &DayArrivals,
+    run: &MethodRun,
+    mode: Mode,
+    backend: &dyn Backend,
+) -> Result<Vec<(u32, u32)>> {
+    let mut plant = DayPlant::new(scn, arrivals);
+    let mut out = Vec::with_capacity(run.periods.len() * scn.period_s as usize);
+    for record in &run.periods {
+        let mut batch = Batch::new(scn.plant_params());
+        let table = plant.add_table(&mut batch, mode);
+        batch.jobs = (1..=scn.period_s)
+            .map(|h| Job { mode: mode.code(), ..period_job(plant.state, record.plan, table, h) })
+            .collect();
+        let seconds = backend.run(&batch)?;
+        let last = seconds.last().expect("a period lasts at least a second");
+        if last.end != record.result.end {
+            return Err(Error::Output(format!(
+                "the re-run of period {} did not end where the day did",
+                plant.period + 1
+            )));
+        }
+        let shown = std::iter::once(&plant.state).chain(seconds.iter().map(|r| &r.end));
+        out.extend(shown.take(scn.period_s as usize).map(|s| (s.interval, s.interval_pos)));
+        plant.absorb(last);
+    }
+    Ok(out)
 }
 
 /// The first `seconds` of a day under `plan`, second by second: element `t` is the state and

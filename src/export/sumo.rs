@@ -1,7 +1,9 @@
 //! One method's day as an Eclipse SUMO scenario that runs as it is (`sifrc export-sumo`). The
 //! network is written as plain XML (nodes, edges, connections with their signal indices, the
 //! signal program) and built with `netconvert` when it is on the PATH; the routes are the very
-//! vehicles sifrc simulated; the program lists every cycle the method ran, period by period.
+//! vehicles sifrc simulated; the program lists every cycle a plan method ran, period by
+//! period, or replays second by second what an in-plant controller (actuated, max-pressure)
+//! showed in the plant: an open-loop replay, which SUMO's vehicles do not actuate.
 //!
 //! Times: a vehicle departs the upstream end of its approach when sifrc has it join the queue,
 //! and reaches the stop line one free-flow travel time later; the program starts after that
@@ -72,6 +74,65 @@ fn cycles(scn: &Scenario, run: &MethodRun, end: u64) -> Vec<SignalPlan> {
     out
 }
 
+/// What the signal showed, as (seconds, state) stages from the day's first second.
+type Stages = Vec<(u32, String)>;
+
+/// A cycle of `plan`: green A, yellow A, all-red, green B, yellow B, all-red.
+fn plan_stages(scn: &Scenario, plan: SignalPlan) -> Stages {
+    let greens = [plan.green_a, plan.green_b(scn.intergreens())];
+    (greens.into_iter().zip(scn.phases).enumerate())
+        .flat_map(|(p, (green, timing))| {
+            [
+                (green, state(Some(p), false)),
+                (timing.yellow, state(Some(p), true)),
+                (timing.all_red, state(None, false)),
+            ]
+        })
+        .collect()
+}
+
+/// An in-plant controller's day as it ran, second by second (`realised_intervals`), then the
+/// equal split at the scenario's cycle until `end`, so the last queues clear.
+fn realised_stages(scn: &Scenario, intervals: &[(u32, u32)], end: u64) -> Stages {
+    let mut out: Stages = Vec::new();
+    for &(interval, pos) in intervals {
+        let p = (interval / 2) as usize;
+        let shown = match interval % 2 {
+            0 => state(Some(p), false),
+            _ => state((pos < scn.phases[p].yellow).then_some(p), pos < scn.phases[p].yellow),
+        };
+        match out.last_mut() {
+            Some((seconds, last)) if *last == shown => *seconds += 1,
+            _ => out.push((1, shown)),
+        }
+    }
+    let mut t = intervals.len() as u64;
+    while t < end {
+        let plan = scn.balanced_plan();
+        out.extend(plan_stages(scn, plan));
+        t += plan.cycle as u64;
+    }
+    out
+}
+
+/// The day's signal for the export: the plans a method ordered, cycle by cycle, or what an
+/// in-plant controller showed, second by second.
+pub enum Signal<'a> {
+    Plans(&'a MethodRun),
+    Realised(&'a [(u32, u32)]),
+}
+
+impl Signal<'_> {
+    fn stages(&self, scn: &Scenario, end: u64) -> Stages {
+        match self {
+            Signal::Plans(run) => {
+                cycles(scn, run, end).into_iter().flat_map(|plan| plan_stages(scn, plan)).collect()
+            }
+            Signal::Realised(intervals) => realised_stages(scn, intervals, end),
+        }
+    }
+}
+
 /// What goes into an export besides the day: its label, the seed, the approaches' length and
 /// how long SUMO runs on after the day.
 pub struct Export {
@@ -94,23 +155,23 @@ impl Export {
     }
 
     /// The scenario's files: the network (and, where `netconvert` is on the PATH, the built
-    /// one), the program of every cycle `run` ran, the vehicles of `arrivals`, detectors, the
+    /// one), the program of the day's `signal`, the vehicles of `arrivals`, detectors, the
     /// config and a README.
     pub fn files(
         &self,
         scn: &Scenario,
-        run: &MethodRun,
+        signal: &Signal,
         arrivals: &DayArrivals,
     ) -> Result<Vec<(&'static str, Vec<u8>)>> {
         let travel_s = (self.approach_m as f64 / SPEED_M_S).round().max(1.0) as u32;
         let end = scn.day_seconds() + self.tail_s as u64;
         let (network, vehicles) = (network(self.approach_m, travel_s), routes(scn, arrivals));
         let mut files = network;
-        files.push(("sifrc.tll.xml", program(scn, run, travel_s, end).into_bytes()));
+        files.push(("sifrc.tll.xml", program(&signal.stages(scn, end), travel_s).into_bytes()));
         files.push(("sifrc.rou.xml", vehicles.0.into_bytes()));
         files.push(("sifrc.add.xml", detectors(scn.period_s).into_bytes()));
         files.push(("sifrc.sumocfg", config(end + travel_s as u64).into_bytes()));
-        files.push(("README.md", readme(scn, self, travel_s, vehicles.1).into_bytes()));
+        files.push(("README.md", readme(scn, self, signal, travel_s, vehicles.1).into_bytes()));
         if let Some(net) = netconvert(&files)? {
             files.push(("sifrc.net.xml", net));
         }
@@ -158,23 +219,15 @@ fn network(approach_m: u32, travel_s: u32) -> Vec<(&'static str, Vec<u8>)> {
     ]
 }
 
-/// One static program listing every cycle of the day: green A, yellow A, all-red, green B,
-/// yellow B, all-red (a phase of 0 s is left out).
-fn program(scn: &Scenario, run: &MethodRun, travel_s: u32, end: u64) -> String {
+/// One static program of the day's stages after `travel_s` of all red (a stage of 0 s is left
+/// out).
+fn program(stages: &Stages, travel_s: u32) -> String {
     let mut s =
         String::from("<tlLogics>\n    <tlLogic id=\"C\" type=\"static\" programID=\"sifrc\" offset=\"0\">\n");
-    let mut phase = |duration: u32, state: String| {
-        if duration > 0 {
+    let all_red = (travel_s, state(None, false));
+    for (duration, state) in std::iter::once(&all_red).chain(stages) {
+        if *duration > 0 {
             let _ = writeln!(s, "        <phase duration=\"{duration}\" state=\"{state}\"/>");
-        }
-    };
-    phase(travel_s, state(None, false));
-    for plan in cycles(scn, run, end) {
-        let greens = [plan.green_a, plan.green_b(scn.intergreens())];
-        for (p, (green, timing)) in greens.into_iter().zip(scn.phases).enumerate() {
-            phase(green, state(Some(p), false));
-            phase(timing.yellow, state(Some(p), true));
-            phase(timing.all_red, state(None, false));
         }
     }
     s + "    </tlLogic>\n</tlLogics>\n"
@@ -256,14 +309,23 @@ fn config(end: u64) -> String {
 const NETCONVERT: &str = "netconvert --node-files sifrc.nod.xml --edge-files sifrc.edg.xml \
 --connection-files sifrc.con.xml --tllogic-files sifrc.tll.xml --output-file sifrc.net.xml";
 
-fn readme(scn: &Scenario, e: &Export, travel_s: u32, vehicles: usize) -> String {
+fn readme(scn: &Scenario, e: &Export, signal: &Signal, travel_s: u32, vehicles: usize) -> String {
+    let program = match signal {
+        Signal::Plans(_) => {
+            "lists every cycle of the method's day, then runs {tail} s more under the last plan"
+        }
+        Signal::Realised(_) => {
+            "replays, second by second, the signal the in-plant controller showed in sifrc's day (open loop: \
+             SUMO's vehicles do not actuate it), then runs {tail} s more at the equal split"
+        }
+    }
+    .replace("{tail}", &e.tail_s.to_string());
     format!(
         "# SUMO export of sifrc\n\nScenario '{}' ({}), seed {}, {}, {} periods of {} s, {vehicles} vehicles.\n\n\
          Build the network (if sifrc.net.xml is not here) and run:\n\n    {NETCONVERT}\n    sumo -c sifrc.sumocfg\n\n\
          Each approach is {} m long, {travel_s} s at free flow; a vehicle departs its upstream end when sifrc has it join \
          the stop-line queue, and the signal program starts after {travel_s} s of all red, so SUMO time = sifrc time + {travel_s} s \
-         at the stop line. The program lists every cycle of the method's day, then runs {} s more under the last plan so \
-         the queues clear. Lanes: sifrc's L, M, R are SUMO lanes 2, 1, 0 of each in_* edge; lefts are permissive (`g`). \
+         at the stop line. The program {program} so the queues clear. Lanes: sifrc's L, M, R are SUMO lanes 2, 1, 0 of each in_* edge; lefts are permissive (`g`). \
          Outputs: tripinfo.xml (per vehicle: timeLoss, waitingTime, departDelay for vehicles that could not yet enter), \
          queues.xml (per lane and second), summary.xml, lanes.xml (per lane and period: timeLoss, waitingTime, \
          entered, left), stopline.xml (each vehicle crossing the stop line, with its lane: in_X_2 is lane L).\n",
@@ -274,7 +336,6 @@ fn readme(scn: &Scenario, e: &Export, travel_s: u32, vehicles: usize) -> String 
         scn.periods,
         scn.period_s,
         e.approach_m,
-        e.tail_s
     )
 }
 
