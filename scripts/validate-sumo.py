@@ -306,11 +306,11 @@ def compare(xs, runs, seeds):
     locked = [x for x in xs if ended(x, "deadlock")]
     spilled = [x for x in xs if ended(x, "spill-back")]
     xs = [x for x in xs if x not in locked]
-    out = {"locked": locked, "spilled": spilled, "points": xs}
-    if len(xs) < 3:
-        return out
     mean = lambda side: [sum(runs(x, seed)[side]["delay_veh_h"] for seed in seeds) / len(seeds) for x in xs]
     sumo, ours = mean(0), mean(1)
+    out = {"locked": locked, "spilled": spilled, "points": xs, "curve_sumo": sumo, "curve_sifrc": ours}
+    if len(xs) < 3:
+        return out
     x_sumo, x_ours = optimum(xs, sumo), optimum(xs, ours)
     # Regret on SUMO's curve as measured: its grid minimum against its (linearly interpolated)
     # value at sifrc's optimum.
@@ -322,8 +322,6 @@ def compare(xs, runs, seeds):
         "rho": spearman(sumo, ours),
         "regret_pct": 100 * (interpolate(xs, sumo, x_ours) / best - 1),
         "level": interpolate(xs, ours, x_sumo) / best,
-        "curve_sumo": sumo,
-        "curve_sifrc": ours,
     })
     return out
 

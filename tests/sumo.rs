@@ -1,6 +1,7 @@
 //! The SUMO export runs in Eclipse SUMO as it is: the network and the signal program load
-//! without warnings and every exported vehicle arrives; and the validation's jam detector
-//! (scripts/sumo_runs.py) tells a run that locks up from one that clears. Without SUMO these
+//! without warnings and every exported vehicle arrives; the validation's jam detector
+//! (scripts/sumo_runs.py) tells a run that locks up from one that clears; and the validation
+//! (scripts/validate-sumo.py) runs, on one small state at two cycles. Without SUMO these
 //! are ignored with the reason, unless SIFRC_REQUIRE_SUMO=1 (as in CI, which installs it)
 //! makes that a failure.
 
@@ -22,6 +23,10 @@ fn main() {
         sumo.trial(
             "the_jam_detector_flags_a_run_made_to_lock_up",
             the_jam_detector_flags_a_run_made_to_lock_up,
+        ),
+        sumo.trial(
+            "the_validation_runs_a_small_state_on_two_cycles",
+            the_validation_runs_a_small_state_on_two_cycles,
         ),
     ]);
 }
@@ -113,4 +118,54 @@ fn an_exported_day_runs_in_sumo_and_every_vehicle_arrives() {
             "{method}: nobody waited"
         );
     }
+}
+
+/// scripts/validate-sumo.py on the light state of the realistic scenario at 60 and 80 s
+/// (Webster's splits), one seed, no split grids: both models' delays at both cycles, SUMO's
+/// runs classified, its table written.
+fn the_validation_runs_a_small_state_on_two_cycles() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let out = dir.path().join("v");
+    let run = Command::new("python3")
+        .arg(format!("{root}/scripts/validate-sumo.py"))
+        .args([
+            "--sifrc",
+            env!("CARGO_BIN_EXE_sifrc"),
+            "--config",
+            &format!("{root}/configs/abshar-realistic.toml"),
+        ])
+        .args([
+            "--states",
+            "light",
+            "--cycles",
+            "60:80:20",
+            "--seeds",
+            "1",
+            "--split-cycles",
+            "none",
+            "--jobs",
+            "2",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("validation.json")).unwrap()).unwrap();
+    let cycles = &json["states"][0]["cycles"];
+    assert_eq!(cycles["points"], serde_json::json!([60, 80]), "{cycles}");
+    assert_eq!(cycles["locked"], serde_json::json!([]), "the light state does not lock up");
+    for (sumo, ours) in
+        cycles["curve_sumo"].as_array().unwrap().iter().zip(cycles["curve_sifrc"].as_array().unwrap())
+    {
+        let (sumo, ours) = (sumo.as_f64().unwrap(), ours.as_f64().unwrap());
+        assert!(
+            sumo > 0.0 && ours > 0.0 && (0.3..3.0).contains(&(ours / sumo)),
+            "sifrc {ours} veh·h, SUMO {sumo}"
+        );
+    }
+    let table = std::fs::read_to_string(out.join("validation.md")).unwrap();
+    assert!(table.lines().any(|l| l.starts_with("| light *")), "{table}");
 }
