@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""How the SUMO scripts run SUMO, and how a run ended (imported by scripts/validate-sumo.py).
+"""How the SUMO scripts run SUMO, what a run's delay was and how it ended (imported by
+scripts/validate-sumo.py and scripts/compare-sumo.py).
 
     python3 scripts/sumo_runs.py SUMMARY.xml   prints the run's outcome (tests/sumo.rs uses it)
 """
 
+import inspect
 import sys
 import xml.etree.ElementTree as ET
 
@@ -36,6 +38,21 @@ def outcome(summary):
             break
         since = t
     return "deadlock" if end - since >= LOCKED_S else "unfinished"
+
+
+def how_runs_are_read():
+    """What decides a cached run's measures besides its scenario (part of the cache key of
+    scripts/validate-sumo.py): SUMO's options and the rules that classify a run."""
+    return repr((SUMO_ARGS, LOCKED_S, SPILLED_S)) + inspect.getsource(outcome) + inspect.getsource(longest)
+
+
+def trips(tripinfo):
+    """A run's delay from its tripinfo.xml: (the vehicles' timeLoss plus departDelay in veh·h,
+    the trips, those that arrived); vehicles still driving or never inserted count their delay
+    so far (SUMO_ARGS)."""
+    rows = list(ET.parse(tripinfo).getroot().iter("tripinfo"))
+    delay = sum(float(t.get("timeLoss")) + float(t.get("departDelay")) for t in rows)
+    return delay / 3600, len(rows), sum(1 for t in rows if float(t.get("arrival")) >= 0)
 
 
 def longest(steps, holds):

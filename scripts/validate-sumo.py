@@ -23,7 +23,8 @@ its vertical queues (veh·h). SUMO: per vehicle timeLoss plus departDelay (the t
 yet enter the network), from tripinfo.xml; lane L's area is the timeLoss that SUMO's lane data
 counts on the four approaches' lane L (in_X_2). Means over seeds first, then the comparison.
 SUMO runs are cached under OUT/sumo, per state and cycle under the hash of SUMO's side of its
-scenario, so rerunning after a change of the plant settings re-simulates sifrc alone.
+scenario and of the code that runs and reads SUMO, so rerunning after a change of the plant
+settings re-simulates sifrc alone.
 
 Usage: python3 scripts/validate-sumo.py [--sifrc target/release/sifrc] [--config FILE]
          [--states light,balanced,...] [--cycles 40:160:10|none] [--seeds 5]
@@ -39,6 +40,7 @@ import argparse
 import concurrent.futures as futures
 import csv
 import hashlib
+import inspect
 import json
 import math
 import os
@@ -53,8 +55,6 @@ import sumo_runs
 from sumo_runs import SUMO_ARGS, outcome
 from sumo_scenario import approach_tables, dumps, read_config, toml_value, with_state
 
-with open(sumo_runs.__file__) as f:
-    RUNS_SOURCE = f.read()
 PERIOD_S = 900
 DEMAND_PERIODS = 2  # half an hour of constant demand
 CLEAR_PERIODS = 2  # then half an hour with no arrivals: both count every vehicle's delay to the end
@@ -187,10 +187,8 @@ def sumo_run(sifrc, toml, folder, seed, green):
     for v in ET.parse(os.path.join(ex, "sifrc.rou.xml")).getroot().iter("vehicle"):
         movement[v.get("id")] = v.get("route").split("_")[1]
         last_depart = max(last_depart, float(v.get("depart")))
+    delay_veh_h, count, arrived = sumo_runs.trips(os.path.join(ex, "tripinfo.xml"))
     trips = list(ET.parse(os.path.join(ex, "tripinfo.xml")).getroot().iter("tripinfo"))
-    delay = sum(float(t.get("timeLoss")) + float(t.get("departDelay")) for t in trips)
-    arrivals = [float(t.get("arrival")) for t in trips]
-    arrived = sum(1 for a in arrivals if a >= 0)
     lane_l = 0.0
     for lane in ET.parse(os.path.join(ex, "lanes.xml")).getroot().iter("lane"):
         if lane.get("id").startswith("in_") and lane.get("id").endswith("_2"):
@@ -207,23 +205,30 @@ def sumo_run(sifrc, toml, folder, seed, green):
     # How long after the last vehicle was due the queues were gone: the last arrival at a
     # destination less the last scheduled departure and the quickest trip (the free-flow drive
     # through the network); None where some vehicle never arrived.
-    quickest = min((float(t.get("duration")) for t in trips if float(t.get("arrival")) >= 0), default=0.0)
+    done_trips = [t for t in trips if float(t.get("arrival")) >= 0]
+    quickest = min((float(t.get("duration")) for t in done_trips), default=0.0)
+    last_arrival = max((float(t.get("arrival")) for t in done_trips), default=0.0)
     m = {
         "vehicles": len(movement),
         "arrived": arrived,
-        "delay_veh_h": delay / 3600,
+        "delay_veh_h": delay_veh_h,
         "lane_l_veh_h": lane_l / 3600,
         "through_share_l": through_in_l / max(throughs, 1),
         "lefts": sum(1 for v in movement.values() if v == "left"),
         "rights": sum(1 for v in movement.values() if v == "right"),
         "outcome": outcome(os.path.join(ex, "summary.xml")),
-        "clears_after_s": max(arrivals) - last_depart - quickest if arrived == len(trips) else None,
+        "clears_after_s": last_arrival - last_depart - quickest if arrived == count else None,
     }
     os.makedirs(folder, exist_ok=True)
     with open(done, "w") as f:
         json.dump(m, f)
     shutil.rmtree(ex)
     return m
+
+
+# What decides a cached SUMO run's measures besides its scenario: how SUMO runs, how a run is
+# classified, and how sumo_run reads it (a change of any re-runs SUMO).
+RUN_KEY = sumo_runs.how_runs_are_read() + inspect.getsource(sumo_run)
 
 
 def sifrc_run(sifrc, toml, folder, seed, green):
@@ -395,9 +400,9 @@ def main():
         """Both sides' scenario files of a state at a cycle, and its SUMO cache folder. SUMO's
         side gets the config's settings (its vehicles, signal program and approach length come
         from them), sifrc's side also the settings under test. SUMO's runs are cached under the
-        hash of SUMO's scenario and of how runs are made and read (sumo_runs.py)."""
+        hash of SUMO's scenario and of the code that runs and reads it (RUN_KEY)."""
         sumo_text = scenario_toml(s, config, cycle, {}, {})
-        digest = hashlib.sha256((sumo_text + RUNS_SOURCE).encode()).hexdigest()[:12]
+        digest = hashlib.sha256((sumo_text + RUN_KEY).encode()).hexdigest()[:12]
         base = os.path.join(a.out, "sumo", f"{s}-c{cycle}-{digest}")
         os.makedirs(base, exist_ok=True)
         sumo_toml, sifrc_toml = os.path.join(base, "state.toml"), os.path.join(a.out, f"{s}-c{cycle}.toml")

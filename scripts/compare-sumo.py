@@ -1,0 +1,163 @@
+#!/usr/bin/env python3
+"""A scenario's day under every method, in sifrc and in Eclipse SUMO: docs/validation.md,
+"The built-in day, every method".
+
+For each method, `sifrc export-sumo --method M` writes the day's very vehicles and its signal
+(the plan methods' programs cycle by cycle; actuated and max-pressure as the signal they showed
+in the plant, second by second: an open-loop replay) and SUMO runs it; `sifrc compare` gives
+sifrc's delay of the same day. Delay: sifrc's area under its queues (veh·h); SUMO's timeLoss
+plus departDelay of every vehicle, those still in the network or never inserted at the end
+included (scripts/sumo_runs.py), with --tail-s more seconds of signal after the day (the export's
+README says which) so that the last queues clear.
+
+Targets, on the methods whose SUMO run does not jam (lock up or never clear):
+|(m / realtime)_sifrc / (m / realtime)_SUMO - 1| <= 0.25; the two rankings agree on every pair
+whose SUMO delays differ by more than 5 %; a method whose SUMO run jams ranks behind every
+method whose run does not, in sifrc too.
+
+Usage: python3 scripts/compare-sumo.py [--sifrc target/release/sifrc]
+         [--config configs/abshar-realistic.toml] [--rules FILE] [--methods a,b,...]
+         [--seed 1] [--tail-s 3600] [--jobs N] [--out results/compare-sumo]
+Needs `sumo` and `netconvert` on the PATH (pip install eclipse-sumo==1.28.0).
+"""
+
+import argparse
+import concurrent.futures as futures
+import csv
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import sumo_runs
+from sumo_runs import SUMO_ARGS, outcome
+
+METHODS = ["fixed", "pretimed", "segmented", "fuzzy", "realtime", "fuzzy-real", "actuated", "max-pressure",
+           "realtime-cycle", "fuzzy-real-cycle"]
+BASE = "realtime"
+RATIO_TOLERANCE = 0.25
+RANK_MARGIN = 0.05
+JAMS = ("deadlock", "unfinished")
+
+
+def run(cmd, cwd=None):
+    p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"compare-sumo: {' '.join(cmd)} failed: {(p.stderr or p.stdout).strip()}")
+    return p
+
+
+def default_rules(config):
+    """The shipped rule base beside a shipped scenario (configs/NAME.toml: configs/rulebase-NAME.csv)."""
+    folder, name = os.path.split(config)
+    path = os.path.join(folder, "rulebase-" + name.removesuffix(".toml") + ".csv")
+    return path if os.path.exists(path) else None
+
+
+def sumo_day(a, method, common):
+    """SUMO's delay and outcome of one method's day, cached under the hash of the export's
+    signal program and vehicles and of how runs are made and classified."""
+    ex = os.path.join(a.out, "export", method)
+    shutil.rmtree(ex, ignore_errors=True)
+    run([a.sifrc, "export-sumo", *common, "--method", method, "--tail-s", str(a.tail_s), "--out", ex])
+    key = hashlib.sha256(sumo_runs.how_runs_are_read().encode())
+    for name in ("sifrc.tll.xml", "sifrc.rou.xml", "sifrc.net.xml"):
+        with open(os.path.join(ex, name), "rb") as f:
+            key.update(f.read())
+    done = os.path.join(a.out, "sumo", f"{method}-{key.hexdigest()[:12]}.json")
+    if not os.path.exists(done):
+        run(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS], cwd=ex)
+        delay, vehicles, arrived = sumo_runs.trips(os.path.join(ex, "tripinfo.xml"))
+        m = {"delay_veh_h": delay, "vehicles": vehicles, "arrived": arrived,
+             "outcome": outcome(os.path.join(ex, "summary.xml"))}
+        os.makedirs(os.path.dirname(done), exist_ok=True)
+        with open(done, "w") as f:
+            json.dump(m, f)
+    shutil.rmtree(ex)
+    with open(done) as f:
+        return json.load(f)
+
+
+def sifrc_days(a, methods, common):
+    """sifrc's delay of every method's day, from `sifrc compare`."""
+    out = os.path.join(a.out, "compare")
+    shutil.rmtree(out, ignore_errors=True)
+    run([a.sifrc, "compare", *common, "--methods", ",".join(methods), "--out", out])
+    with open(os.path.join(out, "compare.csv")) as f:
+        return {r["method"]: float(r["total_delay_veh_h"]) for r in csv.DictReader(f)}
+
+
+def verdicts(rows):
+    """The targets, on the rows (method, sifrc, SUMO, jammed): the ratio of each method that
+    does not jam, the pairs whose order disagrees, and whether the jammed rank last in sifrc."""
+    base = next(r for r in rows if r["method"] == BASE)
+    for r in rows:
+        r["ratio_sifrc"] = r["sifrc_veh_h"] / base["sifrc_veh_h"]
+        r["ratio_sumo"] = r["sumo_veh_h"] / base["sumo_veh_h"]
+        r["ratio_error"] = r["ratio_sifrc"] / r["ratio_sumo"] - 1
+        r["meets_ratio"] = r["jammed"] or abs(r["ratio_error"]) <= RATIO_TOLERANCE
+    clear = [r for r in rows if not r["jammed"]]
+    disagree = [
+        (x["method"], y["method"]) for x in clear for y in clear
+        if x["sumo_veh_h"] < y["sumo_veh_h"] * (1 - RANK_MARGIN) and x["sifrc_veh_h"] >= y["sifrc_veh_h"]
+    ]
+    jams_last = all(j["sifrc_veh_h"] > c["sifrc_veh_h"] for j in rows if j["jammed"] for c in clear)
+    return disagree, jams_last
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sifrc", default="target/release/sifrc")
+    ap.add_argument("--config", default="configs/abshar-realistic.toml")
+    ap.add_argument("--rules", help="rule base of the fuzzy methods [default: configs/rulebase-NAME.csv beside a shipped scenario]")
+    ap.add_argument("--methods", default=",".join(METHODS))
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--tail-s", type=int, default=3600)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count())
+    ap.add_argument("--out", default="results/compare-sumo")
+    a = ap.parse_args()
+    if shutil.which("sumo") is None:
+        sys.exit("compare-sumo: `sumo` is not on the PATH (pip install eclipse-sumo==1.28.0)")
+    if not os.path.exists(a.config):
+        sys.exit(f"compare-sumo: --config {a.config}: no such file")
+    methods = a.methods.split(",")
+    for m in methods:
+        if m not in METHODS:
+            sys.exit(f"compare-sumo: unknown method '{m}' (known: {', '.join(METHODS)})")
+    if BASE not in methods:
+        sys.exit(f"compare-sumo: --methods must include {BASE}, the methods' common reference")
+    a.sifrc = os.path.abspath(a.sifrc)
+    rules = a.rules or default_rules(a.config)
+    common = ["-c", a.config, "--seed", str(a.seed), "--backend", "cpu"] + (["--rules", rules] if rules else [])
+    os.makedirs(a.out, exist_ok=True)
+    ours = sifrc_days(a, methods, common)
+    with futures.ThreadPoolExecutor(a.jobs) as pool:
+        sumo = dict(zip(methods, pool.map(lambda m: sumo_day(a, m, common), methods)))
+    rows = [{"method": m, "sifrc_veh_h": ours[m], "sumo_veh_h": sumo[m]["delay_veh_h"], "outcome": sumo[m]["outcome"],
+             "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
+    disagree, jams_last = verdicts(rows)
+    with open(os.path.join(a.out, "compare-sumo.json"), "w") as f:
+        json.dump({"config": a.config, "rules": rules, "seed": a.seed, "methods": rows, "disagreeing_pairs": disagree,
+                   "jammed_rank_last": jams_last}, f, indent=1)
+    rank = lambda key: {r["method"]: k + 1 for k, r in enumerate(sorted(rows, key=lambda r: r[key]))}
+    rank_ours, rank_sumo = rank("sifrc_veh_h"), rank("sumo_veh_h")
+    lines = ["| method | sifrc (veh·h) | SUMO (veh·h) | sifrc / realtime | SUMO / realtime | ratio error "
+             "| rank sifrc / SUMO | SUMO's run |", "|" + "---|" * 8]
+    for r in rows:
+        lines.append(
+            f"| {r['method']} | {r['sifrc_veh_h']:.0f} | {r['sumo_veh_h']:.0f} | {r['ratio_sifrc']:.3f} "
+            f"| {r['ratio_sumo']:.3f} | {100 * r['ratio_error']:+.1f} %{'' if r['meets_ratio'] else ' **miss**'} "
+            f"| {rank_ours[r['method']]} / {rank_sumo[r['method']]} | {r['outcome']} |")
+    pairs = ", ".join(f"{x} < {y}" for x, y in disagree) or "none"
+    lines += ["", f"Pairs SUMO orders (by more than 5 %) and sifrc does not: {pairs}.",
+              f"Methods whose SUMO run jams rank behind all others in sifrc: {'yes' if jams_last else 'no'}."]
+    table = "\n".join(lines)
+    with open(os.path.join(a.out, "compare-sumo.md"), "w") as f:
+        f.write(table + "\n")
+    print(table)
+
+
+if __name__ == "__main__":
+    main()
