@@ -23,8 +23,8 @@ its vertical queues (veh·h). SUMO: per vehicle timeLoss plus departDelay (the t
 yet enter the network), from tripinfo.xml; lane L's area is the timeLoss that SUMO's lane data
 counts on the four approaches' lane L (in_X_2). Means over seeds first, then the comparison.
 SUMO runs are cached under OUT/sumo, per state and cycle under the hash of SUMO's side of its
-scenario and of the code that runs and reads SUMO, so rerunning after a change of the plant
-settings re-simulates sifrc alone.
+scenario, of one export of it and of the code that runs and reads SUMO (cache_key), so
+rerunning after a change of the plant settings re-simulates sifrc alone.
 
 Usage: python3 scripts/validate-sumo.py [--sifrc target/release/sifrc] [--config FILE]
          [--states light,balanced,...] [--cycles 40:160:10|none] [--seeds 5]
@@ -231,6 +231,28 @@ def sumo_run(sifrc, toml, folder, seed, green):
 RUN_KEY = sumo_runs.how_runs_are_read() + inspect.getsource(sumo_run)
 
 
+# The files of an export that make SUMO's run (netconvert's net.xml is built from the plain
+# ones, and carries its time of generation).
+EXPORTED = ["sifrc.nod.xml", "sifrc.edg.xml", "sifrc.con.xml", "sifrc.tll.xml", "sifrc.rou.xml", "sifrc.add.xml",
+            "sifrc.sumocfg"]
+
+
+def cache_key(sifrc, toml, text):
+    """The hash under which a state's SUMO runs at one cycle are cached: its scenario, what
+    sifrc exports of it (one export, Webster's split, seed 1: a change of how export-sumo
+    writes the network, the program or the vehicles re-runs SUMO) and RUN_KEY."""
+    ex = toml + ".key"
+    shutil.rmtree(ex, ignore_errors=True)
+    run([sifrc, "export-sumo", "-c", toml, "--plan", "webster", "--seed", "1", "--backend", "cpu", "--tail-s", "0",
+         "--out", ex])
+    key = hashlib.sha256((text + RUN_KEY).encode())
+    for name in EXPORTED:
+        with open(os.path.join(ex, name), "rb") as f:
+            key.update(f.read())
+    shutil.rmtree(ex)
+    return key.hexdigest()[:12]
+
+
 def sifrc_run(sifrc, toml, folder, seed, green):
     out = folder + ".sifrc"
     run([sifrc, "simulate", "-c", toml, "--plan", str(green), "--seed", str(seed),
@@ -397,19 +419,22 @@ def main():
     cycle_points, split_points = {}, {}  # state -> [(cycle, green)], state -> {cycle: [green]}
 
     def scenario(s, cycle):
-        """Both sides' scenario files of a state at a cycle, and its SUMO cache folder. SUMO's
-        side gets the config's settings (its vehicles, signal program and approach length come
-        from them), sifrc's side also the settings under test. SUMO's runs are cached under the
-        hash of SUMO's scenario and of the code that runs and reads it (RUN_KEY)."""
+        """Both sides' scenario files of a state at a cycle and its SUMO cache folder, with
+        the feasible greens; None where the cycle is too short for the state. SUMO's side gets
+        the config's settings (its vehicles, signal program and approach length come from
+        them), sifrc's side also the settings under test."""
         sumo_text = scenario_toml(s, config, cycle, {}, {})
-        digest = hashlib.sha256((sumo_text + RUN_KEY).encode()).hexdigest()[:12]
-        base = os.path.join(a.out, "sumo", f"{s}-c{cycle}-{digest}")
-        os.makedirs(base, exist_ok=True)
-        sumo_toml, sifrc_toml = os.path.join(base, "state.toml"), os.path.join(a.out, f"{s}-c{cycle}.toml")
+        sumo_toml, sifrc_toml = os.path.join(a.out, f"{s}-c{cycle}.sumo.toml"), os.path.join(a.out, f"{s}-c{cycle}.toml")
         for path, text in ((sumo_toml, sumo_text), (sifrc_toml, scenario_toml(s, config, cycle, signal, plant))):
             with open(path, "w") as f:
                 f.write(text)
-        return sumo_toml, sifrc_toml, base
+        feasible = feasible_greens(sifrc, sifrc_toml)
+        if feasible is None:
+            return None
+        base = os.path.join(a.out, "sumo", f"{s}-c{cycle}-{cache_key(sifrc, sumo_toml, sumo_text)}")
+        os.makedirs(base, exist_ok=True)
+        shutil.copy(sumo_toml, os.path.join(base, "state.toml"))
+        return (os.path.join(base, "state.toml"), sifrc_toml, base), feasible
 
     def add(s, cycle, green, seeds, files):
         for seed in range(1, seeds + 1):
@@ -418,10 +443,10 @@ def main():
     for s in states:
         cycle_points[s], split_points[s] = [], {}
         for c in sorted(set(cycles) | set(split_cycles)):
-            files = scenario(s, c)
-            feasible = feasible_greens(sifrc, files[1])
-            if feasible is None:
+            made = scenario(s, c)
+            if made is None:
                 continue  # shorter than the minimum greens and intergreens allow
+            files, feasible = made
             if c in cycles:
                 g = webster_green(sifrc, files[1])
                 cycle_points[s].append((c, g))
