@@ -32,7 +32,7 @@ import subprocess
 import sys
 
 import sumo_runs
-from sumo_runs import SUMO_ARGS, outcome
+from sumo_runs import outcome
 
 METHODS = ["fixed", "pretimed", "segmented", "fuzzy", "realtime", "fuzzy-real", "actuated", "max-pressure",
            "realtime-cycle", "fuzzy-real-cycle"]
@@ -68,10 +68,15 @@ def sumo_day(a, method, common):
             key.update(f.read())
     done = os.path.join(a.out, "sumo", f"{method}-{key.hexdigest()[:12]}.json")
     if not os.path.exists(done):
-        run(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS], cwd=ex)
-        delay, vehicles, arrived = sumo_runs.trips(os.path.join(ex, "tripinfo.xml"))
-        m = {"delay_veh_h": delay, "vehicles": vehicles, "arrived": arrived,
-             "outcome": outcome(os.path.join(ex, "summary.xml"))}
+        # A day that locks up is stopped there: its delay is then unknown, and what counts is
+        # that it jammed (the per-second queue output is left out: it is large, and unread).
+        locked = sumo_runs.run_watched(ex, ["--queue-output", os.devnull])
+        if locked is None:
+            delay, vehicles, arrived = sumo_runs.trips(os.path.join(ex, "tripinfo.xml"))
+            m = {"delay_veh_h": delay, "vehicles": vehicles, "arrived": arrived,
+                 "outcome": outcome(os.path.join(ex, "summary.xml"))}
+        else:
+            m = {"delay_veh_h": None, "outcome": "deadlock", "locked_at_s": locked}
         os.makedirs(os.path.dirname(done), exist_ok=True)
         with open(done, "w") as f:
             json.dump(m, f)
@@ -89,15 +94,21 @@ def sifrc_days(a, methods, common):
         return {r["method"]: float(r["total_delay_veh_h"]) for r in csv.DictReader(f)}
 
 
+def clock(s):
+    """Simulated time as hours and minutes since the start of the run."""
+    return f"{int(s) // 3600}:{int(s) % 3600 // 60:02d} h"
+
+
 def verdicts(rows):
     """The targets, on the rows (method, sifrc, SUMO, jammed): the ratio of each method that
     does not jam, the pairs whose order disagrees, and whether the jammed rank last in sifrc."""
     base = next(r for r in rows if r["method"] == BASE)
     for r in rows:
         r["ratio_sifrc"] = r["sifrc_veh_h"] / base["sifrc_veh_h"]
-        r["ratio_sumo"] = r["sumo_veh_h"] / base["sumo_veh_h"]
-        r["ratio_error"] = r["ratio_sifrc"] / r["ratio_sumo"] - 1
-        r["meets_ratio"] = r["jammed"] or abs(r["ratio_error"]) <= RATIO_TOLERANCE
+        known = not r["jammed"] and not base["jammed"]
+        r["ratio_sumo"] = r["sumo_veh_h"] / base["sumo_veh_h"] if known else None
+        r["ratio_error"] = r["ratio_sifrc"] / r["ratio_sumo"] - 1 if known else None
+        r["meets_ratio"] = r["jammed"] or (known and abs(r["ratio_error"]) <= RATIO_TOLERANCE)
     clear = [r for r in rows if not r["jammed"]]
     disagree = [
         (x["method"], y["method"]) for x in clear for y in clear
@@ -136,20 +147,23 @@ def main():
     with futures.ThreadPoolExecutor(a.jobs) as pool:
         sumo = dict(zip(methods, pool.map(lambda m: sumo_day(a, m, common), methods)))
     rows = [{"method": m, "sifrc_veh_h": ours[m], "sumo_veh_h": sumo[m]["delay_veh_h"], "outcome": sumo[m]["outcome"],
-             "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
+             "locked_at_s": sumo[m].get("locked_at_s"), "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
     disagree, jams_last = verdicts(rows)
     with open(os.path.join(a.out, "compare-sumo.json"), "w") as f:
         json.dump({"config": a.config, "rules": rules, "seed": a.seed, "methods": rows, "disagreeing_pairs": disagree,
                    "jammed_rank_last": jams_last}, f, indent=1)
-    rank = lambda key: {r["method"]: k + 1 for k, r in enumerate(sorted(rows, key=lambda r: r[key]))}
-    rank_ours, rank_sumo = rank("sifrc_veh_h"), rank("sumo_veh_h")
+    rank = lambda rs, key: {r["method"]: k + 1 for k, r in enumerate(sorted(rs, key=lambda r: r[key]))}
+    rank_ours, rank_sumo = rank(rows, "sifrc_veh_h"), rank([r for r in rows if not r["jammed"]], "sumo_veh_h")
     lines = ["| method | sifrc (veh·h) | SUMO (veh·h) | sifrc / realtime | SUMO / realtime | ratio error "
              "| rank sifrc / SUMO | SUMO's run |", "|" + "---|" * 8]
     for r in rows:
+        sumo = f"{r['sumo_veh_h']:.0f}" if r["sumo_veh_h"] is not None else f"locked up at {clock(r['locked_at_s'])}"
+        ratio = f"{r['ratio_sumo']:.3f}" if r["ratio_sumo"] is not None else ""
+        error = f"{100 * r['ratio_error']:+.1f} %" if r["ratio_error"] is not None else ""
         lines.append(
-            f"| {r['method']} | {r['sifrc_veh_h']:.0f} | {r['sumo_veh_h']:.0f} | {r['ratio_sifrc']:.3f} "
-            f"| {r['ratio_sumo']:.3f} | {100 * r['ratio_error']:+.1f} %{'' if r['meets_ratio'] else ' **miss**'} "
-            f"| {rank_ours[r['method']]} / {rank_sumo[r['method']]} | {r['outcome']} |")
+            f"| {r['method']} | {r['sifrc_veh_h']:.0f} | {sumo} | {r['ratio_sifrc']:.3f} | {ratio} "
+            f"| {error}{'' if r['meets_ratio'] else ' **miss**'} "
+            f"| {rank_ours[r['method']]} / {rank_sumo.get(r['method'], '-')} | {r['outcome']} |")
     pairs = ", ".join(f"{x} < {y}" for x, y in disagree) or "none"
     lines += ["", f"Pairs SUMO orders (by more than 5 %) and sifrc does not: {pairs}.",
               f"Methods whose SUMO run jams rank behind all others in sifrc: {'yes' if jams_last else 'no'}."]

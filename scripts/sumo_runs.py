@@ -6,7 +6,11 @@ scripts/validate-sumo.py and scripts/compare-sumo.py).
 """
 
 import inspect
+import os
+import re
+import subprocess
 import sys
+import time
 import xml.etree.ElementTree as ET
 
 # SUMO's command line for every run (part of the cache key): vehicles still driving at the end
@@ -29,21 +33,18 @@ def outcome(summary):
     "clear"."""
     steps = [(float(s.get("time")), int(s.get("running")), int(s.get("waiting")), int(s.get("halting")),
               int(s.get("arrived"))) for s in ET.parse(summary).getroot().iter("step")]
-    end, running, waiting, _, arrived = steps[-1]
+    _, running, waiting, _, _ = steps[-1]
     if running == 0 and waiting == 0:
         return "spill-back" if longest(steps, lambda s: s[2] > 0) >= SPILLED_S else "clear"
-    since = end
-    for t, r, _, h, a in reversed(steps):
-        if r == 0 or h < r or a != arrived:
-            break
-        since = t
-    return "deadlock" if end - since >= LOCKED_S else "unfinished"
+    locked = locked_at([(t, r, a, h) for t, r, _, h, a in steps])
+    return "deadlock" if locked is not None else "unfinished"
 
 
 def how_runs_are_read():
     """What decides a cached run's measures besides its scenario (part of the cache key of
     scripts/validate-sumo.py): SUMO's options and the rules that classify a run."""
-    return repr((SUMO_ARGS, LOCKED_S, SPILLED_S)) + inspect.getsource(outcome) + inspect.getsource(longest)
+    rules = (outcome, locked_at, longest)
+    return repr((SUMO_ARGS, LOCKED_S, SPILLED_S)) + "".join(inspect.getsource(f) for f in rules)
 
 
 def trips(tripinfo):
@@ -53,6 +54,55 @@ def trips(tripinfo):
     rows = list(ET.parse(tripinfo).getroot().iter("tripinfo"))
     delay = sum(float(t.get("timeLoss")) + float(t.get("departDelay")) for t in rows)
     return delay / 3600, len(rows), sum(1 for t in rows if float(t.get("arrival")) >= 0)
+
+
+def run_watched(cwd, extra=()):
+    """Run SUMO on cwd's sifrc.sumocfg (SUMO_ARGS and `extra`), and stop it once its
+    summary.xml shows a deadlock (for LOCKED_S, every vehicle in the network halted and none
+    arrived): a locked-up day would otherwise run on for hours with its backlog waiting to
+    enter. Returns the simulated time at which it was stopped, or None if it ran to its end."""
+    p = subprocess.Popen(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS, *extra], cwd=cwd,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    summary = os.path.join(cwd, "summary.xml")
+    while p.poll() is None:
+        time.sleep(2)
+        locked = locked_at(recent_steps(summary))
+        if locked is not None:
+            p.kill()
+            p.wait()
+            return locked
+    if p.returncode != 0:
+        raise RuntimeError(f"sumo failed in {cwd}: {p.stderr.read().strip()}")
+    return None
+
+
+STEP = re.compile(r'<step time="([\d.]+)"[^>]*? running="(\d+)"[^>]*? arrived="(\d+)"[^>]*? halting="(\d+)"')
+
+
+def recent_steps(summary, tail=1 << 20):
+    """The (time, running, arrived, halting) of the steps in the last `tail` bytes written to
+    a summary.xml that SUMO is still writing."""
+    try:
+        with open(summary, "rb") as f:
+            f.seek(max(0, os.path.getsize(summary) - tail))
+            text = f.read().decode(errors="replace")
+    except FileNotFoundError:
+        return []
+    return [(float(t), int(r), int(a), int(h)) for t, r, a, h in STEP.findall(text)]
+
+
+def locked_at(steps):
+    """The time of the last step if, for LOCKED_S up to it, every vehicle in the network
+    halted and none arrived (outcome's deadlock); else None."""
+    if not steps:
+        return None
+    end, _, arrived, _ = steps[-1]
+    since = None
+    for t, r, a, h in reversed(steps):
+        if r == 0 or h < r or a != arrived:
+            break
+        since = t
+    return end if since is not None and end - since >= LOCKED_S else None
 
 
 def longest(steps, holds):
