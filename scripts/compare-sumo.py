@@ -17,7 +17,7 @@ method whose run does not, in sifrc too.
 
 Usage: python3 scripts/compare-sumo.py [--sifrc target/release/sifrc]
          [--config configs/abshar-realistic.toml] [--rules FILE] [--methods a,b,...]
-         [--seed 1] [--tail-s 3600] [--jobs N] [--out results/compare-sumo]
+         [--seed 1] [--tail-s 3600] [--teleport-s S] [--jobs N] [--out results/compare-sumo]
 Needs `sumo` and `netconvert` on the PATH (pip install eclipse-sumo==1.28.0).
 """
 
@@ -63,18 +63,20 @@ def sumo_day(a, method, common):
     shutil.rmtree(ex, ignore_errors=True)
     run([a.sifrc, "export-sumo", *common, "--method", method, "--tail-s", str(a.tail_s), "--out", ex])
     key = hashlib.sha256(sumo_runs.how_runs_are_read().encode())
-    for name in ("sifrc.tll.xml", "sifrc.rou.xml", "sifrc.net.xml"):
-        with open(os.path.join(ex, name), "rb") as f:
-            key.update(f.read())
+    sumo_runs.hash_export(key, ex)
+    teleport = ["--time-to-teleport", str(a.teleport_s)] if a.teleport_s else []
+    if teleport:
+        key.update(repr(teleport).encode())
     done = os.path.join(a.out, "sumo", f"{method}-{key.hexdigest()[:12]}.json")
     if not os.path.exists(done):
         # A day that locks up is stopped there: its delay is then unknown, and what counts is
         # that it jammed (the per-second queue output is left out: it is large, and unread).
-        locked = sumo_runs.run_watched(ex, ["--queue-output", os.devnull])
+        locked = sumo_runs.run_watched(ex, ["--queue-output", os.devnull, *teleport])
         if locked is None:
             delay, vehicles, arrived = sumo_runs.trips(os.path.join(ex, "tripinfo.xml"))
-            m = {"delay_veh_h": delay, "vehicles": vehicles, "arrived": arrived,
-                 "outcome": outcome(os.path.join(ex, "summary.xml"))}
+            summary = os.path.join(ex, "summary.xml")
+            m = {"delay_veh_h": delay, "vehicles": vehicles, "arrived": arrived, "outcome": outcome(summary),
+                 "teleports": sumo_runs.teleports(summary)}
         else:
             m = {"delay_veh_h": None, "outcome": "deadlock", "locked_at_s": locked}
         os.makedirs(os.path.dirname(done), exist_ok=True)
@@ -126,6 +128,9 @@ def main():
     ap.add_argument("--methods", default=",".join(METHODS))
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--tail-s", type=int, default=3600)
+    ap.add_argument("--teleport-s", type=int, default=0,
+                    help="let SUMO teleport a vehicle stuck this long (its default is 300 s) instead of "
+                         "locking up [default: never, as the validation]")
     ap.add_argument("--jobs", type=int, default=os.cpu_count())
     ap.add_argument("--out", default="results/compare-sumo")
     a = ap.parse_args()
@@ -147,7 +152,8 @@ def main():
     with futures.ThreadPoolExecutor(a.jobs) as pool:
         sumo = dict(zip(methods, pool.map(lambda m: sumo_day(a, m, common), methods)))
     rows = [{"method": m, "sifrc_veh_h": ours[m], "sumo_veh_h": sumo[m]["delay_veh_h"], "outcome": sumo[m]["outcome"],
-             "locked_at_s": sumo[m].get("locked_at_s"), "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
+             "locked_at_s": sumo[m].get("locked_at_s"), "teleports": sumo[m].get("teleports"),
+             "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
     disagree, jams_last = verdicts(rows)
     with open(os.path.join(a.out, "compare-sumo.json"), "w") as f:
         json.dump({"config": a.config, "rules": rules, "seed": a.seed, "methods": rows, "disagreeing_pairs": disagree,
@@ -155,7 +161,7 @@ def main():
     rank = lambda rs, key: {r["method"]: k + 1 for k, r in enumerate(sorted(rs, key=lambda r: r[key]))}
     rank_ours, rank_sumo = rank(rows, "sifrc_veh_h"), rank([r for r in rows if not r["jammed"]], "sumo_veh_h")
     lines = ["| method | sifrc (veh·h) | SUMO (veh·h) | sifrc / realtime | SUMO / realtime | ratio error "
-             "| rank sifrc / SUMO | SUMO's run |", "|" + "---|" * 8]
+             "| rank sifrc / SUMO | SUMO's run | teleports |", "|" + "---|" * 9]
     for r in rows:
         sumo = f"{r['sumo_veh_h']:.0f}" if r["sumo_veh_h"] is not None else f"locked up at {clock(r['locked_at_s'])}"
         ratio = f"{r['ratio_sumo']:.3f}" if r["ratio_sumo"] is not None else ""
@@ -163,7 +169,8 @@ def main():
         lines.append(
             f"| {r['method']} | {r['sifrc_veh_h']:.0f} | {sumo} | {r['ratio_sifrc']:.3f} | {ratio} "
             f"| {error}{'' if r['meets_ratio'] else ' **miss**'} "
-            f"| {rank_ours[r['method']]} / {rank_sumo.get(r['method'], '-')} | {r['outcome']} |")
+            f"| {rank_ours[r['method']]} / {rank_sumo.get(r['method'], '-')} | {r['outcome']} "
+            f"| {r['teleports'] if r['teleports'] is not None else ''} |")
     pairs = ", ".join(f"{x} < {y}" for x, y in disagree) or "none"
     lines += ["", f"Pairs SUMO orders (by more than 5 %) and sifrc does not: {pairs}.",
               f"Methods whose SUMO run jams rank behind all others in sifrc: {'yes' if jams_last else 'no'}."]

@@ -8,6 +8,7 @@ scripts/validate-sumo.py and scripts/compare-sumo.py).
 import inspect
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -47,6 +48,19 @@ def how_runs_are_read():
     return repr((SUMO_ARGS, LOCKED_S, SPILLED_S)) + "".join(inspect.getsource(f) for f in rules)
 
 
+# The files of an export that make SUMO's run (netconvert's net.xml is built from the plain
+# ones, and carries its time of generation).
+EXPORTED = ["sifrc.nod.xml", "sifrc.edg.xml", "sifrc.con.xml", "sifrc.tll.xml", "sifrc.rou.xml", "sifrc.add.xml",
+            "sifrc.sumocfg"]
+
+
+def hash_export(key, folder):
+    """Feed the files of the export in `folder` that make SUMO's run into the hash `key`."""
+    for name in EXPORTED:
+        with open(os.path.join(folder, name), "rb") as f:
+            key.update(f.read())
+
+
 def trips(tripinfo):
     """A run's delay from its tripinfo.xml: (the vehicles' timeLoss plus departDelay in veh·h,
     the trips, those that arrived); vehicles still driving or never inserted count their delay
@@ -61,14 +75,16 @@ def run_watched(cwd, extra=()):
     summary.xml shows a deadlock (for LOCKED_S, every vehicle in the network halted and none
     arrived): a locked-up day would otherwise run on for hours with its backlog waiting to
     enter. Returns the simulated time at which it was stopped, or None if it ran to its end."""
-    p = subprocess.Popen(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS, *extra], cwd=cwd,
+    # In a session of its own: the `sumo` on the PATH may be a wrapper that starts the real
+    # binary, and both must go.
+    p = subprocess.Popen(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS, *extra], cwd=cwd, start_new_session=True,
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     summary = os.path.join(cwd, "summary.xml")
     while p.poll() is None:
         time.sleep(2)
         locked = locked_at(recent_steps(summary))
         if locked is not None:
-            p.kill()
+            os.killpg(p.pid, signal.SIGKILL)
             p.wait()
             return locked
     if p.returncode != 0:
@@ -103,6 +119,11 @@ def locked_at(steps):
             break
         since = t
     return end if since is not None and end - since >= LOCKED_S else None
+
+
+def teleports(summary):
+    """Vehicles SUMO teleported in a run (only where it was let: --time-to-teleport)."""
+    return int(list(ET.parse(summary).getroot().iter("step"))[-1].get("teleports"))
 
 
 def longest(steps, holds):

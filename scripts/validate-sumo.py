@@ -231,12 +231,6 @@ def sumo_run(sifrc, toml, folder, seed, green):
 RUN_KEY = sumo_runs.how_runs_are_read() + inspect.getsource(sumo_run)
 
 
-# The files of an export that make SUMO's run (netconvert's net.xml is built from the plain
-# ones, and carries its time of generation).
-EXPORTED = ["sifrc.nod.xml", "sifrc.edg.xml", "sifrc.con.xml", "sifrc.tll.xml", "sifrc.rou.xml", "sifrc.add.xml",
-            "sifrc.sumocfg"]
-
-
 def cache_key(sifrc, toml, text):
     """The hash under which a state's SUMO runs at one cycle are cached: its scenario, what
     sifrc exports of it (one export, Webster's split, seed 1: a change of how export-sumo
@@ -246,9 +240,7 @@ def cache_key(sifrc, toml, text):
     run([sifrc, "export-sumo", "-c", toml, "--plan", "webster", "--seed", "1", "--backend", "cpu", "--tail-s", "0",
          "--out", ex])
     key = hashlib.sha256((text + RUN_KEY).encode())
-    for name in EXPORTED:
-        with open(os.path.join(ex, name), "rb") as f:
-            key.update(f.read())
+    sumo_runs.hash_export(key, ex)
     shutil.rmtree(ex)
     return key.hexdigest()[:12]
 
