@@ -74,7 +74,7 @@ def run_watched(cwd, extra=()):
     """Run SUMO on cwd's sifrc.sumocfg (SUMO_ARGS and `extra`), and stop it once its
     summary.xml shows a deadlock (for LOCKED_S, every vehicle in the network halted and none
     arrived): a locked-up day would otherwise run on for hours with its backlog waiting to
-    enter. Returns the simulated time at which it was stopped, or None if it ran to its end."""
+    enter. Returns the simulated time at which it locked up, or None if it ran to its end."""
     # In a session of its own: the `sumo` on the PATH may be a wrapper that starts the real
     # binary, and both must go.
     p = subprocess.Popen(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS, *extra], cwd=cwd, start_new_session=True,
@@ -108,8 +108,8 @@ def recent_steps(summary, tail=1 << 20):
 
 
 def locked_at(steps):
-    """The time of the last step if, for LOCKED_S up to it, every vehicle in the network
-    halted and none arrived (outcome's deadlock); else None."""
+    """When the network locked up, if for LOCKED_S up to the last step every vehicle in it
+    halted and none arrived (outcome's deadlock): the first step of that stretch; else None."""
     if not steps:
         return None
     end, _, arrived, _ = steps[-1]
@@ -118,7 +118,7 @@ def locked_at(steps):
         if r == 0 or h < r or a != arrived:
             break
         since = t
-    return end if since is not None and end - since >= LOCKED_S else None
+    return since if since is not None and end - since >= LOCKED_S else None
 
 
 def teleports(summary):
