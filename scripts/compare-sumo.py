@@ -101,6 +101,10 @@ def clock(s):
     return f"{int(s) // 3600}:{int(s) % 3600 // 60:02d} h"
 
 
+def base_jammed(rows):
+    return next(r for r in rows if r["method"] == BASE)["jammed"]
+
+
 def verdicts(rows):
     """The targets, on the rows (method, sifrc, SUMO, jammed): the ratio of each method that
     does not jam, the pairs whose order disagrees, and whether the jammed rank last in sifrc."""
@@ -110,7 +114,8 @@ def verdicts(rows):
         known = not r["jammed"] and not base["jammed"]
         r["ratio_sumo"] = r["sumo_veh_h"] / base["sumo_veh_h"] if known else None
         r["ratio_error"] = r["ratio_sifrc"] / r["ratio_sumo"] - 1 if known else None
-        r["meets_ratio"] = r["jammed"] or (known and abs(r["ratio_error"]) <= RATIO_TOLERANCE)
+        # Judged only where both days got through (None: not known).
+        r["meets_ratio"] = abs(r["ratio_error"]) <= RATIO_TOLERANCE if known else None
     clear = [r for r in rows if not r["jammed"]]
     disagree = [
         (x["method"], y["method"]) for x in clear for y in clear
@@ -168,11 +173,14 @@ def main():
         error = f"{100 * r['ratio_error']:+.1f} %" if r["ratio_error"] is not None else ""
         lines.append(
             f"| {r['method']} | {r['sifrc_veh_h']:.0f} | {sumo} | {r['ratio_sifrc']:.3f} | {ratio} "
-            f"| {error}{'' if r['meets_ratio'] else ' **miss**'} "
+            f"| {error}{' **miss**' if r['meets_ratio'] is False else ''} "
             f"| {rank_ours[r['method']]} / {rank_sumo.get(r['method'], '-')} | {r['outcome']} "
             f"| {r['teleports'] if r['teleports'] is not None else ''} |")
     pairs = ", ".join(f"{x} < {y}" for x, y in disagree) or "none"
-    lines += ["", f"Pairs SUMO orders (by more than 5 %) and sifrc does not: {pairs}.",
+    ratios = "not known: realtime's SUMO day jams" if base_jammed(rows) else \
+        f"{sum(1 for r in rows if r['meets_ratio'])} of {sum(1 for r in rows if r['meets_ratio'] is not None)}"
+    lines += ["", f"Methods within {100 * RATIO_TOLERANCE:.0f} % of SUMO's m / realtime: {ratios}.",
+              f"Pairs SUMO orders (by more than 5 %) and sifrc does not: {pairs}.",
               f"Methods whose SUMO run jams rank behind all others in sifrc: {'yes' if jams_last else 'no'}."]
     table = "\n".join(lines)
     with open(os.path.join(a.out, "compare-sumo.md"), "w") as f:
