@@ -182,6 +182,24 @@ fn export_sumo_replays_what_the_in_plant_controllers_showed() {
     }
 }
 
+/// `--plan webster` is Webster's split of the design hour's flows at the scenario's cycle, and
+/// on the realistic scenario it is not the equal split.
+#[test]
+fn plan_webster_is_the_design_hours_webster_split() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/abshar-realistic.toml");
+    let scn = sifrc::model::scenario::Scenario::load(Path::new(config)).unwrap();
+    let expected = scn.webster_plan(scn.design_hour(), false);
+    assert_ne!(expected, scn.balanced_plan());
+    let out =
+        sifrc(&["simulate", "-c", config, "--plan", "webster", "--backend", "cpu", "--out", "w"], dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("w/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["plan"]["green_a"], expected.green_a, "{}", summary["plan"]);
+    assert_eq!(summary["plan"]["cycle"], expected.cycle);
+}
+
 /// SUMO's approaches are as long as the scenario's lanes, unless `--approach-m` says otherwise.
 #[test]
 fn export_sumo_takes_the_scenarios_approach_length() {
