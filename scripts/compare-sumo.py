@@ -73,7 +73,7 @@ def sumo_day(a, method, common):
         # that it jammed (the per-second queue output is left out: it is large, and unread).
         locked = sumo_runs.run_watched(ex, ["--queue-output", os.devnull, *teleport])
         if locked is None:
-            delay, vehicles, arrived = sumo_runs.trips(os.path.join(ex, "tripinfo.xml"))
+            delay, vehicles, arrived = sumo_runs.trips(sumo_runs.trip_rows(os.path.join(ex, "tripinfo.xml")))
             summary = os.path.join(ex, "summary.xml")
             m = {"delay_veh_h": delay, "vehicles": vehicles, "arrived": arrived, "outcome": outcome(summary),
                  "teleports": sumo_runs.teleports(summary)}
@@ -101,14 +101,14 @@ def clock(s):
     return f"{int(s) // 3600}:{int(s) % 3600 // 60:02d} h"
 
 
-def base_jammed(rows):
-    return next(r for r in rows if r["method"] == BASE)["jammed"]
+def base_row(rows):
+    return next(r for r in rows if r["method"] == BASE)
 
 
 def verdicts(rows):
     """The targets, on the rows (method, sifrc, SUMO, jammed): the ratio of each method that
     does not jam, the pairs whose order disagrees, and whether the jammed rank last in sifrc."""
-    base = next(r for r in rows if r["method"] == BASE)
+    base = base_row(rows)
     for r in rows:
         r["ratio_sifrc"] = r["sifrc_veh_h"] / base["sifrc_veh_h"]
         known = not r["jammed"] and not base["jammed"]
@@ -177,7 +177,7 @@ def main():
             f"| {rank_ours[r['method']]} / {rank_sumo.get(r['method'], '-')} | {r['outcome']} "
             f"| {r['teleports'] if r['teleports'] is not None else ''} |")
     pairs = ", ".join(f"{x} < {y}" for x, y in disagree) or "none"
-    ratios = "not known: realtime's SUMO day jams" if base_jammed(rows) else \
+    ratios = "not known: realtime's SUMO day jams" if base_row(rows)["jammed"] else \
         f"{sum(1 for r in rows if r['meets_ratio'])} of {sum(1 for r in rows if r['meets_ratio'] is not None)}"
     lines += ["", f"Methods within {100 * RATIO_TOLERANCE:.0f} % of SUMO's m / realtime: {ratios}.",
               f"Pairs SUMO orders (by more than 5 %) and sifrc does not: {pairs}.",

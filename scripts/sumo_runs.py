@@ -61,11 +61,15 @@ def hash_export(key, folder):
             key.update(f.read())
 
 
-def trips(tripinfo):
-    """A run's delay from its tripinfo.xml: (the vehicles' timeLoss plus departDelay in veh·h,
-    the trips, those that arrived); vehicles still driving or never inserted count their delay
-    so far (SUMO_ARGS)."""
-    rows = list(ET.parse(tripinfo).getroot().iter("tripinfo"))
+def trip_rows(tripinfo):
+    """The <tripinfo> elements of a run's tripinfo.xml."""
+    return list(ET.parse(tripinfo).getroot().iter("tripinfo"))
+
+
+def trips(rows):
+    """A run's delay from its trip rows (trip_rows): (the vehicles' timeLoss plus departDelay in
+    veh·h, the trips, those that arrived); vehicles still driving or never inserted count their
+    delay so far (SUMO_ARGS)."""
     delay = sum(float(t.get("timeLoss")) + float(t.get("departDelay")) for t in rows)
     return delay / 3600, len(rows), sum(1 for t in rows if float(t.get("arrival")) >= 0)
 
@@ -75,8 +79,8 @@ def run_watched(cwd, extra=()):
     summary.xml shows a deadlock (for LOCKED_S, every vehicle in the network halted and none
     arrived): a locked-up day would otherwise run on for hours with its backlog waiting to
     enter. Returns the simulated time at which it locked up, or None if it ran to its end."""
-    # In a session of its own: the `sumo` on the PATH may be a wrapper that starts the real
-    # binary, and both must go.
+    # In a process group of its own: the `sumo` on the PATH may be a wrapper that starts the
+    # real binary, and both must go.
     p = subprocess.Popen(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS, *extra], cwd=cwd, start_new_session=True,
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     summary = os.path.join(cwd, "summary.xml")

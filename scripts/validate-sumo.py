@@ -187,8 +187,8 @@ def sumo_run(sifrc, toml, folder, seed, green):
     for v in ET.parse(os.path.join(ex, "sifrc.rou.xml")).getroot().iter("vehicle"):
         movement[v.get("id")] = v.get("route").split("_")[1]
         last_depart = max(last_depart, float(v.get("depart")))
-    delay_veh_h, count, arrived = sumo_runs.trips(os.path.join(ex, "tripinfo.xml"))
-    trips = list(ET.parse(os.path.join(ex, "tripinfo.xml")).getroot().iter("tripinfo"))
+    trips = sumo_runs.trip_rows(os.path.join(ex, "tripinfo.xml"))
+    delay_veh_h, count, arrived = sumo_runs.trips(trips)
     lane_l = 0.0
     for lane in ET.parse(os.path.join(ex, "lanes.xml")).getroot().iter("lane"):
         if lane.get("id").startswith("in_") and lane.get("id").endswith("_2"):

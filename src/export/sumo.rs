@@ -106,11 +106,10 @@ fn realised_stages(scn: &Scenario, intervals: &[(u32, u32)], end: u64) -> Stages
             _ => out.push((1, shown)),
         }
     }
-    let mut t = intervals.len() as u64;
+    let (tail, mut t) = (scn.balanced_plan(), intervals.len() as u64);
     while t < end {
-        let plan = scn.balanced_plan();
-        out.extend(plan_stages(scn, plan));
-        t += plan.cycle as u64;
+        out.extend(plan_stages(scn, tail));
+        t += tail.cycle as u64;
     }
     out
 }
