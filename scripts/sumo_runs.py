@@ -81,7 +81,7 @@ def run_watched(cwd, extra=()):
     enter. Returns the simulated time at which it locked up, or None if it ran to its end."""
     # In a process group of its own: the `sumo` on the PATH may be a wrapper that starts the
     # real binary, and both must go.
-    p = subprocess.Popen(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS, *extra], cwd=cwd, start_new_session=True,
+    p = subprocess.Popen(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS, *extra], cwd=cwd, process_group=0,
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     summary = os.path.join(cwd, "summary.xml")
     while p.poll() is None:
