@@ -47,6 +47,8 @@ const CYCLE_SLOTS: u32 = 64u;
 const CYCLE_WORDS: u32 = 128u;
 const CYCLE_QUEUE_CAP: u32 = 0xffffu;
 const AGE_CAP: u32 = 1048576u; // 1 << 20
+// Ticks of the lane discharge clocks and headways per second.
+const TICKS_PER_S: u32 = 100u;
 const NEVER: u32 = 0xffffffffu;
 const UNBOUNDED: u32 = 0xffffffffu;
 const MIXED: u32 = 0xffffffffu;
@@ -60,7 +62,7 @@ struct PlantParams {
     clearance: array<u32, 2>,
     start_lost: array<u32, 2>,
     extension: array<u32, 2>,
-    saturation_headway: u32,
+    saturation_headway: array<u32, LANES>,
     left_gap: u32,
     sneakers: u32,
     lefts_in_junction: u32,
@@ -262,6 +264,15 @@ fn passes_loop(q: u32) -> bool {
     return params.advance_at != UNBOUNDED && q >= params.stop_bar_zone && q < params.advance_at;
 }
 
+fn may_discharge(clock: u32, t: u32) -> bool {
+    return t * TICKS_PER_S >= clock;
+}
+
+fn next_free(clock: u32, t: u32, headway: u32) -> u32 {
+    let now = t * TICKS_PER_S;
+    return select(now, clock, now - clock < TICKS_PER_S) + headway; // wraps like Rust's wrapping_sub
+}
+
 fn drawn_lanes() -> bool {
     return params.lane_choice == LANE_CHOICE_FIXED || params.lane_choice == LANE_CHOICE_CHANGING;
 }
@@ -445,9 +456,9 @@ fn leave(i: u32, lane: u32, ahead: u32, left: bool, t: u32, horizon: u32) {
     }
     if left {
         s.lefts[i] -= 1u;
-        free_at[l] = t + params.follow_up;
+        free_at[l] = next_free(free_at[l], t, params.follow_up);
     } else {
-        free_at[l] = t + params.saturation_headway;
+        free_at[l] = next_free(free_at[l], t, params.saturation_headway[l]);
         crossed_at[i] = t + AGE_CAP;
     }
 }
@@ -484,7 +495,7 @@ fn change_out_of_lane_l(i: u32, t: u32, horizon: u32) {
 
 fn left_blocked(i: u32, t: u32) -> bool {
     let l = lane_index(i, LANE_L);
-    return s.queue[l] > 0u && t >= free_at[l] && head_is_left(i) && !left_clear(i, t);
+    return s.queue[l] > 0u && may_discharge(free_at[l], t) && head_is_left(i) && !left_clear(i, t);
 }
 
 fn discharge(stage: Stage, t: u32, horizon: u32) {
@@ -497,7 +508,7 @@ fn discharge(stage: Stage, t: u32, horizon: u32) {
             s.sneaked[i] = 0u;
             for (var lane = 0u; lane < LANES_PER_APPROACH; lane++) {
                 let l = lane_index(i, lane);
-                if s.queue[l] > 0u && t >= free_at[l] && !(lane == LANE_L && blocked[k]) {
+                if s.queue[l] > 0u && may_discharge(free_at[l], t) && !(lane == LANE_L && blocked[k]) {
                     depart(i, lane, t, horizon);
                 }
             }
@@ -681,7 +692,8 @@ fn finish(start: PlantState, horizon: u32) {
             r.departed[i] += head[l];
             r.lane_departed[l] = head[l];
             r.arrived[i] += head[l] + s.queue[l] - start.queue[l];
-            s.wait[l] = select(0u, free_at[l] - horizon, free_at[l] > horizon);
+            let end = horizon * TICKS_PER_S;
+            s.wait[l] = select(0u, free_at[l] - end, free_at[l] > end);
         }
         s.cross_age[i] = min(horizon + AGE_CAP - crossed_at[i], AGE_CAP);
         r.arrived[i] += s.entry[i];

@@ -46,7 +46,7 @@ fn webster_against_a_worked_example() {
     let d = |flow, left, through, right| Demand { flow_veh_h: flow, left, through, right };
     let demand =
         [d(900.0, 0.5, 0.4, 0.1), d(540.0, 0.3, 0.5, 0.2), d(600.0, 0.1, 0.8, 0.1), d(360.0, 0.3, 0.5, 0.2)];
-    let y = phase_ratios(&demand, 2);
+    let y = phase_ratios(&demand, [2.0; 3]);
     assert!((y[0] - 0.25).abs() < 1e-12 && (y[1] - 0.1).abs() < 1e-12, "{y:?}");
     // Split of C = 120, Y = 4: effective green 112 shared 0.25 : 0.1, phase A 80 s.
     let paper = PhaseTiming { yellow: 4, all_red: 0, start_lost: 0, extension: 0, min_green: 5 };

@@ -5,7 +5,7 @@
 use sifrc::control::day::{run_day, Day};
 use sifrc::control::policy::Controller;
 use sifrc::engine::cpu::CpuBackend;
-use sifrc::engine::layout::APPROACHES;
+use sifrc::engine::layout::{APPROACHES, LANE_M};
 use sifrc::model::arrivals::generate_day;
 use sifrc::model::scenario::{Headways, Scenario};
 use sifrc::report::measures::{capacity, critical_v_c, summarize, DaySummary};
@@ -47,7 +47,7 @@ fn uniform_delay_agrees_with_hcm_d1_when_undersaturated() {
         let (scn, s, _) = uniform_through(per_period);
         let flow = per_period * 3600.0 / scn.period_s as f64;
         let (cycle, green) = (scn.cycle as f64, scn.balanced_plan().green_a as f64);
-        let c = 3.0 * 3600.0 / scn.saturation_headway as f64 * green / cycle;
+        let c = 3.0 * 3600.0 / scn.lane_headways_s()[LANE_M] * green / cycle;
         let x = flow / c;
         assert!(x < 0.8, "undersaturated: X = {x}");
         let d1 = hcm_d1(cycle, green, x);
@@ -70,7 +70,7 @@ fn capacity_is_what_a_saturated_approach_discharges() {
     // Three arrivals a second on every approach: every lane always queued.
     let (scn, s, day) = uniform_through(2700.0);
     let green = scn.balanced_plan().green_a as f64;
-    let hcm = 3.0 * 3600.0 / scn.saturation_headway as f64 * green / scn.cycle as f64;
+    let hcm = 3.0 * 3600.0 / scn.lane_headways_s()[LANE_M] * green / scn.cycle as f64;
     for i in 0..APPROACHES {
         assert_eq!(s.measures.approach_hcm_capacity_veh_h[i], hcm, "approach {}", i + 1);
         // No left-turners, so no sneakers: the plant's capacity is the HCM's.
@@ -156,7 +156,7 @@ fn random_delay_agrees_with_hcm_d1_plus_d2_on_a_grid_of_cycles() {
             }
             let plan = scn.balanced_at(cycle);
             let green = plan.green_a as f64 - 3.0 + 1.0;
-            let capacity = 3.0 * 3600.0 / scn.saturation_headway as f64 * green / cycle as f64;
+            let capacity = 3.0 * 3600.0 / scn.lane_headways_s()[LANE_M] * green / cycle as f64;
             let per_period = x * capacity * scn.period_s as f64 / 3600.0;
             for a in &mut scn.approaches {
                 a.arrivals = vec![per_period; scn.periods];
@@ -241,7 +241,7 @@ fn hcm_left_capacity(scn: &Scenario, opposing: f64, critical: f64, follow_up: f6
     let plan = scn.balanced_plan();
     let (cycle, green) = (plan.cycle as f64, plan.green_a as f64);
     let lane = opposing / 3.0 / 3600.0;
-    let queue_service = lane * (cycle - green) / (1.0 / scn.saturation_headway as f64 - lane);
+    let queue_service = lane * (cycle - green) / (1.0 / scn.lane_headways_s()[LANE_M] - lane);
     hcm_filter_flow(opposing, critical, follow_up) * (green - queue_service) / cycle + 2.0 * 3600.0 / cycle
 }
 

@@ -82,7 +82,8 @@ fn saturated_tables_with_long_left_blockages() {
         // Lanes that discharge briskly, a long look-ahead and a wide gap: lefts wait long at the
         // head of lane L.
         let p = &mut batch.params;
-        (p.saturation_headway, p.follow_up, p.critical_gap, p.left_gap) = (2, 3, 7, 4);
+        (p.saturation_headway, p.follow_up, p.critical_gap, p.left_gap) =
+            ([200; sifrc::engine::layout::LANES], 300, 7, 4);
         lane_choices.insert(batch.params.lane_choice);
         let scalar = CpuBackend { kernel: Kernel::Scalar }.run(&batch).unwrap();
         let blocked: u32 = scalar.iter().map(|r| r.left_blocked.iter().sum::<u32>()).sum();

@@ -16,21 +16,27 @@ fn params() -> PlantParams {
         stop_bar_zone: UNBOUNDED,
         advance_at: UNBOUNDED,
         advance_len: 1,
-        saturation_headway: 2,
+        saturation_headway: [2 * TICKS_PER_S; LANES],
         left_gap: 3,
         sneakers: 2,
         vehicle_spacing: 7,
         detector_distance: 150,
         lane_choice: LANE_CHOICE_FIXED,
         critical_gap: 0,
-        follow_up: 2,
+        follow_up: 2 * TICKS_PER_S,
         ..PlantParams::default()
     }
 }
 
 /// The default plant: shortest-queue lane choice, HCM gaps on the 1-s grid.
 fn choosing() -> PlantParams {
-    PlantParams { left_gap: 1, lane_choice: LANE_CHOICE_SHORTEST, critical_gap: 5, follow_up: 3, ..params() }
+    PlantParams {
+        left_gap: 1,
+        lane_choice: LANE_CHOICE_SHORTEST,
+        critical_gap: 5,
+        follow_up: 3 * TICKS_PER_S,
+        ..params()
+    }
 }
 
 #[test]
@@ -97,6 +103,10 @@ fn only_sneakers_leave_outside_the_effective_green_and_nobody_on_red() {
     }
 }
 
+/// A lane's clock runs on by each departure's headway and the 1-s step only rounds a
+/// departure up, so over a run of green departures the k-th comes at least the headways since
+/// the j-th, less under a second, after it (whole-second headways: each at least its headway
+/// after the one before). A departure off green (a sneaker) starts a new run.
 #[test]
 fn no_lane_beats_its_saturation_or_follow_up_headway_on_green() {
     for seed in 20..28 {
@@ -104,20 +114,27 @@ fn no_lane_beats_its_saturation_or_follow_up_headway_on_green() {
         let p = case.batch.params;
         for job in &case.batch.jobs {
             let table = &case.tables[job.table as usize];
-            // Per lane: the second of its last departure on green and the headway it imposes.
-            let mut last = [None::<(usize, u32)>; LANES];
+            // Per lane: the seconds of the run's departures and the headway each imposed.
+            let mut run: [Vec<(usize, u32)>; LANES] = Default::default();
             for (t, s) in trace(&case.batch, table, job).iter().enumerate() {
-                for (l, last) in last.iter_mut().enumerate() {
-                    if s.departed[l] > 0 && s.stage.green {
-                        if let Some((prev, h)) = *last {
-                            assert!(
-                                t - prev >= h as usize,
-                                "lane {l}: departures at {prev} and {t}, headway {h}"
-                            );
-                        }
-                        let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[l / 3] > 0;
-                        *last = Some((t, if left { p.follow_up } else { p.saturation_headway }));
+                for (l, run) in run.iter_mut().enumerate() {
+                    if s.departed[l] == 0 {
+                        continue;
                     }
+                    if !s.stage.green {
+                        run.clear();
+                        continue;
+                    }
+                    let mut owed = 0;
+                    for &(prev, h) in run.iter().rev().take(20) {
+                        owed += h;
+                        assert!(
+                            (t - prev) as u32 * TICKS_PER_S + TICKS_PER_S > owed,
+                            "lane {l}: departures at {prev} and {t}, {owed} ticks of headway between"
+                        );
+                    }
+                    let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[l / 3] > 0;
+                    run.push((t, if left { p.follow_up } else { p.saturation_headway[l] }));
                 }
             }
         }
@@ -166,7 +183,8 @@ fn consecutive_lefts_follow_at_the_follow_up_headway() {
     let n_l = lane_index(0, LANE_L);
     let v: Vec<_> = (0..4).map(|_| (0, LANE_L, 0, LEFT)).collect();
     for follow_up in [2, 3, 5] {
-        let (batch, table, job) = one_job(PlantParams { follow_up, ..choosing() }, &v, 120, 60, 40);
+        let (batch, table, job) =
+            one_job(PlantParams { follow_up: follow_up * TICKS_PER_S, ..choosing() }, &v, 120, 60, 40);
         let gone: Vec<usize> = (trace(&batch, &table, &job).iter().enumerate())
             .filter(|(_, s)| s.departed[n_l] > 0)
             .map(|(t, _)| t)
@@ -400,7 +418,7 @@ fn uniform_undersaturated_delay_matches_the_discrete_triangle() {
         // One lane: through vehicles in lane M under the fixed assignment, right-turners
         // (always lane R) under lane choice, which would spread throughs over three lanes.
         for (base, lane, movement) in [(params(), LANE_M, THROUGH), (choosing(), LANE_R, RIGHT)] {
-            let p = PlantParams { saturation_headway: h, ..base };
+            let p = PlantParams { saturation_headway: [h * TICKS_PER_S; LANES], ..base };
             let v: Vec<_> = (0..cycles * cycle / a).map(|k| (0, lane, green_a + k * a, movement)).collect();
             let (batch, _, job) = one_job(p, &v, cycle, green_a, green_a + cycles * cycle);
             let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
@@ -426,7 +444,7 @@ fn a_saturated_lane_discharges_its_effective_green_over_the_headway() {
             clearance: [4 + all_red, 4 + all_red],
             start_lost: [start_lost; 2],
             extension: [extension; 2],
-            saturation_headway: headway,
+            saturation_headway: [headway * TICKS_PER_S; LANES],
             ..params()
         };
         let cycle = 60 + 2 * all_red;
@@ -444,6 +462,25 @@ fn a_saturated_lane_discharges_its_effective_green_over_the_headway() {
         );
         assert_eq!(r.effective_green[0], cycles * effective);
         assert_eq!(r.green[0], cycles * green);
+    }
+}
+
+/// A lane's own headway, in hundredths of a second: a saturated lane R at 2.36 s (the
+/// right-turners' of SUMO's discharge) beside lane M at 2 s. Each green starts the clocks
+/// afresh and departures round up to the next second, so an effective green of g s discharges
+/// floor((g - 1) / h) + 1 vehicles: g / h where that is whole.
+#[test]
+fn a_lane_discharges_at_its_own_fractional_headway() {
+    let headway = |l: usize| if l % LANES_PER_APPROACH == LANE_R { 236 } else { 200 };
+    let p = PlantParams { saturation_headway: std::array::from_fn(headway), ..params() };
+    for (cycle, green, per_green_r, per_green_m) in [(60, 20, 9, 10), (160, 118, 50, 59)] {
+        let vehicles: Vec<_> =
+            (0..300).flat_map(|_| [(0, LANE_R, 0, RIGHT), (0, LANE_M, 0, THROUGH)]).collect();
+        let cycles = 4;
+        let (batch, _, job) = common::one_job(p, &vehicles, cycle, green, cycles * cycle);
+        let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
+        assert_eq!(r.lane_departed[lane_index(0, LANE_R)], cycles * per_green_r, "cycle {cycle}");
+        assert_eq!(r.lane_departed[lane_index(0, LANE_M)], cycles * per_green_m, "cycle {cycle}");
     }
 }
 

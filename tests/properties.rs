@@ -126,7 +126,7 @@ proptest! {
         prop_assert!(feasible.start() <= feasible.end());
         prop_assert!(scn.is_feasible(scn.balanced_plan()));
         prop_assert!(scn.periods >= 1 && scn.day_seconds() <= MAX_DAY_S as u64);
-        prop_assert!(scn.saturation_headway >= 1 && scn.vehicle_spacing_m >= 1);
+        prop_assert!(scn.saturation_headway.iter().all(|&h| h >= 100) && scn.vehicle_spacing_m >= 1);
         for a in &scn.approaches {
             prop_assert_eq!(a.arrivals.len(), scn.periods);
             for (k, &n) in a.arrivals.iter().enumerate() {

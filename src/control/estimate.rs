@@ -110,7 +110,7 @@ fn approach_capacity(scn: &Scenario, i: usize, plans: &[SignalPlan]) -> f64 {
     let longest = plans.iter().map(green).max().unwrap_or(0) as f64;
     let shortest_cycle = plans.iter().map(|p| p.cycle).min().unwrap_or(scn.cycle) as f64;
     let cycles = scn.period_s as f64 / shortest_cycle + 1.0;
-    let per_green = LANES_PER_APPROACH as f64 * (longest / scn.saturation_headway as f64 + 1.0);
+    let per_green = longest * scn.approach_saturation_per_s() + LANES_PER_APPROACH as f64;
     cycles * (per_green + scn.sneakers as f64)
 }
 

@@ -64,6 +64,10 @@ pub const CYCLE_WORDS: usize = 2 * CYCLE_SLOTS;
 /// Largest queue a cycle record holds (longer queues are recorded as this).
 pub const CYCLE_QUEUE_CAP: u32 = 0xffff;
 
+/// Lane discharge clocks (`Walk::free_at`, `PlantState::wait`) and headways count in
+/// hundredths of a second, so that a lane's saturation headway can be 2.36 s while the plant
+/// steps whole seconds (each departure is rounded up to the next second, the clock is not).
+pub const TICKS_PER_S: u32 = 100;
 /// Ages are capped so that a long-idle counter never wraps (WGSL u32 arithmetic wraps silently).
 pub const AGE_CAP: u32 = 1 << 20;
 /// Sentinel "no further arrival" time.
@@ -109,6 +113,7 @@ pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
     ("CYCLE_WORDS", CYCLE_WORDS as u32),
     ("CYCLE_QUEUE_CAP", CYCLE_QUEUE_CAP),
     ("AGE_CAP", AGE_CAP),
+    ("TICKS_PER_S", TICKS_PER_S),
     ("NEVER", NEVER),
     ("UNBOUNDED", UNBOUNDED),
     ("MIXED", MIXED),
@@ -215,7 +220,8 @@ mirrored! {
         pub clearance: [u32; 2],
         pub start_lost: [u32; 2],
         pub extension: [u32; 2],
-        pub saturation_headway: u32,
+        /// Each lane's saturation headway, in ticks (TICKS_PER_S).
+        pub saturation_headway: [u32; LANES],
         pub left_gap: u32,
         pub sneakers: u32,
         /// Left-turners of an approach that wait for their gap inside the junction (0 or 1)
@@ -228,7 +234,8 @@ mirrored! {
         /// A permissive left goes only if no opposing through/right vehicle reaches the stop
         /// line within this many seconds (0: no look ahead).
         pub critical_gap: u32,
-        /// Headway after a left-turner leaves lane L (instead of the saturation headway).
+        /// Headway after a left-turner leaves lane L (instead of the saturation headway), in
+        /// ticks.
         pub follow_up: u32,
         /// Actuated mode: minimum green, the minimum of a green that times the walk (a
         /// pedestrian called it), passage time (the green ends this long after the served
@@ -295,7 +302,8 @@ mirrored! {
         pub queue: [u32; LANES],
         /// Left-turners queued in lane L, per approach.
         pub lefts: [u32; APPROACHES],
-        /// Seconds from the job start until the lane may discharge again (0: at once).
+        /// Ticks (TICKS_PER_S) from the job start until the lane may discharge again (0: at
+        /// once).
         pub wait: [u32; LANES],
         /// Seconds from the approach's last through/right crossing to the job start (capped).
         pub cross_age: [u32; APPROACHES],

@@ -386,6 +386,21 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         s.mandnot(s.lt(q, s.splat(p.advance_at)), s.lt(q, s.splat(p.stop_bar_zone)))
     }
 
+    /// `plant::may_discharge`, for lane clocks `free_at`.
+    #[inline(always)]
+    fn may_discharge(&self, free_at: S::V, t: u32) -> S::M {
+        self.s.ge(self.s.splat(t * TICKS_PER_S), free_at)
+    }
+
+    /// `plant::next_free`, for lane clocks `free_at`.
+    #[inline(always)]
+    fn next_free(&self, free_at: S::V, t: u32, headway: S::V) -> S::V {
+        let s = self.s;
+        let now = s.splat(t * TICKS_PER_S);
+        let saturated = s.lt(s.sub(now, free_at), s.splat(TICKS_PER_S));
+        s.add(s.select(saturated, free_at, now), headway)
+    }
+
     /// `Walk::head_is_left`, false where lane L is empty.
     #[inline(always)]
     fn head_is_left(&self, i: usize) -> S::M {
@@ -644,7 +659,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.delay[l] = s.sub_if(goes, self.delay[l], s.splat(self.horizon - t));
         self.head[l] = s.inc_if(goes, self.head[l]);
         self.queue[l] = s.dec_if(goes, self.queue[l]);
-        self.free_at[l] = s.select(goes, s.add(s.splat(t), headway), self.free_at[l]);
+        self.free_at[l] = s.select(goes, self.next_free(self.free_at[l], t, headway), self.free_at[l]);
     }
 
     /// `Walk::pass_waiting_left` for the candidates `blocked`; returns those whose through went.
@@ -657,7 +672,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let l = lane_index(i, LANE_L);
         let second = s.nonzero(s.and(self.lane_l_lefts[2 * i], s.splat(2)));
         let goes = s.mand(blocked, s.mandnot(s.lt(s.splat(1), self.queue[l]), second));
-        self.leave(l, goes, s.splat(self.params.saturation_headway), t);
+        self.leave(l, goes, s.splat(self.params.saturation_headway[l]), t);
         self.lane_l_moves_up(i, goes, s.splat(1));
         self.crossed_at[i] = s.select(goes, s.splat(t + AGE_CAP), self.crossed_at[i]);
         goes
@@ -696,7 +711,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     fn left_blocked(&mut self, i: usize, green: S::M, head_left: &[S::M; APPROACHES], t: u32) -> S::M {
         let s = self.s;
         let (l, o) = (lane_index(i, LANE_L), i ^ 2);
-        let may_go = s.mand(green, s.mand(head_left[i], s.ge(s.splat(t), self.free_at[l])));
+        let may_go = s.mand(green, s.mand(head_left[i], self.may_discharge(self.free_at[l], t)));
         if !s.any(may_go) {
             return may_go;
         }
@@ -753,7 +768,6 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             yellow = s.mandnot(yellow, stage.flow);
         }
         let lane = |k| lane_index(i, k);
-        let may = |l: usize| s.mand(s.nonzero(self.queue[l]), s.ge(s.splat(t), self.free_at[l]));
         self.sneaked[i] = s.select(g, s.splat(0), self.sneaked[i]);
         let queued = s.mor(
             s.nonzero(self.queue[lane(LANE_L)]),
@@ -767,16 +781,18 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             sneaks = s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers)));
             self.sneaked[i] = s.inc_if(sneaks, self.sneaked[i]);
         }
+        let may = |l: usize| s.mand(s.nonzero(self.queue[l]), self.may_discharge(self.free_at[l], t));
         let goes_l = s.mor(s.mandnot(s.mand(g, may(lane(LANE_L))), blocked), sneaks);
         let goes_m = s.mand(g, may(lane(LANE_M)));
         let goes_r = s.mand(g, may(lane(LANE_R)));
         let left = s.mand(goes_l, head_left);
-        let (saturation, follow_up) =
-            (s.splat(self.params.saturation_headway), s.splat(self.params.follow_up));
-        self.depart(lane(LANE_L), goes_l, s.select(head_left, follow_up, saturation), t);
+        let params = self.params;
+        let saturation = |l: usize| s.splat(params.saturation_headway[l]);
+        let follow_up = s.splat(params.follow_up);
+        self.depart(lane(LANE_L), goes_l, s.select(head_left, follow_up, saturation(lane(LANE_L))), t);
         self.lane_l_moves_up(i, goes_l, s.splat(0));
-        self.depart(lane(LANE_M), goes_m, saturation, t);
-        self.depart(lane(LANE_R), goes_r, saturation, t);
+        self.depart(lane(LANE_M), goes_m, saturation(lane(LANE_M)), t);
+        self.depart(lane(LANE_R), goes_r, saturation(lane(LANE_R)), t);
         self.lefts[i] = s.dec_if(left, self.lefts[i]);
         let crossing = s.mor(s.mandnot(goes_l, left), s.mor(goes_m, goes_r));
         self.crossed_at[i] = s.select(crossing, s.splat(t + AGE_CAP), self.crossed_at[i]);

@@ -119,6 +119,20 @@ pub(crate) fn passes_loop(p: &PlantParams, q: u32) -> bool {
     p.advance_at != UNBOUNDED && q >= p.stop_bar_zone && q < p.advance_at
 }
 
+/// Whether a lane whose discharge clock reads `free_at` (ticks) may discharge at second `t`.
+pub(crate) fn may_discharge(free_at: u32, t: u32) -> bool {
+    t * TICKS_PER_S >= free_at
+}
+
+/// A lane's discharge clock after a vehicle left it at second `t` with `headway` (ticks): it
+/// runs on from where the previous headway ended when that was within the last second, so a
+/// saturated lane keeps its fractional headway and the 1-s step only rounds each departure
+/// up; else (an idle or blocked lane, or a sneaker leaving before the clock) it starts at `t`.
+pub(crate) fn next_free(free_at: u32, t: u32, headway: u32) -> u32 {
+    let now = t * TICKS_PER_S;
+    (if now.wrapping_sub(free_at) < TICKS_PER_S { free_at } else { now }) + headway
+}
+
 /// Whether throughs keep the lane drawn with their arrival (`"fixed"`, `"changing"`).
 pub fn drawn_lanes(p: &PlantParams) -> bool {
     p.lane_choice == LANE_CHOICE_FIXED || p.lane_choice == LANE_CHOICE_CHANGING
@@ -364,9 +378,9 @@ impl<'a> Walk<'a> {
         }
         if left {
             self.s.lefts[i] -= 1;
-            self.free_at[l] = t + self.params.follow_up;
+            self.free_at[l] = next_free(self.free_at[l], t, self.params.follow_up);
         } else {
-            self.free_at[l] = t + self.params.saturation_headway;
+            self.free_at[l] = next_free(self.free_at[l], t, self.params.saturation_headway[l]);
             self.crossed_at[i] = t + AGE_CAP;
         }
     }
@@ -416,7 +430,10 @@ impl<'a> Walk<'a> {
     /// Whether the head of approach `i`'s lane L is a left-turner that may not go at `t`.
     fn left_blocked(&mut self, i: usize, t: u32) -> bool {
         let l = lane_index(i, LANE_L);
-        self.s.queue[l] > 0 && t >= self.free_at[l] && self.head_is_left(i) && !self.left_clear(i, t)
+        self.s.queue[l] > 0
+            && may_discharge(self.free_at[l], t)
+            && self.head_is_left(i)
+            && !self.left_clear(i, t)
     }
 
     /// Effective green: each lane of the served approaches discharges one vehicle if its
@@ -432,7 +449,10 @@ impl<'a> Walk<'a> {
                 self.s.sneaked[i] = 0;
                 for lane in 0..LANES_PER_APPROACH {
                     let l = lane_index(i, lane);
-                    if self.s.queue[l] > 0 && t >= self.free_at[l] && !(lane == LANE_L && blocked[k]) {
+                    if self.s.queue[l] > 0
+                        && may_discharge(self.free_at[l], t)
+                        && !(lane == LANE_L && blocked[k])
+                    {
                         self.depart(i, lane, t, horizon);
                     }
                 }
@@ -629,7 +649,7 @@ impl<'a> Walk<'a> {
                 self.r.departed[i] += self.head[l];
                 self.r.lane_departed[l] = self.head[l];
                 self.r.arrived[i] += self.head[l] + self.s.queue[l] - start.queue[l];
-                self.s.wait[l] = self.free_at[l].saturating_sub(horizon);
+                self.s.wait[l] = self.free_at[l].saturating_sub(horizon * TICKS_PER_S);
             }
             self.s.cross_age[i] = (horizon + AGE_CAP - self.crossed_at[i]).min(AGE_CAP);
             self.r.arrived[i] += self.s.entry[i];

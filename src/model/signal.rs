@@ -73,16 +73,17 @@ pub fn lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_PER_APPRO
 }
 
 /// The critical lane flow ratio of an approach: its busiest lane's flow (lefts in L, rights in
-/// R, throughs spread to balance, as the plant assigns them) over the lane saturation flow.
-pub fn critical_ratio(d: &Demand, saturation_headway_s: u32) -> f64 {
-    let busiest = lane_shares(d.left, d.through, d.right).into_iter().fold(0.0, f64::max);
-    let saturation_veh_h = 3600.0 / saturation_headway_s as f64;
-    d.flow_veh_h * busiest / saturation_veh_h
+/// R, throughs spread to balance, as the plant assigns them) over that lane's saturation flow,
+/// 3600 over its headway (`headways_s`, lanes L, M, R).
+pub fn critical_ratio(d: &Demand, headways_s: [f64; LANES_PER_APPROACH]) -> f64 {
+    let shares = lane_shares(d.left, d.through, d.right);
+    let ratio = |l: usize| d.flow_veh_h * shares[l] / (3600.0 / headways_s[l]);
+    (0..LANES_PER_APPROACH).map(ratio).fold(0.0, f64::max)
 }
 
 /// Phase flow ratios (y_A, y_B): the larger critical ratio of each phase's two approaches.
-pub fn phase_ratios(demand: &[Demand; 4], saturation_headway_s: u32) -> [f64; 2] {
-    let y = demand.map(|d| critical_ratio(&d, saturation_headway_s));
+pub fn phase_ratios(demand: &[Demand; 4], headways_s: [f64; LANES_PER_APPROACH]) -> [f64; 2] {
+    let y = demand.map(|d| critical_ratio(&d, headways_s));
     [y[0].max(y[2]), y[1].max(y[3])]
 }
 

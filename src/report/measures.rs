@@ -164,9 +164,8 @@ pub struct Capacity {
 
 /// Approach `i`'s capacity in period `k` of the day, `p` (vehicles).
 pub fn capacity(scn: &Scenario, k: usize, p: &PeriodRecord, i: usize) -> Capacity {
-    let headway = scn.saturation_headway as f64;
-    let hcm = LANES_PER_APPROACH as f64 * p.result.effective_green[i % 2] as f64 / headway;
-    let blocked = p.result.left_blocked[i] as f64 / headway;
+    let hcm = p.result.effective_green[i % 2] as f64 * scn.approach_saturation_per_s();
+    let blocked = p.result.left_blocked[i] as f64 / scn.lane_headways_s()[LANE_L];
     let has_lefts = scn.approaches[i].left.get(k).is_some_and(|&share| share > 0.0);
     let sneakers = if has_lefts { (scn.sneakers * p.result.cycles) as f64 } else { 0.0 };
     Capacity { plant: hcm - blocked + sneakers, hcm }
@@ -189,7 +188,7 @@ pub fn v_over_c(volume: f64, capacity: f64) -> f64 {
 /// Infinite when no green was shown.
 pub fn critical_v_c(scn: &Scenario, p: &PeriodRecord) -> f64 {
     let r = &p.result;
-    let saturated = LANES_PER_APPROACH as f64 * scn.period_s as f64 / scn.saturation_headway as f64;
+    let saturated = scn.period_s as f64 * scn.approach_saturation_per_s();
     let ratio = |i: usize| r.arrived[i] as f64 / saturated;
     let y: f64 = (0..2).map(|phase| ratio(phase).max(ratio(phase + 2))).sum();
     v_over_c(y * scn.period_s as f64, (r.effective_green[0] + r.effective_green[1]) as f64)

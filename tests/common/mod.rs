@@ -66,6 +66,12 @@ pub fn draw(rng: &mut ChaCha8Rng, range: RangeInclusive<u32>, usual: RangeInclus
     }
 }
 
+/// The saturation headways a scenario accepts, in ticks.
+pub fn headway_ticks() -> RangeInclusive<u32> {
+    let ticks = |s: f64| (s * TICKS_PER_S as f64).round() as u32;
+    ticks(*SATURATION_HEADWAY_S.start())..=ticks(*SATURATION_HEADWAY_S.end())
+}
+
 /// The longest change interval a scenario accepts: the longest yellow and all-red.
 pub const MAX_CLEARANCE_S: u32 = *YELLOW_S.end() + *ALL_RED_S.end();
 
@@ -87,7 +93,8 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         max_green_b: draw(rng, min_green[1]..=*GREEN_S.end(), min_green[1]..=60),
         pressure_slot: draw(rng, PRESSURE_SLOT_S, 1..=15),
         pressure_min_green: [(); 2].map(|_| draw(rng, GREEN_S, 1..=20)),
-        saturation_headway: draw(rng, SATURATION_HEADWAY_S, 1..=3),
+        // Any lane's own, whole seconds or not (the paper's 2 s is 200 ticks).
+        saturation_headway: std::array::from_fn(|_| draw(rng, headway_ticks(), 100..=300)),
         left_gap: draw(rng, LEFT_GAP_S, 0..=4),
         sneakers: draw(rng, SNEAKERS, 0..=3),
         lefts_in_junction: rng.random_range(LEFTS_IN_JUNCTION),
@@ -95,7 +102,7 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         detector_distance: draw(rng, DETECTOR_DISTANCE_M, 50..=150),
         lane_choice: rng.random_range(LANE_CHOICE_FIXED..=LANE_CHOICE_CHANGING),
         critical_gap: draw(rng, CRITICAL_GAP_S, 1..=7),
-        follow_up: draw(rng, FOLLOW_UP_S, 1..=4),
+        follow_up: draw(rng, FOLLOW_UP_S, 1..=4) * TICKS_PER_S,
         storage: random_storage(rng),
         ..PlantParams::default()
     };
@@ -225,7 +232,8 @@ fn random_signal_state(
     s.cycle_pos = draw(rng, 0..=cycle - 1, 0..=cycle - 1);
     s.green_a = green_a;
     for wait in &mut s.wait {
-        *wait = rng.random_range(0..=params.saturation_headway.max(params.follow_up));
+        let longest = params.saturation_headway.into_iter().max().unwrap_or(0).max(params.follow_up);
+        *wait = rng.random_range(0..=longest);
     }
     for i in 0..APPROACHES {
         s.cross_age[i] = draw(rng, 0..=AGE_CAP, 0..=60);
@@ -252,7 +260,7 @@ pub fn random_interval(rng: &mut ChaCha8Rng, s: &mut PlantState, clearance: [u32
 }
 
 /// The plant parameters whose accepted range the random batches must cover, bounds included.
-fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 24] {
+fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 25] {
     [
         ("change interval A", p.clearance[0], 0..=MAX_CLEARANCE_S),
         ("change interval B", p.clearance[1], 0..=MAX_CLEARANCE_S),
@@ -260,10 +268,11 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 24]
         ("start-up lost time B", p.start_lost[1], START_UP_LOST_S),
         ("extension A", p.extension[0], 0..=p.clearance[0]),
         ("extension B", p.extension[1], 0..=p.clearance[1]),
-        ("saturation headway", p.saturation_headway, SATURATION_HEADWAY_S),
+        ("saturation headway of lane 1L", p.saturation_headway[0], headway_ticks()),
+        ("saturation headway of lane 4R", p.saturation_headway[LANES - 1], headway_ticks()),
         ("left gap", p.left_gap, LEFT_GAP_S),
         ("critical gap", p.critical_gap, CRITICAL_GAP_S),
-        ("follow-up", p.follow_up, FOLLOW_UP_S),
+        ("follow-up", p.follow_up / TICKS_PER_S, FOLLOW_UP_S),
         ("sneakers", p.sneakers, SNEAKERS),
         ("lefts in junction", p.lefts_in_junction, LEFTS_IN_JUNCTION),
         ("vehicle spacing", p.vehicle_spacing, VEHICLE_SPACING_M),
@@ -282,7 +291,7 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 24]
 }
 
 /// What else the batches must reach: plans, horizons, tables, lane choices and modes.
-const CASES: [&str; 33] = [
+const CASES: [&str; 34] = [
     "fixed lanes",
     "shortest-queue lanes",
     "a cycle of two minimum greens and change intervals",
@@ -316,6 +325,7 @@ const CASES: [&str; 33] = [
     "a lane change out of lane L",
     "changing lane L at its longest",
     "a through going past a left-turner waiting in the junction",
+    "a saturation headway of a fraction of a second",
 ];
 
 /// Which bounds of the accepted ranges, and which of `CASES`, a batch reached.
@@ -346,6 +356,7 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
         (CASES[19], p.stop_bar_zone != UNBOUNDED && p.advance_at == UNBOUNDED),
         (CASES[20], p.advance_at != UNBOUNDED),
         (CASES[25], case.batch.tables.iter().any(|t| t.pedestrians_len > 0)),
+        (CASES[33], p.saturation_headway.iter().any(|h| h % TICKS_PER_S != 0)),
     ];
     // The metre bounds, seen through the positions they become.
     let spacing = p.vehicle_spacing;

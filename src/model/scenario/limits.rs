@@ -39,7 +39,8 @@ pub const PEDESTRIANS_PER_H: RangeInclusive<f64> = 0.0..=10_000.0;
 /// A green of either phase, shortest (`signal.min_green_s`; the actuated and max-pressure
 /// minimum greens too) and longest (the actuated maximum greens, from the minimum green up).
 pub const GREEN_S: RangeInclusive<u32> = 1..=MAX_CYCLE_S;
-pub const SATURATION_HEADWAY_S: RangeInclusive<u32> = 1..=60;
+/// A lane's saturation headway, s (in hundredths: `engine::layout::TICKS_PER_S`).
+pub const SATURATION_HEADWAY_S: RangeInclusive<f64> = 1.0..=60.0;
 pub const LEFT_GAP_S: RangeInclusive<u32> = 0..=60;
 pub const CRITICAL_GAP_S: RangeInclusive<u32> = 0..=60;
 pub const FOLLOW_UP_S: RangeInclusive<u32> = 1..=60;

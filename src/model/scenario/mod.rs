@@ -5,8 +5,8 @@ use serde::Deserialize;
 use std::path::Path;
 
 use crate::engine::layout::{
-    PlantParams, APPROACHES, LANES, LANE_CHOICE_CHANGING, LANE_CHOICE_FIXED, LANE_CHOICE_SHARED,
-    LANE_CHOICE_SHORTEST, UNBOUNDED,
+    PlantParams, APPROACHES, LANES, LANES_PER_APPROACH, LANE_CHOICE_CHANGING, LANE_CHOICE_FIXED,
+    LANE_CHOICE_SHARED, LANE_CHOICE_SHORTEST, TICKS_PER_S, UNBOUNDED,
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
@@ -143,7 +143,8 @@ pub struct Scenario {
     /// Phase A's and phase B's change intervals, lost times and minimum greens.
     pub phases: [PhaseTiming; 2],
     pub crosswalks: Vec<Crosswalk>,
-    pub saturation_headway: u32,
+    /// Saturation headway of lanes L, M and R on every approach, in ticks (TICKS_PER_S).
+    pub saturation_headway: [u32; LANES_PER_APPROACH],
     pub left_gap: u32,
     pub lane_choice: LaneChoice,
     pub critical_gap: u32,
@@ -201,7 +202,7 @@ impl Scenario {
     /// Webster plan from the scenario's historical flows over `periods`, at the scenario's
     /// cycle or at Webster's C0.
     pub fn webster_plan(&self, periods: std::ops::Range<usize>, use_c0: bool) -> SignalPlan {
-        let ratios = phase_ratios(&self.demand(periods), self.saturation_headway);
+        let ratios = phase_ratios(&self.demand(periods), self.lane_headways_s());
         let cycle = if use_c0 {
             let c0 = webster_cycle(self.lost_time() as f64, ratios[0] + ratios[1]);
             let (lo, hi) = (*WEBSTER_CYCLE_RANGE.start(), *WEBSTER_CYCLE_RANGE.end());
@@ -217,7 +218,7 @@ impl Scenario {
     pub fn design_hour(&self) -> std::ops::Range<usize> {
         let n = ((3600 / self.period_s) as usize).clamp(1, self.periods);
         let y: Vec<f64> = (0..=self.periods - n)
-            .map(|k| phase_ratios(&self.demand(k..k + n), self.saturation_headway).iter().sum())
+            .map(|k| phase_ratios(&self.demand(k..k + n), self.lane_headways_s()).iter().sum())
             .collect();
         let first = (0..y.len()).fold(0, |best, k| if y[k] > y[best] { k } else { best });
         first..first + n
@@ -227,7 +228,7 @@ impl Scenario {
     /// cycle that runs): the plan the actuated maxima come from under
     /// `max_green = "design-hour"`.
     pub fn design_hour_plan(&self) -> SignalPlan {
-        let ratios = phase_ratios(&self.demand(self.design_hour()), self.saturation_headway);
+        let ratios = phase_ratios(&self.demand(self.design_hour()), self.lane_headways_s());
         let cycle = DESIGN_HOUR_CYCLE_S.max(self.shortest_cycle());
         webster_split(ratios, cycle, &self.phases, self.feasible_greens(cycle))
     }
@@ -260,7 +261,7 @@ impl Scenario {
             clearance: self.phases.map(|p| p.clearance()),
             start_lost: self.phases.map(|p| p.start_lost),
             extension: self.phases.map(|p| p.extension),
-            saturation_headway: self.saturation_headway,
+            saturation_headway: std::array::from_fn(|l| self.saturation_headway[l % LANES_PER_APPROACH]),
             left_gap: self.left_gap,
             lane_choice: match self.lane_choice {
                 LaneChoice::Fixed => LANE_CHOICE_FIXED,
@@ -269,7 +270,7 @@ impl Scenario {
                 LaneChoice::Changing => LANE_CHOICE_CHANGING,
             },
             critical_gap: self.critical_gap,
-            follow_up: self.follow_up,
+            follow_up: self.follow_up * TICKS_PER_S,
             sneakers: self.sneakers,
             lefts_in_junction: self.lefts_in_junction,
             vehicle_spacing: self.vehicle_spacing_m,
@@ -398,9 +399,20 @@ impl Scenario {
         })
     }
 
-    /// The paper's CR: vehicles one lane discharges in a period of continuous green.
+    /// Saturation headways of lanes L, M and R, s.
+    pub fn lane_headways_s(&self) -> [f64; LANES_PER_APPROACH] {
+        self.saturation_headway.map(|h| h as f64 / TICKS_PER_S as f64)
+    }
+
+    /// Vehicles an approach's lanes discharge in a second of effective green (the HCM's N s).
+    pub fn approach_saturation_per_s(&self) -> f64 {
+        self.lane_headways_s().iter().map(|h| 1.0 / h).sum()
+    }
+
+    /// The paper's CR: vehicles one lane (of the approach's mean) discharges in a period of
+    /// continuous green.
     pub fn lane_capacity_per_period(&self) -> f64 {
-        self.period_s as f64 / self.saturation_headway as f64
+        self.period_s as f64 * self.approach_saturation_per_s() / LANES_PER_APPROACH as f64
     }
 
     /// The paper's 7.5: cycles per data period.

@@ -2,6 +2,7 @@
 
 use serde::Deserialize;
 
+use crate::engine::layout::{LANES_PER_APPROACH, TICKS_PER_S};
 use crate::model::faults::Faults;
 use crate::model::scenario::{Headways, LaneChoice};
 
@@ -195,10 +196,40 @@ impl PerPhase {
     }
 }
 
+/// A headway of every lane, or of lanes L, M and R (the same on every approach).
+#[derive(Deserialize, Clone, Copy)]
+#[serde(untagged, expecting = "expected seconds (a number, or [lane L, lane M, lane R])")]
+pub(super) enum PerLane {
+    All(f64),
+    Each([f64; LANES_PER_APPROACH]),
+}
+
+impl PerLane {
+    pub(super) fn of(self) -> [f64; LANES_PER_APPROACH] {
+        match self {
+            PerLane::All(x) => [x; LANES_PER_APPROACH],
+            PerLane::Each(v) => v,
+        }
+    }
+
+    /// In ticks (TICKS_PER_S), each rounded to the nearest.
+    pub(super) fn ticks(self) -> [u32; LANES_PER_APPROACH] {
+        self.of().map(|s| (s * TICKS_PER_S as f64).round() as u32)
+    }
+
+    /// The field `plant.<name>` as the file writes it, for lane `l`'s value.
+    pub(super) fn field(self, name: &str, l: usize) -> String {
+        match self {
+            PerLane::All(_) => format!("plant.{name}"),
+            PerLane::Each(_) => format!("plant.{name}[{l}]"),
+        }
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawPlant {
-    pub(super) saturation_headway_s: u32,
+    pub(super) saturation_headway_s: PerLane,
     pub(super) left_gap_s: u32,
     #[serde(default = "default_lane_choice")]
     pub(super) lane_choice: LaneChoice,

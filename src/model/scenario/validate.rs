@@ -4,7 +4,7 @@
 
 use std::ops::RangeInclusive;
 
-use crate::engine::layout::{APPROACHES, CYCLE_SLOTS, SHARED_LANE_STORAGE};
+use crate::engine::layout::{APPROACHES, CYCLE_SLOTS, SHARED_LANE_STORAGE, TICKS_PER_S};
 use crate::error::{line_of, Error, Result};
 use crate::model::faults::Faults;
 use crate::model::phases::min_greens;
@@ -39,8 +39,21 @@ impl Check<'_> {
         Err(self.bad(field, format!("{value} {unit} is outside {}..={} {unit}", range.start(), range.end())))
     }
 
+    /// Each lane's saturation headway: within its bounds and a whole number of ticks.
+    fn saturation_headways(&self, h: PerLane) -> Result<()> {
+        for (l, s) in h.of().into_iter().enumerate() {
+            let ticks = s * TICKS_PER_S as f64;
+            if !(SATURATION_HEADWAY_S.contains(&s) && (ticks - ticks.round()).abs() < 1e-6) {
+                let bound = format!("{}..={} s", SATURATION_HEADWAY_S.start(), SATURATION_HEADWAY_S.end());
+                let msg = format!("{s} s is not a headway within {bound} in hundredths of a second");
+                return Err(self.bad(&h.field("saturation_headway_s", l), msg));
+            }
+        }
+        Ok(())
+    }
+
     fn plant(&self, p: &RawPlant) -> Result<()> {
-        self.within("plant.saturation_headway_s", p.saturation_headway_s, SATURATION_HEADWAY_S, "s")?;
+        self.saturation_headways(p.saturation_headway_s)?;
         self.within("plant.left_gap_s", p.left_gap_s, LEFT_GAP_S, "s")?;
         self.within("plant.critical_gap_s", p.critical_gap_s, CRITICAL_GAP_S, "s")?;
         self.within("plant.follow_up_s", p.follow_up_s, FOLLOW_UP_S, "s")?;
@@ -370,7 +383,7 @@ impl Scenario {
             cycle: s.cycle_s,
             phases: [PhaseTiming { yellow: 0, all_red: 0, start_lost: 0, extension: 0, min_green: 0 }; 2],
             crosswalks: Vec::new(),
-            saturation_headway: p.saturation_headway_s,
+            saturation_headway: p.saturation_headway_s.ticks(),
             left_gap: p.left_gap_s,
             lane_choice: p.lane_choice,
             critical_gap: p.critical_gap_s,
