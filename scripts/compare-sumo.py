@@ -17,7 +17,8 @@ method whose run does not, in sifrc too.
 
 Usage: python3 scripts/compare-sumo.py [--sifrc target/release/sifrc]
          [--config configs/abshar-realistic.toml] [--rules FILE] [--methods a,b,...]
-         [--seed 1] [--tail-s 3600] [--teleport-s S] [--jobs N] [--out results/compare-sumo]
+         [--seed 1] [--tail-s 3600] [--teleport-s S] [--junction-blocker-s S] [--jobs N]
+         [--out results/compare-sumo]
 Needs `sumo` and `netconvert` on the PATH (pip install eclipse-sumo==1.28.0).
 """
 
@@ -56,6 +57,15 @@ def default_rules(config):
     return path if os.path.exists(path) else None
 
 
+def sumo_settings(a):
+    """SUMO's settings beyond the validation's: teleports, and vehicles that pass a junction
+    blocker (both off by default)."""
+    extra = ["--time-to-teleport", str(a.teleport_s)] if a.teleport_s else []
+    if a.junction_blocker_s:
+        extra += ["--ignore-junction-blocker", str(a.junction_blocker_s)]
+    return extra
+
+
 def sumo_day(a, method, common):
     """SUMO's delay and outcome of one method's day, cached under the hash of the export's
     signal program and vehicles and of how runs are made and classified."""
@@ -64,14 +74,14 @@ def sumo_day(a, method, common):
     run([a.sifrc, "export-sumo", *common, "--method", method, "--tail-s", str(a.tail_s), "--out", ex])
     key = hashlib.sha256(sumo_runs.how_runs_are_read().encode())
     sumo_runs.hash_export(key, ex)
-    teleport = ["--time-to-teleport", str(a.teleport_s)] if a.teleport_s else []
-    if teleport:
-        key.update(repr(teleport).encode())
+    extra = sumo_settings(a)
+    if extra:
+        key.update(repr(extra).encode())
     done = os.path.join(a.out, "sumo", f"{method}-{key.hexdigest()[:12]}.json")
     if not os.path.exists(done):
         # A day that locks up is stopped there: its delay is then unknown, and what counts is
         # that it jammed (the per-second queue output is left out: it is large, and unread).
-        locked = sumo_runs.run_watched(ex, ["--queue-output", os.devnull, *teleport])
+        locked = sumo_runs.run_watched(ex, ["--queue-output", os.devnull, *extra])
         if locked is None:
             delay, vehicles, arrived = sumo_runs.trips(sumo_runs.trip_rows(os.path.join(ex, "tripinfo.xml")))
             summary = os.path.join(ex, "summary.xml")
@@ -136,6 +146,9 @@ def main():
     ap.add_argument("--teleport-s", type=int, default=0,
                     help="let SUMO teleport a vehicle stuck this long (its default is 300 s) instead of "
                          "locking up [default: never, as the validation]")
+    ap.add_argument("--junction-blocker-s", type=int, default=0,
+                    help="let SUMO's vehicles pass one that has stood this long blocking the junction "
+                         "(--ignore-junction-blocker; nothing teleports) [default: never]")
     ap.add_argument("--jobs", type=int, default=os.cpu_count())
     ap.add_argument("--out", default="results/compare-sumo")
     a = ap.parse_args()
@@ -161,7 +174,7 @@ def main():
              "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
     disagree, jams_last = verdicts(rows)
     with open(os.path.join(a.out, "compare-sumo.json"), "w") as f:
-        json.dump({"config": a.config, "rules": rules, "seed": a.seed, "methods": rows, "disagreeing_pairs": disagree,
+        json.dump({"config": a.config, "rules": rules, "seed": a.seed, "sumo_settings": sumo_settings(a), "methods": rows, "disagreeing_pairs": disagree,
                    "jammed_rank_last": jams_last}, f, indent=1)
     rank = lambda rs, key: {r["method"]: k + 1 for k, r in enumerate(sorted(rs, key=lambda r: r[key]))}
     rank_ours, rank_sumo = rank(rows, "sifrc_veh_h"), rank([r for r in rows if not r["jammed"]], "sumo_veh_h")

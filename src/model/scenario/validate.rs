@@ -44,8 +44,8 @@ impl Check<'_> {
         for (l, s) in h.of().into_iter().enumerate() {
             let ticks = s * TICKS_PER_S as f64;
             if !(SATURATION_HEADWAY_S.contains(&s) && (ticks - ticks.round()).abs() < 1e-6) {
-                let bound = format!("{}..={} s", SATURATION_HEADWAY_S.start(), SATURATION_HEADWAY_S.end());
-                let msg = format!("{s} s is not a headway within {bound} in hundredths of a second");
+                let (lo, hi) = (SATURATION_HEADWAY_S.start(), SATURATION_HEADWAY_S.end());
+                let msg = format!("{s} s is not a headway of {lo}..={hi} s in whole hundredths of a second");
                 return Err(self.bad(&h.field("saturation_headway_s", l), msg));
             }
         }

@@ -43,7 +43,7 @@ def case(name, old, new, expect):
 
 
 for field, old in [("cycle_s", "cycle_s = 120"), ("yellow_s", "yellow_s = 4 "), ("min_green_s", "min_green_s = 5 "),
-                   ("period_s", "period_s = 900 "), ("saturation_headway_s", "saturation_headway_s = 2 "),
+                   ("period_s", "period_s = 900 "),
                    ("left_gap_s", "left_gap_s = 1 "), ("critical_gap_s", "critical_gap_s = 3 "),
                    ("follow_up_s", "follow_up_s = 2 "), ("sneakers", "sneakers = 2 "),
                    ("vehicle_spacing_m", "vehicle_spacing_m = 7 "), ("detector_distance_m", "detector_distance_m = 150 ")]:
@@ -115,6 +115,14 @@ crosswalk("crosswalk-unknown-key", "approach = 1\nlength_m = 20\nwidth_m = 3", "
 case("period-zero", "period_s = 900 ", "period_s = 0 ", "period_s")
 case("period-over-a-day", "period_s = 900 ", "period_s = 270000000 ", "period_s")
 case("headway-zero", "saturation_headway_s = 2 ", "saturation_headway_s = 0 ", "plant.saturation_headway_s")
+for label, value, expect in [("negative", "-1", "plant.saturation_headway_s: -1 s"),
+                             ("thousandths", "2.005", "in whole hundredths of a second"),
+                             ("nan", "nan", "plant.saturation_headway_s: NaN s"),
+                             ("huge", "4294967296", "plant.saturation_headway_s"),
+                             ("lane-r-61", "[2, 2, 61]", "plant.saturation_headway_s[2]: 61 s"),
+                             ("two-lanes", "[2, 2]", "[lane L, lane M, lane R]"),
+                             ("string", '"x"', "expected seconds")]:
+    case(f"headway-{label}", "saturation_headway_s = 2 ", f"saturation_headway_s = {value} ", expect)
 case("spacing-zero", "vehicle_spacing_m = 7 ", "vehicle_spacing_m = 0 ", "plant.vehicle_spacing_m")
 case("sneakers-11", "sneakers = 2 ", "sneakers = 11 ", "plant.sneakers")
 case("critical-gap-61", "critical_gap_s = 3 ", "critical_gap_s = 61 ", "plant.critical_gap_s")
