@@ -22,9 +22,9 @@ Measures, over the same window (the demand, then the clearing periods). sifrc: t
 its vertical queues (veh·h). SUMO: per vehicle timeLoss plus departDelay (the time it could not
 yet enter the network), from tripinfo.xml; lane L's area is the timeLoss that SUMO's lane data
 counts on the four approaches' lane L (in_X_2). Means over seeds first, then the comparison.
-SUMO runs are cached under OUT/sumo, per state and cycle under the hash of SUMO's side of its
-scenario, of one export of it and of the code that runs and reads SUMO (cache_key), so
-rerunning after a change of the plant settings re-simulates sifrc alone.
+SUMO runs are cached under OUT/sumo, per state and cycle under the hash of one export of it
+for SUMO and of the code that runs and reads SUMO (cache_key), so rerunning after a change of
+the plant settings re-simulates sifrc alone (and SUMO only where Webster's green moved).
 
 Usage: python3 scripts/validate-sumo.py [--sifrc target/release/sifrc] [--config FILE]
          [--states light,balanced,...] [--cycles 40:160:10|none] [--seeds 5]
@@ -231,15 +231,16 @@ def sumo_run(sifrc, toml, folder, seed, green):
 RUN_KEY = sumo_runs.how_runs_are_read() + inspect.getsource(sumo_run)
 
 
-def cache_key(sifrc, toml, text):
-    """The hash under which a state's SUMO runs at one cycle are cached: its scenario, what
-    sifrc exports of it (one export, Webster's split, seed 1: a change of how export-sumo
-    writes the network, the program or the vehicles re-runs SUMO) and RUN_KEY."""
+def cache_key(sifrc, toml):
+    """The hash under which a state's SUMO runs at one cycle are cached: what sifrc exports of
+    it for SUMO (one export, the equal split, seed 1: a change of the state's demand, network or
+    signal, or of how export-sumo writes them, re-runs SUMO; a change of the plant's settings,
+    which SUMO never sees, does not) and RUN_KEY."""
     ex = toml + ".key"
     shutil.rmtree(ex, ignore_errors=True)
-    run([sifrc, "export-sumo", "-c", toml, "--plan", "webster", "--seed", "1", "--backend", "cpu", "--tail-s", "0",
+    run([sifrc, "export-sumo", "-c", toml, "--plan", "fixed", "--seed", "1", "--backend", "cpu", "--tail-s", "0",
          "--out", ex])
-    key = hashlib.sha256((text + RUN_KEY).encode())
+    key = hashlib.sha256(RUN_KEY.encode())
     sumo_runs.hash_export(key, ex)
     shutil.rmtree(ex)
     return key.hexdigest()[:12]
@@ -423,7 +424,7 @@ def main():
         feasible = feasible_greens(sifrc, sifrc_toml)
         if feasible is None:
             return None
-        base = os.path.join(a.out, "sumo", f"{s}-c{cycle}-{cache_key(sifrc, sumo_toml, sumo_text)}")
+        base = os.path.join(a.out, "sumo", f"{s}-c{cycle}-{cache_key(sifrc, sumo_toml)}")
         os.makedirs(base, exist_ok=True)
         shutil.copy(sumo_toml, os.path.join(base, "state.toml"))
         return (os.path.join(base, "state.toml"), sifrc_toml, base), feasible
