@@ -57,15 +57,6 @@ def default_rules(config):
     return path if os.path.exists(path) else None
 
 
-def sumo_settings(a):
-    """SUMO's settings beyond the validation's: teleports, and vehicles that pass a junction
-    blocker (both off by default)."""
-    extra = ["--time-to-teleport", str(a.teleport_s)] if a.teleport_s else []
-    if a.junction_blocker_s:
-        extra += ["--ignore-junction-blocker", str(a.junction_blocker_s)]
-    return extra
-
-
 def sumo_day(a, method, common):
     """SUMO's delay and outcome of one method's day, cached under the hash of the export's
     signal program and vehicles and of how runs are made and classified."""
@@ -74,7 +65,7 @@ def sumo_day(a, method, common):
     run([a.sifrc, "export-sumo", *common, "--method", method, "--tail-s", str(a.tail_s), "--out", ex])
     key = hashlib.sha256(sumo_runs.how_runs_are_read().encode())
     sumo_runs.hash_export(key, ex)
-    extra = sumo_settings(a)
+    extra = sumo_runs.settings(a.teleport_s, a.junction_blocker_s)
     if extra:
         key.update(repr(extra).encode())
     done = os.path.join(a.out, "sumo", f"{method}-{key.hexdigest()[:12]}.json")
@@ -174,7 +165,7 @@ def main():
              "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
     disagree, jams_last = verdicts(rows)
     with open(os.path.join(a.out, "compare-sumo.json"), "w") as f:
-        json.dump({"config": a.config, "rules": rules, "seed": a.seed, "sumo_settings": sumo_settings(a), "methods": rows, "disagreeing_pairs": disagree,
+        json.dump({"config": a.config, "rules": rules, "seed": a.seed, "sumo_settings": sumo_runs.settings(a.teleport_s, a.junction_blocker_s), "methods": rows, "disagreeing_pairs": disagree,
                    "jammed_rank_last": jams_last}, f, indent=1)
     rank = lambda rs, key: {r["method"]: k + 1 for k, r in enumerate(sorted(rs, key=lambda r: r[key]))}
     rank_ours, rank_sumo = rank(rows, "sifrc_veh_h"), rank([r for r in rows if not r["jammed"]], "sumo_veh_h")

@@ -26,6 +26,14 @@ LOCKED_S = 300
 SPILLED_S = 60
 
 
+def settings(teleport_s=0, junction_blocker_s=0):
+    """SUMO's settings beyond SUMO_ARGS, for a run that may teleport a vehicle stuck this long,
+    or whose vehicles pass one that has blocked the junction this long (0: never, the
+    default of every comparison)."""
+    extra = ["--time-to-teleport", str(teleport_s)] if teleport_s else []
+    return extra + (["--ignore-junction-blocker", str(junction_blocker_s)] if junction_blocker_s else [])
+
+
 def outcome(summary):
     """How a SUMO run ended, from its summary.xml (SUMO runs without teleports, so a junction
     deadlock lasts to the end): "deadlock" (nothing moved for the last LOCKED_S s with vehicles

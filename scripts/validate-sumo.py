@@ -29,7 +29,7 @@ the plant settings re-simulates sifrc alone (and SUMO only where Webster's green
 Usage: python3 scripts/validate-sumo.py [--sifrc target/release/sifrc] [--config FILE]
          [--states light,balanced,...] [--cycles 40:160:10|none] [--seeds 5]
          [--split-cycles 80,120,160|none] [--greens START:END:STEP] [--split-seeds 3]
-         [--jobs N] [--out results/validation]
+         [--jobs N] [--out results/validation] [--junction-blocker-s S]
          [--plant key=value ...]    (extra [plant] settings for sifrc's side, as TOML values,
                                      e.g. critical_gap_s=4 'lane_choice="shared"')
          [--signal key=value ...]   (the same for [signal], e.g. start_up_lost_s=1)
@@ -172,8 +172,9 @@ def run(cmd, cwd=None):
     return p
 
 
-def sumo_run(sifrc, toml, folder, seed, green):
-    """SUMO's measures for one state, cycle, seed and green, from the cache or by running it."""
+def sumo_run(sifrc, toml, folder, seed, green, extra):
+    """SUMO's measures for one state, cycle, seed and green, from the cache or by running it
+    (with the `extra` SUMO settings of sumo_runs.settings)."""
     done = os.path.join(folder, "measures.json")
     if os.path.exists(done):
         with open(done) as f:
@@ -182,7 +183,7 @@ def sumo_run(sifrc, toml, folder, seed, green):
     shutil.rmtree(ex, ignore_errors=True)
     run([sifrc, "export-sumo", "-c", toml, "--plan", str(green), "--seed", str(seed),
          "--backend", "cpu", "--tail-s", "0", "--out", ex])
-    run(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS], cwd=ex)
+    run(["sumo", "-c", "sifrc.sumocfg", *SUMO_ARGS, *extra], cwd=ex)
     movement, last_depart = {}, 0.0
     for v in ET.parse(os.path.join(ex, "sifrc.rou.xml")).getroot().iter("vehicle"):
         movement[v.get("id")] = v.get("route").split("_")[1]
@@ -231,16 +232,16 @@ def sumo_run(sifrc, toml, folder, seed, green):
 RUN_KEY = sumo_runs.how_runs_are_read() + inspect.getsource(sumo_run)
 
 
-def cache_key(sifrc, toml):
+def cache_key(sifrc, toml, extra):
     """The hash under which a state's SUMO runs at one cycle are cached: what sifrc exports of
     it for SUMO (one export, the equal split, seed 1: a change of the state's demand, network or
     signal, or of how export-sumo writes them, re-runs SUMO; a change of the plant's settings,
-    which SUMO never sees, does not) and RUN_KEY."""
+    which SUMO never sees, does not), RUN_KEY and the extra SUMO settings."""
     ex = toml + ".key"
     shutil.rmtree(ex, ignore_errors=True)
     run([sifrc, "export-sumo", "-c", toml, "--plan", "fixed", "--seed", "1", "--backend", "cpu", "--tail-s", "0",
          "--out", ex])
-    key = hashlib.sha256(RUN_KEY.encode())
+    key = hashlib.sha256((RUN_KEY + (repr(extra) if extra else "")).encode())
     sumo_runs.hash_export(key, ex)
     shutil.rmtree(ex)
     return key.hexdigest()[:12]
@@ -388,6 +389,9 @@ def main():
     ap.add_argument("--out", default="results/validation")
     ap.add_argument("--plant", nargs="*", default=[], metavar="KEY=VALUE")
     ap.add_argument("--signal", nargs="*", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--junction-blocker-s", type=int, default=0,
+                    help="let SUMO's vehicles pass one that has stood this long blocking the junction "
+                         "(--ignore-junction-blocker; nothing teleports) [default: never]")
     a = ap.parse_args()
     if shutil.which("sumo") is None:
         sys.exit("validate-sumo: `sumo` is not on the PATH (pip install eclipse-sumo==1.28.0)")
@@ -406,6 +410,7 @@ def main():
         sys.exit(f"validate-sumo: --config {a.config}: no such file")
     config = read_config(a.config)
     plant, signal = overrides(a.plant, "plant"), overrides(a.signal, "signal")
+    extra = sumo_runs.settings(junction_blocker_s=a.junction_blocker_s)
     os.makedirs(a.out, exist_ok=True)
 
     tasks = {}  # (state, cycle, green, seed) -> (SUMO's scenario, sifrc's, cache folder)
@@ -424,7 +429,7 @@ def main():
         feasible = feasible_greens(sifrc, sifrc_toml)
         if feasible is None:
             return None
-        base = os.path.join(a.out, "sumo", f"{s}-c{cycle}-{cache_key(sifrc, sumo_toml)}")
+        base = os.path.join(a.out, "sumo", f"{s}-c{cycle}-{cache_key(sifrc, sumo_toml, extra)}")
         os.makedirs(base, exist_ok=True)
         shutil.copy(sumo_toml, os.path.join(base, "state.toml"))
         return (os.path.join(base, "state.toml"), sifrc_toml, base), feasible
@@ -457,7 +462,7 @@ def main():
         s, c, g, seed = key
         sumo_toml, sifrc_toml, base = tasks[key]
         folder = os.path.join(base, f"seed{seed}", f"g{g}")
-        return key, (sumo_run(sifrc, sumo_toml, folder, seed, g), sifrc_run(sifrc, sifrc_toml, folder, seed, g))
+        return key, (sumo_run(sifrc, sumo_toml, folder, seed, g, extra), sifrc_run(sifrc, sifrc_toml, folder, seed, g))
 
     results = {}
     with futures.ThreadPoolExecutor(a.jobs) as pool:
@@ -489,7 +494,7 @@ def main():
         rows.append(row)
     with open(os.path.join(a.out, "validation.json"), "w") as f:
         json.dump({"config": a.config, "seeds": a.seeds, "split_seeds": a.split_seeds, "plant": plant,
-                   "signal": signal, "states": rows}, f, indent=1)
+                   "signal": signal, "sumo_settings": extra, "states": rows}, f, indent=1)
     table = tables(rows)
     with open(os.path.join(a.out, "validation.md"), "w") as f:
         f.write(table + "\n")
