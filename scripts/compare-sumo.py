@@ -18,7 +18,11 @@ method whose run does not, in sifrc too.
 Usage: python3 scripts/compare-sumo.py [--sifrc target/release/sifrc]
          [--config configs/abshar-realistic.toml] [--rules FILE] [--methods a,b,...]
          [--seed 1] [--tail-s 3600] [--teleport-s S] [--junction-blocker-s S] [--jobs N]
-         [--out results/compare-sumo]
+         [--out results/compare-sumo] [--plant key=value ...] [--signal key=value ...]
+--plant and --signal change the scenario's [plant] and [signal] (TOML values, e.g.
+--signal start_up_lost_s=1 extension_s=0 --plant sneakers=1): both models then run the day
+of OUT/scenario.toml, and the fuzzy methods a rule base built for it (OUT/rulebase-*.csv,
+kept for the next run of the same settings).
 Needs `sumo` and `netconvert` on the PATH (pip install eclipse-sumo==1.28.0).
 """
 
@@ -34,6 +38,7 @@ import sys
 
 import sumo_runs
 from sumo_runs import outcome
+from sumo_scenario import overrides, read_config, with_settings
 
 METHODS = ["fixed", "pretimed", "segmented", "fuzzy", "realtime", "fuzzy-real", "actuated", "max-pressure",
            "realtime-cycle", "fuzzy-real-cycle"]
@@ -48,6 +53,27 @@ def run(cmd, cwd=None):
     if p.returncode != 0:
         sys.exit(f"compare-sumo: {' '.join(cmd)} failed: {(p.stderr or p.stdout).strip()}")
     return p
+
+
+def with_overrides(a):
+    """The scenario and rule base the day runs on: --config and --rules, or, with --plant or
+    --signal, OUT/scenario.toml and a rule base made for it."""
+    plant = overrides(a.plant, "--plant", "compare-sumo")
+    signal = overrides(a.signal, "--signal", "compare-sumo")
+    if not plant and not signal:
+        return a.config, a.rules or default_rules(a.config)
+    text = with_settings(read_config(a.config), signal, plant)
+    config = os.path.join(a.out, "scenario.toml")
+    with open(config, "w") as f:
+        f.write(text)
+    if a.rules:
+        return config, a.rules
+    rules = os.path.join(a.out, f"rulebase-{hashlib.sha256(text.encode()).hexdigest()[:12]}.csv")
+    if not os.path.exists(rules):
+        print(f"compare-sumo: building the rule base of {config} (about a minute and a half)", file=sys.stderr)
+        run([a.sifrc, "rulebase", "--config", config, "--reps", "100", "--seed", "1", "--backend", "cpu",
+             "--out", rules])
+    return config, rules
 
 
 def default_rules(config):
@@ -141,6 +167,8 @@ def main():
                     help="let SUMO's vehicles pass one that has stood this long blocking the junction "
                          "(--ignore-junction-blocker; nothing teleports) [default: never]")
     ap.add_argument("--jobs", type=int, default=os.cpu_count())
+    ap.add_argument("--plant", nargs="*", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--signal", nargs="*", default=[], metavar="KEY=VALUE")
     ap.add_argument("--out", default="results/compare-sumo")
     a = ap.parse_args()
     if shutil.which("sumo") is None:
@@ -154,9 +182,9 @@ def main():
     if BASE not in methods:
         sys.exit(f"compare-sumo: --methods must include {BASE}, the methods' common reference")
     a.sifrc = os.path.abspath(a.sifrc)
-    rules = a.rules or default_rules(a.config)
-    common = ["-c", a.config, "--seed", str(a.seed), "--backend", "cpu"] + (["--rules", rules] if rules else [])
     os.makedirs(a.out, exist_ok=True)
+    config, rules = with_overrides(a)
+    common = ["-c", config, "--seed", str(a.seed), "--backend", "cpu"] + (["--rules", rules] if rules else [])
     ours = sifrc_days(a, methods, common)
     with futures.ThreadPoolExecutor(a.jobs) as pool:
         sumo = dict(zip(methods, pool.map(lambda m: sumo_day(a, m, common), methods)))
@@ -165,7 +193,7 @@ def main():
              "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
     disagree, jams_last = verdicts(rows)
     with open(os.path.join(a.out, "compare-sumo.json"), "w") as f:
-        json.dump({"config": a.config, "rules": rules, "seed": a.seed, "sumo_settings": sumo_runs.settings(a.teleport_s, a.junction_blocker_s), "methods": rows, "disagreeing_pairs": disagree,
+        json.dump({"config": config, "rules": rules, "seed": a.seed, "sumo_settings": sumo_runs.settings(a.teleport_s, a.junction_blocker_s), "methods": rows, "disagreeing_pairs": disagree,
                    "jammed_rank_last": jams_last}, f, indent=1)
     rank = lambda rs, key: {r["method"]: k + 1 for k, r in enumerate(sorted(rs, key=lambda r: r[key]))}
     rank_ours, rank_sumo = rank(rows, "sifrc_veh_h"), rank([r for r in rows if not r["jammed"]], "sumo_veh_h")

@@ -1,7 +1,9 @@
-"""The scenarios that scripts/validate-sumo.py and scripts/discharge-sumo.py write for sifrc:
-a scenario file's settings with demand states of their own (imported by both; not a command)."""
+"""The scenarios that scripts/validate-sumo.py, scripts/discharge-sumo.py and
+scripts/compare-sumo.py write for sifrc: a scenario file's settings with demand states of their
+own, or with settings given on the command line (imported by them; not a command)."""
 
 import json
+import sys
 import tomllib
 
 
@@ -39,6 +41,30 @@ def with_state(config, top, signal, plant):
     out["signal"] = {**config.get("signal", {}), **signal}
     out["plant"] = {**config.get("plant", {}), **plant}
     return out
+
+
+def overrides(items, option, prog):
+    """`--plant KEY=VALUE ...` (or `--signal`) as a dict of TOML values; `prog` names the script
+    in its errors."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep:
+            sys.exit(f"{prog}: {option} {item}: expected KEY=VALUE")
+        try:
+            out[key] = toml_value(value)
+        except tomllib.TOMLDecodeError as e:
+            sys.exit(f"{prog}: {option} {item}: {value} is not a TOML value ({e})")
+    return out
+
+
+def with_settings(config, signal, plant):
+    """The whole scenario `config` (as read_config gives it) with [signal] and [plant] updated
+    from the dicts `signal` and `plant`, as TOML text."""
+    doc = with_state(config, {}, signal, plant)
+    if "approach" in config:
+        doc["approach"] = config["approach"]
+    return dumps(doc)
 
 
 def dumps(doc):

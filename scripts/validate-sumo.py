@@ -48,12 +48,11 @@ import re
 import shutil
 import subprocess
 import sys
-import tomllib
 import xml.etree.ElementTree as ET
 
 import sumo_runs
 from sumo_runs import SUMO_ARGS, outcome
-from sumo_scenario import approach_tables, dumps, read_config, toml_value, with_state
+from sumo_scenario import approach_tables, dumps, overrides, read_config, with_state
 
 PERIOD_S = 900
 DEMAND_PERIODS = 2  # half an hour of constant demand
@@ -100,20 +99,6 @@ def scenario_toml(name, config, cycle, signal, plant):
     doc = with_state(config, top, {**signal, "cycle_s": cycle}, plant)
     counts = lambda flow: [flow] * DEMAND_PERIODS + [0] * CLEAR_PERIODS
     return dumps(doc) + approach_tables((n, left, right, counts(flow)) for n, flow, left in zip("NESW", flows, lefts))
-
-
-def overrides(items, table):
-    """`--plant KEY=VALUE ...` (or `--signal`) as a dict of TOML values."""
-    out = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep:
-            sys.exit(f"validate-sumo: --{table} {item}: expected KEY=VALUE")
-        try:
-            out[key] = toml_value(value)
-        except tomllib.TOMLDecodeError as e:
-            sys.exit(f"validate-sumo: --{table} {item}: {value} is not a TOML value ({e})")
-    return out
 
 
 def grid(text, what):
@@ -409,7 +394,7 @@ def main():
     if not os.path.exists(a.config):
         sys.exit(f"validate-sumo: --config {a.config}: no such file")
     config = read_config(a.config)
-    plant, signal = overrides(a.plant, "plant"), overrides(a.signal, "signal")
+    plant, signal = overrides(a.plant, "--plant", "validate-sumo"), overrides(a.signal, "--signal", "validate-sumo")
     extra = sumo_runs.settings(junction_blocker_s=a.junction_blocker_s)
     os.makedirs(a.out, exist_ok=True)
 
