@@ -67,6 +67,7 @@ pub const CYCLE_QUEUE_CAP: u32 = 0xffff;
 /// Lane discharge clocks (`Walk::free_at`, `PlantState::wait`) and headways count in
 /// hundredths of a second, so that a lane's saturation headway can be 2.36 s while the plant
 /// steps whole seconds (each departure is rounded up to the next second, the clock is not).
+/// The longest day a scenario may have is 2.7e8 ticks (checked in `limits.rs`).
 pub const TICKS_PER_S: u32 = 100;
 /// Ages are capped so that a long-idle counter never wraps (WGSL u32 arithmetic wraps silently).
 pub const AGE_CAP: u32 = 1 << 20;

@@ -5,11 +5,16 @@
 
 use std::ops::RangeInclusive;
 
+use crate::engine::layout::TICKS_PER_S;
+
 pub const MAX_CYCLE_S: u32 = 3600;
 pub const MAX_YELLOW_S: u32 = 60;
 pub const MAX_PERIOD_S: u32 = 86_400;
 /// The longest scenario: 31 days.
 pub const MAX_DAY_S: u32 = 31 * 86_400;
+// Lane clocks count ticks from a job's start: a whole day of them, plus the longest headway,
+// stays well inside a u32.
+const _: () = assert!((MAX_DAY_S as u64 + 60) * TICKS_PER_S as u64 <= u32::MAX as u64 / 2);
 pub const MAX_CV: f64 = 5.0;
 /// `[arrivals] scale`.
 pub const MAX_DEMAND_SCALE: f64 = 10.0;
