@@ -77,6 +77,28 @@ fn the_jam_detector_flags_a_run_made_to_lock_up() {
     assert_eq!(sumo_outcome(&ex), "deadlock", "every signal red");
 }
 
+/// The built network gives every signal link the index the export gave it, so the program's
+/// `g` (yield) is the permissive lefts' and `G` the throughs' and rights'.
+fn assert_links_keep_their_indices(ex: &std::path::Path) {
+    let attr = |line: &str, name: &str| {
+        line.split(&format!(" {name}=\"")).nth(1).map(|v| v.split('"').next().unwrap_or("").to_string())
+    };
+    let link = |line: &str| {
+        let key = (attr(line, "from")?, attr(line, "to")?, attr(line, "fromLane")?);
+        Some((key, attr(line, "linkIndex")?))
+    };
+    let read = |name: &str| -> std::collections::BTreeMap<_, _> {
+        let text = std::fs::read_to_string(ex.join(name)).unwrap();
+        text.lines()
+            .filter(|l| l.contains("<connection ") && l.contains("tl=\"C\""))
+            .filter_map(link)
+            .collect()
+    };
+    let (exported, built) = (read("sifrc.con.xml"), read("sifrc.net.xml"));
+    assert_eq!(exported.len(), 20, "{exported:?}");
+    assert_eq!(built, exported, "netconvert renumbered the signal's links");
+}
+
 fn an_exported_day_runs_in_sumo_and_every_vehicle_arrives() {
     let dir = tempfile::tempdir().unwrap();
     for (flag, method) in
@@ -91,6 +113,7 @@ fn an_exported_day_runs_in_sumo_and_every_vehicle_arrives() {
         assert!(export.status.success(), "{}", String::from_utf8_lossy(&export.stderr));
         let ex = dir.path().join(&out);
         assert!(ex.join("sifrc.net.xml").exists(), "netconvert built the network");
+        assert_links_keep_their_indices(&ex);
         let run = Command::new("sumo")
             .args(["-c", "sifrc.sumocfg", "--no-step-log"])
             .current_dir(&ex)

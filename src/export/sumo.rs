@@ -200,22 +200,30 @@ fn network(approach_m: u32, travel_s: u32) -> Vec<(&'static str, Vec<u8>)> {
         );
     }
     edges += "</edges>\n";
-    let mut connections = String::from("<connections>\n");
-    for (k, (i, lane, m)) in links().into_iter().enumerate() {
-        let lane = SUMO_LANE[lane];
-        let _ = writeln!(
-            connections,
-            "    <connection from=\"in_{}\" to=\"out_{}\" fromLane=\"{lane}\" toLane=\"{lane}\" tl=\"C\" linkIndex=\"{k}\"/>",
-            NAMES[i],
-            NAMES[exit(i, m)]
-        );
-    }
-    connections += "</connections>\n";
+    let connections = format!("<connections>\n{}</connections>\n", connection_lines());
     vec![
         ("sifrc.nod.xml", nodes.into_bytes()),
         ("sifrc.edg.xml", edges.into_bytes()),
         ("sifrc.con.xml", connections.into_bytes()),
     ]
+}
+
+/// Every link of the signal as a connection with its index in the state strings. They go in
+/// the connection file and again in the program file: netconvert takes a signal's link
+/// indices only from the program file, and numbers the connection file's links its own way
+/// (right turn first), which would give the lefts the throughs' priority green.
+fn connection_lines() -> String {
+    let mut out = String::new();
+    for (k, (i, lane, m)) in links().into_iter().enumerate() {
+        let lane = SUMO_LANE[lane];
+        let _ = writeln!(
+            out,
+            "    <connection from=\"in_{}\" to=\"out_{}\" fromLane=\"{lane}\" toLane=\"{lane}\" tl=\"C\" linkIndex=\"{k}\"/>",
+            NAMES[i],
+            NAMES[exit(i, m)]
+        );
+    }
+    out
 }
 
 /// One static program of the day's stages after `travel_s` of all red (a stage of 0 s is left
@@ -229,7 +237,7 @@ fn program(stages: &Stages, travel_s: u32) -> String {
             let _ = writeln!(s, "        <phase duration=\"{duration}\" state=\"{state}\"/>");
         }
     }
-    s + "    </tlLogic>\n</tlLogics>\n"
+    s + "    </tlLogic>\n" + &connection_lines() + "</tlLogics>\n"
 }
 
 /// The vehicles sifrc simulated, in departure order, and how many.
