@@ -83,15 +83,15 @@ def default_rules(config):
     return path if os.path.exists(path) else None
 
 
-def sumo_day(a, method, common):
-    """SUMO's delay and outcome of one method's day, cached under the hash of the export's
-    signal program and vehicles and of how runs are made and classified."""
+def sumo_day(a, method, common, extra):
+    """SUMO's delay and outcome of one method's day (with the `extra` SUMO settings of
+    sumo_runs.settings), cached under the hash of the export's signal program and vehicles, of
+    how runs are made and classified and of those settings."""
     ex = os.path.join(a.out, "export", method)
     shutil.rmtree(ex, ignore_errors=True)
     run([a.sifrc, "export-sumo", *common, "--method", method, "--tail-s", str(a.tail_s), "--out", ex])
     key = hashlib.sha256(sumo_runs.how_runs_are_read().encode())
     sumo_runs.hash_export(key, ex)
-    extra = sumo_runs.settings(a.teleport_s, a.junction_blocker_s)
     if extra:
         key.update(repr(extra).encode())
     done = os.path.join(a.out, "sumo", f"{method}-{key.hexdigest()[:12]}.json")
@@ -186,14 +186,15 @@ def main():
     config, rules = with_overrides(a)
     common = ["-c", config, "--seed", str(a.seed), "--backend", "cpu"] + (["--rules", rules] if rules else [])
     ours = sifrc_days(a, methods, common)
+    extra = sumo_runs.settings(a.teleport_s, a.junction_blocker_s)
     with futures.ThreadPoolExecutor(a.jobs) as pool:
-        sumo = dict(zip(methods, pool.map(lambda m: sumo_day(a, m, common), methods)))
+        sumo = dict(zip(methods, pool.map(lambda m: sumo_day(a, m, common, extra), methods)))
     rows = [{"method": m, "sifrc_veh_h": ours[m], "sumo_veh_h": sumo[m]["delay_veh_h"], "outcome": sumo[m]["outcome"],
              "locked_at_s": sumo[m].get("locked_at_s"), "teleports": sumo[m].get("teleports"),
              "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
     disagree, jams_last = verdicts(rows)
     with open(os.path.join(a.out, "compare-sumo.json"), "w") as f:
-        json.dump({"config": config, "rules": rules, "seed": a.seed, "sumo_settings": sumo_runs.settings(a.teleport_s, a.junction_blocker_s), "methods": rows, "disagreeing_pairs": disagree,
+        json.dump({"config": config, "rules": rules, "seed": a.seed, "sumo_settings": extra, "methods": rows, "disagreeing_pairs": disagree,
                    "jammed_rank_last": jams_last}, f, indent=1)
     rank = lambda rs, key: {r["method"]: k + 1 for k, r in enumerate(sorted(rs, key=lambda r: r[key]))}
     rank_ours, rank_sumo = rank(rows, "sifrc_veh_h"), rank([r for r in rows if not r["jammed"]], "sumo_veh_h")
