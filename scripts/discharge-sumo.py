@@ -35,6 +35,7 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
+from sumo_runs import stop_line_leaves
 from sumo_scenario import approach_tables
 
 CYCLE, YELLOW, PERIODS = 120, 4, 4
@@ -116,13 +117,6 @@ def crossings(folder):
     for lane, t, _ in stop_line_leaves(folder):
         out.setdefault(lane, []).append(t)
     return {lane: sorted(ts) for lane, ts in out.items()}
-
-
-def stop_line_leaves(folder):
-    """(incoming lane, time, vehicle) of every vehicle's rear leaving its stop-line loop."""
-    for e in ET.parse(os.path.join(folder, "stopline.xml")).getroot().iter("instantOut"):
-        if e.get("state") == "leave":
-            yield e.get("id").replace("stop_", "in_"), float(e.get("time")), e.get("vehID")
 
 
 def left_turners_in_junction(folder):

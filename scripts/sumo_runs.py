@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """How the SUMO scripts run SUMO, what a run's delay was and how it ended (imported by
-scripts/validate-sumo.py and scripts/compare-sumo.py).
+scripts/validate-sumo.py, scripts/compare-sumo.py and the discharge and
+left-capacity experiments).
 
     python3 scripts/sumo_runs.py SUMMARY.xml   prints the run's outcome (tests/sumo.rs uses it)
 """
@@ -136,6 +137,14 @@ def locked_at(steps):
 def teleports(summary):
     """Vehicles SUMO teleported in a run (only where it was let: --time-to-teleport)."""
     return int(list(ET.parse(summary).getroot().iter("step"))[-1].get("teleports"))
+
+
+def stop_line_leaves(folder):
+    """(incoming lane such as "in_N_2", time, vehicle) of every vehicle's rear leaving its stop-line loop
+    (stopline.xml, 1 m before the stop line, which `sifrc export-sumo` writes)."""
+    for e in ET.parse(os.path.join(folder, "stopline.xml")).getroot().iter("instantOut"):
+        if e.get("state") == "leave":
+            yield e.get("id").replace("stop_", "in_"), float(e.get("time")), e.get("vehID")
 
 
 def longest(steps, holds):

@@ -252,14 +252,14 @@ pub(super) struct RawPlant {
 fn default_lane_choice() -> LaneChoice {
     LaneChoice::Shortest
 }
-/// Calibrated against SUMO 1.28 on three of the eight validation states (docs/validation.md);
-/// the HCM's permitted-left values (4.5 s and 2.5 s: 5 and 3 on the 1-s grid) are stricter
-/// than SUMO's drivers (docs/model.md).
+/// The HCM's critical headway (4.5 s: 4 on the 1-s grid) and SUMO 1.28's left-turn capacity
+/// (docs/validation.md, "The permitted-left capacity"), with a follow-up of 3 s (the HCM's
+/// 2.5 s lies between 2 and 3; SUMO's drivers fit 3).
 fn default_critical_gap() -> u32 {
-    3
+    4
 }
 fn default_follow_up() -> u32 {
-    2
+    3
 }
 
 #[derive(Deserialize)]
