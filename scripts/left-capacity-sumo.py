@@ -15,7 +15,7 @@ arrivals (the first fills lane L). The fit is the setting with the least mean ab
 relative error over the grid of v_o; the table shows the five best and the setting of `--config`
 (default: the realistic scenario's).
 
-Usage: python3 scripts/left-capacity-sumo.py [--sifrc target/release/sifrc] [--seeds 3]
+Usage: python3 scripts/left-capacity-sumo.py [--sifrc target/release/sifrc] [--seeds 3] [--opposing 200,...]
          [--config configs/abshar-realistic.toml] [--out results/left-capacity]
 Writes OUT/left-capacity.md and OUT/left-capacity.json. Needs `sumo` on the PATH.
 """
@@ -32,7 +32,7 @@ import sys
 from sumo_runs import stop_line_leaves
 from sumo_scenario import approach_tables, read_config
 
-OPPOSING = [200, 400, 600, 900, 1200]  # veh/h on approach S
+OPPOSING = "200,400,600,900,1200"  # veh/h on approach S
 LEFTS_PER_H, PERIODS, PERIOD_S, GREEN = 1500, 8, 900, 56
 GRID = {"critical_gap_s": [3, 4, 5], "follow_up_s": [2, 3, 4], "left_gap_s": [1, 2, 3], "sneakers": [1, 2]}
 
@@ -101,6 +101,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sifrc", default="target/release/sifrc")
     ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--opposing", default=OPPOSING, help=f"opposing flows, veh/h [default: {OPPOSING}]")
     ap.add_argument("--config", default="configs/abshar-realistic.toml",
                     help="scenario whose gap settings the table shows beside the best")
     ap.add_argument("--out", default="results/left-capacity")
@@ -111,11 +112,15 @@ def main():
     shipped = {k: plant[k] for k in GRID}
     os.makedirs(args.out, exist_ok=True)
     seeds = range(1, args.seeds + 1)
+    try:
+        opposing = [int(v) for v in args.opposing.split(",")]
+    except ValueError:
+        sys.exit(f"left-capacity-sumo: --opposing {args.opposing}: expected flows in veh/h, such as 200,1200")
     settings = [dict(zip(GRID, values)) for values in itertools.product(*GRID.values())]
     if shipped not in settings:
         settings.append(shipped)
     sumo, plant = {}, {}
-    for v in OPPOSING:
+    for v in opposing:
         toml = write_toml(os.path.join(args.out, f"opposing-{v}.toml"), v, settings[0])
         sumo[v] = statistics.mean(sumo_capacity(args.sifrc, os.path.join(args.out, f"opposing-{v}-seed-{s}"), toml, s)
                                   for s in seeds)
@@ -124,14 +129,14 @@ def main():
             plant[(i, v)] = statistics.mean(plant_capacity(args.sifrc, os.path.join(args.out, "plant"), toml, s)
                                             for s in seeds)
         print(f"v_o = {v} veh/h: SUMO {sumo[v]:.0f} left-turners/h", flush=True)
-    error = {i: statistics.mean(abs(plant[(i, v)] / sumo[v] - 1) for v in OPPOSING) for i in range(len(settings))}
+    error = {i: statistics.mean(abs(plant[(i, v)] / sumo[v] - 1) for v in opposing) for i in range(len(settings))}
     ranked = sorted(error, key=error.get)
     label = lambda s: f"c = {s['critical_gap_s']}, f = {s['follow_up_s']}, gap {s['left_gap_s']}, sneakers {s['sneakers']}"
     shown = ranked[:5] + [i for i in [settings.index(shipped)] if i not in ranked[:5]]
     name = lambda i: label(settings[i]) + (f" ({os.path.basename(args.config)})" if settings[i] == shipped else "")
     lines = ["| v_o (veh/h) | SUMO | " + " | ".join(name(i) for i in shown) + " |",
              "|---|---|" + "---|" * len(shown)]
-    for v in OPPOSING:
+    for v in opposing:
         lines.append(f"| {v} | {sumo[v]:.0f} | " + " | ".join(f"{plant[(i, v)]:.0f}" for i in shown) + " |")
     lines.append("| mean abs. error | | " + " | ".join(f"{100 * error[i]:.1f} %" for i in shown) + " |")
     md = "\n".join(lines) + "\n"
@@ -139,7 +144,7 @@ def main():
         f.write(md)
     with open(os.path.join(args.out, "left-capacity.json"), "w") as f:
         json.dump({"seeds": args.seeds, "sumo": sumo,
-                   "plant": [{**settings[i], "capacity": {v: plant[(i, v)] for v in OPPOSING},
+                   "plant": [{**settings[i], "capacity": {v: plant[(i, v)] for v in opposing},
                               "mean_abs_error": error[i]} for i in ranked]}, f, indent=1)
     print(md)
 

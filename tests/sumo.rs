@@ -1,7 +1,8 @@
 //! The SUMO export runs in Eclipse SUMO as it is: the network and the signal program load
 //! without warnings and every exported vehicle arrives; the validation's jam detector
 //! (scripts/sumo_runs.py) tells a run that locks up from one that clears; and the validation
-//! (scripts/validate-sumo.py) runs, on one small state at two cycles. Without SUMO these
+//! (scripts/validate-sumo.py) runs, on one small state at two cycles; and the permitted-left
+//! experiment (scripts/left-capacity-sumo.py) measures and fits SUMO's left-turners. Without SUMO these
 //! are ignored with the reason, unless SIFRC_REQUIRE_SUMO=1 (as in CI, which installs it)
 //! makes that a failure.
 
@@ -27,6 +28,10 @@ fn main() {
         sumo.trial(
             "the_validation_runs_a_small_state_on_two_cycles",
             the_validation_runs_a_small_state_on_two_cycles,
+        ),
+        sumo.trial(
+            "sumo_left_turners_take_fewer_gaps_as_the_opposing_flow_grows",
+            sumo_left_turners_take_fewer_gaps_as_the_opposing_flow_grows,
         ),
     ]);
 }
@@ -191,4 +196,30 @@ fn the_validation_runs_a_small_state_on_two_cycles() {
     }
     let table = std::fs::read_to_string(out.join("validation.md")).unwrap();
     assert!(table.lines().any(|l| l.starts_with("| light *")), "{table}");
+}
+
+/// scripts/left-capacity-sumo.py at a light and a heavy opposing flow, one seed: SUMO's
+/// left-turners find fewer gaps in the heavier stream, and the plant's setting that fits best
+/// (docs/validation.md, "The permitted-left capacity in SUMO") follows them at both flows.
+fn sumo_left_turners_take_fewer_gaps_as_the_opposing_flow_grows() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let out = dir.path().join("lc");
+    let run = Command::new("python3")
+        .arg(format!("{root}/scripts/left-capacity-sumo.py"))
+        .args(["--sifrc", env!("CARGO_BIN_EXE_sifrc"), "--seeds", "1", "--opposing", "200,1200"])
+        .arg("--config")
+        .arg(format!("{root}/configs/abshar-realistic.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("left-capacity.json")).unwrap()).unwrap();
+    let sumo = |v: &str| json["sumo"][v].as_f64().unwrap();
+    assert!(sumo("200") > 2.0 * sumo("1200") && sumo("1200") > 0.0, "{}", json["sumo"]);
+    let best = &json["plant"][0];
+    assert!(best["mean_abs_error"].as_f64().unwrap() < 0.15, "{best}");
+    assert!(out.join("left-capacity.md").exists());
 }
