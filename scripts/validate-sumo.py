@@ -70,17 +70,18 @@ STATES = {
     "one-phase": ([380, 80, 380, 80], [0.08] * 4, 0.15),
     "near-capacity": ([340, 250, 340, 250], [0.08] * 4, 0.15),
     "oversaturated": ([420, 320, 420, 320], [0.10] * 4, 0.15),
-    # States no rule or default of the plant was built or calibrated on.
+    # States made for this validation, after the plant's rules were built.
     "moderate": ([160, 120, 160, 120], [0.12] * 4, 0.15),
     "minor-major": ([140, 300, 140, 300], [0.10] * 4, 0.15),
     "minor-lefts": ([200, 220, 200, 220], [0.10, 0.25, 0.10, 0.25], 0.10),
     "peak": ([360, 220, 280, 160], [0.12, 0.08, 0.10, 0.14], 0.12),
     "beyond-capacity": ([460, 340, 460, 340], [0.10] * 4, 0.15),
 }
-# The states the plant's defaults were fitted on (its gap parameters on the first three, its
-# lane rules on balanced, major-minor and near-capacity): reported apart from the others.
-CALIBRATION = ["light", "balanced", "major-minor", "near-capacity"]
-DEFAULT_STATES = CALIBRATION + ["asymmetric", "heavy-lefts", "one-phase", "oversaturated", "moderate",
+# The states the plant's optional lane rules ("shared", "changing", lefts_in_junction) were
+# built on: reported apart from the others. No default was fitted on any state: the gap
+# parameters come from scripts/left-capacity-sumo.py, the drivers' from scripts/discharge-sumo.py.
+CALIBRATION = ["balanced", "major-minor", "near-capacity"]
+DEFAULT_STATES = CALIBRATION + ["light", "asymmetric", "heavy-lefts", "one-phase", "oversaturated", "moderate",
                                 "minor-major", "minor-lefts", "peak", "beyond-capacity"]
 
 # Targets of docs/validation.md: the cycle curve (best cycle within 20 s, rho, regret), the split

@@ -281,6 +281,10 @@ fn lane_l_ordered() -> bool {
     return params.lane_choice == LANE_CHOICE_SHARED || params.lane_choice == LANE_CHOICE_CHANGING;
 }
 
+fn lefts_overflow() -> bool {
+    return !lane_l_ordered();
+}
+
 fn head_is_left(i: u32) -> bool {
     if params.lane_choice == LANE_CHOICE_FIXED {
         let l = lane_index(i, LANE_L);
@@ -363,7 +367,8 @@ fn entry_head(i: u32) -> u32 {
 
 fn enter_lane(i: u32, v: u32, t: u32, horizon: u32, arriving: bool) -> bool {
     let l = lane_index(i, join_lane(v));
-    if s.queue[l] >= params.storage[l] {
+    let overflows = vehicle_movement(v) == LEFT && lefts_overflow();
+    if s.queue[l] >= params.storage[l] && !overflows {
         return false;
     }
     r.delay[l] = r.delay[l] + (horizon - t); // wraps like Rust's wrapping_add

@@ -506,13 +506,35 @@ fn a_vehicle_stops_once_unless_it_goes_straight_through() {
     assert_eq!(r.stops, [3, 1, 0, 0]);
 }
 
-/// A full lane blocks the entry: with three vehicles a lane, on red for street 1, three lefts
-/// fill lane L; the fourth waits upstream, and the through behind it waits too, though lanes M
-/// and R are empty (the lane-L jam). Both count in the delay from their arrival. On green the
-/// head left-turner joins lane L as soon as a left leaves it, and the through behind it joins M.
+/// A left-turner joins lane L beyond its storage (it stands in the upstream link's left lane)
+/// and does not hold the through behind it: with three vehicles a lane, on red for street 1,
+/// the fourth left-turner makes lane L's queue 4 and the through joins M; nobody waits upstream.
+#[test]
+fn a_left_turner_queues_beyond_lane_l_and_the_through_behind_goes_on() {
+    let p = PlantParams { storage: [3; LANES], ..choosing() };
+    let v = [
+        (0, LANE_L, 0, LEFT),
+        (0, LANE_L, 1, LEFT),
+        (0, LANE_L, 2, LEFT),
+        (0, LANE_L, 3, LEFT),
+        (0, LANE_M, 4, THROUGH),
+    ];
+    let (batch, _, job) = starting_at(p, &v, 64, 8);
+    let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
+    assert_eq!([0, 1, 2].map(|k| r.end.queue[lane_index(0, k)]), [4, 1, 0]);
+    assert_eq!(r.end.entry, [0; APPROACHES]);
+    assert_eq!(r.entry_delay[0], 0);
+    assert_eq!(r.delay[lane_index(0, LANE_L)], 8 + 7 + 6 + 5, "the fourth waits in lane L's delay");
+}
+
+/// A full lane blocks the entry where lane L is one ordered queue of throughs and left-turners
+/// (`"shared"`): with three vehicles a lane, on red for street 1, three lefts fill lane L; the
+/// fourth waits upstream, and the through behind it waits too, though lanes M and R are empty
+/// (the lane-L jam). Both count in the delay from their arrival. On green the head left-turner
+/// joins lane L as soon as a left leaves it, and the through behind it joins M.
 #[test]
 fn a_full_lane_blocks_the_entry() {
-    let p = PlantParams { storage: [3; LANES], ..choosing() };
+    let p = PlantParams { storage: [3; LANES], lane_choice: LANE_CHOICE_SHARED, ..choosing() };
     let v = [
         (0, LANE_L, 0, LEFT),
         (0, LANE_L, 1, LEFT),

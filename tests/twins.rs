@@ -62,6 +62,7 @@ const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
     ("pedestrian_time_at", "the candidates' shared cursor calls plant::pedestrian_time_at"),
     ("drawn_lanes", "a batch-wide test: calls plant::drawn_lanes"),
     ("lane_l_ordered", "a batch-wide test: calls plant::lane_l_ordered"),
+    ("lefts_overflow", "a batch-wide test: calls plant::lefts_overflow"),
     ("record_cycle", "done by each candidate's scalar walk"),
     ("begin", "done by each candidate's scalar walk (Walk::new)"),
     ("finish", "done by each candidate's scalar walk (Walk::end)"),

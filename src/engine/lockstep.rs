@@ -17,7 +17,7 @@
 
 use crate::engine::layout::*;
 use crate::engine::plant::{
-    drawn_lanes, event_time, lane_l_ordered, next_conflict_after, pedestrian_time_at, Walk,
+    drawn_lanes, event_time, lane_l_ordered, lefts_overflow, next_conflict_after, pedestrian_time_at, Walk,
 };
 use crate::engine::simd::{Simd, Vectorized};
 
@@ -515,12 +515,14 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     }
 
     /// `Walk::enter_lane` for the candidates `joins[k]` whose vehicle takes lane k of approach
-    /// `i`: those whose lane has room join it; returns who did, per lane.
+    /// `i` (`left`: those whose vehicle is a left-turner): those whose lane has room join it;
+    /// returns who did, per lane.
     #[inline(always)]
     fn enter_lane(
         &mut self,
         i: usize,
         joins: [S::M; LANES_PER_APPROACH],
+        left: S::M,
         t: u32,
         arriving: bool,
     ) -> [S::M; LANES_PER_APPROACH] {
@@ -534,7 +536,11 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             }
             let l = lane_index(i, lane);
             if BOUNDED {
-                *joins = s.mand(*joins, s.lt(self.queue[l], s.splat(self.params.storage[l])));
+                let mut room = s.lt(self.queue[l], s.splat(self.params.storage[l]));
+                if lane == LANE_L && lefts_overflow(self.params) {
+                    room = s.mor(room, left);
+                }
+                *joins = s.mand(*joins, room);
             }
             self.delay[l] = s.add_if(*joins, self.delay[l], waits);
             if arriving {
@@ -586,7 +592,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
                 let waiting = s.nonzero(self.entry[i]);
                 joins = joins.map(|m| s.mandnot(m, waiting));
             }
-            let entered = self.enter_lane(i, joins, t, true);
+            let entered = self.enter_lane(i, joins, s.mask(vehicle_movement(v) == LEFT), t, true);
             if vehicle_movement(v) == LEFT {
                 self.lefts[i] = s.inc_if(entered[LANE_L], self.lefts[i]);
                 self.mark_left(i, entered[LANE_L]);
@@ -612,12 +618,12 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             }
             let v = self.entry_head(i, has);
             let lanes = self.lanes_of(i, v, has);
-            let entered = self.enter_lane(i, lanes, t, false);
+            let left = s.eq(s.and(v, s.splat((1 << MOVEMENT_BITS) - 1)), s.splat(LEFT));
+            let entered = self.enter_lane(i, lanes, left, t, false);
             let goes = s.mor(s.mor(entered[0], entered[1]), entered[2]);
             if !s.any(goes) {
                 return;
             }
-            let left = s.eq(s.and(v, s.splat((1 << MOVEMENT_BITS) - 1)), s.splat(LEFT));
             self.lefts[i] = s.inc_if(s.mand(goes, left), self.lefts[i]);
             self.mark_left(i, s.mand(entered[LANE_L], left));
             self.entry[i] = s.dec_if(goes, self.entry[i]);

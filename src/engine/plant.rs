@@ -143,6 +143,14 @@ pub fn lane_l_ordered(p: &PlantParams) -> bool {
     p.lane_choice == LANE_CHOICE_SHARED || p.lane_choice == LANE_CHOICE_CHANGING
 }
 
+/// Whether a left-turner joins lane L even at its storage: where lane L is not ordered. The
+/// left-turners beyond it stand in the upstream link's left lane, and the throughs and rights
+/// behind them go on (as SUMO's drivers do; docs/model.md, "Spill-back"). An ordered lane L is
+/// one queue of throughs and left-turners that holds no more than its storage.
+pub fn lefts_overflow(p: &PlantParams) -> bool {
+    !lane_l_ordered(p)
+}
+
 /// One job in flight. The WGSL kernel keeps the same fields in private variables.
 pub struct Walk<'a> {
     pub(crate) params: &'a PlantParams,
@@ -269,11 +277,12 @@ impl<'a> Walk<'a> {
     }
 
     /// Vehicle `v` of approach `i` joins the back of the lane it takes at second `t`, if that
-    /// lane has room; returns whether it did. `arriving`: it arrives now (else it comes from
+    /// lane has room (a left-turner always has, where `lefts_overflow`); returns whether it did. `arriving`: it arrives now (else it comes from
     /// the entry queue, and has stopped).
     fn enter_lane(&mut self, i: usize, v: u32, t: u32, horizon: u32, arriving: bool) -> bool {
         let l = lane_index(i, self.join_lane(v));
-        if self.s.queue[l] >= self.params.storage[l] {
+        let overflows = vehicle_movement(v) == LEFT && lefts_overflow(self.params);
+        if self.s.queue[l] >= self.params.storage[l] && !overflows {
             return false;
         }
         self.r.delay[l] = self.r.delay[l].wrapping_add(horizon - t);

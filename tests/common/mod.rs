@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sifrc::engine::batch::{initial_state, Batch, Carried};
 use sifrc::engine::layout::*;
-use sifrc::engine::plant::{lane_l_ordered, run_job, signal_stage, Stage};
+use sifrc::engine::plant::{lane_l_ordered, lefts_overflow, run_job, signal_stage, Stage};
 use sifrc::model::scenario::limits::*;
 use sifrc::model::scenario::Detectors;
 use std::collections::BTreeSet;
@@ -291,7 +291,7 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 25]
 }
 
 /// What else the batches must reach: plans, horizons, tables, lane choices and modes.
-const CASES: [&str; 34] = [
+const CASES: [&str; 35] = [
     "fixed lanes",
     "shortest-queue lanes",
     "a cycle of two minimum greens and change intervals",
@@ -326,6 +326,7 @@ const CASES: [&str; 34] = [
     "changing lane L at its longest",
     "a through going past a left-turner waiting in the junction",
     "a saturation headway of a fraction of a second",
+    "a left-turner beyond lane L's storage",
 ];
 
 /// Which bounds of the accepted ranges, and which of `CASES`, a batch reached.
@@ -385,6 +386,12 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
             (CASES[26], job.mode == MODE_ACTUATED && s.walk & 3 != 0),
             (CASES[27], job.mode == MODE_ACTUATED && s.walk & 12 != 0),
         ]);
+        if lefts_overflow(p) && p.storage.iter().any(|&c| c != UNBOUNDED) {
+            let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
+            let beyond = (0..APPROACHES)
+                .any(|i| r.end.queue[lane_index(i, LANE_L)] > p.storage[lane_index(i, LANE_L)]);
+            cases.push((CASES[34], beyond));
+        }
         if p.lane_choice == LANE_CHOICE_CHANGING {
             let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
             cases.push((CASES[30], r.lane_changes.iter().any(|&n| n > 0)));
@@ -517,7 +524,7 @@ pub fn trace(batch: &Batch, vehicles: &[Vec<u32>], job: &Job) -> Vec<Second> {
         let mut join = |v: u32, queue: &mut [u32; LANES], lefts: &mut [u32; APPROACHES]| -> bool {
             let i = vehicle_approach(v);
             let l = lane_index(i, rule_lane(p, queue, lefts, v));
-            if queue[l] >= p.storage[l] {
+            if queue[l] >= p.storage[l] && !(vehicle_movement(v) == LEFT && lefts_overflow(p)) {
                 return false;
             }
             queue[l] += 1;

@@ -196,6 +196,12 @@ impl PerPhase {
     }
 }
 
+/// `s` seconds in ticks (TICKS_PER_S), rounded to the nearest, and whether that was exact.
+pub(super) fn ticks(s: f64) -> (u32, bool) {
+    let t = s * TICKS_PER_S as f64;
+    (t.round() as u32, (t - t.round()).abs() < 1e-6)
+}
+
 /// A headway of every lane, or of lanes L, M and R (the same on every approach).
 #[derive(Deserialize, Clone, Copy)]
 #[serde(untagged, expecting = "expected seconds (a number, or [lane L, lane M, lane R])")]
@@ -214,7 +220,7 @@ impl PerLane {
 
     /// In ticks (TICKS_PER_S), each rounded to the nearest.
     pub(super) fn ticks(self) -> [u32; LANES_PER_APPROACH] {
-        self.of().map(|s| (s * TICKS_PER_S as f64).round() as u32)
+        self.of().map(|s| ticks(s).0)
     }
 
     /// The field `plant.<name>` as the file writes it, for lane `l`'s value.

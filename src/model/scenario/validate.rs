@@ -4,7 +4,7 @@
 
 use std::ops::RangeInclusive;
 
-use crate::engine::layout::{APPROACHES, CYCLE_SLOTS, SHARED_LANE_STORAGE, TICKS_PER_S};
+use crate::engine::layout::{APPROACHES, CYCLE_SLOTS, SHARED_LANE_STORAGE};
 use crate::error::{line_of, Error, Result};
 use crate::model::faults::Faults;
 use crate::model::phases::min_greens;
@@ -42,8 +42,7 @@ impl Check<'_> {
     /// Each lane's saturation headway: within its bounds and a whole number of ticks.
     fn saturation_headways(&self, h: PerLane) -> Result<()> {
         for (l, s) in h.of().into_iter().enumerate() {
-            let ticks = s * TICKS_PER_S as f64;
-            if !(SATURATION_HEADWAY_S.contains(&s) && (ticks - ticks.round()).abs() < 1e-6) {
+            if !(SATURATION_HEADWAY_S.contains(&s) && ticks(s).1) {
                 let (lo, hi) = (SATURATION_HEADWAY_S.start(), SATURATION_HEADWAY_S.end());
                 let msg = format!("{s} s is not a headway of {lo}..={hi} s in whole hundredths of a second");
                 return Err(self.bad(&h.field("saturation_headway_s", l), msg));
