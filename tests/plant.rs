@@ -506,19 +506,22 @@ fn a_vehicle_stops_once_unless_it_goes_straight_through() {
     assert_eq!(r.stops, [3, 1, 0, 0]);
 }
 
+/// Street 1's arrivals of the spill-back tests: a left-turner a second, then a through.
+const FOUR_LEFTS_THEN_A_THROUGH: [(usize, usize, u32, u32); 5] = [
+    (0, LANE_L, 0, LEFT),
+    (0, LANE_L, 1, LEFT),
+    (0, LANE_L, 2, LEFT),
+    (0, LANE_L, 3, LEFT),
+    (0, LANE_M, 4, THROUGH),
+];
+
 /// A left-turner joins lane L beyond its storage (it stands in the upstream link's left lane)
 /// and does not hold the through behind it: with three vehicles a lane, on red for street 1,
 /// the fourth left-turner makes lane L's queue 4 and the through joins M; nobody waits upstream.
 #[test]
 fn a_left_turner_queues_beyond_lane_l_and_the_through_behind_goes_on() {
     let p = PlantParams { storage: [3; LANES], ..choosing() };
-    let v = [
-        (0, LANE_L, 0, LEFT),
-        (0, LANE_L, 1, LEFT),
-        (0, LANE_L, 2, LEFT),
-        (0, LANE_L, 3, LEFT),
-        (0, LANE_M, 4, THROUGH),
-    ];
+    let v = FOUR_LEFTS_THEN_A_THROUGH;
     let (batch, _, job) = starting_at(p, &v, 64, 8);
     let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);
     assert_eq!([0, 1, 2].map(|k| r.end.queue[lane_index(0, k)]), [4, 1, 0]);
@@ -535,13 +538,7 @@ fn a_left_turner_queues_beyond_lane_l_and_the_through_behind_goes_on() {
 #[test]
 fn a_full_lane_blocks_the_entry() {
     let p = PlantParams { storage: [3; LANES], lane_choice: LANE_CHOICE_SHARED, ..choosing() };
-    let v = [
-        (0, LANE_L, 0, LEFT),
-        (0, LANE_L, 1, LEFT),
-        (0, LANE_L, 2, LEFT),
-        (0, LANE_L, 3, LEFT),
-        (0, LANE_M, 4, THROUGH),
-    ];
+    let v = FOUR_LEFTS_THEN_A_THROUGH;
     // Second 64 of the 120-s cycle: phase B's green (A has 60 s and a 4-s yellow) until 116.
     let (batch, table, job) = starting_at(p, &v, 64, 8);
     let r = run_job(&batch.params, &batch.tables, &batch.entries, &job);

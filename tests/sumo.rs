@@ -148,40 +148,43 @@ fn an_exported_day_runs_in_sumo_and_every_vehicle_arrives() {
     }
 }
 
+/// Runs `scripts/SCRIPT` with this build of sifrc, the realistic scenario, `args` and an
+/// output folder of its own; returns that folder and the JSON file `json` written there.
+fn run_script(script: &str, args: &[&str], json: &str) -> (tempfile::TempDir, serde_json::Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let run = Command::new("python3")
+        .arg(format!("{root}/scripts/{script}"))
+        .args(["--sifrc", env!("CARGO_BIN_EXE_sifrc")])
+        .arg("--config")
+        .arg(format!("{root}/configs/abshar-realistic.toml"))
+        .args(args)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{script}: {}", String::from_utf8_lossy(&run.stderr));
+    let json = serde_json::from_str(&std::fs::read_to_string(dir.path().join(json)).unwrap()).unwrap();
+    (dir, json)
+}
+
 /// scripts/validate-sumo.py on the light state of the realistic scenario at 60 and 80 s
 /// (Webster's splits), one seed, no split grids: both models' delays at both cycles, SUMO's
 /// runs classified, its table written.
 fn the_validation_runs_a_small_state_on_two_cycles() {
-    let dir = tempfile::tempdir().unwrap();
-    let root = env!("CARGO_MANIFEST_DIR");
-    let out = dir.path().join("v");
-    let run = Command::new("python3")
-        .arg(format!("{root}/scripts/validate-sumo.py"))
-        .args([
-            "--sifrc",
-            env!("CARGO_BIN_EXE_sifrc"),
-            "--config",
-            &format!("{root}/configs/abshar-realistic.toml"),
-        ])
-        .args([
-            "--states",
-            "light",
-            "--cycles",
-            "60:80:20",
-            "--seeds",
-            "1",
-            "--split-cycles",
-            "none",
-            "--jobs",
-            "2",
-        ])
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("validation.json")).unwrap()).unwrap();
+    let args = [
+        "--states",
+        "light",
+        "--cycles",
+        "60:80:20",
+        "--seeds",
+        "1",
+        "--split-cycles",
+        "none",
+        "--jobs",
+        "2",
+    ];
+    let (out, json) = run_script("validate-sumo.py", &args, "validation.json");
     let cycles = &json["states"][0]["cycles"];
     assert_eq!(cycles["points"], serde_json::json!([60, 80]), "{cycles}");
     assert_eq!(cycles["locked"], serde_json::json!([]), "the light state does not lock up");
@@ -194,32 +197,22 @@ fn the_validation_runs_a_small_state_on_two_cycles() {
             "sifrc {ours} veh·h, SUMO {sumo}"
         );
     }
-    let table = std::fs::read_to_string(out.join("validation.md")).unwrap();
-    assert!(table.lines().any(|l| l.starts_with("| light *")), "{table}");
+    let table = std::fs::read_to_string(out.path().join("validation.md")).unwrap();
+    assert!(table.lines().any(|l| l.starts_with("| light |")), "{table}");
 }
 
 /// scripts/left-capacity-sumo.py at a light and a heavy opposing flow, one seed: SUMO's
 /// left-turners find fewer gaps in the heavier stream, and the plant's setting that fits best
 /// (docs/validation.md, "The permitted-left capacity in SUMO") follows them at both flows.
 fn sumo_left_turners_take_fewer_gaps_as_the_opposing_flow_grows() {
-    let dir = tempfile::tempdir().unwrap();
-    let root = env!("CARGO_MANIFEST_DIR");
-    let out = dir.path().join("lc");
-    let run = Command::new("python3")
-        .arg(format!("{root}/scripts/left-capacity-sumo.py"))
-        .args(["--sifrc", env!("CARGO_BIN_EXE_sifrc"), "--seeds", "1", "--opposing", "200,1200"])
-        .arg("--config")
-        .arg(format!("{root}/configs/abshar-realistic.toml"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("left-capacity.json")).unwrap()).unwrap();
+    let (out, json) = run_script(
+        "left-capacity-sumo.py",
+        &["--seeds", "1", "--opposing", "200,1200"],
+        "left-capacity.json",
+    );
     let sumo = |v: &str| json["sumo"][v].as_f64().unwrap();
     assert!(sumo("200") > 2.0 * sumo("1200") && sumo("1200") > 0.0, "{}", json["sumo"]);
     let best = &json["plant"][0];
     assert!(best["mean_abs_error"].as_f64().unwrap() < 0.15, "{best}");
-    assert!(out.join("left-capacity.md").exists());
+    assert!(out.path().join("left-capacity.md").exists());
 }
