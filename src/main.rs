@@ -1,12 +1,14 @@
 use clap::error::ErrorKind;
 use clap::Parser;
+use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = match sifrc::commands::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
-            println!("{}", e.to_string().trim_end());
+            // A reader that stops early (`sifrc --help | head`) closes the pipe: not an error.
+            let _ = writeln!(std::io::stdout(), "{}", e.to_string().trim_end());
             return ExitCode::SUCCESS;
         }
         Err(e) => return fail(&one_line(&e.to_string())),

@@ -351,3 +351,21 @@ fn every_method_honours_the_pedestrian_minimum_greens() {
     let delays = json["methods"][0]["crosswalk_delay_s_per_ped"].as_array().unwrap();
     assert_eq!(delays.len(), 2, "a pedestrian delay per crosswalk");
 }
+
+/// `sifrc --help | head`: the reader closes the pipe before the help is written, and sifrc
+/// still exits cleanly (a closed pipe panicked `println!`).
+#[test]
+fn help_into_a_closed_pipe_exits_cleanly() {
+    for args in [&["--help"][..], &["bench", "--help"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_sifrc"))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success() && !stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
