@@ -33,11 +33,10 @@ import hashlib
 import json
 import os
 import shutil
-import subprocess
 import sys
 
 import sumo_runs
-from sumo_runs import outcome
+from sumo_runs import outcome, run
 from sumo_scenario import overrides, read_config, with_settings
 
 METHODS = ["fixed", "pretimed", "segmented", "fuzzy", "realtime", "fuzzy-real", "actuated", "max-pressure",
@@ -46,13 +45,6 @@ BASE = "realtime"
 RATIO_TOLERANCE = 0.25
 RANK_MARGIN = 0.05
 JAMS = ("deadlock", "unfinished")
-
-
-def run(cmd, cwd=None):
-    p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"compare-sumo: {' '.join(cmd)} failed: {(p.stderr or p.stdout).strip()}")
-    return p
 
 
 def with_overrides(a):

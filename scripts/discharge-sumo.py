@@ -31,11 +31,10 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
-from sumo_runs import stop_line_leaves
+from sumo_runs import run, stop_line_leaves
 from sumo_scenario import approach_tables
 
 CYCLE, YELLOW, PERIODS = 120, 4, 4
@@ -67,12 +66,6 @@ detector_distance_m = 150
 headways = "poisson"
 """
     return text + approach_tables((name, LEFT_SHARE, RIGHT_SHARE, [flow] * PERIODS) for name in "NESW")
-
-
-def run(cmd, cwd=None):
-    p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"discharge-sumo: {' '.join(cmd)} failed: {(p.stderr or p.stdout).strip()}")
 
 
 def signal_times(folder):

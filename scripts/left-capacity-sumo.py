@@ -26,10 +26,9 @@ import itertools
 import json
 import os
 import statistics
-import subprocess
 import sys
 
-from sumo_runs import stop_line_leaves
+from sumo_runs import run, stop_line_leaves
 from sumo_scenario import approach_tables, read_config
 
 OPPOSING = "200,400,600,900,1200"  # veh/h on approach S
@@ -62,12 +61,6 @@ headways = "poisson"
     per_period = lambda per_h: [round(per_h * PERIOD_S / 3600)] * PERIODS
     return text + approach_tables([("N", 1.0, 0.0, per_period(LEFTS_PER_H)), ("E", 0.0, 0.0, [0] * PERIODS),
                                    ("S", 0.0, 0.0, per_period(opposing)), ("W", 0.0, 0.0, [0] * PERIODS)])
-
-
-def run(cmd, cwd=None):
-    p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"left-capacity-sumo: {' '.join(cmd)} failed: {(p.stderr or p.stdout).strip()}")
 
 
 def per_hour(count):

@@ -27,6 +27,19 @@ LOCKED_S = 300
 SPILLED_S = 60
 
 
+def run(cmd, cwd=None):
+    """Run a command of the experiment; on failure exit with its message, named after the
+    script that runs it."""
+    prog = os.path.basename(sys.argv[0]).removesuffix(".py")
+    try:
+        p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
+    except FileNotFoundError:
+        sys.exit(f"{prog}: {cmd[0]}: no such program")
+    if p.returncode != 0:
+        sys.exit(f"{prog}: {' '.join(cmd)} failed: {(p.stderr or p.stdout).strip()}")
+    return p
+
+
 def settings(teleport_s=0, junction_blocker_s=0):
     """SUMO's settings beyond SUMO_ARGS, for a run that may teleport a vehicle stuck this long,
     or whose vehicles pass one that has blocked the junction this long (0: never, the

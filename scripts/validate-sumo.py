@@ -51,7 +51,7 @@ import sys
 import xml.etree.ElementTree as ET
 
 import sumo_runs
-from sumo_runs import SUMO_ARGS, outcome
+from sumo_runs import SUMO_ARGS, outcome, run
 from sumo_scenario import approach_tables, dumps, overrides, read_config, with_state
 
 PERIOD_S = 900
@@ -149,13 +149,6 @@ def webster_green(sifrc, toml):
     if code != 0 or m is None:
         sys.exit(f"validate-sumo: cannot tell Webster's split of {toml}: {text.strip()}")
     return int(m.group(1))
-
-
-def run(cmd, cwd=None):
-    p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"validate-sumo: {' '.join(cmd)} failed: {(p.stderr or p.stdout).strip()}")
-    return p
 
 
 def sumo_run(sifrc, toml, folder, seed, green, extra):
