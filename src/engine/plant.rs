@@ -277,8 +277,8 @@ impl<'a> Walk<'a> {
     }
 
     /// Vehicle `v` of approach `i` joins the back of the lane it takes at second `t`, if that
-    /// lane has room (a left-turner always has, where `lefts_overflow`); returns whether it did. `arriving`: it arrives now (else it comes from
-    /// the entry queue, and has stopped).
+    /// lane has room (a left-turner always has, where `lefts_overflow`); returns whether it
+    /// did. `arriving`: it arrives now (else it comes from the entry queue, and has stopped).
     fn enter_lane(&mut self, i: usize, v: u32, t: u32, horizon: u32, arriving: bool) -> bool {
         let l = lane_index(i, self.join_lane(v));
         let overflows = vehicle_movement(v) == LEFT && lefts_overflow(self.params);
