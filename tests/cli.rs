@@ -352,13 +352,17 @@ fn every_method_honours_the_pedestrian_minimum_greens() {
     assert_eq!(delays.len(), 2, "a pedestrian delay per crosswalk");
 }
 
-/// `sifrc --help | head`: the reader closes the pipe before the help is written, and sifrc
-/// still exits cleanly (a closed pipe panicked `println!`).
+/// `sifrc --help | head`, `sifrc simulate | head`: the reader closes the pipe before anything is
+/// written, and sifrc still finishes its outputs and exits cleanly (`println!` panicked on it).
 #[test]
-fn help_into_a_closed_pipe_exits_cleanly() {
-    for args in [&["--help"][..], &["bench", "--help"]] {
+fn a_closed_pipe_is_not_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs: [&[&str]; 3] =
+        [&["--help"], &["bench", "--help"], &["simulate", "--plan", "fixed", "--out", "res"]];
+    for args in runs {
         let mut child = Command::new(env!("CARGO_BIN_EXE_sifrc"))
             .args(args)
+            .current_dir(dir.path())
             .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::piped())
             .spawn()
@@ -368,4 +372,5 @@ fn help_into_a_closed_pipe_exits_cleanly() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success() && !stderr.contains("panicked"), "{args:?}: {stderr}");
     }
+    assert!(dir.path().join("res/summary.json").exists(), "simulate wrote its outputs");
 }

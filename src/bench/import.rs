@@ -70,7 +70,7 @@ pub fn measure_all(dir: &Path, events: u64, seed: u64) -> Result<Vec<ImportMeasu
     let mut measured = Vec::new();
     for (format, write) in writers {
         let (big, small) = (dir.join(format!("month.{format}")), dir.join(format!("sixteenth.{format}")));
-        println!("writing a {format} log of {events} events ...");
+        crate::say!("writing a {format} log of {events} events ...");
         write(&big, &mut month(events, seed))?;
         write(&small, &mut month(events / 16, seed))?;
         let (_, peak_small) = timed_import(&small, events / 16)?;
@@ -86,7 +86,7 @@ pub fn measure_all(dir: &Path, events: u64, seed: u64) -> Result<Vec<ImportMeasu
             peak_rss_bytes_sixteenth: peak_small,
         };
         let mib = |b: Option<u64>| b.map_or("n/a".into(), |b| format!("{:.1} MiB", b as f64 / 1048576.0));
-        println!(
+        crate::say!(
             "import {format}: {events} events ({:.0} MiB) in {seconds:.2} s: {:.3e} events/s; peak memory {} (a sixteenth of the log: {})",
             bytes as f64 / 1048576.0,
             m.events_per_s,

@@ -75,7 +75,7 @@ impl Measurement {
     pub fn print(&self) {
         let runs: Vec<String> = self.seconds.iter().map(|s| format!("{:.3}", s)).collect();
         let (slowest, fastest) = self.spread();
-        println!(
+        crate::say!(
             "{}: median {:.3} s over {} runs of {} batches [{}]: {:.3e} isec/s (runs {:.3e} to {:.3e}, spread {:.1} %), {:.3e} lane-steps/s",
             self.backend,
             self.median_seconds(),

@@ -64,7 +64,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     a.common.afford(&cost(a, &scn, splits), "bench", "--tables or --horizon")?;
     let backend = a.common.open_backend()?;
     let batch = decision_batch(&scn, a.tables, splits, a.horizon, a.common.seed);
-    println!(
+    crate::say!(
         "batch: {} jobs ({} tables x {} splits) x {} s = {:.3e} isec; each timed run at least {} s",
         batch.jobs.len(),
         a.tables,
@@ -123,13 +123,13 @@ fn measure_backends(
     {
         measured.push(kernel);
         let on_cpu = end_to_end(&cpu)?.expect("timed");
-        println!("gpu / cpu: {:.1}x", measured[0].isec_per_s() / on_cpu.isec_per_s());
+        crate::say!("gpu / cpu: {:.1}x", measured[0].isec_per_s() / on_cpu.isec_per_s());
         measured.push(on_cpu);
     } else if cpu.kernel != Kernel::Scalar {
         let scalar = end_to_end(&CpuBackend { kernel: Kernel::Scalar })?.expect("timed");
         let gain = measured[0].isec_per_s() / scalar.isec_per_s();
         let isa = cpu.kernel.name();
-        println!("lockstep / scalar: {gain:.1}x ({isa}, {} candidates a vector)", cpu.kernel.width());
+        crate::say!("lockstep / scalar: {gain:.1}x ({isa}, {} candidates a vector)", cpu.kernel.width());
         lockstep_gain =
             Some(serde_json::json!({ "instruction_set": isa, "lanes": cpu.kernel.width(), "ratio": gain }));
         measured.push(scalar);

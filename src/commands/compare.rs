@@ -52,7 +52,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
     let summaries = summarize_methods(&scn, &runs);
     let improvements = improvements(&summaries);
     let settings = &lineup.settings;
-    println!(
+    crate::say!(
         "{}: {} periods from {}, seed {seed}, prediction {:?}, {} internal reps, backend {}",
         scn.name,
         scn.periods,

@@ -201,7 +201,7 @@ fn run_counts(a: &CountsArgs) -> Result<()> {
         scenario_toml(&template_text, &template_scn, &name, &header, start_min, period_min * 60, &demand)?;
     for i in 0..APPROACHES {
         let vehicles: f64 = (0..demand.counts.len()).map(|k| demand.total(i, k)).sum();
-        println!("  approach {}: {vehicles:.0} vehicles", i + 1);
+        crate::say!("  approach {}: {vehicles:.0} vehicles", i + 1);
     }
     commit(&a.template, text, Vec::new(), "import counts").map(|_| ())
 }

@@ -105,7 +105,7 @@ fn build_rules(a: &RulebaseArgs, builder: &Builder) -> Result<()> {
     let rows = build(&job, backend.as_ref(), |n| bar.inc(n as u64))?;
     bar.finish_and_clear();
     let within: f64 = rows.iter().filter_map(|r| r.within_2s).sum::<f64>() / rows.len() as f64;
-    println!(
+    crate::say!(
         "built {} of {STATES} rules x {} reps x {} splits on {} in {:.1} s; mean share of replications within 2 s of the mode: {:.1}%",
         rows.len(),
         a.reps,
@@ -156,7 +156,7 @@ pub fn merge(a: &RulebaseArgs, set: &ShardSet) -> Result<()> {
         builder.check_row(record.unit, &record.value).map_err(|msg| record.error(msg))?;
         rows.push(record.value);
     }
-    println!("merged {} rules from {} shards of {}", rows.len(), set.parts.len(), set.backends());
+    crate::say!("merged {} rules from {} shards of {}", rows.len(), set.parts.len(), set.backends());
     write(a, &builder, rows, out)
 }
 
@@ -176,16 +176,16 @@ fn explain(a: &RulebaseArgs, builder: &Builder, state: &str) -> Result<()> {
         .iter()
         .min_by(|a, b| a.mean_delay_veh_h.total_cmp(&b.mean_delay_veh_h))
         .expect("feasible greens");
-    println!(
+    crate::say!(
         "densities {densities:?}, arrivals per period {:?}",
         builder.flows(densities).map(|f| f.round())
     );
-    println!("{:>8} {:>16} {:>12}", "green_a", "mean delay veh·h", "95% CI ±");
+    crate::say!("{:>8} {:>16} {:>12}", "green_a", "mean delay veh·h", "95% CI ±");
     for p in &curve {
         let mark = if p.green_a == best.green_a { "  <- least mean delay" } else { "" };
-        println!("{:>8} {:>16.2} {:>12.2}{mark}", p.green_a, p.mean_delay_veh_h, p.ci95_veh_h);
+        crate::say!("{:>8} {:>16.2} {:>12.2}{mark}", p.green_a, p.mean_delay_veh_h, p.ci95_veh_h);
     }
-    println!(
+    crate::say!(
         "rule output (mean of the {} per-replication optima): {:.2} s; least mean delay at {} s",
         optima.len(),
         mean_optimum,

@@ -33,7 +33,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     let day = run_day(&scn, Day { seed, arrivals: &arrivals }, &controller, backend.as_ref())?.periods;
     let summary = measures::summarize(&scn, &day);
 
-    println!(
+    crate::say!(
         "{}: {} periods from {}, seed {seed}, plan C={} s, green A={} s, green B={} s",
         scn.name,
         scn.periods,
@@ -42,14 +42,20 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         plan.green_a,
         plan.green_b(scn.intergreens())
     );
-    println!(
+    crate::say!(
         "{:>5} {:>5} {:>7} {:>7} {:>10} {:>7} {:>18}",
-        "clock", "gA", "arrived", "left", "delay veh·h", "max SQS", "end queue 1/2/3/4"
+        "clock",
+        "gA",
+        "arrived",
+        "left",
+        "delay veh·h",
+        "max SQS",
+        "end queue 1/2/3/4"
     );
     for (k, p) in day.iter().enumerate() {
         let r = &p.result;
         let q: Vec<String> = (0..APPROACHES).map(|i| approach_queue(&r.end, i).to_string()).collect();
-        println!(
+        crate::say!(
             "{:>5} {:>5} {:>7} {:>7} {:>10.2} {:>7} {:>18}",
             scn.period_label(k),
             p.plan.green_a,
@@ -60,7 +66,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
             q.join("/")
         );
     }
-    println!(
+    crate::say!(
         "day: delay {:.1} veh·h, {:.1} s/veh, max SQS {}, mean SQS {:.1}, arrived {}, departed {}, left queued {}",
         summary.total_delay_veh_h,
         summary.avg_delay_s_per_veh,

@@ -134,8 +134,8 @@ pub fn run(a: &SweepArgs) -> Result<()> {
     match shard {
         None => render(&setup, &days, &took, out)?,
         Some(s) => {
-            println!("{fingerprint}");
-            println!("shard {}: {} of {} days x levels {took}", s.label(), units.len(), spec.units());
+            crate::say!("{fingerprint}");
+            crate::say!("shard {}: {} of {} days x levels {took}", s.label(), units.len(), spec.units());
             commit_shard(s, units, &setup, days, backend.name(), out)?;
         }
     }
@@ -175,8 +175,8 @@ fn render(setup: &Setup, days: &[DayStats], took: &str, out: Output) -> Result<(
     let methods: Vec<Option<Method>> = setup.controllers.iter().map(|c| c.method).collect();
     let stats = statistics(scn, days, &spec.level_labels(), &methods);
     let fingerprint = &setup.fingerprint;
-    println!("{fingerprint}");
-    println!(
+    crate::say!("{fingerprint}");
+    crate::say!(
         "{} days x {} methods x {levels} levels (demand x faults) {took} (95% CIs: Student t; differences: paired t)",
         setup.days,
         methods.len(),

@@ -333,7 +333,7 @@ fn kebab(value: &impl Serialize) -> String {
 }
 
 pub fn print_report(r: &ImportReport) {
-    println!(
+    crate::say!(
         "{}: controller {}, {} to {}: {} events ({} of the controller, {} exact duplicates dropped, {} of other controllers)",
         r.log,
         r.controller.map_or("-".into(), |c| c.to_string()),
@@ -345,7 +345,7 @@ pub fn print_report(r: &ImportReport) {
         r.other_controllers.values().sum::<u64>(),
     );
     let outside: u64 = r.codes_outside_enumeration.values().sum();
-    println!(
+    crate::say!(
         "  {} detector-on, {} detector-off, {outside} with codes outside the Indiana enumeration (not used); {} periods of {} min, {} incomplete",
         r.detector_on_events,
         r.detector_off_events,
@@ -357,9 +357,11 @@ pub fn print_report(r: &ImportReport) {
         let by = a.counted_by.map_or("no detector".to_string(), |role| {
             format!("{} detectors {:?}", kebab(&role), a.detectors)
         });
-        println!(
+        crate::say!(
             "  approach {}: {:.0} vehicles, {by}, turning shares {}",
-            a.approach, a.vehicles, a.turning_shares
+            a.approach,
+            a.vehicles,
+            a.turning_shares
         );
     }
 }

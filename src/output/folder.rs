@@ -155,7 +155,7 @@ impl Output {
         }
         written?;
         let names: Vec<&str> = files.iter().map(|f| f.0).collect();
-        println!("wrote {} under {}", names.join(", "), self.path.display());
+        crate::say!("wrote {} under {}", names.join(", "), self.path.display());
         Ok(())
     }
 
@@ -173,7 +173,7 @@ impl Output {
     /// The output as one file, renamed into place.
     pub fn commit_file(self, bytes: &[u8]) -> Result<()> {
         write_atomic(&self.path, bytes)?;
-        println!("wrote {}", self.path.display());
+        crate::say!("wrote {}", self.path.display());
         Ok(())
     }
 }

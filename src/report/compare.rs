@@ -74,7 +74,7 @@ pub fn improvements(methods: &[MethodSummary]) -> Vec<Improvement> {
 }
 
 pub fn print_table(methods: &[MethodSummary], improvements: &[Improvement]) {
-    println!(
+    crate::say!(
         "{:<16} {:>11} {:>9} {:>3} {:>8} {:>9} {:>10} {:>9} {:>9} {:>10}",
         "method",
         "delay veh·h",
@@ -88,7 +88,7 @@ pub fn print_table(methods: &[MethodSummary], improvements: &[Improvement]) {
         "compute s"
     );
     for m in methods {
-        println!(
+        crate::say!(
             "{:<16} {:>11.1} {:>9.1} {:>3} {:>8} {:>9.1} {:>10} {:>9.1} {:>9} {:>10.3}",
             Method::label(m.method),
             m.day.total_delay_veh_h,
@@ -103,11 +103,13 @@ pub fn print_table(methods: &[MethodSummary], improvements: &[Improvement]) {
         );
     }
     if !improvements.is_empty() {
-        println!("fuzzy-real improvement (positive = fuzzy-real better):");
+        crate::say!("fuzzy-real improvement (positive = fuzzy-real better):");
         for i in improvements {
-            println!(
+            crate::say!(
                 "  over {:<16} delay {:>+7.1}%   max queue (SQS) {:>+7.1}%",
-                i.over, i.delay_pct, i.max_sqs_pct
+                i.over,
+                i.delay_pct,
+                i.max_sqs_pct
             );
         }
     }

@@ -137,7 +137,7 @@ pub fn statistics(
 }
 
 pub fn print_table(stats: &[MethodStats]) {
-    println!(
+    crate::say!(
         "{:>6} {:<18} {:<16} {:>22} {:>16} {:>16} {:>24} {:>22} {:>24} {:>10}",
         "scale",
         "faults",
@@ -153,7 +153,7 @@ pub fn print_table(stats: &[MethodStats]) {
     for m in stats {
         let pm = |e: &MeanCi, p: usize| format!("{:.p$} ± {:.p$}", e.mean, e.ci95);
         let opt = |e: &Option<MeanCi>| e.as_ref().map_or("-".into(), |e| pm(e, 1));
-        println!(
+        crate::say!(
             "{:>6.2} {:<18} {:<16} {:>22} {:>16} {:>16} {:>24} {:>22} {:>24} {:>10.2}",
             m.scale,
             m.faults,
