@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use sifrc::control::day::{run_days, Day};
 use sifrc::control::estimate::{Estimate, Observation};
-use sifrc::control::fuzzy::{memberships, state_index, state_levels, RuleBase, CENTRES, STATES};
+use sifrc::control::fuzzy::{Levels, RuleBase};
 use sifrc::control::method::{Method, Prediction};
 use sifrc::control::policy::{Controller, Proposal};
 use sifrc::control::search::model_table;
@@ -21,14 +21,21 @@ use sifrc::model::scenario::Scenario;
 use sifrc::model::signal::period_job;
 use sifrc::model::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
 
-/// A complete 625-row rule file whose green is `f(levels)`.
-fn rule_csv(f: impl Fn([usize; 4]) -> f64) -> String {
+const PAPER: Levels = Levels::PAPER;
+
+/// A complete rule file of `levels` whose green is `f(levels)`.
+fn rule_csv_of(levels: Levels, f: impl Fn([usize; 4]) -> f64) -> String {
     let mut s = String::from("# hand-made test rules\nroad1,road2,road3,road4,green_a\n");
-    for index in 0..STATES {
-        let l = state_levels(index);
+    for index in 0..levels.states() {
+        let l = levels.state_levels(index);
         s += &format!("{},{},{},{},{}\n", l[0] + 1, l[1] + 1, l[2] + 1, l[3] + 1, f(l));
     }
     s
+}
+
+/// A complete 625-row rule file (the paper's levels) whose green is `f(levels)`.
+fn rule_csv(f: impl Fn([usize; 4]) -> f64) -> String {
+    rule_csv_of(PAPER, f)
 }
 
 fn rules(f: impl Fn([usize; 4]) -> f64) -> Arc<RuleBase> {
@@ -63,23 +70,37 @@ fn webster_against_a_worked_example() {
 
 #[test]
 fn memberships_sum_to_one_and_clamp() {
-    for k in 0..=350 {
-        let d = k as f64 / 100.0;
-        let mu = memberships(d);
-        assert!((mu.iter().sum::<f64>() - 1.0).abs() < 1e-12, "d = {d}");
-        assert!(mu.iter().all(|&m| (0.0..=1.0).contains(&m)));
+    for n in 2..=Levels::MOST {
+        let levels = Levels::new(n).unwrap();
+        for k in 0..=350 {
+            let d = k as f64 / 100.0;
+            let mu = levels.memberships(d);
+            assert!((mu.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{n} levels, d = {d}");
+            assert!(mu.iter().all(|&m| (0.0..=1.0).contains(&m)));
+        }
+        assert_eq!(levels.memberships(-1.0), levels.memberships(0.3));
+        assert_eq!(levels.memberships(9.0), levels.memberships(2.7));
     }
-    assert_eq!(memberships(-1.0), memberships(0.3));
-    assert_eq!(memberships(9.0), memberships(2.7));
+    assert!(Levels::new(1).is_err() && Levels::new(Levels::MOST + 1).is_err());
+}
+
+/// The paper's centres exactly, as the decimals it prints, and any count spread evenly.
+#[test]
+fn level_centres_run_evenly_from_0_3_to_2_7() {
+    assert_eq!((0..5).map(|k| PAPER.centre(k)).collect::<Vec<_>>(), [0.3, 0.9, 1.5, 2.1, 2.7]);
+    assert_eq!(PAPER.centres_text(), "0.3 0.9 1.5 2.1 2.7");
+    let seven = Levels::new(7).unwrap();
+    assert_eq!(seven.centres_text(), "0.3 0.7 1.1 1.5 1.9 2.3 2.7");
+    assert_eq!(seven.states(), 2401);
 }
 
 #[test]
 fn inference_hits_centres_interpolates_between_and_clamps() {
-    let g = |l: [usize; 4]| 10.0 + (state_index(l) % 90) as f64;
+    let g = |l: [usize; 4]| 10.0 + (PAPER.state_index(l) % 90) as f64;
     let rb = rules(g);
     for index in [0, 1, 77, 312, 624] {
-        let l = state_levels(index);
-        assert!((rb.infer(l.map(|k| CENTRES[k])) - g(l)).abs() < 1e-9);
+        let l = PAPER.state_levels(index);
+        assert!((rb.infer(PAPER.state_densities(index)) - g(l)).abs() < 1e-9);
     }
     // Halfway between levels 1 and 2 of road 1 (others at level 3).
     let mid = rb.infer([0.6, 1.5, 1.5, 1.5]);
@@ -88,6 +109,14 @@ fn inference_hits_centres_interpolates_between_and_clamps() {
     let q = rb.infer([0.3, 0.3, 0.3, 2.25]);
     assert!((q - (0.75 * g([0, 0, 0, 3]) + 0.25 * g([0, 0, 0, 4]))).abs() < 1e-9);
     assert_eq!(rb.infer([-3.0, 0.3, 0.3, 7.0]), rb.infer([0.3, 0.3, 0.3, 2.7]));
+    // Seven levels: the file's highest level says so; halfway between 0.3 and 0.7 of road 1.
+    let seven = Levels::new(7).unwrap();
+    let g7 = |l: [usize; 4]| 10.0 + (seven.state_index(l) % 90) as f64;
+    let rb7 = RuleBase::parse(&rule_csv_of(seven, g7), "test.csv", 5..=107).unwrap();
+    assert_eq!((rb7.levels, rb7.rows.len()), (seven, 2401));
+    assert!((rb7.infer(seven.state_densities(1000)) - g7(seven.state_levels(1000))).abs() < 1e-9);
+    let mid7 = rb7.infer([0.5, 1.5, 1.5, 1.5]);
+    assert!((mid7 - (g7([0, 3, 3, 3]) + g7([1, 3, 3, 3])) / 2.0).abs() < 1e-9);
 }
 
 /// Honest counts of one period.
@@ -235,7 +264,7 @@ fn controllers_see_counts_not_arrivals() {
 #[test]
 fn rule_files_with_defects_are_rejected_with_their_line() {
     let good = rule_csv(|_| 50.0);
-    let cases: [(String, &str); 5] = [
+    let cases: [(String, &str); 6] = [
         (
             good.lines().filter(|l| !l.starts_with("3,3,3,3,")).collect::<Vec<_>>().join("\n"),
             "1 of the 625 states are missing, the first [3, 3, 3, 3]",
@@ -246,13 +275,18 @@ fn rule_files_with_defects_are_rejected_with_their_line() {
             good.replace("1,1,1,3,50\n", "1,1,1,3,108\n"),
             "test.csv:5: green_a 108 is outside the feasible range 5..=107",
         ),
-        (good.replace("1,1,1,4,50\n", "1,1,1,6,50\n"), "test.csv:6: level 6 is not within 1..5"),
+        (good.replace("1,1,1,4,50\n", "1,1,1,10,50\n"), "test.csv:6: level 10 is not within 1..9"),
+        // A level 6 makes it a six-level base, of which 671 states are missing.
+        (
+            good.replace("1,1,1,4,50\n", "1,1,1,6,50\n"),
+            "671 of the 1296 states are missing, the first [1, 1, 1, 4]",
+        ),
     ];
     for (text, expect) in cases {
         let err = RuleBase::parse(&text, "test.csv", 5..=107).unwrap_err().to_string();
         assert!(err.contains(expect), "{err:?} should contain {expect:?}");
     }
-    assert_eq!(RuleBase::parse(&good, "test.csv", 5..=107).unwrap().rows.len(), STATES);
+    assert_eq!(RuleBase::parse(&good, "test.csv", 5..=107).unwrap().rows.len(), PAPER.states());
 }
 
 #[test]

@@ -1,10 +1,10 @@
-//! `sifrc rulebase`: the 625-rule fuzzy base built by batched simulation (or one shard of it),
+//! `sifrc rulebase`: the fuzzy rule base (625 rules with the paper's five levels) built by batched simulation (or one shard of it),
 //! or one state explained.
 
 use std::path::Path;
 
 use crate::commands::options::{recorded_args, CommonArgs, ShardArgs};
-use crate::control::fuzzy::{RuleBase, RuleRow, STATES};
+use crate::control::fuzzy::{Levels, RuleBase, RuleRow};
 use crate::control::rulebase::{build, fingerprint, header, parse_state, Build, BuildSpec, Builder};
 use crate::engine::batch::Backend;
 use crate::error::{Error, Result};
@@ -29,10 +29,14 @@ pub struct RulebaseArgs {
     /// over
     #[arg(long)]
     pub resume: bool,
+    /// Density levels per approach: the rule base has N^4 states (the paper's 5: 625; 2 to 9),
+    /// their set centres evenly from 0.3 to 2.7
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    pub levels: usize,
     /// States per batch (and per checkpoint)
     #[arg(long, default_value_t = 25, value_name = "N")]
     pub chunk: usize,
-    /// Explain one state instead of building: four levels 1-5 (e.g. 3,1,3,1) or four raw
+    /// Explain one state instead of building: four levels 1-N (e.g. 3,1,3,1) or four raw
     /// densities (e.g. 1.4,0.7,1.2,0.5); prints every split's mean delay with its 95% CI
     #[arg(long, value_name = "L1,L2,L3,L4", conflicts_with = "shard")]
     pub explain: Option<String>,
@@ -41,8 +45,9 @@ pub struct RulebaseArgs {
 }
 
 impl RulebaseArgs {
-    fn spec(&self) -> BuildSpec {
-        BuildSpec { reps: self.reps, seed: self.common.seed }
+    fn spec(&self) -> Result<BuildSpec> {
+        let levels = Levels::new(self.levels).map_err(|e| Error::Usage(format!("--levels: {e}")))?;
+        Ok(BuildSpec { reps: self.reps, seed: self.common.seed, levels })
     }
 
     /// The command that makes the rule base again (at `out`, where there is one).
@@ -50,14 +55,20 @@ impl RulebaseArgs {
         let config =
             self.common.config.as_ref().map_or(String::new(), |c| format!(" --config {}", c.display()));
         let out = out.map_or(String::new(), |o| format!(" --out {}", o.display()));
-        format!("sifrc rulebase{config} --reps {} --seed {}{out}", self.reps, self.common.seed)
+        // The paper's five levels are the default, and its rule bases' headers do not name them.
+        let levels = if self.levels == Levels::PAPER.count() {
+            String::new()
+        } else {
+            format!(" --levels {}", self.levels)
+        };
+        format!("sifrc rulebase{config} --reps {} --seed {}{levels}{out}", self.reps, self.common.seed)
     }
 
     /// What a build's checkpoint and shards must have been made with, and, with `out`, the
     /// header of the file at `out`.
     fn fingerprint(&self, builder: &Builder, out: Option<&Path>) -> String {
         let scn = builder.scenario();
-        fingerprint(&header(scn, &self.spec(), &self.made_by(out)), scn)
+        fingerprint(&header(scn, builder.spec(), &self.made_by(out)), scn)
     }
 }
 
@@ -66,10 +77,12 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
     if a.reps == 0 {
         return Err(Error::Usage("--reps must be at least 1".into()));
     }
-    if !(1..=STATES).contains(&a.chunk) {
-        return Err(Error::Usage(format!("--chunk must be within 1..={STATES} states")));
+    let spec = a.spec()?;
+    let states = spec.levels.states();
+    if !(1..=states).contains(&a.chunk) {
+        return Err(Error::Usage(format!("--chunk must be within 1..={states} states")));
     }
-    let builder = Builder::new(&scn, a.spec());
+    let builder = Builder::new(&scn, spec);
     match &a.explain {
         Some(state) => explain(a, &builder, state),
         None => build_rules(a, &builder),
@@ -79,9 +92,10 @@ pub fn run(a: &RulebaseArgs) -> Result<()> {
 /// The whole rule base, or the shard `--shard` names.
 fn build_rules(a: &RulebaseArgs, builder: &Builder) -> Result<()> {
     let shard = a.shard.shard()?;
+    let all = builder.levels().states();
     let states = match shard {
-        Some(s) => s.units(STATES, "states")?,
-        None => Units::all(STATES),
+        Some(s) => s.units(all, "states")?,
+        None => Units::all(all),
     };
     let out = match shard {
         Some(s) => a.common.shard_output(&s, "results/rulebase-shards")?,
@@ -106,8 +120,9 @@ fn build_rules(a: &RulebaseArgs, builder: &Builder) -> Result<()> {
     bar.finish_and_clear();
     let within: f64 = rows.iter().filter_map(|r| r.within_2s).sum::<f64>() / rows.len() as f64;
     crate::say!(
-        "built {} of {STATES} rules x {} reps x {} splits on {} in {:.1} s; mean share of replications within 2 s of the mode: {:.1}%",
+        "built {} of {} rules x {} reps x {} splits on {} in {:.1} s; mean share of replications within 2 s of the mode: {:.1}%",
         rows.len(),
+        all,
         a.reps,
         builder.scenario().feasible_greens(builder.scenario().cycle).count(),
         backend.name(),
@@ -136,10 +151,10 @@ fn commit_shard(
     commit(out, "rulebase", info, rows, &run)
 }
 
-/// The rule-base file: its header and the 625 rows.
+/// The rule-base file: its header and a row per state.
 fn write(a: &RulebaseArgs, builder: &Builder, rows: Vec<RuleRow>, out: Output) -> Result<()> {
-    let header = header(builder.scenario(), &a.spec(), &a.made_by(Some(out.path())));
-    let rules = RuleBase { origin: "built".into(), digest: 0, rows };
+    let header = header(builder.scenario(), builder.spec(), &a.made_by(Some(out.path())));
+    let rules = RuleBase { origin: "built".into(), digest: 0, levels: builder.levels(), rows };
     out.commit_file(&rules.to_csv(&header)?)
 }
 
@@ -147,11 +162,11 @@ fn write(a: &RulebaseArgs, builder: &Builder, rows: Vec<RuleRow>, out: Output) -
 /// row checked as a checkpoint's would be, in state order.
 pub fn merge(a: &RulebaseArgs, set: &ShardSet) -> Result<()> {
     let scn = a.common.scenario()?;
-    let builder = Builder::new(&scn, a.spec());
+    let builder = Builder::new(&scn, a.spec()?);
     set.check_fingerprint(&a.fingerprint(&builder, None))?;
     let out = a.common.output("results/rulebase.csv")?;
     out.check_file()?;
-    let mut rows = Vec::with_capacity(STATES);
+    let mut rows = Vec::with_capacity(builder.levels().states());
     for record in set.records::<RuleRow>(1)? {
         builder.check_row(record.unit, &record.value).map_err(|msg| record.error(msg))?;
         rows.push(record.value);
@@ -162,7 +177,7 @@ pub fn merge(a: &RulebaseArgs, set: &ShardSet) -> Result<()> {
 
 /// One state's whole delay curve, with 95% CIs, and the rule output it gives.
 fn explain(a: &RulebaseArgs, builder: &Builder, state: &str) -> Result<()> {
-    let (key, densities) = parse_state(state)?;
+    let (key, densities) = parse_state(state, builder.levels())?;
     builder.check_flows(densities)?;
     let out = a.common.output("results/explain.csv")?;
     out.check_file()?;

@@ -1,11 +1,11 @@
-//! Building the 625-state fuzzy rule base offline by batched simulation (paper sections 2 and
-//! 4.1). For each state: the flows that give its four densities with no initial queue, R
+//! Building the fuzzy rule base offline by batched simulation (paper sections 2 and 4.1; 625
+//! states with the paper's five density levels). For each state: the flows that give its four densities with no initial queue, R
 //! replications of arrivals, every feasible split simulated for every replication, and the
 //! mean of the per-replication optima as the rule's green.
 
 use rayon::prelude::*;
 
-use crate::control::fuzzy::{state_index, state_levels, RuleRow, CENTRES, LEVELS, STATES};
+use crate::control::fuzzy::{Levels, RuleRow};
 use crate::engine::batch::{initial_state, Backend, Batch};
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::layout::*;
@@ -23,6 +23,7 @@ use crate::shard::Units;
 pub struct BuildSpec {
     pub reps: usize,
     pub seed: u64,
+    pub levels: Levels,
 }
 
 /// One state's simulated delays: `delays[rep][k]` for the k-th feasible green.
@@ -104,6 +105,16 @@ impl<'a> Builder<'a> {
             .collect())
     }
 
+    /// What the rule base is built with.
+    pub fn spec(&self) -> &BuildSpec {
+        &self.spec
+    }
+
+    /// The density sets of the rule base being built.
+    pub fn levels(&self) -> Levels {
+        self.spec.levels
+    }
+
     /// The scenario the rule base is built for.
     pub fn scenario(&self) -> &'a Scenario {
         self.scn
@@ -136,7 +147,8 @@ impl<'a> Builder<'a> {
         let splits = self.scn.feasible_greens(self.scn.cycle).count() as f64;
         let reps = self.spec.reps as f64;
         // The densest state's arrivals, four approaches, with room for chance.
-        let vehicles = 1.2 * self.flows([CENTRES[LEVELS - 1]; APPROACHES]).iter().sum::<f64>() + 100.0;
+        let densest = self.spec.levels.state_densities(self.spec.levels.states() - 1);
+        let vehicles = 1.2 * self.flows(densest).iter().sum::<f64>() + 100.0;
         let tables = chunk as f64 * reps;
         Cost {
             bytes: tables * (112.0 + 2.0 * vehicles * ENTRY_BYTES) + tables * splits * JOB_BYTES,
@@ -147,8 +159,9 @@ impl<'a> Builder<'a> {
 
     /// Why `row` cannot be row `index` of this build (a checkpoint is untrusted input).
     pub fn check_row(&self, index: usize, row: &RuleRow) -> std::result::Result<(), String> {
-        let expected = state_levels(index).map(|l| l as u8 + 1);
-        if index >= STATES || row.levels() != expected {
+        let levels = self.spec.levels;
+        let expected = levels.state_levels(index).map(|l| l as u8 + 1);
+        if index >= levels.states() || row.levels() != expected {
             return Err(format!("row {} is state {:?}, expected {:?}", index + 1, row.levels(), expected));
         }
         let feasible = self.scn.feasible_greens(self.scn.cycle);
@@ -170,11 +183,6 @@ impl<'a> Builder<'a> {
     }
 }
 
-/// Densities of state `index` (the centres of its four levels).
-pub fn state_densities(index: usize) -> [f64; APPROACHES] {
-    state_levels(index).map(|l| CENTRES[l])
-}
-
 impl StateEval {
     /// Each replication's least-delay green (`signal::least_delay`) at the scenario's cycle.
     pub fn optima(&self, scn: &Scenario) -> Vec<u32> {
@@ -187,14 +195,14 @@ impl StateEval {
     }
 
     /// The rule row: mean of the optima, their spread, and the share within 2 s of the mode.
-    pub fn row(&self, index: usize, scn: &Scenario) -> RuleRow {
+    pub fn row(&self, index: usize, scn: &Scenario, levels: Levels) -> RuleRow {
         let optima = self.optima(scn);
         let n = optima.len() as f64;
         let mean = optima.iter().map(|&g| g as f64).sum::<f64>() / n;
         let var = optima.iter().map(|&g| (g as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
         let mode = mode(&optima);
         let within = optima.iter().filter(|&&g| g.abs_diff(mode) <= 2).count() as f64 / n;
-        let levels = state_levels(index).map(|l| l as u8 + 1);
+        let levels = levels.state_levels(index).map(|l| l as u8 + 1);
         RuleRow {
             road1: levels[0],
             road2: levels[1],
@@ -228,8 +236,10 @@ fn round3(x: f64) -> f64 {
 }
 
 /// Parse "3,1,3,1" (levels) or "1.4,0.7,1.2,0.5" (densities) into a key and four densities.
-pub fn parse_state(text: &str) -> Result<(u64, [f64; APPROACHES])> {
-    let bad = || Error::Usage(format!("--explain: '{text}' is not four levels 1-5 or four densities"));
+pub fn parse_state(text: &str, sets: Levels) -> Result<(u64, [f64; APPROACHES])> {
+    let bad = || {
+        Error::Usage(format!("--explain: '{text}' is not four levels 1-{} or four densities", sets.count()))
+    };
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != APPROACHES {
         return Err(bad());
@@ -237,24 +247,24 @@ pub fn parse_state(text: &str) -> Result<(u64, [f64; APPROACHES])> {
     if parts.iter().all(|p| !p.contains('.')) {
         let levels: Vec<usize> =
             parts.iter().map(|p| p.parse::<usize>().map_err(|_| bad())).collect::<Result<_>>()?;
-        if levels.iter().any(|l| !(1..=LEVELS).contains(l)) {
+        if levels.iter().any(|l| !(1..=sets.count()).contains(l)) {
             return Err(bad());
         }
-        let index = state_index([levels[0] - 1, levels[1] - 1, levels[2] - 1, levels[3] - 1]);
-        return Ok((index as u64, state_densities(index)));
+        let index = sets.state_index([levels[0] - 1, levels[1] - 1, levels[2] - 1, levels[3] - 1]);
+        return Ok((index as u64, sets.state_densities(index)));
     }
     let d: Vec<f64> = parts.iter().map(|p| p.parse::<f64>().map_err(|_| bad())).collect::<Result<_>>()?;
     if d.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
         return Err(bad());
     }
-    // Raw densities get keys of their own, away from the 625 states'.
+    // Raw densities get keys of their own, away from the states' (at most 6561).
     let key = d.iter().fold(1u64 << 40, |k, x| k.rotate_left(13) ^ x.to_bits());
     Ok((key, [d[0], d[1], d[2], d[3]]))
 }
 
 /// All states in order, as `(key, densities)` for `Builder::evaluate`.
-pub fn all_states() -> impl Iterator<Item = (u64, [f64; APPROACHES])> {
-    (0..STATES).map(|s| (s as u64, state_densities(s)))
+pub fn all_states(levels: Levels) -> impl Iterator<Item = (u64, [f64; APPROACHES])> {
+    (0..levels.states()).map(move |s| (s as u64, levels.state_densities(s)))
 }
 
 /// The `#` header of a rule-base file: what it is and the command that makes it again.
@@ -263,7 +273,11 @@ pub fn header(scn: &Scenario, spec: &BuildSpec, command: &str) -> Vec<String> {
         format!("sifrc fuzzy rule base for scenario '{}' ({})", scn.name, scn.origin),
         format!("made by: {command}"),
         format!("reps = {}, seed = {}", spec.reps, spec.seed),
-        "road1..road4: density level 1-5 of each approach (set centres 0.3 0.9 1.5 2.1 2.7, Eq. 2)".into(),
+        format!(
+            "road1..road4: density level 1-{} of each approach (set centres {}, Eq. 2)",
+            spec.levels.count(),
+            spec.levels.centres_text()
+        ),
         "green_a: mean over the replications of the least-delay phase-A green (s); green_std: their \
          standard deviation; within_2s: share of replications within 2 s of the most frequent optimum"
             .into(),
@@ -275,7 +289,7 @@ pub fn fingerprint(header: &[String], scn: &Scenario) -> String {
     format!("{}\nscenario digest {:016x}", header.join("\n"), scn.digest)
 }
 
-/// A build of `states` (all 625, or a shard's), `chunk` states per batch, kept in `checkpoint`.
+/// A build of `states` (all, or a shard's), `chunk` states per batch, kept in `checkpoint`.
 pub struct Build<'a> {
     pub builder: &'a Builder<'a>,
     pub states: Units,
@@ -292,12 +306,12 @@ pub fn build(b: &Build, backend: &dyn Backend, mut on_states: impl FnMut(usize))
         None => Err(format!("row {} is beyond the {} states of this build", i + 1, states.len())),
     })?;
     on_states(rows.len());
-    let all: Vec<_> = all_states().collect();
+    let all: Vec<_> = all_states(b.builder.spec.levels).collect();
     while rows.len() < states.len() {
         let todo: Vec<_> = states[rows.len()..].iter().take(b.chunk.max(1)).map(|&s| all[s]).collect();
         let evals = b.builder.evaluate(&todo, backend)?;
         for ((key, _), eval) in todo.iter().zip(&evals) {
-            let row = eval.row(*key as usize, b.builder.scn);
+            let row = eval.row(*key as usize, b.builder.scn, b.builder.spec.levels);
             log.append(&row)?;
             rows.push(row);
         }

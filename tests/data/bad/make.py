@@ -238,7 +238,8 @@ cols = data[0].split(",")
 rules_case("missing-row", data[1:], "states are missing")
 rules_case("duplicate-row", data + [data[0]], "appears twice")
 rules_case("level-0", with_row(0, ",".join(["0"] + cols[1:])), "level 0")
-rules_case("level-9", with_row(0, ",".join(["9"] + cols[1:])), "level 9")
+rules_case("level-10", with_row(0, ",".join(["10"] + cols[1:])), "level 10 is not within 1..9")
+rules_case("level-6-in-a-five-level-base", with_row(0, ",".join(["6"] + cols[1:])), "of the 1296 states are missing")
 rules_case("green-above", with_row(0, ",".join(cols[:4] + ["9999"] + cols[5:])), "outside the feasible range")
 rules_case("green-below", with_row(0, ",".join(cols[:4] + ["1"] + cols[5:])), "outside the feasible range")
 rules_case("green-nan", with_row(0, ",".join(cols[:4] + ["NaN"] + cols[5:])), "outside the feasible range")
@@ -470,6 +471,9 @@ A = [
     ("not four levels", "rulebase --explain 1,2,3"),
     ("not four levels", "rulebase --explain 0,1,1,1"),
     ("not four levels", "rulebase --explain 6,1,1,1"),
+    ("not four levels 1-3", "rulebase --levels 3 --explain 4,1,1,1"),
+    ("--levels: a rule base has 2 to 9 density levels (the paper's 5), not 1", "rulebase --levels 1"),
+    ("density levels (the paper's 5), not 10", "rulebase --levels 10"),
     ("not four levels", "rulebase --explain 1e308,1,1,1"),
     ("density 1.000e308", "rulebase --explain 1e308,1.0,1,1"),
     ("not four levels", "rulebase --explain=-1.0,1,1,1"),
