@@ -22,6 +22,10 @@ fn main() {
             an_exported_day_runs_in_sumo_and_every_vehicle_arrives,
         ),
         sumo.trial(
+            "pedestrians_cross_on_their_walk_and_wait_as_the_cycle_says",
+            pedestrians_cross_on_their_walk_and_wait_as_the_cycle_says,
+        ),
+        sumo.trial(
             "the_jam_detector_flags_a_run_made_to_lock_up",
             the_jam_detector_flags_a_run_made_to_lock_up,
         ),
@@ -146,6 +150,47 @@ fn an_exported_day_runs_in_sumo_and_every_vehicle_arrives() {
             "{method}: nobody waited"
         );
     }
+}
+
+/// The realistic scenario's first hour with its pedestrians (`--pedestrians`): the crossings
+/// keep the signal links the export gave them, every vehicle and every pedestrian arrives, and
+/// a pedestrian, arriving at random and allowed to start only in the walk, waits on average
+/// what a walk of w seconds a cycle C gives, (C - w)^2 / 2C.
+fn pedestrians_cross_on_their_walk_and_wait_as_the_cycle_says() {
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/abshar-realistic.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let export = Command::new(env!("CARGO_BIN_EXE_sifrc"))
+        .args(["export-sumo", "-c", config, "--plan", "webster", "--periods", "4", "--tail-s", "600"])
+        .args(["--pedestrians", "--backend", "cpu", "--out", "ex"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(export.status.success(), "{}", String::from_utf8_lossy(&export.stderr));
+    let ex = dir.path().join("ex");
+    let net = std::fs::read_to_string(ex.join("sifrc.net.xml")).unwrap();
+    assert_eq!(net.matches("function=\"crossing\"").count(), 4, "a crossing per crosswalk");
+    for k in 20..24 {
+        assert!(net.contains(&format!("tl=\"C\" linkIndex=\"{k}\" dir=\"s\"")), "crossing link {k}");
+    }
+    let detectors = std::fs::read_to_string(ex.join("sifrc.add.xml")).unwrap();
+    assert!(!detectors.contains("_0\" pos"), "no stop-line loop on a sidewalk");
+    assert_eq!(sumo_outcome(&ex), "clear");
+    let routes = std::fs::read_to_string(ex.join("sifrc.rou.xml")).unwrap();
+    let trips = std::fs::read_to_string(ex.join("tripinfo.xml")).unwrap();
+    let people = routes.matches("<person ").count();
+    assert!(people > 200, "{people} pedestrians");
+    assert_eq!(trips.matches("<personinfo id=").count(), people, "every pedestrian arrives");
+    assert_eq!(trips.matches("<tripinfo id=").count(), routes.matches("<vehicle ").count());
+    let waits: Vec<f64> = (trips.split("<personinfo ").skip(1))
+        .map(|p| p.split("waitingTime=\"").nth(1).unwrap().split('"').next().unwrap().parse().unwrap())
+        .collect();
+    let scn = sifrc::model::scenario::Scenario::load(std::path::Path::new(config)).unwrap();
+    let (cycle, walk) = (scn.cycle as f64, scn.crosswalks[0].walk as f64);
+    assert!(scn.crosswalks.iter().all(|c| c.walk as f64 == walk));
+    assert!(waits.iter().all(|&w| w < cycle), "nobody misses a walk: {waits:?}");
+    let mean = waits.iter().sum::<f64>() / waits.len() as f64;
+    let expected = (cycle - walk).powi(2) / (2.0 * cycle);
+    assert!((mean / expected - 1.0).abs() < 0.15, "mean wait {mean:.1} s, (C - w)^2 / 2C = {expected:.1} s");
 }
 
 /// Runs `scripts/SCRIPT` with this build of sifrc, the realistic scenario, `args` and an

@@ -43,6 +43,11 @@ pub struct ExportArgs {
     /// Seconds SUMO goes on after the day, so that the last queues clear
     #[arg(long, default_value_t = 3600, value_name = "S")]
     pub tail_s: u32,
+    /// Put the scenario's pedestrians in: a sidewalk on every edge (SUMO's lane 0, so the
+    /// vehicle lanes are 1-3), a signalled crossing for every crosswalk showing walk for its walk
+    /// time at the onset of its phase's green, and the very pedestrians sifrc simulated
+    #[arg(long)]
+    pub pedestrians: bool,
 }
 
 pub fn run(a: &ExportArgs) -> Result<()> {
@@ -56,8 +61,9 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     let label = a.plan.as_ref().map_or(a.method.name().to_string(), |p| format!("plan {p}"));
     // SUMO's lanes as long as the plant's, where the scenario bounds them.
     let approach_m = a.approach_m.or(scn.approach_length_m).unwrap_or(DEFAULT_APPROACH_M);
-    let export = Export { label, seed: a.common.seed, approach_m, tail_s: a.tail_s };
-    export.check()?;
+    let export =
+        Export { label, seed: a.common.seed, approach_m, tail_s: a.tail_s, pedestrians: a.pedestrians };
+    export.check(&scn)?;
     let controller = match &a.plan {
         Some(plan) => Controller::constant(scn.parse_plan(plan)?, scn.periods),
         None => {

@@ -15,15 +15,18 @@ use std::fmt::Write as _;
 use crate::control::day::MethodRun;
 use crate::engine::layout::*;
 use crate::error::{Error, Result};
-use crate::model::arrivals::DayArrivals;
+use crate::model::arrivals::{crosswalk_pedestrians, DayArrivals};
+use crate::model::phases::Crosswalk;
 use crate::model::scenario::Scenario;
 use crate::model::signal::SignalPlan;
 
 /// Free-flow speed on the approaches.
 const SPEED_M_S: f64 = 13.89;
 
-/// SUMO's lane index of sifrc's lane L, M, R (SUMO counts from the right).
+/// SUMO's lane index of sifrc's lane L, M, R (SUMO counts from the right), without sidewalks.
 const SUMO_LANE: [usize; LANES_PER_APPROACH] = [2, 1, 0];
+/// Width of the sidewalks an export with pedestrians gives every edge.
+const SIDEWALK_M: u32 = 2;
 const NAMES: [&str; APPROACHES] = ["N", "E", "S", "W"];
 /// Where approach `i`'s through, right and left movements leave: the approach opposite, the
 /// one to the driver's right, the one to the left (1 N, 2 E, 3 S, 4 W, clockwise).
@@ -46,8 +49,22 @@ fn links() -> Vec<(usize, usize, u32)> {
         .collect()
 }
 
-/// The state string of a stage: green (permissive lefts yield: `g`) or yellow for the phase's
-/// approaches, red for the others.
+/// Where the vehicle lanes and the crossings are: with pedestrians every edge has a sidewalk as
+/// SUMO's lane 0 (its rightmost), which moves the vehicle lanes up by one, and each crosswalk is
+/// a signalled crossing, its link after the vehicles' in the state strings.
+struct Layout<'a> {
+    crossings: &'a [Crosswalk],
+}
+
+impl Layout<'_> {
+    /// SUMO's index of sifrc's lane `lane` on an edge.
+    fn sumo_lane(&self, lane: usize) -> usize {
+        SUMO_LANE[lane] + usize::from(!self.crossings.is_empty())
+    }
+}
+
+/// The vehicle links' part of a state string: green (permissive lefts yield: `g`) or yellow for
+/// the phase's approaches, red for the others.
 fn state(phase: Option<usize>, yellow: bool) -> String {
     links()
         .iter()
@@ -58,6 +75,41 @@ fn state(phase: Option<usize>, yellow: bool) -> String {
             _ => 'r',
         })
         .collect()
+}
+
+/// One stretch of the signal: `seconds` of phase `phase`'s green or yellow, or of all red.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Stage {
+    seconds: u32,
+    phase: Option<usize>,
+    yellow: bool,
+}
+
+impl Stage {
+    const fn all_red(seconds: u32) -> Stage {
+        Stage { seconds, phase: None, yellow: false }
+    }
+
+    /// The stage as (seconds, state string) steps. A crossing shows walk (`G`) for its walk
+    /// time from the onset of its phase's green and don't walk (`r`) after it: no pedestrian
+    /// starts in the clearance, as under the flashing don't walk.
+    fn steps(&self, crossings: &[Crosswalk]) -> Vec<(u32, String)> {
+        let vehicles = state(self.phase, self.yellow);
+        let green = self.phase.filter(|_| !self.yellow);
+        let walks = |p: usize| crossings.iter().filter(move |c| c.phase() == p).map(|c| c.walk);
+        let mut cuts: Vec<u32> =
+            green.map_or(Vec::new(), |p| walks(p).filter(|&w| w < self.seconds).collect());
+        cuts.extend([0, self.seconds]);
+        cuts.sort_unstable();
+        cuts.dedup();
+        (cuts.windows(2))
+            .map(|w| {
+                let walking = |c: &Crosswalk| green == Some(c.phase()) && w[0] < c.walk;
+                let peds: String = crossings.iter().map(|c| if walking(c) { 'G' } else { 'r' }).collect();
+                (w[1] - w[0], format!("{vehicles}{peds}"))
+            })
+            .collect()
+    }
 }
 
 /// The cycles the plant ran: a cycle starting at t runs the plan ordered at the last period
@@ -74,8 +126,8 @@ fn cycles(scn: &Scenario, run: &MethodRun, end: u64) -> Vec<SignalPlan> {
     out
 }
 
-/// What the signal showed, as (seconds, state) stages from the day's first second.
-type Stages = Vec<(u32, String)>;
+/// What the signal showed from the day's first second.
+type Stages = Vec<Stage>;
 
 /// A cycle of `plan`: green A, yellow A, all-red, green B, yellow B, all-red.
 fn plan_stages(scn: &Scenario, plan: SignalPlan) -> Stages {
@@ -83,9 +135,9 @@ fn plan_stages(scn: &Scenario, plan: SignalPlan) -> Stages {
     (greens.into_iter().zip(scn.phases).enumerate())
         .flat_map(|(p, (green, timing))| {
             [
-                (green, state(Some(p), false)),
-                (timing.yellow, state(Some(p), true)),
-                (timing.all_red, state(None, false)),
+                Stage { seconds: green, phase: Some(p), yellow: false },
+                Stage { seconds: timing.yellow, phase: Some(p), yellow: true },
+                Stage::all_red(timing.all_red),
             ]
         })
         .collect()
@@ -97,13 +149,14 @@ fn realised_stages(scn: &Scenario, intervals: &[(u32, u32)], end: u64) -> Stages
     let mut out: Stages = Vec::new();
     for &(interval, pos) in intervals {
         let p = (interval / 2) as usize;
+        let yellow = interval % 2 == 1 && pos < scn.phases[p].yellow;
         let shown = match interval % 2 {
-            0 => state(Some(p), false),
-            _ => state((pos < scn.phases[p].yellow).then_some(p), pos < scn.phases[p].yellow),
+            0 => Stage { seconds: 1, phase: Some(p), yellow: false },
+            _ => Stage { seconds: 1, phase: yellow.then_some(p), yellow },
         };
         match out.last_mut() {
-            Some((seconds, last)) if *last == shown => *seconds += 1,
-            _ => out.push((1, shown)),
+            Some(last) if Stage { seconds: 1, ..*last } == shown => last.seconds += 1,
+            _ => out.push(shown),
         }
     }
     let (tail, mut t) = (scn.balanced_plan(), intervals.len() as u64);
@@ -132,25 +185,36 @@ impl Signal<'_> {
     }
 }
 
-/// What goes into an export besides the day: its label, the seed, the approaches' length and
-/// how long SUMO runs on after the day.
+/// What goes into an export besides the day: its label, the seed, the approaches' length, how
+/// long SUMO runs on after the day, and whether the scenario's pedestrians walk in it.
 pub struct Export {
     /// The method, or the plan, whose day it is.
     pub label: String,
     pub seed: u64,
     pub approach_m: u32,
     pub tail_s: u32,
+    pub pedestrians: bool,
 }
 
 impl Export {
     /// Why these lengths make no scenario, if they do not.
-    pub fn check(&self) -> Result<()> {
+    pub fn check(&self, scn: &Scenario) -> Result<()> {
         if !(10..=10_000).contains(&self.approach_m) || self.tail_s > 86_400 {
             return Err(Error::Usage(
                 "--approach-m must be within 10..=10000 m and --tail-s at most 86400 s".into(),
             ));
         }
+        if self.pedestrians && scn.crosswalks.is_empty() {
+            return Err(Error::Usage(format!(
+                "--pedestrians: scenario '{}' ({}) has no [[crosswalk]] for them to walk on",
+                scn.name, scn.origin
+            )));
+        }
         Ok(())
+    }
+
+    fn layout<'a>(&self, scn: &'a Scenario) -> Layout<'a> {
+        Layout { crossings: if self.pedestrians { &scn.crosswalks } else { &[] } }
     }
 
     /// The scenario's files: the network (and, where `netconvert` is on the PATH, the built
@@ -164,13 +228,18 @@ impl Export {
     ) -> Result<Vec<(&'static str, Vec<u8>)>> {
         let travel_s = (self.approach_m as f64 / SPEED_M_S).round().max(1.0) as u32;
         let end = scn.day_seconds() + self.tail_s as u64;
-        let (network, vehicles) = (network(self.approach_m, travel_s), routes(scn, arrivals));
-        let mut files = network;
-        files.push(("sifrc.tll.xml", program(&signal.stages(scn, end), travel_s).into_bytes()));
-        files.push(("sifrc.rou.xml", vehicles.0.into_bytes()));
-        files.push(("sifrc.add.xml", detectors(scn.period_s).into_bytes()));
+        let layout = self.layout(scn);
+        let pedestrians: Vec<Vec<u32>> = match self.pedestrians {
+            true => (0..scn.crosswalks.len()).map(|k| crosswalk_pedestrians(scn, self.seed, k)).collect(),
+            false => Vec::new(),
+        };
+        let trips = routes(scn, arrivals, &pedestrians, travel_s);
+        let mut files = network(&layout, self.approach_m, travel_s);
+        files.push(("sifrc.tll.xml", program(&layout, &signal.stages(scn, end), travel_s).into_bytes()));
+        files.push(("sifrc.rou.xml", trips.xml.clone().into_bytes()));
+        files.push(("sifrc.add.xml", detectors(&layout, scn.period_s).into_bytes()));
         files.push(("sifrc.sumocfg", config(end + travel_s as u64).into_bytes()));
-        files.push(("README.md", readme(scn, self, signal, travel_s, vehicles.1).into_bytes()));
+        files.push(("README.md", readme(scn, self, signal, travel_s, &trips).into_bytes()));
         if let Some(net) = netconvert(&files)? {
             files.push(("sifrc.net.xml", net));
         }
@@ -178,7 +247,7 @@ impl Export {
     }
 }
 
-fn network(approach_m: u32, travel_s: u32) -> Vec<(&'static str, Vec<u8>)> {
+fn network(layout: &Layout, approach_m: u32, travel_s: u32) -> Vec<(&'static str, Vec<u8>)> {
     let l = approach_m as i64;
     let at = [(0, l), (l, 0), (0, -l), (-l, 0)];
     let mut nodes =
@@ -188,19 +257,24 @@ fn network(approach_m: u32, travel_s: u32) -> Vec<(&'static str, Vec<u8>)> {
     }
     nodes += "</nodes>\n";
     let speed = approach_m as f64 / travel_s as f64;
+    let sidewalk = match layout.crossings.is_empty() {
+        true => String::new(),
+        false => format!(" sidewalkWidth=\"{SIDEWALK_M}\""),
+    };
     let mut edges = String::from("<edges>\n");
     for name in NAMES {
         let _ = writeln!(
             edges,
-            "    <edge id=\"in_{name}\" from=\"{name}\" to=\"C\" numLanes=\"3\" speed=\"{speed:.3}\"/>"
+            "    <edge id=\"in_{name}\" from=\"{name}\" to=\"C\" numLanes=\"3\" speed=\"{speed:.3}\"{sidewalk}/>"
         );
         let _ = writeln!(
             edges,
-            "    <edge id=\"out_{name}\" from=\"C\" to=\"{name}\" numLanes=\"3\" speed=\"{speed:.3}\"/>"
+            "    <edge id=\"out_{name}\" from=\"C\" to=\"{name}\" numLanes=\"3\" speed=\"{speed:.3}\"{sidewalk}/>"
         );
     }
     edges += "</edges>\n";
-    let connections = format!("<connections>\n{}</connections>\n", connection_lines());
+    let connections =
+        format!("<connections>\n{}{}</connections>\n", connection_lines(layout), crossing_lines(layout));
     vec![
         ("sifrc.nod.xml", nodes.into_bytes()),
         ("sifrc.edg.xml", edges.into_bytes()),
@@ -212,10 +286,10 @@ fn network(approach_m: u32, travel_s: u32) -> Vec<(&'static str, Vec<u8>)> {
 /// the connection file and again in the program file: netconvert takes a signal's link
 /// indices only from the program file, and numbers the connection file's links its own way
 /// (right turn first), which would give the lefts the throughs' priority green.
-fn connection_lines() -> String {
+fn connection_lines(layout: &Layout) -> String {
     let mut out = String::new();
     for (k, (i, lane, m)) in links().into_iter().enumerate() {
-        let lane = SUMO_LANE[lane];
+        let lane = layout.sumo_lane(lane);
         let _ = writeln!(
             out,
             "    <connection from=\"in_{}\" to=\"out_{}\" fromLane=\"{lane}\" toLane=\"{lane}\" tl=\"C\" linkIndex=\"{k}\"/>",
@@ -226,22 +300,48 @@ fn connection_lines() -> String {
     out
 }
 
-/// One static program of the day's stages after `travel_s` of all red (a stage of 0 s is left
-/// out).
-fn program(stages: &Stages, travel_s: u32) -> String {
-    let mut s =
-        String::from("<tlLogics>\n    <tlLogic id=\"C\" type=\"static\" programID=\"sifrc\" offset=\"0\">\n");
-    let all_red = (travel_s, state(None, false));
-    for (duration, state) in std::iter::once(&all_red).chain(stages) {
-        if *duration > 0 {
-            let _ = writeln!(s, "        <phase duration=\"{duration}\" state=\"{state}\"/>");
-        }
+/// Each crosswalk as a crossing over its leg's two edges, signalled by the link after the
+/// vehicles' (netconvert takes a crossing's link index from here).
+fn crossing_lines(layout: &Layout) -> String {
+    let mut out = String::new();
+    for (k, c) in layout.crossings.iter().enumerate() {
+        let name = NAMES[c.approach];
+        let _ = writeln!(
+            out,
+            "    <crossing node=\"C\" edges=\"in_{name} out_{name}\" priority=\"true\" tl=\"C\" linkIndex=\"{}\"/>",
+            links().len() + k
+        );
     }
-    s + "    </tlLogic>\n" + &connection_lines() + "</tlLogics>\n"
+    out
 }
 
-/// The vehicles sifrc simulated, in departure order, and how many.
-fn routes(scn: &Scenario, arrivals: &DayArrivals) -> (String, usize) {
+/// One static program of the day's stages after `travel_s` of all red (a stage of 0 s is left
+/// out).
+fn program(layout: &Layout, stages: &Stages, travel_s: u32) -> String {
+    let mut s =
+        String::from("<tlLogics>\n    <tlLogic id=\"C\" type=\"static\" programID=\"sifrc\" offset=\"0\">\n");
+    for stage in std::iter::once(&Stage::all_red(travel_s)).chain(stages) {
+        for (duration, state) in stage.steps(layout.crossings) {
+            if duration > 0 {
+                let _ = writeln!(s, "        <phase duration=\"{duration}\" state=\"{state}\"/>");
+            }
+        }
+    }
+    s + "    </tlLogic>\n" + &connection_lines(layout) + "</tlLogics>\n"
+}
+
+/// An export's routes file and what is in it.
+struct Trips {
+    xml: String,
+    vehicles: usize,
+    pedestrians: usize,
+}
+
+/// The vehicles sifrc simulated and, with `pedestrians` (arrival seconds per crosswalk), the
+/// people crossing, in departure order. A pedestrian starts at the corner at the end of its
+/// leg's incoming sidewalk when sifrc has it push the button, shifted by `travel_s` as the
+/// program is, and crosses to the outgoing edge's sidewalk.
+fn routes(scn: &Scenario, arrivals: &DayArrivals, pedestrians: &[Vec<u32>], travel_s: u32) -> Trips {
     let mut vehicles: Vec<(u32, usize, u32)> = (arrivals.approaches.iter().flatten())
         .filter(|&&v| (vehicle_time(v) as u64) < scn.day_seconds())
         .map(|&v| (vehicle_time(v), vehicle_approach(v), vehicle_movement(v)))
@@ -260,25 +360,42 @@ fn routes(scn: &Scenario, arrivals: &DayArrivals) -> (String, usize) {
             let _ = writeln!(s, "    <route id=\"{from}_{}\" edges=\"in_{from} out_{to}\"/>", name(m));
         }
     }
-    for (n, (t, i, m)) in vehicles.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "    <vehicle id=\"v{n}\" type=\"car\" route=\"{}_{}\" depart=\"{t}\" departLane=\"best\" departSpeed=\"max\"/>",
-            NAMES[*i],
-            name(*m)
-        );
+    let mut trips: Vec<(u32, String)> = (vehicles.iter().enumerate())
+        .map(|(n, (t, i, m))| {
+            let line = format!(
+                "    <vehicle id=\"v{n}\" type=\"car\" route=\"{}_{}\" depart=\"{t}\" departLane=\"best\" departSpeed=\"max\"/>",
+                NAMES[*i],
+                name(*m)
+            );
+            (*t, line)
+        })
+        .collect();
+    let mut people: Vec<(u32, usize)> = (pedestrians.iter().enumerate())
+        .flat_map(|(k, times)| times.iter().map(move |&t| (t + travel_s, scn.crosswalks[k].approach)))
+        .collect();
+    people.sort();
+    trips.extend(people.iter().enumerate().map(|(n, &(t, leg))| {
+        let leg = NAMES[leg];
+        let walk = format!("<walk from=\"in_{leg}\" to=\"out_{leg}\" arrivalPos=\"1\"/>");
+        (t, format!("    <person id=\"p{n}\" depart=\"{t}\" departPos=\"-1\">{walk}</person>"))
+    }));
+    // SUMO reads the file in departure order; the sort is stable, so vehicles keep theirs.
+    trips.sort_by_key(|(t, _)| *t);
+    for (_, line) in &trips {
+        s += line;
+        s += "\n";
     }
-    (s + "</routes>\n", vehicles.len())
+    Trips { xml: s + "</routes>\n", vehicles: vehicles.len(), pedestrians: people.len() }
 }
 
 /// Per-lane measures every period (lanes.xml: time loss, halting time, vehicles in and out)
 /// and a loop at the stop line of every approach lane that logs each vehicle crossing it
 /// (stopline.xml: which lane each vehicle used).
-fn detectors(period_s: u32) -> String {
+fn detectors(layout: &Layout, period_s: u32) -> String {
     let mut s = String::from("<additional>\n");
     let _ = writeln!(s, "    <laneData id=\"lanes\" file=\"lanes.xml\" period=\"{period_s}\"/>");
     for name in NAMES {
-        for lane in 0..LANES_PER_APPROACH {
+        for lane in (0..LANES_PER_APPROACH).map(|l| layout.sumo_lane(l)).rev() {
             let _ = writeln!(
                 s,
                 "    <instantInductionLoop id=\"stop_{name}_{lane}\" lane=\"in_{name}_{lane}\" pos=\"-1\" file=\"stopline.xml\"/>"
@@ -316,7 +433,7 @@ fn config(end: u64) -> String {
 const NETCONVERT: &str = "netconvert --node-files sifrc.nod.xml --edge-files sifrc.edg.xml \
 --connection-files sifrc.con.xml --tllogic-files sifrc.tll.xml --output-file sifrc.net.xml";
 
-fn readme(scn: &Scenario, e: &Export, signal: &Signal, travel_s: u32, vehicles: usize) -> String {
+fn readme(scn: &Scenario, e: &Export, signal: &Signal, travel_s: u32, trips: &Trips) -> String {
     let program = match signal {
         Signal::Plans(_) => {
             "lists every cycle of the method's day, then runs {tail} s more under the last plan"
@@ -327,15 +444,18 @@ fn readme(scn: &Scenario, e: &Export, signal: &Signal, travel_s: u32, vehicles: 
         }
     }
     .replace("{tail}", &e.tail_s.to_string());
+    let layout = e.layout(scn);
+    let [l, m, r] = [LANE_L, LANE_M, LANE_R].map(|lane| layout.sumo_lane(lane));
+    let (vehicles, people) = (trips.vehicles, pedestrians_text(scn, &layout, trips.pedestrians));
     format!(
-        "# SUMO export of sifrc\n\nScenario '{}' ({}), seed {}, {}, {} periods of {} s, {vehicles} vehicles.\n\n\
+        "# SUMO export of sifrc\n\nScenario '{}' ({}), seed {}, {}, {} periods of {} s, {vehicles} vehicles{people}\n\n\
          Build the network (if sifrc.net.xml is not here) and run:\n\n    {NETCONVERT}\n    sumo -c sifrc.sumocfg\n\n\
          Each approach is {} m long, {travel_s} s at free flow; a vehicle departs its upstream end when sifrc has it join \
          the stop-line queue, and the signal program starts after {travel_s} s of all red, so SUMO time = sifrc time + {travel_s} s \
-         at the stop line. The program {program} so the queues clear. Lanes: sifrc's L, M, R are SUMO lanes 2, 1, 0 of each in_* edge; lefts are permissive (`g`). \
+         at the stop line. The program {program} so the queues clear. Lanes: sifrc's L, M, R are SUMO lanes {l}, {m}, {r} of each in_* edge; lefts are permissive (`g`). \
          Outputs: tripinfo.xml (per vehicle: timeLoss, waitingTime, departDelay for vehicles that could not yet enter), \
          queues.xml (per lane and second), summary.xml, lanes.xml (per lane and period: timeLoss, waitingTime, \
-         entered, left), stopline.xml (each vehicle crossing the stop line, with its lane: in_X_2 is lane L).\n",
+         entered, left), stopline.xml (each vehicle crossing the stop line, with its lane: in_X_{l} is lane L).\n",
         scn.name,
         scn.origin,
         e.seed,
@@ -343,6 +463,26 @@ fn readme(scn: &Scenario, e: &Export, signal: &Signal, travel_s: u32, vehicles: 
         scn.periods,
         scn.period_s,
         e.approach_m,
+    )
+}
+
+/// The README's account of the pedestrians, where they walk: how many, the sidewalks and the
+/// crossings' walk.
+fn pedestrians_text(scn: &Scenario, layout: &Layout, pedestrians: usize) -> String {
+    if layout.crossings.is_empty() {
+        return ".".into();
+    }
+    let walks: Vec<String> =
+        (layout.crossings.iter()).map(|c| format!("{} {} s", NAMES[c.approach], c.walk)).collect();
+    format!(
+        ", {pedestrians} pedestrians. Every edge has a {SIDEWALK_M}-m sidewalk (SUMO lane 0). Each crosswalk of scenario '{}' \
+         is a crossing over its leg, signal links {} on: walk (`G`) from the onset of its phase's green for its walk time \
+         ({}), don't walk (`r`) after it and at every other time; SUMO's turning vehicles yield to pedestrians on it. \
+         Each pedestrian pushes at the time sifrc has him arrive (shifted as the program is) and walks from the incoming \
+         edge's sidewalk to the outgoing one's: tripinfo.xml's personinfo gives each one's waitingTime.",
+        scn.name,
+        links().len(),
+        walks.join(", ")
     )
 }
 

@@ -89,26 +89,39 @@ pub fn generate_day(scn: &Scenario, seed: u64) -> DayArrivals {
     DayArrivals { approaches, pedestrians: generate_pedestrians(scn, seed) }
 }
 
-/// Every crosswalk's pedestrians over the day, Poisson at its `pedestrians_per_h` (each pushes
-/// its walk button on arrival), merged in time order.
+/// Every crosswalk's pedestrians over the day (`crosswalk_pedestrians`), each pushing its walk
+/// button on arrival, merged in time order.
 fn generate_pedestrians(scn: &Scenario, seed: u64) -> Vec<u32> {
-    let end = (scn.periods as u32 * scn.period_s) as f64;
-    let mut pushes = Vec::new();
-    for (k, c) in scn.crosswalks.iter().enumerate().filter(|(_, c)| c.pedestrians_per_h > 0.0) {
-        let rng = &mut streams::pedestrians(seed, k);
-        let mean = 3600.0 / c.pedestrians_per_h;
-        let mut gap = || {
-            let e: f64 = Exp1.sample(rng);
-            mean * e
-        };
-        let mut t = gap();
-        while t < end {
-            pushes.push(pack_pedestrian(t as u32, c.phase() as u32));
-            t += gap();
-        }
-    }
+    let mut pushes: Vec<u32> = (scn.crosswalks.iter().enumerate())
+        .flat_map(|(k, c)| {
+            crosswalk_pedestrians(scn, seed, k).into_iter().map(|t| pack_pedestrian(t, c.phase() as u32))
+        })
+        .collect();
     pushes.sort_by_key(|&p| pedestrian_time(p));
     pushes
+}
+
+/// The arrival seconds of crosswalk `k`'s pedestrians over the day: Poisson at its
+/// `pedestrians_per_h`, from its own seeded stream.
+pub fn crosswalk_pedestrians(scn: &Scenario, seed: u64, k: usize) -> Vec<u32> {
+    let c = &scn.crosswalks[k];
+    if c.pedestrians_per_h <= 0.0 {
+        return Vec::new();
+    }
+    let end = (scn.periods as u32 * scn.period_s) as f64;
+    let rng = &mut streams::pedestrians(seed, k);
+    let mean = 3600.0 / c.pedestrians_per_h;
+    let mut gap = || {
+        let e: f64 = Exp1.sample(rng);
+        mean * e
+    };
+    let mut times = Vec::new();
+    let mut t = gap();
+    while t < end {
+        times.push(t as u32);
+        t += gap();
+    }
+    times
 }
 
 /// Append approach `i`'s vehicles over all of `a`'s periods to `vehicles` (times in seconds from

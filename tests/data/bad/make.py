@@ -472,6 +472,7 @@ A = [
     ("not four levels", "rulebase --explain 0,1,1,1"),
     ("not four levels", "rulebase --explain 6,1,1,1"),
     ("not four levels 1-3", "rulebase --levels 3 --explain 4,1,1,1"),
+    ("has no [[crosswalk]] for them to walk on", "export-sumo --pedestrians"),
     ("--levels: a rule base has 2 to 9 density levels (the paper's 5), not 1", "rulebase --levels 1"),
     ("density levels (the paper's 5), not 10", "rulebase --levels 10"),
     ("not four levels", "rulebase --explain 1e308,1,1,1"),
