@@ -19,10 +19,13 @@ Usage: python3 scripts/compare-sumo.py [--sifrc target/release/sifrc]
          [--config configs/abshar-realistic.toml] [--rules FILE] [--methods a,b,...]
          [--seed 1] [--tail-s 3600] [--teleport-s S] [--junction-blocker-s S] [--jobs N]
          [--out results/compare-sumo] [--plant key=value ...] [--signal key=value ...]
+         [--pedestrians]
 --plant and --signal change the scenario's [plant] and [signal] (TOML values, e.g.
 --signal start_up_lost_s=1 extension_s=0 --plant sneakers=1): both models then run the day
 of OUT/scenario.toml, and the fuzzy methods a rule base built for it (OUT/rulebase-*.csv,
-kept for the next run of the same settings).
+kept for the next run of the same settings). --pedestrians exports the scenario's pedestrians
+too (`export-sumo --pedestrians`: sidewalks, signalled crossings, SUMO's turning vehicles
+yielding to them) and reports their mean wait in SUMO beside sifrc's HCM pedestrian delay.
 Needs `sumo` and `netconvert` on the PATH (pip install eclipse-sumo==1.28.0).
 """
 
@@ -81,7 +84,8 @@ def sumo_day(a, method, common, extra):
     how runs are made and classified and of those settings."""
     ex = os.path.join(a.out, "export", method)
     shutil.rmtree(ex, ignore_errors=True)
-    run([a.sifrc, "export-sumo", *common, "--method", method, "--tail-s", str(a.tail_s), "--out", ex])
+    peds = ["--pedestrians"] if a.pedestrians else []
+    run([a.sifrc, "export-sumo", *common, "--method", method, "--tail-s", str(a.tail_s), *peds, "--out", ex])
     key = hashlib.sha256(sumo_runs.how_runs_are_read().encode())
     sumo_runs.hash_export(key, ex)
     if extra:
@@ -96,6 +100,9 @@ def sumo_day(a, method, common, extra):
             summary = os.path.join(ex, "summary.xml")
             m = {"delay_veh_h": delay, "vehicles": vehicles, "arrived": arrived, "outcome": outcome(summary),
                  "teleports": sumo_runs.teleports(summary)}
+            waits = sumo_runs.person_waits(os.path.join(ex, "tripinfo.xml"))
+            if waits:
+                m["pedestrians"], m["pedestrian_wait_s"] = len(waits), sum(waits) / len(waits)
         else:
             m = {"delay_veh_h": None, "outcome": "deadlock", "locked_at_s": locked}
         os.makedirs(os.path.dirname(done), exist_ok=True)
@@ -107,12 +114,18 @@ def sumo_day(a, method, common, extra):
 
 
 def sifrc_days(a, methods, common):
-    """sifrc's delay of every method's day, from `sifrc compare`."""
+    """sifrc's delay of every method's day, and its HCM pedestrian delay (the mean over the
+    crosswalks, None without any), from `sifrc compare`."""
     out = os.path.join(a.out, "compare")
     shutil.rmtree(out, ignore_errors=True)
     run([a.sifrc, "compare", *common, "--methods", ",".join(methods), "--out", out])
     with open(os.path.join(out, "compare.csv")) as f:
-        return {r["method"]: float(r["total_delay_veh_h"]) for r in csv.DictReader(f)}
+        rows = list(csv.DictReader(f))
+
+    def ped_delay(r):
+        d = [float(v) for k, v in r.items() if k.startswith("ped_delay_s_") and v != ""]
+        return sum(d) / len(d) if d else None
+    return {r["method"]: (float(r["total_delay_veh_h"]), ped_delay(r)) for r in rows}
 
 
 def clock(s):
@@ -161,6 +174,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count())
     ap.add_argument("--plant", nargs="*", default=[], metavar="KEY=VALUE")
     ap.add_argument("--signal", nargs="*", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--pedestrians", action="store_true",
+                    help="export the scenario's pedestrians too (export-sumo --pedestrians)")
     ap.add_argument("--out", default="results/compare-sumo")
     a = ap.parse_args()
     if shutil.which("sumo") is None:
@@ -181,17 +196,20 @@ def main():
     extra = sumo_runs.settings(a.teleport_s, a.junction_blocker_s)
     with futures.ThreadPoolExecutor(a.jobs) as pool:
         sumo = dict(zip(methods, pool.map(lambda m: sumo_day(a, m, common, extra), methods)))
-    rows = [{"method": m, "sifrc_veh_h": ours[m], "sumo_veh_h": sumo[m]["delay_veh_h"], "outcome": sumo[m]["outcome"],
+    rows = [{"method": m, "sifrc_veh_h": ours[m][0], "sumo_veh_h": sumo[m]["delay_veh_h"], "outcome": sumo[m]["outcome"],
              "locked_at_s": sumo[m].get("locked_at_s"), "teleports": sumo[m].get("teleports"),
-             "jammed": sumo[m]["outcome"] in JAMS} for m in methods]
+             "jammed": sumo[m]["outcome"] in JAMS, "sifrc_ped_delay_s": ours[m][1],
+             "sumo_pedestrian_wait_s": sumo[m].get("pedestrian_wait_s")} for m in methods]
     disagree, jams_last = verdicts(rows)
     with open(os.path.join(a.out, "compare-sumo.json"), "w") as f:
         json.dump({"config": config, "rules": rules, "seed": a.seed, "sumo_settings": extra, "methods": rows, "disagreeing_pairs": disagree,
                    "jammed_rank_last": jams_last}, f, indent=1)
     rank = lambda rs, key: {r["method"]: k + 1 for k, r in enumerate(sorted(rs, key=lambda r: r[key]))}
     rank_ours, rank_sumo = rank(rows, "sifrc_veh_h"), rank([r for r in rows if not r["jammed"]], "sumo_veh_h")
+    peds = a.pedestrians
     lines = ["| method | sifrc (veh·h) | SUMO (veh·h) | sifrc / realtime | SUMO / realtime | ratio error "
-             "| rank sifrc / SUMO | SUMO's run | teleports |", "|" + "---|" * 9]
+             "| rank sifrc / SUMO | SUMO's run | teleports |" + (" pedestrian delay sifrc (HCM) / SUMO (s) |" if peds else ""),
+             "|" + "---|" * (10 if peds else 9)]
     for r in rows:
         sumo = f"{r['sumo_veh_h']:.0f}" if r["sumo_veh_h"] is not None else f"locked up at {clock(r['locked_at_s'])}"
         ratio = f"{r['ratio_sumo']:.3f}" if r["ratio_sumo"] is not None else ""
@@ -200,7 +218,8 @@ def main():
             f"| {r['method']} | {r['sifrc_veh_h']:.0f} | {sumo} | {r['ratio_sifrc']:.3f} | {ratio} "
             f"| {error}{' **miss**' if r['meets_ratio'] is False else ''} "
             f"| {rank_ours[r['method']]} / {rank_sumo.get(r['method'], '-')} | {r['outcome']} "
-            f"| {r['teleports'] if r['teleports'] is not None else ''} |")
+            f"| {r['teleports'] if r['teleports'] is not None else ''} |"
+            + (f" {r['sifrc_ped_delay_s'] or 0:.1f} / {r['sumo_pedestrian_wait_s'] or 0:.1f} |" if peds else ""))
     pairs = ", ".join(f"{x} < {y}" for x, y in disagree) or "none"
     ratios = "not known: realtime's SUMO day jams" if base_row(rows)["jammed"] else \
         f"{sum(1 for r in rows if r['meets_ratio'])} of {sum(1 for r in rows if r['meets_ratio'] is not None)}"

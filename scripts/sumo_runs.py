@@ -96,6 +96,11 @@ def trips(rows):
     return delay / 3600, len(rows), sum(1 for t in rows if float(t.get("arrival")) >= 0)
 
 
+def person_waits(tripinfo):
+    """Each pedestrian's waiting time (s) in a run's tripinfo.xml (an export with pedestrians)."""
+    return [float(p.get("waitingTime")) for p in ET.parse(tripinfo).getroot().iter("personinfo")]
+
+
 def run_watched(cwd, extra=()):
     """Run SUMO on cwd's sifrc.sumocfg (SUMO_ARGS and `extra`), and stop it once its
     summary.xml shows a deadlock (for LOCKED_S, every vehicle in the network halted and none
