@@ -1,5 +1,5 @@
-//! `sifrc rulebase`: the fuzzy rule base (625 rules with the paper's five levels) built by batched simulation (or one shard of it),
-//! or one state explained.
+//! `sifrc rulebase`: the fuzzy rule base (625 rules with the paper's five levels) built by
+//! batched simulation (or one shard of it), or one state explained.
 
 use std::path::Path;
 

@@ -101,7 +101,7 @@ impl Levels {
     }
 }
 
-/// One row of a rule-base file. Levels are 1..5 in the file.
+/// One row of a rule-base file. Levels are 1..N in the file (N = `Levels::count`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RuleRow {
     pub road1: u8,

@@ -1,7 +1,7 @@
 //! Building the fuzzy rule base offline by batched simulation (paper sections 2 and 4.1; 625
-//! states with the paper's five density levels). For each state: the flows that give its four densities with no initial queue, R
-//! replications of arrivals, every feasible split simulated for every replication, and the
-//! mean of the per-replication optima as the rule's green.
+//! states with the paper's five density levels). For each state: the flows that give its four
+//! densities with no initial queue, R replications of arrivals, every feasible split simulated
+//! for every replication, and the mean of the per-replication optima as the rule's green.
 
 use rayon::prelude::*;
 

@@ -115,12 +115,13 @@ impl Export {
             false => Vec::new(),
         };
         let trips = routes(scn, arrivals, &pedestrians, travel_s);
+        let readme = readme(scn, self, &layout, signal, travel_s, &trips);
         let mut files = network(&layout, self.approach_m, travel_s);
         files.push(("sifrc.tll.xml", program(&layout, signal, scn, end, travel_s).into_bytes()));
-        files.push(("sifrc.rou.xml", trips.xml.clone().into_bytes()));
+        files.push(("sifrc.rou.xml", trips.xml.into_bytes()));
         files.push(("sifrc.add.xml", detectors(&layout, scn.period_s).into_bytes()));
         files.push(("sifrc.sumocfg", config(end + travel_s as u64).into_bytes()));
-        files.push(("README.md", readme(scn, self, signal, travel_s, &trips).into_bytes()));
+        files.push(("README.md", readme.into_bytes()));
         if let Some(net) = netconvert(&files)? {
             files.push(("sifrc.net.xml", net));
         }
@@ -299,7 +300,14 @@ fn config(end: u64) -> String {
 const NETCONVERT: &str = "netconvert --node-files sifrc.nod.xml --edge-files sifrc.edg.xml \
 --connection-files sifrc.con.xml --tllogic-files sifrc.tll.xml --output-file sifrc.net.xml";
 
-fn readme(scn: &Scenario, e: &Export, signal: &Signal, travel_s: u32, trips: &Trips) -> String {
+fn readme(
+    scn: &Scenario,
+    e: &Export,
+    layout: &Layout,
+    signal: &Signal,
+    travel_s: u32,
+    trips: &Trips,
+) -> String {
     let program = match signal {
         Signal::Plans(_) => {
             "lists every cycle of the method's day, then runs {tail} s more under the last plan"
@@ -310,9 +318,8 @@ fn readme(scn: &Scenario, e: &Export, signal: &Signal, travel_s: u32, trips: &Tr
         }
     }
     .replace("{tail}", &e.tail_s.to_string());
-    let layout = e.layout(scn);
     let [l, m, r] = [LANE_L, LANE_M, LANE_R].map(|lane| layout.sumo_lane(lane));
-    let (vehicles, people) = (trips.vehicles, pedestrians_text(scn, &layout, trips.pedestrians));
+    let (vehicles, people) = (trips.vehicles, pedestrians_text(scn, layout, trips.pedestrians));
     format!(
         "# SUMO export of sifrc\n\nScenario '{}' ({}), seed {}, {}, {} periods of {} s, {vehicles} vehicles{people}\n\n\
          Build the network (if sifrc.net.xml is not here) and run:\n\n    {NETCONVERT}\n    sumo -c sifrc.sumocfg\n\n\
