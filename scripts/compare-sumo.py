@@ -96,11 +96,12 @@ def sumo_day(a, method, common, extra):
         # that it jammed (the per-second queue output is left out: it is large, and unread).
         locked = sumo_runs.run_watched(ex, ["--queue-output", os.devnull, *extra])
         if locked is None:
-            delay, vehicles, arrived = sumo_runs.trips(sumo_runs.trip_rows(os.path.join(ex, "tripinfo.xml")))
+            trips = sumo_runs.tripinfo(os.path.join(ex, "tripinfo.xml"))
+            delay, vehicles, arrived = sumo_runs.trips(sumo_runs.trip_rows(trips))
             summary = os.path.join(ex, "summary.xml")
             m = {"delay_veh_h": delay, "vehicles": vehicles, "arrived": arrived, "outcome": outcome(summary),
                  "teleports": sumo_runs.teleports(summary)}
-            waits = sumo_runs.person_waits(os.path.join(ex, "tripinfo.xml"))
+            waits = sumo_runs.person_waits(trips)
             if waits:
                 m["pedestrians"], m["pedestrian_wait_s"] = len(waits), sum(waits) / len(waits)
         else:

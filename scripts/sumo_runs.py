@@ -83,9 +83,14 @@ def hash_export(key, folder):
             key.update(f.read())
 
 
-def trip_rows(tripinfo):
-    """The <tripinfo> elements of a run's tripinfo.xml."""
-    return list(ET.parse(tripinfo).getroot().iter("tripinfo"))
+def tripinfo(path):
+    """A run's tripinfo.xml, parsed once for trip_rows and person_waits."""
+    return ET.parse(path).getroot()
+
+
+def trip_rows(root):
+    """The <tripinfo> elements of a run's tripinfo.xml (`tripinfo`)."""
+    return list(root.iter("tripinfo"))
 
 
 def trips(rows):
@@ -96,9 +101,10 @@ def trips(rows):
     return delay / 3600, len(rows), sum(1 for t in rows if float(t.get("arrival")) >= 0)
 
 
-def person_waits(tripinfo):
-    """Each pedestrian's waiting time (s) in a run's tripinfo.xml (an export with pedestrians)."""
-    return [float(p.get("waitingTime")) for p in ET.parse(tripinfo).getroot().iter("personinfo")]
+def person_waits(root):
+    """Each pedestrian's waiting time (s) in a run's tripinfo.xml (`tripinfo`; an export with
+    pedestrians)."""
+    return [float(p.get("waitingTime")) for p in root.iter("personinfo")]
 
 
 def run_watched(cwd, extra=()):

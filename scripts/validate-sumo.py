@@ -167,7 +167,7 @@ def sumo_run(sifrc, toml, folder, seed, green, extra):
     for v in ET.parse(os.path.join(ex, "sifrc.rou.xml")).getroot().iter("vehicle"):
         movement[v.get("id")] = v.get("route").split("_")[1]
         last_depart = max(last_depart, float(v.get("depart")))
-    trips = sumo_runs.trip_rows(os.path.join(ex, "tripinfo.xml"))
+    trips = sumo_runs.trip_rows(sumo_runs.tripinfo(os.path.join(ex, "tripinfo.xml")))
     delay_veh_h, count, arrived = sumo_runs.trips(trips)
     lane_l = 0.0
     for lane in ET.parse(os.path.join(ex, "lanes.xml")).getroot().iter("lane"):
