@@ -1,0 +1,256 @@
+//! Ring-barrier plans: a cycle and every phase's green; each ring runs its phases of one
+//! barrier side in order, each green followed by its yellow and all-red, and both rings cross
+//! the barrier together (docs/model.md, "Phasing"). Also every feasible split of a cycle on a
+//! grid of seconds, the candidates of a search.
+
+use crate::model::intersection::movement::{Movement, Turn};
+use crate::model::intersection::phasing::{Phase, Phasing, RINGS, SIDES};
+use crate::model::intersection::{Intersection, LeftTurn};
+use crate::model::phases::PhaseTiming;
+
+/// A phase's times, by NEMA number (`times[p - 1]`).
+pub type PhaseTimes = [PhaseTiming; 8];
+
+/// A cycle and the green shown by each phase (`green[p - 1]`; 0 for a phase in no ring).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct RingPlan {
+    pub cycle: u32,
+    pub green: [u32; 8],
+}
+
+/// The interval a ring shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interval {
+    Green,
+    Yellow,
+    AllRed,
+}
+
+/// What a ring shows in one second: its phase, the interval, and the seconds into it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RingClock {
+    pub phase: Phase,
+    pub interval: Interval,
+    pub pos: u32,
+}
+
+/// What a movement's signal shows, as SUMO writes it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Indication {
+    Protected,
+    Permitted,
+    Yellow,
+    Red,
+}
+
+impl Indication {
+    pub const fn code(self) -> char {
+        match self {
+            Indication::Protected => 'G',
+            Indication::Permitted => 'g',
+            Indication::Yellow => 'y',
+            Indication::Red => 'r',
+        }
+    }
+
+    /// Whether vehicles may still enter (a green, or the yellow's extension).
+    pub const fn moves(self) -> bool {
+        !matches!(self, Indication::Red)
+    }
+}
+
+/// A phase's green and change interval.
+fn span(times: &PhaseTimes, plan: &RingPlan, p: Phase) -> u32 {
+    plan.green[p as usize - 1] + times[p as usize - 1].clearance()
+}
+
+impl RingPlan {
+    /// How long barrier side `side` lasts: its longest ring (the rings of a feasible plan
+    /// are equally long on each side).
+    pub fn side_length(&self, phasing: &Phasing, times: &PhaseTimes, side: usize) -> u32 {
+        let ring = |r: usize| phasing.rings[r][side].iter().map(|&p| span(times, self, p)).sum::<u32>();
+        (0..RINGS).map(ring).max().unwrap_or(0)
+    }
+
+    /// Whether the plan can run: every phase its minimum green, both rings of a side equally
+    /// long (a ring with no phase on it waits), the sides filling the cycle.
+    pub fn is_feasible(&self, phasing: &Phasing, times: &PhaseTimes) -> bool {
+        let greens_ok = phasing.places().all(|(p, _)| self.green[p as usize - 1] >= times[p as usize - 1].min_green);
+        let sides_ok = (0..SIDES).all(|s| {
+            let length = self.side_length(phasing, times, s);
+            phasing.rings.iter().all(|ring| {
+                ring[s].is_empty() || ring[s].iter().map(|&p| span(times, self, p)).sum::<u32>() == length
+            })
+        });
+        let total: u32 = (0..SIDES).map(|s| self.side_length(phasing, times, s)).sum();
+        greens_ok && sides_ok && total == self.cycle
+    }
+
+    /// What each ring shows `t` seconds into the cycle (none: it has no phase on this side).
+    pub fn rings_at(&self, phasing: &Phasing, times: &PhaseTimes, t: u32) -> [Option<RingClock>; RINGS] {
+        let first = self.side_length(phasing, times, 0);
+        let (side, into_side) = if t % self.cycle < first { (0, t % self.cycle) } else { (1, t % self.cycle - first) };
+        std::array::from_fn(|r| {
+            let mut pos = into_side;
+            for &p in &phasing.rings[r][side] {
+                let (green, timing) = (self.green[p as usize - 1], times[p as usize - 1]);
+                let interval = if pos < green {
+                    Interval::Green
+                } else if pos < green + timing.yellow {
+                    Interval::Yellow
+                } else if pos < green + timing.clearance() {
+                    Interval::AllRed
+                } else {
+                    pos -= green + timing.clearance();
+                    continue;
+                };
+                let into = match interval {
+                    Interval::Green => pos,
+                    _ => pos - green,
+                };
+                return Some(RingClock { phase: p, interval, pos: into });
+            }
+            None
+        })
+    }
+
+    /// What movement `m` sees `t` seconds into the cycle: the green of a phase that protects
+    /// it, else a permitted green, else a yellow of either, else red.
+    pub fn indication(&self, x: &Intersection, times: &PhaseTimes, t: u32, m: Movement) -> Indication {
+        let leg = &x.legs[m.approach];
+        let rings = self.rings_at(&x.phasing, times, t);
+        let shows = |phase: Option<Phase>, interval: Interval| {
+            rings.iter().flatten().any(|c| Some(c.phase) == phase && c.interval == interval)
+        };
+        let (own, with_through) = match (m.turn, leg.left) {
+            (Turn::Left, LeftTurn::Permitted) => (None, leg.through_phase),
+            (Turn::Left, LeftTurn::Protected(p)) => (Some(p), None),
+            (Turn::Left, LeftTurn::ProtectedPermitted(p)) => (Some(p), leg.through_phase),
+            _ => (leg.through_phase, None),
+        };
+        if shows(own, Interval::Green) {
+            Indication::Protected
+        } else if shows(own, Interval::Yellow) {
+            Indication::Yellow
+        } else if shows(with_through, Interval::Green) {
+            Indication::Permitted
+        } else if shows(with_through, Interval::Yellow) {
+            Indication::Yellow
+        } else {
+            Indication::Red
+        }
+    }
+
+    /// The cycle's signal, a string per second of the present legs' movements (left,
+    /// through, right of each approach in turn), as a SUMO program writes its states.
+    pub fn states(&self, x: &Intersection, times: &PhaseTimes) -> Vec<String> {
+        let movements: Vec<Movement> = (0..x.legs.len())
+            .filter(|&i| !x.legs[i].lanes.is_absent())
+            .flat_map(|i| Turn::ALL.map(|t| Movement::new(i, t)))
+            .collect();
+        (0..self.cycle)
+            .map(|t| movements.iter().map(|&m| self.indication(x, times, t, m).code()).collect())
+            .collect()
+    }
+}
+
+/// Every feasible plan of `cycle` on a grid of `step` seconds: each barrier side's length
+/// from its shortest on, and within it each ring's greens from their minima on, the last
+/// phase of a ring's side taking the rest. In a fixed order: side 1's length, then ring by
+/// ring, side by side, phase by phase.
+pub fn splits(phasing: &Phasing, times: &PhaseTimes, cycle: u32, step: u32) -> Vec<RingPlan> {
+    let mut plans = Vec::new();
+    let Some(first) = side_lengths(phasing, times, cycle, step) else { return plans };
+    for d0 in first {
+        let lengths = [d0, cycle - d0];
+        let mut partial = vec![RingPlan { cycle, green: [0; 8] }];
+        for r in 0..RINGS {
+            for (s, &length) in lengths.iter().enumerate() {
+                let phases = &phasing.rings[r][s];
+                partial = partial.into_iter().flat_map(|plan| fill(plan, phases, times, length, step)).collect();
+            }
+        }
+        plans.extend(partial);
+    }
+    plans
+}
+
+/// How many plans `splits` gives, without making them.
+pub fn count_splits(phasing: &Phasing, times: &PhaseTimes, cycle: u32, step: u32) -> u64 {
+    let Some(first) = side_lengths(phasing, times, cycle, step) else { return 0 };
+    first
+        .map(|d0| {
+            let lengths = [d0, cycle - d0];
+            let per = |r: usize, s: usize| compositions(&phasing.rings[r][s], times, lengths[s], step);
+            (0..RINGS).flat_map(|r| (0..SIDES).map(move |s| (r, s))).map(|(r, s)| per(r, s)).product::<u64>()
+        })
+        .sum()
+}
+
+/// The smallest grid step whose plans number at most `budget` (the largest step considered
+/// is the cycle itself).
+pub fn step_within(phasing: &Phasing, times: &PhaseTimes, cycle: u32, budget: u64) -> u32 {
+    (1..=cycle).find(|&s| count_splits(phasing, times, cycle, s) <= budget).unwrap_or(cycle)
+}
+
+/// The least time a ring's phases on a side need: their minimum greens and change intervals.
+fn least(phases: &[Phase], times: &PhaseTimes) -> u32 {
+    phases.iter().map(|&p| times[p as usize - 1].min_green + times[p as usize - 1].clearance()).sum()
+}
+
+/// Side 1's lengths on the grid that leave side 2 its least (none when the cycle is too short).
+fn side_lengths(
+    phasing: &Phasing,
+    times: &PhaseTimes,
+    cycle: u32,
+    step: u32,
+) -> Option<impl Iterator<Item = u32>> {
+    let need = |s: usize| phasing.rings.iter().map(|ring| least(&ring[s], times)).max().unwrap_or(0);
+    let (lo, rest) = (need(0), need(1));
+    (lo + rest <= cycle).then(|| (lo..=cycle - rest).step_by(step as usize))
+}
+
+/// Ways to share `length` among `phases` on the grid: the slack over their least, in steps,
+/// shared by all but the last.
+fn compositions(phases: &[Phase], times: &PhaseTimes, length: u32, step: u32) -> u64 {
+    if phases.is_empty() {
+        return 1;
+    }
+    let slack = ((length - least(phases, times)) / step) as u64;
+    // C(slack + k - 1, k - 1) for k phases.
+    let k = phases.len() as u64;
+    (1..k).fold(1, |c, j| c * (slack + j) / j)
+}
+
+/// `plan` with `phases` (one ring's side) given greens filling `length`, in every way: an
+/// odometer over the free phases' extra seconds, the last phase taking the rest.
+fn fill(plan: RingPlan, phases: &[Phase], times: &PhaseTimes, length: u32, step: u32) -> Vec<RingPlan> {
+    let Some((&last, free)) = phases.split_last() else { return vec![plan] };
+    let slack = length - least(phases, times);
+    let min = |p: Phase| times[p as usize - 1].min_green;
+    let mut out = Vec::new();
+    let mut extra = vec![0; free.len()];
+    loop {
+        let mut p = plan;
+        for (&phase, &e) in free.iter().zip(&extra) {
+            p.green[phase as usize - 1] = min(phase) + e;
+        }
+        p.green[last as usize - 1] = min(last) + slack - extra.iter().sum::<u32>();
+        out.push(p);
+        let mut k = free.len();
+        loop {
+            if k == 0 {
+                return out;
+            }
+            k -= 1;
+            extra[k] += step;
+            if extra[..=k].iter().sum::<u32>() <= slack {
+                break;
+            }
+            extra[k] = 0;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
