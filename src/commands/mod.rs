@@ -8,6 +8,7 @@ pub mod export_sumo;
 pub mod import;
 pub mod merge;
 pub mod options;
+pub mod phasing;
 pub mod rulebase;
 pub mod simulate;
 pub mod sweep;
@@ -19,6 +20,7 @@ use crate::commands::compare::CompareArgs;
 use crate::commands::export_sumo::ExportArgs;
 use crate::commands::import::ImportArgs;
 use crate::commands::merge::MergeArgs;
+use crate::commands::phasing::PhasingArgs;
 use crate::commands::rulebase::RulebaseArgs;
 use crate::commands::simulate::SimulateArgs;
 use crate::commands::sweep::SweepArgs;
@@ -65,6 +67,10 @@ pub enum Command {
     /// Import real detector data (an ATSPM event log with a detector map, or a
     /// turning-movement-count CSV) as a scenario TOML for `--config`.
     Import(ImportArgs),
+    /// Check an intersection's NEMA dual-ring phasing, lanes and left turns, and time it: the
+    /// fixed plan of a cycle as a ring-barrier diagram and second-by-second signal states, and
+    /// the number of feasible splits a search would weigh.
+    Phasing(PhasingArgs),
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -82,5 +88,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(a) => bench::run(&a),
         Command::Merge(a) => merge::run(&a),
         Command::Import(a) => import::run(&a),
+        Command::Phasing(a) => phasing::run(&a),
     }
 }

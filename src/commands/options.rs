@@ -81,7 +81,15 @@ pub struct CommonArgs {
 }
 
 impl CommonArgs {
+    /// The scenario, for a command that runs the plant (`Scenario::check_plant`).
     pub fn scenario(&self) -> Result<Scenario> {
+        let scn = self.load_scenario()?;
+        scn.check_plant()?;
+        Ok(scn)
+    }
+
+    /// The scenario, whatever its intersection.
+    pub fn load_scenario(&self) -> Result<Scenario> {
         if let Some(config) = &self.config {
             plain_path("--config", config)?;
         }

@@ -8,7 +8,7 @@ pub const PEDESTRIAN_SPEED_M_S: f64 = 1.07;
 /// the first seconds of the flashing DON'T WALK).
 pub const EFFECTIVE_WALK_EXTRA_S: f64 = 4.0;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PhaseTiming {
     pub yellow: u32,
     pub all_red: u32,

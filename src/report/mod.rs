@@ -3,5 +3,6 @@
 pub mod compare;
 pub mod explain;
 pub mod measures;
+pub mod ring_barrier;
 pub mod stats;
 pub mod sweep;

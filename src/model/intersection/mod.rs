@@ -140,8 +140,8 @@ impl Intersection {
                 }
             }
         }
-        for &leg in crosswalks {
-            self.check_walk(leg, names)?;
+        for (k, &leg) in crosswalks.iter().enumerate() {
+            self.check_walk(leg, names).map_err(|msg| (format!("crosswalk[{}].approach", k + 1), msg))?;
         }
         Ok(())
     }
@@ -197,15 +197,14 @@ impl Intersection {
     /// A crosswalk crosses a leg that exists, and walks with a phase. (Whatever moves with
     /// that phase is parallel to it or turns and yields: a through across it would cross the
     /// phase's own through, which `check_together` refuses.)
-    fn check_walk(&self, leg: usize, names: &[String]) -> Result<(), Refusal> {
-        let msg = if self.legs[leg].lanes.is_absent() {
-            format!("crosses the absent {} leg", names[leg])
+    fn check_walk(&self, leg: usize, names: &[String]) -> Result<(), String> {
+        if self.legs[leg].lanes.is_absent() {
+            Err(format!("crosses the absent {} leg", names[leg]))
         } else if self.walk_phase(leg).is_none() {
-            format!("across {} has no parallel through phase to walk with", names[leg])
+            Err(format!("across {} has no parallel through phase to walk with", names[leg]))
         } else {
-            return Ok(());
-        };
-        Err(("crosswalk".into(), msg))
+            Ok(())
+        }
     }
 
     /// Movement `m` may carry traffic: its approach has a lane and a phase for it, and the

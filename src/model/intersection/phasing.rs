@@ -107,9 +107,9 @@ impl Phasing {
         self.place(phase).is_some_and(|p| p.order == 0 && self.rings[p.ring][p.side].len() > 1)
     }
 
-    /// Whether this is the paper's phasing (its gap-out rule aside).
+    /// Whether this is the paper's phasing, gap-out rule included.
     pub fn is_paper(&self) -> bool {
-        self.rings == Phasing::paper().rings
+        *self == Phasing::paper()
     }
 }
 

@@ -154,6 +154,39 @@ impl RingPlan {
     }
 }
 
+impl RingPlan {
+    /// The fixed-time plan: the cycle less the change intervals of its critical path (on each
+    /// barrier side, the ring with the most phases, ring 1 on a tie) shared equally among the
+    /// path's phases, the last of them taking what whole seconds leave; the other ring shares
+    /// each side's length the same way. On the paper's phasing: the equal split. None when a
+    /// minimum green does not fit.
+    pub fn fixed(phasing: &Phasing, times: &PhaseTimes, cycle: u32) -> Option<RingPlan> {
+        let critical = |s: usize| (0..RINGS).rev().max_by_key(|&r| phasing.rings[r][s].len()).unwrap_or(0);
+        let path: Vec<Phase> = (0..SIDES).flat_map(|s| phasing.rings[critical(s)][s].clone()).collect();
+        let clearances: u32 = path.iter().map(|&p| times[p as usize - 1].clearance()).sum();
+        let mut plan = RingPlan { cycle, green: [0; 8] };
+        share(&mut plan, &path, cycle.checked_sub(clearances)?);
+        for s in 0..SIDES {
+            let length = plan.side_length(phasing, times, s);
+            for r in (0..RINGS).filter(|&r| r != critical(s)) {
+                let phases = &phasing.rings[r][s];
+                let own: u32 = phases.iter().map(|&p| times[p as usize - 1].clearance()).sum();
+                share(&mut plan, phases, length.checked_sub(own)?);
+            }
+        }
+        plan.is_feasible(phasing, times).then_some(plan)
+    }
+}
+
+/// `total` seconds of green shared equally by `phases`, the last taking the remainder.
+fn share(plan: &mut RingPlan, phases: &[Phase], total: u32) {
+    let Some(n) = (phases.len() as u32).checked_sub(1) else { return };
+    let each = total / (n + 1);
+    for (k, &p) in phases.iter().enumerate() {
+        plan.green[p as usize - 1] = if k as u32 == n { total - n * each } else { each };
+    }
+}
+
 /// Every feasible plan of `cycle` on a grid of `step` seconds: each barrier side's length
 /// from its shortest on, and within it each ring's greens from their minima on, the last
 /// phase of a ring's side taking the rest. In a fixed order: side 1's length, then ring by

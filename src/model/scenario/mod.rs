@@ -10,11 +10,14 @@ use crate::engine::layout::{
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
+use crate::model::intersection::ring_plan::PhaseTimes;
+use crate::model::intersection::Intersection;
 use crate::model::scenario::limits::{
     DESIGN_HOUR_CYCLE_S, MAX_ARRIVALS_PER_S, MAX_CYCLE_S, WEBSTER_CYCLE_RANGE,
 };
 use crate::model::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
 
+mod geometry;
 pub mod limits;
 mod schema;
 mod timing;
@@ -162,12 +165,18 @@ pub struct Scenario {
     pub cv: f64,
     pub bunching: Bunching,
     pub approaches: Vec<Approach>,
+    /// The approaches' names, as the file writes them.
+    pub approach_names: Vec<String>,
     /// Time-of-day segment of each period (for the `segmented` method).
     pub segment_of: Vec<usize>,
     /// What the detectors get wrong in what the controllers are told.
     pub faults: Faults,
     pub actuated: Actuated,
     pub max_pressure: MaxPressure,
+    /// Its lane groups, bays, phasing and left treatments (the paper's by default).
+    pub intersection: Intersection,
+    /// Each NEMA phase's times (`phase_times[p - 1]`), from its barrier side's.
+    pub phase_times: PhaseTimes,
 }
 
 /// Time-of-day segments used when a scenario names none: early morning, morning peak,
@@ -192,6 +201,18 @@ impl Scenario {
             Some(p) => Scenario::load(p),
             None => Ok(Scenario::builtin()),
         }
+    }
+
+    /// Refuse an intersection the plant cannot run yet: it models the paper's three shared
+    /// lanes, phases 2 + 6 | 4 + 8 with permitted lefts, and a simultaneous gap-out.
+    pub fn check_plant(&self) -> Result<()> {
+        if self.intersection.is_paper() {
+            return Ok(());
+        }
+        let msg = "the plant runs the paper's intersection only (three shared lanes L, M, R on every approach, \
+                   phases 2 + 6 | 4 + 8, permitted lefts, simultaneous gap-out); `sifrc phasing` checks and \
+                   times this one";
+        Err(Error::invalid(&self.origin, "phasing", msg))
     }
 
     pub fn load(path: &Path) -> Result<Scenario> {

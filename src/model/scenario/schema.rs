@@ -4,6 +4,8 @@ use serde::Deserialize;
 
 use crate::engine::layout::{LANES_PER_APPROACH, TICKS_PER_S};
 use crate::model::faults::Faults;
+use crate::model::intersection::lanes::LaneGroups;
+use crate::model::intersection::phasing::GapOut;
 use crate::model::scenario::{Headways, LaneChoice};
 
 #[derive(Deserialize)]
@@ -31,6 +33,33 @@ pub(super) struct RawScenario {
     /// Marked crosswalks (none by default).
     #[serde(default)]
     pub(super) crosswalk: Vec<RawCrosswalk>,
+    /// NEMA dual-ring phasing (none: the paper's phases 2 + 6 | 4 + 8).
+    pub(super) phasing: Option<RawPhasing>,
+}
+
+/// `[phasing]`: each ring as its two barrier sides, each side its phases in the order they
+/// run.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawPhasing {
+    pub(super) ring_1: Vec<Vec<u32>>,
+    pub(super) ring_2: Vec<Vec<u32>>,
+    #[serde(default = "default_gap_out")]
+    pub(super) gap_out: GapOut,
+}
+
+fn default_gap_out() -> GapOut {
+    GapOut::Simultaneous
+}
+
+/// `[[approach]] left_turn`.
+#[derive(Deserialize, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub(super) enum RawLeftTurn {
+    #[default]
+    Permitted,
+    Protected,
+    ProtectedPermitted,
 }
 
 /// Every lane's detectors: a stop-bar presence zone, and optionally an advance loop.
@@ -318,4 +347,14 @@ pub(super) struct RawApproach {
     pub(super) through: Share,
     pub(super) right: Share,
     pub(super) arrivals: Vec<f64>,
+    /// Its lane groups (none: the paper's three shared lanes).
+    pub(super) lanes: Option<LaneGroups>,
+    /// The phase of its through and right movements (none: NEMA 2, 4, 6, 8 for approaches
+    /// 1-4, the paper's phases A and B).
+    pub(super) through_phase: Option<u32>,
+    #[serde(default)]
+    pub(super) left_turn: RawLeftTurn,
+    pub(super) left_phase: Option<u32>,
+    pub(super) left_bay_m: Option<u32>,
+    pub(super) right_bay_m: Option<u32>,
 }

@@ -7,6 +7,7 @@ use std::ops::RangeInclusive;
 use crate::engine::layout::{APPROACHES, CYCLE_SLOTS, SHARED_LANE_STORAGE};
 use crate::error::{line_of, Error, Result};
 use crate::model::faults::Faults;
+use crate::model::intersection::Intersection;
 use crate::model::phases::min_greens;
 use crate::model::scenario::limits::*;
 use crate::model::scenario::schema::*;
@@ -343,6 +344,7 @@ impl Scenario {
         let bunching = check.bunching(&raw.arrivals)?;
         let detectors = check.detectors(raw.detectors, raw.plant.approach_length_m)?;
         check.approach_count(&raw)?;
+        let intersection = check.intersection(&raw)?;
         let faults = raw.faults.unwrap_or(Faults::NONE);
         faults.check().map_err(|msg| check.bad("faults", msg))?;
         let periods = check.periods(&raw)?;
@@ -351,10 +353,15 @@ impl Scenario {
         let segment_of = check.segments(&segment_starts, start_min, raw.period_s, periods)?;
         let mut scn = Scenario::assemble(&raw, file, start_min, periods, segment_of, faults);
         (scn.phases, scn.crosswalks, scn.bunching, scn.detectors) = (phases, crosswalks, bunching, detectors);
+        let names: Vec<String> = raw.approach.iter().map(|a| a.name.clone()).collect();
         scn.approaches = (raw.approach.into_iter().enumerate())
             .map(|(i, a)| check.approach(a, i, periods, raw.period_s))
             .collect::<Result<_>>()?;
         check.scale(&mut scn.approaches, raw.arrivals.scale, raw.period_s)?;
+        check.movements(&intersection, &scn.approaches, &names)?;
+        scn.phase_times = check.phase_times(&intersection, &scn.phases, raw.signal.min_green_s, &scn.crosswalks);
+        scn.intersection = intersection;
+        scn.approach_names = names;
         scn.actuated.max_green = scn.max_greens(&raw.controllers.actuated);
         scn.check_delay_fits().map_err(|(field, msg)| check.bad(&field, msg))?;
         scn.check_cycle_slots().map_err(|(field, msg)| check.bad(field, msg))?;
@@ -380,7 +387,7 @@ impl Scenario {
             period_s: raw.period_s,
             periods,
             cycle: s.cycle_s,
-            phases: [PhaseTiming { yellow: 0, all_red: 0, start_lost: 0, extension: 0, min_green: 0 }; 2],
+            phases: [PhaseTiming::default(); 2],
             crosswalks: Vec::new(),
             saturation_headway: p.saturation_headway_s.ticks(),
             left_gap: p.left_gap_s,
@@ -397,6 +404,7 @@ impl Scenario {
             cv: raw.arrivals.cv,
             bunching: Bunching { min_headway_s: 0.0, free_share: 1.0 },
             approaches: Vec::new(),
+            approach_names: Vec::new(),
             segment_of,
             faults,
             actuated: Actuated {
@@ -405,6 +413,8 @@ impl Scenario {
                 max_green: [0; 2],
             },
             max_pressure: MaxPressure { slot: c.max_pressure.slot_s, min_green: c.max_pressure.min_green_s },
+            intersection: Intersection::paper(),
+            phase_times: Default::default(),
         }
     }
 

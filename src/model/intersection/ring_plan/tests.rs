@@ -26,6 +26,23 @@ fn the_paper_plans_are_its_greens_of_phase_a() {
     assert_eq!(states[40], "yyyrrryyyrrr");
     assert_eq!(states[44], "rrrgGGrrrgGG");
     assert_eq!(states[119], "rrryyyrrryyy");
+    let fixed = RingPlan::fixed(&x.phasing, &t, 120).unwrap();
+    assert_eq!(fixed.green, [0, 56, 0, 56, 0, 56, 0, 56]);
+    assert_eq!(RingPlan::fixed(&x.phasing, &t, 121).unwrap().green[1..4], [56, 0, 57]);
+    assert_eq!(RingPlan::fixed(&x.phasing, &t, 17), None);
+}
+
+#[test]
+fn the_fixed_plan_shares_the_critical_path_equally() {
+    // Ring 1: 1, 2 | 4 (phase 3 gone); ring 2: 5, 6 | 7, 8. The critical path is ring 1's
+    // (or, on a tie, ring 1's) side 1 and ring 2's side 2: 1, 2, 7, 8.
+    let mut x = crate::model::intersection::tests::eight_phases();
+    x.phasing.rings[0][1] = vec![4];
+    let t = times(4, 1, 5);
+    let plan = RingPlan::fixed(&x.phasing, &t, 100).unwrap();
+    // (100 - 4 x 5) / 4 = 20 each on the path; ring 1's side 2 holds one phase: 20 + 5 + 20.
+    assert_eq!(plan.green, [20, 20, 0, 45, 20, 20, 20, 20]);
+    assert!(plan.is_feasible(&x.phasing, &t));
 }
 
 /// A random intersection the rules accept: the eight standard phases with their order on

@@ -1,0 +1,106 @@
+//! A scenario's intersection checked: `[phasing]` and each approach's lanes, bays, phases
+//! and left treatment, then the demand against them (no traffic without a lane, or into a
+//! missing leg).
+
+use crate::error::Result;
+use crate::model::intersection::lanes::{check_bay, LaneGroups};
+use crate::model::intersection::movement::{Movement, Turn};
+use crate::model::intersection::phasing::{Phase, Phasing, NEMA_PHASES};
+use crate::model::intersection::{Intersection, Leg, LeftTurn};
+use crate::model::scenario::schema::{RawApproach, RawLeftTurn, RawScenario};
+use crate::model::scenario::validate::Check;
+use crate::model::intersection::ring_plan::PhaseTimes;
+use crate::model::scenario::{Approach, Crosswalk, PhaseTiming};
+
+impl Check<'_> {
+    /// The intersection of `raw`, its phasing and legs checked (the demand comes later,
+    /// `movements`).
+    pub(super) fn intersection(&self, raw: &RawScenario) -> Result<Intersection> {
+        let phasing = match &raw.phasing {
+            None => Phasing::paper(),
+            Some(p) => Phasing::new([p.ring_1.clone(), p.ring_2.clone()], p.gap_out)
+                .map_err(|(field, msg)| self.bad(&field, msg))?,
+        };
+        let mut legs = [Leg::paper(0); 4];
+        for (i, a) in raw.approach.iter().enumerate() {
+            legs[i] = self.leg(a, i, raw)?;
+        }
+        let x = Intersection { phasing, legs };
+        let names: Vec<String> = raw.approach.iter().map(|a| a.name.clone()).collect();
+        let crossed: Vec<usize> = raw.crosswalk.iter().map(|c| c.approach as usize - 1).collect();
+        x.check(&names, &crossed).map_err(|(field, msg)| self.bad(&field, msg))?;
+        Ok(x)
+    }
+
+    fn leg(&self, a: &RawApproach, i: usize, raw: &RawScenario) -> Result<Leg> {
+        let field = |f: &str| format!("approach[{}].{f}", i + 1);
+        let bad = |f: &str, msg: String| self.bad(&field(f), format!("({}) {msg}", a.name));
+        let phase = |f: &str, p: u32| -> Result<Phase> {
+            Phase::try_from(p)
+                .ok()
+                .filter(|p| NEMA_PHASES.contains(p))
+                .ok_or_else(|| bad(f, format!("{p} is not a NEMA phase 1..8")))
+        };
+        let lanes = a.lanes.unwrap_or(LaneGroups::PAPER);
+        let through_phase = match a.through_phase {
+            Some(_) if lanes.is_absent() => return Err(bad("through_phase", "a leg with no lanes has no phase".into())),
+            Some(p) => Some(phase("through_phase", p)?),
+            None if lanes.is_absent() => None,
+            None => Some([2, 4, 6, 8][i]),
+        };
+        let left = match (a.left_turn, a.left_phase) {
+            (RawLeftTurn::Permitted, None) => LeftTurn::Permitted,
+            (RawLeftTurn::Permitted, Some(_)) => {
+                let msg = "a permitted left has no phase of its own (left_turn = \"protected\" or \"protected-permitted\")";
+                return Err(bad("left_phase", msg.into()));
+            }
+            (_, None) => return Err(bad("left_phase", "a protected left needs its phase".into())),
+            (RawLeftTurn::Protected, Some(p)) => LeftTurn::Protected(phase("left_phase", p)?),
+            (RawLeftTurn::ProtectedPermitted, Some(p)) => LeftTurn::ProtectedPermitted(phase("left_phase", p)?),
+        };
+        let spacing = raw.plant.vehicle_spacing_m;
+        for (f, bay, lanes_of_kind, kind) in
+            [("left_bay_m", a.left_bay_m, lanes.left, "left"), ("right_bay_m", a.right_bay_m, lanes.right, "right")]
+        {
+            let Some(bay) = bay else { continue };
+            if lanes_of_kind == 0 {
+                return Err(bad(f, format!("a bay needs an exclusive {kind} lane (lanes.{kind} of at least 1)")));
+            }
+            check_bay(bay, raw.plant.approach_length_m, spacing).map_err(|msg| bad(f, msg))?;
+        }
+        Ok(Leg { lanes, through_phase, left, left_bay_m: a.left_bay_m, right_bay_m: a.right_bay_m })
+    }
+
+    /// Each NEMA phase's times: its barrier side's change interval and lost times (`[signal]`
+    /// gives them per side: phase A's before the barrier, B's after), and as its minimum the
+    /// signal's or the walk and clearance of the crosswalks that walk with it.
+    pub(super) fn phase_times(
+        &self,
+        x: &Intersection,
+        sides: &[PhaseTiming; 2],
+        signal_min: u32,
+        crosswalks: &[Crosswalk],
+    ) -> PhaseTimes {
+        std::array::from_fn(|k| {
+            let p = k as Phase + 1;
+            let side = x.phasing.place(p).map_or(0, |place| place.side);
+            let walks = crosswalks.iter().filter(|c| x.walk_phase(c.approach) == Some(p)).map(Crosswalk::min_green);
+            PhaseTiming { min_green: walks.fold(signal_min, u32::max), ..sides[side] }
+        })
+    }
+
+    /// Every movement that carries traffic in some period has a lane, and a leg to go to.
+    pub(super) fn movements(&self, x: &Intersection, approaches: &[Approach], names: &[String]) -> Result<()> {
+        for (i, a) in approaches.iter().enumerate() {
+            for (turn, shares) in [(Turn::Left, &a.left), (Turn::Through, &a.through), (Turn::Right, &a.right)] {
+                let Some(k) = (0..a.arrivals.len()).find(|&k| a.arrivals[k] > 0.0 && shares[k] > 0.0) else {
+                    continue;
+                };
+                x.check_movement(Movement::new(i, turn), names).map_err(|msg| {
+                    self.bad(&format!("approach[{}].{}", i + 1, turn.name()), format!("({}) {msg} in period {k}", names[i]))
+                })?;
+            }
+        }
+        Ok(())
+    }
+}
