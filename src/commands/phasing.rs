@@ -49,7 +49,8 @@ pub fn run(a: &PhasingArgs) -> Result<()> {
     let names = &scn.approach_names;
 
     crate::say!("{}: {}", scn.name, ring_barrier::summary(x, names).join("\n  "));
-    let greens: Vec<String> = x.phasing.places().map(|(p, _)| format!("{p}: {} s", plan.green[p as usize - 1])).collect();
+    let greens: Vec<String> =
+        x.phasing.places().map(|(p, _)| format!("{p}: {} s", plan.green[p as usize - 1])).collect();
     crate::say!("fixed plan at C = {cycle} s, greens {}", greens.join(", "));
     crate::say!("feasible splits of C = {cycle} s on a {step}-s grid: {splits}");
     let title = format!("{}: fixed plan, C = {cycle} s", scn.name);

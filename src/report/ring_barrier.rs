@@ -35,9 +35,11 @@ pub fn diagram(x: &Intersection, times: &PhaseTimes, plan: &RingPlan, title: &st
             let side_end = t + plan.side_length(&x.phasing, times, s);
             for &p in &x.phasing.rings[r][s] {
                 let (g, timing) = (plan.green[p as usize - 1], times[p as usize - 1]);
-                for (from, len, colour) in
-                    [(t, g, "#2ca02c"), (t + g, timing.yellow, "#ffd700"), (t + g + timing.yellow, timing.all_red, "#d62728")]
-                {
+                for (from, len, colour) in [
+                    (t, g, "#2ca02c"),
+                    (t + g, timing.yellow, "#ffd700"),
+                    (t + g + timing.yellow, timing.all_red, "#d62728"),
+                ] {
                     let _ = writeln!(
                         svg,
                         "<rect x=\"{:.1}\" y=\"{y}\" width=\"{:.1}\" height=\"{}\" fill=\"{colour}\" stroke=\"#333\"/>",
@@ -46,7 +48,8 @@ pub fn diagram(x: &Intersection, times: &PhaseTimes, plan: &RingPlan, title: &st
                         ROW - 8.0
                     );
                 }
-                let _ = writeln!(svg, "<text x=\"{:.1}\" y=\"{}\">Φ{p} {g} s</text>", at(t) + 4.0, y + ROW / 2.0);
+                let _ =
+                    writeln!(svg, "<text x=\"{:.1}\" y=\"{}\">Φ{p} {g} s</text>", at(t) + 4.0, y + ROW / 2.0);
                 t += g + timing.clearance();
             }
             t = side_end;
@@ -68,7 +71,12 @@ pub fn diagram(x: &Intersection, times: &PhaseTimes, plan: &RingPlan, title: &st
 
 /// The cycle's states as CSV: a row per second, a column per movement of a present leg
 /// (G protected, g permitted, y yellow, r red).
-pub fn states_csv(x: &Intersection, times: &PhaseTimes, plan: &RingPlan, names: &[String]) -> Result<Vec<u8>> {
+pub fn states_csv(
+    x: &Intersection,
+    times: &PhaseTimes,
+    plan: &RingPlan,
+    names: &[String],
+) -> Result<Vec<u8>> {
     let movements = (0..x.legs.len()).filter(|&i| !x.legs[i].lanes.is_absent());
     let movements = movements.flat_map(|i| Turn::ALL.map(|t| Movement::new(i, t)));
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -106,12 +114,15 @@ pub fn summary(x: &Intersection, names: &[String]) -> Vec<String> {
             (l.through_right, "through-right".into()),
             (l.right, format!("right{}", bay(leg.right_bay_m))),
         ];
-        let lanes: Vec<String> = lanes.iter().filter(|(n, _)| *n > 0).map(|(n, kind)| format!("{n} {kind}")).collect();
+        let lanes: Vec<String> =
+            lanes.iter().filter(|(n, _)| *n > 0).map(|(n, kind)| format!("{n} {kind}")).collect();
         let lead = |p| if x.phasing.leads(p) { "leading" } else { "lagging" };
         let left = match leg.left {
             LeftTurn::Permitted => format!("left permitted on {through}"),
             LeftTurn::Protected(p) => format!("left protected on {p} ({})", lead(p)),
-            LeftTurn::ProtectedPermitted(p) => format!("left protected on {p} ({}), permitted on {through}", lead(p)),
+            LeftTurn::ProtectedPermitted(p) => {
+                format!("left protected on {p} ({}), permitted on {through}", lead(p))
+            }
         };
         lines.push(format!("{}: {}; through and right on {through}, {left}", names[i], lanes.join(", ")));
     }

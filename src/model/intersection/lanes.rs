@@ -21,11 +21,13 @@ pub struct LaneGroups {
 }
 
 /// The bounds of each kind: two turn lanes, four through lanes, one shared lane of each sort.
-const MOST: [(&str, u32); 5] = [("left", 2), ("left_through", 1), ("through", 4), ("through_right", 1), ("right", 2)];
+const MOST: [(&str, u32); 5] =
+    [("left", 2), ("left_through", 1), ("through", 4), ("through_right", 1), ("right", 2)];
 
 impl LaneGroups {
     /// The paper's three lanes: L (left and through), M (through), R (through and right).
-    pub const PAPER: LaneGroups = LaneGroups { left: 0, left_through: 1, through: 1, through_right: 1, right: 0 };
+    pub const PAPER: LaneGroups =
+        LaneGroups { left: 0, left_through: 1, through: 1, through_right: 1, right: 0 };
 
     fn counts(&self) -> [u32; 5] {
         [self.left, self.left_through, self.through, self.through_right, self.right]

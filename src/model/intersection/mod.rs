@@ -158,7 +158,10 @@ impl Intersection {
         match leg.through_phase {
             None => return Err((field("through_phase"), format!("({name}) a leg with lanes needs a phase"))),
             Some(p) if !in_rings(p) => {
-                return Err((field("through_phase"), format!("({name}) phase {p} is in no ring of [phasing]")))
+                return Err((
+                    field("through_phase"),
+                    format!("({name}) phase {p} is in no ring of [phasing]"),
+                ))
             }
             _ => {}
         }
@@ -185,7 +188,11 @@ impl Intersection {
                 let yields = (x.turn == Turn::Left && rx == Right::Permitted)
                     || (y.turn == Turn::Left && ry == Right::Permitted);
                 if meeting == Meeting::Conflict || (meeting == Meeting::Yield && !yields) {
-                    let how = if a == b { format!("phase {a} serves") } else { format!("phases {a} and {b} run together and serve") };
+                    let how = if a == b {
+                        format!("phase {a} serves")
+                    } else {
+                        format!("phases {a} and {b} run together and serve")
+                    };
                     let msg = format!("{how} {} and {}, which cross", x.label(names), y.label(names));
                     return Err(("phasing".into(), msg));
                 }

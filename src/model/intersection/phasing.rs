@@ -48,9 +48,10 @@ impl Phasing {
         for (r, sides) in written.iter().enumerate() {
             let field = format!("phasing.ring_{}", r + 1);
             if sides.len() != SIDES {
+                let plural = if sides.len() == 1 { "" } else { "s" };
                 let msg = format!(
-                    "{} barrier sides, expected 2: the phases before the barrier and the phases after it, \
-                     e.g. [[1, 2], [3, 4]]",
+                    "{} barrier side{plural}, expected 2: the phases before the barrier and the phases after \
+                     it, e.g. [[1, 2], [3, 4]]",
                     sides.len()
                 );
                 return Err((field, msg));
@@ -75,7 +76,8 @@ impl Phasing {
             }
         }
         if let Some(s) = (0..SIDES).find(|&s| rings.iter().all(|ring| ring[s].is_empty())) {
-            let msg = format!("no phase on barrier side {} in either ring: each side must serve traffic", s + 1);
+            let msg =
+                format!("no phase on barrier side {} in either ring: each side must serve traffic", s + 1);
             return Err(("phasing".into(), msg));
         }
         Ok(Phasing { rings, gap_out })
@@ -134,7 +136,7 @@ mod tests {
     #[test]
     fn rings_that_do_not_make_a_dual_ring_are_refused() {
         let err = |a: &[&[u32]], b: &[&[u32]]| Phasing::new(rings(a, b), GapOut::Simultaneous).unwrap_err().1;
-        assert!(err(&[&[2, 4]], &[&[6], &[8]]).contains("1 barrier sides, expected 2"));
+        assert!(err(&[&[2, 4]], &[&[6], &[8]]).contains("1 barrier side, expected 2"));
         assert!(err(&[&[2], &[4]], &[&[6], &[4]]).contains("phase 4 is in ring 1 too"));
         assert!(err(&[&[2], &[9]], &[&[6], &[8]]).contains("9 is not a NEMA phase"));
         assert!(err(&[&[2, 6], &[]], &[&[5], &[]]).contains("no phase on barrier side 2"));

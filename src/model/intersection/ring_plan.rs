@@ -75,7 +75,8 @@ impl RingPlan {
     /// Whether the plan can run: every phase its minimum green, both rings of a side equally
     /// long (a ring with no phase on it waits), the sides filling the cycle.
     pub fn is_feasible(&self, phasing: &Phasing, times: &PhaseTimes) -> bool {
-        let greens_ok = phasing.places().all(|(p, _)| self.green[p as usize - 1] >= times[p as usize - 1].min_green);
+        let greens_ok =
+            phasing.places().all(|(p, _)| self.green[p as usize - 1] >= times[p as usize - 1].min_green);
         let sides_ok = (0..SIDES).all(|s| {
             let length = self.side_length(phasing, times, s);
             phasing.rings.iter().all(|ring| {
@@ -89,7 +90,8 @@ impl RingPlan {
     /// What each ring shows `t` seconds into the cycle (none: it has no phase on this side).
     pub fn rings_at(&self, phasing: &Phasing, times: &PhaseTimes, t: u32) -> [Option<RingClock>; RINGS] {
         let first = self.side_length(phasing, times, 0);
-        let (side, into_side) = if t % self.cycle < first { (0, t % self.cycle) } else { (1, t % self.cycle - first) };
+        let (side, into_side) =
+            if t % self.cycle < first { (0, t % self.cycle) } else { (1, t % self.cycle - first) };
         std::array::from_fn(|r| {
             let mut pos = into_side;
             for &p in &phasing.rings[r][side] {
@@ -200,7 +202,8 @@ pub fn splits(phasing: &Phasing, times: &PhaseTimes, cycle: u32, step: u32) -> V
         for r in 0..RINGS {
             for (s, &length) in lengths.iter().enumerate() {
                 let phases = &phasing.rings[r][s];
-                partial = partial.into_iter().flat_map(|plan| fill(plan, phases, times, length, step)).collect();
+                partial =
+                    partial.into_iter().flat_map(|plan| fill(plan, phases, times, length, step)).collect();
             }
         }
         plans.extend(partial);

@@ -49,7 +49,10 @@ fn conflicting_phases_in_both_rings_are_refused() {
     x.phasing = rings([&[2], &[4]], [&[8], &[6]]);
     let (field, msg) = x.check(&names(), &[]).unwrap_err();
     assert_eq!(field, "phasing");
-    assert!(msg.starts_with("phases 2 and 8 run together and serve North") && msg.ends_with("which cross"), "{msg}");
+    assert!(
+        msg.starts_with("phases 2 and 8 run together and serve North") && msg.ends_with("which cross"),
+        "{msg}"
+    );
 }
 
 #[test]

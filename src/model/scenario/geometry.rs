@@ -6,10 +6,10 @@ use crate::error::Result;
 use crate::model::intersection::lanes::{check_bay, LaneGroups};
 use crate::model::intersection::movement::{Movement, Turn};
 use crate::model::intersection::phasing::{Phase, Phasing, NEMA_PHASES};
-use crate::model::intersection::{Intersection, Leg, LeftTurn};
+use crate::model::intersection::ring_plan::PhaseTimes;
+use crate::model::intersection::{Intersection, LeftTurn, Leg};
 use crate::model::scenario::schema::{RawApproach, RawLeftTurn, RawScenario};
 use crate::model::scenario::validate::Check;
-use crate::model::intersection::ring_plan::PhaseTimes;
 use crate::model::scenario::{Approach, Crosswalk, PhaseTiming};
 
 impl Check<'_> {
@@ -43,7 +43,9 @@ impl Check<'_> {
         };
         let lanes = a.lanes.unwrap_or(LaneGroups::PAPER);
         let through_phase = match a.through_phase {
-            Some(_) if lanes.is_absent() => return Err(bad("through_phase", "a leg with no lanes has no phase".into())),
+            Some(_) if lanes.is_absent() => {
+                return Err(bad("through_phase", "a leg with no lanes has no phase".into()))
+            }
             Some(p) => Some(phase("through_phase", p)?),
             None if lanes.is_absent() => None,
             None => Some([2, 4, 6, 8][i]),
@@ -56,15 +58,21 @@ impl Check<'_> {
             }
             (_, None) => return Err(bad("left_phase", "a protected left needs its phase".into())),
             (RawLeftTurn::Protected, Some(p)) => LeftTurn::Protected(phase("left_phase", p)?),
-            (RawLeftTurn::ProtectedPermitted, Some(p)) => LeftTurn::ProtectedPermitted(phase("left_phase", p)?),
+            (RawLeftTurn::ProtectedPermitted, Some(p)) => {
+                LeftTurn::ProtectedPermitted(phase("left_phase", p)?)
+            }
         };
         let spacing = raw.plant.vehicle_spacing_m;
-        for (f, bay, lanes_of_kind, kind) in
-            [("left_bay_m", a.left_bay_m, lanes.left, "left"), ("right_bay_m", a.right_bay_m, lanes.right, "right")]
-        {
+        for (f, bay, lanes_of_kind, kind) in [
+            ("left_bay_m", a.left_bay_m, lanes.left, "left"),
+            ("right_bay_m", a.right_bay_m, lanes.right, "right"),
+        ] {
             let Some(bay) = bay else { continue };
             if lanes_of_kind == 0 {
-                return Err(bad(f, format!("a bay needs an exclusive {kind} lane (lanes.{kind} of at least 1)")));
+                return Err(bad(
+                    f,
+                    format!("a bay needs an exclusive {kind} lane (lanes.{kind} of at least 1)"),
+                ));
             }
             check_bay(bay, raw.plant.approach_length_m, spacing).map_err(|msg| bad(f, msg))?;
         }
@@ -84,20 +92,31 @@ impl Check<'_> {
         std::array::from_fn(|k| {
             let p = k as Phase + 1;
             let side = x.phasing.place(p).map_or(0, |place| place.side);
-            let walks = crosswalks.iter().filter(|c| x.walk_phase(c.approach) == Some(p)).map(Crosswalk::min_green);
+            let walks =
+                crosswalks.iter().filter(|c| x.walk_phase(c.approach) == Some(p)).map(Crosswalk::min_green);
             PhaseTiming { min_green: walks.fold(signal_min, u32::max), ..sides[side] }
         })
     }
 
     /// Every movement that carries traffic in some period has a lane, and a leg to go to.
-    pub(super) fn movements(&self, x: &Intersection, approaches: &[Approach], names: &[String]) -> Result<()> {
+    pub(super) fn movements(
+        &self,
+        x: &Intersection,
+        approaches: &[Approach],
+        names: &[String],
+    ) -> Result<()> {
         for (i, a) in approaches.iter().enumerate() {
-            for (turn, shares) in [(Turn::Left, &a.left), (Turn::Through, &a.through), (Turn::Right, &a.right)] {
+            for (turn, shares) in
+                [(Turn::Left, &a.left), (Turn::Through, &a.through), (Turn::Right, &a.right)]
+            {
                 let Some(k) = (0..a.arrivals.len()).find(|&k| a.arrivals[k] > 0.0 && shares[k] > 0.0) else {
                     continue;
                 };
                 x.check_movement(Movement::new(i, turn), names).map_err(|msg| {
-                    self.bad(&format!("approach[{}].{}", i + 1, turn.name()), format!("({}) {msg} in period {k}", names[i]))
+                    self.bad(
+                        &format!("approach[{}].{}", i + 1, turn.name()),
+                        format!("({}) {msg} in period {k}", names[i]),
+                    )
                 })?;
             }
         }

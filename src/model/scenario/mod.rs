@@ -209,7 +209,8 @@ impl Scenario {
         if self.intersection.is_paper() {
             return Ok(());
         }
-        let msg = "the plant runs the paper's intersection only (three shared lanes L, M, R on every approach, \
+        let msg =
+            "the plant runs the paper's intersection only (three shared lanes L, M, R on every approach, \
                    phases 2 + 6 | 4 + 8, permitted lefts, simultaneous gap-out); `sifrc phasing` checks and \
                    times this one";
         Err(Error::invalid(&self.origin, "phasing", msg))

@@ -359,7 +359,8 @@ impl Scenario {
             .collect::<Result<_>>()?;
         check.scale(&mut scn.approaches, raw.arrivals.scale, raw.period_s)?;
         check.movements(&intersection, &scn.approaches, &names)?;
-        scn.phase_times = check.phase_times(&intersection, &scn.phases, raw.signal.min_green_s, &scn.crosswalks);
+        scn.phase_times =
+            check.phase_times(&intersection, &scn.phases, raw.signal.min_green_s, &scn.crosswalks);
         scn.intersection = intersection;
         scn.approach_names = names;
         scn.actuated.max_green = scn.max_greens(&raw.controllers.actuated);

@@ -112,6 +112,62 @@ crosswalk("crosswalk-negative-pedestrians", "approach = 1\nlength_m = 20\npedest
 crosswalk("crosswalk-walk-does-not-fit", "approach = 2\nlength_m = 100\nwalk_s = 30",
           "the pedestrians' walk and clearance")
 crosswalk("crosswalk-unknown-key", "approach = 1\nlength_m = 20\nwidth_m = 3", "unknown field `width_m`")
+# Phasing and geometry: defects of the protected-left scenario, and of the paper's.
+PROTECTED = open(os.path.join(ROOT, "configs", "abshar-protected.toml")).read()
+
+
+def pcase(name, old, new, expect):
+    C.append((name, once(PROTECTED, old, new), expect))
+
+
+def without_west(extra=""):
+    """The paper's day with the west leg gone (no lanes, no arrivals) and phase 8 with it."""
+    west = DEFAULT.index('[[approach]]\nname = "W"')
+    table = '[[approach]]\nname = "W"\nleft = 0\nthrough = 1\nright = 0\nlanes = {}\narrivals = [' + \
+        ", ".join(["0"] * 64) + "]\n" + extra
+    return DEFAULT[:west] + '[phasing]\nring_1 = [[2], [4]]\nring_2 = [[6], []]\n\n' + table
+
+
+pcase("phasing-ring-without-barrier", "ring_1 = [[1, 2], [4]]", "ring_1 = [[1, 2, 4]]",
+      "phasing.ring_1: 1 barrier side, expected 2")
+pcase("phasing-phase-in-both-rings", "ring_2 = [[5, 6], [8]]", "ring_2 = [[5, 6], [8, 4]]",
+      "phasing.ring_2: phase 4 is in ring 1 too")
+pcase("phasing-conflicting-phases", "ring_2 = [[5, 6], [8]]", "ring_2 = [[5, 8], [6]]",
+      "phasing: phases 1 and 8 run together and serve S left and W left, which cross")
+pcase("phasing-phase-9", "ring_2 = [[5, 6], [8]]", "ring_2 = [[5, 6], [9]]", "phasing.ring_2: 9 is not a NEMA phase")
+pcase("phasing-phase-serves-nothing", "ring_1 = [[1, 2], [4]]", "ring_1 = [[1, 2], [4, 3]]",
+      "phasing: phase 3 serves no movement")
+pcase("phasing-no-side-two", "ring_1 = [[1, 2], [4]]\nring_2 = [[5, 6], [8]]", "ring_1 = [[1, 2], []]\nring_2 = [[5, 6], []]",
+      "no phase on barrier side 2")
+pcase("phasing-gap-out-unknown", 'gap_out = "per-ring"', 'gap_out = "sometimes"', "unknown variant `sometimes`")
+pcase("left-turn-unknown", 'left_turn = "protected-permitted"', 'left_turn = "protected-permissive"',
+      "unknown variant `protected-permissive`")
+pcase("bay-longer-than-approach", "left_bay_m = 75", "left_bay_m = 400",
+      "approach[1].left_bay_m: (N) 400 m is longer than the 300-m approach")
+pcase("bay-holds-no-vehicle", "left_bay_m = 75", "left_bay_m = 3", "approach[1].left_bay_m: (N) 3 m holds no vehicle")
+pcase("protected-left-without-left-lane", "lanes = { left = 1, through = 2, through_right = 1 }\nleft_bay_m = 75\n",
+      "lanes = { left_through = 1, through = 1, through_right = 1 }\n",
+      "approach[1].left_turn: (N) a protected left needs an exclusive left lane")
+pcase("protected-left-without-phase", "left_phase = 5\n", "", "approach[1].left_phase: (N) a protected left needs its phase")
+pcase("left-phase-in-no-ring", "left_phase = 5", "left_phase = 3", "approach[1].left_phase: (N) phase 3 is in no ring")
+pcase("left-phase-is-the-through-phase", "left_phase = 5", "left_phase = 2", "phase 2 is its through phase too")
+pcase("through-lanes-5", "lanes = { left = 1, through = 2,", "lanes = { left = 1, through = 5,",
+      "approach[1].lanes.through: (N) 5 lanes, at most 4")
+pcase("lanes-unknown-kind", "lanes = { left = 1, through = 2,", "lanes = { left = 1, bus = 1, through = 2,",
+      "unknown field `bus`")
+pcase("protected-on-the-plant", "gap_out", "gap_out", "phasing: the plant runs the paper's intersection only")
+case("bay-without-its-lane", 'name = "N"   # street 1 (major)\n', 'name = "N"\nleft_bay_m = 50\n',
+     "approach[1].left_bay_m: (N) a bay needs an exclusive left lane")
+case("permitted-left-with-phase", 'name = "N"   # street 1 (major)\n', 'name = "N"\nleft_phase = 5\n',
+     "approach[1].left_phase: (N) a permitted left has no phase of its own")
+case("left-traffic-without-lane", 'name = "E"   # street 2 (minor)\n',
+     'name = "E"\nlanes = { through = 2, through_right = 1 }\n',
+     "approach[2].left: (E) has left traffic but no lane for it in period 0")
+C.append(("traffic-into-absent-leg", without_west(), "approach[1].right: (N) has right traffic into the absent W leg"))
+C.append(("crosswalk-across-absent-leg", without_west("\n[[crosswalk]]\napproach = 4\nlength_m = 14\n"),
+          "crosswalk[1].approach: crosses the absent W leg"))
+C.append(("absent-leg-with-a-phase", without_west().replace("lanes = {}", "lanes = {}\nthrough_phase = 8"),
+          "approach[4].through_phase: (W) a leg with no lanes has no phase"))
 case("period-zero", "period_s = 900 ", "period_s = 0 ", "period_s")
 case("period-over-a-day", "period_s = 900 ", "period_s = 270000000 ", "period_s")
 case("headway-zero", "saturation_headway_s = 2 ", "saturation_headway_s = 0 ", "plant.saturation_headway_s")
@@ -479,6 +535,10 @@ A = [
     ("density 1.000e308", "rulebase --explain 1e308,1.0,1,1"),
     ("not four levels", "rulebase --explain=-1.0,1,1,1"),
     ("not four levels", "rulebase --explain NaN,1.0,1,1"),
+    ("--cycle 10: the phases' minimum greens and change intervals do not fit", "phasing --cycle 10"),
+    ("--cycle 0: not a cycle of 1..=3600 s", "phasing --cycle 0"),
+    ("--split-step and --candidates must be at least 1", "phasing --split-step 0"),
+    ("--split-step and --candidates must be at least 1", "phasing --candidates 0"),
     ("neither `fixed`, `webster` nor", "simulate --plan sixty"),
     ("outside the feasible range", "simulate --plan 108"),
     ("outside the feasible range", "simulate --plan 0"),

@@ -55,7 +55,8 @@ fn random_intersection(rng: &mut impl Rng) -> Option<Intersection> {
         let leg = &mut x.legs[i];
         let left = leg.left.phase().unwrap();
         if Some(i) == absent {
-            *leg = Leg { lanes: LaneGroups::default(), through_phase: None, left: LeftTurn::Permitted, ..*leg };
+            *leg =
+                Leg { lanes: LaneGroups::default(), through_phase: None, left: LeftTurn::Permitted, ..*leg };
             continue;
         }
         leg.left = match rng.random_range(0..3) {
@@ -99,14 +100,17 @@ fn random_ring_barrier_plans_keep_the_nema_rules() {
 }
 
 fn keeps_the_rules(x: &Intersection, t: &PhaseTimes, plan: &RingPlan) {
-    let movements: Vec<Movement> =
-        (0..4).filter(|&i| !x.legs[i].lanes.is_absent()).flat_map(|i| Turn::ALL.map(|u| Movement::new(i, u))).collect();
+    let movements: Vec<Movement> = (0..4)
+        .filter(|&i| !x.legs[i].lanes.is_absent())
+        .flat_map(|i| Turn::ALL.map(|u| Movement::new(i, u)))
+        .collect();
     let mut green = [0; 8];
     let mut shown: Vec<Vec<Indication>> = vec![Vec::new(); movements.len()];
     for s in 0..plan.cycle {
         let clocks = plan.rings_at(&x.phasing, t, s);
         // Both rings on one side of the barrier.
-        let sides: Vec<usize> = clocks.iter().flatten().map(|c| x.phasing.place(c.phase).unwrap().side).collect();
+        let sides: Vec<usize> =
+            clocks.iter().flatten().map(|c| x.phasing.place(c.phase).unwrap().side).collect();
         assert!(sides.windows(2).all(|w| w[0] == w[1]), "second {s}: rings on both sides {sides:?}");
         for c in clocks.iter().flatten().filter(|c| c.interval == Interval::Green) {
             green[c.phase as usize - 1] += 1;
@@ -120,8 +124,12 @@ fn keeps_the_rules(x: &Intersection, t: &PhaseTimes, plan: &RingPlan) {
                 match a.meets(*b) {
                     Meeting::Conflict => panic!("second {s}: {a:?} {ia:?} and {b:?} {ib:?} conflict"),
                     Meeting::Yield => {
-                        let left_yields = |m: &Movement, i: Indication| m.turn == Turn::Left && i != Indication::Protected;
-                        assert!(left_yields(a, ia) || left_yields(b, ib), "second {s}: {a:?} {ia:?} {b:?} {ib:?}");
+                        let left_yields =
+                            |m: &Movement, i: Indication| m.turn == Turn::Left && i != Indication::Protected;
+                        assert!(
+                            left_yields(a, ia) || left_yields(b, ib),
+                            "second {s}: {a:?} {ia:?} {b:?} {ib:?}"
+                        );
                     }
                     Meeting::Apart => {}
                 }
@@ -138,14 +146,21 @@ fn keeps_the_rules(x: &Intersection, t: &PhaseTimes, plan: &RingPlan) {
     for (m, seen) in movements.iter().zip(&shown) {
         let has = |i: Indication| seen.contains(&i);
         match (m.turn, x.legs[m.approach].left) {
-            (Turn::Left, LeftTurn::Permitted) => assert!(has(Indication::Permitted) && !has(Indication::Protected)),
-            (Turn::Left, LeftTurn::Protected(_)) => assert!(has(Indication::Protected) && !has(Indication::Permitted)),
+            (Turn::Left, LeftTurn::Permitted) => {
+                assert!(has(Indication::Permitted) && !has(Indication::Protected))
+            }
+            (Turn::Left, LeftTurn::Protected(_)) => {
+                assert!(has(Indication::Protected) && !has(Indication::Permitted))
+            }
             (Turn::Left, LeftTurn::ProtectedPermitted(left)) => {
                 // Permitted wherever its through phase shows green without the left phase
                 // (none where the left phase spans its side, as on a three-leg side).
                 let through = x.legs[m.approach].through_phase.unwrap();
                 let green = |s: u32, p: Phase| {
-                    plan.rings_at(&x.phasing, t, s).iter().flatten().any(|c| c.phase == p && c.interval == Interval::Green)
+                    plan.rings_at(&x.phasing, t, s)
+                        .iter()
+                        .flatten()
+                        .any(|c| c.phase == p && c.interval == Interval::Green)
                 };
                 let alone = (0..plan.cycle).any(|s| green(s, through) && !green(s, left));
                 assert!(has(Indication::Protected) && has(Indication::Permitted) == alone, "{m:?} {seen:?}")
