@@ -24,6 +24,8 @@ fn phasing_times_the_protected_left_intersection() {
             "100",
             "--split-step",
             "5",
+            "--plan",
+            "fixed",
             "--out",
             "res",
         ])

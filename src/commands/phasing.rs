@@ -1,10 +1,12 @@
 //! `sifrc phasing`: a scenario's intersection checked against the ring-barrier rules and
-//! timed: its rings and approaches, the fixed-time plan of a cycle (the diagram and the
-//! cycle's signal states), and how many splits a search of that cycle would weigh.
+//! timed: its rings and approaches, the design hour's flow ratios, a plan of a cycle (fixed
+//! or Webster's: the diagram and the cycle's signal states), and how many splits a search of
+//! that cycle would weigh.
 
 use crate::commands::options::CommonArgs;
 use crate::error::{Error, Result};
 use crate::model::intersection::ring_plan::{count_splits, step_within, RingPlan};
+use crate::model::intersection::webster;
 use crate::model::scenario::limits::CYCLE_S;
 use crate::output::format::json_bytes;
 use crate::report::ring_barrier;
@@ -27,6 +29,10 @@ pub struct PhasingArgs {
     /// Grid step of the splits counted, s [default: the smallest within --candidates]
     #[arg(long, value_name = "SECONDS")]
     pub split_step: Option<u32>,
+    /// The plan drawn: `fixed` (the cycle less the critical path's lost time shared equally)
+    /// or `webster` (Webster's split of the design hour's flows along the critical path)
+    #[arg(long, default_value = "webster", value_parser = ["fixed", "webster"])]
+    pub plan: String,
 }
 
 pub fn run(a: &PhasingArgs) -> Result<()> {
@@ -39,7 +45,12 @@ pub fn run(a: &PhasingArgs) -> Result<()> {
         return Err(Error::Usage("--split-step and --candidates must be at least 1".into()));
     }
     let (x, times) = (&scn.intersection, &scn.phase_times);
-    let plan = RingPlan::fixed(&x.phasing, times, cycle).ok_or_else(|| {
+    let y = webster::phase_ratios(x, &scn.demand(scn.design_hour()), scn.lane_headways_s());
+    let plan = match a.plan.as_str() {
+        "fixed" => RingPlan::fixed(&x.phasing, times, cycle),
+        _ => webster::webster(x, times, &y, cycle),
+    };
+    let plan = plan.ok_or_else(|| {
         Error::Usage(format!("--cycle {cycle}: the phases' minimum greens and change intervals do not fit"))
     })?;
     let out = a.common.output("results/phasing")?;
@@ -49,14 +60,20 @@ pub fn run(a: &PhasingArgs) -> Result<()> {
     let names = &scn.approach_names;
 
     crate::say!("{}: {}", scn.name, ring_barrier::summary(x, names).join("\n  "));
-    let greens: Vec<String> =
-        x.phasing.places().map(|(p, _)| format!("{p}: {} s", plan.green[p as usize - 1])).collect();
-    crate::say!("fixed plan at C = {cycle} s, greens {}", greens.join(", "));
+    let phases = || x.phasing.places().map(|(p, _)| p as usize);
+    let ratios: Vec<String> = phases().map(|p| format!("{p}: {:.3}", y[p - 1])).collect();
+    crate::say!(
+        "design hour {}: flow ratios {}",
+        scn.period_label(scn.design_hour().start),
+        ratios.join(", ")
+    );
+    let greens: Vec<String> = phases().map(|p| format!("{p}: {} s", plan.green[p - 1])).collect();
+    crate::say!("{} plan at C = {cycle} s, greens {}", a.plan, greens.join(", "));
     crate::say!("feasible splits of C = {cycle} s on a {step}-s grid: {splits}");
-    let title = format!("{}: fixed plan, C = {cycle} s", scn.name);
+    let title = format!("{}: {} plan, C = {cycle} s", scn.name, a.plan);
     let json = serde_json::json!({
         "scenario": scn.name, "config": scn.origin, "cycle_s": cycle,
-        "rings": x.phasing.rings, "green_s": plan.green,
+        "rings": x.phasing.rings, "plan": a.plan, "green_s": plan.green, "design_hour_flow_ratios": y,
         "split_step_s": step, "feasible_splits": splits, "candidates": a.candidates,
     });
     out.commit_folder(

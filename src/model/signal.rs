@@ -51,18 +51,24 @@ pub fn through_lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_P
     if through <= 0.0 {
         return [0.0, 1.0, 0.0];
     }
-    let fixed = [left, 0.0, right];
-    // Find the level T with sum(max(0, T - fixed_j)) = through, over the lanes below T.
-    let mut sorted = fixed;
+    let t = water_fill(&[left, 0.0, right], through);
+    [t[0], t[1], t[2]]
+}
+
+/// The share of `through` each lane takes over the turning flows `fixed` it already carries,
+/// so that the lanes' flows are as equal as they can be: the level T with
+/// sum(max(0, T - fixed_j)) = through, as shares of `through` (which must be positive).
+pub fn water_fill(fixed: &[f64], through: f64) -> Vec<f64> {
+    let mut sorted = fixed.to_vec();
     sorted.sort_by(|a, b| a.total_cmp(b));
     let mut level = 0.0;
-    for n in (1..=LANES_PER_APPROACH).rev() {
+    for n in (1..=fixed.len()).rev() {
         level = (through + sorted[..n].iter().sum::<f64>()) / n as f64;
         if level >= sorted[n - 1] {
             break;
         }
     }
-    fixed.map(|f| (level - f).max(0.0) / through)
+    fixed.iter().map(|f| (level - f).max(0.0) / through).collect()
 }
 
 /// Share of the approach's traffic that each lane L, M, R carries: lefts in L, rights in R,

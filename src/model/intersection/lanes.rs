@@ -3,6 +3,7 @@
 //! the length of its turn bays (docs/model.md, "Lane groups and bays").
 
 use crate::model::intersection::movement::Turn;
+use crate::model::signal::water_fill;
 
 /// `[approach.lanes]`: lanes of each kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
@@ -20,6 +21,37 @@ pub struct LaneGroups {
     pub right: u32,
 }
 
+/// One lane's kind, from the median out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LaneKind {
+    Left,
+    LeftThrough,
+    Through,
+    ThroughRight,
+    Right,
+}
+
+impl LaneKind {
+    pub const fn carries(self, turn: Turn) -> bool {
+        matches!(
+            (self, turn),
+            (LaneKind::Left | LaneKind::LeftThrough, Turn::Left)
+                | (LaneKind::LeftThrough | LaneKind::Through | LaneKind::ThroughRight, Turn::Through)
+                | (LaneKind::ThroughRight | LaneKind::Right, Turn::Right)
+        )
+    }
+
+    /// Which of the paper's lanes L, M, R gives its saturation headway: a lane that carries
+    /// lefts L's, one that carries rights R's, a through lane M's.
+    pub const fn paper_lane(self) -> usize {
+        match self {
+            LaneKind::Left | LaneKind::LeftThrough => 0,
+            LaneKind::Through => 1,
+            LaneKind::ThroughRight | LaneKind::Right => 2,
+        }
+    }
+}
+
 /// The bounds of each kind: two turn lanes, four through lanes, one shared lane of each sort.
 const MOST: [(&str, u32); 5] =
     [("left", 2), ("left_through", 1), ("through", 4), ("through_right", 1), ("right", 2)];
@@ -31,6 +63,45 @@ impl LaneGroups {
 
     fn counts(&self) -> [u32; 5] {
         [self.left, self.left_through, self.through, self.through_right, self.right]
+    }
+
+    /// Every lane, from the median out.
+    pub fn lanes(&self) -> Vec<LaneKind> {
+        let kinds = [
+            LaneKind::Left,
+            LaneKind::LeftThrough,
+            LaneKind::Through,
+            LaneKind::ThroughRight,
+            LaneKind::Right,
+        ];
+        kinds.into_iter().zip(self.counts()).flat_map(|(k, n)| std::iter::repeat_n(k, n as usize)).collect()
+    }
+
+    /// The share of the approach's traffic each lane carries (`lanes` order): lefts in the
+    /// exclusive left lanes, evenly, or else in the shared one; rights likewise; throughs
+    /// water-filled over the lanes that carry them (`signal::water_fill`). On the paper's
+    /// lanes: `signal::lane_shares`.
+    pub fn shares(&self, left: f64, through: f64, right: f64) -> Vec<f64> {
+        let lanes = self.lanes();
+        let fixed: Vec<f64> = lanes
+            .iter()
+            .map(|&k| match k {
+                LaneKind::Left => left / self.left as f64,
+                LaneKind::LeftThrough if self.left == 0 => left,
+                LaneKind::ThroughRight if self.right == 0 => right,
+                LaneKind::Right => right / self.right as f64,
+                _ => 0.0,
+            })
+            .collect();
+        let carrying: Vec<usize> = (0..lanes.len()).filter(|&l| lanes[l].carries(Turn::Through)).collect();
+        let mut shares = fixed.clone();
+        if through > 0.0 {
+            let levels: Vec<f64> = carrying.iter().map(|&l| fixed[l]).collect();
+            for (&l, t) in carrying.iter().zip(water_fill(&levels, through)) {
+                shares[l] = fixed[l] + through * t;
+            }
+        }
+        shares
     }
 
     pub fn total(&self) -> u32 {
@@ -87,5 +158,23 @@ mod tests {
         assert_eq!(too_many.check().unwrap_err().0, "through");
         assert!(check_bay(400, Some(300), 7).unwrap_err().contains("longer than the 300-m approach"));
         assert!(check_bay(60, None, 7).is_ok());
+    }
+
+    #[test]
+    fn lane_shares_reduce_to_the_papers() {
+        for (l, t, r) in [(0.08, 0.77, 0.15), (0.5, 0.4, 0.1), (0.2, 0.58, 0.22), (0.3, 0.0, 0.7)] {
+            let paper = crate::model::signal::lane_shares(l, t, r);
+            let shares = LaneGroups::PAPER.shares(l, t, r);
+            assert_eq!(
+                shares.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                paper.map(f64::to_bits).to_vec()
+            );
+        }
+        // A left bay beside two through lanes and a through-right lane.
+        let bay = LaneGroups { left: 1, through: 2, through_right: 1, ..LaneGroups::default() };
+        let s = bay.shares(0.08, 0.77, 0.15);
+        assert_eq!(s[0], 0.08);
+        assert!((s[1] - s[3]).abs() < 1e-12 && (s[1] - s[2]).abs() < 1e-12, "{s:?}");
+        assert!((s.iter().sum::<f64>() - 1.0).abs() < 1e-12);
     }
 }

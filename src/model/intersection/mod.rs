@@ -8,6 +8,7 @@ pub mod lanes;
 pub mod movement;
 pub mod phasing;
 pub mod ring_plan;
+pub mod webster;
 
 use crate::engine::layout::APPROACHES;
 use lanes::LaneGroups;
