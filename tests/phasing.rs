@@ -39,6 +39,10 @@ fn phasing_times_the_protected_left_intersection() {
             && stdout.contains("left protected on 5 (leading), permitted on 2"),
         "{stdout}"
     );
+    assert!(stdout.contains(
+        "N left: 149 x 1800 = 267911 against 110000 (3 opposing lanes): protect (here: protected)"
+    ));
+    assert!(stdout.contains("E left: 149 x 614 = 91672 against 110000 (3 opposing lanes): permitted will do"));
     let res = dir.path().join("res");
     let plan: serde_json::Value =
         serde_json::from_slice(&std::fs::read(res.join("plan.json")).unwrap()).unwrap();

@@ -5,6 +5,7 @@
 
 use crate::commands::options::CommonArgs;
 use crate::error::{Error, Result};
+use crate::model::intersection::left_guideline::left_checks;
 use crate::model::intersection::ring_plan::{count_splits, step_within, RingPlan};
 use crate::model::intersection::webster;
 use crate::model::scenario::limits::CYCLE_S;
@@ -67,6 +68,20 @@ pub fn run(a: &PhasingArgs) -> Result<()> {
         scn.period_label(scn.design_hour().start),
         ratios.join(", ")
     );
+    let checks = left_checks(x, &scn.demand(scn.design_hour()));
+    for c in &checks {
+        let verdict = if c.wants_protection() { "protect" } else { "permitted will do" };
+        let now = if x.legs[c.approach].left.phase().is_some() { "protected" } else { "permitted" };
+        crate::say!(
+            "  {} left: {:.0} x {:.0} = {:.0} against {:.0} ({} opposing lanes): {verdict} (here: {now})",
+            names[c.approach],
+            c.left_veh_h,
+            c.opposing_veh_h,
+            c.product(),
+            c.threshold,
+            c.opposing_lanes
+        );
+    }
     let greens: Vec<String> = phases().map(|p| format!("{p}: {} s", plan.green[p - 1])).collect();
     crate::say!("{} plan at C = {cycle} s, greens {}", a.plan, greens.join(", "));
     crate::say!("feasible splits of C = {cycle} s on a {step}-s grid: {splits}");
@@ -74,6 +89,10 @@ pub fn run(a: &PhasingArgs) -> Result<()> {
     let json = serde_json::json!({
         "scenario": scn.name, "config": scn.origin, "cycle_s": cycle,
         "rings": x.phasing.rings, "plan": a.plan, "green_s": plan.green, "design_hour_flow_ratios": y,
+        "left_turn_guideline": checks.iter().map(|c| serde_json::json!({
+            "approach": names[c.approach], "left_veh_h": c.left_veh_h, "opposing_veh_h": c.opposing_veh_h,
+            "opposing_lanes": c.opposing_lanes, "threshold": c.threshold, "protect": c.wants_protection(),
+        })).collect::<Vec<_>>(),
         "split_step_s": step, "feasible_splits": splits, "candidates": a.candidates,
     });
     out.commit_folder(

@@ -5,6 +5,7 @@
 //! lefts.
 
 pub mod lanes;
+pub mod left_guideline;
 pub mod movement;
 pub mod phasing;
 pub mod ring_plan;
