@@ -91,3 +91,176 @@ fn the_protected_scenario_is_the_realistic_day_on_another_intersection() {
     let mins: Vec<u32> = [1, 2, 4, 5, 6, 8].iter().map(|&p| protected.phase_times[p - 1].min_green).collect();
     assert_eq!(mins, [5, 21, 26, 5, 21, 26]);
 }
+
+mod random {
+    use proptest::prelude::*;
+    use proptest::strategy::ValueTree;
+    use sifrc::model::intersection::movement::{Meeting, Movement, Turn};
+    use sifrc::model::intersection::ring_plan::{splits, Indication, RingPlan};
+    use sifrc::model::scenario::Scenario;
+
+    const DEFAULT: &str = include_str!("../configs/abshar.toml");
+
+    /// A phase number: mostly one of the standard eight, sometimes out of range.
+    fn phase() -> impl Strategy<Value = u32> {
+        prop_oneof![30 => 1u32..=8, 1 => Just(0u32), 1 => Just(9u32), 1 => Just(4294967295u32)]
+    }
+
+    /// A ring: mostly two sides of at most two phases, sometimes one or three sides.
+    fn ring() -> impl Strategy<Value = String> {
+        let sides = prop_oneof![20 => Just(2usize), 1 => Just(1usize), 1 => Just(3usize)];
+        sides.prop_flat_map(|n| prop::collection::vec(prop::collection::vec(phase(), 0..=2), n..=n)).prop_map(
+            |sides| {
+                let side = |s: &Vec<u32>| {
+                    format!("[{}]", s.iter().map(u32::to_string).collect::<Vec<_>>().join(", "))
+                };
+                format!("[{}]", sides.iter().map(side).collect::<Vec<_>>().join(", "))
+            },
+        )
+    }
+
+    fn approach_fields() -> impl Strategy<Value = String> {
+        let treatment = prop_oneof![
+            4 => Just(String::new()),
+            1 => Just("left_turn = \"permitted\"\n".to_string()),
+            2 => Just("left_turn = \"protected\"\n".to_string()),
+            2 => Just("left_turn = \"protected-permitted\"\n".to_string()),
+            1 => Just("left_turn = \"sometimes\"\n".to_string()),
+        ];
+        let lanes = prop_oneof![
+            2 => Just(String::new()),
+            3 => (0u32..=3, 0u32..=2, 0u32..=5, 0u32..=2, 0u32..=3).prop_map(|(l, lt, t, tr, r)| format!(
+                "lanes = {{ left = {l}, left_through = {lt}, through = {t}, through_right = {tr}, right = {r} }}\n"
+            )),
+        ];
+        let optional = |s: BoxedStrategy<u32>, key: &'static str| prop_oneof![2 => Just(String::new()), 1 => s.prop_map(move |v| format!("{key} = {v}\n"))];
+        (
+            treatment,
+            lanes,
+            optional(phase().boxed(), "through_phase"),
+            optional(phase().boxed(), "left_phase"),
+            optional((0u32..=400).boxed(), "left_bay_m"),
+        )
+            .prop_map(|(a, b, c, d, e)| a + &b + &c + &d + &e)
+    }
+
+    /// The eight standard phases kept where an approach uses them, each side's order drawn,
+    /// each approach a left treatment with lanes that fit it (or, rarely, not).
+    fn sane_intersection() -> impl Strategy<Value = (String, Vec<String>)> {
+        let approach = (0usize..3, 1u32..=3, prop::option::of(7u32..=300), any::<bool>(), 0usize..20);
+        (prop::collection::vec(approach, 4..=4), prop::collection::vec(any::<bool>(), 4..=4)).prop_map(|(legs, flips)| {
+            let (through, left) = ([2, 4, 6, 8], [5, 7, 1, 3]);
+            let mut used = Vec::new();
+            let fields = legs
+                .iter()
+                .enumerate()
+                .map(|(i, &(kind, throughs, bay, shared_right, misfit))| {
+                    used.push(through[i]);
+                    let treatment = ["permitted", "protected", "protected-permitted"][kind];
+                    let mut f = format!("through_phase = {}\nleft_turn = \"{treatment}\"\n", through[i]);
+                    if kind > 0 {
+                        used.push(left[i]);
+                        f += &format!("left_phase = {}\n", left[i]);
+                    }
+                    let exclusive = kind > 0 || misfit == 0;
+                    let (l, lt) = if exclusive != (misfit == 1) { (1, 0) } else { (0, 1) };
+                    let (tr, r) = if shared_right { (1, 0) } else { (0, 1) };
+                    f += &format!(
+                        "lanes = {{ left = {l}, left_through = {lt}, through = {throughs}, through_right = {tr}, right = {r} }}\n"
+                    );
+                    if let (Some(m), 1) = (bay, l) {
+                        f += &format!("left_bay_m = {m}\n");
+                    }
+                    f
+                })
+                .collect();
+            let standard = [[vec![1, 2], vec![3, 4]], [vec![5, 6], vec![7, 8]]];
+            let mut rings = Vec::new();
+            for (r, ring) in standard.iter().enumerate() {
+                let sides: Vec<String> = ring
+                    .iter()
+                    .enumerate()
+                    .map(|(s, side)| {
+                        let mut kept: Vec<String> = side.iter().filter(|p| used.contains(p)).map(u32::to_string).collect();
+                        if flips[2 * r + s] {
+                            kept.reverse();
+                        }
+                        format!("[{}]", kept.join(", "))
+                    })
+                    .collect();
+                rings.push(format!("ring_{} = [{}]", r + 1, sides.join(", ")));
+            }
+            (format!("[phasing]\n{}\ngap_out = \"per-ring\"\n\n", rings.join("\n")), fields)
+        })
+    }
+
+    fn wild_intersection() -> impl Strategy<Value = (String, Vec<String>)> {
+        let phasing = prop_oneof![
+            1 => Just(String::new()),
+            4 => (ring(), ring(), prop_oneof![Just("simultaneous"), Just("per-ring")])
+                .prop_map(|(a, b, g)| format!("[phasing]\nring_1 = {a}\nring_2 = {b}\ngap_out = \"{g}\"\n\n")),
+        ];
+        (phasing, prop::collection::vec(approach_fields(), 4..=4))
+    }
+
+    fn intersection_text() -> impl Strategy<Value = String> {
+        prop_oneof![3 => sane_intersection(), 1 => wild_intersection()].prop_map(|(phasing, fields)| {
+            let first = DEFAULT.find("[[approach]]").unwrap();
+            let mut text = format!("{}{phasing}{}", &DEFAULT[..first], &DEFAULT[first..]);
+            for (name, f) in ["N", "E", "S", "W"].iter().zip(fields) {
+                let line = format!("name = \"{name}\"");
+                let at = text.find(&line).unwrap();
+                let end = at + text[at..].find('\n').unwrap() + 1;
+                text.insert_str(end, &f);
+            }
+            text
+        })
+    }
+
+    #[test]
+    fn the_generator_makes_intersections_the_validator_accepts_and_refuses() {
+        let mut runner = proptest::test_runner::TestRunner::deterministic();
+        let strategy = intersection_text();
+        let accepted = (0..600)
+            .filter(|_| Scenario::parse(&strategy.new_tree(&mut runner).unwrap().current(), "p.toml").is_ok())
+            .count();
+        assert!((150..550).contains(&accepted), "{accepted} of 600 accepted");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
+
+        /// What the validator accepts can be timed, and its plans never move two conflicting
+        /// movements in one second; what it refuses, it refuses in one line.
+        #[test]
+        fn accepted_intersections_keep_the_ring_barrier_rules(text in intersection_text()) {
+            let scn = match Scenario::parse(&text, "p.toml") {
+                Ok(scn) => scn,
+                Err(e) => {
+                    prop_assert!(!e.to_string().contains('\n'));
+                    return Ok(());
+                }
+            };
+            let x = &scn.intersection;
+            let plans = splits(&x.phasing, &scn.phase_times, scn.cycle, 15);
+            let plan = RingPlan::fixed(&x.phasing, &scn.phase_times, scn.cycle);
+            for plan in plans.iter().step_by(plans.len() / 4 + 1).chain(plan.as_ref()) {
+                prop_assert!(plan.is_feasible(&x.phasing, &scn.phase_times));
+                let movements: Vec<Movement> = (0..4)
+                    .filter(|&i| !x.legs[i].lanes.is_absent())
+                    .flat_map(|i| Turn::ALL.map(|t| Movement::new(i, t)))
+                    .collect();
+                for t in 0..plan.cycle {
+                    let shown: Vec<Indication> = movements.iter().map(|&m| plan.indication(x, &scn.phase_times, t, m)).collect();
+                    for (a, ia) in movements.iter().zip(&shown) {
+                        for (b, ib) in movements.iter().zip(&shown) {
+                            if ia.moves() && ib.moves() {
+                                prop_assert_ne!(a.meets(*b), Meeting::Conflict, "{:?} {:?} at {}", a, b, t);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
