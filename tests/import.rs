@@ -311,6 +311,30 @@ fn turning_movement_counts() {
     }
 }
 
+/// A template's intersection (phasing, lanes, bays, left treatments) survives the import.
+#[test]
+fn the_imported_scenario_keeps_the_templates_intersection() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv =
+        "start,N_left,N_thru,N_right,S_left,S_thru,S_right,E_left,E_thru,E_right,W_left,W_thru,W_right\n\
+               07:00,10,80,10,8,70,12,6,30,4,5,30,5\n\
+               07:15,12,90,8,9,72,9,5,31,4,6,28,6\n";
+    std::fs::write(dir.path().join("tmc.csv"), csv).unwrap();
+    let protected = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/abshar-protected.toml");
+    let args = ["import", "counts", "tmc.csv", "-c", protected.to_str().unwrap(), "--out", "imp"];
+    let out = sifrc(&args, dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let scn = scenario(dir.path());
+    let template = sifrc::model::scenario::Scenario::load(&protected).unwrap();
+    assert_eq!(scn.intersection, template.intersection);
+    assert_eq!(scn.approaches[0].arrivals, vec![100.0, 110.0]);
+    // It can be timed; the plant refuses it, saying why.
+    let out = sifrc(&["phasing", "-c", "imp/scenario.toml", "--out", "ph"], dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let out = sifrc(&["simulate", "-c", "imp/scenario.toml", "--out", "sim"], dir.path());
+    assert!(stderr(&out).contains("the plant runs the paper's intersection only"), "{}", stderr(&out));
+}
+
 /// Import the real sample, build a small rule base for it, and compare every method on it.
 #[test]
 fn sample_through_rulebase_and_compare() {

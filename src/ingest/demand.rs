@@ -1,6 +1,6 @@
 //! The demand both importers produce, per approach, period and movement, and the scenario
 //! TOML that carries it: the template scenario's every table but the demand, then the
-//! imported approaches.
+//! imported approaches with the template's lanes, bays and phases.
 
 use std::fmt::Write as _;
 
@@ -57,7 +57,8 @@ pub fn scenario_toml(
         line: e.span().map_or(1, |s| line_of(template_text, s.start)),
         msg: e.message().trim().replace('\n', " "),
     })?;
-    for key in ["name", "start", "period_s", "periods", "segments", "approach"] {
+    let geometry = approach_geometry(table.remove("approach"));
+    for key in ["name", "start", "period_s", "periods", "segments"] {
         table.remove(key);
     }
     let periods = demand.counts.len();
@@ -71,6 +72,9 @@ pub fn scenario_toml(
     text += &toml::to_string(&table).map_err(|e| Error::Output(format!("toml: {e}")))?;
     for (i, name) in ["N", "E", "S", "W"].iter().enumerate().take(APPROACHES) {
         let _ = writeln!(text, "\n[[approach]]\nname = \"{name}\"");
+        for (key, value) in geometry.get(i).into_iter().flatten() {
+            let _ = writeln!(text, "{key} = {value}");
+        }
         // Whether the turns were counted is a property of the whole day: asked once.
         let counted = demand.distinguishes_turns(i);
         let per_period: Vec<[f64; 3]> =
@@ -87,6 +91,23 @@ pub fn scenario_toml(
         let _ = writeln!(text, "arrivals = {}", number_array(&arrivals));
     }
     Ok(text)
+}
+
+/// Each template approach's fields other than its name and demand: its lanes, bays, phases
+/// and left treatment, which the imported approach keeps.
+fn approach_geometry(approaches: Option<toml::Value>) -> Vec<toml::Table> {
+    let demand = ["name", "left", "through", "right", "arrivals"];
+    let tables = approaches.and_then(|a| a.as_array().cloned()).unwrap_or_default();
+    tables
+        .iter()
+        .map(|a| {
+            let fields = a.as_table().into_iter().flatten();
+            fields
+                .filter(|(k, _)| !demand.contains(&k.as_str()))
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .collect()
+        })
+        .collect()
 }
 
 /// `[a, b, ...]`, eight to a line.
