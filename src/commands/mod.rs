@@ -68,8 +68,9 @@ pub enum Command {
     /// turning-movement-count CSV) as a scenario TOML for `--config`.
     Import(ImportArgs),
     /// Check an intersection's NEMA dual-ring phasing, lanes and left turns, and time it: the
-    /// fixed plan of a cycle as a ring-barrier diagram and second-by-second signal states, and
-    /// the number of feasible splits a search would weigh.
+    /// design hour's flow ratios, each left turn against the guideline for protection, a Webster
+    /// or fixed plan as a ring-barrier diagram and second-by-second signal states, and the
+    /// number of feasible splits a search would weigh.
     Phasing(PhasingArgs),
 }
 

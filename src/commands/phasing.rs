@@ -17,6 +17,9 @@ use crate::report::ring_barrier;
     "out",
     |a| a.help("Folder for plan.json, states.csv and ring-barrier.svg [default: results/phasing]")
 ))]
+// It runs no plant and draws no arrivals.
+#[command(mut_arg("seed", |a| a.hide(true)), mut_arg("backend", |a| a.hide(true)))]
+#[command(mut_arg("max_memory", |a| a.hide(true)))]
 pub struct PhasingArgs {
     #[command(flatten)]
     pub common: CommonArgs,
