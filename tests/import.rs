@@ -335,6 +335,31 @@ fn the_imported_scenario_keeps_the_templates_intersection() {
     assert!(stderr(&out).contains("the plant runs the paper's intersection only"), "{}", stderr(&out));
 }
 
+/// The real sample imported on its own intersection: three legs, phases 2, 5, 6 and 8.
+#[test]
+fn the_sample_imports_on_its_controllers_phasing() {
+    let dir = tempfile::tempdir().unwrap();
+    let template = sample("intersection.toml");
+    let extra = ["-c", template.to_str().unwrap()];
+    let out = import(dir.path(), &sample("sample_slice.parquet"), &sample("detector_map.toml"), &extra);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let scn = scenario(dir.path());
+    let x = &scn.intersection;
+    assert!(x.legs[3].lanes.is_absent() && x.legs[3].through_phase.is_none());
+    assert_eq!(x.phasing.places().map(|(p, _)| p).collect::<Vec<_>>(), [2, 5, 6, 8]);
+    assert_eq!(scn.approaches[3].arrivals, vec![0.0; 4]);
+    let out = sifrc(&["phasing", "-c", "imp/scenario.toml", "--out", "ph"], dir.path());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stdout.contains("W: no leg") && stdout.contains("ring 2: 5 6 | 8"), "{stdout}");
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("ph/plan.json")).unwrap()).unwrap();
+    let green: Vec<u64> = plan["green_s"].as_array().unwrap().iter().map(|g| g.as_u64().unwrap()).collect();
+    // Side 1: ring 1's lone phase 2 as long as ring 2's 5 and 6 with their change intervals.
+    assert_eq!(green[1] + 6, green[4] + green[5] + 12);
+    assert_eq!(green[0] + green[2] + green[3] + green[6], 0);
+}
+
 /// Import the real sample, build a small rule base for it, and compare every method on it.
 #[test]
 fn sample_through_rulebase_and_compare() {

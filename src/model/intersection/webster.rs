@@ -36,18 +36,23 @@ pub fn phase_ratios(
     y
 }
 
-/// The critical ring of each barrier side: the one whose phases' flow ratios sum highest
-/// (ring 1 on a tie), with that sum.
-pub fn critical_rings(x: &Intersection, y: &[f64; 8]) -> [(usize, f64); SIDES] {
+/// The critical ring of each barrier side: the one whose phases' flow ratios sum highest,
+/// then the one that loses more time there (a ring with no phase on a side is never critical
+/// beside one with phases), ring 1 on a tie; with that sum.
+pub fn critical_rings(x: &Intersection, times: &PhaseTimes, y: &[f64; 8]) -> [(usize, f64); SIDES] {
     std::array::from_fn(|s| {
-        let sum = |r: usize| x.phasing.rings[r][s].iter().map(|&p| y[p as usize - 1]).sum::<f64>();
-        (0..RINGS).map(|r| (r, sum(r))).fold((0, f64::MIN), |best, c| if c.1 > best.1 { c } else { best })
+        let phases = |r: usize| x.phasing.rings[r][s].iter().map(|&p| p as usize - 1);
+        let sum = |r: usize| phases(r).map(|p| y[p]).sum::<f64>();
+        let lost = |r: usize| phases(r).map(|p| times[p].lost_time() + 1).sum::<u32>();
+        let better = |a: usize, b: usize| sum(a) > sum(b) || (sum(a) == sum(b) && lost(a) > lost(b));
+        let r = (1..RINGS).fold(0, |best, r| if better(r, best) { r } else { best });
+        (r, sum(r))
     })
 }
 
 /// The lost time of the critical path, s.
 pub fn critical_lost_time(x: &Intersection, times: &PhaseTimes, y: &[f64; 8]) -> u32 {
-    let rings = critical_rings(x, y);
+    let rings = critical_rings(x, times, y);
     (0..SIDES)
         .flat_map(|s| x.phasing.rings[rings[s].0][s].iter())
         .map(|&p| times[p as usize - 1].lost_time())
@@ -60,7 +65,7 @@ pub fn critical_lost_time(x: &Intersection, times: &PhaseTimes, y: &[f64; 8]) ->
 /// that side's length in proportion to its own ratios. Every green at least its minimum (the
 /// side's greens give way, last first). None when the minima do not fit.
 pub fn webster(x: &Intersection, times: &PhaseTimes, y: &[f64; 8], cycle: u32) -> Option<RingPlan> {
-    let rings = critical_rings(x, y);
+    let rings = critical_rings(x, times, y);
     let path: Vec<Phase> = (0..SIDES).flat_map(|s| x.phasing.rings[rings[s].0][s].clone()).collect();
     let effective = cycle.checked_sub(critical_lost_time(x, times, y))? as f64;
     let total: f64 = rings.iter().map(|r| r.1).sum();

@@ -45,7 +45,7 @@ fn the_protected_lefts_get_their_share_of_the_design_hour() {
     let plan = webster(x, &scn.phase_times, &y, 120).unwrap();
     assert!(plan.is_feasible(&x.phasing, &scn.phase_times), "{plan:?}");
     // The critical path runs through the heavier of the two rings on side 1.
-    let rings = critical_rings(x, &y);
+    let rings = critical_rings(x, &scn.phase_times, &y);
     let heavier = if y[0] + y[1] >= y[4] + y[5] { 0 } else { 1 };
     assert_eq!(rings[0].0, heavier);
     let lost = critical_lost_time(x, &scn.phase_times, &y);
