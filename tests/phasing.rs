@@ -97,6 +97,7 @@ mod random {
     use proptest::strategy::ValueTree;
     use sifrc::model::intersection::movement::{Meeting, Movement, Turn};
     use sifrc::model::intersection::ring_plan::{splits, Indication, RingPlan};
+    use sifrc::model::intersection::webster;
     use sifrc::model::scenario::Scenario;
 
     const DEFAULT: &str = include_str!("../configs/abshar.toml");
@@ -244,6 +245,12 @@ mod random {
             let x = &scn.intersection;
             let plans = splits(&x.phasing, &scn.phase_times, scn.cycle, 15);
             let plan = RingPlan::fixed(&x.phasing, &scn.phase_times, scn.cycle);
+            // Webster's plan exists wherever any plan of the cycle does, and is feasible.
+            let y = webster::phase_ratios(x, &scn.demand(scn.design_hour()), scn.lane_headways_s());
+            let webster = webster::webster(x, &scn.phase_times, &y, scn.cycle);
+            let any = !splits(&x.phasing, &scn.phase_times, scn.cycle, scn.cycle).is_empty();
+            prop_assert_eq!(webster.is_some(), any);
+            prop_assert!(webster.is_none_or(|w| w.is_feasible(&x.phasing, &scn.phase_times)));
             for plan in plans.iter().step_by(plans.len() / 4 + 1).chain(plan.as_ref()) {
                 prop_assert!(plan.is_feasible(&x.phasing, &scn.phase_times));
                 let movements: Vec<Movement> = (0..4)
