@@ -63,6 +63,24 @@ fn phasing_times_the_protected_left_intersection() {
 }
 
 #[test]
+fn phasing_checks_and_draws_a_timing_sheet() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = root("configs/abshar-protected.toml");
+    let sheet = "1:13,2:61,4:28,5:16,6:58,8:28";
+    let out = Command::new(env!("CARGO_BIN_EXE_sifrc"))
+        .args(["phasing", "-c", config.to_str().unwrap(), "--plan", sheet, "--out", "res"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("given plan at C = 120 s"));
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("res/plan.json")).unwrap()).unwrap();
+    assert_eq!((plan["plan"].as_str(), plan["cycle_s"].as_u64()), (Some("given"), Some(120)));
+    assert_eq!(plan["green_s"], serde_json::json!([13, 61, 0, 28, 16, 58, 0, 28]));
+}
+
+#[test]
 fn the_protected_scenario_is_the_realistic_day_on_another_intersection() {
     let realistic = Scenario::load(&root("configs/abshar-realistic.toml")).unwrap();
     let protected = Scenario::load(&root("configs/abshar-protected.toml")).unwrap();

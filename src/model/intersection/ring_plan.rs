@@ -72,19 +72,71 @@ impl RingPlan {
         (0..RINGS).map(ring).max().unwrap_or(0)
     }
 
-    /// Whether the plan can run: every phase its minimum green, both rings of a side equally
-    /// long (a ring with no phase on it waits), the sides filling the cycle.
+    /// Whether the plan can run (`check`).
     pub fn is_feasible(&self, phasing: &Phasing, times: &PhaseTimes) -> bool {
-        let greens_ok =
-            phasing.places().all(|(p, _)| self.green[p as usize - 1] >= times[p as usize - 1].min_green);
-        let sides_ok = (0..SIDES).all(|s| {
-            let length = self.side_length(phasing, times, s);
-            phasing.rings.iter().all(|ring| {
-                ring[s].is_empty() || ring[s].iter().map(|&p| span(times, self, p)).sum::<u32>() == length
-            })
-        });
+        self.check(phasing, times).is_ok()
+    }
+
+    /// The first rule the plan breaks, if any: every phase its minimum green, both rings of a
+    /// side equally long (a ring with no phase on it waits), the sides filling the cycle.
+    pub fn check(&self, phasing: &Phasing, times: &PhaseTimes) -> Result<(), String> {
+        for (p, _) in phasing.places() {
+            let (green, min) = (self.green[p as usize - 1], times[p as usize - 1].min_green);
+            if green < min {
+                return Err(format!("phase {p}'s {green} s is below its minimum green of {min} s"));
+            }
+        }
+        for s in 0..SIDES {
+            let ring = |r: usize| phasing.rings[r][s].iter().map(|&p| span(times, self, p)).sum::<u32>();
+            let busy: Vec<usize> = (0..RINGS).filter(|&r| !phasing.rings[r][s].is_empty()).collect();
+            if let [a, b] = busy[..] {
+                if ring(a) != ring(b) {
+                    return Err(format!(
+                        "on barrier side {}, ring {} runs {} s and ring {} {} s (greens and change intervals): \
+                         both rings cross the barrier together",
+                        s + 1,
+                        a + 1,
+                        ring(a),
+                        b + 1,
+                        ring(b)
+                    ));
+                }
+            }
+        }
         let total: u32 = (0..SIDES).map(|s| self.side_length(phasing, times, s)).sum();
-        greens_ok && sides_ok && total == self.cycle
+        if total != self.cycle {
+            return Err(format!("the phases run {total} s, not the {} s cycle", self.cycle));
+        }
+        Ok(())
+    }
+
+    /// A plan of written greens, `P:G,P:G,...` (every phase of the rings once), its cycle
+    /// what they and their change intervals add up to.
+    pub fn parse(text: &str, phasing: &Phasing, times: &PhaseTimes) -> Result<RingPlan, String> {
+        let mut plan = RingPlan { cycle: 0, green: [0; 8] };
+        let mut given = [false; 8];
+        for item in text.split(',') {
+            let parsed = item
+                .trim()
+                .split_once(':')
+                .and_then(|(p, g)| Some((p.trim().parse::<Phase>().ok()?, g.trim().parse::<u32>().ok()?)));
+            let Some((p, g)) = parsed else {
+                return Err(format!("'{}' is not PHASE:SECONDS", item.escape_debug()));
+            };
+            if phasing.place(p).is_none() {
+                return Err(format!("phase {p} is in no ring of the scenario's phasing"));
+            }
+            if std::mem::replace(&mut given[p as usize - 1], true) {
+                return Err(format!("phase {p} is given twice"));
+            }
+            plan.green[p as usize - 1] = g.min(crate::model::scenario::limits::MAX_CYCLE_S);
+        }
+        if let Some((p, _)) = phasing.places().find(|&(p, _)| !given[p as usize - 1]) {
+            return Err(format!("phase {p} has no green"));
+        }
+        plan.cycle = (0..SIDES).map(|s| plan.side_length(phasing, times, s)).sum();
+        plan.check(phasing, times)?;
+        Ok(plan)
     }
 
     /// What each ring shows `t` seconds into the cycle (none: it has no phase on this side).
