@@ -113,7 +113,7 @@ fn the_protected_scenario_is_the_realistic_day_on_another_intersection() {
 mod random {
     use proptest::prelude::*;
     use proptest::strategy::ValueTree;
-    use sifrc::model::intersection::movement::{Meeting, Movement, Turn};
+    use sifrc::model::intersection::movement::Meeting;
     use sifrc::model::intersection::ring_plan::{splits, Indication, RingPlan};
     use sifrc::model::intersection::webster;
     use sifrc::model::scenario::Scenario;
@@ -271,10 +271,7 @@ mod random {
             prop_assert!(webster.is_none_or(|w| w.is_feasible(&x.phasing, &scn.phase_times)));
             for plan in plans.iter().step_by(plans.len() / 4 + 1).chain(plan.as_ref()) {
                 prop_assert!(plan.is_feasible(&x.phasing, &scn.phase_times));
-                let movements: Vec<Movement> = (0..4)
-                    .filter(|&i| !x.legs[i].lanes.is_absent())
-                    .flat_map(|i| Turn::ALL.map(|t| Movement::new(i, t)))
-                    .collect();
+                let movements = x.movements();
                 for t in 0..plan.cycle {
                     let shown: Vec<Indication> = movements.iter().map(|&m| plan.indication(x, &scn.phase_times, t, m)).collect();
                     for (a, ia) in movements.iter().zip(&shown) {

@@ -48,7 +48,8 @@ pub fn run(a: &PhasingArgs) -> Result<()> {
         return Err(Error::Usage("--split-step and --candidates must be at least 1".into()));
     }
     let (x, times) = (&scn.intersection, &scn.phase_times);
-    let y = webster::phase_ratios(x, &scn.demand(scn.design_hour()), scn.lane_headways_s());
+    let design_hour = scn.demand(scn.design_hour());
+    let y = webster::phase_ratios(x, &design_hour, scn.lane_headways_s());
     let plan = plan(a, &scn, &y)?;
     let cycle = plan.cycle;
     let out = a.common.output("results/phasing")?;
@@ -65,7 +66,7 @@ pub fn run(a: &PhasingArgs) -> Result<()> {
         scn.period_label(scn.design_hour().start),
         ratios.join(", ")
     );
-    let checks = left_checks(x, &scn.demand(scn.design_hour()));
+    let checks = left_checks(x, &design_hour);
     for c in &checks {
         let verdict = if c.wants_protection() { "protect" } else { "permitted will do" };
         let now = if x.legs[c.approach].left.phase().is_some() { "protected" } else { "permitted" };

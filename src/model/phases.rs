@@ -67,10 +67,13 @@ impl Crosswalk {
 
 /// Each phase's shortest green: `signal_min` or its crosswalks' pedestrian minimum.
 pub fn min_greens(signal_min: u32, crosswalks: &[Crosswalk]) -> [u32; 2] {
-    std::array::from_fn(|p| {
-        let walks = crosswalks.iter().filter(|c| c.phase() == p).map(Crosswalk::min_green);
-        walks.fold(signal_min, u32::max)
-    })
+    std::array::from_fn(|p| min_green(signal_min, crosswalks.iter().filter(|c| c.phase() == p)))
+}
+
+/// A phase's shortest green: `signal_min`, or the longest pedestrian minimum of the crosswalks
+/// that walk with it.
+pub fn min_green<'a>(signal_min: u32, walking: impl Iterator<Item = &'a Crosswalk>) -> u32 {
+    walking.map(Crosswalk::min_green).fold(signal_min, u32::max)
 }
 
 #[cfg(test)]

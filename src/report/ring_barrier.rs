@@ -6,7 +6,6 @@ use std::fmt::Write;
 
 use crate::error::Result;
 
-use crate::model::intersection::movement::{Movement, Turn};
 use crate::model::intersection::phasing::{GapOut, RINGS, SIDES};
 use crate::model::intersection::ring_plan::{PhaseTimes, RingPlan};
 use crate::model::intersection::{Intersection, LeftTurn};
@@ -77,10 +76,9 @@ pub fn states_csv(
     plan: &RingPlan,
     names: &[String],
 ) -> Result<Vec<u8>> {
-    let movements = (0..x.legs.len()).filter(|&i| !x.legs[i].lanes.is_absent());
-    let movements = movements.flat_map(|i| Turn::ALL.map(|t| Movement::new(i, t)));
     let mut w = csv::Writer::from_writer(Vec::new());
-    let header = std::iter::once("second".to_string()).chain(movements.map(|m| m.label(names)));
+    let header =
+        std::iter::once("second".to_string()).chain(x.movements().into_iter().map(|m| m.label(names)));
     w.write_record(header.collect::<Vec<_>>()).map_err(csv_error)?;
     for (t, state) in plan.states(x, times).iter().enumerate() {
         let row = std::iter::once(t.to_string()).chain(state.chars().map(String::from));

@@ -50,6 +50,10 @@ pub enum Right {
     Permitted,
 }
 
+/// The through phases of approaches 1-4 on the paper's phasing, and the default of any
+/// scenario's: phase A is NEMA 2 + 6, phase B 4 + 8.
+pub const PAPER_THROUGH_PHASES: [Phase; APPROACHES] = [2, 4, 6, 8];
+
 /// One approach: its lanes, bays and phases.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Leg {
@@ -68,7 +72,7 @@ impl Leg {
     pub fn paper(i: usize) -> Leg {
         Leg {
             lanes: LaneGroups::PAPER,
-            through_phase: Some([2, 4, 6, 8][i]),
+            through_phase: Some(PAPER_THROUGH_PHASES[i]),
             left: LeftTurn::Permitted,
             left_bay_m: None,
             right_bay_m: None,
@@ -106,13 +110,16 @@ impl Intersection {
         self.phasing.is_paper() && self.legs == Intersection::paper().legs
     }
 
+    /// Every movement of the present legs: left, through, right of each approach in turn.
+    pub fn movements(&self) -> Vec<Movement> {
+        let present = (0..APPROACHES).filter(|&i| !self.legs[i].lanes.is_absent());
+        present.flat_map(|i| Turn::ALL.map(|t| Movement::new(i, t))).collect()
+    }
+
     /// The movements the green of `phase` serves, and how.
     pub fn served(&self, phase: Phase) -> Vec<(Movement, Right)> {
-        let present = (0..APPROACHES).filter(|&i| !self.legs[i].lanes.is_absent());
-        present
-            .flat_map(|i| Turn::ALL.map(|t| (Movement::new(i, t), self.legs[i].right_of_way(t, phase))))
-            .filter_map(|(m, right)| right.map(|r| (m, r)))
-            .collect()
+        let right = |m: Movement| self.legs[m.approach].right_of_way(m.turn, phase).map(|r| (m, r));
+        self.movements().into_iter().filter_map(right).collect()
     }
 
     /// The phase a crosswalk across leg `leg` walks with: that of the through movements

@@ -4,6 +4,11 @@
 /// A NEMA phase number, 1..=8.
 pub type Phase = u8;
 pub const NEMA_PHASES: std::ops::RangeInclusive<Phase> = 1..=8;
+
+/// `p` as a NEMA phase, if it is one.
+pub fn nema_phase(p: u32) -> Option<Phase> {
+    Phase::try_from(p).ok().filter(|p| NEMA_PHASES.contains(p))
+}
 /// The barrier splits a cycle in two sides; both rings cross it together.
 pub const SIDES: usize = 2;
 pub const RINGS: usize = 2;
@@ -58,8 +63,7 @@ impl Phasing {
             }
             for (s, phases) in sides.iter().enumerate() {
                 for &p in phases {
-                    let phase = Phase::try_from(p).ok().filter(|p| NEMA_PHASES.contains(p));
-                    let Some(phase) = phase else {
+                    let Some(phase) = nema_phase(p) else {
                         return Err((field, format!("{p} is not a NEMA phase 1..8")));
                     };
                     if let Some(other) = seen[phase as usize] {

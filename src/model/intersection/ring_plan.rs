@@ -6,10 +6,29 @@
 use crate::model::intersection::movement::{Movement, Turn};
 use crate::model::intersection::phasing::{Phase, Phasing, RINGS, SIDES};
 use crate::model::intersection::{Intersection, LeftTurn};
-use crate::model::phases::PhaseTiming;
+use crate::model::phases::{min_green, Crosswalk, PhaseTiming};
 
 /// A phase's times, by NEMA number (`times[p - 1]`).
 pub type PhaseTimes = [PhaseTiming; 8];
+
+impl Intersection {
+    /// Each NEMA phase's times: its barrier side's change interval and lost times (`[signal]`
+    /// gives them per side: phase A's before the barrier, B's after), and as its minimum the
+    /// signal's or the walk and clearance of the crosswalks that walk with it.
+    pub fn phase_times(
+        &self,
+        sides: &[PhaseTiming; 2],
+        signal_min: u32,
+        crosswalks: &[Crosswalk],
+    ) -> PhaseTimes {
+        std::array::from_fn(|k| {
+            let p = k as Phase + 1;
+            let side = self.phasing.place(p).map_or(0, |place| place.side);
+            let walking = crosswalks.iter().filter(|c| self.walk_phase(c.approach) == Some(p));
+            PhaseTiming { min_green: min_green(signal_min, walking), ..sides[side] }
+        })
+    }
+}
 
 /// A cycle and the green shown by each phase (`green[p - 1]`; 0 for a phase in no ring).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -198,10 +217,7 @@ impl RingPlan {
     /// The cycle's signal, a string per second of the present legs' movements (left,
     /// through, right of each approach in turn), as a SUMO program writes its states.
     pub fn states(&self, x: &Intersection, times: &PhaseTimes) -> Vec<String> {
-        let movements: Vec<Movement> = (0..x.legs.len())
-            .filter(|&i| !x.legs[i].lanes.is_absent())
-            .flat_map(|i| Turn::ALL.map(|t| Movement::new(i, t)))
-            .collect();
+        let movements = x.movements();
         (0..self.cycle)
             .map(|t| movements.iter().map(|&m| self.indication(x, times, t, m).code()).collect())
             .collect()
@@ -217,15 +233,13 @@ impl RingPlan {
     pub fn fixed(phasing: &Phasing, times: &PhaseTimes, cycle: u32) -> Option<RingPlan> {
         let critical = |s: usize| (0..RINGS).rev().max_by_key(|&r| phasing.rings[r][s].len()).unwrap_or(0);
         let path: Vec<Phase> = (0..SIDES).flat_map(|s| phasing.rings[critical(s)][s].clone()).collect();
-        let clearances: u32 = path.iter().map(|&p| times[p as usize - 1].clearance()).sum();
         let mut plan = RingPlan { cycle, green: [0; 8] };
-        share(&mut plan, &path, cycle.checked_sub(clearances)?);
+        share(&mut plan, &path, cycle.checked_sub(clearances(&path, times))?);
         for s in 0..SIDES {
             let length = plan.side_length(phasing, times, s);
             for r in (0..RINGS).filter(|&r| r != critical(s)) {
                 let phases = &phasing.rings[r][s];
-                let own: u32 = phases.iter().map(|&p| times[p as usize - 1].clearance()).sum();
-                share(&mut plan, phases, length.checked_sub(own)?);
+                share(&mut plan, phases, length.checked_sub(clearances(phases, times))?);
             }
         }
         plan.is_feasible(phasing, times).then_some(plan)
@@ -281,9 +295,19 @@ pub fn step_within(phasing: &Phasing, times: &PhaseTimes, cycle: u32, budget: u6
     (1..=cycle).find(|&s| count_splits(phasing, times, cycle, s) <= budget).unwrap_or(cycle)
 }
 
+/// The change intervals of `phases`, s.
+pub fn clearances(phases: &[Phase], times: &PhaseTimes) -> u32 {
+    phases.iter().map(|&p| times[p as usize - 1].clearance()).sum()
+}
+
 /// The least time a ring's phases on a side need: their minimum greens and change intervals.
 fn least(phases: &[Phase], times: &PhaseTimes) -> u32 {
-    phases.iter().map(|&p| times[p as usize - 1].min_green + times[p as usize - 1].clearance()).sum()
+    phases.iter().map(|&p| times[p as usize - 1].min_green).sum::<u32>() + clearances(phases, times)
+}
+
+/// The least time barrier side `side` needs: its most demanding ring's `least`.
+pub fn side_need(phasing: &Phasing, times: &PhaseTimes, side: usize) -> u32 {
+    phasing.rings.iter().map(|ring| least(&ring[side], times)).max().unwrap_or(0)
 }
 
 /// Side 1's lengths on the grid that leave side 2 its least (none when the cycle is too short).
@@ -293,8 +317,7 @@ fn side_lengths(
     cycle: u32,
     step: u32,
 ) -> Option<impl Iterator<Item = u32>> {
-    let need = |s: usize| phasing.rings.iter().map(|ring| least(&ring[s], times)).max().unwrap_or(0);
-    let (lo, rest) = (need(0), need(1));
+    let (lo, rest) = (side_need(phasing, times, 0), side_need(phasing, times, 1));
     (lo + rest <= cycle).then(|| (lo..=cycle - rest).step_by(step as usize))
 }
 

@@ -6,7 +6,7 @@
 use crate::engine::layout::{APPROACHES, LANES_PER_APPROACH};
 use crate::model::intersection::movement::Turn;
 use crate::model::intersection::phasing::{Phase, RINGS, SIDES};
-use crate::model::intersection::ring_plan::{PhaseTimes, RingPlan};
+use crate::model::intersection::ring_plan::{clearances, side_need, PhaseTimes, RingPlan};
 use crate::model::intersection::{Intersection, Right};
 use crate::model::signal::{round_green, Demand};
 
@@ -75,19 +75,17 @@ pub fn webster(x: &Intersection, times: &PhaseTimes, y: &[f64; 8], cycle: u32) -
             if total > 0.0 { effective * y[p as usize - 1] / total } else { effective / path.len() as f64 };
         green + t.start_lost as f64 - t.extension as f64
     };
-    let least = |s: usize| x.phasing.rings.iter().map(|ring| side_need(&ring[s], times)).max().unwrap_or(0);
+    let least = |s: usize| side_need(&x.phasing, times, s);
     let mut plan = RingPlan { cycle, green: [0; 8] };
     // Side 1's length from its critical ring's greens, within what leaves side 2 its minima.
     let first = &x.phasing.rings[rings[0].0][0];
-    let clearances =
-        |phases: &[Phase]| phases.iter().map(|&p| times[p as usize - 1].clearance()).sum::<u32>();
     let wanted: u32 =
-        first.iter().map(|&p| round_green(shown(p), 0..=cycle)).sum::<u32>() + clearances(first);
+        first.iter().map(|&p| round_green(shown(p), 0..=cycle)).sum::<u32>() + clearances(first, times);
     let length0 = wanted.clamp(least(0), cycle.checked_sub(least(1))?.max(least(0)));
     for (s, length) in [(0, length0), (1, cycle.checked_sub(length0)?)] {
         for r in 0..RINGS {
             let phases = &x.phasing.rings[r][s];
-            let greens = length.checked_sub(clearances(phases))?;
+            let greens = length.checked_sub(clearances(phases, times))?;
             let want: Vec<f64> = if r == rings[s].0 {
                 phases.iter().map(|&p| shown(p)).collect()
             } else {
@@ -97,11 +95,6 @@ pub fn webster(x: &Intersection, times: &PhaseTimes, y: &[f64; 8], cycle: u32) -
         }
     }
     plan.is_feasible(&x.phasing, times).then_some(plan)
-}
-
-/// The least a ring's side needs: its minimum greens and change intervals.
-fn side_need(phases: &[Phase], times: &PhaseTimes) -> u32 {
-    phases.iter().map(|&p| times[p as usize - 1].min_green + times[p as usize - 1].clearance()).sum()
 }
 
 /// `greens` seconds in proportion to the phases' ratios (equal when they are all 0).

@@ -5,17 +5,16 @@
 use crate::error::Result;
 use crate::model::intersection::lanes::{check_bay, LaneGroups};
 use crate::model::intersection::movement::{Movement, Turn};
-use crate::model::intersection::phasing::{Phase, Phasing, NEMA_PHASES};
-use crate::model::intersection::ring_plan::PhaseTimes;
-use crate::model::intersection::{Intersection, LeftTurn, Leg};
+use crate::model::intersection::phasing::{nema_phase, Phase, Phasing};
+use crate::model::intersection::{Intersection, LeftTurn, Leg, PAPER_THROUGH_PHASES};
 use crate::model::scenario::schema::{RawApproach, RawLeftTurn, RawScenario};
 use crate::model::scenario::validate::Check;
-use crate::model::scenario::{Approach, Crosswalk, PhaseTiming};
+use crate::model::scenario::Approach;
 
 impl Check<'_> {
     /// The intersection of `raw`, its phasing and legs checked (the demand comes later,
     /// `movements`).
-    pub(super) fn intersection(&self, raw: &RawScenario) -> Result<Intersection> {
+    pub(super) fn intersection(&self, raw: &RawScenario, names: &[String]) -> Result<Intersection> {
         let phasing = match &raw.phasing {
             None => Phasing::paper(),
             Some(p) => Phasing::new([p.ring_1.clone(), p.ring_2.clone()], p.gap_out)
@@ -26,9 +25,8 @@ impl Check<'_> {
             legs[i] = self.leg(a, i, raw)?;
         }
         let x = Intersection { phasing, legs };
-        let names: Vec<String> = raw.approach.iter().map(|a| a.name.clone()).collect();
         let crossed: Vec<usize> = raw.crosswalk.iter().map(|c| c.approach as usize - 1).collect();
-        x.check(&names, &crossed).map_err(|(field, msg)| self.bad(&field, msg))?;
+        x.check(names, &crossed).map_err(|(field, msg)| self.bad(&field, msg))?;
         Ok(x)
     }
 
@@ -36,10 +34,7 @@ impl Check<'_> {
         let field = |f: &str| format!("approach[{}].{f}", i + 1);
         let bad = |f: &str, msg: String| self.bad(&field(f), format!("({}) {msg}", a.name));
         let phase = |f: &str, p: u32| -> Result<Phase> {
-            Phase::try_from(p)
-                .ok()
-                .filter(|p| NEMA_PHASES.contains(p))
-                .ok_or_else(|| bad(f, format!("{p} is not a NEMA phase 1..8")))
+            nema_phase(p).ok_or_else(|| bad(f, format!("{p} is not a NEMA phase 1..8")))
         };
         let lanes = a.lanes.unwrap_or(LaneGroups::PAPER);
         let through_phase = match a.through_phase {
@@ -48,7 +43,7 @@ impl Check<'_> {
             }
             Some(p) => Some(phase("through_phase", p)?),
             None if lanes.is_absent() => None,
-            None => Some([2, 4, 6, 8][i]),
+            None => Some(PAPER_THROUGH_PHASES[i]),
         };
         let left = match (a.left_turn, a.left_phase) {
             (RawLeftTurn::Permitted, None) => LeftTurn::Permitted,
@@ -77,25 +72,6 @@ impl Check<'_> {
             check_bay(bay, raw.plant.approach_length_m, spacing).map_err(|msg| bad(f, msg))?;
         }
         Ok(Leg { lanes, through_phase, left, left_bay_m: a.left_bay_m, right_bay_m: a.right_bay_m })
-    }
-
-    /// Each NEMA phase's times: its barrier side's change interval and lost times (`[signal]`
-    /// gives them per side: phase A's before the barrier, B's after), and as its minimum the
-    /// signal's or the walk and clearance of the crosswalks that walk with it.
-    pub(super) fn phase_times(
-        &self,
-        x: &Intersection,
-        sides: &[PhaseTiming; 2],
-        signal_min: u32,
-        crosswalks: &[Crosswalk],
-    ) -> PhaseTimes {
-        std::array::from_fn(|k| {
-            let p = k as Phase + 1;
-            let side = x.phasing.place(p).map_or(0, |place| place.side);
-            let walks =
-                crosswalks.iter().filter(|c| x.walk_phase(c.approach) == Some(p)).map(Crosswalk::min_green);
-            PhaseTiming { min_green: walks.fold(signal_min, u32::max), ..sides[side] }
-        })
     }
 
     /// Every movement that carries traffic in some period has a lane, and a leg to go to.

@@ -344,7 +344,8 @@ impl Scenario {
         let bunching = check.bunching(&raw.arrivals)?;
         let detectors = check.detectors(raw.detectors, raw.plant.approach_length_m)?;
         check.approach_count(&raw)?;
-        let intersection = check.intersection(&raw)?;
+        let names: Vec<String> = raw.approach.iter().map(|a| a.name.clone()).collect();
+        let intersection = check.intersection(&raw, &names)?;
         let faults = raw.faults.unwrap_or(Faults::NONE);
         faults.check().map_err(|msg| check.bad("faults", msg))?;
         let periods = check.periods(&raw)?;
@@ -353,14 +354,12 @@ impl Scenario {
         let segment_of = check.segments(&segment_starts, start_min, raw.period_s, periods)?;
         let mut scn = Scenario::assemble(&raw, file, start_min, periods, segment_of, faults);
         (scn.phases, scn.crosswalks, scn.bunching, scn.detectors) = (phases, crosswalks, bunching, detectors);
-        let names: Vec<String> = raw.approach.iter().map(|a| a.name.clone()).collect();
         scn.approaches = (raw.approach.into_iter().enumerate())
             .map(|(i, a)| check.approach(a, i, periods, raw.period_s))
             .collect::<Result<_>>()?;
         check.scale(&mut scn.approaches, raw.arrivals.scale, raw.period_s)?;
         check.movements(&intersection, &scn.approaches, &names)?;
-        scn.phase_times =
-            check.phase_times(&intersection, &scn.phases, raw.signal.min_green_s, &scn.crosswalks);
+        scn.phase_times = intersection.phase_times(&scn.phases, raw.signal.min_green_s, &scn.crosswalks);
         scn.intersection = intersection;
         scn.approach_names = names;
         scn.actuated.max_green = scn.max_greens(&raw.controllers.actuated);

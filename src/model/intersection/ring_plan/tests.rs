@@ -100,10 +100,7 @@ fn random_ring_barrier_plans_keep_the_nema_rules() {
 }
 
 fn keeps_the_rules(x: &Intersection, t: &PhaseTimes, plan: &RingPlan) {
-    let movements: Vec<Movement> = (0..4)
-        .filter(|&i| !x.legs[i].lanes.is_absent())
-        .flat_map(|i| Turn::ALL.map(|u| Movement::new(i, u)))
-        .collect();
+    let movements = x.movements();
     let mut green = [0; 8];
     let mut shown: Vec<Vec<Indication>> = vec![Vec::new(); movements.len()];
     for s in 0..plan.cycle {
