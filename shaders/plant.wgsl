@@ -39,6 +39,12 @@ const LANE_CHOICE_CHANGING: u32 = 3u;
 const MODE_PLAN: u32 = 0u;
 const MODE_ACTUATED: u32 = 1u;
 const MODE_MAX_PRESSURE: u32 = 2u;
+const PHASES: u32 = 8u;
+const RINGS: u32 = 2u;
+const SIDES: u32 = 2u;
+const PHASES_PER_SIDE: u32 = 2u;
+const SEQUENCE: u32 = 8u;
+const NO_PHASE: u32 = 0u;
 const GREEN_A: u32 = 0u;
 const YELLOW_A: u32 = 1u;
 const GREEN_B: u32 = 2u;
@@ -59,6 +65,10 @@ const EVENT_CACHE: u32 = 2048u;
 const CACHE_MARGIN: u32 = 256u;
 
 struct PlantParams {
+    sequence: array<u32, SEQUENCE>,
+    through_phases: array<u32, APPROACHES>,
+    left_protected: array<u32, APPROACHES>,
+    left_permitted: array<u32, APPROACHES>,
     clearance: array<u32, 2>,
     start_lost: array<u32, 2>,
     extension: array<u32, 2>,
@@ -97,7 +107,7 @@ struct ArrivalTable {
 struct PlantState {
     cycle_pos: u32,
     cycle: u32,
-    green_a: u32,
+    green: array<u32, PHASES>,
     walk: u32,
     queue: array<u32, LANES>,
     lefts: array<u32, APPROACHES>,
@@ -116,7 +126,7 @@ struct Job {
     table: u32,
     horizon: u32,
     next_cycle: u32,
-    next_green_a: u32,
+    next_green: array<u32, PHASES>,
     mode: u32,
     state: PlantState,
 }
@@ -132,8 +142,8 @@ struct JobResult {
     max_sqs: u32,
     cycles: u32,
     cycle_queues: array<u32, CYCLE_WORDS>,
-    green: array<u32, 2>,
-    effective_green: array<u32, 2>,
+    green: array<u32, PHASES>,
+    effective_green: array<u32, PHASES>,
     left_blocked: array<u32, APPROACHES>,
     stops: array<u32, APPROACHES>,
     lane_changes: array<u32, APPROACHES>,
@@ -203,46 +213,96 @@ fn vehicle_movement(v: u32) -> u32 {
     return v & ((1u << MOVEMENT_BITS) - 1u);
 }
 
+// Barrier side in progress; per NEMA phase (bit phase - 1) green shown, effective green, and
+// the rest of the intergreen.
 struct Stage {
-    phase: u32,
-    green: bool,
-    flow: bool,
+    side: u32,
+    green: u32,
+    flow: u32,
+    clearing: u32,
 }
 
-// Phase served, green shown, seconds into that green or intergreen.
-struct Interval {
-    phase: u32,
-    green: bool,
-    pos: u32,
+fn sequence_index(ring: u32, side: u32, k: u32) -> u32 {
+    return (ring * SIDES + side) * PHASES_PER_SIDE + k;
+}
+
+fn phase_bit(phase: u32) -> u32 {
+    return 1u << (phase - 1u);
 }
 
 fn signal_stage(mode: u32) -> Stage {
-    var at: Interval;
     if mode != MODE_PLAN {
-        at = Interval(s.interval / 2u, s.interval % 2u == 0u, s.interval_pos);
-    } else {
-        at = plan_interval();
+        let side = s.interval / 2u;
+        let phases = side_phases(side);
+        return interval_stage(side, s.interval % 2u == 0u, s.interval_pos, phases);
     }
-    var flow: bool;
-    if at.green {
-        flow = at.pos >= params.start_lost[at.phase];
-    } else {
-        flow = at.pos < params.extension[at.phase];
-    }
-    return Stage(at.phase, at.green, flow);
+    return plan_stage();
 }
 
-fn plan_interval() -> Interval {
-    let p = s.cycle_pos;
-    let green_b_from = s.green_a + params.clearance[0];
-    if p < s.green_a {
-        return Interval(0u, true, p);
-    } else if p < green_b_from {
-        return Interval(0u, false, p - s.green_a);
-    } else if p + params.clearance[1] < s.cycle {
-        return Interval(1u, true, p - green_b_from);
+fn side_phases(side: u32) -> u32 {
+    var phases = 0u;
+    for (var ring = 0u; ring < RINGS; ring++) {
+        for (var k = 0u; k < PHASES_PER_SIDE; k++) {
+            let phase = params.sequence[sequence_index(ring, side, k)];
+            if phase != NO_PHASE {
+                phases |= phase_bit(phase);
+            }
+        }
     }
-    return Interval(1u, false, p + params.clearance[1] - s.cycle);
+    return phases;
+}
+
+fn interval_stage(side: u32, green: bool, pos: u32, phases: u32) -> Stage {
+    var flow: bool;
+    if green {
+        flow = pos >= params.start_lost[side];
+    } else {
+        flow = pos < params.extension[side];
+    }
+    return Stage(side, select(0u, phases, green), select(0u, phases, flow), select(0u, phases, !green && !flow));
+}
+
+fn side_length(side: u32) -> u32 {
+    var longest = 0u;
+    for (var ring = 0u; ring < RINGS; ring++) {
+        var length = 0u;
+        for (var k = 0u; k < PHASES_PER_SIDE; k++) {
+            let phase = params.sequence[sequence_index(ring, side, k)];
+            if phase != NO_PHASE {
+                length += s.green[phase - 1u] + params.clearance[side];
+            }
+        }
+        longest = max(longest, length);
+    }
+    return longest;
+}
+
+fn plan_stage() -> Stage {
+    let barrier = side_length(0u);
+    let side = select(0u, 1u, s.cycle_pos >= barrier);
+    let pos = select(s.cycle_pos, s.cycle_pos - barrier, side == 1u);
+    var stage = Stage(side, 0u, 0u, 0u);
+    for (var ring = 0u; ring < RINGS; ring++) {
+        var start = 0u;
+        for (var k = 0u; k < PHASES_PER_SIDE; k++) {
+            let phase = params.sequence[sequence_index(ring, side, k)];
+            if phase == NO_PHASE {
+                continue;
+            }
+            let green = s.green[phase - 1u];
+            let end = start + green + params.clearance[side];
+            if pos >= start && pos < end {
+                let at = pos - start;
+                let shown = select(at - green, at, at < green);
+                let ring_stage = interval_stage(side, at < green, shown, phase_bit(phase));
+                stage.green |= ring_stage.green;
+                stage.flow |= ring_stage.flow;
+                stage.clearing |= ring_stage.clearing;
+            }
+            start = end;
+        }
+    }
+    return stage;
 }
 
 fn pedestrian_time_at(index: u32) -> u32 {
@@ -430,26 +490,27 @@ fn next_conflict(o: u32, t: u32) -> u32 {
     return entries[list + conflict[o]];
 }
 
-fn left_clear(i: u32, t: u32) -> bool {
+fn left_clear(stage: Stage, i: u32, t: u32) -> bool {
     let o = i ^ 2u;
+    let opposed = (stage.flow & params.through_phases[o]) != 0u;
     let waiting = s.queue[lane_index(o, LANE_M)] > 0u
         || s.queue[lane_index(o, LANE_R)] > 0u
         || (s.queue[lane_index(o, LANE_L)] > 0u && !head_is_left(o));
-    return !waiting
-        && t + AGE_CAP - crossed_at[o] > params.left_gap
-        && next_conflict(o, t) >= t + params.critical_gap;
+    return t + AGE_CAP - crossed_at[o] > params.left_gap
+        && !(opposed && (waiting || next_conflict(o, t) < t + params.critical_gap));
 }
 
-fn depart(i: u32, lane: u32, t: u32, horizon: u32) {
+fn depart(i: u32, lane: u32, left_headway: u32, t: u32, horizon: u32) {
     let l = lane_index(i, lane);
     let left = lane == LANE_L && head_is_left(i);
     if joined_empty[l] == t {
         r.stops[i] -= 1u;
     }
-    leave(i, lane, 0u, left, t, horizon);
+    let headway = select(params.saturation_headway[l], left_headway, left);
+    leave(i, lane, 0u, left, headway, t, horizon);
 }
 
-fn leave(i: u32, lane: u32, ahead: u32, left: bool, t: u32, horizon: u32) {
+fn leave(i: u32, lane: u32, ahead: u32, left: bool, headway: u32, t: u32, horizon: u32) {
     let l = lane_index(i, lane);
     r.delay[l] = r.delay[l] - (horizon - t); // wraps like Rust's wrapping_sub
     head[l] += 1u;
@@ -459,11 +520,10 @@ fn leave(i: u32, lane: u32, ahead: u32, left: bool, t: u32, horizon: u32) {
     if lane == LANE_L {
         lane_l_moves_up(i, ahead);
     }
+    free_at[l] = next_free(free_at[l], t, headway);
     if left {
         s.lefts[i] -= 1u;
-        free_at[l] = next_free(free_at[l], t, params.follow_up);
     } else {
-        free_at[l] = next_free(free_at[l], t, params.saturation_headway[l]);
         crossed_at[i] = t + AGE_CAP;
     }
 }
@@ -474,7 +534,7 @@ fn pass_waiting_left(i: u32, t: u32, horizon: u32) -> bool {
     if params.lefts_in_junction == 0u || !lane_l_ordered() || !through_behind {
         return false;
     }
-    leave(i, LANE_L, 1u, false, t, horizon);
+    leave(i, LANE_L, 1u, false, params.saturation_headway[l], t, horizon);
     return true;
 }
 
@@ -498,39 +558,55 @@ fn change_out_of_lane_l(i: u32, t: u32, horizon: u32) {
     lane_l_moves_up(i, through - 1u);
 }
 
-fn left_blocked(i: u32, t: u32) -> bool {
+fn left_blocked(stage: Stage, i: u32, t: u32) -> bool {
     let l = lane_index(i, LANE_L);
-    return s.queue[l] > 0u && may_discharge(free_at[l], t) && head_is_left(i) && !left_clear(i, t);
+    let permitted = (stage.flow & params.left_permitted[i]) != 0u;
+    let arrow = (stage.flow & params.left_protected[i]) != 0u;
+    return permitted
+        && !arrow
+        && s.queue[l] > 0u
+        && may_discharge(free_at[l], t)
+        && head_is_left(i)
+        && !left_clear(stage, i, t);
 }
 
 fn discharge(stage: Stage, t: u32, horizon: u32) {
-    var served = array<u32, 2>(stage.phase, stage.phase + 2u);
-    if stage.flow {
-        // Judged on the queues before anyone moves, so lane order does not matter.
-        var blocked = array<bool, 2>(left_blocked(served[0], t), left_blocked(served[1], t));
-        for (var k = 0u; k < 2u; k++) {
-            let i = served[k];
+    // Judged on the queues before anyone moves, so approach and lane order do not matter.
+    var blocked: array<bool, APPROACHES>;
+    for (var i = 0u; i < APPROACHES; i++) {
+        blocked[i] = left_blocked(stage, i, t);
+    }
+    for (var i = 0u; i < APPROACHES; i++) {
+        let gapless = blocked[i];
+        let through = (stage.flow & params.through_phases[i]) != 0u;
+        let arrow = (stage.flow & params.left_protected[i]) != 0u;
+        let left = arrow || (stage.flow & params.left_permitted[i]) != 0u;
+        if through || left {
             s.sneaked[i] = 0u;
+            let left_headway = select(params.follow_up, params.saturation_headway[lane_index(i, LANE_L)], arrow);
             for (var lane = 0u; lane < LANES_PER_APPROACH; lane++) {
                 let l = lane_index(i, lane);
-                if s.queue[l] > 0u && may_discharge(free_at[l], t) && !(lane == LANE_L && blocked[k]) {
-                    depart(i, lane, t, horizon);
+                if s.queue[l] > 0u && may_discharge(free_at[l], t) {
+                    var goes = through;
+                    if lane == LANE_L && head_is_left(i) {
+                        goes = left && !gapless;
+                    }
+                    if goes {
+                        depart(i, lane, left_headway, t, horizon);
+                    }
                 }
             }
             // Lane L lost the second unless a through went past the waiting left-turner.
-            let passed = blocked[k] && pass_waiting_left(i, t, horizon);
-            r.left_blocked[i] += select(0u, 1u, blocked[k] && !passed);
-            if blocked[k] {
+            let passed = gapless && pass_waiting_left(i, t, horizon);
+            r.left_blocked[i] += select(0u, 1u, gapless && !passed);
+            if gapless {
                 change_out_of_lane_l(i, t, horizon);
             }
-        }
-    } else if !stage.green {
-        for (var k = 0u; k < 2u; k++) {
-            let i = served[k];
+        } else if (stage.clearing & params.left_permitted[i]) != 0u {
             let l = lane_index(i, LANE_L);
             if s.queue[l] > 0u && head_is_left(i) && s.sneaked[i] < params.sneakers {
                 s.sneaked[i] += 1u;
-                depart(i, LANE_L, t, horizon);
+                depart(i, LANE_L, params.follow_up, t, horizon);
             }
         }
     }
@@ -544,8 +620,10 @@ fn measure(stage: Stage) {
         r.critical[i] += select(0u, 1u, critical_lanes[i] > 0u);
     }
     r.max_sqs = max(r.max_sqs, sqs);
-    r.green[stage.phase] += select(0u, 1u, stage.green);
-    r.effective_green[stage.phase] += select(0u, 1u, stage.flow);
+    for (var p = 0u; p < PHASES; p++) {
+        r.green[p] += (stage.green >> p) & 1u;
+        r.effective_green[p] += (stage.flow >> p) & 1u;
+    }
 }
 
 fn approach_queue(i: u32) -> u32 {
@@ -569,7 +647,7 @@ fn phase_queue(phase: u32, t: u32) -> u32 {
 }
 
 fn read_detectors(stage: Stage, t: u32) {
-    if phase_queue(stage.phase, t) > 0u {
+    if phase_queue(stage.side, t) > 0u {
         s.gap = 0u;
     } else {
         s.gap = min(s.gap + 1u, AGE_CAP);
@@ -601,7 +679,7 @@ fn advance_plan(job: Job) -> bool {
     if s.cycle_pos >= s.cycle {
         s.cycle_pos = 0u;
         s.cycle = job.next_cycle;
-        s.green_a = job.next_green_a;
+        s.green = job.next_green;
         return true;
     }
     return false;

@@ -177,7 +177,8 @@ fn export_sumo_replays_what_the_in_plant_controllers_showed() {
         let cpu = sifrc::engine::cpu::CpuBackend::default();
         let run = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &cpu).unwrap();
         let plant = |p: usize| run.periods.iter().map(|r| r.result.green[p] as u64).sum::<u64>();
-        assert_eq!([green(0), green(1)], [plant(0), plant(1)], "{}: green seconds of A and B", method.name());
+        // Phase A is NEMA 2 (with 6), phase B 4 (with 8).
+        assert_eq!([green(0), green(1)], [plant(1), plant(3)], "{}: green seconds of A and B", method.name());
         assert_eq!(stages.iter().map(|(d, _)| d).sum::<u64>(), 4 * 900, "{}", method.name());
     }
 }

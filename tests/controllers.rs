@@ -155,8 +155,8 @@ fn brute_force_delay(scn: &Scenario, reps: &[Vec<Vec<u32>>], plan: SignalPlan, h
             let table = batch.add_table(rep);
             let mut start = initial_state(120);
             start.cycle_pos = 60;
-            start.green_a = 56;
-            let job = period_job(start, plan, table, horizon);
+            start.green = SignalPlan { cycle: 120, green_a: 56 }.ring_plan(scn.intergreens()).green;
+            let job = period_job(start, plan.ring_plan(scn.intergreens()), table, horizon);
             run_job(&batch.params, &batch.tables, &batch.entries, &job).total_delay()
         })
         .sum()

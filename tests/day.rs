@@ -9,6 +9,7 @@ use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::layout::*;
 use sifrc::model::arrivals::generate_day;
 use sifrc::model::scenario::{Headways, LaneChoice, Scenario};
+use sifrc::model::signal::{period_job, SignalPlan};
 
 fn fixed_day(
     scn: &Scenario,
@@ -47,16 +48,8 @@ fn period_jobs_chain_exactly_like_one_long_job() {
             let day_s = scn.day_seconds() as u32;
             let mut batch = Batch::new(scn.plant_params());
             let table = batch.add_table(&arrivals.windows(0, day_s));
-            let mut state = initial_state(plan.cycle);
-            state.green_a = plan.green_a;
-            batch.jobs.push(Job {
-                table,
-                horizon: day_s,
-                next_cycle: plan.cycle,
-                next_green_a: plan.green_a,
-                mode,
-                state,
-            });
+            let job = period_job(initial_state(plan.cycle), plan.ring_plan(scn.intergreens()), table, day_s);
+            batch.jobs.push(Job { mode, ..job });
             let whole = CpuBackend::default().run(&batch).unwrap()[0];
 
             let last = periods.last().unwrap().result;
@@ -79,7 +72,7 @@ fn period_jobs_chain_exactly_like_one_long_job() {
             let cycles: Vec<_> = periods.iter().flat_map(|p| p.result.cycle_maxima()).collect();
             assert_eq!(whole.cycle_maxima().collect::<Vec<_>>(), cycles[..CYCLE_SLOTS], "{what}");
             let green =
-                periods.iter().fold([0, 0], |g, p| [g[0] + p.result.green[0], g[1] + p.result.green[1]]);
+                periods.iter().fold([0; PHASES], |g, p| std::array::from_fn(|k| g[k] + p.result.green[k]));
             assert_eq!(whole.green, green, "{what}");
         }
     }
@@ -98,8 +91,8 @@ fn a_new_plan_waits_for_the_next_cycle() {
         .periods;
     // 900 s = 7.5 cycles: period 1 starts mid-cycle, finishing period 0's plan first.
     assert_eq!(day[0].result.end.cycle_pos, 60);
-    assert_eq!(day[0].result.end.green_a, 30);
-    assert_eq!(day[1].result.end.green_a, 80);
+    assert_eq!(SignalPlan::in_progress(&day[0].result.end).green_a, 30);
+    assert_eq!(SignalPlan::in_progress(&day[1].result.end).green_a, 80);
 }
 
 #[test]

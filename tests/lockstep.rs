@@ -29,12 +29,12 @@ fn decision_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: 
     let mut case = common::random_batch(seed, tables, jobs_per_table, max_horizon);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let clearance = case.batch.params.clearance;
-    let (intergreens, min_green) = (clearance[0] + clearance[1], case.min_green);
+    let min_green = case.min_green;
     case.batch.jobs.sort_by_key(|j| (j.table, j.mode));
     for job in &mut case.batch.jobs {
         let s = &mut job.state;
         if rng.random::<bool>() {
-            (s.cycle, s.green_a) = common::random_plan(&mut rng, intergreens, min_green);
+            (s.cycle, s.green) = common::random_ring_plan(&mut rng, &case.batch.params, min_green);
             s.cycle_pos = rng.random_range(0..s.cycle);
         }
         if rng.random::<bool>() {
@@ -78,7 +78,10 @@ fn saturated_tables_with_long_left_blockages() {
     let mut lane_choices = std::collections::BTreeSet::new();
     // Batches whose jobs all run at least ten minutes: time for queues to build.
     let long = (7_000u64..).map(|seed| (seed, decision_batch(seed, 2, 103, 1200).batch));
-    for (seed, mut batch) in long.filter(|(_, b)| b.jobs.iter().all(|j| j.horizon >= 600)).take(10) {
+    // On the paper's signal: its lefts are all permitted.
+    let paper = common::paper_signal().sequence;
+    let permitted = long.filter(|(_, b)| b.params.sequence == paper);
+    for (seed, mut batch) in permitted.filter(|(_, b)| b.jobs.iter().all(|j| j.horizon >= 600)).take(10) {
         // Lanes that discharge briskly, a long look-ahead and a wide gap: lefts wait long at the
         // head of lane L.
         let p = &mut batch.params;

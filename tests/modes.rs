@@ -34,7 +34,7 @@ fn params() -> PlantParams {
         max_green_b: 20,
         pressure_slot: 10,
         pressure_min_green: [10, 10],
-        ..PlantParams::default()
+        ..common::paper_signal()
     }
 }
 
@@ -65,7 +65,7 @@ fn traced_with(
 fn shows(tr: &[Second], intervals: &[(std::ops::Range<usize>, (u32, bool))]) {
     for (range, stage) in intervals {
         for t in range.clone() {
-            assert_eq!((tr[t].stage.phase, tr[t].stage.green), *stage, "second {t}");
+            assert_eq!((tr[t].stage.side, tr[t].stage.green != 0), *stage, "second {t}");
         }
     }
 }
@@ -208,7 +208,7 @@ fn check_rules(p: &PlantParams, job: &Job, tr: &[Second], pushes: &[u32]) {
         job.state.gap,
     );
     for (t, s) in tr.iter().enumerate() {
-        assert_eq!((s.stage.phase, s.stage.green), stage, "second {t}");
+        assert_eq!((s.stage.side, s.stage.green != 0), stage, "second {t}");
         if job.mode == MODE_ACTUATED {
             for &push in pushes.iter().filter(|&&push| pedestrian_time(push) == t as u32) {
                 walk |= 1 << pedestrian_phase(push);
@@ -218,7 +218,7 @@ fn check_rules(p: &PlantParams, job: &Job, tr: &[Second], pushes: &[u32]) {
         let pos = elapsed;
         let flow =
             if green { pos >= p.start_lost[phase as usize] } else { pos < p.extension[phase as usize] };
-        assert_eq!(s.stage.flow, flow, "second {t}: effective green");
+        assert_eq!(s.stage.flow != 0, flow, "second {t}: effective green");
         elapsed += 1;
         let ends = if !green {
             elapsed >= p.clearance[phase as usize]
@@ -282,12 +282,14 @@ fn every_mode_records_each_cycles_maximum_queues_and_its_greens() {
         let case = random_batch(900 + seed, 2, 3, 600);
         for job in &case.batch.jobs {
             let tr = trace(&case.batch, &case.tables[job.table as usize], job);
-            let (mut running, mut expect, mut green) = (job.state.cycle_max, Vec::new(), [0u32; 2]);
+            let (mut running, mut expect, mut green) = (job.state.cycle_max, Vec::new(), [0u32; PHASES]);
             for s in &tr {
                 for (i, m) in running.iter_mut().enumerate() {
                     *m = (*m).max((0..3).map(|k| s.queue[lane_index(i, k)]).sum::<u32>() + s.end.entry[i]);
                 }
-                green[s.stage.phase as usize] += s.stage.green as u32;
+                for (p, g) in green.iter_mut().enumerate() {
+                    *g += (s.stage.green >> p) & 1;
+                }
                 // A cycle starts with phase A's green: the plant is then at second 0 of it.
                 if s.end.cycle_pos == 0 {
                     expect.push(running);

@@ -113,8 +113,10 @@ fn the_protected_scenario_is_the_realistic_day_on_another_intersection() {
 mod random {
     use proptest::prelude::*;
     use proptest::strategy::ValueTree;
+    use sifrc::engine::layout::{phase_bit, PlantState, MODE_PLAN};
+    use sifrc::engine::plant::{side_phases, signal_stage};
     use sifrc::model::intersection::movement::Meeting;
-    use sifrc::model::intersection::ring_plan::{splits, Indication, RingPlan};
+    use sifrc::model::intersection::ring_plan::{splits, Indication, Interval, RingPlan};
     use sifrc::model::intersection::webster;
     use sifrc::model::scenario::Scenario;
 
@@ -250,7 +252,9 @@ mod random {
         #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
 
         /// What the validator accepts can be timed, and its plans never move two conflicting
-        /// movements in one second; what it refuses, it refuses in one line.
+        /// movements in one second; the plant's signal shows each second what the model's ring
+        /// clock does, every phase it shows on one side of the barrier; what the validator
+        /// refuses, it refuses in one line.
         #[test]
         fn accepted_intersections_keep_the_ring_barrier_rules(text in intersection_text()) {
             let scn = match Scenario::parse(&text, "p.toml") {
@@ -271,6 +275,20 @@ mod random {
             prop_assert!(webster.is_none_or(|w| w.is_feasible(&x.phasing, &scn.phase_times)));
             for plan in plans.iter().step_by(plans.len() / 4 + 1).chain(plan.as_ref()) {
                 prop_assert!(plan.is_feasible(&x.phasing, &scn.phase_times));
+                let params = scn.plant_params();
+                for t in 0..plan.cycle {
+                    let state = PlantState { cycle: plan.cycle, cycle_pos: t, green: plan.green, ..PlantState::default() };
+                    let stage = signal_stage(&state, &params, MODE_PLAN);
+                    let rings = plan.rings_at(&x.phasing, &scn.phase_times, t);
+                    let bits = |green: bool| -> u32 {
+                        let shown = rings.iter().flatten().filter(|c| !green || c.interval == Interval::Green);
+                        shown.map(|c| phase_bit(c.phase as u32)).sum()
+                    };
+                    prop_assert_eq!(stage.green, bits(true), "second {} of {:?}", t, plan);
+                    let shown = stage.green | stage.flow | stage.clearing;
+                    prop_assert_eq!(shown, bits(false), "second {} of {:?}", t, plan);
+                    prop_assert_eq!(shown & !side_phases(&params, stage.side), 0, "second {}: across the barrier", t);
+                }
                 let movements = x.movements();
                 for t in 0..plan.cycle {
                     let shown: Vec<Indication> = movements.iter().map(|&m| plan.indication(x, &scn.phase_times, t, m)).collect();

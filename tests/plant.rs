@@ -24,7 +24,7 @@ fn params() -> PlantParams {
         lane_choice: LANE_CHOICE_FIXED,
         critical_gap: 0,
         follow_up: 2 * TICKS_PER_S,
-        ..PlantParams::default()
+        ..common::paper_signal()
     }
 }
 
@@ -76,23 +76,27 @@ fn only_sneakers_leave_outside_the_effective_green_and_nobody_on_red() {
             let table = &case.tables[job.table as usize];
             let mut sneaked = [0u32; APPROACHES];
             for s in trace(&case.batch, table, job) {
+                let flows = |phases: u32| s.stage.flow & phases != 0;
                 for l in 0..LANES {
                     let i = l / LANES_PER_APPROACH;
-                    let served = (i as u32 & 1) == s.stage.phase;
                     if s.departed[l] == 0 {
                         continue;
                     }
-                    assert!(served, "lane {l} discharged on red");
                     assert_eq!(s.departed[l], 1, "at most one vehicle per lane per second");
-                    if !s.stage.flow {
-                        assert!(!s.stage.green, "lane {l} discharged in the start-up lost time");
-                        assert_eq!(l % LANES_PER_APPROACH, LANE_L, "only lane L moves after the extension");
-                        assert_eq!(s.lefts_departed[i], 1, "only left-turners sneak");
+                    let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[i] == 1;
+                    if !left {
+                        assert!(flows(p.through_phases[i]), "lane {l}: a through or right left on red");
+                    } else if !flows(p.left_protected[i] | p.left_permitted[i]) {
+                        let sneaks = s.stage.clearing & p.left_permitted[i] != 0;
+                        assert!(
+                            sneaks,
+                            "lane {l}: a left left outside its phases' effective green and intergreen"
+                        );
                         sneaked[i] += 1;
                     }
                 }
                 for (i, n) in sneaked.iter_mut().enumerate() {
-                    if s.stage.flow && (i as u32 & 1) == s.stage.phase {
+                    if flows(p.through_phases[i] | p.left_protected[i] | p.left_permitted[i]) {
                         *n = 0;
                     }
                     // The job may start inside a yellow that already let some through.
@@ -121,7 +125,11 @@ fn no_lane_beats_its_saturation_or_follow_up_headway_on_green() {
                     if s.departed[l] == 0 {
                         continue;
                     }
-                    if !s.stage.green {
+                    let i = l / LANES_PER_APPROACH;
+                    let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[i] > 0;
+                    let phases =
+                        if left { p.left_protected[i] | p.left_permitted[i] } else { p.through_phases[i] };
+                    if s.stage.flow & phases == 0 {
                         run.clear();
                         continue;
                     }
@@ -133,8 +141,8 @@ fn no_lane_beats_its_saturation_or_follow_up_headway_on_green() {
                             "lane {l}: departures at {prev} and {t}, {owed} ticks of headway between"
                         );
                     }
-                    let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[l / 3] > 0;
-                    run.push((t, if left { p.follow_up } else { p.saturation_headway[l] }));
+                    let protected = s.stage.flow & p.left_protected[i] != 0;
+                    run.push((t, if left && !protected { p.follow_up } else { p.saturation_headway[l] }));
                 }
             }
         }
@@ -460,8 +468,9 @@ fn a_saturated_lane_discharges_its_effective_green_over_the_headway() {
             cycles * per_cycle,
             "G {green} l1 {start_lost} e {extension}"
         );
-        assert_eq!(r.effective_green[0], cycles * effective);
-        assert_eq!(r.green[0], cycles * green);
+        // Phase A is NEMA 2 (with 6).
+        assert_eq!(r.effective_green[1], cycles * effective);
+        assert_eq!(r.green[1], cycles * green);
     }
 }
 

@@ -11,6 +11,7 @@ use crate::engine::layout::*;
 use crate::error::Result;
 use crate::model::arrivals::generate_day;
 use crate::model::scenario::Scenario;
+use crate::model::signal::{period_job, SignalPlan};
 
 /// The shortest timed run, seconds.
 pub const MIN_RUN_S: f64 = 0.5;
@@ -40,16 +41,8 @@ pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32
     for day in &days {
         let table = batch.add_table(&day.windows(0, horizon));
         for green_a in scn.feasible_greens(scn.cycle).take(splits) {
-            let mut state = initial_state(scn.cycle);
-            state.green_a = green_a;
-            batch.jobs.push(Job {
-                table,
-                horizon,
-                next_cycle: scn.cycle,
-                next_green_a: green_a,
-                mode: MODE_PLAN,
-                state,
-            });
+            let plan = SignalPlan { cycle: scn.cycle, green_a }.ring_plan(scn.intergreens());
+            batch.jobs.push(period_job(initial_state(scn.cycle), plan, table, horizon));
         }
     }
     batch

@@ -88,7 +88,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         "prediction": settings.prediction, "internal_reps": settings.internal_reps,
         "window_s": settings.window_s, "webster_cycle": settings.webster_cycle,
         "methods": summaries, "fuzzy_real_improvement": improvements,
-        "periods": periods_json(&runs),
+        "periods": periods_json(&runs, &scn.intersection),
     });
     files.push(("compare.json", json_bytes(&json)?));
     out.commit_folder("compare", &files)

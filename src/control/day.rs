@@ -53,7 +53,10 @@ impl<'a> DayPlant<'a> {
     /// pedestrians.
     pub fn push_job(&self, batch: &mut Batch, plan: SignalPlan, mode: Mode) {
         let table = self.add_table(batch, mode);
-        batch.jobs.push(Job { mode: mode.code(), ..period_job(self.state, plan, table, self.scn.period_s) });
+        batch.jobs.push(Job {
+            mode: mode.code(),
+            ..period_job(self.state, plan.ring_plan(self.scn.intergreens()), table, self.scn.period_s)
+        });
     }
 
     /// The coming period's table (as `push_job` describes it) in `batch`; returns its index.
@@ -167,7 +170,7 @@ fn decide(
             history: &run.history,
             estimate: Estimate::of(scn, &run.history, &plans),
             cycle_pos: s.cycle_pos,
-            plan_in_progress: SignalPlan { cycle: s.cycle, green_a: s.green_a },
+            plan_in_progress: SignalPlan::in_progress(s),
             model_seed: seed_of(r),
             oracle_next: controller_of(r).wants_oracle().then(|| run.plant.coming_arrivals()),
         };
@@ -364,7 +367,10 @@ pub fn realised_intervals(
         let mut batch = Batch::new(scn.plant_params());
         let table = plant.add_table(&mut batch, mode);
         batch.jobs = (1..=scn.period_s)
-            .map(|h| Job { mode: mode.code(), ..period_job(plant.state, record.plan, table, h) })
+            .map(|h| Job {
+                mode: mode.code(),
+                ..period_job(plant.state, record.plan.ring_plan(scn.intergreens()), table, h)
+            })
             .collect();
         let seconds = backend.run(&batch)?;
         let last = seconds.last().expect("a period lasts at least a second");
@@ -392,7 +398,7 @@ pub fn trace_start(
 ) -> Result<Vec<JobResult>> {
     let mut batch = Batch::new(scn.plant_params());
     let table = batch.add_table(&arrivals.windows(0, seconds + batch.params.critical_gap));
-    let start = initial_state(plan.cycle);
+    let (start, plan) = (initial_state(plan.cycle), plan.ring_plan(scn.intergreens()));
     batch.jobs = (1..=seconds).map(|h| period_job(start, plan, table, h)).collect();
     backend.run(&batch)
 }

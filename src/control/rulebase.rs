@@ -86,8 +86,8 @@ impl<'a> Builder<'a> {
             let table = batch.add_table(vehicles);
             let cycle_pos = self.start_position(k % self.spec.reps);
             for &green_a in &greens {
-                let plan = SignalPlan { cycle: scn.cycle, green_a };
-                let start = PlantState { cycle_pos, green_a, ..initial_state(scn.cycle) };
+                let plan = SignalPlan { cycle: scn.cycle, green_a }.ring_plan(scn.intergreens());
+                let start = PlantState { cycle_pos, green: plan.green, ..initial_state(scn.cycle) };
                 batch.jobs.push(period_job(start, plan, table, scn.period_s));
             }
         }

@@ -124,7 +124,7 @@ impl Search {
             .collect();
         let mut start = initial_state(obs.plan_in_progress.cycle);
         start.cycle_pos = obs.cycle_pos;
-        start.green_a = obs.plan_in_progress.green_a;
+        start.green = obs.plan_in_progress.ring_plan(scn.intergreens()).green;
         Search { plans, objective, intergreens: scn.intergreens(), cycle: scn.cycle, start, reps, horizon }
     }
 
@@ -139,7 +139,12 @@ impl Search {
         for rep in &self.reps {
             let table = batch.add_table(rep);
             for &plan in &self.plans {
-                batch.jobs.push(period_job(self.start, plan, table, self.horizon));
+                batch.jobs.push(period_job(
+                    self.start,
+                    plan.ring_plan(self.intergreens),
+                    table,
+                    self.horizon,
+                ));
             }
         }
     }

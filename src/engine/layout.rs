@@ -50,6 +50,15 @@ pub const SHARED_LANE_STORAGE: u32 = 64;
 pub const MODE_PLAN: u32 = 0;
 pub const MODE_ACTUATED: u32 = 1;
 pub const MODE_MAX_PRESSURE: u32 = 2;
+/// NEMA phases 1..8, as the plant indexes them (`phase - 1`), and the ring-barrier sequence
+/// `PlantParams::sequence` holds: per ring, per barrier side, two places (leading, lagging).
+pub const PHASES: usize = 8;
+pub const RINGS: usize = 2;
+pub const SIDES: usize = 2;
+pub const PHASES_PER_SIDE: usize = 2;
+pub const SEQUENCE: usize = RINGS * SIDES * PHASES_PER_SIDE;
+/// `PlantParams::sequence` at a place that holds no phase.
+pub const NO_PHASE: u32 = 0;
 /// Signal intervals of the actuated and max-pressure modes (`PlantState::interval`).
 pub const GREEN_A: u32 = 0;
 pub const YELLOW_A: u32 = 1;
@@ -106,6 +115,12 @@ pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
     ("MODE_PLAN", MODE_PLAN),
     ("MODE_ACTUATED", MODE_ACTUATED),
     ("MODE_MAX_PRESSURE", MODE_MAX_PRESSURE),
+    ("PHASES", PHASES as u32),
+    ("RINGS", RINGS as u32),
+    ("SIDES", SIDES as u32),
+    ("PHASES_PER_SIDE", PHASES_PER_SIDE as u32),
+    ("SEQUENCE", SEQUENCE as u32),
+    ("NO_PHASE", NO_PHASE),
     ("GREEN_A", GREEN_A),
     ("YELLOW_A", YELLOW_A),
     ("GREEN_B", GREEN_B),
@@ -177,6 +192,16 @@ pub const fn lane_index(approach: usize, lane: usize) -> usize {
     approach * LANES_PER_APPROACH + lane
 }
 
+/// Place `k` of ring `ring`'s side `side` in `PlantParams::sequence`.
+pub const fn sequence_index(ring: usize, side: usize, k: usize) -> usize {
+    (ring * SIDES + side) * PHASES_PER_SIDE + k
+}
+
+/// A set of NEMA phases as a mask: bit `phase - 1`.
+pub const fn phase_bit(phase: u32) -> u32 {
+    1 << (phase - 1)
+}
+
 /// One vehicle: the second (from the day's or the job's start) at which it joins the stop-line
 /// queue, its approach, the lane a fixed assignment gives it, and its movement.
 pub const fn pack_vehicle(time: u32, approach: usize, lane: usize, movement: u32) -> u32 {
@@ -214,10 +239,20 @@ mirrored! {
     /// Plant parameters, one set per batch (read-only storage on the GPU: a uniform would
     /// need its arrays padded to 16 bytes).
     pub struct PlantParams {
-        /// Per phase (A, B): the intergreen after its green (yellow plus all-red); the
-        /// start-up lost time l1 (the green's first seconds discharge nothing); the extension
-        /// e (the intergreen's first seconds still discharge as green). The paper's model has
-        /// l1 = e = 0 and no all-red.
+        /// The ring-barrier sequence: `sequence[sequence_index(ring, side, k)]` is the k-th
+        /// phase ring `ring` runs on barrier side `side` (NO_PHASE: none). The paper's: 2 | 4
+        /// in ring 1, 6 | 8 in ring 2 (its phase A is side 0, phase B side 1).
+        pub sequence: [u32; SEQUENCE],
+        /// Per approach, the phases (`phase_bit` masks) under which its throughs and rights
+        /// go, under which its lefts go protected, and under which they go permitted
+        /// (yielding to the opposing through and right).
+        pub through_phases: [u32; APPROACHES],
+        pub left_protected: [u32; APPROACHES],
+        pub left_permitted: [u32; APPROACHES],
+        /// Per barrier side (every phase on it; the paper's phases A, B): the intergreen after
+        /// a green (yellow plus all-red); the start-up lost time l1 (the green's first seconds
+        /// discharge nothing); the extension e (the intergreen's first seconds still
+        /// discharge as green). The paper's model has l1 = e = 0 and no all-red.
         pub clearance: [u32; 2],
         pub start_lost: [u32; 2],
         pub extension: [u32; 2],
@@ -294,9 +329,9 @@ mirrored! {
     pub struct PlantState {
         /// Seconds into the cycle in progress.
         pub cycle_pos: u32,
-        /// Cycle length and phase-A green of the cycle in progress.
+        /// Cycle length and each phase's green (`green[phase - 1]`) of the cycle in progress.
         pub cycle: u32,
-        pub green_a: u32,
+        pub green: [u32; PHASES],
         /// Actuated mode, per phase p: bit p, a pedestrian waits for its walk; bit 2 + p, its
         /// green in progress times the walk.
         pub walk: u32,
@@ -329,12 +364,12 @@ mirrored! {
 mirrored! {
     /// One job: simulate `horizon` seconds from `state` over arrival table `table`. Under
     /// `MODE_PLAN` the cycle in progress keeps its plan and every cycle that starts later runs
-    /// `(next_cycle, next_green_a)`; the other modes decide as they go.
+    /// `(next_cycle, next_green)`; the other modes decide as they go.
     pub struct Job {
         pub table: u32,
         pub horizon: u32,
         pub next_cycle: u32,
-        pub next_green_a: u32,
+        pub next_green: [u32; PHASES],
         pub mode: u32,
         pub state: PlantState,
     }
@@ -361,10 +396,10 @@ mirrored! {
         /// the next), the first CYCLE_SLOTS of them with their maximum approach queues.
         pub cycles: u32,
         pub cycle_queues: [u32; CYCLE_WORDS],
-        /// Seconds of green shown to phase A and to phase B, and of effective green (the green
-        /// after its start-up lost time, and the extension into the yellow).
-        pub green: [u32; 2],
-        pub effective_green: [u32; 2],
+        /// Seconds of green shown to each phase (`green[phase - 1]`), and of effective green
+        /// (the green after its start-up lost time, and the extension into the yellow).
+        pub green: [u32; PHASES],
+        pub effective_green: [u32; PHASES],
         /// Seconds of green in which the left-turner at the head of the approach's lane L
         /// could have gone by its headway but found no gap, blocking the lane: capacity lost.
         pub left_blocked: [u32; APPROACHES],

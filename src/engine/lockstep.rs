@@ -17,7 +17,8 @@
 
 use crate::engine::layout::*;
 use crate::engine::plant::{
-    drawn_lanes, event_time, lane_l_ordered, lefts_overflow, next_conflict_after, pedestrian_time_at, Walk,
+    drawn_lanes, event_time, lane_l_ordered, lefts_overflow, next_conflict_after, pedestrian_time_at,
+    side_phases, Walk,
 };
 use crate::engine::simd::{Simd, Vectorized};
 
@@ -102,13 +103,26 @@ fn scatter<'a, S: Simd>(s: S, v: S::V, walks: &mut [Walk<'a>], word: &Word<'a>) 
     }
 }
 
-/// What the signal shows each candidate this second: phase B (else A), green (else the
-/// intergreen), effective green (`plant::Stage::flow`).
+/// What the signal shows each candidate this second (`plant::Stage`): barrier side 2 (else
+/// 1), and per NEMA phase (`phase - 1`) green, effective green, and the rest of the
+/// intergreen.
 #[derive(Clone, Copy)]
 struct Stage<M> {
-    phase_b: M,
-    green: M,
-    flow: M,
+    side_b: M,
+    green: [M; PHASES],
+    flow: [M; PHASES],
+    clearing: [M; PHASES],
+}
+
+/// Per approach, the candidates in which its movements may move this second: throughs and
+/// rights, lefts protected, lefts permitted (on effective green), and the sneakers' seconds.
+#[derive(Clone, Copy)]
+struct Rights<M> {
+    through: [M; APPROACHES],
+    /// Lefts on their green arrow (protected).
+    arrow: [M; APPROACHES],
+    permitted: [M; APPROACHES],
+    sneak: [M; APPROACHES],
 }
 
 /// The walk state of `Walk` for up to 16 candidates, one SIMD lane each, and what all of them
@@ -123,6 +137,8 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     mode: u32,
     horizon: u32,
     critical_queue: u32,
+    /// The phases the sequence holds (`phase_bit` mask): the others never show.
+    phases: u32,
     /// Per lane, the last second in which some candidate's arrival joined it empty (NEVER
     /// before any): only then may a departure be unstopped, so only then is it checked.
     fresh_at: [u32; LANES],
@@ -140,7 +156,7 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     // PlantState.
     cycle_pos: S::V,
     cycle: S::V,
-    green_a: S::V,
+    plan_green: [S::V; PHASES],
     walk: S::V,
     interval: S::V,
     interval_pos: S::V,
@@ -160,7 +176,7 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     // green modulo the slot (the scalar plant's `elapsed % slot`, kept as a counter because
     // vectors have no division).
     next_cycle: S::V,
-    next_green_a: S::V,
+    next_green: [S::V; PHASES],
     slot_pos: S::V,
     // JobResult (`cycles` and the cycle records stay in the walks).
     delay: [S::V; LANES],
@@ -168,8 +184,8 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     max_queue: [S::V; APPROACHES],
     critical: [S::V; APPROACHES],
     max_sqs: S::V,
-    green: [S::V; 2],
-    effective_green: [S::V; 2],
+    green: [S::V; PHASES],
+    effective_green: [S::V; PHASES],
     left_blocked: [S::V; APPROACHES],
     stops: [S::V; APPROACHES],
     lane_changes: [S::V; APPROACHES],
@@ -191,6 +207,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             mode: job(0).mode,
             horizon: job(0).horizon,
             critical_queue: w0.critical_queue,
+            phases: side_phases(w0.params, 0) | side_phases(w0.params, 1),
             fresh_at: [NEVER; LANES],
             admitted: [0; APPROACHES],
             event: w0.event,
@@ -200,7 +217,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             conflict: w0.conflict,
             cycle_pos: zero,
             cycle: zero,
-            green_a: zero,
+            plan_green: [zero; PHASES],
             walk: zero,
             interval: zero,
             interval_pos: zero,
@@ -216,15 +233,15 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             crossed_at: [zero; APPROACHES],
             joined: [zero; APPROACHES],
             next_cycle: zero,
-            next_green_a: zero,
+            next_green: [zero; PHASES],
             slot_pos: zero,
             delay: [zero; LANES],
             entry_delay: [zero; APPROACHES],
             max_queue: [zero; APPROACHES],
             critical: [zero; APPROACHES],
             max_sqs: zero,
-            green: [zero; 2],
-            effective_green: [zero; 2],
+            green: [zero; PHASES],
+            effective_green: [zero; PHASES],
             left_blocked: [zero; APPROACHES],
             stops: [zero; APPROACHES],
             lane_changes: [zero; APPROACHES],
@@ -240,7 +257,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             s.load(&words)
         };
         wide.next_cycle = per_job(&|j| j.next_cycle);
-        wide.next_green_a = per_job(&|j| j.next_green_a);
+        for p in wide.shown() {
+            wide.next_green[p] = per_job(&|j| j.next_green[p]);
+        }
         if wide.mode == MODE_MAX_PRESSURE {
             let slot = wide.params.pressure_slot;
             wide.slot_pos = per_job(&|j| j.state.interval_pos % slot);
@@ -256,7 +275,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let detectors = p.stop_bar_zone != UNBOUNDED || p.advance_at != UNBOUNDED;
         f(&mut self.cycle_pos, &move |w| &mut w.s.cycle_pos);
         f(&mut self.cycle, &move |w| &mut w.s.cycle);
-        f(&mut self.green_a, &move |w| &mut w.s.green_a);
+        for p in self.shown() {
+            f(&mut self.plan_green[p], &move |w| &mut w.s.green[p]);
+        }
         if self.mode != MODE_PLAN {
             f(&mut self.walk, &move |w| &mut w.s.walk);
             f(&mut self.interval, &move |w| &mut w.s.interval);
@@ -299,10 +320,17 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
                 f(&mut self.lane_changes[i], &move |w| &mut w.r.lane_changes[i]);
             }
         }
-        for p in 0..2 {
+        for p in self.shown() {
             f(&mut self.green[p], &move |w| &mut w.r.green[p]);
             f(&mut self.effective_green[p], &move |w| &mut w.r.effective_green[p]);
         }
+    }
+
+    /// The phases that show (`phase - 1`).
+    #[inline(always)]
+    fn shown(&self) -> impl Iterator<Item = usize> {
+        let phases = self.phases;
+        (0..PHASES).filter(move |p| (phases >> p) & 1 == 1)
     }
 
     /// `Walk::second`, for all candidates.
@@ -325,56 +353,124 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     #[inline(always)]
     fn signal_stage(&self) -> Stage<S::M> {
         let s = self.s;
-        let (phase_b, green, pos) = if self.mode != MODE_PLAN {
-            let phase_b = s.ge(self.interval, s.splat(GREEN_B));
-            (phase_b, s.mnot(s.nonzero(s.and(self.interval, s.splat(1)))), self.interval_pos)
-        } else if !LOST {
-            // Effective green is the green shown: no need of the seconds into it.
-            let (phase_b, green) = self.plan_phase();
-            return Stage { phase_b, green, flow: green };
-        } else {
-            self.plan_interval()
-        };
+        if self.mode == MODE_PLAN {
+            return self.plan_stage();
+        }
+        let side_b = s.ge(self.interval, s.splat(GREEN_B));
+        let green = s.mnot(s.nonzero(s.and(self.interval, s.splat(1))));
+        let mut stage = self.empty_stage(side_b);
+        let (flow, clearing) = self.interval_flow(side_b, green, self.interval_pos);
+        for side in 0..SIDES {
+            let on = if side == 0 { s.mnot(side_b) } else { side_b };
+            for p in 0..PHASES {
+                if (side_phases(self.params, side as u32) >> p) & 1 == 1 {
+                    stage.green[p] = s.mand(on, green);
+                    stage.flow[p] = s.mand(on, flow);
+                    stage.clearing[p] = s.mand(on, clearing);
+                }
+            }
+        }
+        stage
+    }
+
+    /// A stage in which nothing shows.
+    #[inline(always)]
+    fn empty_stage(&self, side_b: S::M) -> Stage<S::M> {
+        let none = [self.s.mask(false); PHASES];
+        Stage { side_b, green: none, flow: none, clearing: none }
+    }
+
+    /// `interval_stage`: of a green (else intergreen) `pos` seconds in on side 2 (else 1), the
+    /// candidates discharging as on green and those in the rest of the intergreen.
+    #[inline(always)]
+    fn interval_flow(&self, side_b: S::M, green: S::M, pos: S::V) -> (S::M, S::M) {
+        let s = self.s;
+        if !LOST {
+            return (green, s.mnot(green));
+        }
         let p = self.params;
-        let per_phase = |v: [u32; 2]| s.select(phase_b, s.splat(v[1]), s.splat(v[0]));
-        let started = s.mand(green, s.ge(pos, per_phase(p.start_lost)));
-        let extended = s.mandnot(s.lt(pos, per_phase(p.extension)), green);
+        let per_side = |v: [u32; 2]| s.select(side_b, s.splat(v[1]), s.splat(v[0]));
+        let started = s.mand(green, s.ge(pos, per_side(p.start_lost)));
+        let extended = s.mandnot(s.lt(pos, per_side(p.extension)), green);
         let flow = s.mor(started, extended);
-        Stage { phase_b, green, flow }
+        (flow, s.mnot(s.mor(green, flow)))
     }
 
-    /// The phase and green of `plan_interval` without the seconds into them.
+    /// `side_length` of side 1: where the barrier falls in the cycle in progress.
     #[inline(always)]
-    fn plan_phase(&self) -> (S::M, S::M) {
+    fn barrier(&self) -> S::V {
         let s = self.s;
-        let (p, clearance) = (self.cycle_pos, self.params.clearance);
-        let phase_b = s.ge(p, s.add(self.green_a, s.splat(clearance[0])));
-        let green_b = s.mand(phase_b, s.lt(s.add(p, s.splat(clearance[1])), self.cycle));
-        (phase_b, s.mor(s.lt(p, self.green_a), green_b))
+        let mut longest = s.splat(0);
+        for ring in 0..RINGS {
+            let mut length = s.splat(0);
+            for k in 0..PHASES_PER_SIDE {
+                let phase = self.params.sequence[sequence_index(ring, 0, k)];
+                if phase != NO_PHASE {
+                    let g = self.plan_green[(phase - 1) as usize];
+                    length = s.add(length, s.add(g, s.splat(self.params.clearance[0])));
+                }
+            }
+            longest = s.max(longest, length);
+        }
+        longest
     }
 
-    /// `plan_interval`: phase B (else A), green (else intergreen), seconds into it.
+    /// `plan_stage`: each ring's phase in green or intergreen at the cycle position.
     #[inline(always)]
-    fn plan_interval(&self) -> (S::M, S::M, S::V) {
+    fn plan_stage(&self) -> Stage<S::M> {
         let s = self.s;
-        let (p, clearance) = (self.cycle_pos, self.params.clearance);
-        let green_b_from = s.add(self.green_a, s.splat(clearance[0]));
-        let green_a = s.lt(p, self.green_a);
-        let phase_b = s.ge(p, green_b_from);
-        let to_end = s.add(p, s.splat(clearance[1]));
-        let green_b = s.mand(phase_b, s.lt(to_end, self.cycle));
-        let pos_a = s.select(green_a, p, s.sub(p, self.green_a));
-        let pos_b = s.select(green_b, s.sub(p, green_b_from), s.sub(to_end, self.cycle));
-        (phase_b, s.mor(green_a, green_b), s.select(phase_b, pos_b, pos_a))
+        let p = self.params;
+        let barrier = self.barrier();
+        let side_b = s.ge(self.cycle_pos, barrier);
+        let pos = s.select(side_b, s.sub(self.cycle_pos, barrier), self.cycle_pos);
+        let mut stage = self.empty_stage(side_b);
+        for side in 0..SIDES {
+            let on = if side == 0 { s.mnot(side_b) } else { side_b };
+            let side_b = s.mask(side == 1);
+            for ring in 0..RINGS {
+                let mut start = s.splat(0);
+                for k in 0..PHASES_PER_SIDE {
+                    let phase = p.sequence[sequence_index(ring, side, k)];
+                    if phase == NO_PHASE {
+                        continue;
+                    }
+                    let q = (phase - 1) as usize;
+                    let g = self.plan_green[q];
+                    let end = s.add(start, s.add(g, s.splat(p.clearance[side])));
+                    let within = s.mand(on, s.mandnot(s.lt(pos, end), s.lt(pos, start)));
+                    let at = s.sub(pos, start);
+                    let green = s.lt(at, g);
+                    let shown = s.select(green, at, s.sub(at, g));
+                    let (flow, clearing) = self.interval_flow(side_b, green, shown);
+                    stage.green[q] = s.mand(within, green);
+                    stage.flow[q] = s.mand(within, flow);
+                    stage.clearing[q] = s.mand(within, clearing);
+                    start = end;
+                }
+            }
+        }
+        stage
     }
 
-    /// The candidates serving approach `i` (phase A serves approaches 1 and 3).
+    /// Per approach, what its movements may do (`Walk::discharge`'s tests of the stage).
     #[inline(always)]
-    fn served(&self, stage: Stage<S::M>, i: usize) -> S::M {
-        if i % 2 == 1 {
-            stage.phase_b
-        } else {
-            self.s.mnot(stage.phase_b)
+    fn rights(&self, stage: &Stage<S::M>) -> Rights<S::M> {
+        let s = self.s;
+        let p = self.params;
+        let any = |bits: &[S::M; PHASES], phases: u32| {
+            let mut m = s.mask(false);
+            for (q, &b) in bits.iter().enumerate() {
+                if (phases >> q) & 1 == 1 {
+                    m = s.mor(m, b);
+                }
+            }
+            m
+        };
+        Rights {
+            through: std::array::from_fn(|i| any(&stage.flow, p.through_phases[i])),
+            arrow: std::array::from_fn(|i| any(&stage.flow, p.left_protected[i])),
+            permitted: std::array::from_fn(|i| any(&stage.flow, p.left_permitted[i])),
+            sneak: std::array::from_fn(|i| any(&stage.clearing, p.left_permitted[i])),
         }
     }
 
@@ -712,12 +808,20 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.lane_l_moves_up(i, changes, s.sub(through, s.splat(1)));
     }
 
-    /// `Walk::left_blocked` for the candidates `green` (serving approach `i` in green).
+    /// `Walk::left_blocked` for the candidates `permitted` (approach `i`'s left permitted and
+    /// not protected), the opposing throughs on effective green in `opposed`.
     #[inline(always)]
-    fn left_blocked(&mut self, i: usize, green: S::M, head_left: &[S::M; APPROACHES], t: u32) -> S::M {
+    fn left_blocked(
+        &mut self,
+        i: usize,
+        permitted: S::M,
+        opposed: S::M,
+        head_left: &[S::M; APPROACHES],
+        t: u32,
+    ) -> S::M {
         let s = self.s;
         let (l, o) = (lane_index(i, LANE_L), i ^ 2);
-        let may_go = s.mand(green, s.mand(head_left[i], self.may_discharge(self.free_at[l], t)));
+        let may_go = s.mand(permitted, s.mand(head_left[i], self.may_discharge(self.free_at[l], t)));
         if !s.any(may_go) {
             return may_go;
         }
@@ -728,79 +832,83 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         // The opposing stream is the same for every candidate: one search for all of them.
         let next = next_conflict_after(self.table, self.entries, &mut self.conflict[o], o, t);
         let stream_ok = s.mask(next >= t + self.params.critical_gap);
-        let clear = s.mandnot(s.mand(gap_ok, stream_ok), waiting);
+        let stream_blocks = s.mand(opposed, s.mor(waiting, s.mnot(stream_ok)));
+        let clear = s.mandnot(gap_ok, stream_blocks);
         s.mandnot(may_go, clear)
     }
 
-    /// `Walk::discharge`. An approach no candidate serves is skipped.
+    /// `Walk::discharge`. An approach none of whose movements may move is skipped.
     #[inline(always)]
     fn discharge(&mut self, stage: Stage<S::M>, t: u32) {
         let s = self.s;
-        let served: [S::M; APPROACHES] = std::array::from_fn(|i| self.served(stage, i));
+        let rights = self.rights(&stage);
+        let active: [S::M; APPROACHES] = std::array::from_fn(|i| {
+            s.mor(s.mor(rights.through[i], rights.arrow[i]), s.mor(rights.permitted[i], rights.sneak[i]))
+        });
         let head_left: [S::M; APPROACHES] =
-            std::array::from_fn(|i| if s.any(served[i]) { self.head_is_left(i) } else { s.mask(false) });
+            std::array::from_fn(|i| if s.any(active[i]) { self.head_is_left(i) } else { s.mask(false) });
         // Judged on the queues before anyone moves, as in the scalar plant.
         let mut blocked = [s.mask(false); APPROACHES];
         for i in 0..APPROACHES {
-            let flow = s.mand(stage.flow, served[i]);
-            if s.any(flow) {
-                blocked[i] = self.left_blocked(i, flow, &head_left, t);
+            let permitted = s.mandnot(rights.permitted[i], rights.arrow[i]);
+            if s.any(permitted) {
+                blocked[i] = self.left_blocked(i, permitted, rights.through[i ^ 2], &head_left, t);
             }
         }
         for i in 0..APPROACHES {
-            if s.any(served[i]) {
-                self.discharge_approach(i, served[i], stage, blocked[i], head_left[i], t);
+            if s.any(active[i]) {
+                self.discharge_approach(i, &rights, blocked[i], head_left[i], t);
                 self.change_out_of_lane_l(i, blocked[i], t);
             }
         }
     }
 
-    /// Approach `i`'s lanes, for the candidates `served`: on effective green, or sneakers in
-    /// the rest of the intergreen.
+    /// Approach `i`'s lanes: on effective green of their movements, or sneakers in the rest of
+    /// a permitting phase's intergreen.
     #[inline(always)]
     fn discharge_approach(
         &mut self,
         i: usize,
-        served: S::M,
-        stage: Stage<S::M>,
+        rights: &Rights<S::M>,
         blocked: S::M,
         head_left: S::M,
         t: u32,
     ) {
         let s = self.s;
-        let g = s.mand(stage.flow, served);
-        let mut yellow = s.mandnot(served, stage.green);
-        if LOST {
-            yellow = s.mandnot(yellow, stage.flow);
-        }
+        let (through, arrow) = (rights.through[i], rights.arrow[i]);
+        let left = s.mor(arrow, rights.permitted[i]);
+        let moving = s.mor(through, left);
         let lane = |k| lane_index(i, k);
-        self.sneaked[i] = s.select(g, s.splat(0), self.sneaked[i]);
+        self.sneaked[i] = s.select(moving, s.splat(0), self.sneaked[i]);
         let queued = s.mor(
             s.nonzero(self.queue[lane(LANE_L)]),
             s.nonzero(s.add(self.queue[lane(LANE_M)], self.queue[lane(LANE_R)])),
         );
+        let served = s.mor(moving, rights.sneak[i]);
         if !s.any(s.mand(served, queued)) {
             return; // nothing to discharge (and so nothing blocked)
         }
+        let yellow = s.mandnot(rights.sneak[i], moving);
         let mut sneaks = s.mask(false);
         if s.any(yellow) {
             sneaks = s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers)));
             self.sneaked[i] = s.inc_if(sneaks, self.sneaked[i]);
         }
         let may = |l: usize| s.mand(s.nonzero(self.queue[l]), self.may_discharge(self.free_at[l], t));
-        let goes_l = s.mor(s.mandnot(s.mand(g, may(lane(LANE_L))), blocked), sneaks);
-        let goes_m = s.mand(g, may(lane(LANE_M)));
-        let goes_r = s.mand(g, may(lane(LANE_R)));
-        let left = s.mand(goes_l, head_left);
+        let l_goes = s.mor(s.mand(head_left, s.mandnot(left, blocked)), s.mandnot(through, head_left));
+        let goes_l = s.mor(s.mand(l_goes, may(lane(LANE_L))), sneaks);
+        let goes_m = s.mand(through, may(lane(LANE_M)));
+        let goes_r = s.mand(through, may(lane(LANE_R)));
+        let left_goes = s.mand(goes_l, head_left);
         let params = self.params;
         let saturation = |l: usize| s.splat(params.saturation_headway[l]);
-        let follow_up = s.splat(params.follow_up);
-        self.depart(lane(LANE_L), goes_l, s.select(head_left, follow_up, saturation(lane(LANE_L))), t);
+        let left_headway = s.select(arrow, saturation(lane(LANE_L)), s.splat(params.follow_up));
+        self.depart(lane(LANE_L), goes_l, s.select(head_left, left_headway, saturation(lane(LANE_L))), t);
         self.lane_l_moves_up(i, goes_l, s.splat(0));
         self.depart(lane(LANE_M), goes_m, saturation(lane(LANE_M)), t);
         self.depart(lane(LANE_R), goes_r, saturation(lane(LANE_R)), t);
-        self.lefts[i] = s.dec_if(left, self.lefts[i]);
-        let crossing = s.mor(s.mandnot(goes_l, left), s.mor(goes_m, goes_r));
+        self.lefts[i] = s.dec_if(left_goes, self.lefts[i]);
+        let crossing = s.mor(s.mandnot(goes_l, left_goes), s.mor(goes_m, goes_r));
         self.crossed_at[i] = s.select(crossing, s.splat(t + AGE_CAP), self.crossed_at[i]);
         let passed = self.pass_waiting_left(i, blocked, t);
         self.left_blocked[i] = s.inc_if(s.mandnot(blocked, passed), self.left_blocked[i]);
@@ -824,12 +932,12 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         });
         let sqs = s.add(s.add(queued[0], queued[1]), s.add(queued[2], queued[3]));
         self.max_sqs = s.max(self.max_sqs, sqs);
-        self.green[0] = s.inc_if(s.mandnot(stage.green, stage.phase_b), self.green[0]);
-        self.green[1] = s.inc_if(s.mand(stage.green, stage.phase_b), self.green[1]);
-        // Without lost time in parts effective green is the green shown (`walk_all` copies it).
-        if LOST {
-            self.effective_green[0] = s.inc_if(s.mandnot(stage.flow, stage.phase_b), self.effective_green[0]);
-            self.effective_green[1] = s.inc_if(s.mand(stage.flow, stage.phase_b), self.effective_green[1]);
+        for p in self.shown() {
+            self.green[p] = s.inc_if(stage.green[p], self.green[p]);
+            // Without lost time in parts effective green is the green shown (`walk_all` copies it).
+            if LOST {
+                self.effective_green[p] = s.inc_if(stage.flow[p], self.effective_green[p]);
+            }
         }
         queued
     }
@@ -883,7 +991,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     fn read_detectors(&mut self, stage: Stage<S::M>, t: u32) {
         let s = self.s;
         let [a, b] = self.phase_queues(&std::array::from_fn(|i| self.approach_queue(i)), t);
-        let occupied = s.nonzero(s.select(stage.phase_b, b, a));
+        let occupied = s.nonzero(s.select(stage.side_b, b, a));
         let clear_for = s.min(s.add(self.gap, s.splat(1)), s.splat(AGE_CAP));
         self.gap = s.select(occupied, s.splat(0), clear_for);
     }
@@ -923,7 +1031,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let ended = s.ge(self.cycle_pos, self.cycle);
         self.cycle_pos = s.select(ended, s.splat(0), self.cycle_pos);
         self.cycle = s.select(ended, self.next_cycle, self.cycle);
-        self.green_a = s.select(ended, self.next_green_a, self.green_a);
+        for p in self.shown() {
+            self.plan_green[p] = s.select(ended, self.next_green[p], self.plan_green[p]);
+        }
         ended
     }
 

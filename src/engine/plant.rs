@@ -24,45 +24,96 @@
 
 use crate::engine::layout::*;
 
-/// What the signal shows the phase it serves this second.
+/// What the signal shows this second: the barrier side in progress, and per NEMA phase
+/// (`phase_bit` masks) the phases that show green, those that discharge as on green (the green
+/// after its start-up lost time, and the intergreen's extension: the effective green
+/// g = G - l1 + e), and those in the rest of their intergreen (where sneakers clear).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Stage {
-    /// 0 = phase A (approaches 1 and 3), 1 = phase B (approaches 2 and 4).
-    pub phase: u32,
-    /// Green shown (else the phase's intergreen: yellow, then all-red).
-    pub green: bool,
-    /// Vehicles discharge as on green: the green after its start-up lost time, and the
-    /// intergreen's extension (the effective green g = G - l1 + e).
-    pub flow: bool,
+    pub side: u32,
+    pub green: u32,
+    pub flow: u32,
+    pub clearing: u32,
 }
 
-/// Green A, intergreen A, green B, intergreen B: from the position in the cycle under a plan,
-/// from the interval shown in the other modes; and whether the second is effective green.
+/// The stage under a plan from the position in the cycle; in the other modes from the
+/// interval shown, every phase of its side alike.
 pub fn signal_stage(s: &PlantState, params: &PlantParams, mode: u32) -> Stage {
-    let (phase, green, pos) = if mode != MODE_PLAN {
-        (s.interval / 2, s.interval % 2 == 0, s.interval_pos)
-    } else {
-        plan_interval(s, params)
-    };
-    let p = phase as usize;
-    let flow = if green { pos >= params.start_lost[p] } else { pos < params.extension[p] };
-    Stage { phase, green, flow }
+    if mode != MODE_PLAN {
+        let side = s.interval / 2;
+        let phases = side_phases(params, side);
+        return interval_stage(params, side, s.interval % 2 == 0, s.interval_pos, phases);
+    }
+    plan_stage(s, params)
 }
 
-/// Under a plan: the phase served, whether its green shows, and the seconds into that green or
-/// intergreen.
-fn plan_interval(s: &PlantState, params: &PlantParams) -> (u32, bool, u32) {
-    let p = s.cycle_pos;
-    let green_b_from = s.green_a + params.clearance[0];
-    if p < s.green_a {
-        (0, true, p)
-    } else if p < green_b_from {
-        (0, false, p - s.green_a)
-    } else if p + params.clearance[1] < s.cycle {
-        (1, true, p - green_b_from)
-    } else {
-        (1, false, p + params.clearance[1] - s.cycle)
+/// The phases of barrier side `side`, as a mask.
+pub fn side_phases(params: &PlantParams, side: u32) -> u32 {
+    let mut phases = 0;
+    for ring in 0..RINGS {
+        for k in 0..PHASES_PER_SIDE {
+            let phase = params.sequence[sequence_index(ring, side as usize, k)];
+            if phase != NO_PHASE {
+                phases |= phase_bit(phase);
+            }
+        }
     }
+    phases
+}
+
+/// The stage of `phases` of side `side`, `pos` seconds into their green (else intergreen).
+fn interval_stage(params: &PlantParams, side: u32, green: bool, pos: u32, phases: u32) -> Stage {
+    let flow =
+        if green { pos >= params.start_lost[side as usize] } else { pos < params.extension[side as usize] };
+    let mask = |on: bool| if on { phases } else { 0 };
+    Stage { side, green: mask(green), flow: mask(flow), clearing: mask(!green && !flow) }
+}
+
+/// Seconds the rings take on barrier side `side` of the cycle in progress: the longer ring's
+/// greens and intergreens (both rings cross the barrier together).
+fn side_length(s: &PlantState, params: &PlantParams, side: usize) -> u32 {
+    let mut longest = 0;
+    for ring in 0..RINGS {
+        let mut length = 0;
+        for k in 0..PHASES_PER_SIDE {
+            let phase = params.sequence[sequence_index(ring, side, k)];
+            if phase != NO_PHASE {
+                length += s.green[(phase - 1) as usize] + params.clearance[side];
+            }
+        }
+        longest = longest.max(length);
+    }
+    longest
+}
+
+/// Under a plan: the side the cycle position is on, and in each ring the phase whose green or
+/// intergreen it falls in (none where the ring's phases there have ended).
+fn plan_stage(s: &PlantState, params: &PlantParams) -> Stage {
+    let barrier = side_length(s, params, 0);
+    let side = (s.cycle_pos >= barrier) as u32;
+    let pos = if side == 0 { s.cycle_pos } else { s.cycle_pos - barrier };
+    let mut stage = Stage { side, green: 0, flow: 0, clearing: 0 };
+    for ring in 0..RINGS {
+        let mut start = 0;
+        for k in 0..PHASES_PER_SIDE {
+            let phase = params.sequence[sequence_index(ring, side as usize, k)];
+            if phase == NO_PHASE {
+                continue;
+            }
+            let green = s.green[(phase - 1) as usize];
+            let end = start + green + params.clearance[side as usize];
+            if pos >= start && pos < end {
+                let at = pos - start;
+                let shown = if at < green { at } else { at - green };
+                let ring_stage = interval_stage(params, side, at < green, shown, phase_bit(phase));
+                stage.green |= ring_stage.green;
+                stage.flow |= ring_stage.flow;
+                stage.clearing |= ring_stage.clearing;
+            }
+            start = end;
+        }
+    }
+    stage
 }
 
 /// Time of `table`'s event `index`, or NEVER past the last one (`Walk::event_at`; the lockstep
@@ -346,36 +397,36 @@ impl<'a> Walk<'a> {
         next_conflict_after(self.table, self.entries, &mut self.conflict[o], o, t)
     }
 
-    /// A permissive left of approach `i` may go when no opposing through/right vehicle waits at
-    /// the stop line, none crossed within the last `left_gap` seconds and none arrives within
-    /// the next `critical_gap`. An opposing left-turner at the head of its lane L does not
-    /// block (the two go together).
-    fn left_clear(&mut self, i: usize, t: u32) -> bool {
+    /// A permitted left of approach `i` may go when no opposing through/right vehicle crossed
+    /// within the last `left_gap` seconds and, while the opposing throughs have their green,
+    /// none waits at the stop line and none arrives within the next `critical_gap`. An opposing
+    /// left-turner at the head of its lane L does not block (the two go together).
+    fn left_clear(&mut self, stage: Stage, i: usize, t: u32) -> bool {
         let o = i ^ 2;
+        let opposed = stage.flow & self.params.through_phases[o] != 0;
         let waiting = self.s.queue[lane_index(o, LANE_M)] > 0
             || self.s.queue[lane_index(o, LANE_R)] > 0
             || (self.s.queue[lane_index(o, LANE_L)] > 0 && !self.head_is_left(o));
-        !waiting
-            && t + AGE_CAP - self.crossed_at[o] > self.params.left_gap
-            && self.next_conflict(o, t) >= t + self.params.critical_gap
+        t + AGE_CAP - self.crossed_at[o] > self.params.left_gap
+            && !(opposed && (waiting || self.next_conflict(o, t) < t + self.params.critical_gap))
     }
 
     /// The head vehicle of lane `lane` of approach `i` leaves at second `t`, so it stops adding
-    /// to the delay from now to the horizon.
-    fn depart(&mut self, i: usize, lane: usize, t: u32, horizon: u32) {
+    /// to the delay from now to the horizon; a left-turner holds the lane for `left_headway`.
+    fn depart(&mut self, i: usize, lane: usize, left_headway: u32, t: u32, horizon: u32) {
         let l = lane_index(i, lane);
         let left = lane == LANE_L && self.head_is_left(i);
         if self.joined_empty[l] == t {
             self.r.stops[i] -= 1;
         }
-        self.leave(i, lane, 0, left, t, horizon);
+        let headway = if left { left_headway } else { self.params.saturation_headway[l] };
+        self.leave(i, lane, 0, left, headway, t, horizon);
     }
 
     /// A vehicle of lane `lane` of approach `i` leaves at second `t`: its head, or in lane L the
-    /// one behind the places `ahead` (a mask of its low word). A left-turner holds the lane for
-    /// the follow-up headway; anyone else for the saturation headway, and crosses the opposing
-    /// left-turners' path.
-    fn leave(&mut self, i: usize, lane: usize, ahead: u32, left: bool, t: u32, horizon: u32) {
+    /// one behind the places `ahead` (a mask of its low word), holding the lane for `headway`.
+    /// Anyone but a left-turner crosses the opposing left-turners' path.
+    fn leave(&mut self, i: usize, lane: usize, ahead: u32, left: bool, headway: u32, t: u32, horizon: u32) {
         let l = lane_index(i, lane);
         self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);
         self.head[l] += 1;
@@ -385,11 +436,10 @@ impl<'a> Walk<'a> {
         if lane == LANE_L {
             self.lane_l_moves_up(i, ahead);
         }
+        self.free_at[l] = next_free(self.free_at[l], t, headway);
         if left {
             self.s.lefts[i] -= 1;
-            self.free_at[l] = next_free(self.free_at[l], t, self.params.follow_up);
         } else {
-            self.free_at[l] = next_free(self.free_at[l], t, self.params.saturation_headway[l]);
             self.crossed_at[i] = t + AGE_CAP;
         }
     }
@@ -405,7 +455,7 @@ impl<'a> Walk<'a> {
             return false;
         }
         // It never joined an empty lane, so it stopped (unlike the head in `depart`).
-        self.leave(i, LANE_L, 1, false, t, horizon);
+        self.leave(i, LANE_L, 1, false, self.params.saturation_headway[l], t, horizon);
         true
     }
 
@@ -436,48 +486,66 @@ impl<'a> Walk<'a> {
         self.lane_l_moves_up(i, through - 1);
     }
 
-    /// Whether the head of approach `i`'s lane L is a left-turner that may not go at `t`.
-    fn left_blocked(&mut self, i: usize, t: u32) -> bool {
+    /// Whether the head of approach `i`'s lane L is a left-turner that its headway would let go
+    /// at `t`, permitted and not protected, that finds no gap.
+    fn left_blocked(&mut self, stage: Stage, i: usize, t: u32) -> bool {
         let l = lane_index(i, LANE_L);
-        self.s.queue[l] > 0
+        let permitted = stage.flow & self.params.left_permitted[i] != 0;
+        // On its green arrow: protected.
+        let arrow = stage.flow & self.params.left_protected[i] != 0;
+        permitted
+            && !arrow
+            && self.s.queue[l] > 0
             && may_discharge(self.free_at[l], t)
             && self.head_is_left(i)
-            && !self.left_clear(i, t)
+            && !self.left_clear(stage, i, t)
     }
 
-    /// Effective green: each lane of the served approaches discharges one vehicle if its
-    /// headway allows; a left-turner at the head of lane L needs a clear opposing stream and
-    /// otherwise blocks the lane. The rest of the intergreen: only sneakers (left-turners at
-    /// the head of lane L) clear. The green's start-up lost time: nobody moves.
+    /// Each lane of an approach whose movements have effective green discharges one vehicle if
+    /// its headway allows: throughs and rights on their phase's flow, a left-turner at the
+    /// head of lane L on its protected phase's (at the saturation headway) or on its permitted
+    /// phase's if the opposing stream is clear (else it blocks the lane). In the rest of a
+    /// permitting phase's intergreen only sneakers (left-turners at the head of lane L) clear.
+    /// In a green's start-up lost time nobody moves.
     fn discharge(&mut self, stage: Stage, t: u32, horizon: u32) {
-        let served = [stage.phase as usize, stage.phase as usize + 2];
-        if stage.flow {
-            // Judged on the queues before anyone moves, so lane order does not matter.
-            let blocked = [self.left_blocked(served[0], t), self.left_blocked(served[1], t)];
-            for (k, &i) in served.iter().enumerate() {
+        // Judged on the queues before anyone moves, so approach and lane order do not matter.
+        let mut blocked = [false; APPROACHES];
+        for (i, b) in blocked.iter_mut().enumerate() {
+            *b = self.left_blocked(stage, i, t);
+        }
+        for (i, &left_blocked) in blocked.iter().enumerate() {
+            let p = self.params;
+            let through = stage.flow & p.through_phases[i] != 0;
+            let arrow = stage.flow & p.left_protected[i] != 0;
+            let left = arrow || stage.flow & p.left_permitted[i] != 0;
+            if through || left {
                 self.s.sneaked[i] = 0;
+                let left_headway =
+                    if arrow { p.saturation_headway[lane_index(i, LANE_L)] } else { p.follow_up };
                 for lane in 0..LANES_PER_APPROACH {
                     let l = lane_index(i, lane);
-                    if self.s.queue[l] > 0
-                        && may_discharge(self.free_at[l], t)
-                        && !(lane == LANE_L && blocked[k])
-                    {
-                        self.depart(i, lane, t, horizon);
+                    if self.s.queue[l] > 0 && may_discharge(self.free_at[l], t) {
+                        let goes = if lane == LANE_L && self.head_is_left(i) {
+                            left && !left_blocked
+                        } else {
+                            through
+                        };
+                        if goes {
+                            self.depart(i, lane, left_headway, t, horizon);
+                        }
                     }
                 }
                 // Lane L lost the second unless a through went past the waiting left-turner.
-                let passed = blocked[k] && self.pass_waiting_left(i, t, horizon);
-                self.r.left_blocked[i] += (blocked[k] && !passed) as u32;
-                if blocked[k] {
+                let passed = left_blocked && self.pass_waiting_left(i, t, horizon);
+                self.r.left_blocked[i] += (left_blocked && !passed) as u32;
+                if left_blocked {
                     self.change_out_of_lane_l(i, t, horizon);
                 }
-            }
-        } else if !stage.green {
-            for &i in &served {
+            } else if stage.clearing & p.left_permitted[i] != 0 {
                 let l = lane_index(i, LANE_L);
-                if self.s.queue[l] > 0 && self.head_is_left(i) && self.s.sneaked[i] < self.params.sneakers {
+                if self.s.queue[l] > 0 && self.head_is_left(i) && self.s.sneaked[i] < p.sneakers {
                     self.s.sneaked[i] += 1;
-                    self.depart(i, LANE_L, t, horizon);
+                    self.depart(i, LANE_L, p.follow_up, t, horizon);
                 }
             }
         }
@@ -494,8 +562,10 @@ impl<'a> Walk<'a> {
             self.r.critical[i] += (self.critical_lanes[i] > 0) as u32;
         }
         self.r.max_sqs = self.r.max_sqs.max(self.sqs);
-        self.r.green[stage.phase as usize] += stage.green as u32;
-        self.r.effective_green[stage.phase as usize] += stage.flow as u32;
+        for p in 0..PHASES {
+            self.r.green[p] += (stage.green >> p) & 1;
+            self.r.effective_green[p] += (stage.flow >> p) & 1;
+        }
     }
 
     /// Vehicles queued on approach `i`: in its lanes and upstream of them.
@@ -526,7 +596,7 @@ impl<'a> Walk<'a> {
     /// Stop-bar presence: the served phase's detectors are occupied in a second in which a
     /// vehicle stands at or crosses one of its stop lines (after the second's arrivals).
     fn read_detectors(&mut self, stage: Stage, t: u32) {
-        if self.phase_queue(stage.phase, t) > 0 {
+        if self.phase_queue(stage.side, t) > 0 {
             self.s.gap = 0;
         } else {
             self.s.gap = (self.s.gap + 1).min(AGE_CAP);
@@ -565,7 +635,7 @@ impl<'a> Walk<'a> {
         if self.s.cycle_pos >= self.s.cycle {
             self.s.cycle_pos = 0;
             self.s.cycle = job.next_cycle;
-            self.s.green_a = job.next_green_a;
+            self.s.green = job.next_green;
             return true;
         }
         false

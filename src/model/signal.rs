@@ -5,7 +5,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::engine::layout::{Job, PlantState, LANES_PER_APPROACH, MODE_PLAN};
+use crate::engine::layout::{Job, PlantState, LANES_PER_APPROACH, MODE_PLAN, PHASES};
+use crate::model::intersection::ring_plan::RingPlan;
+use crate::model::intersection::PAPER_THROUGH_PHASES;
 use crate::model::phases::PhaseTiming;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -23,16 +25,31 @@ impl SignalPlan {
     pub fn green_b(&self, intergreens: u32) -> u32 {
         self.cycle - intergreens - self.green_a
     }
+
+    /// The plan on the paper's phasing, as the plant runs it: phase A's green shown by NEMA
+    /// phases 2 and 6, phase B's by 4 and 8.
+    pub fn ring_plan(&self, intergreens: u32) -> RingPlan {
+        let mut green = [0; PHASES];
+        for (i, &p) in PAPER_THROUGH_PHASES.iter().enumerate() {
+            green[p as usize - 1] = if i % 2 == 0 { self.green_a } else { self.green_b(intergreens) };
+        }
+        RingPlan { cycle: self.cycle, green }
+    }
+
+    /// The paper's plan of the cycle in progress in `state`.
+    pub fn in_progress(state: &PlantState) -> SignalPlan {
+        SignalPlan { cycle: state.cycle, green_a: state.green[PAPER_THROUGH_PHASES[0] as usize - 1] }
+    }
 }
 
 /// The job that runs `horizon` seconds from `state` under `plan`. A cycle that starts exactly
 /// at the boundary takes the new plan; one in progress finishes under the old one.
-pub fn period_job(mut state: PlantState, plan: SignalPlan, table: u32, horizon: u32) -> Job {
+pub fn period_job(mut state: PlantState, plan: RingPlan, table: u32, horizon: u32) -> Job {
     if state.cycle_pos == 0 {
         state.cycle = plan.cycle;
-        state.green_a = plan.green_a;
+        state.green = plan.green;
     }
-    Job { table, horizon, next_cycle: plan.cycle, next_green_a: plan.green_a, mode: MODE_PLAN, state }
+    Job { table, horizon, next_cycle: plan.cycle, next_green: plan.green, mode: MODE_PLAN, state }
 }
 
 /// Demand of one approach over some periods: flow and turning shares.

@@ -7,6 +7,7 @@ use crate::control::day::MethodRun;
 use crate::control::method::Method;
 use crate::engine::layout::JobResult;
 use crate::error::Result;
+use crate::model::intersection::Intersection;
 use crate::model::scenario::Scenario;
 use crate::output::format::{csv_error, finish_csv};
 use crate::output::html::{Cell, Page};
@@ -249,7 +250,7 @@ pub fn report_page(
 }
 
 /// Per method, the period-by-period plan, delay, max SQS and candidates evaluated.
-pub fn periods_json(runs: &[MethodRun]) -> serde_json::Value {
+pub fn periods_json(runs: &[MethodRun], x: &Intersection) -> serde_json::Value {
     runs.iter()
         .map(|r| {
             serde_json::json!({
@@ -257,7 +258,7 @@ pub fn periods_json(runs: &[MethodRun]) -> serde_json::Value {
                 "cycle": r.periods.iter().map(|p| p.plan.cycle).collect::<Vec<_>>(),
                 "green_a": r.periods.iter().map(|p| p.plan.green_a).collect::<Vec<_>>(),
                 "cycles_ended": r.periods.iter().map(|p| p.result.cycles).collect::<Vec<_>>(),
-                "green_shown_s": r.periods.iter().map(|p| p.result.green).collect::<Vec<_>>(),
+                "green_shown_s": r.periods.iter().map(|p| x.reported_greens(&p.result.green)).collect::<Vec<_>>(),
                 "delay_veh_s": r.periods.iter().map(|p| p.result.total_delay()).collect::<Vec<_>>(),
                 "max_sqs": r.periods.iter().map(|p| p.result.max_sqs).collect::<Vec<_>>(),
                 "evaluations": r.periods.iter().map(|p| p.evaluations).collect::<Vec<_>>(),

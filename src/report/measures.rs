@@ -164,7 +164,9 @@ pub struct Capacity {
 
 /// Approach `i`'s capacity in period `k` of the day, `p` (vehicles).
 pub fn capacity(scn: &Scenario, k: usize, p: &PeriodRecord, i: usize) -> Capacity {
-    let hcm = p.result.effective_green[i % 2] as f64 * scn.approach_saturation_per_s();
+    let through_phase = scn.intersection.legs[i].through_phase.map_or(0, |p| p as usize);
+    let hcm = through_phase.checked_sub(1).map_or(0, |q| p.result.effective_green[q]) as f64
+        * scn.approach_saturation_per_s();
     let blocked = p.result.left_blocked[i] as f64 / scn.lane_headways_s()[LANE_L];
     let has_lefts = scn.approaches[i].left.get(k).is_some_and(|&share| share > 0.0);
     let sneakers = if has_lefts { (scn.sneakers * p.result.cycles) as f64 } else { 0.0 };
@@ -191,7 +193,9 @@ pub fn critical_v_c(scn: &Scenario, p: &PeriodRecord) -> f64 {
     let saturated = scn.period_s as f64 * scn.approach_saturation_per_s();
     let ratio = |i: usize| r.arrived[i] as f64 / saturated;
     let y: f64 = (0..2).map(|phase| ratio(phase).max(ratio(phase + 2))).sum();
-    v_over_c(y * scn.period_s as f64, (r.effective_green[0] + r.effective_green[1]) as f64)
+    let ring_1 = scn.intersection.phasing.rings[0].iter().flatten();
+    let effective: u32 = ring_1.map(|&q| r.effective_green[q as usize - 1]).sum();
+    v_over_c(y * scn.period_s as f64, effective as f64)
 }
 
 /// HCM level of service of a signalized intersection or approach from its average delay
@@ -428,9 +432,8 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
             p.plan.green_a.to_string(),
             p.plan.green_b(scn.intergreens()).to_string(),
             r.cycles.to_string(),
-            r.green[0].to_string(),
-            r.green[1].to_string(),
         ];
+        row.extend(scn.intersection.reported_greens(&r.green).iter().map(|g| g.to_string()));
         let per_approach: [Vec<u64>; 6] = [
             r.arrived.map(u64::from).to_vec(),
             r.departed.map(u64::from).to_vec(),

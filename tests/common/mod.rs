@@ -7,9 +7,11 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sifrc::engine::batch::{initial_state, Batch, Carried};
 use sifrc::engine::layout::*;
-use sifrc::engine::plant::{lane_l_ordered, lefts_overflow, run_job, signal_stage, Stage};
+use sifrc::engine::plant::{lane_l_ordered, lefts_overflow, run_job, side_phases, signal_stage, Stage};
+use sifrc::model::intersection::Intersection;
 use sifrc::model::scenario::limits::*;
 use sifrc::model::scenario::Detectors;
+use sifrc::model::signal::SignalPlan;
 use std::collections::BTreeSet;
 use std::ops::RangeInclusive;
 
@@ -75,6 +77,56 @@ pub fn headway_ticks() -> RangeInclusive<u32> {
 /// The longest change interval a scenario accepts: the longest yellow and all-red.
 pub const MAX_CLEARANCE_S: u32 = *YELLOW_S.end() + *ALL_RED_S.end();
 
+/// Plant parameters with nothing set but the paper's signal (2 + 6 | 4 + 8, permitted lefts).
+pub fn paper_signal() -> PlantParams {
+    let signal = Intersection::paper().plant_signal();
+    PlantParams {
+        sequence: signal.sequence,
+        through_phases: signal.through_phases,
+        left_protected: signal.left_protected,
+        left_permitted: signal.left_permitted,
+        ..PlantParams::default()
+    }
+}
+
+/// A random ring-barrier signal, a third of the time the paper's: each ring's side 0 to 2
+/// phases (at least one on each side), each approach's through on a phase or on none (an
+/// absent leg), its lefts permitted with it, protected on another phase, or both.
+fn random_signal(rng: &mut ChaCha8Rng, p: &mut PlantParams) {
+    let paper = paper_signal();
+    if rng.random_range(0..3) == 0 {
+        (p.sequence, p.through_phases, p.left_protected, p.left_permitted) =
+            (paper.sequence, paper.through_phases, paper.left_protected, paper.left_permitted);
+        return;
+    }
+    let mut phases: Vec<u32> = (1..=PHASES as u32).collect();
+    for k in (1..phases.len()).rev() {
+        phases.swap(k, rng.random_range(0..=k));
+    }
+    p.sequence = [NO_PHASE; SEQUENCE];
+    for side in 0..SIDES {
+        for ring in 0..RINGS {
+            let least = (ring == 0) as usize;
+            for k in 0..rng.random_range(least..=PHASES_PER_SIDE) {
+                p.sequence[sequence_index(ring, side, k)] = phases.pop().unwrap();
+            }
+        }
+    }
+    let used: Vec<u32> = p.sequence.iter().copied().filter(|&q| q != NO_PHASE).collect();
+    let pick = |rng: &mut ChaCha8Rng| phase_bit(used[rng.random_range(0..used.len())]);
+    for i in 0..APPROACHES {
+        let absent = rng.random_range(0..6) == 0;
+        p.through_phases[i] = if absent { 0 } else { pick(rng) };
+        let (protected, permitted) = match rng.random_range(0..3) {
+            0 => (0, p.through_phases[i]),
+            1 => (pick(rng), 0),
+            _ => (pick(rng), p.through_phases[i]),
+        };
+        p.left_protected[i] = protected;
+        p.left_permitted[i] = permitted;
+    }
+}
+
 /// Random plant parameters, each over the whole range a scenario accepts (`limits`), bounds
 /// included: either lane choice, any look-ahead gap, any lost time in its parts, any
 /// actuated and max-pressure timing.
@@ -115,6 +167,7 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         let short = draw(rng, 1..=SHARED_LANE_STORAGE, 2..=30);
         p.storage = p.storage.map(|c| if c == UNBOUNDED { short } else { c.min(SHARED_LANE_STORAGE) });
     }
+    random_signal(rng, &mut p);
     let d = Detectors::positions(random_detectors(rng), p.vehicle_spacing);
     PlantParams { stop_bar_zone: d.stop_bar_zone, advance_at: d.advance_at, advance_len: d.advance_len, ..p }
 }
@@ -150,6 +203,43 @@ pub fn random_plan(rng: &mut ChaCha8Rng, intergreens: u32, min_green: u32) -> (u
     (cycle, draw(rng, greens.clone(), greens))
 }
 
+/// A random plan of `params`' signal: on the paper's, `random_plan` (phase A's green on side
+/// 1, phase B's on side 2); on another, each phase's green drawn and the cycle the longer
+/// ring's per side.
+pub fn random_ring_plan(rng: &mut ChaCha8Rng, params: &PlantParams, min_green: u32) -> (u32, [u32; PHASES]) {
+    let intergreens = params.clearance[0] + params.clearance[1];
+    if params.sequence == paper_signal().sequence {
+        let (cycle, green_a) = random_plan(rng, intergreens, min_green);
+        return (cycle, SignalPlan { cycle, green_a }.ring_plan(intergreens).green);
+    }
+    let mut green = [0; PHASES];
+    let mut cycle = 0;
+    for side in 0..SIDES {
+        let mut longest = 0;
+        for ring in 0..RINGS {
+            let mut length = 0;
+            for k in 0..PHASES_PER_SIDE {
+                let phase = params.sequence[sequence_index(ring, side, k)];
+                if phase != NO_PHASE {
+                    let g = draw(rng, min_green..=90, min_green..=40);
+                    green[phase as usize - 1] = g;
+                    length += g + params.clearance[side];
+                }
+            }
+            longest = longest.max(length);
+        }
+        cycle += longest;
+    }
+    (cycle, green)
+}
+
+/// The green of the first phase of `side` in ring 1 (else ring 2): phase A's or B's on the
+/// paper's signal.
+pub fn side_green(params: &PlantParams, s: &PlantState, side: usize) -> u32 {
+    let first = side_phases(params, side as u32).trailing_zeros() as usize;
+    s.green[first]
+}
+
 /// A random batch: random plant parameters, tables (some oversaturated, some with long
 /// left-turn blockages, some approaches without demand), start states (queues carried in),
 /// plans and horizons (some a whole number of cycles, most not).
@@ -158,10 +248,11 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
     let params = random_params(&mut rng);
     let intergreens = params.clearance[0] + params.clearance[1];
     let min_green = draw(&mut rng, 1..=(MAX_CYCLE_S - intergreens) / 2, 1..=10);
+    let min_green = if params.sequence == paper_signal().sequence { min_green } else { min_green.min(10) };
     let mut batch = Batch::new(params);
     let mut all = Vec::new();
     for _ in 0..tables {
-        let (cycle, green_a) = random_plan(&mut rng, intergreens, min_green);
+        let (cycle, green) = random_ring_plan(&mut rng, &params, min_green);
         let mut horizon = draw(&mut rng, 1..=max_horizon, 1..=max_horizon);
         if rng.random::<f64>() < 0.2 && cycle <= max_horizon {
             horizon = cycle * rng.random_range(1..=max_horizon / cycle);
@@ -181,18 +272,18 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
             .collect();
         let pedestrians = random_pedestrians(&mut rng, horizon);
         let table = batch.add_queued_table(&state.1, &vehicles, &pedestrians);
-        random_signal_state(&mut rng, &mut state.0, &params, cycle, green_a);
+        random_signal_state(&mut rng, &mut state.0, &params, cycle, green);
         for _ in 0..jobs_per_table {
-            let (next_cycle, next_green_a) = if rng.random::<bool>() {
-                (cycle, green_a)
+            let (next_cycle, next_green) = if rng.random::<bool>() {
+                (cycle, green)
             } else {
-                random_plan(&mut rng, intergreens, min_green)
+                random_ring_plan(&mut rng, &params, min_green)
             };
             batch.jobs.push(Job {
                 table,
                 horizon,
                 next_cycle,
-                next_green_a,
+                next_green,
                 mode: rng.random_range(MODE_PLAN..=MODE_MAX_PRESSURE),
                 state: state.0,
             });
@@ -226,11 +317,11 @@ fn random_signal_state(
     s: &mut PlantState,
     params: &PlantParams,
     cycle: u32,
-    green_a: u32,
+    green: [u32; PHASES],
 ) {
     s.cycle = cycle;
     s.cycle_pos = draw(rng, 0..=cycle - 1, 0..=cycle - 1);
-    s.green_a = green_a;
+    s.green = green;
     for wait in &mut s.wait {
         let longest = params.saturation_headway.into_iter().max().unwrap_or(0).max(params.follow_up);
         *wait = rng.random_range(0..=longest);
@@ -291,7 +382,7 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 25]
 }
 
 /// What else the batches must reach: plans, horizons, tables, lane choices and modes.
-const CASES: [&str; 35] = [
+const CASES: [&str; 41] = [
     "fixed lanes",
     "shortest-queue lanes",
     "a cycle of two minimum greens and change intervals",
@@ -327,6 +418,12 @@ const CASES: [&str; 35] = [
     "a through going past a left-turner waiting in the junction",
     "a saturation headway of a fraction of a second",
     "a left-turner beyond lane L's storage",
+    "the paper's signal",
+    "two phases on a ring's barrier side",
+    "a ring without a phase on a barrier side",
+    "a protected left",
+    "a protected-permitted left",
+    "a leg without a through phase",
 ];
 
 /// Which bounds of the accepted ranges, and which of `CASES`, a batch reached.
@@ -358,6 +455,12 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
         (CASES[20], p.advance_at != UNBOUNDED),
         (CASES[25], case.batch.tables.iter().any(|t| t.pedestrians_len > 0)),
         (CASES[33], p.saturation_headway.iter().any(|h| h % TICKS_PER_S != 0)),
+        (CASES[35], p.sequence == paper_signal().sequence),
+        (CASES[36], (0..RINGS * SIDES).any(|k| p.sequence[k * PHASES_PER_SIDE + 1] != NO_PHASE)),
+        (CASES[37], (0..RINGS * SIDES).any(|k| p.sequence[k * PHASES_PER_SIDE] == NO_PHASE)),
+        (CASES[38], (0..APPROACHES).any(|i| p.left_protected[i] != 0 && p.left_permitted[i] == 0)),
+        (CASES[39], (0..APPROACHES).any(|i| p.left_protected[i] != 0 && p.left_permitted[i] != 0)),
+        (CASES[40], p.through_phases.contains(&0)),
     ];
     // The metre bounds, seen through the positions they become.
     let spacing = p.vehicle_spacing;
@@ -377,8 +480,8 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
         cases.extend([
             (CASES[2], s.cycle == y + 2 * g),
             (CASES[3], s.cycle == MAX_CYCLE_S),
-            (CASES[4], s.green_a == g),
-            (CASES[5], s.green_a == s.cycle - y - g),
+            (CASES[4], side_green(p, s, 0) == g),
+            (CASES[5], side_green(p, s, 1) == g),
             (CASES[6], job.horizon % s.cycle == 0),
             (CASES[7], job.horizon % s.cycle != 0),
             (CASES[8 + job.mode as usize], true),
@@ -582,9 +685,10 @@ pub fn one_job(
     }
     let mut batch = Batch::new(params);
     let table = batch.add_table(&per_approach);
+    let plan = SignalPlan { cycle, green_a }.ring_plan(params.clearance[0] + params.clearance[1]);
     let mut state = initial_state(cycle);
-    state.green_a = green_a;
-    let job = Job { table, horizon, next_cycle: cycle, next_green_a: green_a, mode: MODE_PLAN, state };
+    state.green = plan.green;
+    let job = Job { table, horizon, next_cycle: cycle, next_green: plan.green, mode: MODE_PLAN, state };
     batch.jobs.push(job);
     (batch, per_approach, job)
 }

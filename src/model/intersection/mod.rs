@@ -8,6 +8,7 @@ pub mod lanes;
 pub mod left_guideline;
 pub mod movement;
 pub mod phasing;
+pub mod plant_signal;
 pub mod ring_plan;
 pub mod webster;
 
@@ -120,6 +121,21 @@ impl Intersection {
     pub fn served(&self, phase: Phase) -> Vec<(Movement, Right)> {
         let right = |m: Movement| self.legs[m.approach].right_of_way(m.turn, phase).map(|r| (m, r));
         self.movements().into_iter().filter_map(right).collect()
+    }
+
+    /// The phases whose greens the outputs report: on the paper's phasing its phases A and B
+    /// (NEMA 2 and 4, whose partners 6 and 8 show the same greens), else every phase, ring by
+    /// ring.
+    pub fn reported_phases(&self) -> Vec<Phase> {
+        if self.phasing.is_paper() {
+            return self.phasing.rings[0].iter().flatten().copied().collect();
+        }
+        self.phasing.places().map(|(p, _)| p).collect()
+    }
+
+    /// The greens of `reported_phases`, out of per-phase seconds.
+    pub fn reported_greens(&self, green: &[u32; 8]) -> Vec<u32> {
+        self.reported_phases().into_iter().map(|p| green[p as usize - 1]).collect()
     }
 
     /// The phase a crosswalk across leg `leg` walks with: that of the through movements

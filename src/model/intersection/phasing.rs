@@ -10,8 +10,7 @@ pub fn nema_phase(p: u32) -> Option<Phase> {
     Phase::try_from(p).ok().filter(|p| NEMA_PHASES.contains(p))
 }
 /// The barrier splits a cycle in two sides; both rings cross it together.
-pub const SIDES: usize = 2;
-pub const RINGS: usize = 2;
+pub use crate::engine::layout::{PHASES_PER_SIDE, RINGS, SIDES};
 
 /// How the actuated controller ends the greens of a barrier side (`[phasing] gap_out`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
@@ -62,6 +61,15 @@ impl Phasing {
                 return Err((field, msg));
             }
             for (s, phases) in sides.iter().enumerate() {
+                if phases.len() > PHASES_PER_SIDE {
+                    let msg = format!(
+                        "barrier side {} holds {} phases, at most {PHASES_PER_SIDE}: a ring runs a leading and a \
+                         lagging phase on each side",
+                        s + 1,
+                        phases.len()
+                    );
+                    return Err((field, msg));
+                }
                 for &p in phases {
                     let Some(phase) = nema_phase(p) else {
                         return Err((field, format!("{p} is not a NEMA phase 1..8")));

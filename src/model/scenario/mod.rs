@@ -279,7 +279,12 @@ impl Scenario {
 
     pub fn plant_params(&self) -> PlantParams {
         let detectors = Detectors::positions(self.detectors, self.vehicle_spacing_m);
+        let signal = self.intersection.plant_signal();
         PlantParams {
+            sequence: signal.sequence,
+            through_phases: signal.through_phases,
+            left_protected: signal.left_protected,
+            left_permitted: signal.left_permitted,
             clearance: self.phases.map(|p| p.clearance()),
             start_lost: self.phases.map(|p| p.start_lost),
             extension: self.phases.map(|p| p.extension),
