@@ -286,20 +286,19 @@ fn plan_stage() -> Stage {
         var start = 0u;
         for (var k = 0u; k < PHASES_PER_SIDE; k++) {
             let phase = params.sequence[sequence_index(ring, side, k)];
-            if phase == NO_PHASE {
-                continue;
+            if phase != NO_PHASE {
+                let green = s.green[phase - 1u];
+                let end = start + green + params.clearance[side];
+                if pos >= start && pos < end {
+                    let at = pos - start;
+                    let shown = select(at - green, at, at < green);
+                    let ring_stage = interval_stage(side, at < green, shown, phase_bit(phase));
+                    stage.green |= ring_stage.green;
+                    stage.flow |= ring_stage.flow;
+                    stage.clearing |= ring_stage.clearing;
+                }
+                start = end;
             }
-            let green = s.green[phase - 1u];
-            let end = start + green + params.clearance[side];
-            if pos >= start && pos < end {
-                let at = pos - start;
-                let shown = select(at - green, at, at < green);
-                let ring_stage = interval_stage(side, at < green, shown, phase_bit(phase));
-                stage.green |= ring_stage.green;
-                stage.flow |= ring_stage.flow;
-                stage.clearing |= ring_stage.clearing;
-            }
-            start = end;
         }
     }
     return stage;
@@ -572,10 +571,12 @@ fn left_blocked(stage: Stage, i: u32, t: u32) -> bool {
 
 fn discharge(stage: Stage, t: u32, horizon: u32) {
     // Judged on the queues before anyone moves, so approach and lane order do not matter.
-    var blocked: array<bool, APPROACHES>;
-    for (var i = 0u; i < APPROACHES; i++) {
-        blocked[i] = left_blocked(stage, i, t);
-    }
+    let blocked = array<bool, APPROACHES>(
+        left_blocked(stage, 0u, t),
+        left_blocked(stage, 1u, t),
+        left_blocked(stage, 2u, t),
+        left_blocked(stage, 3u, t),
+    );
     for (var i = 0u; i < APPROACHES; i++) {
         let gapless = blocked[i];
         let through = (stage.flow & params.through_phases[i]) != 0u;

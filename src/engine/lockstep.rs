@@ -849,10 +849,10 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             std::array::from_fn(|i| if s.any(active[i]) { self.head_is_left(i) } else { s.mask(false) });
         // Judged on the queues before anyone moves, as in the scalar plant.
         let mut blocked = [s.mask(false); APPROACHES];
-        for i in 0..APPROACHES {
+        for (i, b) in blocked.iter_mut().enumerate() {
             let permitted = s.mandnot(rights.permitted[i], rights.arrow[i]);
             if s.any(permitted) {
-                blocked[i] = self.left_blocked(i, permitted, rights.through[i ^ 2], &head_left, t);
+                *b = self.left_blocked(i, permitted, rights.through[i ^ 2], &head_left, t);
             }
         }
         for i in 0..APPROACHES {

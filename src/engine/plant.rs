@@ -426,6 +426,7 @@ impl<'a> Walk<'a> {
     /// A vehicle of lane `lane` of approach `i` leaves at second `t`: its head, or in lane L the
     /// one behind the places `ahead` (a mask of its low word), holding the lane for `headway`.
     /// Anyone but a left-turner crosses the opposing left-turners' path.
+    #[allow(clippy::too_many_arguments)] // as its WGSL twin, which has no structs of arguments
     fn leave(&mut self, i: usize, lane: usize, ahead: u32, left: bool, headway: u32, t: u32, horizon: u32) {
         let l = lane_index(i, lane);
         self.r.delay[l] = self.r.delay[l].wrapping_sub(horizon - t);

@@ -89,12 +89,12 @@ pub fn paper_signal() -> PlantParams {
     }
 }
 
-/// A random ring-barrier signal, a third of the time the paper's: each ring's side 0 to 2
+/// A random ring-barrier signal, half the time the paper's: each ring's side 0 to 2
 /// phases (at least one on each side), each approach's through on a phase or on none (an
 /// absent leg), its lefts permitted with it, protected on another phase, or both.
 fn random_signal(rng: &mut ChaCha8Rng, p: &mut PlantParams) {
     let paper = paper_signal();
-    if rng.random_range(0..3) == 0 {
+    if rng.random::<bool>() {
         (p.sequence, p.through_phases, p.left_protected, p.left_permitted) =
             (paper.sequence, paper.through_phases, paper.left_protected, paper.left_permitted);
         return;
