@@ -81,7 +81,7 @@ fn saturated_tables_with_long_left_blockages() {
     // On the paper's signal: its lefts are all permitted.
     let paper = common::paper_signal().sequence;
     let permitted = long.filter(|(_, b)| b.params.sequence == paper);
-    for (seed, mut batch) in permitted.filter(|(_, b)| b.jobs.iter().all(|j| j.horizon >= 600)).take(10) {
+    for (seed, mut batch) in permitted.filter(|(_, b)| b.jobs.iter().all(|j| j.horizon >= 600)).take(16) {
         // Lanes that discharge briskly, a long look-ahead and a wide gap: lefts wait long at the
         // head of lane L.
         let p = &mut batch.params;

@@ -92,7 +92,15 @@ fn the_protected_scenario_is_the_realistic_day_on_another_intersection() {
     }
     assert_eq!(realistic.phases, protected.phases);
     assert_eq!(realistic.crosswalks, protected.crosswalks);
-    assert_eq!(realistic.plant_params(), protected.plant_params());
+    // The same plant but for the signal, which runs the protected intersection's phases.
+    let (paper, other) = (realistic.plant_params(), protected.plant_params());
+    assert_ne!(paper.sequence, other.sequence);
+    let signal = |p: sifrc::engine::layout::PlantParams| {
+        (p.sequence, p.through_phases, p.left_protected, p.left_permitted)
+    };
+    let mut same = other;
+    (same.sequence, same.through_phases, same.left_protected, same.left_permitted) = signal(paper);
+    assert_eq!(paper, same);
     assert_eq!((realistic.headways, realistic.bunching), (protected.headways, protected.bunching));
     assert!(realistic.intersection.is_paper() && !protected.intersection.is_paper());
     let legs = &protected.intersection.legs;

@@ -40,6 +40,8 @@ const PLANT_ONLY: &[(&str, &str)] = &[
 /// The shader's functions that are not rules: the layout helpers of `layout.rs` (WGSL has no
 /// modules), its event cache, its entry point.
 const SHADER_ONLY: &[(&str, &str)] = &[
+    ("sequence_index", "layout.rs"),
+    ("phase_bit", "layout.rs"),
     ("lane_index", "layout.rs"),
     ("vehicle_time", "layout.rs"),
     ("vehicle_approach", "layout.rs"),
@@ -52,6 +54,7 @@ const SHADER_ONLY: &[(&str, &str)] = &[
 
 /// Rules of the scalar plant that the lockstep kernel has in another form.
 const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
+    ("side_phases", "a batch-wide mask: calls plant::side_phases"),
     ("event_entry", "the second's arrivals are the same for every candidate: read once, inline"),
     ("event_at", "likewise, through the shared event_time"),
     ("queue_changed", "critical lanes are recomputed from the queues in measure"),
@@ -69,14 +72,15 @@ const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
 ];
 
 /// The lockstep kernel's functions that the scalar plant has not: its life around the rules,
-/// the masks of the per-candidate decisions, and `plan_phase`, `plan_interval` without the
-/// seconds into the interval (what a plant without start-up lost time or extension needs).
+/// the masks of the per-candidate decisions (the phases shown, a stage of none, each
+/// approach's rights of way).
 const LOCKSTEP_ONLY: &[&str] = &[
     "new",
     "each_word",
+    "shown",
     "second",
-    "plan_phase",
-    "served",
+    "empty_stage",
+    "rights",
     "uniform_lane",
     "lanes_of",
     "discharge_approach",

@@ -359,7 +359,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let side_b = s.ge(self.interval, s.splat(GREEN_B));
         let green = s.mnot(s.nonzero(s.and(self.interval, s.splat(1))));
         let mut stage = self.empty_stage(side_b);
-        let (flow, clearing) = self.interval_flow(side_b, green, self.interval_pos);
+        let (flow, clearing) = self.interval_stage(side_b, green, self.interval_pos);
         for side in 0..SIDES {
             let on = if side == 0 { s.mnot(side_b) } else { side_b };
             for p in 0..PHASES {
@@ -380,10 +380,10 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         Stage { side_b, green: none, flow: none, clearing: none }
     }
 
-    /// `interval_stage`: of a green (else intergreen) `pos` seconds in on side 2 (else 1), the
+    /// `plant::interval_stage`: of a green (else intergreen) `pos` seconds in on side 2 (else 1), the
     /// candidates discharging as on green and those in the rest of the intergreen.
     #[inline(always)]
-    fn interval_flow(&self, side_b: S::M, green: S::M, pos: S::V) -> (S::M, S::M) {
+    fn interval_stage(&self, side_b: S::M, green: S::M, pos: S::V) -> (S::M, S::M) {
         let s = self.s;
         if !LOST {
             return (green, s.mnot(green));
@@ -396,9 +396,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         (flow, s.mnot(s.mor(green, flow)))
     }
 
-    /// `side_length` of side 1: where the barrier falls in the cycle in progress.
+    /// `plant::side_length` of side 1: where the barrier falls in the cycle in progress.
     #[inline(always)]
-    fn barrier(&self) -> S::V {
+    fn side_length(&self) -> S::V {
         let s = self.s;
         let mut longest = s.splat(0);
         for ring in 0..RINGS {
@@ -420,7 +420,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     fn plan_stage(&self) -> Stage<S::M> {
         let s = self.s;
         let p = self.params;
-        let barrier = self.barrier();
+        let barrier = self.side_length();
         let side_b = s.ge(self.cycle_pos, barrier);
         let pos = s.select(side_b, s.sub(self.cycle_pos, barrier), self.cycle_pos);
         let mut stage = self.empty_stage(side_b);
@@ -441,7 +441,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
                     let at = s.sub(pos, start);
                     let green = s.lt(at, g);
                     let shown = s.select(green, at, s.sub(at, g));
-                    let (flow, clearing) = self.interval_flow(side_b, green, shown);
+                    let (flow, clearing) = self.interval_stage(side_b, green, shown);
                     stage.green[q] = s.mand(within, green);
                     stage.flow[q] = s.mand(within, flow);
                     stage.clearing[q] = s.mand(within, clearing);
