@@ -3,16 +3,20 @@
 mod common;
 
 use common::random_batch;
-use sifrc::engine::layout::MIXED;
+use sifrc::engine::layout::{MIXED, MODE_PLAN};
 use sifrc::gpu::workload::{Dispatch, Workload};
 
 #[test]
 fn a_batch_is_cut_into_dispatches_that_cover_every_job_once() {
     let mut case = random_batch(77, 9, 40, 600);
+    // One mode, as a decision's candidates have (the next test mixes them).
+    for job in &mut case.batch.jobs {
+        job.mode = MODE_PLAN;
+    }
     for walk_ordered in [false, true] {
         if walk_ordered {
             // The usual layout (jobs table by table, longest first), which is uploaded as is.
-            case.batch.jobs.sort_by_key(|j| (j.table, std::cmp::Reverse(j.horizon)));
+            case.batch.jobs.sort_by_key(|j| (j.table, j.mode, std::cmp::Reverse(j.horizon)));
         }
         // Dispatches of at most ~20 KB hold one or two tables, and cut some tables' jobs in two.
         let workload = Workload::new(&case.batch, 20_000);
@@ -46,6 +50,29 @@ fn a_batch_is_cut_into_dispatches_that_cover_every_job_once() {
                     assert!(members.iter().all(|j| j.horizon <= g.horizon));
                 }
             }
+        }
+    }
+}
+
+/// Jobs of several modes on one table: every workgroup, mixed ones too, holds one mode.
+#[test]
+fn a_workgroup_holds_jobs_of_one_mode() {
+    let case = random_batch(78, 5, 41, 300);
+    let modes: std::collections::BTreeSet<u32> = case.batch.jobs.iter().map(|j| j.mode).collect();
+    assert!(modes.len() > 1, "{modes:?}");
+    let workload = Workload::new(&case.batch, u64::MAX);
+    for dispatch in &workload.dispatches {
+        let jobs = workload.jobs(&case.batch, dispatch);
+        for g in &dispatch.groups {
+            let members: Vec<u32> = if g.table == MIXED {
+                dispatch.slots[g.first as usize..][..g.count as usize]
+                    .iter()
+                    .map(|&s| jobs[s as usize].mode)
+                    .collect()
+            } else {
+                jobs[g.first as usize..][..g.count as usize].iter().map(|j| j.mode).collect()
+            };
+            assert!(members.iter().all(|&m| m == members[0]), "a group of modes {members:?}");
         }
     }
 }

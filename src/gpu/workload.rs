@@ -77,26 +77,37 @@ impl Workload {
     pub fn new(batch: &Batch, max_bytes: u64) -> Workload {
         // Batch::add_table lays the tables out one after the other, each in one block.
         debug_assert!(batch.tables.windows(2).all(|w| table_block(&w[0]).end == table_block(&w[1]).start));
-        let key = |j: &Job| (j.table, std::cmp::Reverse(j.horizon));
+        // A workgroup's jobs share a mode: invocations that diverge by mode cost a GPU its
+        // lockstep, and llvmpipe has ended such a group's loop over the seconds early.
+        let key = |j: &Job| (j.table, j.mode, std::cmp::Reverse(j.horizon));
         let order = (!batch.jobs.is_sorted_by_key(key)).then(|| {
             let mut order: Vec<u32> = (0..batch.jobs.len() as u32).collect();
             order.par_sort_by_key(|&j| key(&batch.jobs[j as usize]));
             order
         });
         let mut workload = Workload { order, dispatches: Vec::new() };
-        let mut cut =
-            Cut { batch, max_bytes, dispatches: Vec::new(), open: None, pending: 0, pending_horizon: 0 };
+        let mut cut = Cut {
+            batch,
+            max_bytes,
+            dispatches: Vec::new(),
+            open: None,
+            pending: 0,
+            pending_horizon: 0,
+            pending_mode: 0,
+        };
         let n = batch.jobs.len();
         let mut p = 0;
         while p < n {
-            let table = workload.job(batch, p).table;
-            let run = (p..n).take_while(|&q| workload.job(batch, q).table == table).count();
+            let (table, mode) = (workload.job(batch, p).table, workload.job(batch, p).mode);
+            let same =
+                |q: usize| (workload.job(batch, q).table, workload.job(batch, q).mode) == (table, mode);
+            let run = (p..n).take_while(|&q| same(q)).count();
             let whole = run - run % GROUP;
             for first in (p..p + whole).step_by(GROUP) {
                 cut.group(first, table as usize, workload.job(batch, first).horizon);
             }
             for q in p + whole..p + run {
-                cut.leftover(q, table as usize, workload.job(batch, q).horizon);
+                cut.leftover(q, table as usize, mode, workload.job(batch, q).horizon);
             }
             p += run;
         }
@@ -145,9 +156,11 @@ struct Cut<'b> {
     max_bytes: u64,
     dispatches: Vec<Dispatch>,
     open: Option<Dispatch>,
-    /// The open dispatch's last slots, not yet in a mixed group, and their longest horizon.
+    /// The open dispatch's last slots, not yet in a mixed group, their longest horizon and
+    /// their mode.
     pending: usize,
     pending_horizon: u32,
+    pending_mode: u32,
 }
 
 impl Cut<'_> {
@@ -187,8 +200,12 @@ impl Cut<'_> {
         });
     }
 
-    /// A job that its table leaves over, for a mixed group.
-    fn leftover(&mut self, p: usize, table: usize, horizon: u32) {
+    /// A job that its table leaves over, for a mixed group of its mode.
+    fn leftover(&mut self, p: usize, table: usize, mode: u32, horizon: u32) {
+        if mode != self.pending_mode {
+            self.mix();
+            self.pending_mode = mode;
+        }
         let dispatch = self.reach(p, p + 1, table);
         dispatch.slots.push((p - dispatch.span.start) as u32);
         self.pending += 1;
