@@ -26,6 +26,8 @@ const LANES: u32 = 12u;
 const LANE_L: u32 = 0u;
 const LANE_M: u32 = 1u;
 const LANE_R: u32 = 2u;
+const MOST_GROUP_LANES: u32 = 4u;
+const THROUGH: u32 = 0u;
 const LEFT: u32 = 1u;
 const RIGHT: u32 = 2u;
 const MOVEMENT_BITS: u32 = 2u;
@@ -72,15 +74,17 @@ struct PlantParams {
     clearance: array<u32, 2>,
     start_lost: array<u32, 2>,
     extension: array<u32, 2>,
+    lanes: array<u32, LANES>,
+    carries: array<u32, LANES>,
     saturation_headway: array<u32, LANES>,
     left_gap: u32,
-    sneakers: u32,
+    sneakers: array<u32, APPROACHES>,
     lefts_in_junction: u32,
     vehicle_spacing: u32,
     detector_distance: u32,
     lane_choice: u32,
     critical_gap: u32,
-    follow_up: u32,
+    follow_up: array<u32, APPROACHES>,
     min_green: array<u32, 2>,
     walk_min_green: array<u32, 2>,
     passage: u32,
@@ -89,9 +93,11 @@ struct PlantParams {
     pressure_slot: u32,
     pressure_min_green: array<u32, 2>,
     storage: array<u32, LANES>,
-    stop_bar_zone: u32,
-    advance_at: u32,
-    advance_len: u32,
+    beside: array<u32, LANES>,
+    entrance: array<u32, LANES>,
+    stop_bar_zone: array<u32, LANES>,
+    advance_at: array<u32, LANES>,
+    advance_len: array<u32, LANES>,
 }
 
 struct ArrivalTable {
@@ -147,6 +153,7 @@ struct JobResult {
     left_blocked: array<u32, APPROACHES>,
     stops: array<u32, APPROACHES>,
     lane_changes: array<u32, APPROACHES>,
+    seconds: u32,
     end: PlantState,
 }
 
@@ -183,7 +190,7 @@ var<private> free_at: array<u32, LANES>;
 var<private> crossed_at: array<u32, APPROACHES>;
 var<private> sqs: u32;
 var<private> critical_lanes: array<u32, APPROACHES>;
-var<private> critical_queue: u32;
+var<private> critical_queue: array<u32, LANES>;
 var<private> joined_empty: array<u32, LANES>;
 var<private> joined: array<u32, APPROACHES>;
 var<private> loop_passed_at: array<u32, LANES>;
@@ -311,16 +318,24 @@ fn pedestrian_time_at(index: u32) -> u32 {
     return NEVER;
 }
 
-fn lane_detected(q: u32) -> u32 {
-    let zone = min(q, params.stop_bar_zone);
-    if q > params.advance_at {
-        return max(zone, params.advance_at + min(q - params.advance_at, params.advance_len));
+fn lane_detected(l: u32, q: u32) -> u32 {
+    let zone = min(q, params.stop_bar_zone[l]);
+    if q > params.advance_at[l] {
+        return max(zone, params.advance_at[l] + min(q - params.advance_at[l], params.advance_len[l]));
     }
     return zone;
 }
 
-fn passes_loop(q: u32) -> bool {
-    return params.advance_at != UNBOUNDED && q >= params.stop_bar_zone && q < params.advance_at;
+fn passes_loop(l: u32, q: u32) -> bool {
+    return params.advance_at[l] != UNBOUNDED && q >= params.stop_bar_zone[l] && q < params.advance_at[l];
+}
+
+fn fewer_per_lane(a: u32, qa: u32, b: u32, qb: u32) -> bool {
+    return params.lanes[b] == 0u || qa * params.lanes[b] < qb * params.lanes[a];
+}
+
+fn carries_throughs(l: u32) -> bool {
+    return (params.carries[l] & (1u << THROUGH)) != 0u;
 }
 
 fn may_discharge(clock: u32, t: u32) -> bool {
@@ -345,6 +360,9 @@ fn lefts_overflow() -> bool {
 }
 
 fn head_is_left(i: u32) -> bool {
+    if !carries_throughs(lane_index(i, LANE_L)) {
+        return true;
+    }
     if params.lane_choice == LANE_CHOICE_FIXED {
         let l = lane_index(i, LANE_L);
         return entries[table.lane_l[i] + head[l]] == LEFT;
@@ -374,9 +392,9 @@ fn event_at(index: u32) -> u32 {
 fn queue_changed(l: u32, grew: bool) {
     let q = s.queue[l];
     let i = l / LANES_PER_APPROACH;
-    if grew && q == critical_queue + 1u {
+    if grew && q == critical_queue[l] + 1u {
         critical_lanes[i] += 1u;
-    } else if !grew && q == critical_queue {
+    } else if !grew && q == critical_queue[l] {
         critical_lanes[i] -= 1u;
     }
 }
@@ -395,18 +413,19 @@ fn join_lane(v: u32) -> u32 {
     }
     let b = lane_index(i, 0u);
     var lane = LANE_M;
-    if s.queue[b + LANE_R] < s.queue[b + LANE_M] {
+    if carries_throughs(b + LANE_R) && fewer_per_lane(b + LANE_R, s.queue[b + LANE_R], b + LANE_M, s.queue[b + LANE_M]) {
         lane = LANE_R;
     }
     let shared_l = params.lane_choice == LANE_CHOICE_SHARED;
-    if (s.lefts[i] == 0u || shared_l) && s.queue[b + LANE_L] < s.queue[b + lane] {
+    let free_l = s.lefts[i] == 0u || shared_l;
+    if carries_throughs(b + LANE_L) && free_l && fewer_per_lane(b + LANE_L, s.queue[b + LANE_L], b + lane, s.queue[b + lane]) {
         lane = LANE_L;
     }
     return lane;
 }
 
 fn mark_left(i: u32, k: u32) {
-    if lane_l_ordered() {
+    if lane_l_ordered() && carries_throughs(lane_index(i, LANE_L)) {
         s.lane_l_lefts[2u * i + k / 32u] |= 1u << (k % 32u);
     }
 }
@@ -424,17 +443,22 @@ fn entry_head(i: u32) -> u32 {
     return entries[table.vehicles[i] + joined[i]];
 }
 
+fn has_room(i: u32, l: u32, left: bool) -> bool {
+    let overflows = left && lefts_overflow() && params.entrance[l] == UNBOUNDED;
+    let beside = lane_index(i, params.beside[l]);
+    return (s.queue[l] < params.storage[l] || overflows) && s.queue[beside] <= params.entrance[l];
+}
+
 fn enter_lane(i: u32, v: u32, t: u32, horizon: u32, arriving: bool) -> bool {
     let l = lane_index(i, join_lane(v));
-    let overflows = vehicle_movement(v) == LEFT && lefts_overflow();
-    if s.queue[l] >= params.storage[l] && !overflows {
+    if !has_room(i, l, vehicle_movement(v) == LEFT) {
         return false;
     }
     r.delay[l] = r.delay[l] + (horizon - t); // wraps like Rust's wrapping_add
     if arriving && s.queue[l] == 0u {
         joined_empty[l] = t;
     }
-    if passes_loop(s.queue[l]) {
+    if passes_loop(l, s.queue[l]) {
         loop_passed_at[l] = t;
     }
     if vehicle_movement(v) == LEFT {
@@ -448,9 +472,11 @@ fn enter_lane(i: u32, v: u32, t: u32, horizon: u32, arriving: bool) -> bool {
 }
 
 fn admit_arrivals(t: u32, horizon: u32) {
-    for (var i = 0u; i < APPROACHES; i++) {
-        admit_entry_queue(i, t, horizon);
-    }
+    // Unrolled: see discharge.
+    admit_entry_queue(0u, t, horizon);
+    admit_entry_queue(1u, t, horizon);
+    admit_entry_queue(2u, t, horizon);
+    admit_entry_queue(3u, t, horizon);
     while next <= t {
         let v = event_entry(event);
         let i = vehicle_approach(v);
@@ -530,7 +556,7 @@ fn leave(i: u32, lane: u32, ahead: u32, left: bool, headway: u32, t: u32, horizo
 fn pass_waiting_left(i: u32, t: u32, horizon: u32) -> bool {
     let l = lane_index(i, LANE_L);
     let through_behind = s.queue[l] > 1u && (s.lane_l_lefts[2u * i] & 2u) == 0u;
-    if params.lefts_in_junction == 0u || !lane_l_ordered() || !through_behind {
+    if params.lefts_in_junction == 0u || !lane_l_ordered() || !carries_throughs(l) || !through_behind {
         return false;
     }
     leave(i, LANE_L, 1u, false, params.saturation_headway[l], t, horizon);
@@ -544,7 +570,7 @@ fn change_out_of_lane_l(i: u32, t: u32, horizon: u32) {
     let q = s.queue[l];
     let through = ~lo & (lo + 1u);
     let in_queue = through != 0u && (q >= 32u || through < (1u << q));
-    if params.lane_choice != LANE_CHOICE_CHANGING || !in_queue || s.queue[m] >= params.storage[m] {
+    if params.lane_choice != LANE_CHOICE_CHANGING || !carries_throughs(l) || !in_queue || s.queue[m] >= params.storage[m] {
         return;
     }
     r.delay[l] = r.delay[l] - (horizon - t);
@@ -577,54 +603,84 @@ fn discharge(stage: Stage, t: u32, horizon: u32) {
         left_blocked(stage, 2u, t),
         left_blocked(stage, 3u, t),
     );
-    for (var i = 0u; i < APPROACHES; i++) {
-        let gapless = blocked[i];
-        let through = (stage.flow & params.through_phases[i]) != 0u;
-        let arrow = (stage.flow & params.left_protected[i]) != 0u;
-        let left = arrow || (stage.flow & params.left_permitted[i]) != 0u;
-        if through || left {
-            s.sneaked[i] = 0u;
-            let left_headway = select(params.follow_up, params.saturation_headway[lane_index(i, LANE_L)], arrow);
-            for (var lane = 0u; lane < LANES_PER_APPROACH; lane++) {
-                let l = lane_index(i, lane);
-                if s.queue[l] > 0u && may_discharge(free_at[l], t) {
-                    var goes = through;
-                    if lane == LANE_L && head_is_left(i) {
-                        goes = left && !gapless;
-                    }
-                    if goes {
-                        depart(i, lane, left_headway, t, horizon);
-                    }
-                }
-            }
-            // Lane L lost the second unless a through went past the waiting left-turner.
-            let passed = gapless && pass_waiting_left(i, t, horizon);
-            r.left_blocked[i] += select(0u, 1u, gapless && !passed);
-            if gapless {
-                change_out_of_lane_l(i, t, horizon);
-            }
-        } else if (stage.clearing & params.left_permitted[i]) != 0u {
-            let l = lane_index(i, LANE_L);
-            if s.queue[l] > 0u && head_is_left(i) && s.sneaked[i] < params.sneakers {
+    // Approach by approach, unrolled: llvmpipe ends a shader's loops after 65,535 iterations
+    // in all (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS), so the seconds' loops are kept few.
+    discharge_approach(stage, 0u, blocked[0], t, horizon);
+    discharge_approach(stage, 1u, blocked[1], t, horizon);
+    discharge_approach(stage, 2u, blocked[2], t, horizon);
+    discharge_approach(stage, 3u, blocked[3], t, horizon);
+}
+
+fn discharge_approach(stage: Stage, i: u32, gapless: bool, t: u32, horizon: u32) {
+    let through = (stage.flow & params.through_phases[i]) != 0u;
+    let arrow = (stage.flow & params.left_protected[i]) != 0u;
+    let left = arrow || (stage.flow & params.left_permitted[i]) != 0u;
+    if through || left {
+        s.sneaked[i] = 0u;
+        let left_headway = select(params.follow_up[i], params.saturation_headway[lane_index(i, LANE_L)], arrow);
+        let moves = vec2<bool>(through, left && !gapless);
+        discharge_group(i, LANE_L, moves, left_headway, t, horizon);
+        discharge_group(i, LANE_M, moves, left_headway, t, horizon);
+        discharge_group(i, LANE_R, moves, left_headway, t, horizon);
+        // Lane L lost the second unless a through went past the waiting left-turner.
+        let passed = gapless && pass_waiting_left(i, t, horizon);
+        r.left_blocked[i] += select(0u, 1u, gapless && !passed);
+        if gapless {
+            change_out_of_lane_l(i, t, horizon);
+        }
+    } else if (stage.clearing & params.left_permitted[i]) != 0u {
+        let l = lane_index(i, LANE_L);
+        for (var k = 0u; k < params.lanes[l]; k++) {
+            if s.queue[l] > 0u && head_is_left(i) && s.sneaked[i] < params.sneakers[i] {
                 s.sneaked[i] += 1u;
-                depart(i, LANE_L, params.follow_up, t, horizon);
+                depart(i, LANE_L, params.follow_up[i], t, horizon);
+            }
+        }
+    }
+}
+
+fn discharge_group(i: u32, lane: u32, moves: vec2<bool>, left_headway: u32, t: u32, horizon: u32) {
+    let l = lane_index(i, lane);
+    for (var k = 0u; k < params.lanes[l]; k++) {
+        if s.queue[l] > 0u && may_discharge(free_at[l], t) {
+            var goes = moves.x;
+            if lane == LANE_L && head_is_left(i) {
+                goes = moves.y;
+            }
+            if goes {
+                depart(i, lane, left_headway, t, horizon);
             }
         }
     }
 }
 
 fn measure(stage: Stage) {
-    for (var i = 0u; i < APPROACHES; i++) {
-        let q = approach_queue(i);
-        r.max_queue[i] = max(r.max_queue[i], q);
-        s.cycle_max[i] = max(s.cycle_max[i], q);
-        r.critical[i] += select(0u, 1u, critical_lanes[i] > 0u);
-    }
+    // Unrolled: see discharge.
+    measure_approach(0u);
+    measure_approach(1u);
+    measure_approach(2u);
+    measure_approach(3u);
     r.max_sqs = max(r.max_sqs, sqs);
-    for (var p = 0u; p < PHASES; p++) {
-        r.green[p] += (stage.green >> p) & 1u;
-        r.effective_green[p] += (stage.flow >> p) & 1u;
-    }
+    count_green(0u, stage);
+    count_green(1u, stage);
+    count_green(2u, stage);
+    count_green(3u, stage);
+    count_green(4u, stage);
+    count_green(5u, stage);
+    count_green(6u, stage);
+    count_green(7u, stage);
+}
+
+fn measure_approach(i: u32) {
+    let q = approach_queue(i);
+    r.max_queue[i] = max(r.max_queue[i], q);
+    s.cycle_max[i] = max(s.cycle_max[i], q);
+    r.critical[i] += select(0u, 1u, critical_lanes[i] > 0u);
+}
+
+fn count_green(p: u32, stage: Stage) {
+    r.green[p] += (stage.green >> p) & 1u;
+    r.effective_green[p] += (stage.flow >> p) & 1u;
 }
 
 fn approach_queue(i: u32) -> u32 {
@@ -633,14 +689,14 @@ fn approach_queue(i: u32) -> u32 {
 }
 
 fn detected_queue(i: u32, t: u32) -> u32 {
-    if params.stop_bar_zone == UNBOUNDED {
+    if params.stop_bar_zone[0] == UNBOUNDED {
         return approach_queue(i);
     }
-    var seen = 0u;
-    for (var l = lane_index(i, 0u); l < lane_index(i + 1u, 0u); l++) {
-        seen += lane_detected(s.queue[l]) + select(0u, 1u, loop_passed_at[l] == t);
-    }
-    return seen;
+    // Lane by lane, unrolled: see discharge.
+    let b = lane_index(i, 0u);
+    let seen = lane_detected(b, s.queue[b]) + lane_detected(b + 1u, s.queue[b + 1u]) + lane_detected(b + 2u, s.queue[b + 2u]);
+    let passed = select(0u, 1u, loop_passed_at[b] == t) + select(0u, 1u, loop_passed_at[b + 1u] == t) + select(0u, 1u, loop_passed_at[b + 2u] == t);
+    return seen + passed;
 }
 
 fn phase_queue(phase: u32, t: u32) -> u32 {
@@ -759,7 +815,7 @@ fn begin(horizon: u32) {
         let q = s.queue[l];
         r.delay[l] = q * horizon; // wraps like Rust's wrapping_mul
         sqs += q;
-        critical_lanes[l / LANES_PER_APPROACH] += select(0u, 1u, q > critical_queue);
+        critical_lanes[l / LANES_PER_APPROACH] += select(0u, 1u, q > critical_queue[l]);
     }
     for (var i = 0u; i < APPROACHES; i++) {
         crossed_at[i] = AGE_CAP - min(s.cross_age[i], AGE_CAP);
@@ -817,7 +873,10 @@ fn run_jobs(
     let job = jobs[job_index];
     table = tables[select(g.table, job.table - g.table_base, mixed)];
     s = job.state;
-    critical_queue = params.detector_distance / params.vehicle_spacing;
+    let critical_lane = params.detector_distance / params.vehicle_spacing;
+    for (var l = 0u; l < LANES; l++) {
+        critical_queue[l] = params.lanes[l] * critical_lane;
+    }
     joined_empty = array<u32, LANES>(NEVER, NEVER, NEVER, NEVER, NEVER, NEVER, NEVER, NEVER, NEVER, NEVER, NEVER, NEVER);
     loop_passed_at = joined_empty;
     // `base` decides refills in uniform control flow; `cache_base` is its copy that the
@@ -846,6 +905,8 @@ fn run_jobs(
             }
         }
         if t < job.horizon {
+            // Counted (the CPU plants set it): a loop ended early shows (GpuBackend::run).
+            r.seconds += 1u;
             let stage = signal_stage(job.mode);
             admit_arrivals(t, job.horizon);
             if job.mode == MODE_ACTUATED {

@@ -25,6 +25,10 @@ fn main() {
             a_batch_split_into_many_dispatches_gives_the_same_results,
         ),
         gpu.trial(
+            "a_job_longer_than_the_adapter_runs_is_an_error_not_a_result",
+            a_job_longer_than_the_adapter_runs_is_an_error_not_a_result,
+        ),
+        gpu.trial(
             "reduced_rule_base_and_compare_match_byte_for_byte",
             reduced_rule_base_and_compare_match_byte_for_byte,
         ),
@@ -79,6 +83,25 @@ fn a_batch_split_into_many_dispatches_gives_the_same_results() {
         );
     }
     assert!(small.run(&Batch::new(case.batch.params)).unwrap().is_empty(), "an empty batch");
+}
+
+/// A day-long job: llvmpipe ends a shader's loops after 65,535 iterations in all, so on a
+/// software adapter the backend must refuse its result; a real GPU runs it as the CPU does.
+fn a_job_longer_than_the_adapter_runs_is_an_error_not_a_result() {
+    let gpu = gpu();
+    let mut case = random_batch(5, 1, 1, 600);
+    case.batch.jobs[0].horizon = 86_400;
+    let cpu = CpuBackend::default().run(&case.batch).unwrap();
+    match gpu.run(&case.batch) {
+        Ok(on_gpu) => {
+            assert!(!gpu.is_software(), "{}: a software adapter ran a day-long job", gpu.name());
+            assert_eq!(on_gpu, cpu);
+        }
+        Err(e) => {
+            assert!(gpu.is_software(), "{}: {e}", gpu.name());
+            assert!(e.to_string().contains("ended the plant's loops early"), "{e}");
+        }
+    }
 }
 
 fn sifrc(args: &[&str], dir: &std::path::Path) {

@@ -4,6 +4,7 @@
 
 mod common;
 
+use sifrc::model::intersection::plant_lanes::group_headway;
 use common::RandomCase;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -79,14 +80,16 @@ fn saturated_tables_with_long_left_blockages() {
     // Batches whose jobs all run at least ten minutes: time for queues to build.
     let long = (7_000u64..).map(|seed| (seed, decision_batch(seed, 2, 103, 1200).batch));
     // On the paper's signal: its lefts are all permitted.
-    let paper = common::paper_signal().sequence;
+    let paper = common::paper_intersection().sequence;
     let permitted = long.filter(|(_, b)| b.params.sequence == paper);
     for (seed, mut batch) in permitted.filter(|(_, b)| b.jobs.iter().all(|j| j.horizon >= 600)).take(16) {
         // Lanes that discharge briskly, a long look-ahead and a wide gap: lefts wait long at the
         // head of lane L.
         let p = &mut batch.params;
-        (p.saturation_headway, p.follow_up, p.critical_gap, p.left_gap) =
-            ([200; sifrc::engine::layout::LANES], 300, 7, 4);
+        let left_lanes = |i| p.lanes[sifrc::engine::layout::lane_index(i, 0)];
+        p.saturation_headway = p.lanes.map(|n| group_headway(200, n));
+        p.follow_up = std::array::from_fn(|i| group_headway(300, left_lanes(i)));
+        (p.critical_gap, p.left_gap) = (7, 4);
         lane_choices.insert(batch.params.lane_choice);
         let scalar = CpuBackend { kernel: Kernel::Scalar }.run(&batch).unwrap();
         let blocked: u32 = scalar.iter().map(|r| r.left_blocked.iter().sum::<u32>()).sum();

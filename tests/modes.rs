@@ -14,19 +14,10 @@ use sifrc::engine::plant::run_job;
 /// (A) and 20 s (B); max-pressure slots of 10 s.
 fn params() -> PlantParams {
     PlantParams {
-        clearance: [4, 4],
-        storage: [UNBOUNDED; LANES],
-        stop_bar_zone: UNBOUNDED,
-        advance_at: UNBOUNDED,
-        advance_len: 1,
-        saturation_headway: [2 * TICKS_PER_S; LANES],
         left_gap: 1,
-        sneakers: 2,
-        vehicle_spacing: 7,
-        detector_distance: 150,
         lane_choice: LANE_CHOICE_SHORTEST,
         critical_gap: 3,
-        follow_up: 2 * TICKS_PER_S,
+        follow_up: [2 * TICKS_PER_S; APPROACHES],
         min_green: [10, 10],
         walk_min_green: [10, 10],
         passage: 3,
@@ -34,7 +25,7 @@ fn params() -> PlantParams {
         max_green_b: 20,
         pressure_slot: 10,
         pressure_min_green: [10, 10],
-        ..common::paper_signal()
+        ..common::fixed_lane_plant()
     }
 }
 
@@ -159,28 +150,39 @@ fn max_pressure_passes_the_green_to_the_longer_queue_at_a_slot_boundary() {
     );
 }
 
-/// What the detectors of `phase` saw in this second, of lane queues `queue`: under
-/// whole-queue detection every vehicle (entry queues included); else per lane those on the
-/// stop-bar zone, the whole queue up to the advance loop's far end once it reaches the loop,
-/// and one more where a vehicle joined between the zone and the loop (it drove over the loop).
+/// What the detectors of `phase` saw in this second, of lane group queues `queue`: under
+/// whole-queue detection every vehicle (entry queues included); else per lane of a group
+/// (whose vehicles spread evenly over its lanes) those on the stop-bar zone, the whole queue
+/// up to the advance loop's far end once it reaches the loop, and one more where a vehicle
+/// joined between the zone and the loop (it drove over the loop).
 fn seen(p: &PlantParams, s: &Second, phase: u32, queue: impl Fn(usize) -> u32) -> u32 {
     let approaches = [phase as usize, phase as usize + 2];
-    if p.stop_bar_zone == UNBOUNDED {
+    if p.stop_bar_zone[0] == UNBOUNDED {
         return approaches
             .iter()
             .map(|&i| (0..3).map(|k| queue(lane_index(i, k))).sum::<u32>() + s.end.entry[i])
             .sum();
     }
     let lane = |l: usize| {
-        let q = queue(l);
-        let mut n = q.min(p.stop_bar_zone);
-        if p.advance_at != UNBOUNDED && q > p.advance_at {
-            n = n.max(q.min(p.advance_at + p.advance_len));
+        let (q, lanes) = (queue(l), p.lanes[l]);
+        if lanes == 0 {
+            return 0;
         }
-        // The queue the second's joiners found, and their places behind it.
+        // One lane's positions: the group's are scaled by its lanes.
+        let one = |x: u32| if x == UNBOUNDED { x } else { x / lanes };
+        let (zone, at, len) = (one(p.stop_bar_zone[l]), one(p.advance_at[l]), one(p.advance_len[l]));
+        let in_lane = |q: u32| {
+            let mut n = q.min(zone);
+            if at != UNBOUNDED && q > at {
+                n = n.max(q.min(at + len));
+            }
+            n
+        };
+        let n: u32 = (0..lanes).map(|k| in_lane(q / lanes + (k < q % lanes) as u32)).sum();
+        // The queue the second's joiners found, and their places behind it, in lane positions.
         let found = s.queue[l] + s.departed[l] - s.joined[l];
-        let passed = (found..found + s.joined[l]).any(|k| k >= p.stop_bar_zone && k < p.advance_at);
-        n + (p.advance_at != UNBOUNDED && passed) as u32
+        let passed = (found..found + s.joined[l]).any(|k| k / lanes >= zone && k / lanes < at);
+        n + (at != UNBOUNDED && passed) as u32
     };
     approaches.iter().map(|&i| (0..3).map(|k| lane(lane_index(i, k))).sum::<u32>()).sum()
 }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{paper_signal, trace};
+use common::{fixed_lane_plant, trace};
 use sifrc::engine::batch::{initial_state, Batch};
 use sifrc::engine::layout::*;
 
@@ -12,22 +12,8 @@ use sifrc::engine::layout::*;
 /// its throughs run on phase 2, its lefts protected on phase 5, leading phase 6 (south's
 /// throughs, south's lefts permitted) in ring 2; east and west run on 4 and 8 after the barrier.
 fn params(permitted_too: bool) -> PlantParams {
-    let mut p = PlantParams {
-        clearance: [4, 4],
-        storage: [UNBOUNDED; LANES],
-        stop_bar_zone: UNBOUNDED,
-        advance_at: UNBOUNDED,
-        advance_len: 1,
-        saturation_headway: [2 * TICKS_PER_S; LANES],
-        left_gap: 3,
-        sneakers: 2,
-        vehicle_spacing: 7,
-        detector_distance: 150,
-        lane_choice: LANE_CHOICE_FIXED,
-        critical_gap: 0,
-        follow_up: 3 * TICKS_PER_S,
-        ..paper_signal()
-    };
+    let mut p = PlantParams { left_gap: 3, critical_gap: 0, follow_up: [3 * TICKS_PER_S; APPROACHES], ..fixed_lane_plant() };
+    p.carries[lane_index(0, LANE_L)] = movement_bit(LEFT);
     p.sequence = [NO_PHASE; SEQUENCE];
     p.sequence[sequence_index(0, 0, 0)] = 2;
     p.sequence[sequence_index(1, 0, 0)] = 5;

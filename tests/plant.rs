@@ -10,22 +10,7 @@ use sifrc::engine::plant::run_job;
 /// The plant before lane choice and look-ahead gaps: fixed lanes, a 3-s gap behind the last
 /// opposing crossing, lefts at the saturation headway.
 fn params() -> PlantParams {
-    PlantParams {
-        clearance: [4, 4],
-        storage: [UNBOUNDED; LANES],
-        stop_bar_zone: UNBOUNDED,
-        advance_at: UNBOUNDED,
-        advance_len: 1,
-        saturation_headway: [2 * TICKS_PER_S; LANES],
-        left_gap: 3,
-        sneakers: 2,
-        vehicle_spacing: 7,
-        detector_distance: 150,
-        lane_choice: LANE_CHOICE_FIXED,
-        critical_gap: 0,
-        follow_up: 2 * TICKS_PER_S,
-        ..common::paper_signal()
-    }
+    PlantParams { left_gap: 3, critical_gap: 0, follow_up: [2 * TICKS_PER_S; APPROACHES], ..common::fixed_lane_plant() }
 }
 
 /// The default plant: shortest-queue lane choice, HCM gaps on the 1-s grid.
@@ -34,7 +19,7 @@ fn choosing() -> PlantParams {
         left_gap: 1,
         lane_choice: LANE_CHOICE_SHORTEST,
         critical_gap: 5,
-        follow_up: 3 * TICKS_PER_S,
+        follow_up: [3 * TICKS_PER_S; APPROACHES],
         ..params()
     }
 }
@@ -82,8 +67,8 @@ fn only_sneakers_leave_outside_the_effective_green_and_nobody_on_red() {
                     if s.departed[l] == 0 {
                         continue;
                     }
-                    assert_eq!(s.departed[l], 1, "at most one vehicle per lane per second");
-                    let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[i] == 1;
+                    assert!(s.departed[l] <= p.lanes[l], "at most one vehicle per lane of the group a second");
+                    let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[i] > 0;
                     if !left {
                         assert!(flows(p.through_phases[i]), "lane {l}: a through or right left on red");
                     } else if !flows(p.left_protected[i] | p.left_permitted[i]) {
@@ -92,7 +77,7 @@ fn only_sneakers_leave_outside_the_effective_green_and_nobody_on_red() {
                             sneaks,
                             "lane {l}: a left left outside its phases' effective green and intergreen"
                         );
-                        sneaked[i] += 1;
+                        sneaked[i] += s.departed[l];
                     }
                 }
                 for (i, n) in sneaked.iter_mut().enumerate() {
@@ -100,7 +85,7 @@ fn only_sneakers_leave_outside_the_effective_green_and_nobody_on_red() {
                         *n = 0;
                     }
                     // The job may start inside a yellow that already let some through.
-                    assert!(*n <= p.sneakers, "more than {} sneakers", p.sneakers);
+                    assert!(*n <= p.sneakers[i], "more than {} sneakers", p.sneakers[i]);
                 }
             }
         }
@@ -142,7 +127,14 @@ fn no_lane_beats_its_saturation_or_follow_up_headway_on_green() {
                         );
                     }
                     let protected = s.stage.flow & p.left_protected[i] != 0;
-                    run.push((t, if left && !protected { p.follow_up } else { p.saturation_headway[l] }));
+                    let headway = if left && !protected { p.follow_up[i] } else { p.saturation_headway[l] };
+                    // A group's vehicles of one second, each after its headway.
+                    for k in 0..s.departed[l] {
+                        if k > 0 {
+                            assert!(headway < TICKS_PER_S, "lane {l}: two departures at {t}");
+                        }
+                        run.push((t, headway));
+                    }
                 }
             }
         }
@@ -192,7 +184,7 @@ fn consecutive_lefts_follow_at_the_follow_up_headway() {
     let v: Vec<_> = (0..4).map(|_| (0, LANE_L, 0, LEFT)).collect();
     for follow_up in [2, 3, 5] {
         let (batch, table, job) =
-            one_job(PlantParams { follow_up: follow_up * TICKS_PER_S, ..choosing() }, &v, 120, 60, 40);
+            one_job(PlantParams { follow_up: [follow_up * TICKS_PER_S; APPROACHES], ..choosing() }, &v, 120, 60, 40);
         let gone: Vec<usize> = (trace(&batch, &table, &job).iter().enumerate())
             .filter(|(_, s)| s.departed[n_l] > 0)
             .map(|(t, _)| t)

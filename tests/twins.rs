@@ -49,6 +49,8 @@ const SHADER_ONLY: &[(&str, &str)] = &[
     ("vehicle_movement", "layout.rs"),
     ("pack_cycle_queues", "layout.rs"),
     ("fill_cache", "the workgroup's cache of the table's events"),
+    ("measure_approach", "measure's loop over approaches, unrolled (llvmpipe's limit on loop iterations)"),
+    ("count_green", "measure's loop over phases, unrolled (llvmpipe's limit on loop iterations)"),
     ("run_jobs", "the entry point: Walk::new, second and end of plant.rs"),
 ];
 
@@ -66,6 +68,8 @@ const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
     ("drawn_lanes", "a batch-wide test: calls plant::drawn_lanes"),
     ("lane_l_ordered", "a batch-wide test: calls plant::lane_l_ordered"),
     ("lefts_overflow", "a batch-wide test: calls plant::lefts_overflow"),
+    ("carries_throughs", "a batch-wide test: calls plant::carries_throughs"),
+    ("discharge_group", "a group's first lane in discharge_approach, its further ones in discharge_further_lanes"),
     ("record_cycle", "done by each candidate's scalar walk"),
     ("begin", "done by each candidate's scalar walk (Walk::new)"),
     ("finish", "done by each candidate's scalar walk (Walk::end)"),
@@ -83,7 +87,7 @@ const LOCKSTEP_ONLY: &[&str] = &[
     "rights",
     "uniform_lane",
     "lanes_of",
-    "discharge_approach",
+    "discharge_further_lanes",
     "phase_queues",
 ];
 

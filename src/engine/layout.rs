@@ -12,8 +12,12 @@ use bytemuck::{Pod, Zeroable};
 
 /// Approaches 1..4 (N, E, S, W) are indices 0..3; approach `i` is opposed by `i ^ 2`.
 pub const APPROACHES: usize = 4;
-/// Lanes per approach: L (left + through), M (through), R (right + through).
+/// Lane groups per approach (the plant's "lanes"): L (its left lanes: a shared left-through
+/// lane, the paper's, or 1-2 exclusive left lanes), M (its through lanes), R (its right lanes:
+/// a shared through-right lane, the paper's, or 1-2 exclusive right lanes).
 pub const LANES_PER_APPROACH: usize = 3;
+/// The most lanes of one group (four through lanes).
+pub const MOST_GROUP_LANES: u32 = 4;
 pub const LANES: usize = APPROACHES * LANES_PER_APPROACH;
 pub const LANE_L: usize = 0;
 pub const LANE_M: usize = 1;
@@ -102,6 +106,8 @@ pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
     ("LANE_L", LANE_L as u32),
     ("LANE_M", LANE_M as u32),
     ("LANE_R", LANE_R as u32),
+    ("MOST_GROUP_LANES", MOST_GROUP_LANES),
+    ("THROUGH", THROUGH),
     ("LEFT", LEFT),
     ("RIGHT", RIGHT),
     ("MOVEMENT_BITS", MOVEMENT_BITS),
@@ -192,6 +198,11 @@ pub const fn lane_index(approach: usize, lane: usize) -> usize {
     approach * LANES_PER_APPROACH + lane
 }
 
+/// A set of movements (THROUGH, LEFT, RIGHT) as a mask.
+pub const fn movement_bit(movement: u32) -> u32 {
+    1 << movement
+}
+
 /// Place `k` of ring `ring`'s side `side` in `PlantParams::sequence`.
 pub const fn sequence_index(ring: usize, side: usize, k: usize) -> usize {
     (ring * SIDES + side) * PHASES_PER_SIDE + k
@@ -256,10 +267,18 @@ mirrored! {
         pub clearance: [u32; 2],
         pub start_lost: [u32; 2],
         pub extension: [u32; 2],
-        /// Each lane's saturation headway, in ticks (TICKS_PER_S).
+        /// Per lane group (`lane_index`), its lanes (0 to MOST_GROUP_LANES) and the movements
+        /// it carries (`movement_bit` masks: none where it has no lanes). Its vehicles spread
+        /// evenly over its lanes, and it discharges up to one vehicle a second per lane.
+        pub lanes: [u32; LANES],
+        pub carries: [u32; LANES],
+        /// Each lane group's saturation headway: one lane's over the group's lanes, in ticks
+        /// (TICKS_PER_S, to the nearest).
         pub saturation_headway: [u32; LANES],
         pub left_gap: u32,
-        pub sneakers: u32,
+        /// Per approach, the left-turners that clear in the rest of a permitting phase's
+        /// intergreen (the sneakers of each of its left lanes).
+        pub sneakers: [u32; APPROACHES],
         /// Left-turners of an approach that wait for their gap inside the junction (0 or 1)
         /// rather than at the stop line: behind one, lane L's throughs go on (ordered lane L).
         pub lefts_in_junction: u32,
@@ -270,9 +289,9 @@ mirrored! {
         /// A permissive left goes only if no opposing through/right vehicle reaches the stop
         /// line within this many seconds (0: no look ahead).
         pub critical_gap: u32,
-        /// Headway after a left-turner leaves lane L (instead of the saturation headway), in
-        /// ticks.
-        pub follow_up: u32,
+        /// Per approach, the headway after a permitted left-turner leaves its lane group L
+        /// (instead of the saturation headway): the follow-up over the group's lanes, in ticks.
+        pub follow_up: [u32; APPROACHES],
         /// Actuated mode: minimum green, the minimum of a green that times the walk (a
         /// pedestrian called it), passage time (the green ends this long after the served
         /// detectors were last occupied), maximum green of phase A and of phase B.
@@ -284,17 +303,25 @@ mirrored! {
         /// Max-pressure mode: the slot at whose boundaries it decides, and the shortest green.
         pub pressure_slot: u32,
         pub pressure_min_green: [u32; 2],
-        /// Vehicles each lane holds (its approach's length over the jam spacing; UNBOUNDED:
-        /// no bound). An arrival whose lane is full waits upstream in its approach's entry
-        /// queue and holds the vehicles behind it there.
+        /// Vehicles each lane group holds (its lanes times their length, the approach's or
+        /// the bay's, over the jam spacing; UNBOUNDED: no bound). An arrival whose group is
+        /// full waits upstream in its approach's entry queue and holds the vehicles behind it
+        /// there: a left-turner at a full bay stands in the through lane at its entrance.
         pub storage: [u32; LANES],
-        /// What the actuated and max-pressure controllers' detectors see, in queue positions
-        /// from the stop line: the stop-bar presence zone covers the first `stop_bar_zone`
+        /// A turn bay's entrance: a vehicle enters group l only while the group beside the
+        /// entrance (`beside[l]`, of the same approach) queues at most `entrance[l]` (the
+        /// bay's vehicles per lane times that group's lanes); a longer queue covers the
+        /// entrance. UNBOUNDED: not a bay.
+        pub beside: [u32; LANES],
+        pub entrance: [u32; LANES],
+        /// What the actuated and max-pressure controllers' detectors see, per lane group in
+        /// queue positions from the stop line (a group of n lanes counts n vehicles a
+        /// position): the stop-bar presence zone covers the first `stop_bar_zone`
         /// (UNBOUNDED: whole-queue detection, the paper's), the advance loop `advance_len`
         /// from position `advance_at` (UNBOUNDED: none).
-        pub stop_bar_zone: u32,
-        pub advance_at: u32,
-        pub advance_len: u32,
+        pub stop_bar_zone: [u32; LANES],
+        pub advance_at: [u32; LANES],
+        pub advance_len: [u32; LANES],
     }
 }
 
@@ -408,6 +435,9 @@ mirrored! {
         pub stops: [u32; APPROACHES],
         /// Through vehicles that changed out of the approach's lane L (`"changing"`).
         pub lane_changes: [u32; APPROACHES],
+        /// Seconds simulated: the horizon. The shader counts them, so that a GPU that ended its
+        /// loops early shows it (llvmpipe ends a shader's loops after 65,535 iterations in all).
+        pub seconds: u32,
         pub end: PlantState,
     }
 }

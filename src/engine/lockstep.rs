@@ -17,7 +17,7 @@
 
 use crate::engine::layout::*;
 use crate::engine::plant::{
-    drawn_lanes, event_time, lane_l_ordered, lefts_overflow, next_conflict_after, pedestrian_time_at,
+    carries_throughs, drawn_lanes, event_time, lane_l_ordered, lefts_overflow, next_conflict_after, pedestrian_time_at,
     side_phases, Walk,
 };
 use crate::engine::simd::{Simd, Vectorized};
@@ -80,6 +80,13 @@ fn walk_all<'a, S: Simd, const BOUNDED: bool, const LOST: bool>(
     wide.each_word(|v, word| scatter(s, *v, walks, word));
 }
 
+/// `q * n` for the lanes `n` of a group (at most MOST_GROUP_LANES): sums, as the vectors have
+/// no multiplication.
+#[inline(always)]
+fn times<S: Simd>(s: S, q: S::V, n: u32) -> S::V {
+    (1..n).fold(if n == 0 { s.splat(0) } else { q }, |x, _| s.add(x, q))
+}
+
 /// Where one per-candidate word lives in a scalar walk.
 type Word<'a> = dyn for<'w> Fn(&'w mut Walk<'a>) -> &'w mut u32;
 
@@ -136,7 +143,7 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     entries: &'a [u32],
     mode: u32,
     horizon: u32,
-    critical_queue: u32,
+    critical_queue: [u32; LANES],
     /// The phases the sequence holds (`phase_bit` mask): the others never show.
     phases: u32,
     /// Per lane, the last second in which some candidate's arrival joined it empty (NEVER
@@ -272,7 +279,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     #[inline(always)]
     fn each_word(&mut self, mut f: impl FnMut(&mut S::V, &Word<'a>)) {
         let p = self.params;
-        let detectors = p.stop_bar_zone != UNBOUNDED || p.advance_at != UNBOUNDED;
+        let detectors = p.stop_bar_zone[0] != UNBOUNDED || p.advance_at[0] != UNBOUNDED;
         f(&mut self.cycle_pos, &move |w| &mut w.s.cycle_pos);
         f(&mut self.cycle, &move |w| &mut w.s.cycle);
         for p in self.shown() {
@@ -474,12 +481,23 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
     }
 
-    /// `plant::passes_loop`, for lane queues `q`, where there is an advance loop.
+    /// `plant::passes_loop`, for lane group `l`'s queues `q`, where there is an advance loop.
     #[inline(always)]
-    fn passes_loop(&self, q: S::V) -> S::M {
+    fn passes_loop(&self, l: usize, q: S::V) -> S::M {
         let s = self.s;
         let p = self.params;
-        s.mandnot(s.lt(q, s.splat(p.advance_at)), s.lt(q, s.splat(p.stop_bar_zone)))
+        s.mandnot(s.lt(q, s.splat(p.advance_at[l])), s.lt(q, s.splat(p.stop_bar_zone[l])))
+    }
+
+    /// `plant::fewer_per_lane` of lane groups `a` and `b`, queueing `qa` and `qb`.
+    #[inline(always)]
+    fn fewer_per_lane(&self, a: usize, qa: S::V, b: usize, qb: S::V) -> S::M {
+        let s = self.s;
+        let p = self.params;
+        if p.lanes[b] == 0 {
+            return s.mask(true);
+        }
+        s.lt(times(s, qa, p.lanes[b]), times(s, qb, p.lanes[a]))
     }
 
     /// `plant::may_discharge`, for lane clocks `free_at`.
@@ -502,10 +520,13 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     fn head_is_left(&self, i: usize) -> S::M {
         let s = self.s;
         let l = lane_index(i, LANE_L);
+        let queued = s.nonzero(self.queue[l]);
+        if !carries_throughs(self.params, l) {
+            return queued;
+        }
         if lane_l_ordered(self.params) {
             return s.nonzero(s.and(self.lane_l_lefts[2 * i], s.splat(1)));
         }
-        let queued = s.nonzero(self.queue[l]);
         if self.params.lane_choice != LANE_CHOICE_FIXED {
             return s.mand(queued, s.eq(self.queue[l], self.lefts[i]));
         }
@@ -530,16 +551,22 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
     }
 
-    /// Per lane of approach `i`, the candidates whose through vehicle joins it: the shortest
-    /// of M, R and L (L only while no left-turner waits in it), ties in that order.
+    /// Per lane group of approach `i`, the candidates whose through vehicle joins it
+    /// (`Walk::join_lane`): of the groups that carry throughs, the one with the fewest
+    /// vehicles a lane of M, R and L (L only while no left-turner waits in it), ties in that
+    /// order.
     #[inline(always)]
     fn join_lane(&self, i: usize) -> [S::M; LANES_PER_APPROACH] {
         let s = self.s;
-        let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
-        let to_r = s.lt(q[LANE_R], q[LANE_M]);
-        let shortest = s.min(q[LANE_R], q[LANE_M]);
-        let shared = s.mask(self.params.lane_choice == LANE_CHOICE_SHARED);
-        let to_l = s.mand(s.mor(s.eq(self.lefts[i], s.splat(0)), shared), s.lt(q[LANE_L], shortest));
+        let p = self.params;
+        let b = lane_index(i, 0);
+        let q = &self.queue[b..][..LANES_PER_APPROACH];
+        let fewer = |x: usize, y: usize| self.fewer_per_lane(b + x, q[x], b + y, q[y]);
+        let to_r = s.mand(s.mask(carries_throughs(p, b + LANE_R)), fewer(LANE_R, LANE_M));
+        let fewer_l = s.mor(s.mand(to_r, fewer(LANE_L, LANE_R)), s.mandnot(fewer(LANE_L, LANE_M), to_r));
+        let shared = s.mask(p.lane_choice == LANE_CHOICE_SHARED);
+        let free = s.mor(s.eq(self.lefts[i], s.splat(0)), shared);
+        let to_l = s.mand(s.mand(s.mask(carries_throughs(p, b + LANE_L)), free), fewer_l);
         let to_r = s.mandnot(to_r, to_l);
         let to_m = s.mnot(s.mor(to_l, to_r));
         let mut joins = [to_l; LANES_PER_APPROACH];
@@ -552,7 +579,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     /// (at the place before its new length).
     #[inline(always)]
     fn mark_left(&mut self, i: usize, joined: S::M) {
-        if !lane_l_ordered(self.params) {
+        if !lane_l_ordered(self.params) || !carries_throughs(self.params, lane_index(i, LANE_L)) {
             return;
         }
         let s = self.s;
@@ -610,6 +637,23 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         ]
     }
 
+    /// `Walk::has_room` of lane group `l` of approach `i`, for the candidates whose vehicle
+    /// is a left-turner in `left`.
+    #[inline(always)]
+    fn has_room(&self, i: usize, l: usize, left: S::M) -> S::M {
+        let s = self.s;
+        let p = self.params;
+        let mut room = s.lt(self.queue[l], s.splat(p.storage[l]));
+        if lefts_overflow(p) && p.entrance[l] == UNBOUNDED {
+            room = s.mor(room, left);
+        }
+        if p.entrance[l] != UNBOUNDED {
+            let beside = self.queue[lane_index(i, p.beside[l] as usize)];
+            room = s.mandnot(room, s.lt(s.splat(p.entrance[l]), beside));
+        }
+        room
+    }
+
     /// `Walk::enter_lane` for the candidates `joins[k]` whose vehicle takes lane k of approach
     /// `i` (`left`: those whose vehicle is a left-turner): those whose lane has room join it;
     /// returns who did, per lane.
@@ -632,11 +676,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             }
             let l = lane_index(i, lane);
             if BOUNDED {
-                let mut room = s.lt(self.queue[l], s.splat(self.params.storage[l]));
-                if lane == LANE_L && lefts_overflow(self.params) {
-                    room = s.mor(room, left);
-                }
-                *joins = s.mand(*joins, room);
+                *joins = s.mand(*joins, self.has_room(i, l, left));
             }
             self.delay[l] = s.add_if(*joins, self.delay[l], waits);
             if arriving {
@@ -647,8 +687,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
                     self.fresh_at[l] = t;
                 }
             }
-            if self.params.advance_at != UNBOUNDED {
-                let passes = s.mand(*joins, self.passes_loop(self.queue[l]));
+            if self.params.advance_at[l] != UNBOUNDED {
+                let passes = s.mand(*joins, self.passes_loop(l, self.queue[l]));
                 self.loop_passed_at[l] = s.select(passes, s.splat(t), self.loop_passed_at[l]);
             }
             self.queue[l] = s.inc_if(*joins, self.queue[l]);
@@ -768,10 +808,11 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     #[inline(always)]
     fn pass_waiting_left(&mut self, i: usize, blocked: S::M, t: u32) -> S::M {
         let s = self.s;
-        if self.params.lefts_in_junction == 0 || !lane_l_ordered(self.params) || !s.any(blocked) {
+        let l = lane_index(i, LANE_L);
+        let p = self.params;
+        if p.lefts_in_junction == 0 || !lane_l_ordered(p) || !carries_throughs(p, l) || !s.any(blocked) {
             return s.mask(false);
         }
-        let l = lane_index(i, LANE_L);
         let second = s.nonzero(s.and(self.lane_l_lefts[2 * i], s.splat(2)));
         let goes = s.mand(blocked, s.mandnot(s.lt(s.splat(1), self.queue[l]), second));
         self.leave(l, goes, s.splat(self.params.saturation_headway[l]), t);
@@ -783,7 +824,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     /// `Walk::change_out_of_lane_l` for the candidates `blocked`.
     #[inline(always)]
     fn change_out_of_lane_l(&mut self, i: usize, blocked: S::M, t: u32) {
-        if self.params.lane_choice != LANE_CHOICE_CHANGING {
+        let p = self.params;
+        if p.lane_choice != LANE_CHOICE_CHANGING || !carries_throughs(p, lane_index(i, LANE_L)) {
             return;
         }
         let s = self.s;
@@ -891,7 +933,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let yellow = s.mandnot(rights.sneak[i], moving);
         let mut sneaks = s.mask(false);
         if s.any(yellow) {
-            sneaks = s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers)));
+            sneaks = s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers[i])));
             self.sneaked[i] = s.inc_if(sneaks, self.sneaked[i]);
         }
         let may = |l: usize| s.mand(s.nonzero(self.queue[l]), self.may_discharge(self.free_at[l], t));
@@ -902,7 +944,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let left_goes = s.mand(goes_l, head_left);
         let params = self.params;
         let saturation = |l: usize| s.splat(params.saturation_headway[l]);
-        let left_headway = s.select(arrow, saturation(lane(LANE_L)), s.splat(params.follow_up));
+        let left_headway = s.select(arrow, saturation(lane(LANE_L)), s.splat(params.follow_up[i]));
         self.depart(lane(LANE_L), goes_l, s.select(head_left, left_headway, saturation(lane(LANE_L))), t);
         self.lane_l_moves_up(i, goes_l, s.splat(0));
         self.depart(lane(LANE_M), goes_m, saturation(lane(LANE_M)), t);
@@ -910,8 +952,42 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.lefts[i] = s.dec_if(left_goes, self.lefts[i]);
         let crossing = s.mor(s.mandnot(goes_l, left_goes), s.mor(goes_m, goes_r));
         self.crossed_at[i] = s.select(crossing, s.splat(t + AGE_CAP), self.crossed_at[i]);
+        for k in 1..MOST_GROUP_LANES {
+            let left_goes = s.mandnot(left, blocked);
+            self.discharge_further_lanes(i, k, [through, left_goes, yellow], left_headway, t);
+        }
         let passed = self.pass_waiting_left(i, blocked, t);
         self.left_blocked[i] = s.inc_if(s.mandnot(blocked, passed), self.left_blocked[i]);
+    }
+
+    /// The `k`-th vehicle of the second (k > 0) of approach `i`'s lane groups with more than
+    /// k lanes (`Walk::discharge`'s loop over a group's lanes), for the candidates whose
+    /// throughs, unblocked lefts and sneakers may go (`moves`). Only an exclusive group L has
+    /// more than one lane, so all its vehicles are left-turners.
+    #[inline(always)]
+    fn discharge_further_lanes(&mut self, i: usize, k: u32, moves: [S::M; 3], left_headway: S::V, t: u32) {
+        let s = self.s;
+        let p = self.params;
+        let [through, left, yellow] = moves;
+        let may = |w: &Self, l: usize| s.mand(s.nonzero(w.queue[l]), w.may_discharge(w.free_at[l], t));
+        let l = lane_index(i, LANE_L);
+        if p.lanes[l] > k {
+            let queued = s.nonzero(self.queue[l]);
+            let sneaks = s.mand(s.mand(yellow, queued), s.lt(self.sneaked[i], s.splat(p.sneakers[i])));
+            self.sneaked[i] = s.inc_if(sneaks, self.sneaked[i]);
+            let goes = s.mor(s.mand(left, may(self, l)), sneaks);
+            self.depart(l, goes, left_headway, t);
+            self.lane_l_moves_up(i, goes, s.splat(0));
+            self.lefts[i] = s.dec_if(goes, self.lefts[i]);
+        }
+        for lane in [LANE_M, LANE_R] {
+            let l = lane_index(i, lane);
+            if p.lanes[l] > k {
+                let goes = s.mand(through, may(self, l));
+                self.depart(l, goes, s.splat(p.saturation_headway[l]), t);
+                self.crossed_at[i] = s.select(goes, s.splat(t + AGE_CAP), self.crossed_at[i]);
+            }
+        }
     }
 
     /// `Walk::measure`; returns the approach queues. A lane is critical when its queue exceeds
@@ -920,14 +996,16 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     #[inline(always)]
     fn measure(&mut self, stage: Stage<S::M>) -> [S::V; APPROACHES] {
         let s = self.s;
-        let critical_queue = s.splat(self.critical_queue);
         let queued: [S::V; APPROACHES] = std::array::from_fn(|i| {
-            let q = &self.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
             let sum = self.approach_queue(i);
             self.max_queue[i] = s.max(self.max_queue[i], sum);
             self.cycle_max[i] = s.max(self.cycle_max[i], sum);
-            let longest = s.max(s.max(q[0], q[1]), q[2]);
-            self.critical[i] = s.inc_if(s.lt(critical_queue, longest), self.critical[i]);
+            let beyond = |lane: usize| {
+                let l = lane_index(i, lane);
+                s.lt(s.splat(self.critical_queue[l]), self.queue[l])
+            };
+            let critical = s.mor(s.mor(beyond(0), beyond(1)), beyond(2));
+            self.critical[i] = s.inc_if(critical, self.critical[i]);
             sum
         });
         let sqs = s.add(s.add(queued[0], queued[1]), s.add(queued[2], queued[3]));
@@ -960,12 +1038,12 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     fn detected_queue(&self, queued: &[S::V; APPROACHES], t: u32) -> [S::V; APPROACHES] {
         let s = self.s;
         let p = self.params;
-        if p.stop_bar_zone == UNBOUNDED {
+        if p.stop_bar_zone[0] == UNBOUNDED {
             return *queued;
         }
         // `plant::lane_detected`; a wrapped q - advance_at is never selected.
-        let (zone, at, len) = (s.splat(p.stop_bar_zone), s.splat(p.advance_at), s.splat(p.advance_len));
         let seen = |l: usize| {
+            let (zone, at, len) = (s.splat(p.stop_bar_zone[l]), s.splat(p.advance_at[l]), s.splat(p.advance_len[l]));
             let q = self.queue[l];
             let on_zone = s.min(q, zone);
             let to_loop_end = s.add(at, s.min(s.sub(q, at), len));

@@ -152,22 +152,35 @@ pub(crate) fn next_conflict_after(
     entries[list + *cursor as usize]
 }
 
-/// Of a lane queue of `q` vehicles, those its detectors see: the positions of the stop-bar
-/// zone it fills, or, where it reaches the advance loop, up to the loop's far end (positions
-/// past the loop are unseen, and so is an entry queue).
-pub(crate) fn lane_detected(p: &PlantParams, q: u32) -> u32 {
-    let zone = q.min(p.stop_bar_zone);
-    if q > p.advance_at {
-        zone.max(p.advance_at + (q - p.advance_at).min(p.advance_len))
+/// Of lane group `l`'s queue of `q` vehicles, those its detectors see: the positions of the
+/// stop-bar zone it fills, or, where it reaches the advance loop, up to the loop's far end
+/// (positions past the loop are unseen, and so is an entry queue). Over a group's evenly
+/// filled lanes this is the sum of what each lane's detectors see, as its positions are
+/// scaled by its lanes.
+pub(crate) fn lane_detected(p: &PlantParams, l: usize, q: u32) -> u32 {
+    let zone = q.min(p.stop_bar_zone[l]);
+    if q > p.advance_at[l] {
+        zone.max(p.advance_at[l] + (q - p.advance_at[l]).min(p.advance_len[l]))
     } else {
         zone
     }
 }
 
-/// Whether a vehicle joining a lane queue of `q` drives over the advance loop and stops
-/// where no detector sees it (short of the loop, past the stop-bar zone).
-pub(crate) fn passes_loop(p: &PlantParams, q: u32) -> bool {
-    p.advance_at != UNBOUNDED && q >= p.stop_bar_zone && q < p.advance_at
+/// Whether a vehicle joining lane group `l`'s queue of `q` drives over the advance loop and
+/// stops where no detector sees it (short of the loop, past the stop-bar zone).
+pub(crate) fn passes_loop(p: &PlantParams, l: usize, q: u32) -> bool {
+    p.advance_at[l] != UNBOUNDED && q >= p.stop_bar_zone[l] && q < p.advance_at[l]
+}
+
+/// Whether lane group `a`, queueing `qa`, holds fewer vehicles a lane than group `b`, queueing
+/// `qb` (a group with no lanes holds infinitely many).
+pub(crate) fn fewer_per_lane(p: &PlantParams, a: usize, qa: u32, b: usize, qb: u32) -> bool {
+    p.lanes[b] == 0 || qa * p.lanes[b] < qb * p.lanes[a]
+}
+
+/// Whether through vehicles may join lane group `l`.
+pub(crate) fn carries_throughs(p: &PlantParams, l: usize) -> bool {
+    p.carries[l] & movement_bit(THROUGH) != 0
 }
 
 /// Whether a lane whose discharge clock reads `free_at` (ticks) may discharge at second `t`.
@@ -226,8 +239,9 @@ pub struct Walk<'a> {
     pub(crate) sqs: u32,
     /// Lanes per approach whose queue is longer than the detector distance.
     pub(crate) critical_lanes: [u32; APPROACHES],
-    /// Queue length above which a lane is critical.
-    pub(crate) critical_queue: u32,
+    /// Queue length above which a lane group is critical (some lane of it is longer than the
+    /// detector distance).
+    pub(crate) critical_queue: [u32; LANES],
     /// Second at which a vehicle last joined each lane while it was empty (NEVER before
     /// any): the head leaving in that second never stopped.
     pub(crate) joined_empty: [u32; LANES],
@@ -246,6 +260,9 @@ pub struct Walk<'a> {
 impl<'a> Walk<'a> {
     /// Whether the head of approach `i`'s (non-empty) lane L is a left-turner.
     fn head_is_left(&self, i: usize) -> bool {
+        if !carries_throughs(self.params, lane_index(i, LANE_L)) {
+            return true;
+        }
         match self.params.lane_choice {
             LANE_CHOICE_FIXED => {
                 let l = lane_index(i, LANE_L);
@@ -270,16 +287,17 @@ impl<'a> Walk<'a> {
     fn queue_changed(&mut self, l: usize, grew: bool) {
         let q = self.s.queue[l];
         let i = l / LANES_PER_APPROACH;
-        if grew && q == self.critical_queue + 1 {
+        if grew && q == self.critical_queue[l] + 1 {
             self.critical_lanes[i] += 1;
-        } else if !grew && q == self.critical_queue {
+        } else if !grew && q == self.critical_queue[l] {
             self.critical_lanes[i] -= 1;
         }
     }
 
-    /// The lane an arriving vehicle joins: its drawn lane under the fixed and changing choices; else
-    /// lefts take L, rights R, and a through vehicle the shortest of M, R and L (L only while
-    /// no left-turner waits in it), ties in that order.
+    /// The lane group an arriving vehicle joins: its drawn one under the fixed and changing
+    /// choices; else lefts take L, rights R, and a through vehicle, of the groups that carry
+    /// throughs, the one with the fewest vehicles a lane of M, R and L (L only while no
+    /// left-turner waits in it), ties in that order.
     fn join_lane(&self, v: u32) -> usize {
         let i = vehicle_approach(v);
         let movement = vehicle_movement(v);
@@ -292,13 +310,16 @@ impl<'a> Walk<'a> {
         if movement == RIGHT {
             return LANE_R;
         }
-        let q = &self.s.queue[lane_index(i, 0)..][..LANES_PER_APPROACH];
+        let p = self.params;
+        let b = lane_index(i, 0);
+        let q = &self.s.queue[b..][..LANES_PER_APPROACH];
+        let fewer = |x: usize, y: usize| fewer_per_lane(p, b + x, q[x], b + y, q[y]);
         let mut lane = LANE_M;
-        if q[LANE_R] < q[LANE_M] {
+        if carries_throughs(p, b + LANE_R) && fewer(LANE_R, LANE_M) {
             lane = LANE_R;
         }
-        let shared = self.params.lane_choice == LANE_CHOICE_SHARED;
-        if (self.s.lefts[i] == 0 || shared) && q[LANE_L] < q[lane] {
+        let shared = p.lane_choice == LANE_CHOICE_SHARED;
+        if carries_throughs(p, b + LANE_L) && (self.s.lefts[i] == 0 || shared) && fewer(LANE_L, lane) {
             lane = LANE_L;
         }
         lane
@@ -307,7 +328,8 @@ impl<'a> Walk<'a> {
     /// Where lane L is ordered: the vehicle joining approach `i`'s lane L at place `k` from
     /// the stop line is a left-turner.
     fn mark_left(&mut self, i: usize, k: u32) {
-        if lane_l_ordered(self.params) {
+        // An exclusive lane L holds only left-turners: it keeps no order (and may hold more).
+        if lane_l_ordered(self.params) && carries_throughs(self.params, lane_index(i, LANE_L)) {
             self.s.lane_l_lefts[2 * i + (k / 32) as usize] |= 1 << (k % 32);
         }
     }
@@ -327,20 +349,29 @@ impl<'a> Walk<'a> {
         self.entries[(self.table.vehicles[i] + self.joined[i]) as usize]
     }
 
-    /// Vehicle `v` of approach `i` joins the back of the lane it takes at second `t`, if that
-    /// lane has room (a left-turner always has, where `lefts_overflow`); returns whether it
-    /// did. `arriving`: it arrives now (else it comes from the entry queue, and has stopped).
+    /// Whether lane group `l` of approach `i` has room for one more: below its storage (a
+    /// left-turner always is, where `lefts_overflow` and lane L is no bay), and, for a bay, its
+    /// entrance clear.
+    fn has_room(&self, i: usize, l: usize, left: bool) -> bool {
+        let p = self.params;
+        let overflows = left && lefts_overflow(p) && p.entrance[l] == UNBOUNDED;
+        let beside = lane_index(i, p.beside[l] as usize);
+        (self.s.queue[l] < p.storage[l] || overflows) && self.s.queue[beside] <= p.entrance[l]
+    }
+
+    /// Vehicle `v` of approach `i` joins the back of the lane group it takes at second `t`, if
+    /// that group has room (`has_room`); returns whether it did. `arriving`: it arrives now
+    /// (else it comes from the entry queue, and has stopped).
     fn enter_lane(&mut self, i: usize, v: u32, t: u32, horizon: u32, arriving: bool) -> bool {
         let l = lane_index(i, self.join_lane(v));
-        let overflows = vehicle_movement(v) == LEFT && lefts_overflow(self.params);
-        if self.s.queue[l] >= self.params.storage[l] && !overflows {
+        if !self.has_room(i, l, vehicle_movement(v) == LEFT) {
             return false;
         }
         self.r.delay[l] = self.r.delay[l].wrapping_add(horizon - t);
         if arriving && self.s.queue[l] == 0 {
             self.joined_empty[l] = t;
         }
-        if passes_loop(self.params, self.s.queue[l]) {
+        if passes_loop(self.params, l, self.s.queue[l]) {
             self.loop_passed_at[l] = t;
         }
         if vehicle_movement(v) == LEFT {
@@ -452,7 +483,8 @@ impl<'a> Walk<'a> {
     fn pass_waiting_left(&mut self, i: usize, t: u32, horizon: u32) -> bool {
         let l = lane_index(i, LANE_L);
         let through_behind = self.s.queue[l] > 1 && self.s.lane_l_lefts[2 * i] & 2 == 0;
-        if self.params.lefts_in_junction == 0 || !lane_l_ordered(self.params) || !through_behind {
+        let p = self.params;
+        if p.lefts_in_junction == 0 || !lane_l_ordered(p) || !carries_throughs(p, l) || !through_behind {
             return false;
         }
         // It never joined an empty lane, so it stopped (unlike the head in `depart`).
@@ -471,6 +503,7 @@ impl<'a> Walk<'a> {
         let through = !lo & lo.wrapping_add(1);
         let in_queue = through != 0 && (q >= 32 || through < 1 << q);
         if self.params.lane_choice != LANE_CHOICE_CHANGING
+            || !carries_throughs(self.params, l)
             || !in_queue
             || self.s.queue[m] >= self.params.storage[m]
         {
@@ -515,38 +548,51 @@ impl<'a> Walk<'a> {
             *b = self.left_blocked(stage, i, t);
         }
         for (i, &left_blocked) in blocked.iter().enumerate() {
-            let p = self.params;
-            let through = stage.flow & p.through_phases[i] != 0;
-            let arrow = stage.flow & p.left_protected[i] != 0;
-            let left = arrow || stage.flow & p.left_permitted[i] != 0;
-            if through || left {
-                self.s.sneaked[i] = 0;
-                let left_headway =
-                    if arrow { p.saturation_headway[lane_index(i, LANE_L)] } else { p.follow_up };
-                for lane in 0..LANES_PER_APPROACH {
-                    let l = lane_index(i, lane);
-                    if self.s.queue[l] > 0 && may_discharge(self.free_at[l], t) {
-                        let goes = if lane == LANE_L && self.head_is_left(i) {
-                            left && !left_blocked
-                        } else {
-                            through
-                        };
-                        if goes {
-                            self.depart(i, lane, left_headway, t, horizon);
-                        }
-                    }
-                }
-                // Lane L lost the second unless a through went past the waiting left-turner.
-                let passed = left_blocked && self.pass_waiting_left(i, t, horizon);
-                self.r.left_blocked[i] += (left_blocked && !passed) as u32;
-                if left_blocked {
-                    self.change_out_of_lane_l(i, t, horizon);
-                }
-            } else if stage.clearing & p.left_permitted[i] != 0 {
-                let l = lane_index(i, LANE_L);
-                if self.s.queue[l] > 0 && self.head_is_left(i) && self.s.sneaked[i] < p.sneakers {
+            self.discharge_approach(stage, i, left_blocked, t, horizon);
+        }
+    }
+
+    /// Approach `i`'s lane groups (`discharge`), its left-turner at the head of lane L blocked
+    /// for want of a gap in `left_blocked`.
+    fn discharge_approach(&mut self, stage: Stage, i: usize, left_blocked: bool, t: u32, horizon: u32) {
+        let p = self.params;
+        let through = stage.flow & p.through_phases[i] != 0;
+        let arrow = stage.flow & p.left_protected[i] != 0;
+        let left = arrow || stage.flow & p.left_permitted[i] != 0;
+        if through || left {
+            self.s.sneaked[i] = 0;
+            let left_headway = if arrow { p.saturation_headway[lane_index(i, LANE_L)] } else { p.follow_up[i] };
+            for lane in 0..LANES_PER_APPROACH {
+                let moves = [through, left && !left_blocked];
+                self.discharge_group(i, lane, moves, left_headway, t, horizon);
+            }
+            // Lane L lost the second unless a through went past the waiting left-turner.
+            let passed = left_blocked && self.pass_waiting_left(i, t, horizon);
+            self.r.left_blocked[i] += (left_blocked && !passed) as u32;
+            if left_blocked {
+                self.change_out_of_lane_l(i, t, horizon);
+            }
+        } else if stage.clearing & p.left_permitted[i] != 0 {
+            let l = lane_index(i, LANE_L);
+            for _ in 0..p.lanes[l] {
+                if self.s.queue[l] > 0 && self.head_is_left(i) && self.s.sneaked[i] < p.sneakers[i] {
                     self.s.sneaked[i] += 1;
-                    self.depart(i, LANE_L, p.follow_up, t, horizon);
+                    self.depart(i, LANE_L, p.follow_up[i], t, horizon);
+                }
+            }
+        }
+    }
+
+    /// Lane group `lane` of approach `i`: one vehicle a lane at most, each when the group's
+    /// clock allows, a left-turner at its head if the lefts move, anyone else if the throughs
+    /// do (`moves`: throughs, lefts).
+    fn discharge_group(&mut self, i: usize, lane: usize, moves: [bool; 2], left_headway: u32, t: u32, horizon: u32) {
+        let l = lane_index(i, lane);
+        for _ in 0..self.params.lanes[l] {
+            if self.s.queue[l] > 0 && may_discharge(self.free_at[l], t) {
+                let goes = if lane == LANE_L && self.head_is_left(i) { moves[1] } else { moves[0] };
+                if goes {
+                    self.depart(i, lane, left_headway, t, horizon);
                 }
             }
         }
@@ -579,12 +625,12 @@ impl<'a> Walk<'a> {
     /// whole-queue detection, else per lane the vehicles standing on its stop-bar zone and
     /// on its advance loop (`lane_detected`), and one that passed the loop in this second.
     fn detected_queue(&self, i: usize, t: u32) -> u32 {
-        if self.params.stop_bar_zone == UNBOUNDED {
+        if self.params.stop_bar_zone[0] == UNBOUNDED {
             return self.approach_queue(i);
         }
         let lanes = lane_index(i, 0)..lane_index(i + 1, 0);
         lanes
-            .map(|l| lane_detected(self.params, self.s.queue[l]) + (self.loop_passed_at[l] == t) as u32)
+            .map(|l| lane_detected(self.params, l, self.s.queue[l]) + (self.loop_passed_at[l] == t) as u32)
             .sum()
     }
 
@@ -710,7 +756,7 @@ impl<'a> Walk<'a> {
             let q = self.s.queue[l];
             self.r.delay[l] = q.wrapping_mul(horizon);
             self.sqs += q;
-            self.critical_lanes[l / LANES_PER_APPROACH] += (q > self.critical_queue) as u32;
+            self.critical_lanes[l / LANES_PER_APPROACH] += (q > self.critical_queue[l]) as u32;
         }
         for i in 0..APPROACHES {
             self.crossed_at[i] = AGE_CAP - self.s.cross_age[i].min(AGE_CAP);
@@ -735,6 +781,7 @@ impl<'a> Walk<'a> {
             self.r.arrived[i] += self.s.entry[i];
             self.r.arrived[i] -= start.entry[i];
         }
+        self.r.seconds = horizon;
     }
 }
 
@@ -759,7 +806,7 @@ impl<'a> Walk<'a> {
             crossed_at: [0; APPROACHES],
             sqs: 0,
             critical_lanes: [0; APPROACHES],
-            critical_queue: params.detector_distance / params.vehicle_spacing,
+            critical_queue: params.lanes.map(|n| n * (params.detector_distance / params.vehicle_spacing)),
             joined_empty: [NEVER; LANES],
             joined: [0; APPROACHES],
             loop_passed_at: [NEVER; LANES],

@@ -202,6 +202,24 @@ impl GpuBackend {
         staging
     }
 
+    /// Every job ran its horizon. A software adapter may end a shader's loops early: llvmpipe
+    /// ends them after 65,535 iterations in all (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS), about
+    /// 2,000 of the plant's seconds, so its results would be silently short.
+    fn check_seconds(&self, batch: &Batch, results: &[JobResult]) -> Result<()> {
+        let short = batch.jobs.iter().zip(results).position(|(j, r)| r.seconds != j.horizon);
+        match short {
+            Some(k) => Err(self.error(
+                "ended the plant's loops early",
+                format!(
+                    "job {k} ran {} of its {} s (llvmpipe ends a shader's loops after 65,535 iterations); \
+                     use --backend cpu",
+                    results[k].seconds, batch.jobs[k].horizon
+                ),
+            )),
+            None => Ok(()),
+        }
+    }
+
     fn error(&self, what: &str, e: impl std::fmt::Display) -> Error {
         Error::Backend(format!("GPU {}: {what}: {e}", self.info.name))
     }
@@ -284,6 +302,13 @@ struct Resident {
     result_bytes: u64,
 }
 
+impl GpuBackend {
+    /// Whether the adapter is a CPU emulation (lavapipe's llvmpipe).
+    pub fn is_software(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+    }
+}
+
 impl Backend for GpuBackend {
     fn name(&self) -> String {
         format!("gpu ({}, {:?})", self.info.name, self.info.backend)
@@ -310,7 +335,9 @@ impl Backend for GpuBackend {
         for (staging, out) in in_flight {
             self.collect(staging, out)?;
         }
-        Ok(workload.into_job_order(walked))
+        let results = workload.into_job_order(walked);
+        self.check_seconds(batch, &results)?;
+        Ok(results)
     }
 
     fn kernel_seconds(

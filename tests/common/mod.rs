@@ -8,6 +8,8 @@ use rand_chacha::ChaCha8Rng;
 use sifrc::engine::batch::{initial_state, Batch, Carried};
 use sifrc::engine::layout::*;
 use sifrc::engine::plant::{lane_l_ordered, lefts_overflow, run_job, side_phases, signal_stage, Stage};
+use sifrc::model::intersection::lanes::LaneGroups;
+use sifrc::model::intersection::plant_lanes::{group_headway, scaled, Storage};
 use sifrc::model::intersection::Intersection;
 use sifrc::model::scenario::limits::*;
 use sifrc::model::scenario::Detectors;
@@ -16,30 +18,39 @@ use std::collections::BTreeSet;
 use std::ops::RangeInclusive;
 
 /// Random vehicles of approach `i` at rate `per_s` a second until `horizon`, up to two in one
-/// second (to exercise bunching): lefts with share `left_share`, rights a fifth of the rest;
-/// fixed lanes: lefts L, rights R, throughs anywhere.
+/// second (to exercise bunching): lefts with share `left_share`, rights a fifth of the rest,
+/// each where the approach has lanes for it; fixed lanes: lefts L, rights R, throughs any
+/// group that carries them.
 pub fn random_approach(
     rng: &mut ChaCha8Rng,
+    p: &PlantParams,
     i: usize,
     per_s: f64,
     horizon: u32,
     left_share: f64,
 ) -> Vec<u32> {
+    let b = lane_index(i, 0);
+    let through_groups: Vec<usize> =
+        (0..LANES_PER_APPROACH).filter(|&g| p.carries[b + g] & movement_bit(THROUGH) != 0).collect();
     let mut v = Vec::new();
     for t in 0..horizon {
         for _ in 0..2 {
             if rng.random::<f64>() < per_s / 2.0 {
-                let m = if rng.random::<f64>() < left_share {
+                let mut m = if rng.random::<f64>() < left_share {
                     LEFT
                 } else if rng.random::<f64>() < 0.2 {
                     RIGHT
                 } else {
                     THROUGH
                 };
+                let carried = |m: u32| (0..LANES_PER_APPROACH).any(|g| p.carries[b + g] & movement_bit(m) != 0);
+                if !carried(m) {
+                    m = [THROUGH, LEFT, RIGHT].into_iter().find(|&m| carried(m)).unwrap();
+                }
                 let lane = match m {
                     LEFT => LANE_L,
                     RIGHT => LANE_R,
-                    _ => rng.random_range(0..LANES_PER_APPROACH),
+                    _ => through_groups[rng.random_range(0..through_groups.len())],
                 };
                 v.push(pack_vehicle(t, i, lane, m));
             }
@@ -77,15 +88,41 @@ pub fn headway_ticks() -> RangeInclusive<u32> {
 /// The longest change interval a scenario accepts: the longest yellow and all-red.
 pub const MAX_CLEARANCE_S: u32 = *YELLOW_S.end() + *ALL_RED_S.end();
 
-/// Plant parameters with nothing set but the paper's signal (2 + 6 | 4 + 8, permitted lefts).
-pub fn paper_signal() -> PlantParams {
-    let signal = Intersection::paper().plant_signal();
+/// Plant parameters with nothing set but the paper's intersection: its signal (2 + 6 | 4 + 8,
+/// permitted lefts) and its three shared lanes on every approach, unbounded.
+pub fn paper_intersection() -> PlantParams {
+    let x = Intersection::paper();
+    let signal = x.plant_signal();
+    let lanes = x.plant_lanes(Storage { approach_m: None, spacing_m: 7 });
     PlantParams {
         sequence: signal.sequence,
         through_phases: signal.through_phases,
         left_protected: signal.left_protected,
         left_permitted: signal.left_permitted,
+        lanes: lanes.lanes,
+        carries: lanes.carries,
+        storage: lanes.storage,
+        beside: lanes.beside,
+        entrance: lanes.entrance,
         ..PlantParams::default()
+    }
+}
+
+/// The paper's intersection with the plant's usual fixed settings, for the oracle tests: 4-s
+/// change intervals, 2-s headways, 7-m spacing, a 150-m detector distance, whole-queue
+/// detection, two sneakers, fixed lanes.
+pub fn fixed_lane_plant() -> PlantParams {
+    PlantParams {
+        clearance: [4, 4],
+        stop_bar_zone: [UNBOUNDED; LANES],
+        advance_at: [UNBOUNDED; LANES],
+        advance_len: [1; LANES],
+        saturation_headway: [2 * TICKS_PER_S; LANES],
+        sneakers: [2; APPROACHES],
+        vehicle_spacing: 7,
+        detector_distance: 150,
+        lane_choice: LANE_CHOICE_FIXED,
+        ..paper_intersection()
     }
 }
 
@@ -93,7 +130,7 @@ pub fn paper_signal() -> PlantParams {
 /// phases (at least one on each side), each approach's through on a phase or on none (an
 /// absent leg), its lefts permitted with it, protected on another phase, or both.
 fn random_signal(rng: &mut ChaCha8Rng, p: &mut PlantParams) {
-    let paper = paper_signal();
+    let paper = paper_intersection();
     if rng.random::<bool>() {
         (p.sequence, p.through_phases, p.left_protected, p.left_permitted) =
             (paper.sequence, paper.through_phases, paper.left_protected, paper.left_permitted);
@@ -148,16 +185,16 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         // Any lane's own, whole seconds or not (the paper's 2 s is 200 ticks).
         saturation_headway: std::array::from_fn(|_| draw(rng, headway_ticks(), 100..=300)),
         left_gap: draw(rng, LEFT_GAP_S, 0..=4),
-        sneakers: draw(rng, SNEAKERS, 0..=3),
         lefts_in_junction: rng.random_range(LEFTS_IN_JUNCTION),
         vehicle_spacing: draw(rng, VEHICLE_SPACING_M, 5..=8),
         detector_distance: draw(rng, DETECTOR_DISTANCE_M, 50..=150),
         lane_choice: rng.random_range(LANE_CHOICE_FIXED..=LANE_CHOICE_CHANGING),
         critical_gap: draw(rng, CRITICAL_GAP_S, 1..=7),
-        follow_up: draw(rng, FOLLOW_UP_S, 1..=4) * TICKS_PER_S,
         storage: random_storage(rng),
         ..PlantParams::default()
     };
+    let follow_up = draw(rng, FOLLOW_UP_S, 1..=4) * TICKS_PER_S;
+    let sneakers = draw(rng, SNEAKERS, 0..=3);
     // A left-turner waits in the junction only where lane L keeps its order (as validated).
     if !lane_l_ordered(&p) {
         p.lefts_in_junction = 0;
@@ -168,8 +205,69 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         p.storage = p.storage.map(|c| if c == UNBOUNDED { short } else { c.min(SHARED_LANE_STORAGE) });
     }
     random_signal(rng, &mut p);
+    random_lanes(rng, &mut p, follow_up, sneakers);
     let d = Detectors::positions(random_detectors(rng), p.vehicle_spacing);
-    PlantParams { stop_bar_zone: d.stop_bar_zone, advance_at: d.advance_at, advance_len: d.advance_len, ..p }
+    let per_group = |x: u32| p.lanes.map(|n| scaled(x, n));
+    PlantParams {
+        stop_bar_zone: per_group(d.stop_bar_zone),
+        advance_at: per_group(d.advance_at),
+        advance_len: per_group(d.advance_len),
+        ..p
+    }
+}
+
+/// One approach's lane groups L, M, R, a third of the time the paper's: L none, a shared
+/// left-through lane or one or two exclusive left lanes; M none to four through lanes; R as
+/// L; some group for the throughs, and under the shortest choice one besides lane L (as
+/// validated).
+fn random_groups(rng: &mut ChaCha8Rng, lane_choice: u32) -> [(u32, u32); LANES_PER_APPROACH] {
+    if rng.random_range(0..3) == 0 {
+        return LaneGroups::PAPER.plant_groups().unwrap();
+    }
+    let mut side = |turn: u32| match rng.random_range(0..4) {
+        0 => (0, 0),
+        1 => (1, movement_bit(turn) | movement_bit(THROUGH)),
+        _ => (rng.random_range(1..=2), movement_bit(turn)),
+    };
+    let (l, r) = (side(LEFT), side(RIGHT));
+    let mut m = draw(rng, 0..=MOST_GROUP_LANES, 0..=2);
+    let shared = |g: (u32, u32)| g.1 & movement_bit(THROUGH) != 0;
+    if m == 0 && !shared(r) && (!shared(l) || lane_choice == LANE_CHOICE_SHORTEST) {
+        m = 1;
+    }
+    [l, (m, if m > 0 { movement_bit(THROUGH) } else { 0 }), r]
+}
+
+/// Half the batches on the paper's lane groups (`random_groups` the others, approach by
+/// approach): each group's headway, storage, follow-up and sneakers one lane's (drawn)
+/// over or times its lanes, as `plant_lanes` makes them, and an exclusive group a bay half
+/// the time, entered beside the through lanes (else the lane across).
+fn random_lanes(rng: &mut ChaCha8Rng, p: &mut PlantParams, follow_up: u32, sneakers: u32) {
+    let paper = rng.random::<bool>();
+    for i in 0..APPROACHES {
+        let groups =
+            if paper { LaneGroups::PAPER.plant_groups().unwrap() } else { random_groups(rng, p.lane_choice) };
+        for (g, &(n, carries)) in groups.iter().enumerate() {
+            let l = lane_index(i, g);
+            (p.lanes[l], p.carries[l], p.beside[l], p.entrance[l]) = (n, carries, g as u32, UNBOUNDED);
+            p.saturation_headway[l] = group_headway(p.saturation_headway[l], n);
+            p.storage[l] = scaled(p.storage[l], n);
+        }
+        for g in [LANE_L, LANE_R] {
+            let l = lane_index(i, g);
+            let exclusive = p.lanes[l] > 0 && p.carries[l] & movement_bit(THROUGH) == 0;
+            if exclusive && rng.random::<bool>() {
+                let bay = draw(rng, STORAGE, 1..=12);
+                let beside = if groups[LANE_M].0 > 0 { LANE_M } else { LANE_L + LANE_R - g };
+                p.storage[l] = bay * p.lanes[l];
+                p.beside[l] = beside as u32;
+                p.entrance[l] = bay * groups[beside].0;
+            }
+        }
+        let left_lanes = p.lanes[lane_index(i, LANE_L)];
+        p.follow_up[i] = group_headway(follow_up, left_lanes);
+        p.sneakers[i] = sneakers * left_lanes;
+    }
 }
 
 /// A third of the batches with whole-queue detection (the paper's), a third with a stop-bar
@@ -208,7 +306,7 @@ pub fn random_plan(rng: &mut ChaCha8Rng, intergreens: u32, min_green: u32) -> (u
 /// ring's per side.
 pub fn random_ring_plan(rng: &mut ChaCha8Rng, params: &PlantParams, min_green: u32) -> (u32, [u32; PHASES]) {
     let intergreens = params.clearance[0] + params.clearance[1];
-    if params.sequence == paper_signal().sequence {
+    if params.sequence == paper_intersection().sequence {
         let (cycle, green_a) = random_plan(rng, intergreens, min_green);
         return (cycle, SignalPlan { cycle, green_a }.ring_plan(intergreens).green);
     }
@@ -248,7 +346,7 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
     let params = random_params(&mut rng);
     let intergreens = params.clearance[0] + params.clearance[1];
     let min_green = draw(&mut rng, 1..=(MAX_CYCLE_S - intergreens) / 2, 1..=10);
-    let min_green = if params.sequence == paper_signal().sequence { min_green } else { min_green.min(10) };
+    let min_green = if params.sequence == paper_intersection().sequence { min_green } else { min_green.min(10) };
     let mut batch = Batch::new(params);
     let mut all = Vec::new();
     for _ in 0..tables {
@@ -267,7 +365,7 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
                     _ if oversaturated => rng.random_range(0.6..2.0),
                     _ => rng.random_range(0.0..0.6),
                 };
-                random_approach(&mut rng, i, rate, horizon, left_share)
+                random_approach(&mut rng, &params, i, rate, horizon, left_share)
             })
             .collect();
         let pedestrians = random_pedestrians(&mut rng, horizon);
@@ -323,12 +421,12 @@ fn random_signal_state(
     s.cycle_pos = draw(rng, 0..=cycle - 1, 0..=cycle - 1);
     s.green = green;
     for wait in &mut s.wait {
-        let longest = params.saturation_headway.into_iter().max().unwrap_or(0).max(params.follow_up);
+        let longest = params.saturation_headway.into_iter().chain(params.follow_up).max().unwrap_or(0);
         *wait = rng.random_range(0..=longest);
     }
     for i in 0..APPROACHES {
         s.cross_age[i] = draw(rng, 0..=AGE_CAP, 0..=60);
-        s.sneaked[i] = rng.random_range(0..=params.sneakers);
+        s.sneaked[i] = rng.random_range(0..=params.sneakers[i]);
         s.cycle_max[i] = rng.random_range(0..60);
     }
     s.walk = rng.random_range(0..16);
@@ -351,7 +449,7 @@ pub fn random_interval(rng: &mut ChaCha8Rng, s: &mut PlantState, clearance: [u32
 }
 
 /// The plant parameters whose accepted range the random batches must cover, bounds included.
-fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 25] {
+fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 26] {
     [
         ("change interval A", p.clearance[0], 0..=MAX_CLEARANCE_S),
         ("change interval B", p.clearance[1], 0..=MAX_CLEARANCE_S),
@@ -363,8 +461,9 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 25]
         ("saturation headway of lane 4R", p.saturation_headway[LANES - 1], headway_ticks()),
         ("left gap", p.left_gap, LEFT_GAP_S),
         ("critical gap", p.critical_gap, CRITICAL_GAP_S),
-        ("follow-up", p.follow_up / TICKS_PER_S, FOLLOW_UP_S),
-        ("sneakers", p.sneakers, SNEAKERS),
+        ("follow-up", p.follow_up[0] * p.lanes[0].max(1) / TICKS_PER_S, FOLLOW_UP_S),
+        ("sneakers", p.sneakers[0] / p.lanes[0].max(1), SNEAKERS),
+        ("lanes of a group", p.lanes.into_iter().max().unwrap_or(0), 1..=MOST_GROUP_LANES),
         ("lefts in junction", p.lefts_in_junction, LEFTS_IN_JUNCTION),
         ("vehicle spacing", p.vehicle_spacing, VEHICLE_SPACING_M),
         ("detector distance", p.detector_distance, DETECTOR_DISTANCE_M),
@@ -382,7 +481,7 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 25]
 }
 
 /// What else the batches must reach: plans, horizons, tables, lane choices and modes.
-const CASES: [&str; 41] = [
+const CASES: [&str; 49] = [
     "fixed lanes",
     "shortest-queue lanes",
     "a cycle of two minimum greens and change intervals",
@@ -424,6 +523,14 @@ const CASES: [&str; 41] = [
     "a protected left",
     "a protected-permitted left",
     "a leg without a through phase",
+    "exclusive left lanes",
+    "exclusive right lanes",
+    "two left lanes",
+    "a lane group without lanes",
+    "no through lanes",
+    "a left bay",
+    "a right bay",
+    "a bay's entrance covered by the queue beside it",
 ];
 
 /// Which bounds of the accepted ranges, and which of `CASES`, a batch reached.
@@ -450,17 +557,24 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
         (CASES[14], p.storage.iter().any(|&c| c != UNBOUNDED)),
         (CASES[15], p.storage.contains(STORAGE.start())),
         (CASES[16], p.storage.contains(STORAGE.end())),
-        (CASES[18], p.stop_bar_zone == UNBOUNDED),
-        (CASES[19], p.stop_bar_zone != UNBOUNDED && p.advance_at == UNBOUNDED),
-        (CASES[20], p.advance_at != UNBOUNDED),
+        (CASES[18], p.stop_bar_zone[0] == UNBOUNDED),
+        (CASES[19], p.stop_bar_zone[0] != UNBOUNDED && p.advance_at[0] == UNBOUNDED),
+        (CASES[20], p.advance_at[0] != UNBOUNDED),
         (CASES[25], case.batch.tables.iter().any(|t| t.pedestrians_len > 0)),
         (CASES[33], p.saturation_headway.iter().any(|h| h % TICKS_PER_S != 0)),
-        (CASES[35], p.sequence == paper_signal().sequence),
+        (CASES[35], p.sequence == paper_intersection().sequence),
         (CASES[36], (0..RINGS * SIDES).any(|k| p.sequence[k * PHASES_PER_SIDE + 1] != NO_PHASE)),
         (CASES[37], (0..RINGS * SIDES).any(|k| p.sequence[k * PHASES_PER_SIDE] == NO_PHASE)),
         (CASES[38], (0..APPROACHES).any(|i| p.left_protected[i] != 0 && p.left_permitted[i] == 0)),
         (CASES[39], (0..APPROACHES).any(|i| p.left_protected[i] != 0 && p.left_permitted[i] != 0)),
         (CASES[40], p.through_phases.contains(&0)),
+        (CASES[41], (0..APPROACHES).any(|i| p.carries[lane_index(i, LANE_L)] == movement_bit(LEFT))),
+        (CASES[42], (0..APPROACHES).any(|i| p.carries[lane_index(i, LANE_R)] == movement_bit(RIGHT))),
+        (CASES[43], (0..APPROACHES).any(|i| p.lanes[lane_index(i, LANE_L)] == 2)),
+        (CASES[44], p.lanes.contains(&0)),
+        (CASES[45], (0..APPROACHES).any(|i| p.lanes[lane_index(i, LANE_M)] == 0)),
+        (CASES[46], (0..APPROACHES).any(|i| p.entrance[lane_index(i, LANE_L)] != UNBOUNDED)),
+        (CASES[47], (0..APPROACHES).any(|i| p.entrance[lane_index(i, LANE_R)] != UNBOUNDED)),
     ];
     // The metre bounds, seen through the positions they become.
     let spacing = p.vehicle_spacing;
@@ -469,11 +583,14 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
     };
     let (shortest, longest) = (at(*STOP_BAR_ZONE_M.start(), None), at(*STOP_BAR_ZONE_M.end(), None));
     let farthest = at(1, Some((*ADVANCE_LOOP_M.end(), 1)));
+    // Positions of one lane: those of a group of one.
+    let one = (0..LANES).find(|&l| p.lanes[l] == 1).unwrap_or(0);
+    let (zone, at, len) = (p.stop_bar_zone[one], p.advance_at[one], p.advance_len[one]);
     cases.extend([
-        (CASES[21], p.stop_bar_zone == shortest.stop_bar_zone),
-        (CASES[22], p.stop_bar_zone == longest.stop_bar_zone),
-        (CASES[23], p.advance_at == farthest.advance_at),
-        (CASES[24], p.advance_at != UNBOUNDED && p.advance_len >= ADVANCE_LOOP_LENGTH_M.end() / spacing),
+        (CASES[21], zone == shortest.stop_bar_zone),
+        (CASES[22], zone == longest.stop_bar_zone),
+        (CASES[23], at == farthest.advance_at),
+        (CASES[24], at != UNBOUNDED && len >= ADVANCE_LOOP_LENGTH_M.end() / spacing),
     ]);
     for job in &case.batch.jobs {
         let (s, g, y) = (&job.state, case.min_green, p.clearance[0] + p.clearance[1]);
@@ -494,6 +611,12 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
             let beyond = (0..APPROACHES)
                 .any(|i| r.end.queue[lane_index(i, LANE_L)] > p.storage[lane_index(i, LANE_L)]);
             cases.push((CASES[34], beyond));
+        }
+        if p.entrance.iter().any(|&e| e != UNBOUNDED) {
+            let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
+            let covered =
+                (0..LANES).any(|l| r.end.queue[l / LANES_PER_APPROACH * LANES_PER_APPROACH + p.beside[l] as usize] > p.entrance[l]);
+            cases.push((CASES[48], covered));
         }
         if p.lane_choice == LANE_CHOICE_CHANGING {
             let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
@@ -529,7 +652,7 @@ fn random_queues(rng: &mut ChaCha8Rng, params: &PlantParams, left_share: f64) ->
     let mut s = initial_state(60);
     let mut lane_l = vec![Vec::new(); APPROACHES];
     for l in 0..LANES {
-        if rng.random::<f64>() < 0.5 {
+        if params.lanes[l] > 0 && rng.random::<f64>() < 0.5 {
             s.queue[l] = rng.random_range(0..40).min(params.storage[l]);
         }
     }
@@ -538,14 +661,20 @@ fn random_queues(rng: &mut ChaCha8Rng, params: &PlantParams, left_share: f64) ->
         for (i, waiting) in entry.iter_mut().enumerate() {
             if rng.random::<bool>() {
                 let seconds = rng.random_range(1..10);
-                *waiting = random_approach(rng, i, 2.0, seconds, left_share);
+                *waiting = random_approach(rng, params, i, 2.0, seconds, left_share);
                 s.entry[i] = waiting.len() as u32;
             }
         }
     }
     for (i, listed) in lane_l.iter_mut().enumerate() {
         let q = s.queue[lane_index(i, LANE_L)];
-        if lane_choice == LANE_CHOICE_FIXED {
+        let exclusive = params.carries[lane_index(i, LANE_L)] & movement_bit(THROUGH) == 0;
+        if exclusive {
+            s.lefts[i] = q;
+            if lane_choice == LANE_CHOICE_FIXED {
+                *listed = vec![LEFT; q as usize];
+            }
+        } else if lane_choice == LANE_CHOICE_FIXED {
             *listed = (0..q).map(|_| if rng.random::<f64>() < left_share { LEFT } else { THROUGH }).collect();
             s.lefts[i] = listed.iter().filter(|&&m| m == LEFT).count() as u32;
         } else if lane_l_ordered(params) {
@@ -576,8 +705,9 @@ pub struct Second {
 }
 
 /// The lane rule as the model states it (docs/model.md), independently of the plant's code:
-/// the fixed lane, or lefts L, rights R, throughs the shortest of M, R, L (L only with no left
-/// waiting in it, but for the shared choice), ties in that order.
+/// the fixed lane, or lefts L, rights R, throughs of the groups that carry them the one with
+/// the fewest vehicles a lane of M, R, L (L only with no left waiting in it, but for the
+/// shared choice), ties in that order.
 pub fn rule_lane(params: &PlantParams, queue: &[u32; LANES], lefts: &[u32; APPROACHES], v: u32) -> usize {
     let i = vehicle_approach(v);
     if params.lane_choice == LANE_CHOICE_FIXED || params.lane_choice == LANE_CHOICE_CHANGING {
@@ -587,13 +717,18 @@ pub fn rule_lane(params: &PlantParams, queue: &[u32; LANES], lefts: &[u32; APPRO
         LEFT => LANE_L,
         RIGHT => LANE_R,
         _ => {
-            let q = |lane| queue[lane_index(i, lane)];
-            let mut candidates = vec![LANE_M, LANE_R];
-            if lefts[i] == 0 || params.lane_choice == LANE_CHOICE_SHARED {
+            let l = |lane| lane_index(i, lane);
+            let mut candidates: Vec<usize> = [LANE_M, LANE_R]
+                .into_iter()
+                .filter(|&g| params.carries[l(g)] & movement_bit(THROUGH) != 0)
+                .collect();
+            let l_free = lefts[i] == 0 || params.lane_choice == LANE_CHOICE_SHARED;
+            if l_free && params.carries[l(LANE_L)] & movement_bit(THROUGH) != 0 {
                 candidates.push(LANE_L);
             }
-            // min_by_key keeps the first of equals: the order M, R, L.
-            candidates.into_iter().min_by_key(|&lane| q(lane)).unwrap()
+            // Vehicles a lane, as a fraction; min_by keeps the first of equals: the order M, R, L.
+            let per_lane = |g: usize| queue[l(g)] as f64 / params.lanes[l(g)] as f64;
+            candidates.into_iter().min_by(|&a, &b| per_lane(a).total_cmp(&per_lane(b))).unwrap_or(LANE_M)
         }
     }
 }
@@ -601,7 +736,8 @@ pub fn rule_lane(params: &PlantParams, queue: &[u32; LANES], lefts: &[u32; APPRO
 /// Per-second history of `job`, obtained by re-running it with horizons 1..=H (the plant has
 /// no per-second output, so this only uses its public interface). Each second's joins follow
 /// the model's rules on the state before it: the entry queues' heads first, in order, each
-/// into the lane `rule_lane` gives it while that lane has room, then the second's arrivals,
+/// into the lane `rule_lane` gives it while that lane has room (and, for a bay, an entrance
+/// clear of the queue beside it), then the second's arrivals,
 /// behind a non-empty entry queue or into their lane if it has room. Departures that the rules
 /// cannot explain show up as an arithmetic failure here, entry queues unlike the plant's as a
 /// failed comparison.
@@ -627,7 +763,12 @@ pub fn trace(batch: &Batch, vehicles: &[Vec<u32>], job: &Job) -> Vec<Second> {
         let mut join = |v: u32, queue: &mut [u32; LANES], lefts: &mut [u32; APPROACHES]| -> bool {
             let i = vehicle_approach(v);
             let l = lane_index(i, rule_lane(p, queue, lefts, v));
-            if queue[l] >= p.storage[l] && !(vehicle_movement(v) == LEFT && lefts_overflow(p)) {
+            let bay = p.entrance[l] != UNBOUNDED;
+            if queue[l] >= p.storage[l] && !(vehicle_movement(v) == LEFT && lefts_overflow(p) && !bay) {
+                return false;
+            }
+            // A queue beside a bay that reaches past its entrance keeps everyone out.
+            if bay && queue[lane_index(i, p.beside[l] as usize)] > p.entrance[l] {
                 return false;
             }
             queue[l] += 1;

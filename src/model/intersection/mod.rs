@@ -8,6 +8,7 @@ pub mod lanes;
 pub mod left_guideline;
 pub mod movement;
 pub mod phasing;
+pub mod plant_lanes;
 pub mod plant_signal;
 pub mod ring_plan;
 pub mod webster;

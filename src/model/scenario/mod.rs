@@ -5,12 +5,13 @@ use serde::Deserialize;
 use std::path::Path;
 
 use crate::engine::layout::{
-    PlantParams, APPROACHES, LANES, LANES_PER_APPROACH, LANE_CHOICE_CHANGING, LANE_CHOICE_FIXED,
+    PlantParams, APPROACHES, LANES_PER_APPROACH, LANE_CHOICE_CHANGING, LANE_CHOICE_FIXED,
     LANE_CHOICE_SHARED, LANE_CHOICE_SHORTEST, TICKS_PER_S, UNBOUNDED,
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
 use crate::model::intersection::ring_plan::PhaseTimes;
+use crate::model::intersection::plant_lanes::{follow_ups, group_headways, per_left_lane, scaled, Storage};
 use crate::model::intersection::Intersection;
 use crate::model::scenario::limits::{
     DESIGN_HOUR_CYCLE_S, MAX_ARRIVALS_PER_S, MAX_CYCLE_S, WEBSTER_CYCLE_RANGE,
@@ -280,6 +281,9 @@ impl Scenario {
     pub fn plant_params(&self) -> PlantParams {
         let detectors = Detectors::positions(self.detectors, self.vehicle_spacing_m);
         let signal = self.intersection.plant_signal();
+        let storage = Storage { approach_m: self.approach_length_m, spacing_m: self.vehicle_spacing_m };
+        let lanes = self.intersection.plant_lanes(storage);
+        let per_group = |x: u32| lanes.lanes.map(|n| scaled(x, n));
         PlantParams {
             sequence: signal.sequence,
             through_phases: signal.through_phases,
@@ -288,7 +292,9 @@ impl Scenario {
             clearance: self.phases.map(|p| p.clearance()),
             start_lost: self.phases.map(|p| p.start_lost),
             extension: self.phases.map(|p| p.extension),
-            saturation_headway: std::array::from_fn(|l| self.saturation_headway[l % LANES_PER_APPROACH]),
+            lanes: lanes.lanes,
+            carries: lanes.carries,
+            saturation_headway: group_headways(&lanes.lanes, self.saturation_headway),
             left_gap: self.left_gap,
             lane_choice: match self.lane_choice {
                 LaneChoice::Fixed => LANE_CHOICE_FIXED,
@@ -297,8 +303,8 @@ impl Scenario {
                 LaneChoice::Changing => LANE_CHOICE_CHANGING,
             },
             critical_gap: self.critical_gap,
-            follow_up: self.follow_up * TICKS_PER_S,
-            sneakers: self.sneakers,
+            follow_up: follow_ups(&lanes.lanes, self.follow_up),
+            sneakers: per_left_lane(&lanes.lanes, self.sneakers),
             lefts_in_junction: self.lefts_in_junction,
             vehicle_spacing: self.vehicle_spacing_m,
             detector_distance: self.detector_distance_m,
@@ -309,10 +315,12 @@ impl Scenario {
             max_green_b: self.actuated.max_green[1],
             pressure_slot: self.max_pressure.slot,
             pressure_min_green: min_greens(self.max_pressure.min_green, &self.crosswalks),
-            storage: [self.lane_storage(); LANES],
-            stop_bar_zone: detectors.stop_bar_zone,
-            advance_at: detectors.advance_at,
-            advance_len: detectors.advance_len,
+            storage: lanes.storage,
+            beside: lanes.beside,
+            entrance: lanes.entrance,
+            stop_bar_zone: per_group(detectors.stop_bar_zone),
+            advance_at: per_group(detectors.advance_at),
+            advance_len: per_group(detectors.advance_len),
         }
     }
 
