@@ -4,13 +4,13 @@
 
 mod common;
 
-use sifrc::model::intersection::plant_lanes::group_headway;
 use common::RandomCase;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::cpu::Kernel;
+use sifrc::model::intersection::plant_lanes::group_headway;
 
 /// The lockstep kernels this CPU runs (printed, so the log says what was compared).
 fn lockstep_kernels() -> Vec<Kernel> {

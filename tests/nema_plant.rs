@@ -12,7 +12,12 @@ use sifrc::engine::layout::*;
 /// its throughs run on phase 2, its lefts protected on phase 5, leading phase 6 (south's
 /// throughs, south's lefts permitted) in ring 2; east and west run on 4 and 8 after the barrier.
 fn params(permitted_too: bool) -> PlantParams {
-    let mut p = PlantParams { left_gap: 3, critical_gap: 0, follow_up: [3 * TICKS_PER_S; APPROACHES], ..fixed_lane_plant() };
+    let mut p = PlantParams {
+        left_gap: 3,
+        critical_gap: 0,
+        follow_up: [3 * TICKS_PER_S; APPROACHES],
+        ..fixed_lane_plant()
+    };
     p.carries[lane_index(0, LANE_L)] = movement_bit(LEFT);
     p.sequence = [NO_PHASE; SEQUENCE];
     p.sequence[sequence_index(0, 0, 0)] = 2;

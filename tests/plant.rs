@@ -10,7 +10,12 @@ use sifrc::engine::plant::run_job;
 /// The plant before lane choice and look-ahead gaps: fixed lanes, a 3-s gap behind the last
 /// opposing crossing, lefts at the saturation headway.
 fn params() -> PlantParams {
-    PlantParams { left_gap: 3, critical_gap: 0, follow_up: [2 * TICKS_PER_S; APPROACHES], ..common::fixed_lane_plant() }
+    PlantParams {
+        left_gap: 3,
+        critical_gap: 0,
+        follow_up: [2 * TICKS_PER_S; APPROACHES],
+        ..common::fixed_lane_plant()
+    }
 }
 
 /// The default plant: shortest-queue lane choice, HCM gaps on the 1-s grid.
@@ -67,7 +72,10 @@ fn only_sneakers_leave_outside_the_effective_green_and_nobody_on_red() {
                     if s.departed[l] == 0 {
                         continue;
                     }
-                    assert!(s.departed[l] <= p.lanes[l], "at most one vehicle per lane of the group a second");
+                    assert!(
+                        s.departed[l] <= p.lanes[l],
+                        "at most one vehicle per lane of the group a second"
+                    );
                     let left = l % LANES_PER_APPROACH == LANE_L && s.lefts_departed[i] > 0;
                     if !left {
                         assert!(flows(p.through_phases[i]), "lane {l}: a through or right left on red");
@@ -183,8 +191,13 @@ fn consecutive_lefts_follow_at_the_follow_up_headway() {
     let n_l = lane_index(0, LANE_L);
     let v: Vec<_> = (0..4).map(|_| (0, LANE_L, 0, LEFT)).collect();
     for follow_up in [2, 3, 5] {
-        let (batch, table, job) =
-            one_job(PlantParams { follow_up: [follow_up * TICKS_PER_S; APPROACHES], ..choosing() }, &v, 120, 60, 40);
+        let (batch, table, job) = one_job(
+            PlantParams { follow_up: [follow_up * TICKS_PER_S; APPROACHES], ..choosing() },
+            &v,
+            120,
+            60,
+            40,
+        );
         let gone: Vec<usize> = (trace(&batch, &table, &job).iter().enumerate())
             .filter(|(_, s)| s.departed[n_l] > 0)
             .map(|(t, _)| t)

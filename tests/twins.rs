@@ -69,7 +69,10 @@ const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
     ("lane_l_ordered", "a batch-wide test: calls plant::lane_l_ordered"),
     ("lefts_overflow", "a batch-wide test: calls plant::lefts_overflow"),
     ("carries_throughs", "a batch-wide test: calls plant::carries_throughs"),
-    ("discharge_group", "a group's first lane in discharge_approach, its further ones in discharge_further_lanes"),
+    (
+        "discharge_group",
+        "a group's first lane in discharge_approach, its further ones in discharge_further_lanes",
+    ),
     ("record_cycle", "done by each candidate's scalar walk"),
     ("begin", "done by each candidate's scalar walk (Walk::new)"),
     ("finish", "done by each candidate's scalar walk (Walk::end)"),

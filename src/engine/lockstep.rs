@@ -17,8 +17,8 @@
 
 use crate::engine::layout::*;
 use crate::engine::plant::{
-    carries_throughs, drawn_lanes, event_time, lane_l_ordered, lefts_overflow, next_conflict_after, pedestrian_time_at,
-    side_phases, Walk,
+    carries_throughs, drawn_lanes, event_time, lane_l_ordered, lefts_overflow, next_conflict_after,
+    pedestrian_time_at, side_phases, Walk,
 };
 use crate::engine::simd::{Simd, Vectorized};
 
@@ -933,7 +933,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let yellow = s.mandnot(rights.sneak[i], moving);
         let mut sneaks = s.mask(false);
         if s.any(yellow) {
-            sneaks = s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers[i])));
+            sneaks =
+                s.mand(s.mand(yellow, head_left), s.lt(self.sneaked[i], s.splat(self.params.sneakers[i])));
             self.sneaked[i] = s.inc_if(sneaks, self.sneaked[i]);
         }
         let may = |l: usize| s.mand(s.nonzero(self.queue[l]), self.may_discharge(self.free_at[l], t));
@@ -1043,7 +1044,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
         // `plant::lane_detected`; a wrapped q - advance_at is never selected.
         let seen = |l: usize| {
-            let (zone, at, len) = (s.splat(p.stop_bar_zone[l]), s.splat(p.advance_at[l]), s.splat(p.advance_len[l]));
+            let (zone, at, len) =
+                (s.splat(p.stop_bar_zone[l]), s.splat(p.advance_at[l]), s.splat(p.advance_len[l]));
             let q = self.queue[l];
             let on_zone = s.min(q, zone);
             let to_loop_end = s.add(at, s.min(s.sub(q, at), len));

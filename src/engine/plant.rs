@@ -561,7 +561,8 @@ impl<'a> Walk<'a> {
         let left = arrow || stage.flow & p.left_permitted[i] != 0;
         if through || left {
             self.s.sneaked[i] = 0;
-            let left_headway = if arrow { p.saturation_headway[lane_index(i, LANE_L)] } else { p.follow_up[i] };
+            let left_headway =
+                if arrow { p.saturation_headway[lane_index(i, LANE_L)] } else { p.follow_up[i] };
             for lane in 0..LANES_PER_APPROACH {
                 let moves = [through, left && !left_blocked];
                 self.discharge_group(i, lane, moves, left_headway, t, horizon);
@@ -586,7 +587,15 @@ impl<'a> Walk<'a> {
     /// Lane group `lane` of approach `i`: one vehicle a lane at most, each when the group's
     /// clock allows, a left-turner at its head if the lefts move, anyone else if the throughs
     /// do (`moves`: throughs, lefts).
-    fn discharge_group(&mut self, i: usize, lane: usize, moves: [bool; 2], left_headway: u32, t: u32, horizon: u32) {
+    fn discharge_group(
+        &mut self,
+        i: usize,
+        lane: usize,
+        moves: [bool; 2],
+        left_headway: u32,
+        t: u32,
+        horizon: u32,
+    ) {
         let l = lane_index(i, lane);
         for _ in 0..self.params.lanes[l] {
             if self.s.queue[l] > 0 && may_discharge(self.free_at[l], t) {

@@ -43,7 +43,8 @@ pub fn random_approach(
                 } else {
                     THROUGH
                 };
-                let carried = |m: u32| (0..LANES_PER_APPROACH).any(|g| p.carries[b + g] & movement_bit(m) != 0);
+                let carried =
+                    |m: u32| (0..LANES_PER_APPROACH).any(|g| p.carries[b + g] & movement_bit(m) != 0);
                 if !carried(m) {
                     m = [THROUGH, LEFT, RIGHT].into_iter().find(|&m| carried(m)).unwrap();
                 }
@@ -346,7 +347,8 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
     let params = random_params(&mut rng);
     let intergreens = params.clearance[0] + params.clearance[1];
     let min_green = draw(&mut rng, 1..=(MAX_CYCLE_S - intergreens) / 2, 1..=10);
-    let min_green = if params.sequence == paper_intersection().sequence { min_green } else { min_green.min(10) };
+    let min_green =
+        if params.sequence == paper_intersection().sequence { min_green } else { min_green.min(10) };
     let mut batch = Batch::new(params);
     let mut all = Vec::new();
     for _ in 0..tables {
@@ -568,14 +570,8 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
         (CASES[38], (0..APPROACHES).any(|i| p.left_protected[i] != 0 && p.left_permitted[i] == 0)),
         (CASES[39], (0..APPROACHES).any(|i| p.left_protected[i] != 0 && p.left_permitted[i] != 0)),
         (CASES[40], p.through_phases.contains(&0)),
-        (CASES[41], (0..APPROACHES).any(|i| p.carries[lane_index(i, LANE_L)] == movement_bit(LEFT))),
-        (CASES[42], (0..APPROACHES).any(|i| p.carries[lane_index(i, LANE_R)] == movement_bit(RIGHT))),
-        (CASES[43], (0..APPROACHES).any(|i| p.lanes[lane_index(i, LANE_L)] == 2)),
-        (CASES[44], p.lanes.contains(&0)),
-        (CASES[45], (0..APPROACHES).any(|i| p.lanes[lane_index(i, LANE_M)] == 0)),
-        (CASES[46], (0..APPROACHES).any(|i| p.entrance[lane_index(i, LANE_L)] != UNBOUNDED)),
-        (CASES[47], (0..APPROACHES).any(|i| p.entrance[lane_index(i, LANE_R)] != UNBOUNDED)),
     ];
+    cases.extend(lane_group_cases(p));
     // The metre bounds, seen through the positions they become.
     let spacing = p.vehicle_spacing;
     let at = |zone_m, loop_m: Option<(u32, u32)>| {
@@ -606,32 +602,49 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
             (CASES[26], job.mode == MODE_ACTUATED && s.walk & 3 != 0),
             (CASES[27], job.mode == MODE_ACTUATED && s.walk & 12 != 0),
         ]);
-        if lefts_overflow(p) && p.storage.iter().any(|&c| c != UNBOUNDED) {
-            let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
-            let beyond = (0..APPROACHES)
-                .any(|i| r.end.queue[lane_index(i, LANE_L)] > p.storage[lane_index(i, LANE_L)]);
-            cases.push((CASES[34], beyond));
-        }
-        if p.entrance.iter().any(|&e| e != UNBOUNDED) {
-            let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
-            let covered =
-                (0..LANES).any(|l| r.end.queue[l / LANES_PER_APPROACH * LANES_PER_APPROACH + p.beside[l] as usize] > p.entrance[l]);
-            cases.push((CASES[48], covered));
-        }
-        if p.lane_choice == LANE_CHOICE_CHANGING {
-            let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
-            cases.push((CASES[30], r.lane_changes.iter().any(|&n| n > 0)));
-        }
-        if p.lefts_in_junction > 0 {
-            // Where a through went past, the second is no longer lost to lane L.
-            let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
-            let at_stop_line = PlantParams { lefts_in_junction: 0, ..*p };
-            let held = run_job(&at_stop_line, &case.batch.tables, &case.batch.entries, job);
-            cases.push((CASES[32], r.left_blocked != held.left_blocked));
-        }
+        cases.extend(run_cases(case, job));
     }
     hit.extend(cases.into_iter().filter(|c| c.1).map(|c| c.0.to_string()));
     hit
+}
+
+/// The `CASES` that only a run of `job` shows.
+fn run_cases(case: &RandomCase, job: &Job) -> Vec<(&'static str, bool)> {
+    let p = &case.batch.params;
+    let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
+    let mut cases = Vec::new();
+    if lefts_overflow(p) && p.storage.iter().any(|&c| c != UNBOUNDED) {
+        let beyond =
+            (0..APPROACHES).any(|i| r.end.queue[lane_index(i, LANE_L)] > p.storage[lane_index(i, LANE_L)]);
+        cases.push((CASES[34], beyond));
+    }
+    let beside = |l: usize| lane_index(l / LANES_PER_APPROACH, p.beside[l] as usize);
+    cases.push((CASES[48], (0..LANES).any(|l| r.end.queue[beside(l)] > p.entrance[l])));
+    if p.lane_choice == LANE_CHOICE_CHANGING {
+        cases.push((CASES[30], r.lane_changes.iter().any(|&n| n > 0)));
+    }
+    if p.lefts_in_junction > 0 {
+        // Where a through went past, the second is no longer lost to lane L.
+        let at_stop_line = PlantParams { lefts_in_junction: 0, ..*p };
+        let held = run_job(&at_stop_line, &case.batch.tables, &case.batch.entries, job);
+        cases.push((CASES[32], r.left_blocked != held.left_blocked));
+    }
+    cases
+}
+
+/// Which of the lane-group `CASES` a batch's parameters reach.
+fn lane_group_cases(p: &PlantParams) -> [(&'static str, bool); 7] {
+    let any = |f: &dyn Fn(usize) -> bool| (0..APPROACHES).any(f);
+    let group = |i: usize, lane: usize| lane_index(i, lane);
+    [
+        (CASES[41], any(&|i| p.carries[group(i, LANE_L)] == movement_bit(LEFT))),
+        (CASES[42], any(&|i| p.carries[group(i, LANE_R)] == movement_bit(RIGHT))),
+        (CASES[43], any(&|i| p.lanes[group(i, LANE_L)] == 2)),
+        (CASES[44], p.lanes.contains(&0)),
+        (CASES[45], any(&|i| p.lanes[group(i, LANE_M)] == 0)),
+        (CASES[46], any(&|i| p.entrance[group(i, LANE_L)] != UNBOUNDED)),
+        (CASES[47], any(&|i| p.entrance[group(i, LANE_R)] != UNBOUNDED)),
+    ]
 }
 
 /// Fails naming every bound and case the random batches never reached.

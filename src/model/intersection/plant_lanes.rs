@@ -4,8 +4,8 @@
 //! A group's vehicles spread evenly over its lanes, as the HCM's lane groups do.
 
 use crate::engine::layout::{
-    lane_index, movement_bit, LANES, LANES_PER_APPROACH, LANE_L, LANE_M, LANE_R, LEFT, RIGHT,
-    THROUGH, TICKS_PER_S, UNBOUNDED,
+    lane_index, movement_bit, LANES, LANES_PER_APPROACH, LANE_L, LANE_M, LANE_R, LEFT, RIGHT, THROUGH,
+    TICKS_PER_S, UNBOUNDED,
 };
 use crate::model::intersection::lanes::LaneGroups;
 use crate::model::intersection::{Intersection, Leg};

@@ -2,6 +2,7 @@
 //! and left treatment, then the demand against them (no traffic without a lane, or into a
 //! missing leg).
 
+use crate::engine::layout::{movement_bit, LANE_M, LANE_R, THROUGH};
 use crate::error::Result;
 use crate::model::intersection::lanes::{check_bay, LaneGroups};
 use crate::model::intersection::movement::{Movement, Turn};
@@ -9,7 +10,7 @@ use crate::model::intersection::phasing::{nema_phase, Phase, Phasing};
 use crate::model::intersection::{Intersection, LeftTurn, Leg, PAPER_THROUGH_PHASES};
 use crate::model::scenario::schema::{RawApproach, RawLeftTurn, RawScenario};
 use crate::model::scenario::validate::Check;
-use crate::model::scenario::Approach;
+use crate::model::scenario::{Approach, LaneChoice};
 
 impl Check<'_> {
     /// The intersection of `raw`, its phasing and legs checked (the demand comes later,
@@ -37,6 +38,7 @@ impl Check<'_> {
             nema_phase(p).ok_or_else(|| bad(f, format!("{p} is not a NEMA phase 1..8")))
         };
         let lanes = a.lanes.unwrap_or(LaneGroups::PAPER);
+        self.plant_lanes(&lanes, raw).map_err(|msg| bad("lanes", msg))?;
         let through_phase = match a.through_phase {
             Some(_) if lanes.is_absent() => {
                 return Err(bad("through_phase", "a leg with no lanes has no phase".into()))
@@ -72,6 +74,20 @@ impl Check<'_> {
             check_bay(bay, raw.plant.approach_length_m, spacing).map_err(|msg| bad(f, msg))?;
         }
         Ok(Leg { lanes, through_phase, left, left_bay_m: a.left_bay_m, right_bay_m: a.right_bay_m })
+    }
+
+    /// The plant runs the lanes as its lane groups (`plant_groups`), and under the
+    /// shortest-queue choice a through never joins the shared left-through lane behind a
+    /// left-turner, so it needs another lane.
+    fn plant_lanes(&self, lanes: &LaneGroups, raw: &RawScenario) -> std::result::Result<(), String> {
+        let groups = lanes.plant_groups()?;
+        let elsewhere = groups[LANE_M].0 > 0 || groups[LANE_R].1 & movement_bit(THROUGH) != 0;
+        if raw.plant.lane_choice == LaneChoice::Shortest && lanes.serving(Turn::Through) > 0 && !elsewhere {
+            return Err("under plant.lane_choice = \"shortest\" throughs never queue behind a left-turner, \
+                        so they need a lane besides the left-through one (or lane_choice = \"shared\")"
+                .into());
+        }
+        Ok(())
     }
 
     /// Every movement that carries traffic in some period has a lane, and a leg to go to.

@@ -5,13 +5,13 @@ use serde::Deserialize;
 use std::path::Path;
 
 use crate::engine::layout::{
-    PlantParams, APPROACHES, LANES_PER_APPROACH, LANE_CHOICE_CHANGING, LANE_CHOICE_FIXED,
-    LANE_CHOICE_SHARED, LANE_CHOICE_SHORTEST, TICKS_PER_S, UNBOUNDED,
+    PlantParams, APPROACHES, LANES_PER_APPROACH, LANE_CHOICE_CHANGING, LANE_CHOICE_FIXED, LANE_CHOICE_SHARED,
+    LANE_CHOICE_SHORTEST, TICKS_PER_S, UNBOUNDED,
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
-use crate::model::intersection::ring_plan::PhaseTimes;
 use crate::model::intersection::plant_lanes::{follow_ups, group_headways, per_left_lane, scaled, Storage};
+use crate::model::intersection::ring_plan::PhaseTimes;
 use crate::model::intersection::Intersection;
 use crate::model::scenario::limits::{
     DESIGN_HOUR_CYCLE_S, MAX_ARRIVALS_PER_S, MAX_CYCLE_S, WEBSTER_CYCLE_RANGE,

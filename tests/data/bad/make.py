@@ -155,6 +155,11 @@ pcase("through-lanes-5", "lanes = { left = 1, through = 2,", "lanes = { left = 1
       "approach[1].lanes.through: (N) 5 lanes, at most 4")
 pcase("lanes-unknown-kind", "lanes = { left = 1, through = 2,", "lanes = { left = 1, bus = 1, through = 2,",
       "unknown field `bus`")
+pcase("two-left-lane-groups", "lanes = { left = 1, through = 2,", "lanes = { left = 1, left_through = 1, through = 2,",
+      "approach[1].lanes: (N) the plant runs one left lane group: exclusive left lanes or a shared one, not both")
+case("shortest-with-one-shared-lane", 'name = "E"   # street 2 (minor)\n',
+     'name = "E"\nlanes = { left_through = 1, right = 1 }\n',
+     "approach[2].lanes: (E) under plant.lane_choice = \"shortest\" throughs never queue behind a left-turner")
 pcase("protected-on-the-plant", "gap_out", "gap_out", "phasing: the plant runs the paper's intersection only")
 case("bay-without-its-lane", 'name = "N"   # street 1 (major)\n', 'name = "N"\nleft_bay_m = 50\n',
      "approach[1].left_bay_m: (N) a bay needs an exclusive left lane")
