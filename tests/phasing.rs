@@ -4,6 +4,7 @@
 use std::path::Path;
 use std::process::Command;
 
+use sifrc::engine::layout::{lane_index, movement_bit, LANE_L, LANE_M, LEFT};
 use sifrc::model::intersection::LeftTurn;
 use sifrc::model::scenario::Scenario;
 
@@ -92,14 +93,24 @@ fn the_protected_scenario_is_the_realistic_day_on_another_intersection() {
     }
     assert_eq!(realistic.phases, protected.phases);
     assert_eq!(realistic.crosswalks, protected.crosswalks);
-    // The same plant but for the signal, which runs the protected intersection's phases.
+    // The same plant but for the signal, which runs the protected intersection's phases, and
+    // the major street's lane groups: a 75-m left bay (10 vehicles, entered beside the two
+    // through lanes) and two through lanes (1-s group headway).
     let (paper, other) = (realistic.plant_params(), protected.plant_params());
     assert_ne!(paper.sequence, other.sequence);
-    let signal = |p: sifrc::engine::layout::PlantParams| {
-        (p.sequence, p.through_phases, p.left_protected, p.left_permitted)
-    };
     let mut same = other;
-    (same.sequence, same.through_phases, same.left_protected, same.left_permitted) = signal(paper);
+    (same.sequence, same.through_phases, same.left_protected, same.left_permitted) =
+        (paper.sequence, paper.through_phases, paper.left_protected, paper.left_permitted);
+    for i in [0, 2] {
+        let [l, m] = [lane_index(i, LANE_L), lane_index(i, LANE_M)];
+        assert_eq!((other.lanes[l], other.lanes[m], other.carries[l]), (1, 2, movement_bit(LEFT)));
+        assert_eq!((other.storage[l], other.entrance[l], other.saturation_headway[m]), (10, 20, 100));
+    }
+    (same.lanes, same.carries, same.saturation_headway, same.storage) =
+        (paper.lanes, paper.carries, paper.saturation_headway, paper.storage);
+    (same.beside, same.entrance) = (paper.beside, paper.entrance);
+    (same.stop_bar_zone, same.advance_at, same.advance_len) =
+        (paper.stop_bar_zone, paper.advance_at, paper.advance_len);
     assert_eq!(paper, same);
     assert_eq!((realistic.headways, realistic.bunching), (protected.headways, protected.bunching));
     assert!(realistic.intersection.is_paper() && !protected.intersection.is_paper());

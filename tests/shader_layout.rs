@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 
 use naga::{ArraySize, Expression, Handle, Literal, Module, Scalar, ScalarKind, Type, TypeInner};
-use sifrc::engine::layout::{Field, MIRRORED, SHADER_CONSTANTS};
+use sifrc::engine::layout::*;
 
 const SHADER: &str = include_str!("../shaders/plant.wgsl");
 
@@ -107,5 +107,20 @@ fn every_shader_constant_has_the_value_of_its_twin() {
     }
     for (name, _) in SHADER_CONSTANTS {
         assert!(shader.contains_key(*name), "layout.rs lists {name}, which plant.wgsl does not declare");
+    }
+}
+
+#[test]
+fn vehicle_packing_round_trips() {
+    for &(t, i, l, m) in
+        &[(0, 0, LANE_L, THROUGH), (57_599, 3, LANE_R, LEFT), ((1 << 26) - 1, 2, LANE_M, RIGHT)]
+    {
+        let v = pack_vehicle(t, i, l, m);
+        assert_eq!(
+            (vehicle_time(v), vehicle_approach(v), vehicle_lane(v), vehicle_movement(v)),
+            (t, i, l, m)
+        );
+        assert_eq!(vehicle_time(retimed(v, 7)), 7);
+        assert_eq!(retimed(retimed(v, 7), t), v);
     }
 }

@@ -493,23 +493,3 @@ pub const MIRRORED: [Mirrored; 6] = [
     JobResult::MIRRORED,
     Workgroup::MIRRORED,
 ];
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn vehicle_packing_round_trips() {
-        for &(t, i, l, m) in
-            &[(0, 0, LANE_L, THROUGH), (57_599, 3, LANE_R, LEFT), ((1 << 26) - 1, 2, LANE_M, RIGHT)]
-        {
-            let v = pack_vehicle(t, i, l, m);
-            assert_eq!(
-                (vehicle_time(v), vehicle_approach(v), vehicle_lane(v), vehicle_movement(v)),
-                (t, i, l, m)
-            );
-            assert_eq!(vehicle_time(retimed(v, 7)), 7);
-            assert_eq!(retimed(retimed(v, 7), t), v);
-        }
-    }
-}

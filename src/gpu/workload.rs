@@ -78,7 +78,8 @@ impl Workload {
         // Batch::add_table lays the tables out one after the other, each in one block.
         debug_assert!(batch.tables.windows(2).all(|w| table_block(&w[0]).end == table_block(&w[1]).start));
         // A workgroup's jobs share a mode: invocations that diverge by mode cost a GPU its
-        // lockstep, and llvmpipe has ended such a group's loop over the seconds early.
+        // lockstep (and a group mixing modes ran more loop iterations on llvmpipe, which ends
+        // a shader's loops after 65,535 in all: docs/benchmarks.md).
         let key = |j: &Job| (j.table, j.mode, std::cmp::Reverse(j.horizon));
         let order = (!batch.jobs.is_sorted_by_key(key)).then(|| {
             let mut order: Vec<u32> = (0..batch.jobs.len() as u32).collect();

@@ -324,11 +324,6 @@ impl Scenario {
         }
     }
 
-    /// Vehicles a lane holds: its length over the jam spacing, or UNBOUNDED.
-    pub fn lane_storage(&self) -> u32 {
-        self.approach_length_m.map_or(UNBOUNDED, |m| m / self.vehicle_spacing_m)
-    }
-
     /// The two change intervals (yellow and all-red of both phases): the cycle's seconds that
     /// no phase shows green.
     pub fn intergreens(&self) -> u32 {
