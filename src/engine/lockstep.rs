@@ -144,7 +144,8 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     mode: u32,
     horizon: u32,
     critical_queue: [u32; LANES],
-    /// The phases the sequence holds (`phase_bit` mask): the others never show.
+    /// The phases of each barrier side, and of both (`phase_bit` masks): the others never show.
+    side_phases: [u32; SIDES],
     phases: u32,
     /// Per lane, the last second in which some candidate's arrival joined it empty (NEVER
     /// before any): only then may a departure be unstopped, so only then is it checked.
@@ -214,6 +215,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             mode: job(0).mode,
             horizon: job(0).horizon,
             critical_queue: w0.critical_queue,
+            side_phases: [0, 1].map(|side| side_phases(w0.params, side)),
             phases: side_phases(w0.params, 0) | side_phases(w0.params, 1),
             fresh_at: [NEVER; LANES],
             admitted: [0; APPROACHES],
@@ -370,7 +372,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         for side in 0..SIDES {
             let on = if side == 0 { s.mnot(side_b) } else { side_b };
             for p in 0..PHASES {
-                if (side_phases(self.params, side as u32) >> p) & 1 == 1 {
+                if (self.side_phases[side] >> p) & 1 == 1 {
                     stage.green[p] = s.mand(on, green);
                     stage.flow[p] = s.mand(on, flow);
                     stage.clearing[p] = s.mand(on, clearing);

@@ -406,7 +406,8 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["period".to_string(), "clock".into(), "green_a_s".into(), "green_b_s".into()];
     // What the signal showed: cycles that ended, seconds of green per phase.
-    header.extend(["cycles".into(), "green_shown_a_s".into(), "green_shown_b_s".into()]);
+    header.push("cycles".into());
+    header.extend(scn.intersection.reported_names().iter().map(|name| format!("green_shown_{name}_s")));
     for field in ["arrived", "departed", "delay_veh_s", "max_queue", "end_queue", "critical_s"] {
         header.extend((1..=APPROACHES).map(|i| format!("{field}_{i}")));
     }

@@ -134,6 +134,15 @@ impl Intersection {
         self.phasing.places().map(|(p, _)| p).collect()
     }
 
+    /// How the outputs name `reported_phases`: the paper's "a" and "b", else the NEMA
+    /// numbers ("p2").
+    pub fn reported_names(&self) -> Vec<String> {
+        if self.phasing.is_paper() {
+            return vec!["a".into(), "b".into()];
+        }
+        self.reported_phases().into_iter().map(|p| format!("p{p}")).collect()
+    }
+
     /// The greens of `reported_phases`, out of per-phase seconds.
     pub fn reported_greens(&self, green: &[u32; 8]) -> Vec<u32> {
         self.reported_phases().into_iter().map(|p| green[p as usize - 1]).collect()

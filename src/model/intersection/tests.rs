@@ -103,3 +103,12 @@ fn a_crosswalk_crosses_a_leg_that_is_there() {
     assert_eq!(x.check(&names(), &[0, 1, 2]), Ok(()));
     assert!(x.check(&names(), &[3]).unwrap_err().1.contains("crosses the absent West leg"));
 }
+
+#[test]
+fn the_outputs_name_the_papers_phases_a_and_b_and_others_by_number() {
+    assert_eq!(Intersection::paper().reported_names(), ["a", "b"]);
+    let x = eight_phases();
+    assert_eq!(x.reported_names(), ["p1", "p2", "p3", "p4", "p5", "p6", "p7", "p8"]);
+    let green: [u32; 8] = std::array::from_fn(|p| 10 * p as u32);
+    assert_eq!(x.reported_greens(&green), [0, 10, 20, 30, 40, 50, 60, 70]);
+}
