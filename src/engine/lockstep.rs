@@ -207,6 +207,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     fn new(s: S, walks: &mut [Walk<'a>], job: impl Fn(usize) -> &'a Job) -> WideWalk<'a, S, BOUNDED, LOST> {
         let zero = s.splat(0);
         let w0 = &walks[0];
+        let sides = [0, 1].map(|side| side_phases(w0.params, side));
         let mut wide = WideWalk {
             s,
             params: w0.params,
@@ -215,8 +216,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             mode: job(0).mode,
             horizon: job(0).horizon,
             critical_queue: w0.critical_queue,
-            side_phases: [0, 1].map(|side| side_phases(w0.params, side)),
-            phases: side_phases(w0.params, 0) | side_phases(w0.params, 1),
+            side_phases: sides,
+            phases: sides[0] | sides[1],
             fresh_at: [NEVER; LANES],
             admitted: [0; APPROACHES],
             event: w0.event,
@@ -955,9 +956,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.lefts[i] = s.dec_if(left_goes, self.lefts[i]);
         let crossing = s.mor(s.mandnot(goes_l, left_goes), s.mor(goes_m, goes_r));
         self.crossed_at[i] = s.select(crossing, s.splat(t + AGE_CAP), self.crossed_at[i]);
+        let unblocked = s.mandnot(left, blocked);
         for k in 1..MOST_GROUP_LANES {
-            let left_goes = s.mandnot(left, blocked);
-            self.discharge_further_lanes(i, k, [through, left_goes, yellow], left_headway, t);
+            self.discharge_further_lanes(i, k, [through, unblocked, yellow], left_headway, t);
         }
         let passed = self.pass_waiting_left(i, blocked, t);
         self.left_blocked[i] = s.inc_if(s.mandnot(blocked, passed), self.left_blocked[i]);

@@ -9,7 +9,7 @@ use sifrc::engine::batch::{initial_state, Batch, Carried};
 use sifrc::engine::layout::*;
 use sifrc::engine::plant::{lane_l_ordered, lefts_overflow, run_job, side_phases, signal_stage, Stage};
 use sifrc::model::intersection::lanes::LaneGroups;
-use sifrc::model::intersection::plant_lanes::{group_headway, scaled, Storage};
+use sifrc::model::intersection::plant_lanes::{bay_entrance, group_headway, per_group, scaled, Storage};
 use sifrc::model::intersection::Intersection;
 use sifrc::model::scenario::limits::*;
 use sifrc::model::scenario::Detectors;
@@ -208,11 +208,10 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
     random_signal(rng, &mut p);
     random_lanes(rng, &mut p, follow_up, sneakers);
     let d = Detectors::positions(random_detectors(rng), p.vehicle_spacing);
-    let per_group = |x: u32| p.lanes.map(|n| scaled(x, n));
     PlantParams {
-        stop_bar_zone: per_group(d.stop_bar_zone),
-        advance_at: per_group(d.advance_at),
-        advance_len: per_group(d.advance_len),
+        stop_bar_zone: per_group(&p.lanes, d.stop_bar_zone),
+        advance_at: per_group(&p.lanes, d.advance_at),
+        advance_len: per_group(&p.lanes, d.advance_len),
         ..p
     }
 }
@@ -259,10 +258,8 @@ fn random_lanes(rng: &mut ChaCha8Rng, p: &mut PlantParams, follow_up: u32, sneak
             let exclusive = p.lanes[l] > 0 && p.carries[l] & movement_bit(THROUGH) == 0;
             if exclusive && rng.random::<bool>() {
                 let bay = draw(rng, STORAGE, 1..=12);
-                let beside = if groups[LANE_M].0 > 0 { LANE_M } else { LANE_L + LANE_R - g };
                 p.storage[l] = bay * p.lanes[l];
-                p.beside[l] = beside as u32;
-                p.entrance[l] = bay * groups[beside].0;
+                (p.beside[l], p.entrance[l]) = bay_entrance(&groups, g, bay);
             }
         }
         let left_lanes = p.lanes[lane_index(i, LANE_L)];
@@ -611,15 +608,22 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
 /// The `CASES` that only a run of `job` shows.
 fn run_cases(case: &RandomCase, job: &Job) -> Vec<(&'static str, bool)> {
     let p = &case.batch.params;
+    let overflows = lefts_overflow(p) && p.storage.iter().any(|&c| c != UNBOUNDED);
+    let bays = p.entrance.iter().any(|&e| e != UNBOUNDED);
+    if !(overflows || bays || p.lane_choice == LANE_CHOICE_CHANGING || p.lefts_in_junction > 0) {
+        return Vec::new();
+    }
     let r = run_job(p, &case.batch.tables, &case.batch.entries, job);
     let mut cases = Vec::new();
-    if lefts_overflow(p) && p.storage.iter().any(|&c| c != UNBOUNDED) {
+    if overflows {
         let beyond =
             (0..APPROACHES).any(|i| r.end.queue[lane_index(i, LANE_L)] > p.storage[lane_index(i, LANE_L)]);
         cases.push((CASES[34], beyond));
     }
-    let beside = |l: usize| lane_index(l / LANES_PER_APPROACH, p.beside[l] as usize);
-    cases.push((CASES[48], (0..LANES).any(|l| r.end.queue[beside(l)] > p.entrance[l])));
+    if bays {
+        let beside = |l: usize| lane_index(l / LANES_PER_APPROACH, p.beside[l] as usize);
+        cases.push((CASES[48], (0..LANES).any(|l| r.end.queue[beside(l)] > p.entrance[l])));
+    }
     if p.lane_choice == LANE_CHOICE_CHANGING {
         cases.push((CASES[30], r.lane_changes.iter().any(|&n| n > 0)));
     }

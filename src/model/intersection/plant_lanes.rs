@@ -4,8 +4,8 @@
 //! A group's vehicles spread evenly over its lanes, as the HCM's lane groups do.
 
 use crate::engine::layout::{
-    lane_index, movement_bit, LANES, LANES_PER_APPROACH, LANE_L, LANE_M, LANE_R, LEFT, RIGHT, THROUGH,
-    TICKS_PER_S, UNBOUNDED,
+    lane_index, movement_bit, APPROACHES, LANES, LANES_PER_APPROACH, LANE_L, LANE_M, LANE_R, LEFT, RIGHT,
+    THROUGH, TICKS_PER_S, UNBOUNDED,
 };
 use crate::model::intersection::lanes::LaneGroups;
 use crate::model::intersection::{Intersection, Leg};
@@ -86,13 +86,18 @@ fn leg_lanes(leg: &Leg, storage: Storage, i: usize, out: &mut PlantLanes) {
         out.beside[l] = g as u32;
         out.entrance[l] = UNBOUNDED;
         if let Some(bay) = bays[g] {
-            // The through lanes beside the bay's entrance, else the lane across it.
-            let other = if g == LANE_L { LANE_R } else { LANE_L };
-            let beside = if groups[LANE_M].0 > 0 { LANE_M } else { other };
-            out.beside[l] = beside as u32;
-            out.entrance[l] = storage.holds(Some(bay), groups[beside].0);
+            (out.beside[l], out.entrance[l]) = bay_entrance(&groups, g, storage.holds(Some(bay), 1));
         }
     }
+}
+
+/// Where group `g`'s bay, of `bay` vehicles a lane, is entered: beside the through lanes, else
+/// the lane across it; and that group's queue that covers the entrance (the bay's vehicles
+/// times its lanes). `PlantParams::beside` and `entrance`.
+pub fn bay_entrance(groups: &Groups, g: usize, bay: u32) -> (u32, u32) {
+    let across = if g == LANE_L { LANE_R } else { LANE_L };
+    let beside = if groups[LANE_M].0 > 0 { LANE_M } else { across };
+    (beside as u32, bay * groups[beside].0)
 }
 
 impl Intersection {
@@ -116,13 +121,18 @@ pub fn group_headways(lanes: &[u32; LANES], headways: [u32; LANES_PER_APPROACH])
     std::array::from_fn(|l| group_headway(headways[l % LANES_PER_APPROACH], lanes[l]))
 }
 
+/// Per lane group, one lane's detector position `x` over its lanes (`scaled`).
+pub fn per_group(lanes: &[u32; LANES], x: u32) -> [u32; LANES] {
+    lanes.map(|n| scaled(x, n))
+}
+
 /// Per approach, a lane's `x` times its left lanes (sneakers).
-pub fn per_left_lane(lanes: &[u32; LANES], x: u32) -> [u32; 4] {
+pub fn per_left_lane(lanes: &[u32; LANES], x: u32) -> [u32; APPROACHES] {
     std::array::from_fn(|i| x * lanes[lane_index(i, LANE_L)])
 }
 
 /// Per approach, the follow-up headway `follow_up_s` over its left lanes, in ticks.
-pub fn follow_ups(lanes: &[u32; LANES], follow_up_s: u32) -> [u32; 4] {
+pub fn follow_ups(lanes: &[u32; LANES], follow_up_s: u32) -> [u32; APPROACHES] {
     std::array::from_fn(|i| group_headway(follow_up_s * TICKS_PER_S, lanes[lane_index(i, LANE_L)]))
 }
 

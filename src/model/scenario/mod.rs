@@ -10,7 +10,9 @@ use crate::engine::layout::{
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
-use crate::model::intersection::plant_lanes::{follow_ups, group_headways, per_left_lane, scaled, Storage};
+use crate::model::intersection::plant_lanes::{
+    follow_ups, group_headways, per_group, per_left_lane, Storage,
+};
 use crate::model::intersection::ring_plan::PhaseTimes;
 use crate::model::intersection::Intersection;
 use crate::model::scenario::limits::{
@@ -283,7 +285,6 @@ impl Scenario {
         let signal = self.intersection.plant_signal();
         let storage = Storage { approach_m: self.approach_length_m, spacing_m: self.vehicle_spacing_m };
         let lanes = self.intersection.plant_lanes(storage);
-        let per_group = |x: u32| lanes.lanes.map(|n| scaled(x, n));
         PlantParams {
             sequence: signal.sequence,
             through_phases: signal.through_phases,
@@ -318,9 +319,9 @@ impl Scenario {
             storage: lanes.storage,
             beside: lanes.beside,
             entrance: lanes.entrance,
-            stop_bar_zone: per_group(detectors.stop_bar_zone),
-            advance_at: per_group(detectors.advance_at),
-            advance_len: per_group(detectors.advance_len),
+            stop_bar_zone: per_group(&lanes.lanes, detectors.stop_bar_zone),
+            advance_at: per_group(&lanes.lanes, detectors.advance_at),
+            advance_len: per_group(&lanes.lanes, detectors.advance_len),
         }
     }
 
