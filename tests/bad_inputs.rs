@@ -206,7 +206,7 @@ fn bad_checkpoints() {
     let rules_fingerprint = sifrc::control::rulebase::fingerprint(&header, &Scenario::builtin());
     let small = Scenario::load(&d.join("small.toml")).unwrap();
     let pretimed = Controller::new(Method::Pretimed, &small, &Settings::default(), None).unwrap();
-    let pretimed_green = pretimed.scheduled(0).unwrap().green_a.to_string();
+    let pretimed_green = serde_json::to_string(&pretimed.scheduled(0).unwrap().green).unwrap();
 
     let mut corpus = Corpus::new("checkpoint");
     for (name, expect) in &table(&bad_data("checkpoints/expect.tsv")) {

@@ -191,13 +191,13 @@ fn plan_webster_is_the_design_hours_webster_split() {
     let config = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/abshar-realistic.toml");
     let scn = sifrc::model::scenario::Scenario::load(Path::new(config)).unwrap();
     let expected = scn.webster_plan(scn.design_hour(), false);
-    assert_ne!(expected, scn.balanced_plan());
+    assert_ne!(expected, scn.fixed_plan());
     let out =
         sifrc(&["simulate", "-c", config, "--plan", "webster", "--backend", "cpu", "--out", "w"], dir.path());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("w/summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["plan"]["green_a"], expected.green_a, "{}", summary["plan"]);
+    assert_eq!(summary["plan"]["green_a"], expected.green[1], "{}", summary["plan"]);
     assert_eq!(summary["plan"]["cycle"], expected.cycle);
 }
 

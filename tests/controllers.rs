@@ -16,10 +16,19 @@ use sifrc::engine::layout::*;
 use sifrc::engine::plant::run_job;
 use sifrc::model::arrivals::{generate_day, DayArrivals};
 use sifrc::model::faults::Counts;
+use sifrc::model::intersection::ring_plan::RingPlan;
+use sifrc::model::intersection::webster::{phase_ratios, webster};
+use sifrc::model::intersection::Intersection;
 use sifrc::model::scenario::PhaseTiming;
 use sifrc::model::scenario::Scenario;
 use sifrc::model::signal::period_job;
-use sifrc::model::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
+use sifrc::model::signal::{green_a, two_phase, webster_cycle, Demand};
+
+/// The built-in scenario's two-phase plan of `cycle` with phase A's green `a` (8 s of change
+/// intervals).
+fn paper(cycle: u32, a: u32) -> RingPlan {
+    two_phase(cycle, a, 8)
+}
 
 const PAPER: Levels = Levels::PAPER;
 
@@ -53,16 +62,19 @@ fn webster_against_a_worked_example() {
     let d = |flow, left, through, right| Demand { flow_veh_h: flow, left, through, right };
     let demand =
         [d(900.0, 0.5, 0.4, 0.1), d(540.0, 0.3, 0.5, 0.2), d(600.0, 0.1, 0.8, 0.1), d(360.0, 0.3, 0.5, 0.2)];
-    let y = phase_ratios(&demand, [2.0; 3]);
-    assert!((y[0] - 0.25).abs() < 1e-12 && (y[1] - 0.1).abs() < 1e-12, "{y:?}");
+    let x = Intersection::paper();
+    let y = phase_ratios(&x, &demand, [2.0; 3]);
+    let (y_a, y_b) = (y[1].max(y[5]), y[3].max(y[7]));
+    assert!((y_a - 0.25).abs() < 1e-12 && (y_b - 0.1).abs() < 1e-12, "{y:?}");
     // Split of C = 120, Y = 4: effective green 112 shared 0.25 : 0.1, phase A 80 s.
-    let paper = PhaseTiming { yellow: 4, all_red: 0, start_lost: 0, extension: 0, min_green: 5 };
-    assert_eq!(webster_split(y, 120, &[paper; 2], 5..=107), SignalPlan { cycle: 120, green_a: 80 });
+    let times = |t: PhaseTiming| x.phase_times(&[t; 2], 5, &[]);
+    let paper_times = PhaseTiming { yellow: 4, all_red: 0, start_lost: 0, extension: 0, min_green: 5 };
+    assert_eq!(webster(&x, &times(paper_times), &y, 120), Some(two_phase(120, 80, 8)));
     // Lost time in its parts, Y = 4, AR = 2, l1 = 2, e = 1: l = 2 + 6 - 1 = 7 s a phase, so
     // C - L = 106 and g_A = 106 x 0.25 / 0.35 = 75.71; phase A shows g_A + l1 - e = 76.71: 77.
-    let parts = PhaseTiming { all_red: 2, start_lost: 2, extension: 1, ..paper };
+    let parts = PhaseTiming { all_red: 2, start_lost: 2, extension: 1, ..paper_times };
     assert_eq!(parts.lost_time(), 7);
-    assert_eq!(webster_split(y, 120, &[parts; 2], 5..=103), SignalPlan { cycle: 120, green_a: 77 });
+    assert_eq!(webster(&x, &times(parts), &y, 120), Some(two_phase(120, 77, 12)));
     // C0 = (1.5 x 8 + 5) / (1 - 0.35) = 17 / 0.65 = 26.154 s.
     assert!((webster_cycle(8.0, 0.35).unwrap() - 26.153_846).abs() < 1e-5);
     assert_eq!(webster_cycle(8.0, 1.0), None);
@@ -125,19 +137,19 @@ fn counts(fir: [u32; 4], exits: [u32; 4]) -> Counts {
 }
 
 fn observation(history: &[Counts], period: usize) -> Observation<'_> {
-    let plans = vec![SignalPlan { cycle: 120, green_a: 56 }; history.len()];
+    let plans = vec![paper(120, 56); history.len()];
     Observation {
         period,
         history,
         estimate: Estimate::of(&Scenario::builtin(), history, &plans),
         cycle_pos: 60,
-        plan_in_progress: SignalPlan { cycle: 120, green_a: 56 },
+        plan_in_progress: paper(120, 56),
         model_seed: 9,
         oracle_next: None,
     }
 }
 
-fn run_search(scn: &Scenario, proposal: Proposal) -> (Vec<SignalPlan>, usize, SignalPlan, Vec<u64>) {
+fn run_search(scn: &Scenario, proposal: Proposal) -> (Vec<RingPlan>, usize, RingPlan, Vec<u64>) {
     let Proposal::Search(search) = proposal else { panic!("expected a search") };
     let mut batch = Batch::new(scn.plant_params());
     search.push_jobs(&mut batch);
@@ -148,15 +160,15 @@ fn run_search(scn: &Scenario, proposal: Proposal) -> (Vec<SignalPlan>, usize, Si
 
 /// One candidate's total delay over the replications, each run on its own as a single job from
 /// the observation's signal (second 60 of a 120-s cycle with a 56-s green).
-fn brute_force_delay(scn: &Scenario, reps: &[Vec<Vec<u32>>], plan: SignalPlan, horizon: u32) -> u64 {
+fn brute_force_delay(scn: &Scenario, reps: &[Vec<Vec<u32>>], plan: RingPlan, horizon: u32) -> u64 {
     reps.iter()
         .map(|rep| {
             let mut batch = Batch::new(scn.plant_params());
             let table = batch.add_table(rep);
             let mut start = initial_state(120);
             start.cycle_pos = 60;
-            start.green = SignalPlan { cycle: 120, green_a: 56 }.ring_plan(scn.intergreens()).green;
-            let job = period_job(start, plan.ring_plan(scn.intergreens()), table, horizon);
+            start.green = paper(120, 56).green;
+            let job = period_job(start, &plan, table, horizon);
             run_job(&batch.params, &batch.tables, &batch.entries, &job).total_delay()
         })
         .sum()
@@ -170,7 +182,7 @@ fn realtime_returns_the_true_argmin() {
     let history = [counts([200, 80, 160, 50], [130, 70, 110, 50])];
     let obs = observation(&history, 1);
     let (plans, jobs, plan, delays) = run_search(&scn, controller.propose(&scn, &obs));
-    let greens: Vec<u32> = plans.iter().map(|p| p.green_a).collect();
+    let greens: Vec<u32> = plans.iter().map(green_a).collect();
     assert!(plans.iter().all(|p| p.cycle == 120));
     assert_eq!(greens, (5..=107).collect::<Vec<_>>());
     assert_eq!(jobs, 103 * 3);
@@ -182,13 +194,13 @@ fn realtime_returns_the_true_argmin() {
     let reps: Vec<_> = (0..3).map(|r| model_table(&scn, 1, &queues, &predicted, 9, r, 1)).collect();
     let mut best = (u64::MAX, 0);
     for (k, &g) in greens.iter().enumerate() {
-        let total = brute_force_delay(&scn, &reps, SignalPlan { cycle: 120, green_a: g }, 900);
+        let total = brute_force_delay(&scn, &reps, paper(120, g), 900);
         assert_eq!(delays[k], total, "green {g}");
         if total < best.0 {
             best = (total, g);
         }
     }
-    assert_eq!(plan.green_a, best.1);
+    assert_eq!(green_a(&plan), best.1);
 }
 
 #[test]
@@ -199,11 +211,11 @@ fn fuzzy_real_window_clamps_and_evaluates_what_it_reports() {
     for (fixed_green, expect) in [(6.0, 5..=11), (106.0, 101..=107), (50.4, 45..=55)] {
         let c = Controller::new(Method::FuzzyReal, &scn, &settings, Some(rules(|_| fixed_green))).unwrap();
         let (plans, jobs, plan, delays) = run_search(&scn, c.propose(&scn, &observation(&history, 1)));
-        let greens: Vec<u32> = plans.iter().map(|p| p.green_a).collect();
+        let greens: Vec<u32> = plans.iter().map(green_a).collect();
         assert_eq!(greens, expect.clone().collect::<Vec<_>>());
         assert_eq!(jobs, greens.len() * 2);
         assert_eq!(delays.len(), greens.len());
-        assert!(expect.contains(&plan.green_a));
+        assert!(expect.contains(&green_a(&plan)));
     }
 }
 
@@ -299,10 +311,8 @@ fn the_joint_search_returns_the_argmin_over_every_cycle_and_split() {
     let obs = observation(&history, 1);
     let (plans, jobs, plan, delays) = run_search(&scn, controller.propose(&scn, &obs));
     // Every feasible pair: greens 5 ..= C - 2*4 - 5 for each cycle.
-    let expect: Vec<SignalPlan> = [60, 70, 80]
-        .iter()
-        .flat_map(|&cycle| (5..=cycle - 13).map(move |green_a| SignalPlan { cycle, green_a }))
-        .collect();
+    let expect: Vec<RingPlan> =
+        [60, 70, 80].iter().flat_map(|&cycle| (5..=cycle - 13).map(move |a| paper(cycle, a))).collect();
     assert_eq!(plans, expect);
     assert_eq!(controller.candidates(&scn), expect.len());
     assert_eq!(jobs, expect.len() * 2);
@@ -317,13 +327,13 @@ fn the_joint_search_returns_the_argmin_over_every_cycle_and_split() {
         let total = brute_force_delay(&scn, &reps, *p, 900 + 80);
         assert_eq!(delays[k], total, "{p:?}");
         // Ties: nearer the cycle's equal split, then nearer 120 s, then shorter.
-        let key = (total, p.green_a.abs_diff((p.cycle - 8) / 2), 120 - p.cycle, p.cycle, p.green_a);
+        let key = (total, green_a(p).abs_diff((p.cycle - 8) / 2), 120 - p.cycle, p.cycle, green_a(p));
         if best.is_none_or(|b| key < b) {
             best = Some(key);
         }
     }
     let best = best.unwrap();
-    assert_eq!((plan.cycle, plan.green_a), (best.3, best.4));
+    assert_eq!((plan.cycle, green_a(&plan)), (best.3, best.4));
 }
 
 #[test]
@@ -336,7 +346,7 @@ fn fuzzy_real_cycle_carries_the_rule_share_to_every_cycle() {
     let c = Controller::new(Method::FuzzyRealCycle, &scn, &settings, Some(rules(|_| 56.0))).unwrap();
     let (plans, _, plan, _) = run_search(&scn, c.propose(&scn, &observation(&history, 1)));
     for (cycle, centre) in [(60, 26), (100, 46), (140, 66), (180, 86)] {
-        let greens: Vec<u32> = plans.iter().filter(|p| p.cycle == cycle).map(|p| p.green_a).collect();
+        let greens: Vec<u32> = plans.iter().filter(|p| p.cycle == cycle).map(green_a).collect();
         assert_eq!(greens, (centre - 5..=centre + 5).collect::<Vec<_>>(), "cycle {cycle}");
     }
     assert!(plans.contains(&plan));

@@ -8,13 +8,14 @@ use sifrc::engine::batch::{initial_state, Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::layout::*;
 use sifrc::model::arrivals::generate_day;
+use sifrc::model::intersection::ring_plan::RingPlan;
 use sifrc::model::scenario::{Headways, LaneChoice, Scenario};
-use sifrc::model::signal::{period_job, SignalPlan};
+use sifrc::model::signal::{green_a, in_progress, period_job};
 
 fn fixed_day(
     scn: &Scenario,
     arrivals: &sifrc::model::arrivals::DayArrivals,
-    plan: sifrc::model::signal::SignalPlan,
+    plan: RingPlan,
 ) -> Vec<PeriodRecord> {
     let controller = Controller::constant(plan, scn.periods);
     run_day(scn, Day { seed: 0, arrivals }, &controller, &CpuBackend::default()).unwrap().periods
@@ -48,7 +49,7 @@ fn period_jobs_chain_exactly_like_one_long_job() {
             let day_s = scn.day_seconds() as u32;
             let mut batch = Batch::new(scn.plant_params());
             let table = batch.add_table(&arrivals.windows(0, day_s));
-            let job = period_job(initial_state(plan.cycle), plan.ring_plan(scn.intergreens()), table, day_s);
+            let job = period_job(initial_state(plan.cycle), &plan, table, day_s);
             batch.jobs.push(Job { mode, ..job });
             let whole = CpuBackend::default().run(&batch).unwrap()[0];
 
@@ -91,8 +92,8 @@ fn a_new_plan_waits_for_the_next_cycle() {
         .periods;
     // 900 s = 7.5 cycles: period 1 starts mid-cycle, finishing period 0's plan first.
     assert_eq!(day[0].result.end.cycle_pos, 60);
-    assert_eq!(SignalPlan::in_progress(&day[0].result.end).green_a, 30);
-    assert_eq!(SignalPlan::in_progress(&day[1].result.end).green_a, 80);
+    assert_eq!(green_a(&in_progress(&day[0].result.end)), 30);
+    assert_eq!(green_a(&in_progress(&day[1].result.end)), 80);
 }
 
 #[test]
@@ -105,7 +106,7 @@ fn the_same_seed_gives_the_same_day_and_another_seed_another() {
         if headways != Headways::Uniform {
             assert_ne!(a, generate_day(&scn, 43));
         }
-        let plan = scn.balanced_plan();
+        let plan = scn.fixed_plan();
         let run = |d| fixed_day(&scn, d, plan);
         let (x, y) = (run(&a), run(&a));
         assert!(x.iter().zip(&y).all(|(p, q)| p.result == q.result));

@@ -10,7 +10,6 @@ use sifrc::engine::cpu::CpuBackend;
 use sifrc::model::arrivals::generate_day;
 use sifrc::model::faults::{Counters, Counts, Faults};
 use sifrc::model::scenario::Scenario;
-use sifrc::model::signal::SignalPlan;
 
 fn faults(spec: &str) -> Faults {
     Faults::parse(spec).unwrap()
@@ -60,7 +59,7 @@ fn honest(fir: [u32; 4], exits: [u32; 4]) -> Counts {
 #[test]
 fn honest_counts_give_equation_1_and_bad_ones_are_named() {
     let scn = Scenario::builtin();
-    let plan = SignalPlan { cycle: 120, green_a: 56 };
+    let plan = scn.two_phase_plan(120, 56);
     // Counts near the built-in profile (about 180, 76, 146, 50 an approach in these periods).
     let history =
         vec![honest([200, 80, 160, 50], [150, 70, 100, 50]), honest([190, 80, 150, 50], [180, 80, 140, 50])];
@@ -85,7 +84,7 @@ fn a_queue_estimate_recovers_once_good_counts_return() {
     // approach runs well below capacity, so the estimate is re-anchored instead of carrying
     // the lost period's vehicles for the rest of the day.
     let scn = Scenario::builtin();
-    let plan = SignalPlan { cycle: 120, green_a: 56 };
+    let plan = scn.two_phase_plan(120, 56);
     let mut history: Vec<Counts> = (0..10).map(|_| honest([200; 4], [200; 4])).collect();
     history[3].exits[0] = None;
     history[3].fir[0] = Some(500);

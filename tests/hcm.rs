@@ -23,7 +23,7 @@ fn uniform_day(per_period: f64, left: f64) -> (Scenario, DaySummary, Vec<sifrc::
         a.right = vec![0.0; scn.periods];
     }
     let arrivals = generate_day(&scn, 1);
-    let controller = Controller::constant(scn.balanced_plan(), scn.periods);
+    let controller = Controller::constant(scn.fixed_plan(), scn.periods);
     let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend::default())
         .unwrap()
         .periods;
@@ -46,7 +46,7 @@ fn uniform_delay_agrees_with_hcm_d1_when_undersaturated() {
     for per_period in [150.0, 225.0, 375.0] {
         let (scn, s, _) = uniform_through(per_period);
         let flow = per_period * 3600.0 / scn.period_s as f64;
-        let (cycle, green) = (scn.cycle as f64, scn.balanced_plan().green_a as f64);
+        let (cycle, green) = (scn.cycle as f64, scn.fixed_plan().green[1] as f64);
         let c = 3.0 * 3600.0 / scn.lane_headways_s()[LANE_M] * green / cycle;
         let x = flow / c;
         assert!(x < 0.8, "undersaturated: X = {x}");
@@ -69,7 +69,7 @@ fn uniform_delay_agrees_with_hcm_d1_when_undersaturated() {
 fn capacity_is_what_a_saturated_approach_discharges() {
     // Three arrivals a second on every approach: every lane always queued.
     let (scn, s, day) = uniform_through(2700.0);
-    let green = scn.balanced_plan().green_a as f64;
+    let green = scn.fixed_plan().green[1] as f64;
     let hcm = 3.0 * 3600.0 / scn.lane_headways_s()[LANE_M] * green / scn.cycle as f64;
     for i in 0..APPROACHES {
         assert_eq!(s.measures.approach_hcm_capacity_veh_h[i], hcm, "approach {}", i + 1);
@@ -154,8 +154,8 @@ fn random_delay_agrees_with_hcm_d1_plus_d2_on_a_grid_of_cycles() {
             for p in &mut scn.phases {
                 (p.yellow, p.all_red, p.start_lost, p.extension) = (4, 2, 3, 1);
             }
-            let plan = scn.balanced_at(cycle);
-            let green = plan.green_a as f64 - 3.0 + 1.0;
+            let plan = scn.fixed_at(cycle);
+            let green = plan.green[1] as f64 - 3.0 + 1.0;
             let capacity = 3.0 * 3600.0 / scn.lane_headways_s()[LANE_M] * green / cycle as f64;
             let per_period = x * capacity * scn.period_s as f64 / 3600.0;
             for a in &mut scn.approaches {
@@ -221,7 +221,7 @@ fn permitted_left_case(opposing: f64, critical: u32, follow_up: u32) -> Scenario
 
 /// The left-turners approach 1 discharged, veh/h, over three seeded days.
 fn plant_left_capacity(scn: &Scenario) -> f64 {
-    let plan = scn.balanced_plan();
+    let plan = scn.fixed_plan();
     let lefts: f64 = (1..=3)
         .map(|seed| {
             let arrivals = generate_day(scn, seed);
@@ -238,8 +238,8 @@ fn plant_left_capacity(scn: &Scenario) -> f64 {
 /// green, g_u = g - g_s (g_s = v r / (s - v): the time an opposing lane of flow v takes to
 /// discharge the queue its red r built), plus the sneakers, two a cycle.
 fn hcm_left_capacity(scn: &Scenario, opposing: f64, critical: f64, follow_up: f64) -> f64 {
-    let plan = scn.balanced_plan();
-    let (cycle, green) = (plan.cycle as f64, plan.green_a as f64);
+    let plan = scn.fixed_plan();
+    let (cycle, green) = (plan.cycle as f64, plan.green[1] as f64);
     let lane = opposing / 3.0 / 3600.0;
     let queue_service = lane * (cycle - green) / (1.0 / scn.lane_headways_s()[LANE_M] - lane);
     hcm_filter_flow(opposing, critical, follow_up) * (green - queue_service) / cycle + 2.0 * 3600.0 / cycle

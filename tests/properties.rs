@@ -124,7 +124,7 @@ proptest! {
         // What it accepts is a plan the plant can run.
         let feasible = scn.feasible_greens(scn.cycle);
         prop_assert!(feasible.start() <= feasible.end());
-        prop_assert!(scn.is_feasible(scn.balanced_plan()));
+        prop_assert!(scn.is_feasible(&scn.fixed_plan()));
         prop_assert!(scn.periods >= 1 && scn.day_seconds() <= MAX_DAY_S as u64);
         prop_assert!(scn.saturation_headway.iter().all(|&h| h >= 100) && scn.vehicle_spacing_m >= 1);
         for a in &scn.approaches {
@@ -145,7 +145,7 @@ fn decision() -> impl Strategy<Value = serde_json::Value> {
     (cycle, green, 0u64..120, 0u64..120, compute).prop_map(
         |(cycle, green_a, evaluations, jobs, compute_s)| {
             serde_json::json!({
-                "plan": { "cycle": cycle, "green_a": green_a }, "evaluations": evaluations, "jobs": jobs,
+                "plan": { "cycle": cycle, "green": [0, green_a, 0, 56, 0, green_a, 0, 56] }, "evaluations": evaluations, "jobs": jobs,
                 "compute_s": compute_s, "distrusted": [null, null, null, null],
             })
         },

@@ -10,14 +10,16 @@ use crate::engine::batch::{initial_state, Backend, Batch, Timing};
 use crate::engine::layout::*;
 use crate::error::Result;
 use crate::model::arrivals::generate_day;
+use crate::model::intersection::ring_plan::step_within;
 use crate::model::scenario::Scenario;
-use crate::model::signal::{period_job, SignalPlan};
+use crate::model::signal::period_job;
 
 /// The shortest timed run, seconds.
 pub const MIN_RUN_S: f64 = 0.5;
 
 /// `tables` peak-period arrival tables (one per seed), each walked by the first `splits`
-/// feasible splits.
+/// feasible splits of the scenario's cycle, on the finest grid that has no more than that
+/// (every split, on the paper's phasing).
 pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32, seed: u64) -> Batch {
     let mut batch = Batch::new(scn.plant_params());
     // The busiest period of the day: the heaviest load on the plant.
@@ -38,10 +40,11 @@ pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32
     }
     window.periods = periods;
     let days: Vec<_> = (0..tables as u64).into_par_iter().map(|n| generate_day(&window, seed + n)).collect();
+    let step = step_within(&scn.intersection.phasing, &scn.phase_times, &[scn.cycle], splits as u64);
+    let plans = scn.splits(scn.cycle, step);
     for day in &days {
         let table = batch.add_table(&day.windows(0, horizon));
-        for green_a in scn.feasible_greens(scn.cycle).take(splits) {
-            let plan = SignalPlan { cycle: scn.cycle, green_a }.ring_plan(scn.intergreens());
+        for plan in plans.iter().take(splits) {
             batch.jobs.push(period_job(initial_state(scn.cycle), plan, table, horizon));
         }
     }

@@ -64,8 +64,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
     print_table(&summaries, &improvements);
 
     // Everything is computed before anything is written.
-    let trace =
-        trace_start(&scn, &arrivals, scn.balanced_plan(), 300.min(scn.day_seconds() as u32), backend)?;
+    let trace = trace_start(&scn, &arrivals, &scn.fixed_plan(), 300.min(scn.day_seconds() as u32), backend)?;
     let mut files = vec![("compare.csv", comparison_csv(&summaries, &improvements)?)];
     let charts: Vec<(&str, String)> =
         day_charts(&scn, &runs)?.into_iter().chain(start_charts(&trace)?).collect();

@@ -52,6 +52,7 @@ pub struct ExportArgs {
 
 pub fn run(a: &ExportArgs) -> Result<()> {
     let mut scn = a.common.scenario()?;
+    scn.check_paper("the SUMO export", "it writes the paper's three-lane approaches and two-phase program")?;
     if let Some(n) = a.periods {
         if !(1..=scn.periods).contains(&n) {
             return Err(Error::Usage(format!("--periods must be within 1..={}", scn.periods)));

@@ -129,7 +129,7 @@ fn default_name(template: &TemplateArgs, data: &Path) -> String {
 
 fn template(a: &TemplateArgs) -> Result<(String, Scenario)> {
     // Any intersection: the import writes a scenario, it runs no plant.
-    let scn = a.common.load_scenario()?;
+    let scn = a.common.scenario()?;
     let text = match &a.common.config {
         Some(path) => std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?,
         None => DEFAULT_TOML.to_string(),

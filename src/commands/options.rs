@@ -81,15 +81,8 @@ pub struct CommonArgs {
 }
 
 impl CommonArgs {
-    /// The scenario, for a command that runs the plant (`Scenario::check_plant`).
+    /// The scenario: the given file, or the built-in one.
     pub fn scenario(&self) -> Result<Scenario> {
-        let scn = self.load_scenario()?;
-        scn.check_plant()?;
-        Ok(scn)
-    }
-
-    /// The scenario, whatever its intersection.
-    pub fn load_scenario(&self) -> Result<Scenario> {
         if let Some(config) = &self.config {
             plain_path("--config", config)?;
         }
@@ -184,6 +177,16 @@ pub struct SettingsArgs {
     /// index, delay plus K seconds per stop (the rule base is built on delay)
     #[arg(long, default_value_t = Settings::default().objective, value_name = "delay|pi:K")]
     pub objective: Objective,
+    /// Grid step of the splits realtime and realtime-cycle weigh, s: each barrier side's
+    /// length and each phase's green from its minimum in steps of it [default: the smallest
+    /// whose splits stay within --candidates; 1 s on the paper's two phases]
+    #[arg(long, value_name = "SECONDS", value_parser = clap::value_parser!(u32).range(1..=3600))]
+    pub split_step: Option<u32>,
+    /// The most candidate plans one realtime or realtime-cycle decision weighs, each on every
+    /// internal replication (it sets the default --split-step)
+    #[arg(long, default_value_t = Settings::default().candidates, value_name = "N",
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub candidates: u64,
 }
 
 impl SettingsArgs {
@@ -195,6 +198,8 @@ impl SettingsArgs {
             webster_cycle: self.webster_cycle,
             cycles: self.cycles,
             objective: self.objective,
+            split_step: self.split_step,
+            candidates: self.candidates,
         }
     }
 }

@@ -4,6 +4,7 @@
 //! that cycle would weigh.
 
 use crate::commands::options::CommonArgs;
+use crate::control::settings::DEFAULT_CANDIDATES;
 use crate::error::{Error, Result};
 use crate::model::intersection::left_guideline::left_checks;
 use crate::model::intersection::ring_plan::{count_splits, step_within, RingPlan};
@@ -29,7 +30,7 @@ pub struct PhasingArgs {
     pub cycle: Option<u32>,
     /// Candidates one search decision may weigh: the split step reported is the smallest
     /// whose feasible splits stay within it
-    #[arg(long, default_value_t = 20_000, value_name = "N")]
+    #[arg(long, default_value_t = DEFAULT_CANDIDATES, value_name = "N")]
     pub candidates: u64,
     /// Grid step of the splits counted, s [default: the smallest within --candidates]
     #[arg(long, value_name = "SECONDS")]
@@ -43,7 +44,7 @@ pub struct PhasingArgs {
 }
 
 pub fn run(a: &PhasingArgs) -> Result<()> {
-    let scn = a.common.load_scenario()?;
+    let scn = a.common.scenario()?;
     if a.split_step == Some(0) || a.candidates == 0 {
         return Err(Error::Usage("--split-step and --candidates must be at least 1".into()));
     }
@@ -54,7 +55,7 @@ pub fn run(a: &PhasingArgs) -> Result<()> {
     let cycle = plan.cycle;
     let out = a.common.output("results/phasing")?;
     out.check_folder()?;
-    let step = a.split_step.unwrap_or_else(|| step_within(&x.phasing, times, cycle, a.candidates));
+    let step = a.split_step.unwrap_or_else(|| step_within(&x.phasing, times, &[cycle], a.candidates));
     let splits = count_splits(&x.phasing, times, cycle, step);
     let names = &scn.approach_names;
 

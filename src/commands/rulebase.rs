@@ -5,9 +5,11 @@ use std::path::Path;
 
 use crate::commands::options::{recorded_args, CommonArgs, ShardArgs};
 use crate::control::fuzzy::{Levels, RuleBase, RuleRow};
+use crate::control::method::Method;
 use crate::control::rulebase::{build, fingerprint, header, parse_state, Build, BuildSpec, Builder};
 use crate::engine::batch::Backend;
 use crate::error::{Error, Result};
+use crate::model::scenario::Scenario;
 use crate::output::checkpoint::Checkpoint;
 use crate::output::folder::Output;
 use crate::output::format::rows_csv;
@@ -64,6 +66,13 @@ impl RulebaseArgs {
         format!("sifrc rulebase{config} --reps {} --seed {}{levels}{out}", self.reps, self.common.seed)
     }
 
+    /// The scenario, whose intersection must be the paper's: the rule base is its.
+    fn scenario(&self) -> Result<Scenario> {
+        let scn = self.common.scenario()?;
+        scn.check_paper("a rule base", Method::Fuzzy.why_two_phase())?;
+        Ok(scn)
+    }
+
     /// What a build's checkpoint and shards must have been made with, and, with `out`, the
     /// header of the file at `out`.
     fn fingerprint(&self, builder: &Builder, out: Option<&Path>) -> String {
@@ -73,7 +82,7 @@ impl RulebaseArgs {
 }
 
 pub fn run(a: &RulebaseArgs) -> Result<()> {
-    let scn = a.common.scenario()?;
+    let scn = a.scenario()?;
     if a.reps == 0 {
         return Err(Error::Usage("--reps must be at least 1".into()));
     }
@@ -161,7 +170,7 @@ fn write(a: &RulebaseArgs, builder: &Builder, rows: Vec<RuleRow>, out: Output) -
 /// The shards of one build as its rule-base file, exactly as one process writes it: every
 /// row checked as a checkpoint's would be, in state order.
 pub fn merge(a: &RulebaseArgs, set: &ShardSet) -> Result<()> {
-    let scn = a.common.scenario()?;
+    let scn = a.scenario()?;
     let builder = Builder::new(&scn, a.spec()?);
     set.check_fingerprint(&a.fingerprint(&builder, None))?;
     let out = a.common.output("results/rulebase.csv")?;

@@ -33,19 +33,22 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     let day = run_day(&scn, Day { seed, arrivals: &arrivals }, &controller, backend.as_ref())?.periods;
     let summary = measures::summarize(&scn, &day);
 
+    let x = &scn.intersection;
+    let names = x.reported_names();
+    let greens: Vec<String> =
+        names.iter().zip(x.reported_greens(&plan.green)).map(|(n, g)| format!("green {n}={g} s")).collect();
     crate::say!(
-        "{}: {} periods from {}, seed {seed}, plan C={} s, green A={} s, green B={} s",
+        "{}: {} periods from {}, seed {seed}, plan C={} s, {}",
         scn.name,
         scn.periods,
         scn.period_label(0),
         plan.cycle,
-        plan.green_a,
-        plan.green_b(scn.intergreens())
+        greens.join(", ")
     );
     crate::say!(
         "{:>5} {:>5} {:>7} {:>7} {:>10} {:>7} {:>18}",
         "clock",
-        "gA",
+        format!("g{}", names[0]),
         "arrived",
         "left",
         "delay veh·h",
@@ -58,7 +61,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         crate::say!(
             "{:>5} {:>5} {:>7} {:>7} {:>10.2} {:>7} {:>18}",
             scn.period_label(k),
-            p.plan.green_a,
+            x.reported_greens(&p.plan.green)[0],
             r.arrived.iter().sum::<u32>(),
             r.departed.iter().sum::<u32>(),
             r.total_delay() as f64 / 3600.0,
@@ -79,7 +82,8 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     // Everything is computed before anything is written.
     let csv = measures::periods_csv(&scn, &day)?;
     let json = serde_json::json!({
-        "scenario": scn.name, "config": scn.origin, "seed": seed, "plan": plan, "summary": summary,
+        "scenario": scn.name, "config": scn.origin, "seed": seed, "plan": measures::plan_json(x, &plan),
+        "summary": summary,
     });
     out.commit_folder("simulate", &[("periods.csv", csv), ("summary.json", json_bytes(&json)?)])
 }

@@ -17,14 +17,14 @@ use crate::engine::layout::*;
 use crate::error::{Error, Result};
 use crate::model::arrivals::DayArrivals;
 use crate::model::faults::{Counters, Counts};
+use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::scenario::Scenario;
-use crate::model::signal::period_job;
-use crate::model::signal::SignalPlan;
+use crate::model::signal::{in_progress, period_job};
 
 /// One period as it happened: the plan ordered for it and what the plant did.
 #[derive(Clone, Debug)]
 pub struct PeriodRecord {
-    pub plan: SignalPlan,
+    pub plan: RingPlan,
     pub result: JobResult,
     /// Candidate splits the controller evaluated for this period (0: no search).
     pub evaluations: usize,
@@ -51,12 +51,9 @@ impl<'a> DayPlant<'a> {
     /// carries), and those of the next `critical_gap` seconds, which lefts near the end look
     /// ahead to (a job never admits vehicles past its horizon); and, actuated, the period's
     /// pedestrians.
-    pub fn push_job(&self, batch: &mut Batch, plan: SignalPlan, mode: Mode) {
+    pub fn push_job(&self, batch: &mut Batch, plan: &RingPlan, mode: Mode) {
         let table = self.add_table(batch, mode);
-        batch.jobs.push(Job {
-            mode: mode.code(),
-            ..period_job(self.state, plan.ring_plan(self.scn.intergreens()), table, self.scn.period_s)
-        });
+        batch.jobs.push(Job { mode: mode.code(), ..period_job(self.state, plan, table, self.scn.period_s) });
     }
 
     /// The coming period's table (as `push_job` describes it) in `batch`; returns its index.
@@ -125,7 +122,7 @@ impl MethodRun {
 /// period without deciding again: the plant is deterministic given the plans.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Decision {
-    pub plan: SignalPlan,
+    pub plan: RingPlan,
     pub evaluations: usize,
     pub jobs: u64,
     pub compute_s: f64,
@@ -164,13 +161,13 @@ fn decide(
     for (r, run) in runs.iter().enumerate() {
         let t = Instant::now();
         let s = &run.plant.state;
-        let plans: Vec<SignalPlan> = run.out.periods.iter().map(|p| p.plan).collect();
+        let plans: Vec<RingPlan> = run.out.periods.iter().map(|p| p.plan).collect();
         let obs = Observation {
             period: k,
             history: &run.history,
             estimate: Estimate::of(scn, &run.history, &plans),
             cycle_pos: s.cycle_pos,
-            plan_in_progress: SignalPlan::in_progress(s),
+            plan_in_progress: in_progress(s),
             model_seed: seed_of(r),
             oracle_next: controller_of(r).wants_oracle().then(|| run.plant.coming_arrivals()),
         };
@@ -211,17 +208,11 @@ pub fn check_decision(
 ) -> std::result::Result<(), String> {
     let label = Method::label(c.method);
     let plan = d.plan;
-    if !scn.is_feasible(plan) {
-        return Err(format!(
-            "{label}: plan of cycle {} s, green {} s is not feasible",
-            plan.cycle, plan.green_a
-        ));
+    if !scn.is_feasible(&plan) {
+        return Err(format!("{label}: plan of {plan} is not feasible"));
     }
     if c.scheduled(period).is_some_and(|p| p != plan) {
-        return Err(format!(
-            "{label}: plan of cycle {} s, green {} s is not its schedule",
-            plan.cycle, plan.green_a
-        ));
+        return Err(format!("{label}: plan of {plan} is not its schedule"));
     }
     if d.evaluations > c.candidates(scn) || d.jobs != (d.evaluations * c.internal_reps()) as u64 {
         return Err(format!(
@@ -310,7 +301,7 @@ pub fn run_days(
         };
         let mut plant = Batch::new(scn.plant_params());
         for (r, (run, d)) in runs.iter().zip(&decisions).enumerate() {
-            run.plant.push_job(&mut plant, d.plan, controllers[r % controllers.len()].mode());
+            run.plant.push_job(&mut plant, &d.plan, controllers[r % controllers.len()].mode());
         }
         let results = backend.run(&plant)?;
         for ((run, result), d) in runs.iter_mut().zip(&results).zip(&decisions) {
@@ -367,10 +358,7 @@ pub fn realised_intervals(
         let mut batch = Batch::new(scn.plant_params());
         let table = plant.add_table(&mut batch, mode);
         batch.jobs = (1..=scn.period_s)
-            .map(|h| Job {
-                mode: mode.code(),
-                ..period_job(plant.state, record.plan.ring_plan(scn.intergreens()), table, h)
-            })
+            .map(|h| Job { mode: mode.code(), ..period_job(plant.state, &record.plan, table, h) })
             .collect();
         let seconds = backend.run(&batch)?;
         let last = seconds.last().expect("a period lasts at least a second");
@@ -392,13 +380,13 @@ pub fn realised_intervals(
 pub fn trace_start(
     scn: &Scenario,
     arrivals: &DayArrivals,
-    plan: SignalPlan,
+    plan: &RingPlan,
     seconds: u32,
     backend: &dyn Backend,
 ) -> Result<Vec<JobResult>> {
     let mut batch = Batch::new(scn.plant_params());
     let table = batch.add_table(&arrivals.windows(0, seconds + batch.params.critical_gap));
-    let (start, plan) = (initial_state(plan.cycle), plan.ring_plan(scn.intergreens()));
+    let start = initial_state(plan.cycle);
     batch.jobs = (1..=seconds).map(|h| period_job(start, plan, table, h)).collect();
     backend.run(&batch)
 }

@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::layout::{APPROACHES, LANES_PER_APPROACH};
 use crate::model::faults::Counts;
+use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::scenario::Scenario;
-use crate::model::signal::SignalPlan;
 
 /// All a controller knows at a period boundary.
 pub struct Observation<'a> {
@@ -18,7 +18,7 @@ pub struct Observation<'a> {
     pub estimate: Estimate,
     /// Its own signal: position in the cycle in progress, and that cycle's plan.
     pub cycle_pos: u32,
-    pub plan_in_progress: SignalPlan,
+    pub plan_in_progress: RingPlan,
     /// Seed of the controller's internal model (independent of the plant's arrivals).
     pub model_seed: u64,
     /// Only under `Prediction::Oracle`: the true arrivals of the coming period.
@@ -67,7 +67,7 @@ impl Estimate {
     /// below its capacity: it then ended each green with its queue cleared, so at most one
     /// cycle's arrivals wait, and the estimate is cut to that. `plans[j]` is the plan ordered
     /// for period j.
-    pub fn of(scn: &Scenario, history: &[Counts], plans: &[SignalPlan]) -> Estimate {
+    pub fn of(scn: &Scenario, history: &[Counts], plans: &[RingPlan]) -> Estimate {
         let mut out = Estimate::default();
         for i in 0..APPROACHES {
             let (mut q, mut recovering) = (0.0f64, false);
@@ -101,12 +101,15 @@ impl Estimate {
 
 /// The most vehicles approach `i` can discharge in a period whose cycles run `plans` (the
 /// period's own, and the previous one's, whose last cycle may reach into it): every cycle
-/// that starts in it, each with the longest of those greens on three lanes, and sneakers.
-fn approach_capacity(scn: &Scenario, i: usize, plans: &[SignalPlan]) -> f64 {
+/// that starts in it, each with the longest of those greens (its through phase's and its
+/// protected left's) on three lanes, and sneakers.
+fn approach_capacity(scn: &Scenario, i: usize, plans: &[RingPlan]) -> f64 {
     if plans.is_empty() {
         return f64::INFINITY;
     }
-    let green = |p: &SignalPlan| if i.is_multiple_of(2) { p.green_a } else { p.green_b(scn.intergreens()) };
+    let leg = &scn.intersection.legs[i];
+    let phases = [leg.through_phase, leg.left.phase()];
+    let green = |p: &RingPlan| phases.iter().flatten().map(|&ph| p.green[ph as usize - 1]).sum::<u32>();
     let longest = plans.iter().map(green).max().unwrap_or(0) as f64;
     let shortest_cycle = plans.iter().map(|p| p.cycle).min().unwrap_or(scn.cycle) as f64;
     let cycles = scn.period_s as f64 / shortest_cycle + 1.0;

@@ -6,29 +6,32 @@ use std::sync::Arc;
 use crate::control::estimate::Observation;
 use crate::control::fuzzy::RuleBase;
 use crate::control::method::{Method, Prediction};
-use crate::control::search::{all_splits, search_horizon, Search};
+use crate::control::search::{search_horizon, Search};
 use crate::control::settings::Settings;
 use crate::engine::batch::Mode;
 use crate::engine::layout::APPROACHES;
 use crate::error::{Error, Result};
+use crate::model::intersection::ring_plan::{step_within, RingPlan};
 use crate::model::scenario::Scenario;
-use crate::model::signal::{round_green, SignalPlan};
+use crate::model::signal::{green_a, round_green};
 
 /// What a controller answers at a boundary.
 pub enum Proposal {
-    Plan(SignalPlan),
+    Plan(RingPlan),
     Search(Box<Search>),
 }
 
 enum Policy {
     /// A plan for every period, fixed in advance (fixed, pretimed, segmented).
-    Schedule(Vec<SignalPlan>),
+    Schedule(Vec<RingPlan>),
     Fuzzy(Arc<RuleBase>),
-    Realtime,
+    /// Every split of the scenario's cycle on a grid of this step, s.
+    Realtime(u32),
     FuzzyReal(Arc<RuleBase>),
     /// The signal decides in the plant (`Job::mode`); its plan is only the first cycle's.
     InPlant(Mode),
-    RealtimeCycle,
+    /// Every split of each cycle of `--cycles` on a grid of this step, s.
+    RealtimeCycle(u32),
     FuzzyRealCycle(Arc<RuleBase>),
 }
 
@@ -52,29 +55,31 @@ impl Controller {
             })
         };
         let policy = match method {
-            Method::Fixed => Policy::Schedule(vec![scn.balanced_plan(); scn.periods]),
+            Method::Fixed => Policy::Schedule(vec![scn.fixed_plan(); scn.periods]),
             Method::Pretimed => {
                 let plan = scn.webster_plan(0..scn.periods, settings.webster_cycle);
                 Policy::Schedule(vec![plan; scn.periods])
             }
             Method::Segmented => Policy::Schedule(segment_plans(scn, settings.webster_cycle)),
             Method::Fuzzy => Policy::Fuzzy(rules()?),
-            Method::Realtime => Policy::Realtime,
+            Method::Realtime => Policy::Realtime(split_step(scn, settings, [scn.cycle].into_iter())),
             Method::FuzzyReal => Policy::FuzzyReal(rules()?),
             Method::Actuated => Policy::InPlant(Mode::Actuated),
             Method::MaxPressure => Policy::InPlant(Mode::MaxPressure),
-            Method::RealtimeCycle => Policy::RealtimeCycle,
+            Method::RealtimeCycle => {
+                Policy::RealtimeCycle(split_step(scn, settings, settings.cycles.runnable(scn)))
+            }
             Method::FuzzyRealCycle => Policy::FuzzyRealCycle(rules()?),
         };
         Ok(Controller { method: Some(method), policy, settings: settings.clone() })
     }
 
     /// A controller that runs the given plan every period.
-    pub fn constant(plan: SignalPlan, periods: usize) -> Controller {
+    pub fn constant(plan: RingPlan, periods: usize) -> Controller {
         Controller::schedule(vec![plan; periods])
     }
 
-    pub fn schedule(plans: Vec<SignalPlan>) -> Controller {
+    pub fn schedule(plans: Vec<RingPlan>) -> Controller {
         Controller { method: None, policy: Policy::Schedule(plans), settings: Settings::default() }
     }
 
@@ -82,11 +87,12 @@ impl Controller {
     pub fn candidates(&self, scn: &Scenario) -> usize {
         let window = 2 * self.settings.window_s as usize + 1;
         let feasible = |c: u32| scn.feasible_greens(c).count();
+        let splits = |c: u32, step: u32| scn.count_splits(c, step) as usize;
         match self.policy {
             Policy::Schedule(_) | Policy::Fuzzy(_) | Policy::InPlant(_) => 0,
-            Policy::Realtime => feasible(scn.cycle),
+            Policy::Realtime(step) => splits(scn.cycle, step),
             Policy::FuzzyReal(_) => feasible(scn.cycle).min(window),
-            Policy::RealtimeCycle => self.settings.cycles.runnable(scn).map(feasible).sum(),
+            Policy::RealtimeCycle(step) => self.settings.cycles.runnable(scn).map(|c| splits(c, step)).sum(),
             Policy::FuzzyRealCycle(_) => {
                 self.settings.cycles.runnable(scn).map(|c| feasible(c).min(window)).sum()
             }
@@ -96,7 +102,7 @@ impl Controller {
     /// Simulated seconds of each of its candidate evaluations.
     pub fn search_horizon(&self, scn: &Scenario) -> u32 {
         match self.policy {
-            Policy::RealtimeCycle | Policy::FuzzyRealCycle(_) => {
+            Policy::RealtimeCycle(_) | Policy::FuzzyRealCycle(_) => {
                 search_horizon(scn, self.settings.cycles.runnable(scn))
             }
             _ => scn.period_s,
@@ -117,12 +123,12 @@ impl Controller {
             Policy::Fuzzy(rules) | Policy::FuzzyReal(rules) | Policy::FuzzyRealCycle(rules) => {
                 Some(rules.digest)
             }
-            Policy::Schedule(_) | Policy::Realtime | Policy::InPlant(_) | Policy::RealtimeCycle => None,
+            Policy::Schedule(_) | Policy::Realtime(_) | Policy::InPlant(_) | Policy::RealtimeCycle(_) => None,
         }
     }
 
     /// The plan of `period` if it is fixed in advance (fixed, pretimed, segmented, schedules).
-    pub fn scheduled(&self, period: usize) -> Option<SignalPlan> {
+    pub fn scheduled(&self, period: usize) -> Option<RingPlan> {
         match &self.policy {
             Policy::Schedule(plans) => plans.get(period).copied(),
             _ => None,
@@ -143,21 +149,21 @@ impl Controller {
         match &self.policy {
             Policy::Schedule(plans) => Proposal::Plan(plans[obs.period]),
             Policy::Fuzzy(rules) => Proposal::Plan(self.fuzzy_plan(scn, obs, rules)),
-            Policy::InPlant(_) => Proposal::Plan(scn.balanced_plan()),
-            Policy::Realtime => self.search(scn, obs, all_splits(scn, scn.cycle).collect()),
+            Policy::InPlant(_) => Proposal::Plan(scn.fixed_plan()),
+            Policy::Realtime(step) => self.search(scn, obs, scn.splits(scn.cycle, *step)),
             Policy::FuzzyReal(rules) => {
-                let centre = self.fuzzy_plan(scn, obs, rules).green_a;
+                let centre = green_a(&self.fuzzy_plan(scn, obs, rules));
                 self.search(scn, obs, self.window(scn, scn.cycle, centre).collect())
             }
-            Policy::RealtimeCycle => {
-                let plans = self.settings.cycles.runnable(scn).flat_map(|c| all_splits(scn, c)).collect();
+            Policy::RealtimeCycle(step) => {
+                let plans = self.settings.cycles.runnable(scn).flat_map(|c| scn.splits(c, *step)).collect();
                 self.search(scn, obs, plans)
             }
             Policy::FuzzyRealCycle(rules) => {
                 // The rule base's share of effective green at the scenario's cycle, carried to
                 // each cycle length.
-                let share =
-                    self.fuzzy_plan(scn, obs, rules).green_a as f64 / (scn.cycle - scn.intergreens()) as f64;
+                let share = green_a(&self.fuzzy_plan(scn, obs, rules)) as f64
+                    / (scn.cycle - scn.intergreens()) as f64;
                 let plans = self
                     .settings
                     .cycles
@@ -174,11 +180,11 @@ impl Controller {
     }
 
     /// The plans of cycle `cycle` within ±window s of green `centre`, feasible ones only.
-    fn window(&self, scn: &Scenario, cycle: u32, centre: u32) -> impl Iterator<Item = SignalPlan> {
+    fn window<'s>(&self, scn: &'s Scenario, cycle: u32, centre: u32) -> impl Iterator<Item = RingPlan> + 's {
         let feasible = scn.feasible_greens(cycle);
         let lo = centre.saturating_sub(self.settings.window_s).max(*feasible.start());
         let hi = centre.saturating_add(self.settings.window_s).min(*feasible.end());
-        (lo..=hi).map(move |green_a| SignalPlan { cycle, green_a })
+        (lo..=hi).map(move |green_a| scn.two_phase_plan(cycle, green_a))
     }
 
     /// The coming period's expected arrivals per approach.
@@ -207,13 +213,13 @@ impl Controller {
         std::array::from_fn(|i| (qw * queues[i] as f64 + predicted[i]) / cr)
     }
 
-    fn fuzzy_plan(&self, scn: &Scenario, obs: &Observation, rules: &RuleBase) -> SignalPlan {
+    fn fuzzy_plan(&self, scn: &Scenario, obs: &Observation, rules: &RuleBase) -> RingPlan {
         let green = rules.infer(self.densities(scn, obs));
-        SignalPlan { cycle: scn.cycle, green_a: round_green(green, scn.feasible_greens(scn.cycle)) }
+        scn.two_phase_plan(scn.cycle, round_green(green, scn.feasible_greens(scn.cycle)))
     }
 
     /// The search of `plans` on the internal model of this controller's predictions.
-    fn search(&self, scn: &Scenario, obs: &Observation, plans: Vec<SignalPlan>) -> Proposal {
+    fn search(&self, scn: &Scenario, obs: &Observation, plans: Vec<RingPlan>) -> Proposal {
         let predicted = self.predict(scn, obs);
         let search =
             Search::new(scn, obs, plans, &predicted, self.settings.internal_reps, self.settings.objective);
@@ -222,7 +228,7 @@ impl Controller {
 }
 
 /// One Webster plan per time-of-day segment, repeated for each of its periods.
-fn segment_plans(scn: &Scenario, use_c0: bool) -> Vec<SignalPlan> {
+fn segment_plans(scn: &Scenario, use_c0: bool) -> Vec<RingPlan> {
     (0..scn.periods)
         .map(|k| {
             let seg = scn.segment_of[k];
@@ -231,4 +237,12 @@ fn segment_plans(scn: &Scenario, use_c0: bool) -> Vec<SignalPlan> {
             scn.webster_plan(first..last + 1, use_c0)
         })
         .collect()
+}
+
+/// The grid step of the splits a search weighs over `cycles`: `--split-step`, else the
+/// smallest whose splits, all told, stay within `--candidates`.
+fn split_step(scn: &Scenario, settings: &Settings, cycles: impl Iterator<Item = u32>) -> u32 {
+    let cycles: Vec<u32> = cycles.collect();
+    let (phasing, times) = (&scn.intersection.phasing, &scn.phase_times);
+    settings.split_step.unwrap_or_else(|| step_within(phasing, times, &cycles, settings.candidates))
 }

@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::model::arrivals::generate_approach;
 use crate::model::scenario::{check_arrivals, short, Approach, Scenario};
 use crate::model::signal::period_job;
-use crate::model::signal::{least_delay, Demand, SignalPlan};
+use crate::model::signal::{least_delay, Demand};
 use crate::model::streams;
 use crate::output::checkpoint::Checkpoint;
 use crate::shard::Units;
@@ -86,9 +86,9 @@ impl<'a> Builder<'a> {
             let table = batch.add_table(vehicles);
             let cycle_pos = self.start_position(k % self.spec.reps);
             for &green_a in &greens {
-                let plan = SignalPlan { cycle: scn.cycle, green_a }.ring_plan(scn.intergreens());
+                let plan = scn.two_phase_plan(scn.cycle, green_a);
                 let start = PlantState { cycle_pos, green: plan.green, ..initial_state(scn.cycle) };
-                batch.jobs.push(period_job(start, plan, table, scn.period_s));
+                batch.jobs.push(period_job(start, &plan, table, scn.period_s));
             }
         }
         let results = backend.run(&batch)?;
@@ -186,12 +186,10 @@ impl<'a> Builder<'a> {
 impl StateEval {
     /// Each replication's least-delay green (`signal::least_delay`) at the scenario's cycle.
     pub fn optima(&self, scn: &Scenario) -> Vec<u32> {
-        let plans: Vec<SignalPlan> =
-            self.greens.iter().map(|&green_a| SignalPlan { cycle: scn.cycle, green_a }).collect();
-        self.delays
-            .iter()
-            .map(|d| self.greens[least_delay(d, &plans, scn.intergreens(), scn.cycle)])
-            .collect()
+        let plans: Vec<_> =
+            self.greens.iter().map(|&green_a| scn.two_phase_plan(scn.cycle, green_a)).collect();
+        let equal: Vec<_> = scn.equal_split(scn.cycle).into_iter().collect();
+        self.delays.iter().map(|d| self.greens[least_delay(d, &plans, &equal, scn.cycle)]).collect()
     }
 
     /// The rule row: mean of the optima, their spread, and the share within 2 s of the mode.

@@ -10,8 +10,9 @@ use crate::control::settings::Objective;
 use crate::engine::batch::{initial_state, Batch};
 use crate::engine::layout::*;
 use crate::model::arrivals::generate_approach;
+use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::scenario::{Approach, Scenario};
-use crate::model::signal::{lane_shares, least_delay, period_job, SignalPlan};
+use crate::model::signal::{lane_shares, least_delay, period_job};
 use crate::model::streams;
 
 /// How long a search over plans of these cycle lengths simulates: one period, and for a
@@ -24,11 +25,6 @@ pub fn search_horizon(scn: &Scenario, cycles: impl Iterator<Item = u32> + Clone)
     } else {
         scn.period_s
     }
-}
-
-/// Every feasible split of a cycle.
-pub fn all_splits(scn: &Scenario, cycle: u32) -> impl Iterator<Item = SignalPlan> {
-    scn.feasible_greens(cycle).map(move |green_a| SignalPlan { cycle, green_a })
 }
 
 /// One replication of the internal model: per approach, the estimated queue (time-0 vehicles,
@@ -81,11 +77,11 @@ pub fn model_table(
 
 /// Candidate plans, each simulated over every replication of the internal model.
 pub struct Search {
-    pub plans: Vec<SignalPlan>,
+    pub plans: Vec<RingPlan>,
     /// What the search minimises.
     objective: Objective,
-    /// The scenario's change intervals (ties go to the equal split).
-    intergreens: u32,
+    /// The equal split of each cycle searched (ties go to the candidate nearest it).
+    equal: Vec<RingPlan>,
     /// The scenario's cycle (ties go to the plan nearest it).
     cycle: u32,
     start: PlantState,
@@ -98,7 +94,7 @@ pub struct Search {
 /// total delay, veh·s, or its performance index: `Objective`).
 #[derive(Clone, Debug, Serialize)]
 pub struct SearchOutcome {
-    pub plan: SignalPlan,
+    pub plan: RingPlan,
     pub costs: Vec<u64>,
 }
 
@@ -111,7 +107,7 @@ impl Search {
     pub fn new(
         scn: &Scenario,
         obs: &Observation,
-        plans: Vec<SignalPlan>,
+        plans: Vec<RingPlan>,
         predicted: &[f64; APPROACHES],
         internal_reps: usize,
         objective: Objective,
@@ -124,8 +120,11 @@ impl Search {
             .collect();
         let mut start = initial_state(obs.plan_in_progress.cycle);
         start.cycle_pos = obs.cycle_pos;
-        start.green = obs.plan_in_progress.ring_plan(scn.intergreens()).green;
-        Search { plans, objective, intergreens: scn.intergreens(), cycle: scn.cycle, start, reps, horizon }
+        start.green = obs.plan_in_progress.green;
+        let mut cycles: Vec<u32> = plans.iter().map(|p| p.cycle).collect();
+        cycles.dedup();
+        let equal = cycles.into_iter().filter_map(|c| scn.equal_split(c)).collect();
+        Search { plans, objective, equal, cycle: scn.cycle, start, reps, horizon }
     }
 
     /// Jobs this search adds to a batch: one per candidate and replication.
@@ -138,13 +137,8 @@ impl Search {
     pub fn push_jobs(&self, batch: &mut Batch) {
         for rep in &self.reps {
             let table = batch.add_table(rep);
-            for &plan in &self.plans {
-                batch.jobs.push(period_job(
-                    self.start,
-                    plan.ring_plan(self.intergreens),
-                    table,
-                    self.horizon,
-                ));
+            for plan in &self.plans {
+                batch.jobs.push(period_job(self.start, plan, table, self.horizon));
             }
         }
     }
@@ -157,7 +151,7 @@ impl Search {
                 *total += self.objective.cost(r);
             }
         }
-        let best = least_delay(&costs, &self.plans, self.intergreens, self.cycle);
+        let best = least_delay(&costs, &self.plans, &self.equal, self.cycle);
         SearchOutcome { plan: self.plans[best], costs }
     }
 }

@@ -20,7 +20,18 @@ pub struct Settings {
     pub cycles: Cycles,
     /// What the searches minimise.
     pub objective: Objective,
+    /// Grid step of the splits realtime and realtime-cycle weigh, s (none: the smallest
+    /// within `candidates`).
+    pub split_step: Option<u32>,
+    /// The most candidate plans one realtime or realtime-cycle decision weighs, where
+    /// `split_step` is not given.
+    pub candidates: u64,
 }
+
+/// The default of `Settings::candidates`: a decision of tens of thousands of candidates is a
+/// batch a GPU walks in well under a second (docs/benchmarks.md); on the paper's phasing every
+/// split of a cycle is far fewer.
+pub const DEFAULT_CANDIDATES: u64 = 20_000;
 
 impl Default for Settings {
     fn default() -> Self {
@@ -31,6 +42,8 @@ impl Default for Settings {
             webster_cycle: false,
             cycles: Cycles { first: 60, last: 180, step: 10 },
             objective: Objective::Delay,
+            split_step: None,
+            candidates: DEFAULT_CANDIDATES,
         }
     }
 }

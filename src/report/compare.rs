@@ -253,17 +253,22 @@ pub fn report_page(
 pub fn periods_json(runs: &[MethodRun], x: &Intersection) -> serde_json::Value {
     runs.iter()
         .map(|r| {
-            serde_json::json!({
+            let mut periods = serde_json::json!({
                 "method": r.label(),
                 "cycle": r.periods.iter().map(|p| p.plan.cycle).collect::<Vec<_>>(),
-                "green_a": r.periods.iter().map(|p| p.plan.green_a).collect::<Vec<_>>(),
                 "cycles_ended": r.periods.iter().map(|p| p.result.cycles).collect::<Vec<_>>(),
                 "green_shown_s": r.periods.iter().map(|p| x.reported_greens(&p.result.green)).collect::<Vec<_>>(),
                 "delay_veh_s": r.periods.iter().map(|p| p.result.total_delay()).collect::<Vec<_>>(),
                 "max_sqs": r.periods.iter().map(|p| p.result.max_sqs).collect::<Vec<_>>(),
                 "evaluations": r.periods.iter().map(|p| p.evaluations).collect::<Vec<_>>(),
                 "distrusted": r.periods.iter().map(|p| p.distrusted).collect::<Vec<_>>(),
-            })
+            });
+            // The plan's greens, one list per reported phase ("green_a" on the paper's).
+            for (k, name) in x.reported_names().iter().enumerate() {
+                let greens: Vec<u32> = r.periods.iter().map(|p| x.reported_greens(&p.plan.green)[k]).collect();
+                periods[format!("green_{name}")] = greens.into();
+            }
+            periods
         })
         .collect()
 }

@@ -5,6 +5,8 @@ use serde::{Deserialize, Serialize};
 use crate::control::day::PeriodRecord;
 use crate::engine::layout::*;
 use crate::error::Result;
+use crate::model::intersection::ring_plan::RingPlan;
+use crate::model::intersection::Intersection;
 use crate::model::scenario::Scenario;
 use crate::output::format::{csv_error, finish_csv};
 use crate::output::html::{Cell, Page};
@@ -400,14 +402,26 @@ fn crosswalk_table(
     page.table(&header, &body);
 }
 
+/// A plan as the outputs write it: its cycle and each reported phase's green, `green_a` and
+/// `green_b` on the paper's phasing, `green_p2` ... on others.
+pub fn plan_json(x: &Intersection, plan: &RingPlan) -> serde_json::Value {
+    let mut json = serde_json::json!({ "cycle": plan.cycle });
+    for (name, green) in x.reported_names().iter().zip(x.reported_greens(&plan.green)) {
+        json[format!("green_{name}")] = green.into();
+    }
+    json
+}
+
 /// The per-period table as CSV: one row a period, per-approach columns numbered 1..4, then
 /// the delay and the departures of each lane.
 pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec!["period".to_string(), "clock".into(), "green_a_s".into(), "green_b_s".into()];
-    // What the signal showed: cycles that ended, seconds of green per phase.
+    let x = &scn.intersection;
+    let mut header = vec!["period".to_string(), "clock".into()];
+    // The plan's greens, then what the signal showed: cycles that ended, seconds of green.
+    header.extend(x.reported_names().iter().map(|name| format!("green_{name}_s")));
     header.push("cycles".into());
-    header.extend(scn.intersection.reported_names().iter().map(|name| format!("green_shown_{name}_s")));
+    header.extend(x.reported_names().iter().map(|name| format!("green_shown_{name}_s")));
     for field in ["arrived", "departed", "delay_veh_s", "max_queue", "end_queue", "critical_s"] {
         header.extend((1..=APPROACHES).map(|i| format!("{field}_{i}")));
     }
@@ -427,14 +441,10 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
     w.write_record(&header).map_err(csv_error)?;
     for (k, p) in day.iter().enumerate() {
         let r = &p.result;
-        let mut row = vec![
-            k.to_string(),
-            scn.period_label(k),
-            p.plan.green_a.to_string(),
-            p.plan.green_b(scn.intergreens()).to_string(),
-            r.cycles.to_string(),
-        ];
-        row.extend(scn.intersection.reported_greens(&r.green).iter().map(|g| g.to_string()));
+        let mut row = vec![k.to_string(), scn.period_label(k)];
+        row.extend(x.reported_greens(&p.plan.green).iter().map(|g| g.to_string()));
+        row.push(r.cycles.to_string());
+        row.extend(x.reported_greens(&r.green).iter().map(|g| g.to_string()));
         let per_approach: [Vec<u64>; 6] = [
             r.arrived.map(u64::from).to_vec(),
             r.departed.map(u64::from).to_vec(),

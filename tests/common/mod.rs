@@ -13,7 +13,7 @@ use sifrc::model::intersection::plant_lanes::{bay_entrance, group_headway, per_g
 use sifrc::model::intersection::Intersection;
 use sifrc::model::scenario::limits::*;
 use sifrc::model::scenario::Detectors;
-use sifrc::model::signal::SignalPlan;
+use sifrc::model::signal::two_phase;
 use std::collections::BTreeSet;
 use std::ops::RangeInclusive;
 
@@ -306,7 +306,7 @@ pub fn random_ring_plan(rng: &mut ChaCha8Rng, params: &PlantParams, min_green: u
     let intergreens = params.clearance[0] + params.clearance[1];
     if params.sequence == paper_intersection().sequence {
         let (cycle, green_a) = random_plan(rng, intergreens, min_green);
-        return (cycle, SignalPlan { cycle, green_a }.ring_plan(intergreens).green);
+        return (cycle, two_phase(cycle, green_a, intergreens).green);
     }
     let mut green = [0; PHASES];
     let mut cycle = 0;
@@ -843,7 +843,7 @@ pub fn one_job(
     }
     let mut batch = Batch::new(params);
     let table = batch.add_table(&per_approach);
-    let plan = SignalPlan { cycle, green_a }.ring_plan(params.clearance[0] + params.clearance[1]);
+    let plan = two_phase(cycle, green_a, params.clearance[0] + params.clearance[1]);
     let mut state = initial_state(cycle);
     state.green = plan.green;
     let job = Job { table, horizon, next_cycle: cycle, next_green: plan.green, mode: MODE_PLAN, state };

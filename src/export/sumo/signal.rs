@@ -7,9 +7,9 @@ use std::fmt::Write as _;
 use super::{connection_lines, links, Layout};
 use crate::control::day::MethodRun;
 use crate::engine::layout::*;
+use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::phases::Crosswalk;
 use crate::model::scenario::Scenario;
-use crate::model::signal::SignalPlan;
 
 /// The vehicle links' part of a state string: green (permissive lefts yield: `g`) or yellow for
 /// the phase's approaches, red for the others.
@@ -62,7 +62,7 @@ impl Stage {
 
 /// The cycles the plant ran: a cycle starting at t runs the plan ordered at the last period
 /// boundary at or before t, until `end`.
-fn cycles(scn: &Scenario, run: &MethodRun, end: u64) -> Vec<SignalPlan> {
+fn cycles(scn: &Scenario, run: &MethodRun, end: u64) -> Vec<RingPlan> {
     let mut out = Vec::new();
     let mut t = 0u64;
     while t < end {
@@ -77,9 +77,10 @@ fn cycles(scn: &Scenario, run: &MethodRun, end: u64) -> Vec<SignalPlan> {
 /// What the signal showed from the day's first second.
 type Stages = Vec<Stage>;
 
-/// A cycle of `plan`: green A, yellow A, all-red, green B, yellow B, all-red.
-fn plan_stages(scn: &Scenario, plan: SignalPlan) -> Stages {
-    let greens = [plan.green_a, plan.green_b(scn.intergreens())];
+/// A cycle of `plan` (the paper's phasing): green A, yellow A, all-red, green B, yellow B,
+/// all-red.
+fn plan_stages(scn: &Scenario, plan: &RingPlan) -> Stages {
+    let greens = scn.intersection.reported_greens(&plan.green);
     (greens.into_iter().zip(scn.phases).enumerate())
         .flat_map(|(p, (green, timing))| {
             [
@@ -107,9 +108,9 @@ fn realised_stages(scn: &Scenario, intervals: &[(u32, u32)], end: u64) -> Stages
             _ => out.push(shown),
         }
     }
-    let (tail, mut t) = (scn.balanced_plan(), intervals.len() as u64);
+    let (tail, mut t) = (scn.fixed_plan(), intervals.len() as u64);
     while t < end {
-        out.extend(plan_stages(scn, tail));
+        out.extend(plan_stages(scn, &tail));
         t += tail.cycle as u64;
     }
     out
@@ -126,7 +127,7 @@ impl Signal<'_> {
     fn stages(&self, scn: &Scenario, end: u64) -> Stages {
         match self {
             Signal::Plans(run) => {
-                cycles(scn, run, end).into_iter().flat_map(|plan| plan_stages(scn, plan)).collect()
+                cycles(scn, run, end).iter().flat_map(|plan| plan_stages(scn, plan)).collect()
             }
             Signal::Realised(intervals) => realised_stages(scn, intervals, end),
         }

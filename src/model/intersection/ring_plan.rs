@@ -7,6 +7,7 @@ use crate::model::intersection::movement::{Movement, Turn};
 use crate::model::intersection::phasing::{Phase, Phasing, RINGS, SIDES};
 use crate::model::intersection::{Intersection, LeftTurn};
 use crate::model::phases::{min_green, Crosswalk, PhaseTiming};
+use crate::model::signal::round_green;
 
 /// A phase's times, by NEMA number (`times[p - 1]`).
 pub type PhaseTimes = [PhaseTiming; 8];
@@ -31,10 +32,21 @@ impl Intersection {
 }
 
 /// A cycle and the green shown by each phase (`green[p - 1]`; 0 for a phase in no ring).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct RingPlan {
     pub cycle: u32,
     pub green: [u32; 8],
+}
+
+/// "cycle 120 s, greens 2:56,4:56,6:56,8:56": every phase with a green, by NEMA number.
+impl std::fmt::Display for RingPlan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let greens: Vec<String> = (1..=8)
+            .filter(|&p| self.green[p - 1] > 0)
+            .map(|p| format!("{p}:{}", self.green[p - 1]))
+            .collect();
+        write!(f, "cycle {} s, greens {}", self.cycle, greens.join(","))
+    }
 }
 
 /// The interval a ring shows.
@@ -225,25 +237,74 @@ impl RingPlan {
 }
 
 impl RingPlan {
-    /// The fixed-time plan: the cycle less the change intervals of its critical path (on each
-    /// barrier side, the ring with the most phases, ring 1 on a tie) shared equally among the
-    /// path's phases, the last of them taking what whole seconds leave; the other ring shares
-    /// each side's length the same way. On the paper's phasing: the equal split. None when a
-    /// minimum green does not fit.
-    pub fn fixed(phasing: &Phasing, times: &PhaseTimes, cycle: u32) -> Option<RingPlan> {
-        let critical = |s: usize| (0..RINGS).rev().max_by_key(|&r| phasing.rings[r][s].len()).unwrap_or(0);
-        let path: Vec<Phase> = (0..SIDES).flat_map(|s| phasing.rings[critical(s)][s].clone()).collect();
+    /// The equal split of a cycle: its length less the change intervals of its critical path
+    /// (on each barrier side, the ring with the most phases, ring 1 on a tie) shared equally
+    /// among the path's phases, the last of them taking what whole seconds leave; the other
+    /// ring shares each side's length the same way. Minimum greens aside: it may be
+    /// infeasible. None when the change intervals do not fit.
+    pub fn equal(phasing: &Phasing, times: &PhaseTimes, cycle: u32) -> Option<RingPlan> {
+        let critical = most_phases(phasing);
+        let path: Vec<Phase> = (0..SIDES).flat_map(|s| phasing.rings[critical[s]][s].clone()).collect();
         let mut plan = RingPlan { cycle, green: [0; 8] };
         share(&mut plan, &path, cycle.checked_sub(clearances(&path, times))?);
-        for s in 0..SIDES {
+        for (s, &path_ring) in critical.iter().enumerate() {
             let length = plan.side_length(phasing, times, s);
-            for r in (0..RINGS).filter(|&r| r != critical(s)) {
+            for r in (0..RINGS).filter(|&r| r != path_ring) {
                 let phases = &phasing.rings[r][s];
                 share(&mut plan, phases, length.checked_sub(clearances(phases, times))?);
             }
         }
+        Some(plan)
+    }
+
+    /// The fixed-time plan: the equal split, its minimum greens kept as `fitted` keeps them.
+    /// On the paper's phasing: the equal split, within the feasible greens. None when the
+    /// minimum greens do not fit.
+    pub fn fixed(phasing: &Phasing, times: &PhaseTimes, cycle: u32) -> Option<RingPlan> {
+        let equal = RingPlan::equal(phasing, times, cycle)?;
+        let want = |p: Phase| equal.green[p as usize - 1] as f64;
+        let other = |phases: &[Phase], greens: u32| vec![(greens / phases.len() as u32) as f64; phases.len()];
+        RingPlan::fitted(phasing, times, most_phases(phasing), want, other, cycle)
+    }
+
+    /// The plan of `cycle` nearest what is wanted that keeps the rules: side 1 as long as the
+    /// greens `want` gives its `critical` ring and their change intervals, within what leaves
+    /// each side its least; on each side the critical ring's greens fitted to `want`, the
+    /// other ring's to what `other` wants of the greens it has (`fit`). None when the minima
+    /// do not fit.
+    pub fn fitted(
+        phasing: &Phasing,
+        times: &PhaseTimes,
+        critical: [usize; SIDES],
+        want: impl Fn(Phase) -> f64,
+        other: impl Fn(&[Phase], u32) -> Vec<f64>,
+        cycle: u32,
+    ) -> Option<RingPlan> {
+        let least = |s: usize| side_need(phasing, times, s);
+        let first = &phasing.rings[critical[0]][0];
+        let wanted: u32 =
+            first.iter().map(|&p| round_green(want(p), 0..=cycle)).sum::<u32>() + clearances(first, times);
+        let length0 = wanted.clamp(least(0), cycle.checked_sub(least(1))?.max(least(0)));
+        let mut plan = RingPlan { cycle, green: [0; 8] };
+        for (s, length) in [(0, length0), (1, cycle.checked_sub(length0)?)] {
+            for r in 0..RINGS {
+                let phases = &phasing.rings[r][s];
+                let greens = length.checked_sub(clearances(phases, times))?;
+                let wants: Vec<f64> = if r == critical[s] {
+                    phases.iter().map(|&p| want(p)).collect()
+                } else {
+                    other(phases, greens)
+                };
+                fit(&mut plan, phases, &wants, greens, times)?;
+            }
+        }
         plan.is_feasible(phasing, times).then_some(plan)
     }
+}
+
+/// On each barrier side, the ring with the most phases (ring 1 on a tie).
+fn most_phases(phasing: &Phasing) -> [usize; SIDES] {
+    std::array::from_fn(|s| (0..RINGS).rev().max_by_key(|&r| phasing.rings[r][s].len()).unwrap_or(0))
 }
 
 /// `total` seconds of green shared equally by `phases`, the last taking the remainder.
@@ -253,6 +314,29 @@ fn share(plan: &mut RingPlan, phases: &[Phase], total: u32) {
     for (k, &p) in phases.iter().enumerate() {
         plan.green[p as usize - 1] = if k as u32 == n { total - n * each } else { each };
     }
+}
+
+/// Greens for `phases` summing to `greens`: each `want` rounded and at least its minimum,
+/// the last taking the rest; where the rest falls short of its minimum, the others give way,
+/// last first.
+fn fit(plan: &mut RingPlan, phases: &[Phase], want: &[f64], greens: u32, times: &PhaseTimes) -> Option<()> {
+    let Some((&last, rest)) = phases.split_last() else { return Some(()) };
+    let min = |p: Phase| times[p as usize - 1].min_green;
+    let mut g: Vec<u32> = rest.iter().zip(want).map(|(&p, &w)| round_green(w, min(p)..=greens)).collect();
+    let mut short = (min(last) + g.iter().sum::<u32>()).saturating_sub(greens);
+    for (k, &p) in rest.iter().enumerate().rev() {
+        let give = short.min(g[k] - min(p));
+        g[k] -= give;
+        short -= give;
+    }
+    if short > 0 {
+        return None;
+    }
+    for (&p, &green) in rest.iter().zip(&g) {
+        plan.green[p as usize - 1] = green;
+    }
+    plan.green[last as usize - 1] = greens - g.iter().sum::<u32>();
+    Some(())
 }
 
 /// Every feasible plan of `cycle` on a grid of `step` seconds: each barrier side's length
@@ -289,10 +373,12 @@ pub fn count_splits(phasing: &Phasing, times: &PhaseTimes, cycle: u32, step: u32
         .sum()
 }
 
-/// The smallest grid step whose plans number at most `budget` (the largest step considered
-/// is the cycle itself).
-pub fn step_within(phasing: &Phasing, times: &PhaseTimes, cycle: u32, budget: u64) -> u32 {
-    (1..=cycle).find(|&s| count_splits(phasing, times, cycle, s) <= budget).unwrap_or(cycle)
+/// The smallest grid step whose plans of `cycles`, all told, number at most `budget` (the
+/// largest step considered is the longest cycle).
+pub fn step_within(phasing: &Phasing, times: &PhaseTimes, cycles: &[u32], budget: u64) -> u32 {
+    let longest = cycles.iter().copied().max().unwrap_or(1);
+    let count = |s: u32| cycles.iter().map(|&c| count_splits(phasing, times, c, s)).sum::<u64>();
+    (1..=longest).find(|&s| count(s) <= budget).unwrap_or(longest)
 }
 
 /// The change intervals of `phases`, s.

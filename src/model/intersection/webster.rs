@@ -1,14 +1,14 @@
 //! Webster's method on a ring-barrier plan: each phase's flow ratio from its critical lane,
 //! the critical path through the rings, and the effective green of the cycle shared along it
 //! in proportion to the flow ratios (docs/model.md, "Phasing"). On the paper's phasing it is
-//! `signal::webster_split`, to the second.
+//! the paper's two-phase split, to the second.
 
 use crate::engine::layout::{APPROACHES, LANES_PER_APPROACH};
 use crate::model::intersection::movement::Turn;
 use crate::model::intersection::phasing::{Phase, RINGS, SIDES};
-use crate::model::intersection::ring_plan::{clearances, side_need, PhaseTimes, RingPlan};
+use crate::model::intersection::ring_plan::{PhaseTimes, RingPlan};
 use crate::model::intersection::{Intersection, Right};
-use crate::model::signal::{round_green, Demand};
+use crate::model::signal::{webster_cycle, Demand};
 
 /// Each phase's flow ratio y (`[p - 1]`): the largest flow over saturation flow of the lanes
 /// it serves. A lane belongs to the phase that protects one of its movements, or, where none
@@ -62,39 +62,27 @@ pub fn critical_lost_time(x: &Intersection, times: &PhaseTimes, y: &[f64; 8]) ->
 /// Webster's split of `cycle`: on the critical path, phase p's effective green is
 /// (C - L) y_p / Y (equal shares when Y is 0), shown as G = g + l1 - e in whole seconds,
 /// the path's last phase taking the rest of the cycle; the other ring of each side shares
-/// that side's length in proportion to its own ratios. Every green at least its minimum (the
-/// side's greens give way, last first). None when the minima do not fit.
+/// that side's length in proportion to its own ratios. Every green at least its minimum
+/// (`RingPlan::fitted`). None when the minima do not fit.
 pub fn webster(x: &Intersection, times: &PhaseTimes, y: &[f64; 8], cycle: u32) -> Option<RingPlan> {
     let rings = critical_rings(x, times, y);
-    let path: Vec<Phase> = (0..SIDES).flat_map(|s| x.phasing.rings[rings[s].0][s].clone()).collect();
+    let path = (0..SIDES).map(|s| x.phasing.rings[rings[s].0][s].len()).sum::<usize>();
     let effective = cycle.checked_sub(critical_lost_time(x, times, y))? as f64;
     let total: f64 = rings.iter().map(|r| r.1).sum();
     let shown = |p: Phase| {
         let t = times[p as usize - 1];
-        let green =
-            if total > 0.0 { effective * y[p as usize - 1] / total } else { effective / path.len() as f64 };
+        let green = if total > 0.0 { effective * y[p as usize - 1] / total } else { effective / path as f64 };
         green + t.start_lost as f64 - t.extension as f64
     };
-    let least = |s: usize| side_need(&x.phasing, times, s);
-    let mut plan = RingPlan { cycle, green: [0; 8] };
-    // Side 1's length from its critical ring's greens, within what leaves side 2 its minima.
-    let first = &x.phasing.rings[rings[0].0][0];
-    let wanted: u32 =
-        first.iter().map(|&p| round_green(shown(p), 0..=cycle)).sum::<u32>() + clearances(first, times);
-    let length0 = wanted.clamp(least(0), cycle.checked_sub(least(1))?.max(least(0)));
-    for (s, length) in [(0, length0), (1, cycle.checked_sub(length0)?)] {
-        for r in 0..RINGS {
-            let phases = &x.phasing.rings[r][s];
-            let greens = length.checked_sub(clearances(phases, times))?;
-            let want: Vec<f64> = if r == rings[s].0 {
-                phases.iter().map(|&p| shown(p)).collect()
-            } else {
-                proportional(phases, y, greens)
-            };
-            fit(&mut plan, phases, &want, greens, times)?;
-        }
-    }
-    plan.is_feasible(&x.phasing, times).then_some(plan)
+    let other = |phases: &[Phase], greens: u32| proportional(phases, y, greens);
+    RingPlan::fitted(&x.phasing, times, rings.map(|r| r.0), shown, other, cycle)
+}
+
+/// Webster's optimal cycle for the flow ratios `y`: C0 on the critical path (`webster_cycle`),
+/// none when it is oversaturated.
+pub fn optimal_cycle(x: &Intersection, times: &PhaseTimes, y: &[f64; 8]) -> Option<f64> {
+    let total: f64 = critical_rings(x, times, y).iter().map(|r| r.1).sum();
+    webster_cycle(critical_lost_time(x, times, y) as f64, total)
 }
 
 /// `greens` seconds in proportion to the phases' ratios (equal when they are all 0).
@@ -105,29 +93,6 @@ fn proportional(phases: &[Phase], y: &[f64; 8], greens: u32) -> Vec<f64> {
         .iter()
         .map(|&p| if sum > 0.0 { greens as f64 * y[p as usize - 1] / sum } else { greens as f64 / n })
         .collect()
-}
-
-/// Greens for `phases` summing to `greens`: each `want` rounded and at least its minimum,
-/// the last taking the rest; where the rest falls short of its minimum, the others give way,
-/// last first.
-fn fit(plan: &mut RingPlan, phases: &[Phase], want: &[f64], greens: u32, times: &PhaseTimes) -> Option<()> {
-    let Some((&last, rest)) = phases.split_last() else { return Some(()) };
-    let min = |p: Phase| times[p as usize - 1].min_green;
-    let mut g: Vec<u32> = rest.iter().zip(want).map(|(&p, &w)| round_green(w, min(p)..=greens)).collect();
-    let mut short = (min(last) + g.iter().sum::<u32>()).saturating_sub(greens);
-    for (k, &p) in rest.iter().enumerate().rev() {
-        let give = short.min(g[k] - min(p));
-        g[k] -= give;
-        short -= give;
-    }
-    if short > 0 {
-        return None;
-    }
-    for (&p, &green) in rest.iter().zip(&g) {
-        plan.green[p as usize - 1] = green;
-    }
-    plan.green[last as usize - 1] = greens - g.iter().sum::<u32>();
-    Some(())
 }
 
 #[cfg(test)]

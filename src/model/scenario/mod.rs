@@ -15,13 +15,12 @@ use crate::model::intersection::plant_lanes::{
 };
 use crate::model::intersection::ring_plan::PhaseTimes;
 use crate::model::intersection::Intersection;
-use crate::model::scenario::limits::{
-    DESIGN_HOUR_CYCLE_S, MAX_ARRIVALS_PER_S, MAX_CYCLE_S, WEBSTER_CYCLE_RANGE,
-};
-use crate::model::signal::{phase_ratios, webster_cycle, webster_split, Demand, SignalPlan};
+use crate::model::scenario::limits::MAX_ARRIVALS_PER_S;
+use crate::model::signal::Demand;
 
 mod geometry;
 pub mod limits;
+mod plans;
 mod schema;
 mod timing;
 mod validate;
@@ -206,56 +205,22 @@ impl Scenario {
         }
     }
 
-    /// Refuse an intersection the plant cannot run yet: it models the paper's three shared
-    /// lanes, phases 2 + 6 | 4 + 8 with permitted lefts, and a simultaneous gap-out.
-    pub fn check_plant(&self) -> Result<()> {
+    /// Refuse `what` (a method or export that models the paper's intersection only) on
+    /// another, saying `why`.
+    pub fn check_paper(&self, what: &str, why: &str) -> Result<()> {
         if self.intersection.is_paper() {
             return Ok(());
         }
-        let msg =
-            "the plant runs the paper's intersection only (three shared lanes L, M, R on every approach, \
-                   phases 2 + 6 | 4 + 8, permitted lefts, simultaneous gap-out); `sifrc phasing` checks and \
-                   times this one";
-        Err(Error::invalid(&self.origin, "phasing", msg))
+        let msg = format!(
+            "{what} runs on the paper's intersection only (three shared lanes L, M, R on every approach, \
+             phases 2 + 6 | 4 + 8, permitted lefts): {why}"
+        );
+        Err(Error::invalid(&self.origin, "phasing", &msg))
     }
 
     pub fn load(path: &Path) -> Result<Scenario> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         Scenario::parse(&text, &path.display().to_string())
-    }
-
-    /// Webster plan from the scenario's historical flows over `periods`, at the scenario's
-    /// cycle or at Webster's C0.
-    pub fn webster_plan(&self, periods: std::ops::Range<usize>, use_c0: bool) -> SignalPlan {
-        let ratios = phase_ratios(&self.demand(periods), self.lane_headways_s());
-        let cycle = if use_c0 {
-            let c0 = webster_cycle(self.lost_time() as f64, ratios[0] + ratios[1]);
-            let (lo, hi) = (*WEBSTER_CYCLE_RANGE.start(), *WEBSTER_CYCLE_RANGE.end());
-            c0.map_or(hi, |c| (c.ceil() as u32).clamp(lo, hi)).max(self.shortest_cycle())
-        } else {
-            self.cycle
-        };
-        webster_split(ratios, cycle, &self.phases, self.feasible_greens(cycle))
-    }
-
-    /// The design hour: the hour of consecutive periods (at least one) whose critical flow
-    /// ratios sum highest, the first of equals.
-    pub fn design_hour(&self) -> std::ops::Range<usize> {
-        let n = ((3600 / self.period_s) as usize).clamp(1, self.periods);
-        let y: Vec<f64> = (0..=self.periods - n)
-            .map(|k| phase_ratios(&self.demand(k..k + n), self.lane_headways_s()).iter().sum())
-            .collect();
-        let first = (0..y.len()).fold(0, |best, k| if y[k] > y[best] { k } else { best });
-        first..first + n
-    }
-
-    /// The design hour's flows split by Webster at `DESIGN_HOUR_CYCLE_S` (or the shortest
-    /// cycle that runs): the plan the actuated maxima come from under
-    /// `max_green = "design-hour"`.
-    pub fn design_hour_plan(&self) -> SignalPlan {
-        let ratios = phase_ratios(&self.demand(self.design_hour()), self.lane_headways_s());
-        let cycle = DESIGN_HOUR_CYCLE_S.max(self.shortest_cycle());
-        webster_split(ratios, cycle, &self.phases, self.feasible_greens(cycle))
     }
 
     /// The scenario with every expected arrival count multiplied by `scale` (plant and history
@@ -334,72 +299,6 @@ impl Scenario {
     /// Lost time per cycle, L = l1 + l2 of both phases: the cycle less the effective greens.
     pub fn lost_time(&self) -> u32 {
         self.phases[0].lost_time() + self.phases[1].lost_time()
-    }
-
-    /// The shortest cycle that holds both minimum greens (pedestrians' included) and both
-    /// change intervals.
-    pub fn shortest_cycle(&self) -> u32 {
-        self.intergreens() + self.phases[0].min_green + self.phases[1].min_green
-    }
-
-    /// Whether a plan of cycle `cycle` can run: at least `shortest_cycle`, at most `MAX_CYCLE_S`.
-    pub fn runs_cycle(&self, cycle: u32) -> bool {
-        (self.shortest_cycle()..=MAX_CYCLE_S).contains(&cycle)
-    }
-
-    /// Phase-A greens that leave both phases their minimum green in a cycle of `cycle` s
-    /// (which must be at least `shortest_cycle`).
-    pub fn feasible_greens(&self, cycle: u32) -> std::ops::RangeInclusive<u32> {
-        self.phases[0].min_green..=cycle - self.intergreens() - self.phases[1].min_green
-    }
-
-    /// The equal split of `cycle`, within the feasible greens (pedestrian minimums may make
-    /// an equal split impossible).
-    pub fn balanced_at(&self, cycle: u32) -> SignalPlan {
-        let plan = SignalPlan::balanced(cycle, self.intergreens());
-        let range = self.feasible_greens(cycle);
-        SignalPlan { cycle, green_a: plan.green_a.clamp(*range.start(), *range.end()) }
-    }
-
-    /// The equal-split plan at the scenario's cycle.
-    pub fn balanced_plan(&self) -> SignalPlan {
-        self.balanced_at(self.cycle)
-    }
-
-    /// Whether `plan` is one this scenario can run: a cycle of at least `shortest_cycle` (and
-    /// at most `MAX_CYCLE_S`), and a feasible green.
-    pub fn is_feasible(&self, plan: SignalPlan) -> bool {
-        self.runs_cycle(plan.cycle) && self.feasible_greens(plan.cycle).contains(&plan.green_a)
-    }
-
-    /// `--plan`: `fixed` (the equal split), `webster` (Webster's split of the design hour's
-    /// flows) or a phase-A green in whole seconds, all at the scenario's cycle.
-    pub fn parse_plan(&self, plan: &str) -> Result<SignalPlan> {
-        match plan {
-            "fixed" => return Ok(self.balanced_plan()),
-            "webster" => return Ok(self.webster_plan(self.design_hour(), false)),
-            _ => {}
-        }
-        let green: u32 = plan.parse().map_err(|_| {
-            Error::Usage(format!(
-                "--plan: '{plan}' is neither `fixed`, `webster` nor a whole number of seconds"
-            ))
-        })?;
-        self.check_green(green)
-    }
-
-    /// Checks a user-given phase-A green against the feasible range.
-    pub fn check_green(&self, green_a: u32) -> Result<SignalPlan> {
-        let range = self.feasible_greens(self.cycle);
-        if !range.contains(&green_a) {
-            return Err(Error::Usage(format!(
-                "green of phase A {green_a} s is outside the feasible range {}..={} s of {}",
-                range.start(),
-                range.end(),
-                self.origin
-            )));
-        }
-        Ok(SignalPlan { cycle: self.cycle, green_a })
     }
 
     /// Clock label "HH:MM" of the start of period `k`.

@@ -118,7 +118,11 @@ impl Scenario {
         let mins = min_greens(a.min_green_s, &self.crosswalks);
         let default_max = |green: u32| (factor * green as f64).round() as u32;
         let given = [a.max_green_a_s, a.max_green_b_s];
-        let plan_greens = [plan.green_a, plan.green_b(self.intergreens())];
+        // Each barrier side's green: ring 1's there (on the paper's phasing, phase A's and B's).
+        let side_green = |s: usize| {
+            self.intersection.phasing.rings[0][s].iter().map(|&p| plan.green[p as usize - 1]).sum::<u32>()
+        };
+        let plan_greens = [side_green(0), side_green(1)];
         std::array::from_fn(|p| given[p].unwrap_or_else(|| default_max(plan_greens[p])).max(mins[p]))
     }
 }

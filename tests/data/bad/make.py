@@ -415,7 +415,12 @@ def ckpt(name, lines, expect):
 
 
 # sweep: 2 days x (fixed, pretimed, realtime), 3 periods, internal reps 1.
-FIXED = {"cycle": 120, "green_a": 56}
+def plan(cycle, a, b):
+    """A plan of the paper's phasing: phase A's green a on NEMA 2 and 6, B's b on 4 and 8."""
+    return {"cycle": cycle, "green": [0, a, 0, b, 0, a, 0, b]}
+
+
+FIXED = plan(120, 56, 56)
 
 
 def decision(plan=None, evaluations=0, jobs=0, compute_s=0.0):
@@ -432,17 +437,17 @@ def day(realtime=None, pretimed=None):
 
 
 # The pretimed plan of small.toml is computed by the tool; the test fills it in for "PRETIMED".
-PRETIMED = {"cycle": 120, "green_a": "PRETIMED"}
+PRETIMED = {"cycle": 120, "green": "PRETIMED"}
 good = day() + day()
 ckpt("sweep-level-out-of-range", [FP, record(0, 0, good), record(1, 0, good)], "record 2 is for level 1 period 0")
 ckpt("sweep-period-swapped", [FP, record(0, 1, good)], "record 1 is for level 0 period 1")
 ckpt("sweep-period-repeated", [FP, record(0, 0, good), record(0, 0, good)], "expected level 0 period 1")
 ckpt("sweep-too-few-decisions", [FP, record(0, 0, good[:5])], "5 decisions, expected 6")
 ckpt("sweep-too-many-decisions", [FP, record(0, 0, good + good[:1])], "7 decisions, expected 6")
-ckpt("sweep-green-119", [FP, record(0, 0, day(decision({"cycle": 120, "green_a": 119}, 103, 103)) + day())], "not feasible")
-ckpt("sweep-cycle-0", [FP, record(0, 0, day(decision({"cycle": 0, "green_a": 50}, 103, 103)) + day())], "not feasible")
-ckpt("sweep-cycle-huge", [FP, record(0, 0, day(decision({"cycle": 100000, "green_a": 50}, 103, 103)) + day())], "not feasible")
-ckpt("sweep-fixed-not-schedule", [FP, record(0, 0, [decision({"cycle": 120, "green_a": 50})] + good[1:])], "not its schedule")
+ckpt("sweep-green-119", [FP, record(0, 0, day(decision(plan(120, 119, 1), 103, 103)) + day())], "not feasible")
+ckpt("sweep-cycle-0", [FP, record(0, 0, day(decision(plan(0, 50, 50), 103, 103)) + day())], "not feasible")
+ckpt("sweep-cycle-huge", [FP, record(0, 0, day(decision(plan(100000, 50, 50), 103, 103)) + day())], "not feasible")
+ckpt("sweep-fixed-not-schedule", [FP, record(0, 0, [decision(plan(120, 50, 62))] + good[1:])], "not its schedule")
 ckpt("sweep-evaluations-too-many", [FP, record(0, 0, day(decision(FIXED, 500, 500)) + day())], "not one of its searches")
 ckpt("sweep-jobs-mismatch", [FP, record(0, 0, day(decision(FIXED, 103, 7)) + day())], "not one of its searches")
 ckpt("sweep-fixed-searched", [FP, record(0, 0, [decision(FIXED, 3, 3)] + good[1:])], "not one of its searches")
@@ -455,7 +460,7 @@ ckpt("sweep-wrong-type", [FP, record(0, 0, good).replace('"period": 0', '"period
 ckpt("sweep-unknown-fault", [FP, record(0, 0, good).replace("null", '"gremlins"', 1)], "partial.jsonl:2")
 ckpt("sweep-other-fingerprint", ['"sifrc sweep: something else"', record(0, 0, good)], "other settings")
 ckpt("sweep-no-fingerprint", [record(0, 0, good)], "other settings")
-ckpt("sweep-negative-green", [FP, record(0, 0, day(decision({"cycle": 120, "green_a": -5}, 103, 103)) + day())], "partial.jsonl:2")
+ckpt("sweep-negative-green", [FP, record(0, 0, day(decision(plan(120, -5, 117), 103, 103)) + day())], "partial.jsonl:2")
 
 # rule base: reps 1, seed 1, the built-in scenario.
 def rule(k, green=56.0, std=0.0, within=1.0, reps=1):

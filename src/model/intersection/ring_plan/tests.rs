@@ -171,7 +171,12 @@ fn keeps_the_rules(x: &Intersection, t: &PhaseTimes, plan: &RingPlan) {
 fn the_step_keeps_the_candidates_within_the_budget() {
     let x = crate::model::intersection::tests::eight_phases();
     let t = times(4, 2, 5);
-    let step = step_within(&x.phasing, &t, 120, 20_000);
+    let step = step_within(&x.phasing, &t, &[120], 20_000);
     let n = count_splits(&x.phasing, &t, 120, step);
     assert!(n <= 20_000 && count_splits(&x.phasing, &t, 120, step - 1) > 20_000, "step {step}: {n}");
+    // Over several cycles the budget holds for all of them together.
+    let cycles = [90, 120, 150];
+    let step = step_within(&x.phasing, &t, &cycles, 20_000);
+    let all = |s: u32| cycles.iter().map(|&c| count_splits(&x.phasing, &t, c, s)).sum::<u64>();
+    assert!(all(step) <= 20_000 && all(step - 1) > 20_000, "step {step}: {}", all(step));
 }

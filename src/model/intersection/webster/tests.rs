@@ -1,6 +1,32 @@
 use super::*;
+use crate::model::phases::PhaseTiming;
 use crate::model::scenario::Scenario;
-use crate::model::signal::{phase_ratios as paper_ratios, webster_split};
+use crate::model::signal::lane_shares;
+use crate::model::signal::round_green;
+
+/// The paper's flow ratios (y_A, y_B): of each phase's two approaches the larger busiest-lane
+/// flow over that lane's saturation flow, lefts in L, rights in R, throughs spread to balance.
+fn paper_ratios(demand: &[Demand; 4], headways_s: [f64; 3]) -> [f64; 2] {
+    let y = demand.map(|d| {
+        let shares = lane_shares(d.left, d.through, d.right);
+        (0..3).map(|l| d.flow_veh_h * shares[l] / (3600.0 / headways_s[l])).fold(0.0, f64::max)
+    });
+    [y[0].max(y[2]), y[1].max(y[3])]
+}
+
+/// The paper's Webster split: g_A = (C - L) y_A / (y_A + y_B), shown as G_A = g_A + l1 - e,
+/// rounded and clamped to the feasible range; phase A's green.
+fn webster_split(
+    y: [f64; 2],
+    cycle: u32,
+    phases: &[PhaseTiming; 2],
+    feasible: std::ops::RangeInclusive<u32>,
+) -> u32 {
+    let effective = (cycle - phases[0].lost_time() - phases[1].lost_time()) as f64;
+    let total = y[0] + y[1];
+    let green = if total > 0.0 { effective * y[0] / total } else { effective / 2.0 };
+    round_green(green + phases[0].start_lost as f64 - phases[0].extension as f64, feasible)
+}
 
 fn scenarios() -> Vec<Scenario> {
     let realistic = include_str!("../../../../configs/abshar-realistic.toml");
@@ -13,7 +39,7 @@ fn scenarios() -> Vec<Scenario> {
 }
 
 #[test]
-fn on_the_papers_phasing_it_is_webster_split_to_the_second() {
+fn on_the_papers_phasing_it_is_the_papers_split_to_the_second() {
     for scn in scenarios() {
         let hours = (0..scn.periods).map(|k| k..k + 1).chain([scn.design_hour(), 0..scn.periods]);
         for periods in hours {
@@ -22,9 +48,9 @@ fn on_the_papers_phasing_it_is_webster_split_to_the_second() {
             let paper = paper_ratios(&demand, scn.lane_headways_s());
             assert_eq!([y[1].max(y[5]), y[3].max(y[7])], paper);
             for cycle in (scn.shortest_cycle()..=180).step_by(7) {
-                let split = webster_split(paper, cycle, &scn.phases, scn.feasible_greens(cycle));
+                let a = webster_split(paper, cycle, &scn.phases, scn.feasible_greens(cycle));
                 let plan = webster(&scn.intersection, &scn.phase_times, &y, cycle).unwrap();
-                let (a, b) = (split.green_a, split.green_b(scn.intergreens()));
+                let b = cycle - scn.intergreens() - a;
                 assert_eq!(plan.green, [0, a, 0, b, 0, a, 0, b], "{} {periods:?} C={cycle}", scn.name);
             }
         }
