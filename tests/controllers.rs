@@ -359,8 +359,11 @@ fn fuzzy_real_cycle_carries_the_rule_share_to_every_cycle() {
     let short = Settings { cycles: "10:60:10".parse().unwrap(), ..Settings::default() };
     assert_eq!(short.cycles.runnable(&scn).collect::<Vec<_>>(), [20, 30, 40, 50, 60]);
     let none = Settings { cycles: "10:17:1".parse().unwrap(), ..Settings::default() };
-    let lineup =
-        sifrc::control::lineup::Lineup { methods: vec![Method::RealtimeCycle], rules: None, settings: none };
+    let lineup = sifrc::control::lineup::Lineup {
+        methods: Some(vec![Method::RealtimeCycle]),
+        rules: None,
+        settings: none,
+    };
     let err = lineup.controllers(&scn).err().unwrap().to_string();
     assert!(err.contains("--cycles 10:17:1: no cycle in it holds"), "{err}");
 }

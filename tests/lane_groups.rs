@@ -84,3 +84,29 @@ fn a_through_queue_longer_than_the_bay_covers_its_entrance() {
     (open.storage[l], open.entrance[l]) = (UNBOUNDED, UNBOUNDED);
     assert_eq!(north(open, &vehicles, 10)[5].queue[l], 1);
 }
+
+/// Where lanes are drawn on arrival (`lane_choice = "fixed"`), a vehicle's group is one that
+/// carries its movement: the protected scenario's left bays take its lefts only, and its
+/// throughs spread over the through lanes by their water-filled shares.
+#[test]
+fn lanes_drawn_on_arrival_keep_each_group_to_its_movements() {
+    let text = include_str!("../configs/abshar-protected.toml")
+        .replace("lane_choice = \"shortest\"", "lane_choice = \"fixed\"");
+    let scn = sifrc::model::scenario::Scenario::parse(&text, "fixed.toml").unwrap();
+    let day = sifrc::model::arrivals::generate_day(&scn, 3);
+    let params = scn.plant_params();
+    for (i, vehicles) in day.approaches.iter().enumerate() {
+        let mut per_group = [0u32; LANES_PER_APPROACH];
+        for &v in vehicles {
+            let l = lane_index(i, vehicle_lane(v));
+            assert!(params.carries[l] & movement_bit(vehicle_movement(v)) != 0, "approach {i}: {v:#x}");
+            per_group[vehicle_lane(v)] += (vehicle_movement(v) == THROUGH) as u32;
+        }
+        // North and south (bays): no through in L, the rest spread over M's two lanes and R.
+        if params.carries[lane_index(i, LANE_L)] == movement_bit(LEFT) {
+            assert_eq!(per_group[LANE_L], 0);
+            let (m, r) = (per_group[LANE_M] as f64, per_group[LANE_R] as f64);
+            assert!(m > 1.5 * r && r > 0.0, "approach {i}: {per_group:?}");
+        }
+    }
+}

@@ -207,9 +207,10 @@ impl SettingsArgs {
 /// The methods a command runs, and the rule base of the fuzzy ones (`Lineup`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct LineupArgs {
-    /// Methods to run, comma-separated
-    #[arg(long, short = 'm', value_parser = choice::<Method>(), value_delimiter = ',', default_values_t = Method::ALL)]
-    pub methods: Vec<Method>,
+    /// Methods to run, comma-separated [default: all; on a phasing other than the paper's
+    /// two phases, those that run on it]
+    #[arg(long, short = 'm', value_parser = choice::<Method>(), value_delimiter = ',')]
+    pub methods: Option<Vec<Method>>,
     /// Rule base of `fuzzy` and `fuzzy-real` (CSV: road1..road4 levels 1-5, green_a).
     /// Default: configs/rulebase-abshar.csv (built in) for the built-in scenario; for another
     /// scenario, build one with `sifrc rulebase --config FILE`

@@ -15,17 +15,21 @@ use crate::model::scenario::Scenario;
 /// The methods a command runs, the rule base of the fuzzy ones, and how they decide.
 #[derive(Clone, Debug)]
 pub struct Lineup {
-    pub methods: Vec<Method>,
+    /// None: every method that runs on the scenario's phasing.
+    pub methods: Option<Vec<Method>>,
     /// Rule base of the fuzzy methods; none: the shipped one, for the built-in scenario.
     pub rules: Option<PathBuf>,
     pub settings: Settings,
 }
 
 impl Lineup {
-    /// The methods in order, each once.
-    pub fn methods(&self) -> Vec<Method> {
+    /// The methods in order, each once; by default every method that runs on `scn`'s phasing
+    /// (all of them on the paper's).
+    pub fn methods(&self, scn: &Scenario) -> Vec<Method> {
+        let runs = |m: &Method| m.any_phasing() || scn.intersection.is_paper();
+        let all: Vec<Method> = Method::ALL.into_iter().filter(runs).collect();
         let mut methods: Vec<Method> = Vec::new();
-        for &m in &self.methods {
+        for &m in self.methods.as_ref().unwrap_or(&all) {
             if !methods.contains(&m) {
                 methods.push(m);
             }
@@ -35,7 +39,7 @@ impl Lineup {
 
     /// One controller per method, sharing the settings and (if any method needs it) the rules.
     pub fn controllers(&self, scn: &Scenario) -> Result<Vec<Controller>> {
-        let methods = self.methods();
+        let methods = self.methods(scn);
         self.check(scn, &methods)?;
         let rules = match methods.iter().any(|m| m.needs_rules()) {
             true => Some(Arc::new(RuleBase::for_scenario(scn, self.rules.as_deref())?)),

@@ -12,7 +12,7 @@ use crate::engine::layout::*;
 use crate::model::arrivals::generate_approach;
 use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::scenario::{Approach, Scenario};
-use crate::model::signal::{lane_shares, least_delay, period_job};
+use crate::model::signal::{least_delay, period_job};
 use crate::model::streams;
 
 /// How long a search over plans of these cycle lengths simulates: one period, and for a
@@ -44,7 +44,7 @@ pub fn model_table(
     let mut model = Vec::with_capacity(APPROACHES);
     for (i, a) in scn.approaches.iter().enumerate() {
         let (l, t, r) = (a.left[period], a.through[period], a.right[period]);
-        let share = lane_shares(l, t, r);
+        let share = scn.intersection.legs[i].lanes.group_shares(l, t, r);
         let q = queues[i];
         let n_l = ((q as f64 * share[0]).round() as u32).min(q);
         let n_r = ((q as f64 * share[2]).round() as u32).min(q - n_l);

@@ -8,7 +8,6 @@ use rand_distr::{Distribution, Exp1, StandardNormal};
 
 use crate::engine::layout::*;
 use crate::model::scenario::{Approach, Bunching, Headways, Scenario};
-use crate::model::signal::through_lane_shares;
 use crate::model::streams;
 
 /// A day's vehicles per approach in arrival order, packed (`layout::pack_vehicle`) with
@@ -162,7 +161,7 @@ pub fn generate_approach(
         }
         let k = (t / period) as usize;
         let movement = choose_movement(a.left[k], a.right[k], rng.random());
-        let shares = through_lane_shares(a.left[k], a.through[k], a.right[k]);
+        let shares = scn.intersection.legs[i].lanes.through_groups(a.left[k], a.through[k], a.right[k]);
         let lane = choose_lane(movement, &shares, rng.random());
         vehicles.push(pack_vehicle(t as u32, i, lane, movement));
         t += h;

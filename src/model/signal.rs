@@ -2,7 +2,7 @@
 //! the job that runs a plan, and what plans are computed from: an approach's demand, how it
 //! spreads over the lanes, and Webster's cycle.
 
-use crate::engine::layout::{Job, PlantState, LANES_PER_APPROACH, MODE_PLAN};
+use crate::engine::layout::{Job, PlantState, MODE_PLAN};
 use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::intersection::PAPER_THROUGH_PHASES;
 
@@ -46,16 +46,6 @@ pub struct Demand {
     pub right: f64,
 }
 
-/// Probability that a through vehicle takes lane L, M, R: water-filling, so that the expected
-/// lane flows (lefts in L, rights in R, throughs anywhere) are as equal as the shares allow.
-pub fn through_lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_PER_APPROACH] {
-    if through <= 0.0 {
-        return [0.0, 1.0, 0.0];
-    }
-    let t = water_fill(&[left, 0.0, right], through);
-    [t[0], t[1], t[2]]
-}
-
 /// The share of `through` each lane takes over the turning flows `fixed` it already carries,
 /// so that the lanes' flows are as equal as they can be: the level T with
 /// sum(max(0, T - fixed_j)) = through, as shares of `through` (which must be positive).
@@ -70,13 +60,6 @@ pub fn water_fill(fixed: &[f64], through: f64) -> Vec<f64> {
         }
     }
     fixed.iter().map(|f| (level - f).max(0.0) / through).collect()
-}
-
-/// Share of the approach's traffic that each lane L, M, R carries: lefts in L, rights in R,
-/// throughs by `through_lane_shares`.
-pub fn lane_shares(left: f64, through: f64, right: f64) -> [f64; LANES_PER_APPROACH] {
-    let t = through_lane_shares(left, through, right);
-    [left + through * t[0], through * t[1], right + through * t[2]]
 }
 
 /// Webster's optimal cycle C0 = (1.5 L + 5) / (1 - Y), with L the lost time per cycle.
@@ -105,21 +88,4 @@ pub fn least_delay(costs: &[u64], plans: &[RingPlan], equal: &[RingPlan], cycle:
             (costs[k], distance(p), p.cycle.abs_diff(cycle), p.cycle, p.green)
         })
         .expect("a search has at least one candidate")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn water_filling_balances_lanes() {
-        for f in lane_shares(0.1, 0.8, 0.1) {
-            assert!((f - 1.0 / 3.0).abs() < 1e-12, "{f}");
-        }
-        // Too many lefts to balance: lane L gets no through vehicles.
-        let s = through_lane_shares(0.5, 0.4, 0.1);
-        assert_eq!(s[0], 0.0);
-        assert!((0.4 * s[1] - (0.1 + 0.4 * s[2])).abs() < 1e-12);
-        assert!((s.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-    }
 }

@@ -123,7 +123,7 @@ impl SweepSpec<'_> {
     /// setting, and the scenario's and the rule base's contents by digest.
     pub fn fingerprint(&self, lineup: &Lineup, controllers: &[Controller]) -> String {
         let rules = controllers.iter().find_map(Controller::rules_digest);
-        let names: Vec<&str> = lineup.methods().into_iter().map(Method::name).collect();
+        let names: Vec<&str> = lineup.methods(self.scn).into_iter().map(Method::name).collect();
         let s = &lineup.settings;
         format!(
             "sifrc sweep: scenario {} ({}, digest {:016x}), seed {}, days {}, scales {:?}, faults {:?}, \

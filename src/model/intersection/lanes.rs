@@ -41,9 +41,10 @@ impl LaneKind {
         )
     }
 
-    /// Which of the paper's lanes L, M, R gives its saturation headway: a lane that carries
-    /// lefts L's, one that carries rights R's, a through lane M's.
-    pub const fn paper_lane(self) -> usize {
+    /// The plant's lane group it is in (L, M, R: `layout::LANE_L` ...), whose saturation
+    /// headway it takes: a lane that carries lefts L, one that carries rights R, a through
+    /// lane M.
+    pub const fn group(self) -> usize {
         match self {
             LaneKind::Left | LaneKind::LeftThrough => 0,
             LaneKind::Through => 1,
@@ -79,9 +80,44 @@ impl LaneGroups {
 
     /// The share of the approach's traffic each lane carries (`lanes` order): lefts in the
     /// exclusive left lanes, evenly, or else in the shared one; rights likewise; throughs
-    /// water-filled over the lanes that carry them (`signal::water_fill`). On the paper's
-    /// lanes: `signal::lane_shares`.
+    /// water-filled over the lanes that carry them (`signal::water_fill`), so that the lanes'
+    /// flows are as equal as the shares allow.
     pub fn shares(&self, left: f64, through: f64, right: f64) -> Vec<f64> {
+        let (fixed, taken) = self.split(left, through, right);
+        fixed.iter().zip(taken).map(|(f, t)| f + through * t).collect()
+    }
+
+    /// The share of the approach's throughs each plant group L, M, R takes, where a vehicle's
+    /// lane is drawn on arrival: its lanes' water-filled shares (`shares`); with no throughs,
+    /// all of them to M (or the first group that carries them). On the paper's lanes, its
+    /// lanes' shares.
+    pub fn through_groups(&self, left: f64, through: f64, right: f64) -> [f64; 3] {
+        let mut groups = [0.0; 3];
+        if through <= 0.0 {
+            let lanes = self.lanes();
+            let carrying: Vec<usize> =
+                lanes.iter().filter(|k| k.carries(Turn::Through)).map(|k| k.group()).collect();
+            let group = if carrying.contains(&1) { 1 } else { carrying.first().copied().unwrap_or(1) };
+            groups[group] = 1.0;
+            return groups;
+        }
+        let (_, taken) = self.split(left, through, right);
+        for (kind, t) in self.lanes().iter().zip(taken) {
+            groups[kind.group()] += t;
+        }
+        groups
+    }
+
+    /// The share of the approach's traffic each plant group L, M, R carries: lefts in L,
+    /// rights in R, throughs by `through_groups`.
+    pub fn group_shares(&self, left: f64, through: f64, right: f64) -> [f64; 3] {
+        let t = self.through_groups(left, through, right);
+        [left + through * t[0], through * t[1], right + through * t[2]]
+    }
+
+    /// Per lane (`lanes` order), its share of the approach's turning traffic and the share of
+    /// the throughs it takes.
+    fn split(&self, left: f64, through: f64, right: f64) -> (Vec<f64>, Vec<f64>) {
         let lanes = self.lanes();
         let fixed: Vec<f64> = lanes
             .iter()
@@ -94,14 +130,14 @@ impl LaneGroups {
             })
             .collect();
         let carrying: Vec<usize> = (0..lanes.len()).filter(|&l| lanes[l].carries(Turn::Through)).collect();
-        let mut shares = fixed.clone();
+        let mut taken = vec![0.0; lanes.len()];
         if through > 0.0 {
             let levels: Vec<f64> = carrying.iter().map(|&l| fixed[l]).collect();
             for (&l, t) in carrying.iter().zip(water_fill(&levels, through)) {
-                shares[l] = fixed[l] + through * t;
+                taken[l] = t;
             }
         }
-        shares
+        (fixed, taken)
     }
 
     pub fn total(&self) -> u32 {
@@ -163,18 +199,31 @@ mod tests {
     #[test]
     fn lane_shares_reduce_to_the_papers() {
         for (l, t, r) in [(0.08, 0.77, 0.15), (0.5, 0.4, 0.1), (0.2, 0.58, 0.22), (0.3, 0.0, 0.7)] {
-            let paper = crate::model::signal::lane_shares(l, t, r);
-            let shares = LaneGroups::PAPER.shares(l, t, r);
-            assert_eq!(
-                shares.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-                paper.map(f64::to_bits).to_vec()
-            );
+            // The paper's: lefts in L, rights in R, throughs water-filled over all three.
+            let through = if t > 0.0 { water_fill(&[l, 0.0, r], t) } else { vec![0.0, 1.0, 0.0] };
+            let paper = [l + t * through[0], t * through[1], r + t * through[2]];
+            let bits = |x: &[f64]| x.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&LaneGroups::PAPER.shares(l, t, r)), bits(&paper));
+            assert_eq!(bits(&LaneGroups::PAPER.group_shares(l, t, r)), bits(&paper));
+            assert_eq!(bits(&LaneGroups::PAPER.through_groups(l, t, r)), bits(&through));
         }
+        // Balanced where the shares allow; too many lefts to balance: lane L takes no throughs.
+        assert!(LaneGroups::PAPER.shares(0.1, 0.8, 0.1).iter().all(|f| (f - 1.0 / 3.0).abs() < 1e-12));
+        let s = LaneGroups::PAPER.through_groups(0.5, 0.4, 0.1);
+        assert_eq!(s[0], 0.0);
+        assert!(
+            (0.4 * s[1] - (0.1 + 0.4 * s[2])).abs() < 1e-12 && (s.iter().sum::<f64>() - 1.0).abs() < 1e-12
+        );
         // A left bay beside two through lanes and a through-right lane.
         let bay = LaneGroups { left: 1, through: 2, through_right: 1, ..LaneGroups::default() };
         let s = bay.shares(0.08, 0.77, 0.15);
         assert_eq!(s[0], 0.08);
         assert!((s[1] - s[3]).abs() < 1e-12 && (s[1] - s[2]).abs() < 1e-12, "{s:?}");
         assert!((s.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        // Its groups: L the bay's lefts only, M two lanes' throughs, R one lane's.
+        let g = bay.through_groups(0.08, 0.77, 0.15);
+        assert_eq!(g[0], 0.0);
+        assert!((g[1] - 2.0 * (s[1] / 0.77)).abs() < 1e-12 && (g.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert_eq!(bay.through_groups(0.5, 0.0, 0.5), [0.0, 1.0, 0.0]);
     }
 }

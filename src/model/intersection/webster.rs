@@ -29,7 +29,7 @@ pub fn phase_ratios(
                 })
             };
             let Some(p) = serving(Right::Protected).or_else(|| serving(Right::Permitted)) else { continue };
-            let ratio = d.flow_veh_h * share / (3600.0 / headways_s[lane.paper_lane()]);
+            let ratio = d.flow_veh_h * share / (3600.0 / headways_s[lane.group()]);
             y[p as usize - 1] = y[p as usize - 1].max(ratio);
         }
     }

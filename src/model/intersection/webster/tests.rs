@@ -1,14 +1,14 @@
 use super::*;
 use crate::model::phases::PhaseTiming;
 use crate::model::scenario::Scenario;
-use crate::model::signal::lane_shares;
 use crate::model::signal::round_green;
 
 /// The paper's flow ratios (y_A, y_B): of each phase's two approaches the larger busiest-lane
 /// flow over that lane's saturation flow, lefts in L, rights in R, throughs spread to balance.
 fn paper_ratios(demand: &[Demand; 4], headways_s: [f64; 3]) -> [f64; 2] {
     let y = demand.map(|d| {
-        let shares = lane_shares(d.left, d.through, d.right);
+        let shares =
+            crate::model::intersection::lanes::LaneGroups::PAPER.group_shares(d.left, d.through, d.right);
         (0..3).map(|l| d.flow_veh_h * shares[l] / (3600.0 / headways_s[l])).fold(0.0, f64::max)
     });
     [y[0].max(y[2]), y[1].max(y[3])]
