@@ -226,13 +226,14 @@ fn bad_checkpoints() {
     corpus.finish(30);
 }
 
-/// A command line of args.tsv: words split at spaces; `''` is an empty word and `$'...'` one
-/// with `\n` escapes.
+/// A command line of args.tsv: words split at spaces; `''` is an empty word, `$'...'` one
+/// with `\n` escapes, and `configs/...` a file of the repository's configs folder.
 fn words(line: &str) -> Vec<String> {
     line.split(' ')
         .map(|w| match w.strip_prefix("$'").and_then(|w| w.strip_suffix('\'')) {
             Some(w) => w.replace("\\n", "\n"),
             None if w == "''" => String::new(),
+            None if w.starts_with("configs/") => format!("{}/{w}", env!("CARGO_MANIFEST_DIR")),
             None => w.to_string(),
         })
         .collect()

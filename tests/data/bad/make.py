@@ -160,7 +160,6 @@ pcase("two-left-lane-groups", "lanes = { left = 1, through = 2,", "lanes = { lef
 case("shortest-with-one-shared-lane", 'name = "E"   # street 2 (minor)\n',
      'name = "E"\nlanes = { left_through = 1, right = 1 }\n',
      "approach[2].lanes: (E) under plant.lane_choice = \"shortest\" throughs never queue behind a left-turner")
-pcase("protected-on-the-plant", "gap_out", "gap_out", "phasing: the plant runs the paper's intersection only")
 case("bay-without-its-lane", 'name = "N"   # street 1 (major)\n', 'name = "N"\nleft_bay_m = 50\n',
      "approach[1].left_bay_m: (N) a bay needs an exclusive left lane")
 case("permitted-left-with-phase", 'name = "N"   # street 1 (major)\n', 'name = "N"\nleft_phase = 5\n',
@@ -557,10 +556,19 @@ A = [
     ("ring 1 runs 60 s and ring 2 59 s", "phasing --plan 2:56,4:56,6:55,8:56"),
     ("its phases run a 120 s cycle, not --cycle 100", "phasing --plan 2:56,4:56,6:56,8:56 --cycle 100"),
     ("longer than the longest of 3600 s", "phasing --plan 2:4294967295,4:56,6:4294967295,8:56"),
-    ("neither `fixed`, `webster` nor", "simulate --plan sixty"),
+    ("is neither `fixed`, `webster`", "simulate --plan sixty"),
     ("outside the feasible range", "simulate --plan 108"),
     ("outside the feasible range", "simulate --plan 0"),
-    ("neither `fixed`, `webster` nor", "simulate --plan=-5"),
+    ("is neither `fixed`, `webster`", "simulate --plan=-5"),
+    # The paper's two-phase methods, its rule base and the SUMO export on another phasing.
+    ("method fuzzy runs on the paper's intersection only", "compare -c configs/abshar-protected.toml --methods fuzzy"),
+    ("method actuated runs on the paper's intersection only", "sweep -c configs/abshar-protected.toml --methods fixed,actuated"),
+    ("a rule base runs on the paper's intersection only", "rulebase -c configs/abshar-protected.toml"),
+    ("the SUMO export runs on the paper's intersection only", "export-sumo -c configs/abshar-protected.toml"),
+    ("one green is phase A's", "simulate -c configs/abshar-protected.toml --plan 50"),
+    ("phase 8 has no green", "simulate -c configs/abshar-protected.toml --plan 1:10,2:40,4:40,5:10,6:40"),
+    ("--split-step", "compare --methods realtime --split-step 0"),
+    ("--candidates", "compare --methods realtime --candidates 0"),
     ("--horizon within", "bench --horizon 4294967295"),
     ("--tables must be at least 1", "bench --tables 0"),
     ("--runs within", "bench --runs 0"),
