@@ -63,6 +63,10 @@ run() {
         .device/sifrc bench --tables 2000 --runs 5 --out "$out/bench-2000"
         .device/sifrc bench --tables 8000 --runs 3 --out "$out/bench-8000"
         .device/sifrc bench --backend gpu --runs 5 --out "$out/bench-gpu"
+        # The multi-phase search: one realtime decision of the protected-left scenario (its
+        # 6,201 splits of 120 s on the default 2-s grid) on 30 tables: 186,030 jobs, 1.7e8 isec;
+        # GPU against CPU in the same run.
+        .device/sifrc bench -c configs/abshar-protected.toml --tables 30 --runs 5 --out "$out/bench-protected"
     } 2>&1 | grep -Ev '^\s*$' | tee "$out/gpu-check.log"
 }
 

@@ -6,6 +6,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::control::settings::DEFAULT_CANDIDATES;
 use crate::engine::batch::{initial_state, Backend, Batch, Timing};
 use crate::engine::layout::*;
 use crate::error::Result;
@@ -18,8 +19,7 @@ use crate::model::signal::period_job;
 pub const MIN_RUN_S: f64 = 0.5;
 
 /// `tables` peak-period arrival tables (one per seed), each walked by the first `splits`
-/// feasible splits of the scenario's cycle, on the finest grid that has no more than that
-/// (every split, on the paper's phasing).
+/// candidates of a realtime decision (`search_grid`).
 pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32, seed: u64) -> Batch {
     let mut batch = Batch::new(scn.plant_params());
     // The busiest period of the day: the heaviest load on the plant.
@@ -40,8 +40,7 @@ pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32
     }
     window.periods = periods;
     let days: Vec<_> = (0..tables as u64).into_par_iter().map(|n| generate_day(&window, seed + n)).collect();
-    let step = step_within(&scn.intersection.phasing, &scn.phase_times, &[scn.cycle], splits as u64);
-    let plans = scn.splits(scn.cycle, step);
+    let plans = scn.splits(scn.cycle, search_grid(scn));
     for day in &days {
         let table = batch.add_table(&day.windows(0, horizon));
         for plan in plans.iter().take(splits) {
@@ -51,12 +50,20 @@ pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32
     batch
 }
 
+/// The grid step of a realtime decision at the scenario's cycle under the default candidate
+/// budget: 1 s (every split) on the paper's phasing, 2 s on the protected scenario's.
+pub fn search_grid(scn: &Scenario) -> u32 {
+    step_within(&scn.intersection.phasing, &scn.phase_times, &[scn.cycle], DEFAULT_CANDIDATES)
+}
+
 /// One backend's timed runs of a batch.
 #[derive(Clone, Debug, Serialize)]
 pub struct Measurement {
     pub backend: String,
     /// Simulated intersection-seconds of one run of the batch.
     pub isec: u64,
+    /// Jobs of one run of the batch: candidate plans, each on one arrival table.
+    pub candidates: usize,
     /// Runs of the batch back to back in each timed run.
     pub repeats: usize,
     /// Wall seconds of each timed run, in run order.
@@ -65,14 +72,21 @@ pub struct Measurement {
 
 impl Measurement {
     pub fn new(backend: String, batch: &Batch, timing: Timing) -> Measurement {
-        Measurement { backend, isec: batch.isec(), repeats: timing.repeats, seconds: timing.seconds }
+        let candidates = batch.jobs.len();
+        Measurement {
+            backend,
+            isec: batch.isec(),
+            candidates,
+            repeats: timing.repeats,
+            seconds: timing.seconds,
+        }
     }
 
     pub fn print(&self) {
         let runs: Vec<String> = self.seconds.iter().map(|s| format!("{:.3}", s)).collect();
         let (slowest, fastest) = self.spread();
         crate::say!(
-            "{}: median {:.3} s over {} runs of {} batches [{}]: {:.3e} isec/s (runs {:.3e} to {:.3e}, spread {:.1} %), {:.3e} lane-steps/s",
+            "{}: median {:.3} s over {} runs of {} batches [{}]: {:.3e} isec/s (runs {:.3e} to {:.3e}, spread {:.1} %), {:.3e} lane-steps/s, {:.3e} candidates/s",
             self.backend,
             self.median_seconds(),
             self.seconds.len(),
@@ -82,7 +96,8 @@ impl Measurement {
             slowest,
             fastest,
             100.0 * (fastest - slowest) / self.isec_per_s(),
-            self.isec_per_s() * LANES as f64
+            self.isec_per_s() * LANES as f64,
+            self.candidates_per_s()
         );
     }
 
@@ -95,6 +110,11 @@ impl Measurement {
     /// Of the median run.
     pub fn isec_per_s(&self) -> f64 {
         self.work() / self.median_seconds()
+    }
+
+    /// Candidate evaluations (jobs) a second, of the median run.
+    pub fn candidates_per_s(&self) -> f64 {
+        (self.candidates * self.repeats) as f64 / self.median_seconds()
     }
 
     /// isec/s of the slowest and of the fastest run.

@@ -3,7 +3,7 @@
 //! importer's speed and memory.
 
 use crate::bench::import::measure_all;
-use crate::bench::plant::{decision_batch, measure, Measurement, MIN_RUN_S};
+use crate::bench::plant::{decision_batch, measure, search_grid, Measurement, MIN_RUN_S};
 use crate::commands::options::CommonArgs;
 use crate::engine::batch::{Backend, Batch, Timing};
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
@@ -23,10 +23,12 @@ use crate::output::progress::progress;
 pub struct BenchArgs {
     #[command(flatten)]
     pub common: CommonArgs,
-    /// Arrival tables; each is walked by every feasible split (103 with the defaults)
+    /// Arrival tables; each is walked by the candidates of one realtime decision (every
+    /// feasible split, 103 with the defaults; on a multi-phase scenario its grid within the
+    /// default --candidates budget of 20,000)
     #[arg(long, default_value_t = 100)]
     pub tables: usize,
-    /// Candidates per table: the first N feasible splits [default: all of them]
+    /// Candidates per table: the decision's first N [default: all of them]
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     pub candidates: Option<u32>,
     /// Simulated seconds per job
@@ -60,7 +62,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let scn = a.common.scenario()?;
     let out = a.common.output("results/bench")?;
     out.check_folder()?;
-    let splits = scn.feasible_greens(scn.cycle).count().min(a.candidates.unwrap_or(u32::MAX) as usize);
+    let grid = scn.count_splits(scn.cycle, search_grid(&scn)) as usize;
+    let splits = grid.min(a.candidates.unwrap_or(u32::MAX) as usize);
     a.common.afford(&cost(a, &scn, splits), "bench", "--tables or --horizon")?;
     let backend = a.common.open_backend()?;
     let batch = decision_batch(&scn, a.tables, splits, a.horizon, a.common.seed);

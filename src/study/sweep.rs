@@ -127,7 +127,8 @@ impl SweepSpec<'_> {
         let s = &lineup.settings;
         format!(
             "sifrc sweep: scenario {} ({}, digest {:016x}), seed {}, days {}, scales {:?}, faults {:?}, \
-             methods {}, prediction {:?}, internal reps {}, window {}, webster cycle {}, cycles {}, rules {}{}",
+             methods {}, prediction {:?}, internal reps {}, window {}, webster cycle {}, cycles {}, split step {}, candidates {}, \
+             objective {}, rules {}{}",
             self.scn.name,
             self.scn.origin,
             self.scn.digest,
@@ -141,6 +142,9 @@ impl SweepSpec<'_> {
             s.window_s,
             s.webster_cycle,
             s.cycles,
+            s.split_step.map_or("auto".to_string(), |step| step.to_string()),
+            s.candidates,
+            s.objective,
             lineup.rules.as_ref().map_or(DEFAULT_RULES_NAME.to_string(), |r| r.display().to_string()),
             rules.map_or(String::new(), |d| format!(" (digest {d:016x})"))
         )
