@@ -145,7 +145,7 @@ def feasible_greens(sifrc, toml):
 def webster_green(sifrc, toml):
     """Phase A's green under Webster's split at the scenario's cycle, as sifrc computes it."""
     code, text = probe(sifrc, toml, "webster")
-    m = re.search(r"green A=(\d+) s", text)
+    m = re.search(r"green a=(\d+) s", text)
     if code != 0 or m is None:
         sys.exit(f"validate-sumo: cannot tell Webster's split of {toml}: {text.strip()}")
     return int(m.group(1))

@@ -328,11 +328,13 @@ fn the_imported_scenario_keeps_the_templates_intersection() {
     let template = sifrc::model::scenario::Scenario::load(&protected).unwrap();
     assert_eq!(scn.intersection, template.intersection);
     assert_eq!(scn.approaches[0].arrivals, vec![100.0, 110.0]);
-    // It can be timed; the plant refuses it, saying why.
+    // It can be timed and simulated, each phase's green in its own column.
     let out = sifrc(&["phasing", "-c", "imp/scenario.toml", "--out", "ph"], dir.path());
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    let out = sifrc(&["simulate", "-c", "imp/scenario.toml", "--out", "sim"], dir.path());
-    assert!(stderr(&out).contains("the plant runs the paper's intersection only"), "{}", stderr(&out));
+    let out = sifrc(&["simulate", "-c", "imp/scenario.toml", "--backend", "cpu", "--out", "sim"], dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let periods = std::fs::read_to_string(dir.path().join("sim/periods.csv")).unwrap();
+    assert!(periods.starts_with("period,clock,green_p1_s,green_p2_s,green_p4_s,green_p5_s,"), "{periods}");
 }
 
 /// The real sample imported on its own intersection: three legs, phases 2, 5, 6 and 8.
@@ -358,6 +360,14 @@ fn the_sample_imports_on_its_controllers_phasing() {
     // Side 1: ring 1's lone phase 2 as long as ring 2's 5 and 6 with their change intervals.
     assert_eq!(green[1] + 6, green[4] + green[5] + 12);
     assert_eq!(green[0] + green[2] + green[3] + green[6], 0);
+    // The hour runs on its own phasing under every plan method (phase 8 alone on side 2).
+    let args =
+        ["compare", "-c", "imp/scenario.toml", "--backend", "cpu", "--internal-reps", "2", "--out", "cmp"];
+    let out = sifrc(&args, dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let compare = std::fs::read_to_string(dir.path().join("cmp/compare.csv")).unwrap();
+    let methods: Vec<&str> = compare.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(methods, ["fixed", "pretimed", "segmented", "realtime", "realtime-cycle"]);
 }
 
 /// Import the real sample, build a small rule base for it, and compare every method on it.

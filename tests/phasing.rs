@@ -111,6 +111,8 @@ fn the_protected_scenario_is_the_realistic_day_on_another_intersection() {
     (same.beside, same.entrance) = (paper.beside, paper.entrance);
     (same.stop_bar_zone, same.advance_at, same.advance_len) =
         (paper.stop_bar_zone, paper.advance_at, paper.advance_len);
+    // The actuated maxima come from each intersection's own design-hour Webster plan.
+    (same.max_green_a, same.max_green_b) = (paper.max_green_a, paper.max_green_b);
     assert_eq!(paper, same);
     assert_eq!((realistic.headways, realistic.bunching), (protected.headways, protected.bunching));
     assert!(realistic.intersection.is_paper() && !protected.intersection.is_paper());

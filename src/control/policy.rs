@@ -11,9 +11,9 @@ use crate::control::settings::Settings;
 use crate::engine::batch::Mode;
 use crate::engine::layout::APPROACHES;
 use crate::error::{Error, Result};
-use crate::model::intersection::ring_plan::{step_within, RingPlan};
+use crate::model::intersection::ring_plan::{round_green, step_within, RingPlan};
 use crate::model::scenario::Scenario;
-use crate::model::signal::{green_a, round_green};
+use crate::model::signal::green_a;
 
 /// What a controller answers at a boundary.
 pub enum Proposal {

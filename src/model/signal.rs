@@ -68,11 +68,6 @@ pub fn webster_cycle(lost_s: f64, y_total: f64) -> Option<f64> {
     (y_total < 1.0).then(|| (1.5 * lost_s + 5.0) / (1.0 - y_total))
 }
 
-/// Round a computed green to whole seconds (half away from zero) within the feasible range.
-pub fn round_green(green: f64, feasible: std::ops::RangeInclusive<u32>) -> u32 {
-    (green.round().max(0.0) as u32).clamp(*feasible.start(), *feasible.end())
-}
-
 /// The candidate plan of least cost: ties go to the plan nearer its cycle's equal split
 /// (`equal`, one a cycle: `RingPlan::equal`; the distance summed over the phases), then to the cycle nearer
 /// `cycle` (the scenario's), then to the shorter cycle and the greens in phase order.

@@ -7,7 +7,6 @@ use crate::model::intersection::movement::{Movement, Turn};
 use crate::model::intersection::phasing::{Phase, Phasing, RINGS, SIDES};
 use crate::model::intersection::{Intersection, LeftTurn};
 use crate::model::phases::{min_green, Crosswalk, PhaseTiming};
-use crate::model::signal::round_green;
 
 /// A phase's times, by NEMA number (`times[p - 1]`).
 pub type PhaseTimes = [PhaseTiming; 8];
@@ -29,6 +28,11 @@ impl Intersection {
             PhaseTiming { min_green: min_green(signal_min, walking), ..sides[side] }
         })
     }
+}
+
+/// Round a computed green to whole seconds (half away from zero) within the feasible range.
+pub fn round_green(green: f64, feasible: std::ops::RangeInclusive<u32>) -> u32 {
+    (green.round().max(0.0) as u32).clamp(*feasible.start(), *feasible.end())
 }
 
 /// A cycle and the green shown by each phase (`green[p - 1]`; 0 for a phase in no ring).
@@ -287,8 +291,11 @@ impl RingPlan {
         let length0 = wanted.clamp(least(0), cycle.checked_sub(least(1))?.max(least(0)));
         let mut plan = RingPlan { cycle, green: [0; 8] };
         for (s, length) in [(0, length0), (1, cycle.checked_sub(length0)?)] {
-            for r in 0..RINGS {
-                let phases = &phasing.rings[r][s];
+            for (r, ring) in phasing.rings.iter().enumerate() {
+                let phases = &ring[s];
+                if phases.is_empty() {
+                    continue; // a ring with no phase on a side shows red there
+                }
                 let greens = length.checked_sub(clearances(phases, times))?;
                 let wants: Vec<f64> = if r == critical[s] {
                     phases.iter().map(|&p| want(p)).collect()

@@ -43,6 +43,13 @@ fn the_fixed_plan_shares_the_critical_path_equally() {
     // (100 - 4 x 5) / 4 = 20 each on the path; ring 1's side 2 holds one phase: 20 + 5 + 20.
     assert_eq!(plan.green, [20, 20, 0, 45, 20, 20, 20, 20]);
     assert!(plan.is_feasible(&x.phasing, &t));
+    // Ring 1 with no phase on side 2 (a three-leg intersection's lone phase 8): it shows red
+    // there while ring 2's 7 and 8 share the side.
+    x.phasing.rings[0][1] = vec![];
+    x.legs[3].through_phase = None;
+    let plan = RingPlan::fixed(&x.phasing, &t, 100).unwrap();
+    assert_eq!(plan.green, [20, 20, 0, 0, 20, 20, 20, 20]);
+    assert!(plan.is_feasible(&x.phasing, &t));
 }
 
 /// A random intersection the rules accept: the eight standard phases with their order on

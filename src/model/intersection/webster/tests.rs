@@ -1,7 +1,7 @@
 use super::*;
+use crate::model::intersection::ring_plan::round_green;
 use crate::model::phases::PhaseTiming;
 use crate::model::scenario::Scenario;
-use crate::model::signal::round_green;
 
 /// The paper's flow ratios (y_A, y_B): of each phase's two approaches the larger busiest-lane
 /// flow over that lane's saturation flow, lefts in L, rights in R, throughs spread to balance.
