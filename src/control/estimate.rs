@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::engine::layout::{APPROACHES, LANES_PER_APPROACH};
+use crate::engine::layout::APPROACHES;
 use crate::model::faults::Counts;
 use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::scenario::Scenario;
@@ -102,7 +102,7 @@ impl Estimate {
 /// The most vehicles approach `i` can discharge in a period whose cycles run `plans` (the
 /// period's own, and the previous one's, whose last cycle may reach into it): every cycle
 /// that starts in it, each with the longest of those greens (its through phase's and its
-/// protected left's) on three lanes, and sneakers.
+/// protected left's) on all its lanes, and sneakers.
 fn approach_capacity(scn: &Scenario, i: usize, plans: &[RingPlan]) -> f64 {
     if plans.is_empty() {
         return f64::INFINITY;
@@ -113,7 +113,8 @@ fn approach_capacity(scn: &Scenario, i: usize, plans: &[RingPlan]) -> f64 {
     let longest = plans.iter().map(green).max().unwrap_or(0) as f64;
     let shortest_cycle = plans.iter().map(|p| p.cycle).min().unwrap_or(scn.cycle) as f64;
     let cycles = scn.period_s as f64 / shortest_cycle + 1.0;
-    let per_green = longest * scn.approach_saturation_per_s() + LANES_PER_APPROACH as f64;
+    let lanes = leg.lanes.total() as f64;
+    let per_green = longest * scn.approach_saturation_per_s(i) + lanes;
     cycles * (per_green + scn.sneakers as f64)
 }
 

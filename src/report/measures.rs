@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::day::PeriodRecord;
 use crate::engine::layout::*;
 use crate::error::Result;
+use crate::model::intersection::phasing::Phase;
 use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::intersection::Intersection;
 use crate::model::scenario::Scenario;
@@ -164,11 +165,11 @@ pub struct Capacity {
     pub hcm: f64,
 }
 
-/// Approach `i`'s capacity in period `k` of the day, `p` (vehicles).
+/// Approach `i`'s capacity in period `k` of the day, `p` (vehicles): each of its lanes in the
+/// effective green of the phase it discharges in.
 pub fn capacity(scn: &Scenario, k: usize, p: &PeriodRecord, i: usize) -> Capacity {
-    let through_phase = scn.intersection.legs[i].through_phase.map_or(0, |p| p as usize);
-    let hcm = through_phase.checked_sub(1).map_or(0, |q| p.result.effective_green[q]) as f64
-        * scn.approach_saturation_per_s();
+    let green = |phase: Phase| p.result.effective_green[phase as usize - 1] as f64;
+    let hcm = scn.phase_saturation_per_s(i).into_iter().map(|(phase, s)| green(phase) * s).sum::<f64>();
     let blocked = p.result.left_blocked[i] as f64 / scn.lane_headways_s()[LANE_L];
     let has_lefts = scn.approaches[i].left.get(k).is_some_and(|&share| share > 0.0);
     let sneakers = if has_lefts { (scn.sneakers * p.result.cycles) as f64 } else { 0.0 };
@@ -192,8 +193,7 @@ pub fn v_over_c(volume: f64, capacity: f64) -> f64 {
 /// Infinite when no green was shown.
 pub fn critical_v_c(scn: &Scenario, p: &PeriodRecord) -> f64 {
     let r = &p.result;
-    let saturated = scn.period_s as f64 * scn.approach_saturation_per_s();
-    let ratio = |i: usize| r.arrived[i] as f64 / saturated;
+    let ratio = |i: usize| r.arrived[i] as f64 / (scn.period_s as f64 * scn.approach_saturation_per_s(i));
     let y: f64 = (0..2).map(|phase| ratio(phase).max(ratio(phase + 2))).sum();
     let ring_1 = scn.intersection.phasing.rings[0].iter().flatten();
     let effective: u32 = ring_1.map(|&q| r.effective_green[q as usize - 1]).sum();

@@ -118,6 +118,17 @@ impl Intersection {
         present.flat_map(|i| Turn::ALL.map(|t| Movement::new(i, t))).collect()
     }
 
+    /// The phase a lane of `leg` discharges in: the one that protects one of its movements,
+    /// or, where none does, the one that permits one (a permitted left's own lane).
+    pub fn lane_phase(&self, leg: &Leg, lane: lanes::LaneKind) -> Option<Phase> {
+        let serving = |wanted: Right| {
+            self.phasing.places().map(|(p, _)| p).find(|&p| {
+                Turn::ALL.iter().any(|&t| lane.carries(t) && leg.right_of_way(t, p) == Some(wanted))
+            })
+        };
+        serving(Right::Protected).or_else(|| serving(Right::Permitted))
+    }
+
     /// The movements the green of `phase` serves, and how.
     pub fn served(&self, phase: Phase) -> Vec<(Movement, Right)> {
         let right = |m: Movement| self.legs[m.approach].right_of_way(m.turn, phase).map(|r| (m, r));

@@ -4,15 +4,13 @@
 //! the paper's two-phase split, to the second.
 
 use crate::engine::layout::{APPROACHES, LANES_PER_APPROACH};
-use crate::model::intersection::movement::Turn;
 use crate::model::intersection::phasing::{Phase, RINGS, SIDES};
 use crate::model::intersection::ring_plan::{PhaseTimes, RingPlan};
-use crate::model::intersection::{Intersection, Right};
+use crate::model::intersection::Intersection;
 use crate::model::signal::{webster_cycle, Demand};
 
 /// Each phase's flow ratio y (`[p - 1]`): the largest flow over saturation flow of the lanes
-/// it serves. A lane belongs to the phase that protects one of its movements, or, where none
-/// does, to the phase that permits one (a permitted left's own lane).
+/// it serves (`Intersection::lane_phase`).
 pub fn phase_ratios(
     x: &Intersection,
     demand: &[Demand; APPROACHES],
@@ -23,12 +21,7 @@ pub fn phase_ratios(
         let d = &demand[i];
         let shares = leg.lanes.shares(d.left, d.through, d.right);
         for (lane, share) in leg.lanes.lanes().into_iter().zip(shares) {
-            let serving = |wanted: Right| {
-                x.phasing.places().map(|(p, _)| p).find(|&p| {
-                    Turn::ALL.iter().any(|&t| lane.carries(t) && leg.right_of_way(t, p) == Some(wanted))
-                })
-            };
-            let Some(p) = serving(Right::Protected).or_else(|| serving(Right::Permitted)) else { continue };
+            let Some(p) = x.lane_phase(leg, lane) else { continue };
             let ratio = d.flow_veh_h * share / (3600.0 / headways_s[lane.group()]);
             y[p as usize - 1] = y[p as usize - 1].max(ratio);
         }

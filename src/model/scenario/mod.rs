@@ -10,6 +10,7 @@ use crate::engine::layout::{
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
+use crate::model::intersection::phasing::Phase;
 use crate::model::intersection::plant_lanes::{
     follow_ups, group_headways, per_group, per_left_lane, Storage,
 };
@@ -334,15 +335,30 @@ impl Scenario {
         self.saturation_headway.map(|h| h as f64 / TICKS_PER_S as f64)
     }
 
-    /// Vehicles an approach's lanes discharge in a second of effective green (the HCM's N s).
-    pub fn approach_saturation_per_s(&self) -> f64 {
-        self.lane_headways_s().iter().map(|h| 1.0 / h).sum()
+    /// Vehicles approach `i`'s lanes discharge in a second of effective green (the HCM's N s).
+    pub fn approach_saturation_per_s(&self, i: usize) -> f64 {
+        self.phase_saturation_per_s(i).iter().map(|(_, s)| s).sum()
+    }
+
+    /// Per phase that approach `i`'s lanes discharge in (`Intersection::lane_phase`), in NEMA
+    /// order, those lanes' vehicles a second of effective green.
+    pub fn phase_saturation_per_s(&self, i: usize) -> Vec<(Phase, f64)> {
+        let (x, headways) = (&self.intersection, self.lane_headways_s());
+        let leg = &x.legs[i];
+        let lanes = leg.lanes.lanes();
+        let phases = (1..=8).filter(|&p| lanes.iter().any(|&l| x.lane_phase(leg, l) == Some(p)));
+        phases
+            .map(|p| {
+                let served = lanes.iter().filter(|&&l| x.lane_phase(leg, l) == Some(p));
+                (p, served.map(|l| 1.0 / headways[l.group()]).sum())
+            })
+            .collect()
     }
 
     /// The paper's CR: vehicles one lane (of the approach's mean) discharges in a period of
-    /// continuous green.
+    /// continuous green (its approaches alike: the first's).
     pub fn lane_capacity_per_period(&self) -> f64 {
-        self.period_s as f64 * self.approach_saturation_per_s() / LANES_PER_APPROACH as f64
+        self.period_s as f64 * self.approach_saturation_per_s(0) / LANES_PER_APPROACH as f64
     }
 
     /// The paper's 7.5: cycles per data period.
