@@ -84,7 +84,12 @@ fn walk_all<'a, S: Simd, const BOUNDED: bool, const LOST: bool>(
 /// no multiplication.
 #[inline(always)]
 fn times<S: Simd>(s: S, q: S::V, n: u32) -> S::V {
-    (1..n).fold(if n == 0 { s.splat(0) } else { q }, |x, _| s.add(x, q))
+    // A loop, not a fold: a closure would not take the kernel's target features.
+    let mut x = s.splat(0);
+    for _ in 0..n {
+        x = s.add(x, q);
+    }
+    x
 }
 
 /// Where one per-candidate word lives in a scalar walk.
@@ -564,9 +569,14 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let p = self.params;
         let b = lane_index(i, 0);
         let q = &self.queue[b..][..LANES_PER_APPROACH];
-        let fewer = |x: usize, y: usize| self.fewer_per_lane(b + x, q[x], b + y, q[y]);
-        let to_r = s.mand(s.mask(carries_throughs(p, b + LANE_R)), fewer(LANE_R, LANE_M));
-        let fewer_l = s.mor(s.mand(to_r, fewer(LANE_L, LANE_R)), s.mandnot(fewer(LANE_L, LANE_M), to_r));
+        // No closure here: a closure does not take the kernel's target features, so its
+        // vector compares would be calls.
+        let (l, m, r) = (b + LANE_L, b + LANE_M, b + LANE_R);
+        let r_fewer_than_m = self.fewer_per_lane(r, q[LANE_R], m, q[LANE_M]);
+        let to_r = s.mand(s.mask(carries_throughs(p, r)), r_fewer_than_m);
+        let l_fewer_than_r = self.fewer_per_lane(l, q[LANE_L], r, q[LANE_R]);
+        let l_fewer_than_m = self.fewer_per_lane(l, q[LANE_L], m, q[LANE_M]);
+        let fewer_l = s.mor(s.mand(to_r, l_fewer_than_r), s.mandnot(l_fewer_than_m, to_r));
         let shared = s.mask(p.lane_choice == LANE_CHOICE_SHARED);
         let free = s.mor(s.eq(self.lefts[i], s.splat(0)), shared);
         let to_l = s.mand(s.mand(s.mask(carries_throughs(p, b + LANE_L)), free), fewer_l);
