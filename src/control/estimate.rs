@@ -71,10 +71,11 @@ impl Estimate {
         let mut out = Estimate::default();
         for i in 0..APPROACHES {
             let (mut q, mut recovering) = (0.0f64, false);
+            let saturation = scn.approach_saturation_per_s(i);
             for (j, report) in history.iter().enumerate() {
                 let expected = scn.approaches[i].arrivals[j];
                 let around = j.saturating_sub(1).min(plans.len())..(j + 1).min(plans.len());
-                let capacity = approach_capacity(scn, i, &plans[around]);
+                let capacity = approach_capacity(scn, i, saturation, &plans[around]);
                 let fault = data_fault(scn, history, j, i, q, capacity);
                 match (fault, report.fir[i], report.exits[i]) {
                     (None, Some(fir), Some(exits)) => {
@@ -102,8 +103,8 @@ impl Estimate {
 /// The most vehicles approach `i` can discharge in a period whose cycles run `plans` (the
 /// period's own, and the previous one's, whose last cycle may reach into it): every cycle
 /// that starts in it, each with the longest of those greens (its through phase's and its
-/// protected left's) on all its lanes, and sneakers.
-fn approach_capacity(scn: &Scenario, i: usize, plans: &[RingPlan]) -> f64 {
+/// protected left's) on all its lanes (`saturation` vehicles a second), and sneakers.
+fn approach_capacity(scn: &Scenario, i: usize, saturation: f64, plans: &[RingPlan]) -> f64 {
     if plans.is_empty() {
         return f64::INFINITY;
     }
@@ -114,7 +115,7 @@ fn approach_capacity(scn: &Scenario, i: usize, plans: &[RingPlan]) -> f64 {
     let shortest_cycle = plans.iter().map(|p| p.cycle).min().unwrap_or(scn.cycle) as f64;
     let cycles = scn.period_s as f64 / shortest_cycle + 1.0;
     let lanes = leg.lanes.total() as f64;
-    let per_green = longest * scn.approach_saturation_per_s(i) + lanes;
+    let per_green = longest * saturation + lanes;
     cycles * (per_green + scn.sneakers as f64)
 }
 
