@@ -11,7 +11,6 @@ use crate::engine::batch::{initial_state, Backend, Batch, Timing};
 use crate::engine::layout::*;
 use crate::error::Result;
 use crate::model::arrivals::generate_day;
-use crate::model::intersection::ring_plan::step_within;
 use crate::model::scenario::Scenario;
 use crate::model::signal::period_job;
 
@@ -53,7 +52,7 @@ pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32
 /// The grid step of a realtime decision at the scenario's cycle under the default candidate
 /// budget: 1 s (every split) on the paper's phasing, 2 s on the protected scenario's.
 pub fn search_grid(scn: &Scenario) -> u32 {
-    step_within(&scn.intersection.phasing, &scn.phase_times, &[scn.cycle], DEFAULT_CANDIDATES)
+    scn.split_step(None, DEFAULT_CANDIDATES, &[scn.cycle])
 }
 
 /// One backend's timed runs of a batch.
@@ -72,14 +71,8 @@ pub struct Measurement {
 
 impl Measurement {
     pub fn new(backend: String, batch: &Batch, timing: Timing) -> Measurement {
-        let candidates = batch.jobs.len();
-        Measurement {
-            backend,
-            isec: batch.isec(),
-            candidates,
-            repeats: timing.repeats,
-            seconds: timing.seconds,
-        }
+        let (isec, candidates) = (batch.isec(), batch.jobs.len());
+        Measurement { backend, isec, candidates, repeats: timing.repeats, seconds: timing.seconds }
     }
 
     pub fn print(&self) {

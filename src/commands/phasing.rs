@@ -7,7 +7,7 @@ use crate::commands::options::CommonArgs;
 use crate::control::settings::DEFAULT_CANDIDATES;
 use crate::error::{Error, Result};
 use crate::model::intersection::left_guideline::left_checks;
-use crate::model::intersection::ring_plan::{count_splits, step_within, RingPlan};
+use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::intersection::webster;
 use crate::model::scenario::limits::CYCLE_S;
 use crate::model::scenario::Scenario;
@@ -55,8 +55,8 @@ pub fn run(a: &PhasingArgs) -> Result<()> {
     let cycle = plan.cycle;
     let out = a.common.output("results/phasing")?;
     out.check_folder()?;
-    let step = a.split_step.unwrap_or_else(|| step_within(&x.phasing, times, &[cycle], a.candidates));
-    let splits = count_splits(&x.phasing, times, cycle, step);
+    let step = scn.split_step(a.split_step, a.candidates, &[cycle]);
+    let splits = scn.count_splits(cycle, step);
     let names = &scn.approach_names;
 
     crate::say!("{}: {}", scn.name, ring_barrier::summary(x, names).join("\n  "));

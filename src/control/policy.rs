@@ -11,7 +11,7 @@ use crate::control::settings::Settings;
 use crate::engine::batch::Mode;
 use crate::engine::layout::APPROACHES;
 use crate::error::{Error, Result};
-use crate::model::intersection::ring_plan::{round_green, step_within, RingPlan};
+use crate::model::intersection::ring_plan::{round_green, RingPlan};
 use crate::model::scenario::Scenario;
 use crate::model::signal::green_a;
 
@@ -54,6 +54,7 @@ impl Controller {
                 Error::Usage(format!("method {} needs a rule base (--rules FILE)", method.name()))
             })
         };
+        let split_step = |cycles: Vec<u32>| scn.split_step(settings.split_step, settings.candidates, &cycles);
         let policy = match method {
             Method::Fixed => Policy::Schedule(vec![scn.fixed_plan(); scn.periods]),
             Method::Pretimed => {
@@ -62,12 +63,12 @@ impl Controller {
             }
             Method::Segmented => Policy::Schedule(segment_plans(scn, settings.webster_cycle)),
             Method::Fuzzy => Policy::Fuzzy(rules()?),
-            Method::Realtime => Policy::Realtime(split_step(scn, settings, [scn.cycle].into_iter())),
+            Method::Realtime => Policy::Realtime(split_step(vec![scn.cycle])),
             Method::FuzzyReal => Policy::FuzzyReal(rules()?),
             Method::Actuated => Policy::InPlant(Mode::Actuated),
             Method::MaxPressure => Policy::InPlant(Mode::MaxPressure),
             Method::RealtimeCycle => {
-                Policy::RealtimeCycle(split_step(scn, settings, settings.cycles.runnable(scn)))
+                Policy::RealtimeCycle(split_step(settings.cycles.runnable(scn).collect()))
             }
             Method::FuzzyRealCycle => Policy::FuzzyRealCycle(rules()?),
         };
@@ -237,12 +238,4 @@ fn segment_plans(scn: &Scenario, use_c0: bool) -> Vec<RingPlan> {
             scn.webster_plan(first..last + 1, use_c0)
         })
         .collect()
-}
-
-/// The grid step of the splits a search weighs over `cycles`: `--split-step`, else the
-/// smallest whose splits, all told, stay within `--candidates`.
-fn split_step(scn: &Scenario, settings: &Settings, cycles: impl Iterator<Item = u32>) -> u32 {
-    let cycles: Vec<u32> = cycles.collect();
-    let (phasing, times) = (&scn.intersection.phasing, &scn.phase_times);
-    settings.split_step.unwrap_or_else(|| step_within(phasing, times, &cycles, settings.candidates))
 }

@@ -264,9 +264,9 @@ pub fn periods_json(runs: &[MethodRun], x: &Intersection) -> serde_json::Value {
                 "distrusted": r.periods.iter().map(|p| p.distrusted).collect::<Vec<_>>(),
             });
             // The plan's greens, one list per reported phase ("green_a" on the paper's).
+            let planned: Vec<Vec<u32>> = r.periods.iter().map(|p| x.reported_greens(&p.plan.green)).collect();
             for (k, name) in x.reported_names().iter().enumerate() {
-                let greens: Vec<u32> = r.periods.iter().map(|p| x.reported_greens(&p.plan.green)[k]).collect();
-                periods[format!("green_{name}")] = greens.into();
+                periods[format!("green_{name}")] = planned.iter().map(|g| g[k]).collect::<Vec<_>>().into();
             }
             periods
         })

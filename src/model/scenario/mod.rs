@@ -345,14 +345,14 @@ impl Scenario {
     pub fn phase_saturation_per_s(&self, i: usize) -> Vec<(Phase, f64)> {
         let (x, headways) = (&self.intersection, self.lane_headways_s());
         let leg = &x.legs[i];
-        let lanes = leg.lanes.lanes();
-        let phases = (1..=8).filter(|&p| lanes.iter().any(|&l| x.lane_phase(leg, l) == Some(p)));
-        phases
-            .map(|p| {
-                let served = lanes.iter().filter(|&&l| x.lane_phase(leg, l) == Some(p));
-                (p, served.map(|l| 1.0 / headways[l.group()]).sum())
-            })
-            .collect()
+        let mut served: [Option<f64>; 8] = [None; 8];
+        for lane in leg.lanes.lanes() {
+            if let Some(p) = x.lane_phase(leg, lane) {
+                let s = served[p as usize - 1].get_or_insert(0.0);
+                *s += 1.0 / headways[lane.group()];
+            }
+        }
+        (1..=8).zip(served).filter_map(|(p, s)| Some((p, s?))).collect()
     }
 
     /// The paper's CR: vehicles one lane (of the approach's mean) discharges in a period of

@@ -5,7 +5,7 @@ use std::ops::{Range, RangeInclusive};
 
 use crate::error::{Error, Result};
 use crate::model::intersection::phasing::SIDES;
-use crate::model::intersection::ring_plan::{count_splits, side_need, splits, RingPlan};
+use crate::model::intersection::ring_plan::{count_splits, side_need, splits, step_within, RingPlan};
 use crate::model::intersection::webster::{critical_rings, optimal_cycle, phase_ratios, webster};
 use crate::model::scenario::limits::{DESIGN_HOUR_CYCLE_S, MAX_CYCLE_S, WEBSTER_CYCLE_RANGE};
 use crate::model::scenario::Scenario;
@@ -61,6 +61,12 @@ impl Scenario {
     /// the paper's phasing at 1 s, the feasible phase-A greens in order.
     pub fn splits(&self, cycle: u32, step: u32) -> Vec<RingPlan> {
         splits(&self.intersection.phasing, &self.phase_times, cycle, step)
+    }
+
+    /// The grid step of the splits a search weighs over `cycles`: `given` (`--split-step`),
+    /// else the smallest whose splits, all told, number at most `budget` (`--candidates`).
+    pub fn split_step(&self, given: Option<u32>, budget: u64, cycles: &[u32]) -> u32 {
+        given.unwrap_or_else(|| step_within(&self.intersection.phasing, &self.phase_times, cycles, budget))
     }
 
     /// How many plans `splits` gives.
