@@ -47,10 +47,8 @@ const SIDES: u32 = 2u;
 const PHASES_PER_SIDE: u32 = 2u;
 const SEQUENCE: u32 = 8u;
 const NO_PHASE: u32 = 0u;
-const GREEN_A: u32 = 0u;
-const YELLOW_A: u32 = 1u;
-const GREEN_B: u32 = 2u;
-const YELLOW_B: u32 = 3u;
+const PHASE_SLOTS: u32 = 9u;
+const AT_BARRIER: u32 = 4u;
 const CYCLE_SLOTS: u32 = 64u;
 const CYCLE_WORDS: u32 = 128u;
 const CYCLE_QUEUE_CAP: u32 = 0xffffu;
@@ -85,13 +83,18 @@ struct PlantParams {
     lane_choice: u32,
     critical_gap: u32,
     follow_up: array<u32, APPROACHES>,
-    min_green: array<u32, 2>,
-    walk_min_green: array<u32, 2>,
+    detector_phase: array<u32, LANES>,
+    entry_phase: array<u32, APPROACHES>,
+    min_green: array<u32, PHASES>,
+    walk_min_green: array<u32, PHASES>,
+    max_green: array<u32, PHASES>,
     passage: u32,
-    max_green_a: u32,
-    max_green_b: u32,
+    recall: u32,
+    dual_entry: u32,
+    walk_phases: u32,
+    simultaneous_gap_out: u32,
     pressure_slot: u32,
-    pressure_min_green: array<u32, 2>,
+    pressure_min_green: array<u32, PHASES>,
     storage: array<u32, LANES>,
     beside: array<u32, LANES>,
     entrance: array<u32, LANES>,
@@ -120,9 +123,11 @@ struct PlantState {
     wait: array<u32, LANES>,
     cross_age: array<u32, APPROACHES>,
     sneaked: array<u32, APPROACHES>,
-    interval: u32,
-    interval_pos: u32,
-    gap: u32,
+    side: u32,
+    side_pos: u32,
+    ring_interval: array<u32, RINGS>,
+    ring_pos: array<u32, RINGS>,
+    ring_gap: array<u32, RINGS>,
     cycle_max: array<u32, APPROACHES>,
     entry: array<u32, APPROACHES>,
     lane_l_lefts: array<u32, 8>,
@@ -223,7 +228,6 @@ fn vehicle_movement(v: u32) -> u32 {
 // Barrier side in progress; per NEMA phase (bit phase - 1) green shown, effective green, and
 // the rest of the intergreen.
 struct Stage {
-    side: u32,
     green: u32,
     flow: u32,
     clearing: u32,
@@ -239,11 +243,44 @@ fn phase_bit(phase: u32) -> u32 {
 
 fn signal_stage(mode: u32) -> Stage {
     if mode != MODE_PLAN {
-        let side = s.interval / 2u;
-        let phases = side_phases(side);
-        return interval_stage(side, s.interval % 2u == 0u, s.interval_pos, phases);
+        return ring_stage();
     }
     return plan_stage();
+}
+
+fn join(a: Stage, b: Stage) -> Stage {
+    return Stage(a.green | b.green, a.flow | b.flow, a.clearing | b.clearing);
+}
+
+fn ring_stage() -> Stage {
+    let side = s.side;
+    var stage = Stage(0u, 0u, 0u);
+    for (var ring = 0u; ring < RINGS; ring++) {
+        let at = s.ring_interval[ring];
+        if at != AT_BARRIER {
+            let phase = ring_phase(ring, side, at);
+            let shown = interval_stage(side, at % 2u == 0u, s.ring_pos[ring], phase_bit(phase));
+            stage = join(stage, shown);
+        }
+    }
+    return stage;
+}
+
+fn ring_phase(ring: u32, side: u32, at: u32) -> u32 {
+    return params.sequence[sequence_index(ring, side, at / 2u)];
+}
+
+fn next_green(ring: u32, side: u32, k: u32, phases: u32) -> u32 {
+    // A loop of fixed bounds with no early exit, which the driver unrolls: llvmpipe ends a
+    // shader's loops after 65,535 iterations in all (see discharge).
+    var next = AT_BARRIER;
+    for (var place = 0u; place < PHASES_PER_SIDE; place++) {
+        let phase = params.sequence[sequence_index(ring, side, place)];
+        if next == AT_BARRIER && place >= k && phase != NO_PHASE && (phases & phase_bit(phase)) != 0u {
+            next = 2u * place;
+        }
+    }
+    return next;
 }
 
 fn side_phases(side: u32) -> u32 {
@@ -266,7 +303,7 @@ fn interval_stage(side: u32, green: bool, pos: u32, phases: u32) -> Stage {
     } else {
         flow = pos < params.extension[side];
     }
-    return Stage(side, select(0u, phases, green), select(0u, phases, flow), select(0u, phases, !green && !flow));
+    return Stage(select(0u, phases, green), select(0u, phases, flow), select(0u, phases, !green && !flow));
 }
 
 fn side_length(side: u32) -> u32 {
@@ -288,7 +325,7 @@ fn plan_stage() -> Stage {
     let barrier = side_length(0u);
     let side = select(0u, 1u, s.cycle_pos >= barrier);
     let pos = select(s.cycle_pos, s.cycle_pos - barrier, side == 1u);
-    var stage = Stage(side, 0u, 0u, 0u);
+    var stage = Stage(0u, 0u, 0u);
     for (var ring = 0u; ring < RINGS; ring++) {
         var start = 0u;
         for (var k = 0u; k < PHASES_PER_SIDE; k++) {
@@ -299,10 +336,7 @@ fn plan_stage() -> Stage {
                 if pos >= start && pos < end {
                     let at = pos - start;
                     let shown = select(at - green, at, at < green);
-                    let ring_stage = interval_stage(side, at < green, shown, phase_bit(phase));
-                    stage.green |= ring_stage.green;
-                    stage.flow |= ring_stage.flow;
-                    stage.clearing |= ring_stage.clearing;
+                    stage = join(stage, interval_stage(side, at < green, shown, phase_bit(phase)));
                 }
                 start = end;
             }
@@ -688,47 +722,155 @@ fn approach_queue(i: u32) -> u32 {
     return s.queue[b] + s.queue[b + 1u] + s.queue[b + 2u] + s.entry[i];
 }
 
-fn detected_queue(i: u32, t: u32) -> u32 {
+fn lane_seen(l: u32, t: u32) -> u32 {
     if params.stop_bar_zone[0] == UNBOUNDED {
-        return approach_queue(i);
+        return s.queue[l];
     }
+    return lane_detected(l, s.queue[l]) + select(0u, 1u, loop_passed_at[l] == t);
+}
+
+fn approach_seen(seen: ptr<function, array<u32, PHASE_SLOTS>>, i: u32, t: u32) {
     // Lane by lane, unrolled: see discharge.
     let b = lane_index(i, 0u);
-    let seen = lane_detected(b, s.queue[b]) + lane_detected(b + 1u, s.queue[b + 1u]) + lane_detected(b + 2u, s.queue[b + 2u]);
-    let passed = select(0u, 1u, loop_passed_at[b] == t) + select(0u, 1u, loop_passed_at[b + 1u] == t) + select(0u, 1u, loop_passed_at[b + 2u] == t);
-    return seen + passed;
-}
-
-fn phase_queue(phase: u32, t: u32) -> u32 {
-    return detected_queue(phase, t) + detected_queue(phase + 2u, t);
-}
-
-fn read_detectors(stage: Stage, t: u32) {
-    if phase_queue(stage.side, t) > 0u {
-        s.gap = 0u;
-    } else {
-        s.gap = min(s.gap + 1u, AGE_CAP);
+    (*seen)[params.detector_phase[b]] += lane_seen(b, t);
+    (*seen)[params.detector_phase[b + 1u]] += lane_seen(b + 1u, t);
+    (*seen)[params.detector_phase[b + 2u]] += lane_seen(b + 2u, t);
+    if params.stop_bar_zone[0] == UNBOUNDED {
+        (*seen)[params.entry_phase[i]] += s.entry[i];
     }
 }
 
-fn gaps_or_maxes_out(t: u32) -> bool {
-    let phase = s.interval / 2u;
-    let elapsed = s.interval_pos;
-    let max_green = select(params.max_green_b, params.max_green_a, phase == 0u);
-    let walks = ((s.walk >> (2u + phase)) & 1u) == 1u;
-    let min_green = select(params.min_green[phase], params.walk_min_green[phase], walks);
-    let pedestrian_waits = ((s.walk >> (1u - phase)) & 1u) == 1u;
-    return (phase_queue(1u - phase, t) > 0u || pedestrian_waits)
-        && elapsed >= min_green
-        && (s.gap >= params.passage || elapsed >= max_green);
+fn phase_seen(t: u32) -> array<u32, PHASE_SLOTS> {
+    var seen: array<u32, PHASE_SLOTS>;
+    approach_seen(&seen, 0u, t);
+    approach_seen(&seen, 1u, t);
+    approach_seen(&seen, 2u, t);
+    approach_seen(&seen, 3u, t);
+    return seen;
 }
 
-fn pressure_switches(t: u32) -> bool {
-    let phase = s.interval / 2u;
-    let elapsed = s.interval_pos;
-    return elapsed >= params.pressure_min_green[phase]
-        && elapsed % params.pressure_slot == 0u
-        && phase_queue(1u - phase, t) > phase_queue(phase, t);
+fn calls(seen: array<u32, PHASE_SLOTS>) -> u32 {
+    var calls = params.recall;
+    for (var phase = 1u; phase <= PHASES; phase++) {
+        calls |= select(0u, 1u, seen[phase] > 0u) << (phase - 1u);
+    }
+    for (var side = 0u; side < SIDES; side++) {
+        if ((s.walk >> side) & 1u) == 1u {
+            calls |= side_phases(side) & params.walk_phases;
+        }
+    }
+    return calls;
+}
+
+fn read_detectors(t: u32) {
+    let seen = phase_seen(t);
+    for (var ring = 0u; ring < RINGS; ring++) {
+        let at = s.ring_interval[ring];
+        if at != AT_BARRIER {
+            let phase = ring_phase(ring, s.side, at);
+            s.ring_gap[ring] = select(min(s.ring_gap[ring] + 1u, AGE_CAP), 0u, seen[phase] > 0u);
+        }
+    }
+}
+
+fn gaps_or_maxes_out(ring: u32, phase: u32) -> bool {
+    let q = phase - 1u;
+    let pos = s.ring_pos[ring];
+    let walks = ((s.walk >> (2u + s.side)) & 1u) == 1u;
+    let min_green = select(params.min_green[q], params.walk_min_green[q], walks);
+    return pos >= min_green && (s.ring_gap[ring] >= params.passage || pos >= params.max_green[q]);
+}
+
+fn greens_end(mode: u32, seen: array<u32, PHASE_SLOTS>, calls: u32) -> array<bool, RINGS> {
+    let side = s.side;
+    let at_slot = mode == MODE_MAX_PRESSURE && s.side_pos % params.pressure_slot == 0u;
+    let across = (calls & side_phases(1u - side)) != 0u;
+    var ends = array<bool, RINGS>(false, false);
+    var last = array<bool, RINGS>(false, false);
+    var ready = true;
+    var own = 0u;
+    var best = 0u;
+    for (var ring = 0u; ring < RINGS; ring++) {
+        best += best_pressure(ring, 1u - side, seen);
+        // Branches, not continue: a loop the driver unrolls (see next_green).
+        let at = s.ring_interval[ring];
+        if at != AT_BARRIER && at % 2u == 1u {
+            ready = false;
+        } else if at != AT_BARRIER {
+            let phase = ring_phase(ring, side, at);
+            own += seen[phase];
+            let next = next_green(ring, side, at / 2u + 1u, calls);
+            let ran_min = s.ring_pos[ring] >= params.pressure_min_green[phase - 1u];
+            if next != AT_BARRIER {
+                ready = false;
+                if mode == MODE_ACTUATED {
+                    ends[ring] = gaps_or_maxes_out(ring, phase);
+                } else {
+                    ends[ring] = at_slot && ran_min && seen[ring_phase(ring, side, next)] > seen[phase];
+                }
+            } else if mode == MODE_ACTUATED {
+                last[ring] = true;
+                let gapped = across && gaps_or_maxes_out(ring, phase);
+                ready = ready && gapped;
+                ends[ring] = gapped && params.simultaneous_gap_out == 0u;
+            } else {
+                last[ring] = true;
+                ready = ready && ran_min;
+            }
+        }
+    }
+    let crosses = ready && (mode == MODE_ACTUATED || (at_slot && best > own));
+    for (var ring = 0u; ring < RINGS; ring++) {
+        ends[ring] = ends[ring] || (last[ring] && crosses);
+    }
+    return ends;
+}
+
+fn best_pressure(ring: u32, side: u32, seen: array<u32, PHASE_SLOTS>) -> u32 {
+    var best = 0u;
+    for (var k = 0u; k < PHASES_PER_SIDE; k++) {
+        let phase = params.sequence[sequence_index(ring, side, k)];
+        best = max(best, seen[phase] * select(0u, 1u, phase != NO_PHASE));
+    }
+    return best;
+}
+
+fn advance_ring(ring: u32, green_ends: bool, calls: u32) {
+    let side = s.side;
+    let clearance = params.clearance[side];
+    let at = s.ring_interval[ring];
+    var ends: bool;
+    if at % 2u == 0u {
+        ends = green_ends;
+    } else {
+        ends = s.ring_pos[ring] >= clearance;
+    }
+    if at != AT_BARRIER && ends {
+        var next = at + 1u + select(0u, 1u, at % 2u == 0u && clearance == 0u);
+        if next % 2u == 0u {
+            next = next_green(ring, side, next / 2u, calls);
+        }
+        s.ring_interval[ring] = next;
+        s.ring_pos[ring] = 0u;
+        s.ring_gap[ring] = 0u;
+    }
+}
+
+fn cross_barrier(calls: u32) -> bool {
+    let side = 1u - s.side;
+    s.side = side;
+    s.side_pos = 0u;
+    for (var ring = 0u; ring < RINGS; ring++) {
+        let called = next_green(ring, side, 0u, calls);
+        s.ring_interval[ring] = select(next_green(ring, side, 0u, params.dual_entry), called, called != AT_BARRIER);
+        s.ring_pos[ring] = 0u;
+        s.ring_gap[ring] = 0u;
+    }
+    start_walk();
+    if side == 0u {
+        s.cycle_pos = 0u;
+    }
+    return side == 0u;
 }
 
 fn advance_plan(job: Job) -> bool {
@@ -742,40 +884,25 @@ fn advance_plan(job: Job) -> bool {
     return false;
 }
 
-fn advance_interval(mode: u32, t: u32) -> bool {
+fn advance_rings(mode: u32, t: u32) -> bool {
     s.cycle_pos += 1u;
-    s.interval_pos += 1u;
-    var ends: bool;
-    if s.interval % 2u == 1u {
-        ends = s.interval_pos >= params.clearance[s.interval / 2u];
-    } else if mode == MODE_ACTUATED {
-        ends = gaps_or_maxes_out(t);
-    } else {
-        ends = pressure_switches(t);
+    s.side_pos += 1u;
+    for (var ring = 0u; ring < RINGS; ring++) {
+        s.ring_pos[ring] += 1u;
     }
-    if !ends {
-        return false;
+    let seen = phase_seen(t);
+    let calls = calls(seen);
+    let ends = greens_end(mode, seen, calls);
+    for (var ring = 0u; ring < RINGS; ring++) {
+        advance_ring(ring, ends[ring], calls);
     }
-    s.interval = (s.interval + 1u) % 4u;
-    if s.interval % 2u == 1u && params.clearance[s.interval / 2u] == 0u {
-        s.interval = (s.interval + 1u) % 4u;
-    }
-    s.interval_pos = 0u;
-    s.gap = 0u;
-    start_walk();
-    if s.interval == GREEN_A {
-        s.cycle_pos = 0u;
-        return true;
-    }
-    return false;
+    return s.ring_interval[0] == AT_BARRIER && s.ring_interval[1] == AT_BARRIER && cross_barrier(calls);
 }
 
 fn start_walk() {
-    if s.interval % 2u == 0u {
-        let phase = s.interval / 2u;
-        let called = (s.walk >> phase) & 1u;
-        s.walk = (s.walk & ~(5u << phase)) | (called << (2u + phase));
-    }
+    let side = s.side;
+    let called = (s.walk >> side) & 1u;
+    s.walk = (s.walk & ~(5u << side)) | (called << (2u + side));
 }
 
 fn pack_cycle_queues(q: array<u32, APPROACHES>) -> vec2<u32> {
@@ -799,7 +926,7 @@ fn advance_signal(job: Job, t: u32) {
     if job.mode == MODE_PLAN {
         cycle_ended = advance_plan(job);
     } else {
-        cycle_ended = advance_interval(job.mode, t);
+        cycle_ended = advance_rings(job.mode, t);
     }
     if cycle_ended {
         record_cycle();
@@ -913,7 +1040,7 @@ fn run_jobs(
                 admit_pedestrians(t);
             }
             if job.mode != MODE_PLAN {
-                read_detectors(stage, t);
+                read_detectors(t);
             }
             discharge(stage, t, job.horizon);
             measure(stage);

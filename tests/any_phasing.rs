@@ -1,7 +1,7 @@
 //! The plan methods on a ring-barrier phasing other than the paper's (docs/model.md,
 //! "Methods on any phasing"): the protected-left scenario's fixed, Webster and searched
 //! plans keep the ring-barrier rules; a search weighs every split of its grid and returns the
-//! true argmin; the paper's two-phase methods refuse it.
+//! true argmin; the paper's fuzzy methods refuse it.
 
 use sifrc::control::estimate::{Estimate, Observation};
 use sifrc::control::lineup::Lineup;
@@ -136,15 +136,21 @@ fn the_paper_methods_refuse_another_phasing_and_the_default_lineup_leaves_them_o
     let scn = protected();
     let lineup =
         |methods: Option<Vec<Method>>| Lineup { methods, rules: None, settings: Settings::default() };
-    for m in [Method::Fuzzy, Method::FuzzyReal, Method::FuzzyRealCycle, Method::Actuated, Method::MaxPressure]
-    {
+    for m in [Method::Fuzzy, Method::FuzzyReal, Method::FuzzyRealCycle] {
         let Err(err) = lineup(Some(vec![Method::Fixed, m])).controllers(&scn) else { panic!("{m} ran") };
         let text = err.to_string();
         assert!(text.contains(&format!("method {m} runs on the paper's intersection only")), "{text}");
         assert!(!text.contains('\n'));
     }
-    let expect =
-        [Method::Fixed, Method::Pretimed, Method::Segmented, Method::Realtime, Method::RealtimeCycle];
+    let expect = [
+        Method::Fixed,
+        Method::Pretimed,
+        Method::Segmented,
+        Method::Realtime,
+        Method::Actuated,
+        Method::MaxPressure,
+        Method::RealtimeCycle,
+    ];
     assert_eq!(lineup(None).methods(&scn), expect);
     assert_eq!(lineup(None).methods(&Scenario::builtin()), Method::ALL);
 }

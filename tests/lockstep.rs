@@ -29,8 +29,8 @@ fn lockstep_kernels() -> Vec<Kernel> {
 fn decision_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: u32) -> RandomCase {
     let mut case = common::random_batch(seed, tables, jobs_per_table, max_horizon);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
-    let clearance = case.batch.params.clearance;
     let min_green = case.min_green;
+    let params = case.batch.params;
     case.batch.jobs.sort_by_key(|j| (j.table, j.mode));
     for job in &mut case.batch.jobs {
         let s = &mut job.state;
@@ -39,7 +39,7 @@ fn decision_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: 
             s.cycle_pos = rng.random_range(0..s.cycle);
         }
         if rng.random::<bool>() {
-            common::random_interval(&mut rng, s, clearance);
+            common::random_interval(&mut rng, s, &params);
         }
     }
     case
@@ -59,7 +59,7 @@ fn lockstep_equals_the_scalar_plant_for_every_table_size() {
     let kernels = lockstep_kernels();
     let mut reached = std::collections::BTreeSet::new();
     for &jobs in &[1usize, 7, 16, 103, 1000] {
-        for seed in 0..8u64 {
+        for seed in 0..12u64 {
             let tables = if jobs == 1000 { 1 } else { 3 };
             let horizon = if jobs == 1000 { 400 } else { 900 };
             let case = decision_batch(100 * jobs as u64 + seed, tables, jobs, horizon);

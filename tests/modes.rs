@@ -18,13 +18,13 @@ fn params() -> PlantParams {
         lane_choice: LANE_CHOICE_SHORTEST,
         critical_gap: 3,
         follow_up: [2 * TICKS_PER_S; APPROACHES],
-        min_green: [10, 10],
-        walk_min_green: [10, 10],
+        min_green: [10; PHASES],
+        walk_min_green: [10; PHASES],
         passage: 3,
-        max_green_a: 30,
-        max_green_b: 20,
+        // Phases 2 and 6 (A), 4 and 8 (B).
+        max_green: [0, 30, 0, 20, 0, 30, 0, 20],
         pressure_slot: 10,
-        pressure_min_green: [10, 10],
+        pressure_min_green: [10; PHASES],
         ..common::fixed_lane_plant()
     }
 }
@@ -52,11 +52,13 @@ fn traced_with(
     trace(&batch, &table, &Job { mode, table: t, ..job })
 }
 
-/// Each of `intervals`' seconds shows its stage, as (phase, green).
+/// Each of `intervals`' seconds shows its stage, as (paper phase, green).
 fn shows(tr: &[Second], intervals: &[(std::ops::Range<usize>, (u32, bool))]) {
     for (range, stage) in intervals {
         for t in range.clone() {
-            assert_eq!((tr[t].stage.side, tr[t].stage.green != 0), *stage, "second {t}");
+            let st = tr[t].stage;
+            let phase_b = (st.green | st.flow | st.clearing) & (phase_bit(4) | phase_bit(8)) != 0;
+            assert_eq!((phase_b as u32, st.green != 0), *stage, "second {t}");
         }
     }
 }
@@ -101,7 +103,7 @@ fn actuated_times_the_walk_only_for_a_pedestrian_who_pushed() {
     // Phase B's walk needs 25 s, its vehicles 10. A has no vehicle until 20 s, B one at 0:
     // A 0-10, B 14-24 (no pedestrian: 10 s), A from 28. A pedestrian pushing B's button at
     // 30 s calls B although no vehicle does, and B's next green times the walk: 42-67.
-    let p = PlantParams { walk_min_green: [10, 25], ..params() };
+    let p = PlantParams { walk_min_green: [10, 10, 10, 25, 10, 10, 10, 25], ..params() };
     let v = [(1, 0), (0, 20), (0, 50)];
     let tr = traced_with(p, MODE_ACTUATED, &v, &[pack_pedestrian(30, 1)], 90);
     shows(
@@ -150,18 +152,82 @@ fn max_pressure_passes_the_green_to_the_longer_queue_at_a_slot_boundary() {
     );
 }
 
+/// The protected-left intersection (phases 1, 2 | 4 and 5, 6 | 8; the major street's lefts in
+/// bays on phases 1 and 5) with whole-queue detection and the actuated timing of `params`,
+/// gap-out per ring (else simultaneous), starting in the last second of phases 4 and 8's
+/// change intervals.
+fn protected_job(vehicles: &[(usize, usize, u32, u32)], per_ring: bool) -> (Vec<Second>, PlantParams) {
+    let scn = sifrc::model::scenario::Scenario::parse(
+        include_str!("../configs/abshar-protected.toml"),
+        "abshar-protected.toml",
+    )
+    .unwrap();
+    let base = params();
+    let p = PlantParams {
+        stop_bar_zone: [UNBOUNDED; LANES],
+        storage: [UNBOUNDED; LANES],
+        min_green: base.min_green,
+        walk_min_green: base.walk_min_green,
+        max_green: [40; PHASES],
+        passage: base.passage,
+        simultaneous_gap_out: !per_ring as u32,
+        ..scn.plant_params()
+    };
+    assert_eq!((p.sequence[0], p.sequence[1], p.sequence[4], p.sequence[5]), (1, 2, 5, 6));
+    let (batch, table, job) = one_job(p, vehicles, 120, 56, 120);
+    let mut state = job.state;
+    (state.side, state.ring_interval, state.ring_pos) = (1, [1, 1], [p.clearance[1] - 1; RINGS]);
+    (trace(&batch, &table, &Job { mode: MODE_ACTUATED, state, ..job }), p)
+}
+
+#[test]
+fn dual_ring_actuated_skips_an_uncalled_left_and_each_ring_meets_the_other_at_the_barrier() {
+    // North (phase 2) has throughs until 10 s and two left-turners in its bay (phase 5); south
+    // (phase 6) throughs every second until 40 s; south's bay (phase 1) is empty; one vehicle
+    // waits on the east (phase 4).
+    let mut v: Vec<(usize, usize, u32, u32)> = (0..10).map(|t| (0, LANE_M, t, THROUGH)).collect();
+    v.extend([(0, LANE_L, 0, LEFT), (0, LANE_L, 0, LEFT), (1, LANE_M, 0, THROUGH)]);
+    v.extend((0..40).map(|t| (2, LANE_M, t, THROUGH)));
+    let (tr, p) = protected_job(&v, true);
+    let green = |t: usize, phase: u32| tr[t].stage.green & phase_bit(phase) != 0;
+    let shown = |t: usize, phase: u32| {
+        (tr[t].stage.green | tr[t].stage.flow | tr[t].stage.clearing) & phase_bit(phase) != 0
+    };
+    // Across the barrier: ring 1 skips phase 1 (no call) for phase 2, ring 2 serves its left.
+    assert!(green(1, 2) && green(1, 5) && !shown(1, 1));
+    // Phase 5 gaps out at its minimum, and phase 6 follows after the change interval.
+    let clearance = p.clearance[0] as usize;
+    assert!((1..11).all(|t| green(t, 5)) && !green(11, 5));
+    assert!(green(11 + clearance, 6) && !green(10 + clearance, 6));
+    // Phase 2 gaps out after north's last through; ring 1 then waits red at the barrier while
+    // south's stream holds phase 6.
+    let end_2 = (1..120).find(|&t| !green(t, 2)).unwrap();
+    assert!(end_2 < 30, "phase 2 ran to {end_2}");
+    let red = end_2 + clearance;
+    assert!((red..40).all(|t| !shown(t, 1) && !shown(t, 2) && green(t, 6)), "ring 1 waits at the barrier");
+    // Both rings cross together: phases 4 and 8 start in the same second.
+    let start_4 = (1..120).find(|&t| green(t, 4)).unwrap();
+    assert_eq!(Some(start_4), (1..120).find(|&t| green(t, 8)));
+    assert!(start_4 > 40 && (start_4 - 1..start_4).all(|t| !green(t, 6)));
+    // Simultaneous gap-out keeps phase 2 green until phase 6 is ready too.
+    let (tr, _) = protected_job(&v, false);
+    let green = |t: usize, phase: u32| tr[t].stage.green & phase_bit(phase) != 0;
+    let start_6 = (1..120).find(|&t| green(t, 6)).unwrap();
+    let end_6 = (start_6..120).find(|&t| !green(t, 6)).unwrap();
+    assert!(end_6 > 40 && (1..end_6).all(|t| green(t, 2)) && !green(end_6, 2), "phase 2 ends with phase 6");
+}
+
 /// What the detectors of `phase` saw in this second, of lane group queues `queue`: under
-/// whole-queue detection every vehicle (entry queues included); else per lane of a group
-/// (whose vehicles spread evenly over its lanes) those on the stop-bar zone, the whole queue
-/// up to the advance loop's far end once it reaches the loop, and one more where a vehicle
-/// joined between the zone and the loop (it drove over the loop).
+/// whole-queue detection every vehicle of the groups whose detectors call it (and the entry
+/// queues it sees); else per lane of a group (whose vehicles spread evenly over its lanes)
+/// those on the stop-bar zone, the whole queue up to the advance loop's far end once it
+/// reaches the loop, and one more where a vehicle joined between the zone and the loop (it
+/// drove over the loop).
 fn seen(p: &PlantParams, s: &Second, phase: u32, queue: impl Fn(usize) -> u32) -> u32 {
-    let approaches = [phase as usize, phase as usize + 2];
+    let groups = (0..LANES).filter(|&l| p.detector_phase[l] == phase);
     if p.stop_bar_zone[0] == UNBOUNDED {
-        return approaches
-            .iter()
-            .map(|&i| (0..3).map(|k| queue(lane_index(i, k))).sum::<u32>() + s.end.entry[i])
-            .sum();
+        let entries = (0..APPROACHES).filter(|&i| p.entry_phase[i] == phase).map(|i| s.end.entry[i]);
+        return groups.map(queue).sum::<u32>() + entries.sum::<u32>();
     }
     let lane = |l: usize| {
         let (q, lanes) = (queue(l), p.lanes[l]);
@@ -184,7 +250,7 @@ fn seen(p: &PlantParams, s: &Second, phase: u32, queue: impl Fn(usize) -> u32) -
         let passed = (found..found + s.joined[l]).any(|k| k / lanes >= zone && k / lanes < at);
         n + (at != UNBOUNDED && passed) as u32
     };
-    approaches.iter().map(|&i| (0..3).map(|k| lane(lane_index(i, k))).sum::<u32>()).sum()
+    groups.map(lane).sum()
 }
 
 /// Whether the detectors of `phase` were occupied in this second: they saw a vehicle after
@@ -193,68 +259,178 @@ fn occupied(p: &PlantParams, s: &Second, phase: u32) -> bool {
     seen(p, s, phase, |l| s.queue[l] + s.departed[l]) > 0
 }
 
-/// The queue the detectors of `phase` saw at the end of the second, after departures.
-fn phase_queue(p: &PlantParams, s: &Second, phase: u32) -> u32 {
+/// The queue the detectors of `phase` saw at the end of the second, after departures: its
+/// pressure.
+fn pressure(p: &PlantParams, s: &Second, phase: u32) -> u32 {
     seen(p, s, phase, |l| s.queue[l])
 }
 
-/// Replays a job's trace against the rules of its mode: the interval sequence, the yellow on
-/// every change, when a green may and must end, and (actuated) the pedestrians' calls: a push
-/// waits for its phase's next green, which then times the walk's minimum and no other does.
+/// One ring as the rules see it: the place on the side (None: at the barrier), green or
+/// not, seconds into the interval, seconds its phase's detectors have been clear.
+#[derive(Clone, Copy, Debug)]
+struct Ring {
+    place: Option<usize>,
+    green: bool,
+    elapsed: u32,
+    gap: u32,
+}
+
+/// Replays a job's trace against the dual-ring rules of its mode (docs/model.md, "Plan
+/// modes"): each ring runs its phases of a barrier side in order, skipping those without a
+/// call, each green followed by its change interval; a ring's last green of a side waits for
+/// the other ring (simultaneous gap-out) or ends on its own and waits red at the barrier; the
+/// rings cross the barrier together, each starting its first called phase there, else its
+/// dual-entry one; the pedestrians' calls: a push waits for its side's next greens, which
+/// then time the walk's minimum and no others do.
 fn check_rules(p: &PlantParams, job: &Job, tr: &[Second], pushes: &[u32]) {
-    let mut walk = job.state.walk;
-    // (phase, green shown); whether it is effective green is the plant's lost-time rule.
-    let (mut stage, mut elapsed, mut gap) = (
-        (job.state.interval / 2, job.state.interval.is_multiple_of(2)),
-        job.state.interval_pos,
-        job.state.gap,
-    );
+    let phase_at = |ring: usize, side: u32, k: usize| p.sequence[sequence_index(ring, side as usize, k)];
+    let st = job.state;
+    let mut walk = st.walk;
+    let (mut side, mut side_pos) = (st.side, st.side_pos);
+    let mut rings: [Ring; RINGS] = std::array::from_fn(|r| {
+        let at = st.ring_interval[r];
+        let place = (at != AT_BARRIER).then_some(at as usize / 2);
+        Ring { place, green: at % 2 == 0, elapsed: st.ring_pos[r], gap: st.ring_gap[r] }
+    });
+    let side_of = |phase: u32| (0..SIDES as u32).find(|&sd| side_phases_of(p, sd) & phase_bit(phase) != 0);
     for (t, s) in tr.iter().enumerate() {
-        assert_eq!((s.stage.side, s.stage.green != 0), stage, "second {t}");
+        // What shows: each ring's phase in green or in its change interval, effective green by
+        // the lost-time rule.
+        let (mut green, mut shown, mut flow) = (0, 0, 0);
+        for (r, ring) in rings.iter().enumerate() {
+            if let Some(k) = ring.place {
+                let bit = phase_bit(phase_at(r, side, k));
+                shown |= bit;
+                green |= if ring.green { bit } else { 0 };
+                let pos = ring.elapsed;
+                let effective = if ring.green {
+                    pos >= p.start_lost[side as usize]
+                } else {
+                    pos < p.extension[side as usize]
+                };
+                flow |= if effective { bit } else { 0 };
+            }
+        }
+        assert_eq!(s.stage.green, green, "second {t}: greens");
+        assert_eq!(s.stage.green | s.stage.flow | s.stage.clearing, shown, "second {t}: phases shown");
+        assert_eq!(s.stage.flow, flow, "second {t}: effective green");
         if job.mode == MODE_ACTUATED {
             for &push in pushes.iter().filter(|&&push| pedestrian_time(push) == t as u32) {
                 walk |= 1 << pedestrian_phase(push);
             }
         }
-        let (phase, green) = stage;
-        let pos = elapsed;
-        let flow =
-            if green { pos >= p.start_lost[phase as usize] } else { pos < p.extension[phase as usize] };
-        assert_eq!(s.stage.flow != 0, flow, "second {t}: effective green");
-        elapsed += 1;
-        let ends = if !green {
-            elapsed >= p.clearance[phase as usize]
-        } else {
-            gap = if occupied(p, s, phase) { 0 } else { gap + 1 };
-            let other = phase_queue(p, s, 1 - phase);
-            let own = phase_queue(p, s, phase);
-            if job.mode == MODE_ACTUATED {
-                let max = if phase == 0 { p.max_green_a } else { p.max_green_b };
-                let min =
-                    if walk & (4 << phase) != 0 { p.walk_min_green } else { p.min_green }[phase as usize];
-                let called = other > 0 || walk & (1 << (1 - phase)) != 0;
-                called && elapsed >= min && (gap >= p.passage || elapsed >= max)
-            } else {
-                elapsed >= p.pressure_min_green[phase as usize]
-                    && elapsed % p.pressure_slot == 0
-                    && other > own
+        // Detectors: each ring's gap on its own phase.
+        for (r, ring) in rings.iter_mut().enumerate() {
+            if let Some(k) = ring.place {
+                let occupied = occupied(p, s, phase_at(r, side, k));
+                ring.gap = if occupied { 0 } else { (ring.gap + 1).min(AGE_CAP) };
             }
+            ring.elapsed += 1;
+        }
+        side_pos += 1;
+        // Calls after departures.
+        let pressures: Vec<u32> =
+            (0..=PHASES as u32).map(|q| if q == 0 { 0 } else { pressure(p, s, q) }).collect();
+        let called = |phase: u32| {
+            let pedestrian = p.walk_phases & phase_bit(phase) != 0
+                && side_of(phase).is_some_and(|sd| walk & (1 << sd) != 0);
+            pressures[phase as usize] > 0 || p.recall & phase_bit(phase) != 0 || pedestrian
         };
-        if ends {
-            // Green p is followed by the change interval of p, that by green of the other phase.
-            stage = if green { (phase, false) } else { (1 - phase, true) };
-            if !stage.1 && p.clearance[stage.0 as usize] == 0 {
-                stage = (1 - stage.0, true);
+        let next_called = |r: usize, from: usize| {
+            (from..PHASES_PER_SIDE).find(|&k| {
+                let phase = phase_at(r, side, k);
+                phase != NO_PHASE && called(phase)
+            })
+        };
+        let across =
+            (1..=PHASES as u32).any(|q| side_phases_of(p, 1 - side) & phase_bit(q) != 0 && called(q));
+        let at_slot = side_pos % p.pressure_slot.max(1) == 0;
+        let gaps_out = |ring: &Ring, phase: u32| {
+            let q = (phase - 1) as usize;
+            let min = if walk & (4 << side) != 0 { p.walk_min_green[q] } else { p.min_green[q] };
+            ring.elapsed >= min && (ring.gap >= p.passage || ring.elapsed >= p.max_green[q])
+        };
+        // Which greens end.
+        let mut ends = [false; RINGS];
+        let mut last = [false; RINGS];
+        let mut ready = true;
+        let (mut own, mut best) = (0, 0);
+        for (r, ring) in rings.iter().enumerate() {
+            best += (0..PHASES_PER_SIDE)
+                .map(|k| phase_at(r, 1 - side, k))
+                .filter(|&q| q != NO_PHASE)
+                .map(|q| pressures[q as usize])
+                .max()
+                .unwrap_or(0);
+            let Some(k) = ring.place else { continue };
+            if !ring.green {
+                ready = false;
+                continue;
             }
-            if stage.1 {
-                let q = stage.0;
-                walk = (walk & !(5 << q)) | ((walk >> q) & 1) << (2 + q);
+            let phase = phase_at(r, side, k);
+            own += pressures[phase as usize];
+            let ran_min = ring.elapsed >= p.pressure_min_green[(phase - 1) as usize];
+            match next_called(r, k + 1) {
+                Some(next) => {
+                    ready = false;
+                    ends[r] = if job.mode == MODE_ACTUATED {
+                        gaps_out(ring, phase)
+                    } else {
+                        at_slot
+                            && ran_min
+                            && pressures[phase_at(r, side, next) as usize] > pressures[phase as usize]
+                    };
+                }
+                None => {
+                    last[r] = true;
+                    let done =
+                        if job.mode == MODE_ACTUATED { across && gaps_out(ring, phase) } else { ran_min };
+                    ready &= done;
+                    ends[r] = job.mode == MODE_ACTUATED && done && p.simultaneous_gap_out == 0;
+                }
             }
-            elapsed = 0;
-            gap = 0;
+        }
+        let crosses = ready && (job.mode == MODE_ACTUATED || (at_slot && best > own));
+        // Intervals: a green to its change interval (none of 0 s), a change interval that has
+        // lasted to the ring's next called phase, else the barrier.
+        let clearance = p.clearance[side as usize];
+        for (r, ring) in rings.iter_mut().enumerate() {
+            let Some(k) = ring.place else { continue };
+            let green_ends = ends[r] || (last[r] && crosses);
+            let cleared = !ring.green && ring.elapsed >= clearance;
+            if ring.green && green_ends && clearance > 0 {
+                *ring = Ring { place: Some(k), green: false, elapsed: 0, gap: 0 };
+            } else if (ring.green && green_ends) || cleared {
+                *ring = Ring { place: next_called(r, k + 1), green: true, elapsed: 0, gap: 0 };
+            }
+        }
+        if rings.iter().all(|ring| ring.place.is_none()) {
+            side = 1 - side;
+            side_pos = 0;
+            for (r, ring) in rings.iter_mut().enumerate() {
+                let dual = (0..PHASES_PER_SIDE).find(|&k| {
+                    let phase = phase_at(r, side, k);
+                    phase != NO_PHASE && p.dual_entry & phase_bit(phase) != 0
+                });
+                let first = (0..PHASES_PER_SIDE).find(|&k| {
+                    let phase = phase_at(r, side, k);
+                    phase != NO_PHASE && called(phase)
+                });
+                *ring = Ring { place: first.or(dual), green: true, elapsed: 0, gap: 0 };
+            }
+            walk = (walk & !(5 << side)) | ((walk >> side) & 1) << (2 + side);
         }
         assert_eq!(s.end.walk, walk, "second {t}: the pedestrians' calls and walks");
+        assert_eq!(s.end.side, side, "second {t}: the barrier side");
     }
+}
+
+/// The phases of barrier side `side`, from the sequence.
+fn side_phases_of(p: &PlantParams, side: u32) -> u32 {
+    (0..RINGS)
+        .flat_map(|r| (0..PHASES_PER_SIDE).map(move |k| p.sequence[sequence_index(r, side as usize, k)]))
+        .filter(|&q| q != NO_PHASE)
+        .fold(0, |m, q| m | phase_bit(q))
 }
 
 /// The pedestrians' pushes of a job's table.

@@ -111,8 +111,9 @@ fn the_protected_scenario_is_the_realistic_day_on_another_intersection() {
     (same.beside, same.entrance) = (paper.beside, paper.entrance);
     (same.stop_bar_zone, same.advance_at, same.advance_len) =
         (paper.stop_bar_zone, paper.advance_at, paper.advance_len);
-    // The actuated maxima come from each intersection's own design-hour Webster plan.
-    (same.max_green_a, same.max_green_b) = (paper.max_green_a, paper.max_green_b);
+    // The actuated maxima come from each intersection's own design-hour Webster plan, and the
+    // left bays' detectors call the protected lefts.
+    (same.max_green, same.detector_phase) = (paper.max_green, paper.detector_phase);
     assert_eq!(paper, same);
     assert_eq!((realistic.headways, realistic.bunching), (protected.headways, protected.bunching));
     assert!(realistic.intersection.is_paper() && !protected.intersection.is_paper());
@@ -308,7 +309,8 @@ mod random {
                     prop_assert_eq!(stage.green, bits(true), "second {} of {:?}", t, plan);
                     let shown = stage.green | stage.flow | stage.clearing;
                     prop_assert_eq!(shown, bits(false), "second {} of {:?}", t, plan);
-                    prop_assert_eq!(shown & !side_phases(&params, stage.side), 0, "second {}: across the barrier", t);
+                    let one_side = (0..2).any(|side| shown & !side_phases(&params, side) == 0);
+                    prop_assert!(one_side, "second {}: across the barrier", t);
                 }
                 let movements = x.movements();
                 for t in 0..plan.cycle {

@@ -35,6 +35,7 @@ const PLANT_ONLY: &[(&str, &str)] = &[
     ("second", "one second of the walk: the shader's run_jobs loop"),
     ("end", "a walk ends: the shader's run_jobs writes its result"),
     ("run_job", "one job: the shader's entry point run_jobs"),
+    ("first_intervals", "where a controller's day begins, set once (DayPlant), not a rule of a second"),
 ];
 
 /// The shader's functions that are not rules: the layout helpers of `layout.rs` (WGSL has no
@@ -51,6 +52,7 @@ const SHADER_ONLY: &[(&str, &str)] = &[
     ("fill_cache", "the workgroup's cache of the table's events"),
     ("measure_approach", "measure's loop over approaches, unrolled (llvmpipe's limit on loop iterations)"),
     ("count_green", "measure's loop over phases, unrolled (llvmpipe's limit on loop iterations)"),
+    ("approach_seen", "phase_seen's loop over approaches, unrolled (llvmpipe's limit on loop iterations)"),
     ("run_jobs", "the entry point: Walk::new, second and end of plant.rs"),
 ];
 
@@ -62,8 +64,9 @@ const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
     ("queue_changed", "critical lanes are recomputed from the queues in measure"),
     ("next_conflict", "one search for all candidates, through next_conflict_after in left_blocked"),
     ("left_clear", "a mask within left_blocked"),
-    ("phase_queue", "phase_queues: both phases at once"),
-    ("lane_detected", "a closure of detected_queue, for every lane at once"),
+    ("lane_detected", "within lane_seen, for every candidate at once"),
+    ("join", "a stage's masks are set phase by phase"),
+    ("ring_phase", "ring_at: a ring's interval tested against each of its places"),
     ("pedestrian_time_at", "the candidates' shared cursor calls plant::pedestrian_time_at"),
     ("drawn_lanes", "a batch-wide test: calls plant::drawn_lanes"),
     ("lane_l_ordered", "a batch-wide test: calls plant::lane_l_ordered"),
@@ -80,7 +83,7 @@ const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
 
 /// The lockstep kernel's functions that the scalar plant has not: its life around the rules,
 /// the masks of the per-candidate decisions (the phases shown, a stage of none, each
-/// approach's rights of way).
+/// approach's rights of way, a ring at a place, the places of a ring, a call on a side).
 const LOCKSTEP_ONLY: &[&str] = &[
     "new",
     "each_word",
@@ -91,7 +94,9 @@ const LOCKSTEP_ONLY: &[&str] = &[
     "uniform_lane",
     "lanes_of",
     "discharge_further_lanes",
-    "phase_queues",
+    "ring_at",
+    "places",
+    "any_call",
 ];
 
 fn names(list: &[(&'static str, &'static str)]) -> Vec<&'static str> {

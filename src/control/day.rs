@@ -14,6 +14,7 @@ use crate::control::search::SearchOutcome;
 use crate::engine::batch::{initial_state, Backend, Batch, Carried, Mode};
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::layout::*;
+use crate::engine::plant::first_intervals;
 use crate::error::{Error, Result};
 use crate::model::arrivals::DayArrivals;
 use crate::model::faults::{Counters, Counts};
@@ -42,8 +43,12 @@ pub struct DayPlant<'a> {
 }
 
 impl<'a> DayPlant<'a> {
+    /// The day's first second: the scenario's cycle starting, and an in-plant controller's
+    /// rings each at its first phase.
     pub fn new(scn: &'a Scenario, arrivals: &'a DayArrivals) -> Self {
-        DayPlant { scn, arrivals, state: initial_state(scn.cycle), period: 0 }
+        let ring_interval = first_intervals(&scn.plant_params());
+        let state = PlantState { ring_interval, ..initial_state(scn.cycle) };
+        DayPlant { scn, arrivals, state, period: 0 }
     }
 
     /// Add the coming period's job under `plan` in plan mode `mode` (and its table) to
@@ -340,7 +345,8 @@ pub fn run_day(
     Ok(runs.remove(0).remove(0))
 }
 
-/// The signal interval (`PlantState::interval`, GREEN_A .. YELLOW_B) shown in every second of
+/// The paper's signal interval (0: phase A's green, 1: its change interval, 2 and 3: phase
+/// B's; ring 1's, which ring 2 mirrors on the paper's phasing, `paper_interval`) shown in every second of
 /// a day that an in-plant controller (`mode`) ran as `run`, with the seconds into it: each
 /// period re-run from the state the run left it in, one job per second of the period (a
 /// state holds the interval its next second shows). Each period's last job must end where
@@ -369,10 +375,16 @@ pub fn realised_intervals(
             )));
         }
         let shown = std::iter::once(&plant.state).chain(seconds.iter().map(|r| &r.end));
-        out.extend(shown.take(scn.period_s as usize).map(|s| (s.interval, s.interval_pos)));
+        out.extend(shown.take(scn.period_s as usize).map(paper_interval));
         plant.absorb(last);
     }
     Ok(out)
+}
+
+/// Ring 1's interval on the paper's phasing (one phase a side): 2 x side + 1 in the change
+/// interval, with the seconds into it.
+fn paper_interval(s: &PlantState) -> (u32, u32) {
+    (2 * s.side + s.ring_interval[0] % 2, s.ring_pos[0])
 }
 
 /// The first `seconds` of a day under `plan`, second by second: element `t` is the state and

@@ -82,21 +82,13 @@ impl Method {
 
     /// Whether it runs on any ring-barrier phasing, not only the paper's two phases.
     pub fn any_phasing(self) -> bool {
-        !matches!(self, Method::Actuated | Method::MaxPressure) && !self.needs_rules()
+        !self.needs_rules()
     }
 
     /// Why a method that does not run on any phasing is the paper's two phases' only.
     pub fn why_two_phase(self) -> &'static str {
-        match self {
-            Method::Actuated | Method::MaxPressure => {
-                "the plant's in-plant controllers time the two barrier sides as two phases, \
-                 so on another phasing they would show conflicting greens together"
-            }
-            _ => {
-                "its rule base maps four approach densities to phase A's green, and a \
-                 ring-barrier plan of more phases has no one green for it to give"
-            }
-        }
+        "its rule base maps four approach densities to phase A's green, and a ring-barrier plan \
+         of more phases has no one green for it to give"
     }
 
     pub fn needs_rules(self) -> bool {

@@ -61,13 +61,16 @@ pub const RINGS: usize = 2;
 pub const SIDES: usize = 2;
 pub const PHASES_PER_SIDE: usize = 2;
 pub const SEQUENCE: usize = RINGS * SIDES * PHASES_PER_SIDE;
+/// What each phase's detectors see, indexed by phase (`Walk::phase_seen`): slot 0 gathers
+/// the lane groups whose detectors call none.
+pub const PHASE_SLOTS: usize = PHASES + 1;
 /// `PlantParams::sequence` at a place that holds no phase.
 pub const NO_PHASE: u32 = 0;
-/// Signal intervals of the actuated and max-pressure modes (`PlantState::interval`).
-pub const GREEN_A: u32 = 0;
-pub const YELLOW_A: u32 = 1;
-pub const GREEN_B: u32 = 2;
-pub const YELLOW_B: u32 = 3;
+/// What a ring shows in the actuated and max-pressure modes (`PlantState::ring_interval`):
+/// `2 k` the green of its k-th place on the barrier side in progress, `2 k + 1` that phase's
+/// clearance (yellow and all-red), AT_BARRIER red, its phases on the side done, waiting for
+/// the other ring to reach the barrier.
+pub const AT_BARRIER: u32 = 2 * PHASES_PER_SIDE as u32;
 
 /// Cycles whose maximum queues one job records (`JobResult::cycle_queues`); scenario
 /// validation keeps a period from holding more. Each cycle takes two words: the maxima of
@@ -127,10 +130,8 @@ pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
     ("PHASES_PER_SIDE", PHASES_PER_SIDE as u32),
     ("SEQUENCE", SEQUENCE as u32),
     ("NO_PHASE", NO_PHASE),
-    ("GREEN_A", GREEN_A),
-    ("YELLOW_A", YELLOW_A),
-    ("GREEN_B", GREEN_B),
-    ("YELLOW_B", YELLOW_B),
+    ("PHASE_SLOTS", PHASE_SLOTS as u32),
+    ("AT_BARRIER", AT_BARRIER),
     ("CYCLE_SLOTS", CYCLE_SLOTS as u32),
     ("CYCLE_WORDS", CYCLE_WORDS as u32),
     ("CYCLE_QUEUE_CAP", CYCLE_QUEUE_CAP),
@@ -292,17 +293,30 @@ mirrored! {
         /// Per approach, the headway after a permitted left-turner leaves its lane group L
         /// (instead of the saturation headway): the follow-up over the group's lanes, in ticks.
         pub follow_up: [u32; APPROACHES],
-        /// Actuated mode: minimum green, the minimum of a green that times the walk (a
-        /// pedestrian called it), passage time (the green ends this long after the served
-        /// detectors were last occupied), maximum green of phase A and of phase B.
-        pub min_green: [u32; 2],
-        pub walk_min_green: [u32; 2],
+        /// Actuated and max-pressure modes: the phase each lane group's detectors call
+        /// (NO_PHASE: none), and under whole-queue detection the phase that sees each
+        /// approach's entry queue.
+        pub detector_phase: [u32; LANES],
+        pub entry_phase: [u32; APPROACHES],
+        /// Actuated mode, per phase (`phase - 1`): minimum green, the minimum when its side's
+        /// green times the walk (a pedestrian called it), maximum green; passage time (a green
+        /// ends this long after its detectors were last occupied).
+        pub min_green: [u32; PHASES],
+        pub walk_min_green: [u32; PHASES],
+        pub max_green: [u32; PHASES],
         pub passage: u32,
-        pub max_green_a: u32,
-        pub max_green_b: u32,
-        /// Max-pressure mode: the slot at whose boundaries it decides, and the shortest green.
+        /// Actuated mode, phase masks: on recall (a call always), served on entry to its side
+        /// when its ring has no call there (dual entry), called by a pedestrian waiting for
+        /// its side (the walk phases). 1: the rings' last greens of a side gap out together
+        /// (simultaneous gap-out); 0: each ring's on its own, then waiting at the barrier.
+        pub recall: u32,
+        pub dual_entry: u32,
+        pub walk_phases: u32,
+        pub simultaneous_gap_out: u32,
+        /// Max-pressure mode: the slot (from the start of a barrier side's greens) at whose
+        /// boundaries it decides, and each phase's shortest green.
         pub pressure_slot: u32,
-        pub pressure_min_green: [u32; 2],
+        pub pressure_min_green: [u32; PHASES],
         /// Vehicles each lane group holds (its lanes times their length, the approach's or
         /// the bay's, over the jam spacing; UNBOUNDED: no bound). An arrival whose group is
         /// full waits upstream in its approach's entry queue and holds the vehicles behind it
@@ -359,8 +373,8 @@ mirrored! {
         /// Cycle length and each phase's green (`green[phase - 1]`) of the cycle in progress.
         pub cycle: u32,
         pub green: [u32; PHASES],
-        /// Actuated mode, per phase p: bit p, a pedestrian waits for its walk; bit 2 + p, its
-        /// green in progress times the walk.
+        /// Actuated mode, per barrier side s: bit s, a pedestrian waits for its walk; bit
+        /// 2 + s, its greens in progress time the walk.
         pub walk: u32,
         pub queue: [u32; LANES],
         /// Left-turners queued in lane L, per approach.
@@ -372,12 +386,14 @@ mirrored! {
         pub cross_age: [u32; APPROACHES],
         /// Sneakers already cleared in the current yellow, per approach.
         pub sneaked: [u32; APPROACHES],
-        /// Actuated and max-pressure modes: the interval shown (GREEN_A .. YELLOW_B), seconds
-        /// into it, and seconds since the served phase's stop-bar detectors were last
-        /// occupied (capped at AGE_CAP).
-        pub interval: u32,
-        pub interval_pos: u32,
-        pub gap: u32,
+        /// Actuated and max-pressure modes: the barrier side in progress and seconds since
+        /// its greens began; per ring the interval it shows (AT_BARRIER), seconds into it, and
+        /// seconds since its phase's detectors were last occupied (capped at AGE_CAP).
+        pub side: u32,
+        pub side_pos: u32,
+        pub ring_interval: [u32; RINGS],
+        pub ring_pos: [u32; RINGS],
+        pub ring_gap: [u32; RINGS],
         /// Largest approach queues so far in the cycle in progress.
         pub cycle_max: [u32; APPROACHES],
         /// Vehicles waiting upstream of each approach's full lanes (its entry queue).

@@ -115,12 +115,18 @@ fn scatter<'a, S: Simd>(s: S, v: S::V, walks: &mut [Walk<'a>], word: &Word<'a>) 
     }
 }
 
-/// What the signal shows each candidate this second (`plant::Stage`): barrier side 2 (else
-/// 1), and per NEMA phase (`phase - 1`) green, effective green, and the rest of the
-/// intergreen.
+/// Which of a phase's intervals a ring's test looks for (`WideWalk::ring_at`).
+#[derive(Clone, Copy)]
+enum Shows {
+    Green,
+    Clearance,
+    Either,
+}
+
+/// What the signal shows each candidate this second (`plant::Stage`): per NEMA phase
+/// (`phase - 1`) green, effective green, and the rest of the intergreen.
 #[derive(Clone, Copy)]
 struct Stage<M> {
-    side_b: M,
     green: [M; PHASES],
     flow: [M; PHASES],
     clearing: [M; PHASES],
@@ -171,9 +177,11 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     cycle: S::V,
     plan_green: [S::V; PHASES],
     walk: S::V,
-    interval: S::V,
-    interval_pos: S::V,
-    gap: S::V,
+    side: S::V,
+    side_pos: S::V,
+    ring_interval: [S::V; RINGS],
+    ring_pos: [S::V; RINGS],
+    ring_gap: [S::V; RINGS],
     queue: [S::V; LANES],
     lefts: [S::V; APPROACHES],
     sneaked: [S::V; APPROACHES],
@@ -186,8 +194,8 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     crossed_at: [S::V; APPROACHES],
     joined: [S::V; APPROACHES],
     // Job: the plan of cycles that start later, and, under max-pressure, seconds into the
-    // green modulo the slot (the scalar plant's `elapsed % slot`, kept as a counter because
-    // vectors have no division).
+    // side's greens modulo the slot (the scalar plant's `side_pos % slot`, kept as a counter
+    // because vectors have no division).
     next_cycle: S::V,
     next_green: [S::V; PHASES],
     slot_pos: S::V,
@@ -234,9 +242,11 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             cycle: zero,
             plan_green: [zero; PHASES],
             walk: zero,
-            interval: zero,
-            interval_pos: zero,
-            gap: zero,
+            side: zero,
+            side_pos: zero,
+            ring_interval: [zero; RINGS],
+            ring_pos: [zero; RINGS],
+            ring_gap: [zero; RINGS],
             queue: [zero; LANES],
             lefts: [zero; APPROACHES],
             sneaked: [zero; APPROACHES],
@@ -277,7 +287,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
         if wide.mode == MODE_MAX_PRESSURE {
             let slot = wide.params.pressure_slot;
-            wide.slot_pos = per_job(&|j| j.state.interval_pos % slot);
+            wide.slot_pos = per_job(&|j| j.state.side_pos % slot);
         }
         wide
     }
@@ -295,9 +305,13 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
         if self.mode != MODE_PLAN {
             f(&mut self.walk, &move |w| &mut w.s.walk);
-            f(&mut self.interval, &move |w| &mut w.s.interval);
-            f(&mut self.interval_pos, &move |w| &mut w.s.interval_pos);
-            f(&mut self.gap, &move |w| &mut w.s.gap);
+            f(&mut self.side, &move |w| &mut w.s.side);
+            f(&mut self.side_pos, &move |w| &mut w.s.side_pos);
+            for r in 0..RINGS {
+                f(&mut self.ring_interval[r], &move |w| &mut w.s.ring_interval[r]);
+                f(&mut self.ring_pos[r], &move |w| &mut w.s.ring_pos[r]);
+                f(&mut self.ring_gap[r], &move |w| &mut w.s.ring_gap[r]);
+            }
         }
         f(&mut self.max_sqs, &move |w| &mut w.r.max_sqs);
         for l in 0..LANES {
@@ -357,42 +371,72 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             self.admit_pedestrians(t);
         }
         if self.mode != MODE_PLAN {
-            self.read_detectors(stage, t);
+            self.read_detectors(t);
         }
         self.discharge(stage, t);
-        let queued = self.measure(stage);
-        self.advance_signal(queued, walks, t);
+        self.measure(stage);
+        self.advance_signal(walks, t);
     }
 
     /// `signal_stage`.
     #[inline(always)]
     fn signal_stage(&self) -> Stage<S::M> {
-        let s = self.s;
         if self.mode == MODE_PLAN {
             return self.plan_stage();
         }
-        let side_b = s.ge(self.interval, s.splat(GREEN_B));
-        let green = s.mnot(s.nonzero(s.and(self.interval, s.splat(1))));
-        let mut stage = self.empty_stage(side_b);
-        let (flow, clearing) = self.interval_stage(side_b, green, self.interval_pos);
+        self.ring_stage()
+    }
+
+    /// `plant::ring_stage`: each ring's phase in green or intergreen.
+    #[inline(always)]
+    fn ring_stage(&self) -> Stage<S::M> {
+        let s = self.s;
+        let side_b = s.nonzero(self.side);
+        let mut stage = self.empty_stage();
         for side in 0..SIDES {
             let on = if side == 0 { s.mnot(side_b) } else { side_b };
-            for p in 0..PHASES {
-                if (self.side_phases[side] >> p) & 1 == 1 {
-                    stage.green[p] = s.mand(on, green);
-                    stage.flow[p] = s.mand(on, flow);
-                    stage.clearing[p] = s.mand(on, clearing);
+            for ring in 0..RINGS {
+                for k in 0..PHASES_PER_SIDE {
+                    let phase = self.params.sequence[sequence_index(ring, side, k)];
+                    if phase == NO_PHASE {
+                        continue;
+                    }
+                    let q = (phase - 1) as usize;
+                    let at = self.ring_interval[ring];
+                    let green = s.mand(on, s.eq(at, s.splat(2 * k as u32)));
+                    let clear = s.mand(on, s.eq(at, s.splat(2 * k as u32 + 1)));
+                    let (flow, clearing) = self.interval_stage(s.mask(side == 1), green, self.ring_pos[ring]);
+                    stage.green[q] = green;
+                    stage.flow[q] = s.mand(s.mor(green, clear), flow);
+                    stage.clearing[q] = s.mand(clear, clearing);
                 }
             }
         }
         stage
     }
 
+    /// The green of ring `ring`'s first place on side `side` from place `k` on whose phase has
+    /// a call (`plant::next_green`), and whether there is one.
+    #[inline(always)]
+    fn next_green(&self, ring: usize, side: usize, k: usize, calls: &[S::M; PHASES]) -> (S::V, S::M) {
+        let s = self.s;
+        let (mut next, mut any) = (s.splat(AT_BARRIER), s.mask(false));
+        for place in (k..PHASES_PER_SIDE).rev() {
+            let phase = self.params.sequence[sequence_index(ring, side, place)];
+            if phase != NO_PHASE {
+                let called = calls[(phase - 1) as usize];
+                next = s.select(called, s.splat(2 * place as u32), next);
+                any = s.mor(any, called);
+            }
+        }
+        (next, any)
+    }
+
     /// A stage in which nothing shows.
     #[inline(always)]
-    fn empty_stage(&self, side_b: S::M) -> Stage<S::M> {
+    fn empty_stage(&self) -> Stage<S::M> {
         let none = [self.s.mask(false); PHASES];
-        Stage { side_b, green: none, flow: none, clearing: none }
+        Stage { green: none, flow: none, clearing: none }
     }
 
     /// `plant::interval_stage`: of a green (else intergreen) `pos` seconds in on side 2 (else 1), the
@@ -438,7 +482,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let barrier = self.side_length();
         let side_b = s.ge(self.cycle_pos, barrier);
         let pos = s.select(side_b, s.sub(self.cycle_pos, barrier), self.cycle_pos);
-        let mut stage = self.empty_stage(side_b);
+        let mut stage = self.empty_stage();
         for side in 0..SIDES {
             let on = if side == 0 { s.mnot(side_b) } else { side_b };
             let side_b = s.mask(side == 1);
@@ -1004,11 +1048,11 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
     }
 
-    /// `Walk::measure`; returns the approach queues. A lane is critical when its queue exceeds
+    /// `Walk::measure`. A lane is critical when its queue exceeds
     /// the detector distance, and the intersection queue (SQS) is the sum of the approaches':
     /// both recomputed here rather than kept up to date as the scalar plant does.
     #[inline(always)]
-    fn measure(&mut self, stage: Stage<S::M>) -> [S::V; APPROACHES] {
+    fn measure(&mut self, stage: Stage<S::M>) {
         let s = self.s;
         let queued: [S::V; APPROACHES] = std::array::from_fn(|i| {
             let sum = self.approach_queue(i);
@@ -1031,7 +1075,6 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
                 self.effective_green[p] = s.inc_if(stage.flow[p], self.effective_green[p]);
             }
         }
-        queued
     }
 
     /// `Walk::approach_queue`.
@@ -1047,73 +1090,253 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
     }
 
-    /// `Walk::detected_queue` of every approach, given their whole queues.
+    /// `Walk::lane_seen`: `plant::lane_detected` and one that passed its loop in second `t` (a
+    /// wrapped q - advance_at is never selected).
     #[inline(always)]
-    fn detected_queue(&self, queued: &[S::V; APPROACHES], t: u32) -> [S::V; APPROACHES] {
+    fn lane_seen(&self, l: usize, t: u32) -> S::V {
         let s = self.s;
         let p = self.params;
         if p.stop_bar_zone[0] == UNBOUNDED {
-            return *queued;
+            return self.queue[l];
         }
-        // `plant::lane_detected`; a wrapped q - advance_at is never selected.
-        let seen = |l: usize| {
-            let (zone, at, len) =
-                (s.splat(p.stop_bar_zone[l]), s.splat(p.advance_at[l]), s.splat(p.advance_len[l]));
-            let q = self.queue[l];
-            let on_zone = s.min(q, zone);
-            let to_loop_end = s.add(at, s.min(s.sub(q, at), len));
-            let standing = s.select(s.lt(at, q), s.max(on_zone, to_loop_end), on_zone);
-            s.inc_if(s.eq(self.loop_passed_at[l], s.splat(t)), standing)
-        };
-        std::array::from_fn(|i| {
-            let l = lane_index(i, 0);
-            s.add(s.add(seen(l), seen(l + 1)), seen(l + 2))
-        })
+        let (zone, at, len) =
+            (s.splat(p.stop_bar_zone[l]), s.splat(p.advance_at[l]), s.splat(p.advance_len[l]));
+        let q = self.queue[l];
+        let on_zone = s.min(q, zone);
+        let to_loop_end = s.add(at, s.min(s.sub(q, at), len));
+        let standing = s.select(s.lt(at, q), s.max(on_zone, to_loop_end), on_zone);
+        s.inc_if(s.eq(self.loop_passed_at[l], s.splat(t)), standing)
     }
 
-    /// What the detectors of phase A and of phase B see (`Walk::phase_queue`).
+    /// `Walk::phase_seen`.
     #[inline(always)]
-    fn phase_queues(&self, queued: &[S::V; APPROACHES], t: u32) -> [S::V; 2] {
+    fn phase_seen(&self, t: u32) -> [S::V; PHASE_SLOTS] {
         let s = self.s;
-        let seen = self.detected_queue(queued, t);
-        [s.add(seen[0], seen[2]), s.add(seen[1], seen[3])]
+        let p = self.params;
+        let mut seen = [s.splat(0); PHASE_SLOTS];
+        for l in 0..LANES {
+            let phase = p.detector_phase[l] as usize;
+            seen[phase] = s.add(seen[phase], self.lane_seen(l, t));
+        }
+        if p.stop_bar_zone[0] == UNBOUNDED && BOUNDED {
+            for i in 0..APPROACHES {
+                let phase = p.entry_phase[i] as usize;
+                seen[phase] = s.add(seen[phase], self.entry[i]);
+            }
+        }
+        seen
+    }
+
+    /// `Walk::calls`, a mask per phase (`phase - 1`).
+    #[inline(always)]
+    fn calls(&self, seen: &[S::V; PHASE_SLOTS]) -> [S::M; PHASES] {
+        let s = self.s;
+        let p = self.params;
+        let mut calls = [s.mask(false); PHASES];
+        for side in 0..SIDES {
+            let waits = s.nonzero(s.and(self.walk, s.splat(1 << side)));
+            for q in 0..PHASES {
+                if (self.side_phases[side] >> q) & 1 == 1 {
+                    let walks = if (p.walk_phases >> q) & 1 == 1 { waits } else { s.mask(false) };
+                    let recall = s.mask((p.recall >> q) & 1 == 1);
+                    calls[q] = s.mor(s.mor(recall, s.nonzero(seen[q + 1])), walks);
+                }
+            }
+        }
+        calls
+    }
+
+    /// Whether ring `ring` shows phase `phase` at place `k` of side `side` (in `at`: its green,
+    /// its clearance, or either).
+    #[inline(always)]
+    fn ring_at(&self, ring: usize, side: usize, k: usize, at: Shows) -> S::M {
+        let s = self.s;
+        let on = s.eq(self.side, s.splat(side as u32));
+        let interval = self.ring_interval[ring];
+        let place = s.splat(2 * k as u32);
+        let shows = match at {
+            Shows::Green => s.eq(interval, place),
+            Shows::Clearance => s.eq(interval, s.add(place, s.splat(1))),
+            Shows::Either => s.eq(s.shr1(interval), s.splat(k as u32)),
+        };
+        s.mand(on, s.mandnot(shows, s.eq(interval, s.splat(AT_BARRIER))))
     }
 
     /// `Walk::read_detectors`.
     #[inline(always)]
-    fn read_detectors(&mut self, stage: Stage<S::M>, t: u32) {
+    fn read_detectors(&mut self, t: u32) {
         let s = self.s;
-        let [a, b] = self.phase_queues(&std::array::from_fn(|i| self.approach_queue(i)), t);
-        let occupied = s.nonzero(s.select(stage.side_b, b, a));
-        let clear_for = s.min(s.add(self.gap, s.splat(1)), s.splat(AGE_CAP));
-        self.gap = s.select(occupied, s.splat(0), clear_for);
+        let seen = self.phase_seen(t);
+        for ring in 0..RINGS {
+            let mut occupied = s.mask(false);
+            for (side, k, phase) in self.places(ring) {
+                let here = self.ring_at(ring, side, k, Shows::Either);
+                occupied = s.mor(occupied, s.mand(here, s.nonzero(seen[phase as usize])));
+            }
+            let at_barrier = s.eq(self.ring_interval[ring], s.splat(AT_BARRIER));
+            let clear_for = s.min(s.add(self.ring_gap[ring], s.splat(1)), s.splat(AGE_CAP));
+            let gap = s.select(occupied, s.splat(0), clear_for);
+            self.ring_gap[ring] = s.select(at_barrier, self.ring_gap[ring], gap);
+        }
     }
 
-    /// `Walk::gaps_or_maxes_out`, given the other phase's queue.
+    /// Ring `ring`'s places that hold a phase: (side, place, phase).
     #[inline(always)]
-    fn gaps_or_maxes_out(&self, phase_b: S::M, other: S::V) -> S::M {
+    fn places(&self, ring: usize) -> impl Iterator<Item = (usize, usize, u32)> {
+        let sequence = self.params.sequence;
+        (0..SIDES).flat_map(move |side| {
+            (0..PHASES_PER_SIDE).filter_map(move |k| {
+                let phase = sequence[sequence_index(ring, side, k)];
+                (phase != NO_PHASE).then_some((side, k, phase))
+            })
+        })
+    }
+
+    /// `Walk::gaps_or_maxes_out` of ring `ring`'s green of `phase` on side `side`.
+    #[inline(always)]
+    fn gaps_or_maxes_out(&self, ring: usize, side: usize, phase: u32) -> S::M {
         let s = self.s;
         let p = self.params;
-        let elapsed = self.interval_pos;
-        let max_green = s.select(phase_b, s.splat(p.max_green_b), s.splat(p.max_green_a));
-        let ends = s.mor(s.ge(self.gap, s.splat(p.passage)), s.ge(elapsed, max_green));
-        let per_phase = |x: [u32; 2]| s.select(phase_b, s.splat(x[1]), s.splat(x[0]));
-        // `PlantState::walk`: bit 2 + p, phase p's green times the walk; bit p, a pedestrian waits.
-        let walks = s.nonzero(s.and(self.walk, s.select(phase_b, s.splat(8), s.splat(4))));
-        let min_green = s.select(walks, per_phase(p.walk_min_green), per_phase(p.min_green));
-        let pedestrian_waits = s.nonzero(s.and(self.walk, s.select(phase_b, s.splat(1), s.splat(2))));
-        let called = s.mor(s.nonzero(other), pedestrian_waits);
-        s.mand(s.mand(called, s.ge(elapsed, min_green)), ends)
+        let q = (phase - 1) as usize;
+        let pos = self.ring_pos[ring];
+        let walks = s.nonzero(s.and(self.walk, s.splat(4 << side)));
+        let min_green = s.select(walks, s.splat(p.walk_min_green[q]), s.splat(p.min_green[q]));
+        let ends = s.mor(s.ge(self.ring_gap[ring], s.splat(p.passage)), s.ge(pos, s.splat(p.max_green[q])));
+        s.mand(s.ge(pos, min_green), ends)
     }
 
-    /// `Walk::pressure_switches`, given the served and the other phase's queues.
+    /// `Walk::greens_end`.
     #[inline(always)]
-    fn pressure_switches(&self, phase_b: S::M, own: S::V, other: S::V) -> S::M {
+    fn greens_end(&self, seen: &[S::V; PHASE_SLOTS], calls: &[S::M; PHASES]) -> [S::M; RINGS] {
         let s = self.s;
-        let at_boundary = s.eq(self.slot_pos, s.splat(0));
-        let [a, b] = self.params.pressure_min_green;
-        let ran_min = s.ge(self.interval_pos, s.select(phase_b, s.splat(b), s.splat(a)));
-        s.mand(s.mand(ran_min, at_boundary), s.lt(own, other))
+        let p = self.params;
+        let actuated = self.mode == MODE_ACTUATED;
+        let at_slot = s.mask(!actuated);
+        let at_slot = s.mand(at_slot, s.eq(self.slot_pos, s.splat(0)));
+        let side_b = s.nonzero(self.side);
+        let across = [self.any_call(1, calls), self.any_call(0, calls)];
+        let mut ends = [s.mask(false); RINGS];
+        let mut last = [s.mask(false); RINGS];
+        let mut ready = s.mask(true);
+        let (mut own, mut best) = (s.splat(0), s.splat(0));
+        for ring in 0..RINGS {
+            let [best_a, best_b] = [0, 1].map(|side| self.best_pressure(ring, side, seen));
+            best = s.add(best, s.select(side_b, best_a, best_b));
+            let at = self.ring_interval[ring];
+            let mut ring_ready = s.eq(at, s.splat(AT_BARRIER));
+            for (side, k, phase) in self.places(ring) {
+                let here = self.ring_at(ring, side, k, Shows::Green);
+                let own_seen = seen[phase as usize];
+                own = s.add(own, s.select(here, own_seen, s.splat(0)));
+                let (next, later) = self.next_green(ring, side, k + 1, calls);
+                let ran_min = s.ge(self.ring_pos[ring], s.splat(p.pressure_min_green[(phase - 1) as usize]));
+                let (by_rule, gapped) = if actuated {
+                    let out = self.gaps_or_maxes_out(ring, side, phase);
+                    (out, s.mand(across[side], out))
+                } else {
+                    let mut next_seen = s.splat(0);
+                    for (side_n, k_n, phase_n) in self.places(ring) {
+                        if side_n == side && k_n > k {
+                            let goes = s.eq(next, s.splat(2 * k_n as u32));
+                            next_seen = s.select(goes, seen[phase_n as usize], next_seen);
+                        }
+                    }
+                    (s.mand(s.mand(at_slot, ran_min), s.lt(own_seen, next_seen)), ran_min)
+                };
+                let is_last = s.mandnot(here, later);
+                ends[ring] = s.mor(ends[ring], s.mand(s.mand(here, later), by_rule));
+                if actuated && p.simultaneous_gap_out == 0 {
+                    ends[ring] = s.mor(ends[ring], s.mand(is_last, gapped));
+                }
+                last[ring] = s.mor(last[ring], is_last);
+                ring_ready = s.mor(ring_ready, s.mand(is_last, gapped));
+            }
+            ready = s.mand(ready, ring_ready);
+        }
+        let crosses = if actuated { ready } else { s.mand(s.mand(ready, at_slot), s.lt(own, best)) };
+        for ring in 0..RINGS {
+            ends[ring] = s.mor(ends[ring], s.mand(last[ring], crosses));
+        }
+        ends
+    }
+
+    /// `Walk::best_pressure` of ring `ring` on side `side`.
+    #[inline(always)]
+    fn best_pressure(&self, ring: usize, side: usize, seen: &[S::V; PHASE_SLOTS]) -> S::V {
+        let mut best = self.s.splat(0);
+        for k in 0..PHASES_PER_SIDE {
+            let phase = self.params.sequence[sequence_index(ring, side, k)];
+            if phase != NO_PHASE {
+                best = self.s.max(best, seen[phase as usize]);
+            }
+        }
+        best
+    }
+
+    /// Whether some phase of side `side` has a call.
+    #[inline(always)]
+    fn any_call(&self, side: usize, calls: &[S::M; PHASES]) -> S::M {
+        let mut any = self.s.mask(false);
+        for (q, &called) in calls.iter().enumerate() {
+            if (self.side_phases[side] >> q) & 1 == 1 {
+                any = self.s.mor(any, called);
+            }
+        }
+        any
+    }
+
+    /// `Walk::advance_ring`.
+    #[inline(always)]
+    fn advance_ring(&mut self, ring: usize, green_ends: S::M, calls: &[S::M; PHASES]) {
+        let s = self.s;
+        let clearance = self.params.clearance;
+        let at = self.ring_interval[ring];
+        let mut ends = s.mask(false);
+        let mut next = at;
+        for (side, k, _) in self.places(ring) {
+            let green = self.ring_at(ring, side, k, Shows::Green);
+            let clear = self.ring_at(ring, side, k, Shows::Clearance);
+            let cleared = s.mand(clear, s.ge(self.ring_pos[ring], s.splat(clearance[side])));
+            let (after, _) = self.next_green(ring, side, k + 1, calls);
+            let to_clearance = if clearance[side] == 0 { after } else { s.splat(2 * k as u32 + 1) };
+            next = s.select(s.mand(green, green_ends), to_clearance, next);
+            next = s.select(cleared, after, next);
+            ends = s.mor(ends, s.mor(s.mand(green, green_ends), cleared));
+        }
+        self.ring_interval[ring] = next;
+        self.ring_pos[ring] = s.select(ends, s.splat(0), self.ring_pos[ring]);
+        self.ring_gap[ring] = s.select(ends, s.splat(0), self.ring_gap[ring]);
+    }
+
+    /// `Walk::cross_barrier` for the candidates `crossing`; returns those whose cycle ended.
+    #[inline(always)]
+    fn cross_barrier(&mut self, crossing: S::M, calls: &[S::M; PHASES]) -> S::M {
+        let s = self.s;
+        let p = self.params;
+        let to_b = s.mandnot(crossing, s.nonzero(self.side));
+        let zero = s.splat(0);
+        self.side = s.select(crossing, s.select(to_b, s.splat(1), zero), self.side);
+        self.side_pos = s.select(crossing, zero, self.side_pos);
+        self.slot_pos = s.select(crossing, zero, self.slot_pos);
+        for ring in 0..RINGS {
+            let [entered_a, entered_b] = [0, 1].map(|side| {
+                let (called, any) = self.next_green(ring, side, 0, calls);
+                let dual = (0..PHASES_PER_SIDE).find(|&k| {
+                    let phase = p.sequence[sequence_index(ring, side, k)];
+                    phase != NO_PHASE && (p.dual_entry >> (phase - 1)) & 1 == 1
+                });
+                let dual = dual.map_or(AT_BARRIER, |k| 2 * k as u32);
+                s.select(any, called, s.splat(dual))
+            });
+            let entered = s.select(to_b, entered_b, entered_a);
+            self.ring_interval[ring] = s.select(crossing, entered, self.ring_interval[ring]);
+            self.ring_pos[ring] = s.select(crossing, zero, self.ring_pos[ring]);
+            self.ring_gap[ring] = s.select(crossing, zero, self.ring_gap[ring]);
+        }
+        self.start_walk(crossing);
+        let ended = s.mandnot(crossing, to_b);
+        self.cycle_pos = s.select(ended, zero, self.cycle_pos);
+        ended
     }
 
     /// `Walk::advance_plan`; returns the candidates whose cycle ended.
@@ -1130,69 +1353,54 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         ended
     }
 
-    /// `Walk::advance_interval`; returns the candidates whose cycle ended.
+    /// `Walk::advance_rings`; returns the candidates whose cycle ended.
     #[inline(always)]
-    fn advance_interval(&mut self, queued: &[S::V; APPROACHES], t: u32) -> S::M {
+    fn advance_rings(&mut self, t: u32) -> S::M {
         let s = self.s;
         let one = s.splat(1);
         self.cycle_pos = s.add(self.cycle_pos, one);
-        self.interval_pos = s.add(self.interval_pos, one);
+        self.side_pos = s.add(self.side_pos, one);
+        for ring in 0..RINGS {
+            self.ring_pos[ring] = s.add(self.ring_pos[ring], one);
+        }
         if self.mode == MODE_MAX_PRESSURE {
             let pos = s.add(self.slot_pos, one);
             self.slot_pos = s.select(s.eq(pos, s.splat(self.params.pressure_slot)), s.splat(0), pos);
         }
-        let in_yellow = s.nonzero(s.and(self.interval, one));
-        let phase_b = s.ge(self.interval, s.splat(GREEN_B));
-        let [a, b] = self.phase_queues(queued, t);
-        let (own, other) = (s.select(phase_b, b, a), s.select(phase_b, a, b));
-        let green_ends = if self.mode == MODE_ACTUATED {
-            self.gaps_or_maxes_out(phase_b, other)
-        } else {
-            self.pressure_switches(phase_b, own, other)
-        };
-        let clearance = self.params.clearance;
-        let per_phase = |b: S::M| s.select(b, s.splat(clearance[1]), s.splat(clearance[0]));
-        let yellow_ends = s.ge(self.interval_pos, per_phase(phase_b));
-        let ends = s.mor(s.mand(in_yellow, yellow_ends), s.mandnot(green_ends, in_yellow));
-        if !s.any(ends) {
-            return ends;
+        let seen = self.phase_seen(t);
+        let calls = self.calls(&seen);
+        let ends = self.greens_end(&seen, &calls);
+        for (ring, &green_ends) in ends.iter().enumerate() {
+            self.advance_ring(ring, green_ends, &calls);
         }
-        let four = |x| s.and(x, s.splat(3));
-        let mut next = four(s.add(self.interval, one));
-        if clearance.contains(&0) {
-            let skipped = s.eq(per_phase(s.ge(next, s.splat(GREEN_B))), s.splat(0));
-            let skip = s.mand(s.nonzero(s.and(next, one)), skipped);
-            next = s.select(skip, four(s.add(next, one)), next);
+        let mut crossing = s.mask(true);
+        for ring in 0..RINGS {
+            crossing = s.mand(crossing, s.eq(self.ring_interval[ring], s.splat(AT_BARRIER)));
         }
-        self.interval = s.select(ends, next, self.interval);
-        self.start_walk(ends);
-        self.interval_pos = s.select(ends, s.splat(0), self.interval_pos);
-        self.gap = s.select(ends, s.splat(0), self.gap);
-        self.slot_pos = s.select(ends, s.splat(0), self.slot_pos);
-        let ended = s.mand(ends, s.eq(self.interval, s.splat(GREEN_A)));
-        self.cycle_pos = s.select(ended, s.splat(0), self.cycle_pos);
-        ended
+        if !s.any(crossing) {
+            return crossing;
+        }
+        self.cross_barrier(crossing, &calls)
     }
 
-    /// `Walk::start_walk` for the candidates `changed` (their interval just changed).
+    /// `Walk::start_walk` for the candidates `crossing` (their side's greens just began).
     #[inline(always)]
-    fn start_walk(&mut self, changed: S::M) {
+    fn start_walk(&mut self, crossing: S::M) {
         let s = self.s;
-        for (phase, green) in [(0, GREEN_A), (1, GREEN_B)] {
-            let starts = s.mand(changed, s.eq(self.interval, s.splat(green)));
-            let called = s.nonzero(s.and(self.walk, s.splat(1 << phase)));
-            let kept = s.and(self.walk, s.splat(!(5 << phase)));
-            let walk = s.select(called, s.add(kept, s.splat(4 << phase)), kept);
+        for side in 0..SIDES as u32 {
+            let starts = s.mand(crossing, s.eq(self.side, s.splat(side)));
+            let called = s.nonzero(s.and(self.walk, s.splat(1 << side)));
+            let kept = s.and(self.walk, s.splat(!(5 << side)));
+            let walk = s.select(called, s.add(kept, s.splat(4 << side)), kept);
             self.walk = s.select(starts, walk, self.walk);
         }
     }
 
     /// `Walk::advance_signal`: a candidate whose cycle ended records it in its walk.
     #[inline(always)]
-    fn advance_signal(&mut self, queued: [S::V; APPROACHES], walks: &mut [Walk<'a>], t: u32) {
+    fn advance_signal(&mut self, walks: &mut [Walk<'a>], t: u32) {
         let s = self.s;
-        let ended =
-            if self.mode == MODE_PLAN { self.advance_plan() } else { self.advance_interval(&queued, t) };
+        let ended = if self.mode == MODE_PLAN { self.advance_plan() } else { self.advance_rings(t) };
         if !s.any(ended) {
             return;
         }

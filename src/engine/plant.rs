@@ -24,27 +24,70 @@
 
 use crate::engine::layout::*;
 
-/// What the signal shows this second: the barrier side in progress, and per NEMA phase
+/// What the signal shows this second, per NEMA phase
 /// (`phase_bit` masks) the phases that show green, those that discharge as on green (the green
 /// after its start-up lost time, and the intergreen's extension: the effective green
 /// g = G - l1 + e), and those in the rest of their intergreen (where sneakers clear).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Stage {
-    pub side: u32,
     pub green: u32,
     pub flow: u32,
     pub clearing: u32,
 }
 
 /// The stage under a plan from the position in the cycle; in the other modes from the
-/// interval shown, every phase of its side alike.
+/// interval each ring shows.
 pub fn signal_stage(s: &PlantState, params: &PlantParams, mode: u32) -> Stage {
     if mode != MODE_PLAN {
-        let side = s.interval / 2;
-        let phases = side_phases(params, side);
-        return interval_stage(params, side, s.interval % 2 == 0, s.interval_pos, phases);
+        return ring_stage(s, params);
     }
     plan_stage(s, params)
+}
+
+impl Stage {
+    /// This stage with ring `other`'s phases shown too.
+    fn join(self, other: Stage) -> Stage {
+        let (green, flow, clearing) =
+            (self.green | other.green, self.flow | other.flow, self.clearing | other.clearing);
+        Stage { green, flow, clearing }
+    }
+}
+
+/// Actuated and max-pressure: each ring's phase in green or intergreen (none at the barrier).
+fn ring_stage(s: &PlantState, params: &PlantParams) -> Stage {
+    let side = s.side;
+    let mut stage = Stage { green: 0, flow: 0, clearing: 0 };
+    for ring in 0..RINGS {
+        let at = s.ring_interval[ring];
+        if at != AT_BARRIER {
+            let phase = ring_phase(params, ring, side, at);
+            let shown = interval_stage(params, side, at % 2 == 0, s.ring_pos[ring], phase_bit(phase));
+            stage = stage.join(shown);
+        }
+    }
+    stage
+}
+
+/// The phase of ring `ring`'s interval `at` (not AT_BARRIER) on side `side`.
+fn ring_phase(params: &PlantParams, ring: usize, side: u32, at: u32) -> u32 {
+    params.sequence[sequence_index(ring, side as usize, (at / 2) as usize)]
+}
+
+/// The green of ring `ring`'s first place on side `side` from place `k` on whose phase is in
+/// `phases`; AT_BARRIER where none is.
+fn next_green(params: &PlantParams, ring: usize, side: u32, k: u32, phases: u32) -> u32 {
+    for place in k as usize..PHASES_PER_SIDE {
+        let phase = params.sequence[sequence_index(ring, side as usize, place)];
+        if phase != NO_PHASE && phases & phase_bit(phase) != 0 {
+            return 2 * place as u32;
+        }
+    }
+    AT_BARRIER
+}
+
+/// Each ring's interval as a controller begins a day: its first phase on side 0.
+pub fn first_intervals(params: &PlantParams) -> [u32; RINGS] {
+    std::array::from_fn(|ring| next_green(params, ring, 0, 0, u32::MAX))
 }
 
 /// The phases of barrier side `side`, as a mask.
@@ -66,7 +109,7 @@ fn interval_stage(params: &PlantParams, side: u32, green: bool, pos: u32, phases
     let flow =
         if green { pos >= params.start_lost[side as usize] } else { pos < params.extension[side as usize] };
     let mask = |on: bool| if on { phases } else { 0 };
-    Stage { side, green: mask(green), flow: mask(flow), clearing: mask(!green && !flow) }
+    Stage { green: mask(green), flow: mask(flow), clearing: mask(!green && !flow) }
 }
 
 /// Seconds the rings take on barrier side `side` of the cycle in progress: the longer ring's
@@ -92,7 +135,7 @@ fn plan_stage(s: &PlantState, params: &PlantParams) -> Stage {
     let barrier = side_length(s, params, 0);
     let side = (s.cycle_pos >= barrier) as u32;
     let pos = if side == 0 { s.cycle_pos } else { s.cycle_pos - barrier };
-    let mut stage = Stage { side, green: 0, flow: 0, clearing: 0 };
+    let mut stage = Stage { green: 0, flow: 0, clearing: 0 };
     for ring in 0..RINGS {
         let mut start = 0;
         for k in 0..PHASES_PER_SIDE {
@@ -105,10 +148,7 @@ fn plan_stage(s: &PlantState, params: &PlantParams) -> Stage {
             if pos >= start && pos < end {
                 let at = pos - start;
                 let shown = if at < green { at } else { at - green };
-                let ring_stage = interval_stage(params, side, at < green, shown, phase_bit(phase));
-                stage.green |= ring_stage.green;
-                stage.flow |= ring_stage.flow;
-                stage.clearing |= ring_stage.clearing;
+                stage = stage.join(interval_stage(params, side, at < green, shown, phase_bit(phase)));
             }
             start = end;
         }
@@ -630,59 +670,186 @@ impl<'a> Walk<'a> {
         self.s.queue[b] + self.s.queue[b + 1] + self.s.queue[b + 2] + self.s.entry[i]
     }
 
-    /// What approach `i`'s detectors see of its queue: all of it (entry queue included) under
-    /// whole-queue detection, else per lane the vehicles standing on its stop-bar zone and
-    /// on its advance loop (`lane_detected`), and one that passed the loop in this second.
-    fn detected_queue(&self, i: usize, t: u32) -> u32 {
+    /// What lane group `l`'s detectors see: all of its queue under whole-queue detection, else
+    /// `lane_detected` and one that passed its loop in second `t`.
+    fn lane_seen(&self, l: usize, t: u32) -> u32 {
+        let q = self.s.queue[l];
         if self.params.stop_bar_zone[0] == UNBOUNDED {
-            return self.approach_queue(i);
+            return q;
         }
-        let lanes = lane_index(i, 0)..lane_index(i + 1, 0);
-        lanes
-            .map(|l| lane_detected(self.params, l, self.s.queue[l]) + (self.loop_passed_at[l] == t) as u32)
-            .sum()
+        lane_detected(self.params, l, q) + (self.loop_passed_at[l] == t) as u32
     }
 
-    /// Vehicles the detectors of `phase` see (their presence, and its pressure: with nothing
-    /// queued downstream, a movement's pressure is its queue).
-    fn phase_queue(&self, phase: u32, t: u32) -> u32 {
-        self.detected_queue(phase as usize, t) + self.detected_queue(phase as usize + 2, t)
+    /// Vehicles each phase's detectors see (`seen[phase]`; `seen[0]` gathers the groups with
+    /// none): per lane group those on its stop-bar zone and advance loop (`lane_detected`) and
+    /// one that passed the loop in this second; under whole-queue detection all of its queue,
+    /// and each approach's entry queue (`entry_phase`). With nothing queued downstream, a
+    /// phase's pressure is what its detectors see.
+    fn phase_seen(&self, t: u32) -> [u32; PHASE_SLOTS] {
+        let p = self.params;
+        let mut seen = [0; PHASE_SLOTS];
+        for l in 0..LANES {
+            seen[p.detector_phase[l] as usize] += self.lane_seen(l, t);
+        }
+        if p.stop_bar_zone[0] == UNBOUNDED {
+            for i in 0..APPROACHES {
+                seen[p.entry_phase[i] as usize] += self.s.entry[i];
+            }
+        }
+        seen
     }
 
-    /// Stop-bar presence: the served phase's detectors are occupied in a second in which a
-    /// vehicle stands at or crosses one of its stop lines (after the second's arrivals).
-    fn read_detectors(&mut self, stage: Stage, t: u32) {
-        if self.phase_queue(stage.side, t) > 0 {
-            self.s.gap = 0;
-        } else {
-            self.s.gap = (self.s.gap + 1).min(AGE_CAP);
+    /// The phases with a call (a mask): seen by their detectors, on recall, or walk phases of
+    /// a side a pedestrian waits for.
+    fn calls(&self, seen: &[u32; PHASE_SLOTS]) -> u32 {
+        let p = self.params;
+        let mut calls = p.recall;
+        for phase in 1..=PHASES {
+            calls |= ((seen[phase] > 0) as u32) << (phase - 1);
+        }
+        for side in 0..SIDES as u32 {
+            if (self.s.walk >> side) & 1 == 1 {
+                calls |= side_phases(p, side) & p.walk_phases;
+            }
+        }
+        calls
+    }
+
+    /// Stop-bar presence: each ring's gap counts the seconds since its phase's detectors were
+    /// last occupied (a vehicle stands at or crosses one of its stop lines, after the
+    /// second's arrivals).
+    fn read_detectors(&mut self, t: u32) {
+        let seen = self.phase_seen(t);
+        for ring in 0..RINGS {
+            let at = self.s.ring_interval[ring];
+            if at != AT_BARRIER {
+                let phase = ring_phase(self.params, ring, self.s.side, at);
+                let gap = &mut self.s.ring_gap[ring];
+                *gap = if seen[phase as usize] > 0 { 0 } else { (*gap + 1).min(AGE_CAP) };
+            }
         }
     }
 
-    /// Actuated: a green ends, once it has run its minimum (the walk's where it times one) and
-    /// the other phase has a call (a vehicle seen or a pedestrian waiting), when its detectors have been clear for the passage time (gap-out)
-    /// or it has run its maximum (max-out); with no call it rests.
-    fn gaps_or_maxes_out(&self, t: u32) -> bool {
-        let phase = self.s.interval / 2;
-        let elapsed = self.s.interval_pos;
-        let max_green = if phase == 0 { self.params.max_green_a } else { self.params.max_green_b };
-        let walks = (self.s.walk >> (2 + phase)) & 1 == 1;
-        let min_green =
-            if walks { self.params.walk_min_green } else { self.params.min_green }[phase as usize];
-        let pedestrian_waits = (self.s.walk >> (1 - phase)) & 1 == 1;
-        (self.phase_queue(1 - phase, t) > 0 || pedestrian_waits)
-            && elapsed >= min_green
-            && (self.s.gap >= self.params.passage || elapsed >= max_green)
+    /// Actuated: ring `ring`'s green of `phase` may end once it has run its minimum (its
+    /// walk's where its side times one), when its detectors have been clear for the passage
+    /// time (gap-out) or it has run its maximum (max-out).
+    fn gaps_or_maxes_out(&self, ring: usize, phase: u32) -> bool {
+        let p = self.params;
+        let q = (phase - 1) as usize;
+        let pos = self.s.ring_pos[ring];
+        let walks = (self.s.walk >> (2 + self.s.side)) & 1 == 1;
+        let min_green = if walks { p.walk_min_green[q] } else { p.min_green[q] };
+        pos >= min_green && (self.s.ring_gap[ring] >= p.passage || pos >= p.max_green[q])
     }
 
-    /// Max-pressure: at each slot boundary of a green that has run its minimum, the green
-    /// passes to the other phase if its approaches hold more queued vehicles.
-    fn pressure_switches(&self, t: u32) -> bool {
-        let phase = self.s.interval / 2;
-        let elapsed = self.s.interval_pos;
-        elapsed >= self.params.pressure_min_green[phase as usize]
-            && elapsed % self.params.pressure_slot == 0
-            && self.phase_queue(1 - phase, t) > self.phase_queue(phase, t)
+    /// Which rings' greens end this second. A green that some later phase of its ring on the
+    /// side has a call for ends by the mode's rule (actuated: `gaps_or_maxes_out`;
+    /// max-pressure: at a slot boundary once it has run its minimum, if that phase's pressure
+    /// is higher). A ring's last green of the side is ready for the barrier when a phase
+    /// across it has a call and it gaps or maxes out (actuated), or has run its minimum
+    /// (max-pressure); with no call it rests. Last greens end together, once every ring is
+    /// ready or at the barrier (and, under max-pressure, at a slot boundary the best pair of
+    /// phases across it has the higher pressure), or each on its own where gap-out is per ring.
+    fn greens_end(&self, mode: u32, seen: &[u32; PHASE_SLOTS], calls: u32) -> [bool; RINGS] {
+        let p = self.params;
+        let side = self.s.side;
+        let at_slot = mode == MODE_MAX_PRESSURE && self.s.side_pos % p.pressure_slot == 0;
+        let across = calls & side_phases(p, 1 - side) != 0;
+        let mut ends = [false; RINGS];
+        let mut last = [false; RINGS];
+        let mut ready = true;
+        let (mut own, mut best) = (0, 0);
+        for ring in 0..RINGS {
+            best += self.best_pressure(ring, 1 - side, seen);
+            let at = self.s.ring_interval[ring];
+            if at == AT_BARRIER {
+                continue;
+            }
+            if at % 2 == 1 {
+                ready = false;
+                continue;
+            }
+            let phase = ring_phase(p, ring, side, at);
+            own += seen[phase as usize];
+            let next = next_green(p, ring, side, at / 2 + 1, calls);
+            let ran_min = self.s.ring_pos[ring] >= p.pressure_min_green[(phase - 1) as usize];
+            if next != AT_BARRIER {
+                ready = false;
+                ends[ring] = if mode == MODE_ACTUATED {
+                    self.gaps_or_maxes_out(ring, phase)
+                } else {
+                    at_slot
+                        && ran_min
+                        && seen[ring_phase(p, ring, side, next) as usize] > seen[phase as usize]
+                };
+            } else if mode == MODE_ACTUATED {
+                last[ring] = true;
+                let gapped = across && self.gaps_or_maxes_out(ring, phase);
+                ready &= gapped;
+                ends[ring] = gapped && p.simultaneous_gap_out == 0;
+            } else {
+                last[ring] = true;
+                ready &= ran_min;
+            }
+        }
+        let crosses = ready && (mode == MODE_ACTUATED || (at_slot && best > own));
+        for ring in 0..RINGS {
+            ends[ring] |= last[ring] && crosses;
+        }
+        ends
+    }
+
+    /// Max-pressure: the highest pressure of ring `ring`'s phases on side `side` (0: none).
+    fn best_pressure(&self, ring: usize, side: u32, seen: &[u32; PHASE_SLOTS]) -> u32 {
+        let mut best = 0;
+        for k in 0..PHASES_PER_SIDE {
+            let phase = self.params.sequence[sequence_index(ring, side as usize, k)];
+            best = best.max(seen[phase as usize] * (phase != NO_PHASE) as u32);
+        }
+        best
+    }
+
+    /// Ring `ring`'s interval after this second: a green that ends goes to its clearance
+    /// (skipped where it lasts 0 s), a clearance that has lasted its side's goes to the ring's
+    /// next phase on the side with a call, else to the barrier.
+    fn advance_ring(&mut self, ring: usize, green_ends: bool, calls: u32) {
+        let p = self.params;
+        let side = self.s.side;
+        let clearance = p.clearance[side as usize];
+        let at = self.s.ring_interval[ring];
+        let ends = if at % 2 == 0 { green_ends } else { self.s.ring_pos[ring] >= clearance };
+        if at == AT_BARRIER || !ends {
+            return;
+        }
+        let mut next = at + 1 + (at % 2 == 0 && clearance == 0) as u32;
+        if next % 2 == 0 {
+            next = next_green(p, ring, side, next / 2, calls);
+        }
+        self.s.ring_interval[ring] = next;
+        self.s.ring_pos[ring] = 0;
+        self.s.ring_gap[ring] = 0;
+    }
+
+    /// Both rings at the barrier cross it together: each ring starts its first phase on the
+    /// new side with a call, else its dual-entry phase there, else waits at the barrier.
+    /// Returns whether a new cycle (side 0) began.
+    fn cross_barrier(&mut self, calls: u32) -> bool {
+        let p = self.params;
+        let side = 1 - self.s.side;
+        self.s.side = side;
+        self.s.side_pos = 0;
+        for ring in 0..RINGS {
+            let called = next_green(p, ring, side, 0, calls);
+            self.s.ring_interval[ring] =
+                if called != AT_BARRIER { called } else { next_green(p, ring, side, 0, p.dual_entry) };
+            self.s.ring_pos[ring] = 0;
+            self.s.ring_gap[ring] = 0;
+        }
+        self.start_walk();
+        if side == 0 {
+            self.s.cycle_pos = 0;
+        }
+        side == 0
     }
 
     /// Plan mode: a new plan takes effect only when a new cycle starts. Returns whether one did.
@@ -697,43 +864,30 @@ impl<'a> Walk<'a> {
         false
     }
 
-    /// Actuated and max-pressure: an intergreen lasts its phase's clearance, a green until the
-    /// mode ends it; an intergreen of 0 s is skipped. Returns whether a new cycle (phase A's
-    /// green) started.
-    fn advance_interval(&mut self, mode: u32, t: u32) -> bool {
+    /// Actuated and max-pressure: each ring's greens end by the mode's rule, its intergreens
+    /// after its side's clearance; both rings at the barrier cross it. Returns whether a new
+    /// cycle (side 0's greens) started.
+    fn advance_rings(&mut self, mode: u32, t: u32) -> bool {
         self.s.cycle_pos += 1;
-        self.s.interval_pos += 1;
-        let ends = if self.s.interval % 2 == 1 {
-            self.s.interval_pos >= self.params.clearance[(self.s.interval / 2) as usize]
-        } else if mode == MODE_ACTUATED {
-            self.gaps_or_maxes_out(t)
-        } else {
-            self.pressure_switches(t)
-        };
-        if !ends {
-            return false;
+        self.s.side_pos += 1;
+        for ring in 0..RINGS {
+            self.s.ring_pos[ring] += 1;
         }
-        self.s.interval = (self.s.interval + 1) % 4;
-        if self.s.interval % 2 == 1 && self.params.clearance[(self.s.interval / 2) as usize] == 0 {
-            self.s.interval = (self.s.interval + 1) % 4;
+        let seen = self.phase_seen(t);
+        let calls = self.calls(&seen);
+        let ends = self.greens_end(mode, &seen, calls);
+        for ring in 0..RINGS {
+            self.advance_ring(ring, ends[ring], calls);
         }
-        self.s.interval_pos = 0;
-        self.s.gap = 0;
-        self.start_walk();
-        if self.s.interval == GREEN_A {
-            self.s.cycle_pos = 0;
-            return true;
-        }
-        false
+        self.s.ring_interval.iter().all(|&at| at == AT_BARRIER) && self.cross_barrier(calls)
     }
 
-    /// A green that starts times the walk if a pedestrian waits for it (who no longer waits).
+    /// A side whose greens start times the walk if a pedestrian waits for it (who no longer
+    /// waits).
     fn start_walk(&mut self) {
-        if self.s.interval % 2 == 0 {
-            let phase = self.s.interval / 2;
-            let called = (self.s.walk >> phase) & 1;
-            self.s.walk = (self.s.walk & !(5 << phase)) | (called << (2 + phase));
-        }
+        let side = self.s.side;
+        let called = (self.s.walk >> side) & 1;
+        self.s.walk = (self.s.walk & !(5 << side)) | (called << (2 + side));
     }
 
     /// A cycle ended: record its maximum approach queues (the first CYCLE_SLOTS of the job).
@@ -750,7 +904,7 @@ impl<'a> Walk<'a> {
 
     fn advance_signal(&mut self, job: &Job, t: u32) {
         let cycle_ended =
-            if job.mode == MODE_PLAN { self.advance_plan(job) } else { self.advance_interval(job.mode, t) };
+            if job.mode == MODE_PLAN { self.advance_plan(job) } else { self.advance_rings(job.mode, t) };
         if cycle_ended {
             self.record_cycle();
         }
@@ -835,7 +989,7 @@ impl<'a> Walk<'a> {
             self.admit_pedestrians(t);
         }
         if job.mode != MODE_PLAN {
-            self.read_detectors(stage, t);
+            self.read_detectors(t);
         }
         self.discharge(stage, t, job.horizon);
         self.measure(stage);

@@ -95,11 +95,17 @@ pub fn paper_intersection() -> PlantParams {
     let x = Intersection::paper();
     let signal = x.plant_signal();
     let lanes = x.plant_lanes(Storage { approach_m: None, spacing_m: 7 });
+    let detectors = x.detector_phases();
     PlantParams {
         sequence: signal.sequence,
         through_phases: signal.through_phases,
         left_protected: signal.left_protected,
         left_permitted: signal.left_permitted,
+        detector_phase: detectors.phases,
+        entry_phase: detectors.entries,
+        dual_entry: signal.walk_phases,
+        walk_phases: signal.walk_phases,
+        simultaneous_gap_out: 1,
         lanes: lanes.lanes,
         carries: lanes.carries,
         storage: lanes.storage,
@@ -169,7 +175,7 @@ fn random_signal(rng: &mut ChaCha8Rng, p: &mut PlantParams) {
 /// included: either lane choice, any look-ahead gap, any lost time in its parts, any
 /// actuated and max-pressure timing.
 pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
-    let min_green = [(); 2].map(|_| draw(rng, GREEN_S, 1..=12));
+    let min_green = [(); PHASES].map(|_| draw(rng, GREEN_S, 1..=12));
     let clearance = [(); 2].map(|_| draw(rng, 0..=MAX_CLEARANCE_S, 2..=6));
     let mut p = PlantParams {
         clearance,
@@ -179,10 +185,10 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         min_green,
         walk_min_green: min_green.map(|m| draw(rng, m..=*GREEN_S.end(), m..=m + 25)),
         passage: draw(rng, PASSAGE_S, 1..=5),
-        max_green_a: draw(rng, min_green[0]..=*GREEN_S.end(), min_green[0]..=60),
-        max_green_b: draw(rng, min_green[1]..=*GREEN_S.end(), min_green[1]..=60),
+        max_green: min_green.map(|m| draw(rng, m..=*GREEN_S.end(), m..=60)),
+        simultaneous_gap_out: rng.random_range(0..=1),
         pressure_slot: draw(rng, PRESSURE_SLOT_S, 1..=15),
-        pressure_min_green: [(); 2].map(|_| draw(rng, GREEN_S, 1..=20)),
+        pressure_min_green: [(); PHASES].map(|_| draw(rng, GREEN_S, 1..=20)),
         // Any lane's own, whole seconds or not (the paper's 2 s is 200 ticks).
         saturation_headway: std::array::from_fn(|_| draw(rng, headway_ticks(), 100..=300)),
         left_gap: draw(rng, LEFT_GAP_S, 0..=4),
@@ -207,6 +213,7 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
     }
     random_signal(rng, &mut p);
     random_lanes(rng, &mut p, follow_up, sneakers);
+    random_controller(rng, &mut p);
     let d = Detectors::positions(random_detectors(rng), p.vehicle_spacing);
     PlantParams {
         stop_bar_zone: per_group(&p.lanes, d.stop_bar_zone),
@@ -214,6 +221,28 @@ pub fn random_params(rng: &mut ChaCha8Rng) -> PlantParams {
         advance_len: per_group(&p.lanes, d.advance_len),
         ..p
     }
+}
+
+/// The in-plant controllers' phases: each lane group's detectors on one of the signal's
+/// phases or none, each entry queue seen by one or none, and any phases on recall, dual entry
+/// or walking.
+fn random_controller(rng: &mut ChaCha8Rng, p: &mut PlantParams) {
+    let used: Vec<u32> = p.sequence.iter().copied().filter(|&q| q != NO_PHASE).collect();
+    let phase = |rng: &mut ChaCha8Rng| {
+        if rng.random_range(0..6) == 0 {
+            NO_PHASE
+        } else {
+            used[rng.random_range(0..used.len())]
+        }
+    };
+    p.detector_phase = std::array::from_fn(|l| if p.lanes[l] > 0 { phase(rng) } else { NO_PHASE });
+    p.entry_phase = std::array::from_fn(|_| phase(rng));
+    let some = |rng: &mut ChaCha8Rng, one_in: u32| {
+        used.iter().filter(|_| rng.random_range(0..one_in) == 0).fold(0, |m, &q| m | phase_bit(q))
+    };
+    p.recall = some(rng, 6);
+    p.dual_entry = some(rng, 2);
+    p.walk_phases = some(rng, 2);
 }
 
 /// One approach's lane groups L, M, R, a third of the time the paper's: L none, a shared
@@ -429,26 +458,36 @@ fn random_signal_state(
         s.cycle_max[i] = rng.random_range(0..60);
     }
     s.walk = rng.random_range(0..16);
-    random_interval(rng, s, params.clearance);
+    random_interval(rng, s, params);
 }
 
-/// Where an actuated or max-pressure signal may stand: any interval (no change interval of a
-/// phase whose change interval lasts 0 s), any second into it, any time since its detectors
-/// were occupied.
-pub fn random_interval(rng: &mut ChaCha8Rng, s: &mut PlantState, clearance: [u32; 2]) {
-    let shown: Vec<u32> =
-        (GREEN_A..=YELLOW_B).filter(|&k| k % 2 == 0 || clearance[k as usize / 2] > 0).collect();
-    s.interval = shown[rng.random_range(0..shown.len())];
-    s.interval_pos = if s.interval % 2 == 1 {
-        rng.random_range(0..clearance[s.interval as usize / 2])
-    } else {
-        draw(rng, 0..=70, 0..=20)
-    };
-    s.gap = draw(rng, 0..=AGE_CAP, 0..=8);
+/// Where an actuated or max-pressure signal may stand: either barrier side, each ring in
+/// the green or (where it lasts) the change interval of any of its phases there, or at the
+/// barrier; any second into it, any time since its detectors were occupied.
+pub fn random_interval(rng: &mut ChaCha8Rng, s: &mut PlantState, params: &PlantParams) {
+    s.side = rng.random_range(0..SIDES as u32);
+    s.side_pos = draw(rng, 0..=90, 0..=30);
+    let clearance = params.clearance[s.side as usize];
+    for ring in 0..RINGS {
+        let mut shown = vec![AT_BARRIER];
+        for k in 0..PHASES_PER_SIDE {
+            if params.sequence[sequence_index(ring, s.side as usize, k)] != NO_PHASE {
+                shown.push(2 * k as u32);
+                if clearance > 0 {
+                    shown.push(2 * k as u32 + 1);
+                }
+            }
+        }
+        let at = shown[rng.random_range(0..shown.len())];
+        s.ring_interval[ring] = at;
+        s.ring_pos[ring] =
+            if at % 2 == 1 { rng.random_range(0..clearance) } else { draw(rng, 0..=70, 0..=20) };
+        s.ring_gap[ring] = draw(rng, 0..=AGE_CAP, 0..=8);
+    }
 }
 
 /// The plant parameters whose accepted range the random batches must cover, bounds included.
-fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 26] {
+fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 27] {
     [
         ("change interval A", p.clearance[0], 0..=MAX_CLEARANCE_S),
         ("change interval B", p.clearance[1], 0..=MAX_CLEARANCE_S),
@@ -466,16 +505,17 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 26]
         ("lefts in junction", p.lefts_in_junction, LEFTS_IN_JUNCTION),
         ("vehicle spacing", p.vehicle_spacing, VEHICLE_SPACING_M),
         ("detector distance", p.detector_distance, DETECTOR_DISTANCE_M),
-        ("actuated min green A", p.min_green[0], GREEN_S),
-        ("actuated min green B", p.min_green[1], GREEN_S),
-        ("actuated walk min green A", p.walk_min_green[0], p.min_green[0]..=*GREEN_S.end()),
-        ("actuated walk min green B", p.walk_min_green[1], p.min_green[1]..=*GREEN_S.end()),
-        ("actuated max green A", p.max_green_a, p.min_green[0]..=*GREEN_S.end()),
-        ("actuated max green B", p.max_green_b, p.min_green[1]..=*GREEN_S.end()),
+        ("actuated min green of phase 2", p.min_green[1], GREEN_S),
+        ("actuated min green of phase 5", p.min_green[4], GREEN_S),
+        ("actuated walk min green of phase 2", p.walk_min_green[1], p.min_green[1]..=*GREEN_S.end()),
+        ("actuated walk min green of phase 8", p.walk_min_green[7], p.min_green[7]..=*GREEN_S.end()),
+        ("actuated max green of phase 1", p.max_green[0], p.min_green[0]..=*GREEN_S.end()),
+        ("actuated max green of phase 4", p.max_green[3], p.min_green[3]..=*GREEN_S.end()),
         ("passage", p.passage, PASSAGE_S),
+        ("simultaneous gap-out", p.simultaneous_gap_out, 0..=1),
         ("pressure slot", p.pressure_slot, PRESSURE_SLOT_S),
-        ("pressure min green A", p.pressure_min_green[0], GREEN_S),
-        ("pressure min green B", p.pressure_min_green[1], GREEN_S),
+        ("pressure min green of phase 3", p.pressure_min_green[2], GREEN_S),
+        ("pressure min green of phase 6", p.pressure_min_green[5], GREEN_S),
     ]
 }
 

@@ -6,11 +6,11 @@ use std::path::Path;
 
 use crate::engine::layout::{
     PlantParams, APPROACHES, LANES_PER_APPROACH, LANE_CHOICE_CHANGING, LANE_CHOICE_FIXED, LANE_CHOICE_SHARED,
-    LANE_CHOICE_SHORTEST, TICKS_PER_S, UNBOUNDED,
+    LANE_CHOICE_SHORTEST, PHASES, TICKS_PER_S, UNBOUNDED,
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
-use crate::model::intersection::phasing::Phase;
+use crate::model::intersection::phasing::{GapOut, Phase};
 use crate::model::intersection::plant_lanes::{
     follow_ups, group_headways, per_group, per_left_lane, Storage,
 };
@@ -26,7 +26,6 @@ mod schema;
 mod timing;
 mod validate;
 
-use crate::model::phases::min_greens;
 pub use crate::model::phases::{Crosswalk, PhaseTiming};
 
 /// The built-in default scenario (an imitation of the paper's Abshar intersection).
@@ -123,8 +122,10 @@ pub struct Approach {
 pub struct Actuated {
     pub min_green: u32,
     pub passage: u32,
-    /// Maximum green of phase A and of phase B.
-    pub max_green: [u32; 2],
+    /// Maximum green of each phase (`phase - 1`; 0 where none).
+    pub max_green: [u32; PHASES],
+    /// The phases on recall (a mask): each has a call whether or not a vehicle waits.
+    pub recall: u32,
 }
 
 /// The max-pressure controller's timing (`[controllers.max_pressure]`).
@@ -251,6 +252,7 @@ impl Scenario {
         let signal = self.intersection.plant_signal();
         let storage = Storage { approach_m: self.approach_length_m, spacing_m: self.vehicle_spacing_m };
         let lanes = self.intersection.plant_lanes(storage);
+        let detectors_of = self.intersection.detector_phases();
         PlantParams {
             sequence: signal.sequence,
             through_phases: signal.through_phases,
@@ -275,13 +277,18 @@ impl Scenario {
             lefts_in_junction: self.lefts_in_junction,
             vehicle_spacing: self.vehicle_spacing_m,
             detector_distance: self.detector_distance_m,
-            min_green: [self.actuated.min_green; 2],
-            walk_min_green: min_greens(self.actuated.min_green, &self.crosswalks),
+            detector_phase: detectors_of.phases,
+            entry_phase: detectors_of.entries,
+            min_green: [self.actuated.min_green; PHASES],
+            walk_min_green: self.walk_min_greens(self.actuated.min_green),
+            max_green: self.actuated.max_green,
             passage: self.actuated.passage,
-            max_green_a: self.actuated.max_green[0],
-            max_green_b: self.actuated.max_green[1],
+            recall: self.actuated.recall,
+            dual_entry: signal.walk_phases,
+            walk_phases: signal.walk_phases,
+            simultaneous_gap_out: (self.intersection.phasing.gap_out == GapOut::Simultaneous) as u32,
             pressure_slot: self.max_pressure.slot,
-            pressure_min_green: min_greens(self.max_pressure.min_green, &self.crosswalks),
+            pressure_min_green: self.walk_min_greens(self.max_pressure.min_green),
             storage: lanes.storage,
             beside: lanes.beside,
             entrance: lanes.entrance,

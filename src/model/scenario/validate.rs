@@ -4,7 +4,7 @@
 
 use std::ops::RangeInclusive;
 
-use crate::engine::layout::{APPROACHES, CYCLE_SLOTS, SHARED_LANE_STORAGE};
+use crate::engine::layout::{APPROACHES, CYCLE_SLOTS, PHASES, SHARED_LANE_STORAGE};
 use crate::error::{line_of, Error, Result};
 use crate::model::faults::Faults;
 use crate::model::intersection::Intersection;
@@ -410,7 +410,8 @@ impl Scenario {
             actuated: Actuated {
                 min_green: c.actuated.min_green_s,
                 passage: c.actuated.passage_s,
-                max_green: [0; 2],
+                max_green: [0; PHASES],
+                recall: 0,
             },
             max_pressure: MaxPressure { slot: c.max_pressure.slot_s, min_green: c.max_pressure.min_green_s },
             intersection: Intersection::paper(),
