@@ -275,6 +275,142 @@ struct Ring {
     gap: u32,
 }
 
+/// The controller as the rules see it, second by second: the barrier side and seconds into
+/// it, each ring, the pedestrians' calls and walks.
+struct Oracle<'a> {
+    p: &'a PlantParams,
+    mode: u32,
+    side: u32,
+    side_pos: u32,
+    rings: [Ring; RINGS],
+    walk: u32,
+}
+
+impl Oracle<'_> {
+    fn phase_at(&self, ring: usize, side: u32, k: usize) -> u32 {
+        self.p.sequence[sequence_index(ring, side as usize, k)]
+    }
+
+    /// What shows: each ring's phase in green or in its change interval, effective green by
+    /// the lost-time rule.
+    fn check_stage(&self, t: usize, s: &Second) {
+        let p = self.p;
+        let (mut green, mut shown, mut flow) = (0, 0, 0);
+        for (r, ring) in self.rings.iter().enumerate() {
+            if let Some(k) = ring.place {
+                let bit = phase_bit(self.phase_at(r, self.side, k));
+                let side = self.side as usize;
+                let effective = if ring.green {
+                    ring.elapsed >= p.start_lost[side]
+                } else {
+                    ring.elapsed < p.extension[side]
+                };
+                shown |= bit;
+                green |= if ring.green { bit } else { 0 };
+                flow |= if effective { bit } else { 0 };
+            }
+        }
+        assert_eq!(s.stage.green, green, "second {t}: greens");
+        assert_eq!(s.stage.green | s.stage.flow | s.stage.clearing, shown, "second {t}: phases shown");
+        assert_eq!(s.stage.flow, flow, "second {t}: effective green");
+    }
+
+    /// Whether `phase` has a call, given the pressures after departures.
+    fn called(&self, pressures: &[u32], phase: u32) -> bool {
+        let p = self.p;
+        let side = (0..SIDES as u32).find(|&sd| side_phases_of(p, sd) & phase_bit(phase) != 0);
+        let pedestrian =
+            p.walk_phases & phase_bit(phase) != 0 && side.is_some_and(|sd| self.walk & (1 << sd) != 0);
+        pressures[phase as usize] > 0 || p.recall & phase_bit(phase) != 0 || pedestrian
+    }
+
+    /// Ring `r`'s first place on the side from `from` whose phase has a call.
+    fn next_called(&self, pressures: &[u32], r: usize, from: usize) -> Option<usize> {
+        (from..PHASES_PER_SIDE).find(|&k| {
+            let phase = self.phase_at(r, self.side, k);
+            phase != NO_PHASE && self.called(pressures, phase)
+        })
+    }
+
+    fn gaps_out(&self, ring: &Ring, phase: u32) -> bool {
+        let (p, q) = (self.p, (phase - 1) as usize);
+        let min = if self.walk & (4 << self.side) != 0 { p.walk_min_green[q] } else { p.min_green[q] };
+        ring.elapsed >= min && (ring.gap >= p.passage || ring.elapsed >= p.max_green[q])
+    }
+
+    /// Which rings' greens end: a green with a later called phase by the mode's own rule; the
+    /// last greens when every ring is ready (or at the barrier), under max-pressure at a slot
+    /// boundary the best pair across has more pressure, or each ready one on its own where
+    /// gap-out is per ring.
+    fn greens_end(&self, pressures: &[u32]) -> [bool; RINGS] {
+        let (p, side, actuated) = (self.p, self.side, self.mode == MODE_ACTUATED);
+        let across = (1..=PHASES as u32)
+            .any(|q| side_phases_of(p, 1 - side) & phase_bit(q) != 0 && self.called(pressures, q));
+        let at_slot = self.side_pos.is_multiple_of(p.pressure_slot.max(1));
+        let (mut ends, mut last, mut ready) = ([false; RINGS], [false; RINGS], true);
+        let (mut own, mut best) = (0, 0);
+        for (r, ring) in self.rings.iter().enumerate() {
+            let across_phases =
+                (0..PHASES_PER_SIDE).map(|k| self.phase_at(r, 1 - side, k)).filter(|&q| q != NO_PHASE);
+            best += across_phases.map(|q| pressures[q as usize]).max().unwrap_or(0);
+            let Some(k) = ring.place else { continue };
+            if !ring.green {
+                ready = false;
+                continue;
+            }
+            let phase = self.phase_at(r, side, k);
+            own += pressures[phase as usize];
+            let ran_min = ring.elapsed >= p.pressure_min_green[(phase - 1) as usize];
+            if let Some(next) = self.next_called(pressures, r, k + 1) {
+                ready = false;
+                let higher = pressures[self.phase_at(r, side, next) as usize] > pressures[phase as usize];
+                ends[r] = if actuated { self.gaps_out(ring, phase) } else { at_slot && ran_min && higher };
+            } else {
+                last[r] = true;
+                let done = if actuated { across && self.gaps_out(ring, phase) } else { ran_min };
+                ready &= done;
+                ends[r] = actuated && done && p.simultaneous_gap_out == 0;
+            }
+        }
+        let crosses = ready && (actuated || (at_slot && best > own));
+        std::array::from_fn(|r| ends[r] || (last[r] && crosses))
+    }
+
+    /// A green to its change interval (none of 0 s), a change interval that has lasted to the
+    /// ring's next called phase, else the barrier; both rings there cross it, each to its first
+    /// called phase there, else its dual-entry one, and the side's walk starts if called.
+    fn advance(&mut self, pressures: &[u32], ends: [bool; RINGS]) {
+        let p = self.p;
+        let clearance = p.clearance[self.side as usize];
+        for (r, &green_ends) in ends.iter().enumerate() {
+            let ring = self.rings[r];
+            let Some(k) = ring.place else { continue };
+            let cleared = !ring.green && ring.elapsed >= clearance;
+            self.rings[r] = if ring.green && green_ends && clearance > 0 {
+                Ring { place: Some(k), green: false, elapsed: 0, gap: 0 }
+            } else if (ring.green && green_ends) || cleared {
+                Ring { place: self.next_called(pressures, r, k + 1), green: true, elapsed: 0, gap: 0 }
+            } else {
+                ring
+            };
+        }
+        if self.rings.iter().all(|ring| ring.place.is_none()) {
+            self.side = 1 - self.side;
+            self.side_pos = 0;
+            for r in 0..RINGS {
+                let dual = (0..PHASES_PER_SIDE).find(|&k| {
+                    let phase = self.phase_at(r, self.side, k);
+                    phase != NO_PHASE && p.dual_entry & phase_bit(phase) != 0
+                });
+                let first = self.next_called(pressures, r, 0);
+                self.rings[r] = Ring { place: first.or(dual), green: true, elapsed: 0, gap: 0 };
+            }
+            let side = self.side;
+            self.walk = (self.walk & !(5 << side)) | ((self.walk >> side) & 1) << (2 + side);
+        }
+    }
+}
+
 /// Replays a job's trace against the dual-ring rules of its mode (docs/model.md, "Plan
 /// modes"): each ring runs its phases of a barrier side in order, skipping those without a
 /// call, each green followed by its change interval; a ring's last green of a side waits for
@@ -283,145 +419,35 @@ struct Ring {
 /// dual-entry one; the pedestrians' calls: a push waits for its side's next greens, which
 /// then time the walk's minimum and no others do.
 fn check_rules(p: &PlantParams, job: &Job, tr: &[Second], pushes: &[u32]) {
-    let phase_at = |ring: usize, side: u32, k: usize| p.sequence[sequence_index(ring, side as usize, k)];
     let st = job.state;
-    let mut walk = st.walk;
-    let (mut side, mut side_pos) = (st.side, st.side_pos);
-    let mut rings: [Ring; RINGS] = std::array::from_fn(|r| {
+    let rings = std::array::from_fn(|r| {
         let at = st.ring_interval[r];
         let place = (at != AT_BARRIER).then_some(at as usize / 2);
-        Ring { place, green: at % 2 == 0, elapsed: st.ring_pos[r], gap: st.ring_gap[r] }
+        Ring { place, green: at.is_multiple_of(2), elapsed: st.ring_pos[r], gap: st.ring_gap[r] }
     });
-    let side_of = |phase: u32| (0..SIDES as u32).find(|&sd| side_phases_of(p, sd) & phase_bit(phase) != 0);
+    let mut o = Oracle { p, mode: job.mode, side: st.side, side_pos: st.side_pos, rings, walk: st.walk };
     for (t, s) in tr.iter().enumerate() {
-        // What shows: each ring's phase in green or in its change interval, effective green by
-        // the lost-time rule.
-        let (mut green, mut shown, mut flow) = (0, 0, 0);
-        for (r, ring) in rings.iter().enumerate() {
-            if let Some(k) = ring.place {
-                let bit = phase_bit(phase_at(r, side, k));
-                shown |= bit;
-                green |= if ring.green { bit } else { 0 };
-                let pos = ring.elapsed;
-                let effective = if ring.green {
-                    pos >= p.start_lost[side as usize]
-                } else {
-                    pos < p.extension[side as usize]
-                };
-                flow |= if effective { bit } else { 0 };
-            }
-        }
-        assert_eq!(s.stage.green, green, "second {t}: greens");
-        assert_eq!(s.stage.green | s.stage.flow | s.stage.clearing, shown, "second {t}: phases shown");
-        assert_eq!(s.stage.flow, flow, "second {t}: effective green");
+        o.check_stage(t, s);
         if job.mode == MODE_ACTUATED {
             for &push in pushes.iter().filter(|&&push| pedestrian_time(push) == t as u32) {
-                walk |= 1 << pedestrian_phase(push);
+                o.walk |= 1 << pedestrian_phase(push);
             }
         }
-        // Detectors: each ring's gap on its own phase.
-        for (r, ring) in rings.iter_mut().enumerate() {
-            if let Some(k) = ring.place {
-                let occupied = occupied(p, s, phase_at(r, side, k));
-                ring.gap = if occupied { 0 } else { (ring.gap + 1).min(AGE_CAP) };
+        // Each ring's gap on its own phase's detectors.
+        for r in 0..RINGS {
+            if let Some(k) = o.rings[r].place {
+                let occupied = occupied(p, s, o.phase_at(r, o.side, k));
+                o.rings[r].gap = if occupied { 0 } else { (o.rings[r].gap + 1).min(AGE_CAP) };
             }
-            ring.elapsed += 1;
+            o.rings[r].elapsed += 1;
         }
-        side_pos += 1;
-        // Calls after departures.
+        o.side_pos += 1;
         let pressures: Vec<u32> =
             (0..=PHASES as u32).map(|q| if q == 0 { 0 } else { pressure(p, s, q) }).collect();
-        let called = |phase: u32| {
-            let pedestrian = p.walk_phases & phase_bit(phase) != 0
-                && side_of(phase).is_some_and(|sd| walk & (1 << sd) != 0);
-            pressures[phase as usize] > 0 || p.recall & phase_bit(phase) != 0 || pedestrian
-        };
-        let next_called = |r: usize, from: usize| {
-            (from..PHASES_PER_SIDE).find(|&k| {
-                let phase = phase_at(r, side, k);
-                phase != NO_PHASE && called(phase)
-            })
-        };
-        let across =
-            (1..=PHASES as u32).any(|q| side_phases_of(p, 1 - side) & phase_bit(q) != 0 && called(q));
-        let at_slot = side_pos % p.pressure_slot.max(1) == 0;
-        let gaps_out = |ring: &Ring, phase: u32| {
-            let q = (phase - 1) as usize;
-            let min = if walk & (4 << side) != 0 { p.walk_min_green[q] } else { p.min_green[q] };
-            ring.elapsed >= min && (ring.gap >= p.passage || ring.elapsed >= p.max_green[q])
-        };
-        // Which greens end.
-        let mut ends = [false; RINGS];
-        let mut last = [false; RINGS];
-        let mut ready = true;
-        let (mut own, mut best) = (0, 0);
-        for (r, ring) in rings.iter().enumerate() {
-            best += (0..PHASES_PER_SIDE)
-                .map(|k| phase_at(r, 1 - side, k))
-                .filter(|&q| q != NO_PHASE)
-                .map(|q| pressures[q as usize])
-                .max()
-                .unwrap_or(0);
-            let Some(k) = ring.place else { continue };
-            if !ring.green {
-                ready = false;
-                continue;
-            }
-            let phase = phase_at(r, side, k);
-            own += pressures[phase as usize];
-            let ran_min = ring.elapsed >= p.pressure_min_green[(phase - 1) as usize];
-            match next_called(r, k + 1) {
-                Some(next) => {
-                    ready = false;
-                    ends[r] = if job.mode == MODE_ACTUATED {
-                        gaps_out(ring, phase)
-                    } else {
-                        at_slot
-                            && ran_min
-                            && pressures[phase_at(r, side, next) as usize] > pressures[phase as usize]
-                    };
-                }
-                None => {
-                    last[r] = true;
-                    let done =
-                        if job.mode == MODE_ACTUATED { across && gaps_out(ring, phase) } else { ran_min };
-                    ready &= done;
-                    ends[r] = job.mode == MODE_ACTUATED && done && p.simultaneous_gap_out == 0;
-                }
-            }
-        }
-        let crosses = ready && (job.mode == MODE_ACTUATED || (at_slot && best > own));
-        // Intervals: a green to its change interval (none of 0 s), a change interval that has
-        // lasted to the ring's next called phase, else the barrier.
-        let clearance = p.clearance[side as usize];
-        for (r, ring) in rings.iter_mut().enumerate() {
-            let Some(k) = ring.place else { continue };
-            let green_ends = ends[r] || (last[r] && crosses);
-            let cleared = !ring.green && ring.elapsed >= clearance;
-            if ring.green && green_ends && clearance > 0 {
-                *ring = Ring { place: Some(k), green: false, elapsed: 0, gap: 0 };
-            } else if (ring.green && green_ends) || cleared {
-                *ring = Ring { place: next_called(r, k + 1), green: true, elapsed: 0, gap: 0 };
-            }
-        }
-        if rings.iter().all(|ring| ring.place.is_none()) {
-            side = 1 - side;
-            side_pos = 0;
-            for (r, ring) in rings.iter_mut().enumerate() {
-                let dual = (0..PHASES_PER_SIDE).find(|&k| {
-                    let phase = phase_at(r, side, k);
-                    phase != NO_PHASE && p.dual_entry & phase_bit(phase) != 0
-                });
-                let first = (0..PHASES_PER_SIDE).find(|&k| {
-                    let phase = phase_at(r, side, k);
-                    phase != NO_PHASE && called(phase)
-                });
-                *ring = Ring { place: first.or(dual), green: true, elapsed: 0, gap: 0 };
-            }
-            walk = (walk & !(5 << side)) | ((walk >> side) & 1) << (2 + side);
-        }
-        assert_eq!(s.end.walk, walk, "second {t}: the pedestrians' calls and walks");
-        assert_eq!(s.end.side, side, "second {t}: the barrier side");
+        let ends = o.greens_end(&pressures);
+        o.advance(&pressures, ends);
+        assert_eq!(s.end.walk, o.walk, "second {t}: the pedestrians' calls and walks");
+        assert_eq!(s.end.side, o.side, "second {t}: the barrier side");
     }
 }
 

@@ -111,9 +111,10 @@ fn the_protected_scenario_is_the_realistic_day_on_another_intersection() {
     (same.beside, same.entrance) = (paper.beside, paper.entrance);
     (same.stop_bar_zone, same.advance_at, same.advance_len) =
         (paper.stop_bar_zone, paper.advance_at, paper.advance_len);
-    // The actuated maxima come from each intersection's own design-hour Webster plan, and the
-    // left bays' detectors call the protected lefts.
+    // The actuated maxima come from each intersection's own design-hour Webster plan, the
+    // left bays' detectors call the protected lefts, and its rings gap out each on its own.
     (same.max_green, same.detector_phase) = (paper.max_green, paper.detector_phase);
+    same.simultaneous_gap_out = paper.simultaneous_gap_out;
     assert_eq!(paper, same);
     assert_eq!((realistic.headways, realistic.bunching), (protected.headways, protected.bunching));
     assert!(realistic.intersection.is_paper() && !protected.intersection.is_paper());

@@ -8,7 +8,8 @@
 //! struct it binds (size, field names, offsets, types) and every constant it declares against
 //! `MIRRORED` and `SHADER_CONSTANTS` below.
 
-use bytemuck::{Pod, Zeroable};
+use crate::engine::mirrored::mirrored;
+pub use crate::engine::mirrored::{Field, Mirrored};
 
 /// Approaches 1..4 (N, E, S, W) are indices 0..3; approach `i` is opposed by `i ^ 2`.
 pub const APPROACHES: usize = 4;
@@ -144,55 +145,6 @@ pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
     ("EVENT_CACHE", EVENT_CACHE),
     ("CACHE_MARGIN", CACHE_MARGIN),
 ];
-
-/// One field of a mirrored struct, as the layout test compares it with the shader's.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Field {
-    pub name: &'static str,
-    pub offset: usize,
-    pub size: usize,
-    /// The Rust type, e.g. `u32`, `[u32; 12]`, `sifrc::layout::PlantState`.
-    pub ty: &'static str,
-}
-
-/// A struct the shader binds, as the layout test sees it.
-#[derive(Clone, Copy, Debug)]
-pub struct Mirrored {
-    pub name: &'static str,
-    pub size: usize,
-    pub fields: fn() -> Vec<Field>,
-}
-
-/// Declares a struct shared with the shader: `#[repr(C)]`, plain old data, and its entry for
-/// the layout test (names, offsets and sizes taken from the compiler, not written by hand).
-macro_rules! mirrored {
-    ($(#[$meta:meta])* pub struct $name:ident { $($(#[$fmeta:meta])* pub $field:ident: $ty:ty,)* }) => {
-        $(#[$meta])*
-        #[repr(C)]
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Pod, Zeroable)]
-        pub struct $name { $($(#[$fmeta])* pub $field: $ty,)* }
-
-        /// All zeros (std derives `Default` only for arrays of up to 32).
-        impl Default for $name {
-            fn default() -> Self {
-                Zeroable::zeroed()
-            }
-        }
-
-        impl $name {
-            pub const MIRRORED: Mirrored = Mirrored {
-                name: stringify!($name),
-                size: std::mem::size_of::<$name>(),
-                fields: || vec![$(Field {
-                    name: stringify!($field),
-                    offset: std::mem::offset_of!($name, $field),
-                    size: std::mem::size_of::<$ty>(),
-                    ty: std::any::type_name::<$ty>(),
-                },)*],
-            };
-        }
-    };
-}
 
 /// Global index of lane `lane` (LANE_L/M/R) of approach `approach`.
 pub const fn lane_index(approach: usize, lane: usize) -> usize {

@@ -6,5 +6,6 @@ pub mod budget;
 pub mod cpu;
 pub mod layout;
 pub mod lockstep;
+mod mirrored;
 pub mod plant;
 pub mod simd;

@@ -704,8 +704,8 @@ impl<'a> Walk<'a> {
     fn calls(&self, seen: &[u32; PHASE_SLOTS]) -> u32 {
         let p = self.params;
         let mut calls = p.recall;
-        for phase in 1..=PHASES {
-            calls |= ((seen[phase] > 0) as u32) << (phase - 1);
+        for (phase, &n) in seen.iter().enumerate().skip(1) {
+            calls |= ((n > 0) as u32) << (phase - 1);
         }
         for side in 0..SIDES as u32 {
             if (self.s.walk >> side) & 1 == 1 {
@@ -793,8 +793,8 @@ impl<'a> Walk<'a> {
             }
         }
         let crosses = ready && (mode == MODE_ACTUATED || (at_slot && best > own));
-        for ring in 0..RINGS {
-            ends[ring] |= last[ring] && crosses;
+        for (end, &is_last) in ends.iter_mut().zip(&last) {
+            *end |= is_last && crosses;
         }
         ends
     }
@@ -870,14 +870,14 @@ impl<'a> Walk<'a> {
     fn advance_rings(&mut self, mode: u32, t: u32) -> bool {
         self.s.cycle_pos += 1;
         self.s.side_pos += 1;
-        for ring in 0..RINGS {
-            self.s.ring_pos[ring] += 1;
+        for pos in &mut self.s.ring_pos {
+            *pos += 1;
         }
         let seen = self.phase_seen(t);
         let calls = self.calls(&seen);
         let ends = self.greens_end(mode, &seen, calls);
-        for ring in 0..RINGS {
-            self.advance_ring(ring, ends[ring], calls);
+        for (ring, &green_ends) in ends.iter().enumerate() {
+            self.advance_ring(ring, green_ends, calls);
         }
         self.s.ring_interval.iter().all(|&at| at == AT_BARRIER) && self.cross_barrier(calls)
     }

@@ -118,6 +118,9 @@ pub(super) struct RawActuated {
     pub(super) max_green: MaxGreenRule,
     pub(super) max_green_a_s: Option<u32>,
     pub(super) max_green_b_s: Option<u32>,
+    /// The phases on minimum recall (none by default).
+    #[serde(default)]
+    pub(super) recall: Vec<u32>,
 }
 
 /// The rule for the actuated maxima not given as numbers.
@@ -140,6 +143,7 @@ impl Default for RawActuated {
             max_green: MaxGreenRule::default(),
             max_green_a_s: None,
             max_green_b_s: None,
+            recall: Vec::new(),
         }
     }
 }

@@ -134,6 +134,8 @@ pcase("phasing-phase-in-both-rings", "ring_2 = [[5, 6], [8]]", "ring_2 = [[5, 6]
       "phasing.ring_2: phase 4 is in ring 1 too")
 pcase("phasing-conflicting-phases", "ring_2 = [[5, 6], [8]]", "ring_2 = [[5, 8], [6]]",
       "phasing: phases 1 and 8 run together and serve S left and W left, which cross")
+pcase("actuated-recall-phase-not-in-phasing", "[controllers.actuated]", "[controllers.actuated]\nrecall = [2, 3]",
+      "controllers.actuated.recall: phase 3 is not one of the phasing's (1, 2, 4, 5, 6, 8)")
 pcase("phasing-phase-9", "ring_2 = [[5, 6], [8]]", "ring_2 = [[5, 6], [9]]", "phasing.ring_2: 9 is not a NEMA phase")
 pcase("phasing-phase-serves-nothing", "ring_1 = [[1, 2], [4]]", "ring_1 = [[1, 2], [4, 3]]",
       "phasing: phase 3 serves no movement")
@@ -562,7 +564,7 @@ A = [
     ("is neither `fixed`, `webster`", "simulate --plan=-5"),
     # The paper's two-phase methods, its rule base and the SUMO export on another phasing.
     ("method fuzzy runs on the paper's intersection only", "compare -c configs/abshar-protected.toml --methods fuzzy"),
-    ("method actuated runs on the paper's intersection only", "sweep -c configs/abshar-protected.toml --methods fixed,actuated"),
+    ("method fuzzy-real runs on the paper's intersection only", "sweep -c configs/abshar-protected.toml --methods fixed,fuzzy-real"),
     ("a rule base runs on the paper's intersection only", "rulebase -c configs/abshar-protected.toml"),
     ("the SUMO export runs on the paper's intersection only", "export-sumo -c configs/abshar-protected.toml"),
     ("one green is phase A's", "simulate -c configs/abshar-protected.toml --plan 50"),
