@@ -83,7 +83,7 @@ fn capacity_is_what_a_saturated_approach_discharges() {
     let capacity_day: f64 = day.iter().enumerate().map(|(k, p)| capacity(&scn, k, p, 0).plant).sum();
     assert!((departed as f64 - capacity_day).abs() <= 3.0, "departed {departed}, capacity {capacity_day}");
     // Xc: two phases each at flow ratio 1 (or more): C/(C - L) times their sum.
-    let xc = critical_v_c(&scn, &day[10]);
+    let xc = critical_v_c(&scn, 10, &day[10]);
     let y = 2.0 * 2700.0 / (3.0 * 900.0 / 2.0);
     assert!((xc - y * 120.0 / 112.0).abs() < 1e-9, "Xc = {xc}");
 }
@@ -279,4 +279,33 @@ fn permitted_left_capacity_agrees_with_hcm_filter_flow_plus_sneakers() {
             plant[0]
         );
     }
+}
+
+#[test]
+fn the_critical_v_c_of_a_protected_intersection_follows_its_critical_path() {
+    // The protected scenario: north and south send their lefts to their bays (phases 5 and 1)
+    // and their throughs and rights to three lanes (phases 2 and 6); east and west run one
+    // phase each (4 and 8). Y is the larger ring's sum on each side of the barrier.
+    let scn = Scenario::parse(include_str!("../configs/abshar-protected.toml"), "protected.toml").unwrap();
+    let arrivals = generate_day(&scn, 1);
+    let controller = Controller::constant(scn.fixed_plan(), scn.periods);
+    let day = run_day(&scn, Day { seed: 1, arrivals: &arrivals }, &controller, &CpuBackend::default())
+        .unwrap()
+        .periods;
+    let [l, m, r] = scn.lane_headways_s().map(|h| 1.0 / h);
+    let k = 48;
+    let (p, period) = (&day[k].result, scn.period_s as f64);
+    let a = |i: usize| (p.arrived[i] as f64, &scn.approaches[i]);
+    let bay = |i: usize| a(i).0 * a(i).1.left[k] / (period * l);
+    let through = |i: usize| a(i).0 * (a(i).1.through[k] + a(i).1.right[k]) / (period * (2.0 * m + r));
+    // East and west: their three shared lanes, every vehicle.
+    let minor = |i: usize| a(i).0 / (period * (l + m + r));
+    let side_1 = f64::max(bay(2) + through(0), bay(0) + through(2));
+    let ring = if bay(2) + through(0) >= bay(0) + through(2) { [1, 2] } else { [5, 6] };
+    let (ring_b, y_b) = if minor(1) >= minor(3) { (4, minor(1)) } else { (8, minor(3)) };
+    let effective: u32 = ring.iter().chain([&ring_b]).map(|&q| p.effective_green[q - 1]).sum();
+    let xc = (side_1 + y_b) * period / effective as f64;
+    let got = critical_v_c(&scn, k, &day[k]);
+    assert!((got - xc).abs() < 1e-9 * xc, "Xc {got} against {xc}");
+    assert!(xc > 0.3 && xc < 3.0, "{xc}");
 }

@@ -5,9 +5,9 @@ use serde::{Deserialize, Serialize};
 use crate::control::day::PeriodRecord;
 use crate::engine::layout::*;
 use crate::error::Result;
-use crate::model::intersection::phasing::Phase;
-use crate::model::intersection::ring_plan::RingPlan;
-use crate::model::intersection::Intersection;
+use crate::model::intersection::{
+    phasing::Phase, ring_plan::RingPlan, webster::critical_rings, Intersection,
+};
 use crate::model::scenario::Scenario;
 use crate::output::format::{csv_error, finish_csv};
 use crate::output::html::{Cell, Page};
@@ -104,7 +104,7 @@ impl DayMeasures {
                 m.hcm_capacity[i] += c.hcm;
                 m.peak_v_c[i] = m.peak_v_c[i].max(v_over_c(arrived, c.plant));
             }
-            m.peak_critical_v_c = m.peak_critical_v_c.max(critical_v_c(scn, p));
+            m.peak_critical_v_c = m.peak_critical_v_c.max(critical_v_c(scn, k, p));
             m.cycle_maxima.extend(p.result.cycle_maxima());
             m.cycles_ended += p.result.cycles as f64;
         }
@@ -187,17 +187,23 @@ pub fn v_over_c(volume: f64, capacity: f64) -> f64 {
     }
 }
 
-/// The HCM's critical v/c of a period: Xc = sum over the phases of the largest flow ratio
-/// v/(N s) of their approaches, times C/(C - L), the cycle over its effective green; over a
-/// period that is the period over its effective green.
+/// The HCM's critical v/c of a period: Xc = Y C/(C - L), Y the flow ratios v/(N s) along the
+/// critical path (`webster::critical_rings`), each phase's its approaches' largest
+/// (`Scenario::phase_volumes`); over a period, the period over the path's effective green.
 /// Infinite when no green was shown.
-pub fn critical_v_c(scn: &Scenario, p: &PeriodRecord) -> f64 {
-    let r = &p.result;
-    let ratio = |i: usize| r.arrived[i] as f64 / (scn.period_s as f64 * scn.approach_saturation_per_s(i));
-    let y: f64 = (0..2).map(|phase| ratio(phase).max(ratio(phase + 2))).sum();
-    let ring_1 = scn.intersection.phasing.rings[0].iter().flatten();
-    let effective: u32 = ring_1.map(|&q| r.effective_green[q as usize - 1]).sum();
-    v_over_c(y * scn.period_s as f64, effective as f64)
+pub fn critical_v_c(scn: &Scenario, k: usize, p: &PeriodRecord) -> f64 {
+    let (r, x) = (&p.result, &scn.intersection);
+    let mut y = [0.0; PHASES];
+    for i in 0..APPROACHES {
+        for (phase, volume, saturation) in scn.phase_volumes(i, k, r.arrived[i] as f64) {
+            let q = phase as usize - 1;
+            y[q] = f64::max(y[q], volume / (scn.period_s as f64 * saturation));
+        }
+    }
+    let rings = critical_rings(x, &scn.phase_times, &y);
+    let path = rings.iter().enumerate().flat_map(|(side, &(ring, _))| x.phasing.rings[ring][side].iter());
+    let effective: u32 = path.map(|&q| r.effective_green[q as usize - 1]).sum();
+    v_over_c(rings.iter().map(|r| r.1).sum::<f64>() * scn.period_s as f64, effective as f64)
 }
 
 /// HCM level of service of a signalized intersection or approach from its average delay
@@ -229,12 +235,10 @@ pub fn summarize(scn: &Scenario, day: &[PeriodRecord]) -> DaySummary {
     let sum = |f: fn(&JobResult) -> &[u32; APPROACHES]| -> u64 {
         day.iter().flat_map(|p| f(&p.result).iter().map(|&x| x as u64)).sum()
     };
-    let arrived = sum(|r| &r.arrived);
-    let departed = sum(|r| &r.departed);
+    let (arrived, departed) = (sum(|r| &r.arrived), sum(|r| &r.departed));
     let residual = day.last().map_or(0, |p| p.result.end.queue.iter().map(|&q| q as u64).sum());
     let mut approach_delay_veh_h = [0.0; APPROACHES];
-    let mut approach_max_queue = [0; APPROACHES];
-    let mut approach_critical_s = [0; APPROACHES];
+    let (mut approach_max_queue, mut approach_critical_s) = ([0; APPROACHES], [0; APPROACHES]);
     for p in day {
         for i in 0..APPROACHES {
             approach_delay_veh_h[i] += p.result.approach_delay(i) as f64 / 3600.0;
@@ -460,7 +464,7 @@ pub fn periods_csv(scn: &Scenario, day: &[PeriodRecord]) -> Result<Vec<u8>> {
         row.extend(c.iter().map(|c| format!("{:.1}", c.plant)));
         row.extend(c.iter().map(|c| format!("{:.1}", c.hcm)));
         row.extend((0..APPROACHES).map(|i| format!("{:.3}", v_over_c(r.arrived[i] as f64, c[i].plant))));
-        row.push(format!("{:.3}", critical_v_c(scn, p)));
+        row.push(format!("{:.3}", critical_v_c(scn, k, p)));
         row.extend(r.stops.iter().map(u32::to_string));
         w.write_record(&row).map_err(csv_error)?;
     }

@@ -10,6 +10,8 @@ use crate::engine::layout::{
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
+use crate::model::intersection::lanes::LaneKind;
+use crate::model::intersection::movement::Turn;
 use crate::model::intersection::phasing::{GapOut, Phase};
 use crate::model::intersection::plant_lanes::{
     follow_ups, group_headways, per_group, per_left_lane, Storage,
@@ -360,6 +362,36 @@ impl Scenario {
             }
         }
         (1..=8).zip(served).filter_map(|(p, s)| Some((p, s?))).collect()
+    }
+
+    /// Of `arrived` vehicles of approach `i` in period `k`, those each of its phases
+    /// discharges, with that phase's saturation (`phase_saturation_per_s`): all of them where
+    /// one phase serves the approach; else each movement (the period's turning shares) spread
+    /// over the lanes that carry it by their saturation flows, each lane's to its phase.
+    pub fn phase_volumes(&self, i: usize, k: usize, arrived: f64) -> Vec<(Phase, f64, f64)> {
+        let served = self.phase_saturation_per_s(i);
+        if let [(phase, saturation)] = served[..] {
+            return vec![(phase, arrived, saturation)];
+        }
+        let (x, headways, a) = (&self.intersection, self.lane_headways_s(), &self.approaches[i]);
+        let leg = &x.legs[i];
+        let lanes = leg.lanes.lanes();
+        let turns = [(Turn::Left, a.left[k]), (Turn::Through, a.through[k]), (Turn::Right, a.right[k])];
+        let flow_in = |phase: Phase, turn: Turn| -> f64 {
+            let rate = |l: &&LaneKind| 1.0 / headways[l.group()];
+            let carrying = || lanes.iter().filter(move |l| l.carries(turn));
+            let here: f64 =
+                carrying().filter(|&&l| x.lane_phase(leg, l) == Some(phase)).map(|l| rate(&l)).sum();
+            let all: f64 = carrying().map(|l| rate(&l)).sum();
+            if all > 0.0 {
+                here / all
+            } else {
+                0.0
+            }
+        };
+        let volume =
+            |phase| turns.iter().map(|&(turn, share)| arrived * share * flow_in(phase, turn)).sum::<f64>();
+        served.into_iter().map(|(phase, saturation)| (phase, volume(phase), saturation)).collect()
     }
 
     /// The paper's CR: vehicles one lane (of the approach's mean) discharges in a period of
