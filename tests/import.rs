@@ -360,14 +360,16 @@ fn the_sample_imports_on_its_controllers_phasing() {
     // Side 1: ring 1's lone phase 2 as long as ring 2's 5 and 6 with their change intervals.
     assert_eq!(green[1] + 6, green[4] + green[5] + 12);
     assert_eq!(green[0] + green[2] + green[3] + green[6], 0);
-    // The hour runs on its own phasing under every plan method (phase 8 alone on side 2).
+    // The hour runs on its own phasing under every plan method and both in-plant controllers
+    // (phase 8 alone on side 2).
     let args =
         ["compare", "-c", "imp/scenario.toml", "--backend", "cpu", "--internal-reps", "2", "--out", "cmp"];
     let out = sifrc(&args, dir.path());
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let compare = std::fs::read_to_string(dir.path().join("cmp/compare.csv")).unwrap();
     let methods: Vec<&str> = compare.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
-    assert_eq!(methods, ["fixed", "pretimed", "segmented", "realtime", "realtime-cycle"]);
+    let expect = ["fixed", "pretimed", "segmented", "realtime", "actuated", "max-pressure", "realtime-cycle"];
+    assert_eq!(methods, expect);
 }
 
 /// Import the real sample, build a small rule base for it, and compare every method on it.
