@@ -154,3 +154,26 @@ fn the_paper_methods_refuse_another_phasing_and_the_default_lineup_leaves_them_o
     assert_eq!(lineup(None).methods(&scn), expect);
     assert_eq!(lineup(None).methods(&Scenario::builtin()), Method::ALL);
 }
+
+#[test]
+fn actuated_timing_may_be_given_per_phase() {
+    // The protected scenario's left arrows get their own minimum and maximum, phase 2 its own
+    // maximum, phase 6 a recall; the others keep the scenario's rule.
+    let text = include_str!("../configs/abshar-protected.toml").replace(
+        "[controllers.actuated]",
+        "[controllers.actuated]\nphase_min_green_s = { 1 = 5, 5 = 6 }\nphase_max_green_s = { 1 = 18, 5 = 20, 2 = 50 }\nrecall = [6]",
+    );
+    let scn = Scenario::parse(&text, "protected.toml").unwrap();
+    let (given, base) = (scn.plant_params(), protected().plant_params());
+    assert_eq!((given.min_green[0], given.min_green[4]), (5, 6));
+    assert_eq!((given.max_green[0], given.max_green[4], given.max_green[1]), (18, 20, 50));
+    assert_eq!(given.recall, 1 << 5);
+    for q in [3, 5, 7] {
+        assert_eq!(
+            (given.min_green[q], given.max_green[q]),
+            (base.min_green[q], base.max_green[q]),
+            "phase {}",
+            q + 1
+        );
+    }
+}

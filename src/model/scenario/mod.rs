@@ -21,6 +21,7 @@ use crate::model::intersection::Intersection;
 use crate::model::scenario::limits::MAX_ARRIVALS_PER_S;
 use crate::model::signal::Demand;
 
+mod actuated;
 mod geometry;
 pub mod limits;
 mod plans;
@@ -122,7 +123,8 @@ pub struct Approach {
 /// The fully actuated controller's timing (`[controllers.actuated]`, docs/model.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Actuated {
-    pub min_green: u32,
+    /// Minimum green of each phase (`phase - 1`).
+    pub min_green: [u32; PHASES],
     pub passage: u32,
     /// Maximum green of each phase (`phase - 1`; 0 where none).
     pub max_green: [u32; PHASES],
@@ -281,8 +283,8 @@ impl Scenario {
             detector_distance: self.detector_distance_m,
             detector_phase: detectors_of.phases,
             entry_phase: detectors_of.entries,
-            min_green: [self.actuated.min_green; PHASES],
-            walk_min_green: self.walk_min_greens(self.actuated.min_green),
+            min_green: self.actuated.min_green,
+            walk_min_green: self.walk_min_greens(&self.actuated.min_green),
             max_green: self.actuated.max_green,
             passage: self.actuated.passage,
             recall: self.actuated.recall,
@@ -290,7 +292,7 @@ impl Scenario {
             walk_phases: signal.walk_phases,
             simultaneous_gap_out: (self.intersection.phasing.gap_out == GapOut::Simultaneous) as u32,
             pressure_slot: self.max_pressure.slot,
-            pressure_min_green: self.walk_min_greens(self.max_pressure.min_green),
+            pressure_min_green: self.walk_min_greens(&[self.max_pressure.min_green; PHASES]),
             storage: lanes.storage,
             beside: lanes.beside,
             entrance: lanes.entrance,

@@ -1,6 +1,7 @@
 //! The scenario file as written: its TOML tables with their defaults, before validation.
 
 use serde::Deserialize;
+use std::collections::BTreeMap;
 
 use crate::engine::layout::{LANES_PER_APPROACH, TICKS_PER_S};
 use crate::model::faults::Faults;
@@ -121,6 +122,11 @@ pub(super) struct RawActuated {
     /// The phases on minimum recall (none by default).
     #[serde(default)]
     pub(super) recall: Vec<u32>,
+    /// Per phase (keyed by its NEMA number), its own minimum and maximum green.
+    #[serde(default)]
+    pub(super) phase_min_green_s: BTreeMap<String, u32>,
+    #[serde(default)]
+    pub(super) phase_max_green_s: BTreeMap<String, u32>,
 }
 
 /// The rule for the actuated maxima not given as numbers.
@@ -144,6 +150,8 @@ impl Default for RawActuated {
             max_green_a_s: None,
             max_green_b_s: None,
             recall: Vec::new(),
+            phase_min_green_s: BTreeMap::new(),
+            phase_max_green_s: BTreeMap::new(),
         }
     }
 }

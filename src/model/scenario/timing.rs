@@ -1,18 +1,12 @@
-//! The signal's timing in a scenario: each phase's intervals and the crosswalks checked, the
-//! minimum greens they make fitted to the cycle, and the actuated maxima the scenario's rule
-//! gives.
+//! The signal's timing in a scenario: each phase's intervals and the crosswalks checked, and
+//! the minimum greens they make fitted to the cycle.
 
-use crate::engine::layout::{APPROACHES, PHASES};
+use crate::engine::layout::APPROACHES;
 use crate::error::Result;
-use crate::model::intersection::phasing::Phase;
-use crate::model::phases::min_greens;
 use crate::model::scenario::limits::*;
 use crate::model::scenario::schema::*;
 use crate::model::scenario::validate::Check;
-use crate::model::scenario::{Crosswalk, PhaseTiming, Scenario};
-
-/// The factor on the whole-day Webster greens that gives the `whole-day` maximum greens.
-const MAX_GREEN_FACTOR: f64 = 1.5;
+use crate::model::scenario::{Crosswalk, PhaseTiming};
 
 impl Check<'_> {
     /// Each phase's times, checked one by one; whether they fit the cycle is `fits_cycle`'s.
@@ -103,39 +97,5 @@ impl Check<'_> {
                 phases[1].clearance()
             ),
         ))
-    }
-}
-
-impl Scenario {
-    /// The actuated maximum greens, per phase (`phase - 1`; 0 where none): as given for its
-    /// barrier side (`max_green_a_s`, `max_green_b_s`), else by the scenario's rule: 1.5 times
-    /// the phase's green in its own whole-day Webster plan at its cycle, or the phase's green
-    /// in the design hour's plan (`design_hour_plan`). Either way at least the phase's actuated
-    /// minimum green (its pedestrians' where longer).
-    pub(super) fn max_greens(&self, a: &RawActuated) -> [u32; PHASES] {
-        let (plan, factor) = match a.max_green {
-            MaxGreenRule::WholeDay => (self.webster_plan(0..self.periods, false), MAX_GREEN_FACTOR),
-            MaxGreenRule::DesignHour => (self.design_hour_plan(), 1.0),
-        };
-        let mins = self.walk_min_greens(a.min_green_s);
-        let default_max = |green: u32| (factor * green as f64).round() as u32;
-        let given = [a.max_green_a_s, a.max_green_b_s];
-        let phasing = &self.intersection.phasing;
-        std::array::from_fn(|q| match phasing.place(q as Phase + 1) {
-            Some(place) => given[place.side].unwrap_or_else(|| default_max(plan.green[q])).max(mins[q]),
-            None => 0,
-        })
-    }
-
-    /// Per phase (`phase - 1`), its shortest green when its side's green times the walk:
-    /// `min`, or for a phase the pedestrians walk with (the through phases) the longest
-    /// pedestrian minimum of its side's crosswalks where longer.
-    pub fn walk_min_greens(&self, min: u32) -> [u32; PHASES] {
-        let sides = min_greens(min, &self.crosswalks);
-        let walks = self.intersection.plant_signal().walk_phases;
-        std::array::from_fn(|q| match self.intersection.phasing.place(q as Phase + 1) {
-            Some(place) if (walks >> q) & 1 == 1 => sides[place.side],
-            _ => min,
-        })
     }
 }

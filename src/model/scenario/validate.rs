@@ -4,10 +4,9 @@
 
 use std::ops::RangeInclusive;
 
-use crate::engine::layout::{phase_bit, APPROACHES, CYCLE_SLOTS, PHASES, SHARED_LANE_STORAGE};
+use crate::engine::layout::{APPROACHES, CYCLE_SLOTS, PHASES, SHARED_LANE_STORAGE};
 use crate::error::{line_of, Error, Result};
 use crate::model::faults::Faults;
-use crate::model::intersection::phasing::{nema_phase, Phasing};
 use crate::model::intersection::Intersection;
 use crate::model::phases::min_greens;
 use crate::model::scenario::limits::*;
@@ -106,20 +105,6 @@ impl Check<'_> {
                 p.vehicle_spacing_m
             ),
         ))
-    }
-
-    /// `controllers.actuated.recall`: phases of the phasing, as a mask.
-    fn recall(&self, phases: &[u32], phasing: &Phasing) -> Result<u32> {
-        let mut mask = 0;
-        for &p in phases {
-            if nema_phase(p).and_then(|q| phasing.place(q)).is_none() {
-                let known: Vec<String> = phasing.places().map(|(q, _)| q.to_string()).collect();
-                let msg = format!("phase {p} is not one of the phasing's ({})", known.join(", "));
-                return Err(self.bad("controllers.actuated.recall", msg));
-            }
-            mask |= phase_bit(p);
-        }
-        Ok(mask)
     }
 
     fn controllers(&self, c: &RawControllers) -> Result<()> {
@@ -377,8 +362,7 @@ impl Scenario {
         scn.phase_times = intersection.phase_times(&scn.phases, raw.signal.min_green_s, &scn.crosswalks);
         scn.intersection = intersection;
         scn.approach_names = names;
-        scn.actuated.max_green = scn.max_greens(&raw.controllers.actuated);
-        scn.actuated.recall = check.recall(&raw.controllers.actuated.recall, &scn.intersection.phasing)?;
+        scn.actuated = check.actuated(&raw.controllers.actuated, &scn)?;
         scn.check_delay_fits().map_err(|(field, msg)| check.bad(&field, msg))?;
         scn.check_cycle_slots().map_err(|(field, msg)| check.bad(field, msg))?;
         Ok(scn)
@@ -424,7 +408,7 @@ impl Scenario {
             segment_of,
             faults,
             actuated: Actuated {
-                min_green: c.actuated.min_green_s,
+                min_green: [c.actuated.min_green_s; PHASES],
                 passage: c.actuated.passage_s,
                 max_green: [0; PHASES],
                 recall: 0,
@@ -444,7 +428,7 @@ impl Scenario {
         let plan_green = self.phases[0].min_green.min(self.phases[1].min_green);
         let modes = [
             ("signal.min_green_s", "plan", plan_green),
-            ("controllers.actuated.min_green_s", "actuated", self.actuated.min_green),
+            ("controllers.actuated.min_green_s", "actuated", self.shortest_actuated_green()),
             ("controllers.max_pressure.min_green_s", "max-pressure", mp_green),
         ];
         for (field, mode, green) in modes {

@@ -135,7 +135,15 @@ pcase("phasing-phase-in-both-rings", "ring_2 = [[5, 6], [8]]", "ring_2 = [[5, 6]
 pcase("phasing-conflicting-phases", "ring_2 = [[5, 6], [8]]", "ring_2 = [[5, 8], [6]]",
       "phasing: phases 1 and 8 run together and serve S left and W left, which cross")
 pcase("actuated-recall-phase-not-in-phasing", "[controllers.actuated]", "[controllers.actuated]\nrecall = [2, 3]",
-      "controllers.actuated.recall: phase 3 is not one of the phasing's (1, 2, 4, 5, 6, 8)")
+      "controllers.actuated.recall: 3 is not a phase of the phasing (1, 2, 4, 5, 6, 8)")
+pcase("actuated-phase-max-not-in-phasing", "[controllers.actuated]",
+      "[controllers.actuated]\nphase_max_green_s = { 1 = 20, 7 = 20 }",
+      "controllers.actuated.phase_max_green_s: 7 is not a phase of the phasing (1, 2, 4, 5, 6, 8)")
+pcase("actuated-phase-max-below-its-min", "[controllers.actuated]",
+      "[controllers.actuated]\nphase_min_green_s = { 1 = 8 }\nphase_max_green_s = { 1 = 6 }",
+      "controllers.actuated.phase_max_green_s.1: 6 s is outside 8..=")
+pcase("actuated-phase-min-zero", "[controllers.actuated]", "[controllers.actuated]\nphase_min_green_s = { 5 = 0 }",
+      "controllers.actuated.phase_min_green_s.5: 0 s is outside")
 pcase("phasing-phase-9", "ring_2 = [[5, 6], [8]]", "ring_2 = [[5, 6], [9]]", "phasing.ring_2: 9 is not a NEMA phase")
 pcase("phasing-phase-serves-nothing", "ring_1 = [[1, 2], [4]]", "ring_1 = [[1, 2], [4, 3]]",
       "phasing: phase 3 serves no movement")
