@@ -8,7 +8,7 @@ mod common;
 use common::{one_job, random_batch, trace, Second};
 use sifrc::engine::batch::{Batch, Carried};
 use sifrc::engine::layout::*;
-use sifrc::engine::plant::run_job;
+use sifrc::engine::plant::{run_job, side_phases};
 
 /// Shortest-queue lanes, 4-s yellows, 2-s headways; actuated min 10 s, passage 3 s, max 30 s
 /// (A) and 20 s (B); max-pressure slots of 10 s.
@@ -318,7 +318,7 @@ impl Oracle<'_> {
     /// Whether `phase` has a call, given the pressures after departures.
     fn called(&self, pressures: &[u32], phase: u32) -> bool {
         let p = self.p;
-        let side = (0..SIDES as u32).find(|&sd| side_phases_of(p, sd) & phase_bit(phase) != 0);
+        let side = (0..SIDES as u32).find(|&sd| side_phases(p, sd) & phase_bit(phase) != 0);
         let pedestrian =
             p.walk_phases & phase_bit(phase) != 0 && side.is_some_and(|sd| self.walk & (1 << sd) != 0);
         pressures[phase as usize] > 0 || p.recall & phase_bit(phase) != 0 || pedestrian
@@ -345,7 +345,7 @@ impl Oracle<'_> {
     fn greens_end(&self, pressures: &[u32]) -> [bool; RINGS] {
         let (p, side, actuated) = (self.p, self.side, self.mode == MODE_ACTUATED);
         let across = (1..=PHASES as u32)
-            .any(|q| side_phases_of(p, 1 - side) & phase_bit(q) != 0 && self.called(pressures, q));
+            .any(|q| side_phases(p, 1 - side) & phase_bit(q) != 0 && self.called(pressures, q));
         let at_slot = self.side_pos.is_multiple_of(p.pressure_slot.max(1));
         let (mut ends, mut last, mut ready) = ([false; RINGS], [false; RINGS], true);
         let (mut own, mut best) = (0, 0);
@@ -449,14 +449,6 @@ fn check_rules(p: &PlantParams, job: &Job, tr: &[Second], pushes: &[u32]) {
         assert_eq!(s.end.walk, o.walk, "second {t}: the pedestrians' calls and walks");
         assert_eq!(s.end.side, o.side, "second {t}: the barrier side");
     }
-}
-
-/// The phases of barrier side `side`, from the sequence.
-fn side_phases_of(p: &PlantParams, side: u32) -> u32 {
-    (0..RINGS)
-        .flat_map(|r| (0..PHASES_PER_SIDE).map(move |k| p.sequence[sequence_index(r, side as usize, k)]))
-        .filter(|&q| q != NO_PHASE)
-        .fold(0, |m, q| m | phase_bit(q))
 }
 
 /// The pedestrians' pushes of a job's table.
