@@ -41,6 +41,11 @@ const LANE_CHOICE_CHANGING: u32 = 3u;
 const MODE_PLAN: u32 = 0u;
 const MODE_ACTUATED: u32 = 1u;
 const MODE_MAX_PRESSURE: u32 = 2u;
+const MODE_FIELD: u32 = 3u;
+const FIELD_FLOW_SHIFT: u32 = 8u;
+const FIELD_CLEARING_SHIFT: u32 = 16u;
+const FIELD_PHASE_MASK: u32 = 0xffu;
+const FIELD_CYCLE_ENDS: u32 = 0x1000000u; // 1 << 24
 const PHASES: u32 = 8u;
 const RINGS: u32 = 2u;
 const SIDES: u32 = 2u;
@@ -111,6 +116,8 @@ struct ArrivalTable {
     events_len: u32,
     pedestrians: u32,
     pedestrians_len: u32,
+    signal: u32,
+    signal_len: u32,
 }
 
 struct PlantState {
@@ -343,6 +350,13 @@ fn plan_stage() -> Stage {
         }
     }
     return stage;
+}
+
+fn field_stage(word: u32) -> Stage {
+    let green = word & FIELD_PHASE_MASK;
+    let flow = (word >> FIELD_FLOW_SHIFT) & FIELD_PHASE_MASK;
+    let clearing = (word >> FIELD_CLEARING_SHIFT) & FIELD_PHASE_MASK;
+    return Stage(green, flow, clearing);
 }
 
 fn pedestrian_time_at(index: u32) -> u32 {
@@ -884,6 +898,19 @@ fn advance_plan(job: Job) -> bool {
     return false;
 }
 
+fn field_second(t: u32) -> u32 {
+    return entries[table.signal + t];
+}
+
+fn advance_field(t: u32) -> bool {
+    s.cycle_pos += 1u;
+    let ended = (field_second(t) & FIELD_CYCLE_ENDS) != 0u;
+    if ended {
+        s.cycle_pos = 0u;
+    }
+    return ended;
+}
+
 fn advance_rings(mode: u32, t: u32) -> bool {
     s.cycle_pos += 1u;
     s.side_pos += 1u;
@@ -925,6 +952,8 @@ fn advance_signal(job: Job, t: u32) {
     var cycle_ended: bool;
     if job.mode == MODE_PLAN {
         cycle_ended = advance_plan(job);
+    } else if job.mode == MODE_FIELD {
+        cycle_ended = advance_field(t);
     } else {
         cycle_ended = advance_rings(job.mode, t);
     }
@@ -1034,12 +1063,17 @@ fn run_jobs(
         if t < job.horizon {
             // Counted (the CPU plants set it): a loop ended early shows (GpuBackend::run).
             r.seconds += 1u;
-            let stage = signal_stage(job.mode);
+            var stage: Stage;
+            if job.mode == MODE_FIELD {
+                stage = field_stage(field_second(t));
+            } else {
+                stage = signal_stage(job.mode);
+            }
             admit_arrivals(t, job.horizon);
             if job.mode == MODE_ACTUATED {
                 admit_pedestrians(t);
             }
-            if job.mode != MODE_PLAN {
+            if job.mode == MODE_ACTUATED || job.mode == MODE_MAX_PRESSURE {
                 read_detectors(t);
             }
             discharge(stage, t, job.horizon);

@@ -48,7 +48,7 @@ fn traced_with(
     let v: Vec<_> = vehicles.iter().map(|&(i, t)| (i, LANE_M, t, THROUGH)).collect();
     let (_, table, job) = one_job(p, &v, 120, 56, horizon);
     let mut batch = Batch::new(p);
-    let t = batch.add_queued_table(&Carried::default(), &table, pushes);
+    let t = batch.add_queued_table(&Carried::default(), &table, pushes, &[]);
     trace(&batch, &table, &Job { mode, table: t, ..job })
 }
 
@@ -462,7 +462,7 @@ fn random_actuated_and_max_pressure_jobs_follow_their_rules() {
     let mut checked = [0; 3];
     for seed in 0..40 {
         let case = random_batch(500 + seed, 2, 2, 400);
-        for job in case.batch.jobs.iter().filter(|j| j.mode != MODE_PLAN) {
+        for job in case.batch.jobs.iter().filter(|j| matches!(j.mode, MODE_ACTUATED | MODE_MAX_PRESSURE)) {
             let tr = trace(&case.batch, &case.tables[job.table as usize], job);
             check_rules(&case.batch.params, job, &tr, &pushes(&case.batch, job));
             checked[job.mode as usize] += 1;

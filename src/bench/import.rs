@@ -19,17 +19,30 @@ const MONTH_MS: i64 = 30 * 86_400_000;
 /// Detectors 1..=16, four to an approach.
 const DETECTORS: i64 = 16;
 
-/// `n` events of one controller spread evenly over a month, in time order: four in ten
-/// detector-on, four in ten detector-off, the rest phase events, as a busy intersection logs.
+/// A fixed-time signal's phase events: phases 2, 4, 6, 8 in turn, each 26 s green, 4 s
+/// yellow, 2 s red clearance; event `k`'s time from the start, code and phase.
+fn signal_event(k: i64) -> (i64, i64, i64) {
+    const CODES: [(i64, i64); 4] = [(1, 0), (8, 26_000), (10, 30_000), (11, 32_000)];
+    let (slot, step) = (k / 4, (k % 4) as usize);
+    let (code, offset) = CODES[step];
+    (slot * 32_000 + offset, code, [2, 4, 6, 8][(slot % 4) as usize])
+}
+
+/// `n` events of one controller spread evenly over a month, in time order: detector-on and
+/// detector-off events in equal numbers, and a fixed-time signal's phase events, each in the
+/// first event at or after its time (as a busy intersection logs them).
 fn month(n: u64, seed: u64) -> impl Iterator<Item = Event> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let step = MONTH_MS as f64 / n as f64;
+    let mut next_phase_event = 0;
     (0..n).map(move |i| {
         let ms = START_MS + (i as f64 * step) as i64;
-        let (code, param) = match rng.random_range(0..10) {
-            0..=3 => (82, rng.random_range(1..=DETECTORS)),
-            4..=7 => (81, rng.random_range(1..=DETECTORS)),
-            _ => ([1, 7, 8, 10, 11][rng.random_range(0..5)], rng.random_range(1..=8)),
+        let (at, phase_code, phase) = signal_event(next_phase_event);
+        let (code, param) = if START_MS + at <= ms {
+            next_phase_event += 1;
+            (phase_code, phase)
+        } else {
+            ([81, 82][rng.random_range(0..2)], rng.random_range(1..=DETECTORS))
         };
         Event { ms, controller: 1136, code, param }
     })
@@ -40,6 +53,7 @@ fn map() -> DetectorMap {
         approach: (d as usize - 1) / 4 + 1,
         movement: Movement::All,
         role: Role::Advance,
+        phase: None,
     };
     DetectorMap {
         controller: Some(1136),

@@ -13,6 +13,7 @@ use crate::ingest::atspm::{print_report, tally_demand, AtspmImport, GapPolicy};
 use crate::ingest::demand::{scenario_toml, MovementCounts};
 use crate::ingest::detector_map::DetectorMap;
 use crate::ingest::eventlog::{format_timestamp, DAY_MS};
+use crate::ingest::phase_events::{check_timed_phases, field_toml, summaries, timing_rows};
 use crate::ingest::tally::tally_log;
 use crate::ingest::tmc;
 use crate::model::scenario::{Scenario, DEFAULT_TOML};
@@ -139,7 +140,7 @@ fn template(a: &TemplateArgs) -> Result<(String, Scenario)> {
 
 fn run_atspm(a: &AtspmArgs) -> Result<()> {
     let (template_text, template_scn) = template(&a.template)?;
-    let map = DetectorMap::load(&a.map)?;
+    let map = DetectorMap::load(&a.map, &template_scn.intersection)?;
     let file = a.log.display().to_string();
     let tally = tally_log(&a.log, &map, a.period_min, a.max_gap_s)?;
     let import = AtspmImport {
@@ -149,7 +150,14 @@ fn run_atspm(a: &AtspmArgs) -> Result<()> {
         max_gap_s: a.max_gap_s,
         gaps: a.gaps,
     };
-    let (demand, report, rows) = tally_demand(&import, &map, &tally)?;
+    let (demand, mut report, rows) = tally_demand(&import, &map, &tally)?;
+    check_timed_phases(&tally.phases, &template_scn.intersection, &file, &template_scn.origin)?;
+    let start_ms = tally.first_period_ms();
+    let greens = tally.phases.field_greens(start_ms, demand.counts.len() as u32 * a.period_min * 60);
+    report.phases = summaries(&greens);
+    if greens.is_empty() {
+        report.warnings.push("the log holds no phase events: no timing as operated recorded (method field will not run)".into());
+    }
     if a.strict && !report.warnings.is_empty() {
         return Err(Error::Usage(format!(
             "{file}: {} warning(s) and --strict (the first: {})",
@@ -160,7 +168,6 @@ fn run_atspm(a: &AtspmArgs) -> Result<()> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    let start_ms = tally.first_period_ms();
     let name = default_name(&a.template, &a.log);
     let header = format!(
         "Imported by `sifrc import atspm` from {} (controller {}), {} to {}.\nDetector-on events \
@@ -174,11 +181,29 @@ fn run_atspm(a: &AtspmArgs) -> Result<()> {
         format_timestamp(start_ms),
     );
     let start_min = (start_ms.rem_euclid(DAY_MS) / 60_000) as u32;
-    let text =
+    let mut text =
         scenario_toml(&template_text, &template_scn, &name, &header, start_min, a.period_min * 60, &demand)?;
+    let mut files = vec![("counts.csv", rows_csv(rows)?)];
+    if !greens.is_empty() {
+        let controller = report.controller.map_or("-".into(), |c| c.to_string());
+        text += &field_toml(&greens, &format!("{} (controller {controller})", a.log.display()));
+        files.push(("field_timing.csv", rows_csv(timing_rows(&greens, start_ms))?));
+    }
     print_report(&report);
-    let files = vec![("counts.csv", rows_csv(rows)?), ("import_report.json", json_bytes(&report)?)];
-    commit(&a.template, text, files, "import atspm").map(|_| ())
+    files.push(("import_report.json", json_bytes(&report)?));
+    commit(&a.template, text, files, "import atspm").map(|_| ()).map_err(|e| match e {
+        // The log's greens break a rule of the template's phasing.
+        Error::Invalid { field, msg, .. } if field.starts_with("field.") => Error::invalid(
+            &file,
+            "phase events",
+            format!(
+                "{msg} (seconds from {}): the log contradicts the phasing of {}",
+                format_timestamp(start_ms),
+                template_scn.origin
+            ),
+        ),
+        e => e,
+    })
 }
 
 fn run_counts(a: &CountsArgs) -> Result<()> {

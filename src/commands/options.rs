@@ -207,8 +207,8 @@ impl SettingsArgs {
 /// The methods a command runs, and the rule base of the fuzzy ones (`Lineup`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct LineupArgs {
-    /// Methods to run, comma-separated [default: all; on a phasing other than the paper's
-    /// two phases, those that run on it]
+    /// Methods to run, comma-separated [default: all but field; on a phasing other than the
+    /// paper's two phases, those that run on it]
     #[arg(long, short = 'm', value_parser = choice::<Method>(), value_delimiter = ',')]
     pub methods: Option<Vec<Method>>,
     /// Rule base of `fuzzy` and `fuzzy-real` (CSV: road1..road4 levels 1-5, green_a).

@@ -79,7 +79,12 @@ impl<'a> DayPlant<'a> {
             Mode::Actuated => self.arrivals.pedestrian_window(t0, self.scn.period_s),
             _ => Vec::new(),
         };
-        batch.add_queued_table(&Carried { lane_l, entry }, &self.arrivals.windows(t0, len), &pedestrians)
+        let signal = match (&self.scn.field, mode) {
+            (Some(field), Mode::Field) => field.signal(t0, self.scn.period_s),
+            _ => &[],
+        };
+        let carried = Carried { lane_l, entry };
+        batch.add_queued_table(&carried, &self.arrivals.windows(t0, len), &pedestrians, signal)
     }
 
     pub fn absorb(&mut self, result: &JobResult) {

@@ -24,9 +24,9 @@ pub struct Lineup {
 
 impl Lineup {
     /// The methods in order, each once; by default every method that runs on `scn`'s phasing
-    /// (all of them on the paper's).
+    /// (all of them on the paper's), but `field`.
     pub fn methods(&self, scn: &Scenario) -> Vec<Method> {
-        let runs = |m: &Method| m.any_phasing() || scn.intersection.is_paper();
+        let runs = |m: &Method| m.by_default() && (m.any_phasing() || scn.intersection.is_paper());
         let all: Vec<Method> = Method::ALL.into_iter().filter(runs).collect();
         let mut methods: Vec<Method> = Vec::new();
         for &m in self.methods.as_ref().unwrap_or(&all) {

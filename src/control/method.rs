@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
+    Field,
     Fixed,
     Pretimed,
     Segmented,
@@ -19,7 +20,8 @@ pub enum Method {
 }
 
 impl Method {
-    pub const ALL: [Method; 10] = [
+    pub const ALL: [Method; 11] = [
+        Method::Field,
         Method::Fixed,
         Method::Pretimed,
         Method::Segmented,
@@ -34,6 +36,7 @@ impl Method {
 
     pub fn name(self) -> &'static str {
         match self {
+            Method::Field => "field",
             Method::Fixed => "fixed",
             Method::Pretimed => "pretimed",
             Method::Segmented => "segmented",
@@ -50,6 +53,9 @@ impl Method {
     /// What the method does, in a line (the command line's help).
     pub fn summary(self) -> &'static str {
         match self {
+            Method::Field => {
+                "The timing as operated: the real controller's greens, replayed from its log (not run by default)"
+            }
             Method::Fixed => "One plan all day, equal greens",
             Method::Pretimed => "One Webster split all day from the day's historical flows",
             Method::Segmented => "A Webster split per time-of-day segment",
@@ -78,6 +84,12 @@ impl Method {
             Method::FuzzyRealCycle => Some(Method::FuzzyReal),
             _ => None,
         }
+    }
+
+    /// Whether a command runs it when no method is named: all but `field`, which needs a
+    /// scenario imported with its timing (the baseline, named when wanted).
+    pub fn by_default(self) -> bool {
+        self != Method::Field
     }
 
     /// Whether it runs on any ring-barrier phasing, not only the paper's two phases.

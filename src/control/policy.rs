@@ -28,7 +28,8 @@ enum Policy {
     /// Every split of the scenario's cycle on a grid of this step, s.
     Realtime(u32),
     FuzzyReal(Arc<RuleBase>),
-    /// The signal decides in the plant (`Job::mode`); its plan is only the first cycle's.
+    /// The signal decides in the plant, or replays the field timing (`Job::mode`); its plan is
+    /// only the first cycle's.
     InPlant(Mode),
     /// Every split of each cycle of `--cycles` on a grid of this step, s.
     RealtimeCycle(u32),
@@ -65,6 +66,14 @@ impl Controller {
             Method::Fuzzy => Policy::Fuzzy(rules()?),
             Method::Realtime => Policy::Realtime(split_step(vec![scn.cycle])),
             Method::FuzzyReal => Policy::FuzzyReal(rules()?),
+            Method::Field if scn.field.is_none() => {
+                return Err(Error::Usage(format!(
+                    "method field replays the timing a real controller operated, and {} records none: \
+                     import the controller's event log with `sifrc import atspm` (its phase events give the [field] table)",
+                    scn.origin
+                )))
+            }
+            Method::Field => Policy::InPlant(Mode::Field),
             Method::Actuated => Policy::InPlant(Mode::Actuated),
             Method::MaxPressure => Policy::InPlant(Mode::MaxPressure),
             Method::RealtimeCycle => {

@@ -23,12 +23,19 @@ impl Batch {
     /// Append a table of `vehicles` (per approach, in arrival order, times from the job
     /// start); returns its index for `Job::table`.
     pub fn add_table(&mut self, vehicles: &[Vec<u32>]) -> u32 {
-        self.add_queued_table(&Carried::default(), vehicles, &[])
+        self.add_queued_table(&Carried::default(), vehicles, &[], &[])
     }
 
-    /// As `add_table`, for a job that starts with vehicles queued (`Carried`), and with the
-    /// pedestrians' pushes of the button (`pack_pedestrian`, in time order) for actuated jobs.
-    pub fn add_queued_table(&mut self, carried: &Carried, vehicles: &[Vec<u32>], pedestrians: &[u32]) -> u32 {
+    /// As `add_table`, for a job that starts with vehicles queued (`Carried`), with the
+    /// pedestrians' pushes of the button (`pack_pedestrian`, in time order) for actuated jobs,
+    /// and the signal of each second (`pack_field_second`) for field jobs.
+    pub fn add_queued_table(
+        &mut self,
+        carried: &Carried,
+        vehicles: &[Vec<u32>],
+        pedestrians: &[u32],
+        signal: &[u32],
+    ) -> u32 {
         let mut table = ArrivalTable::default();
         let waiting = |i: usize| carried.entry.get(i).into_iter().flatten();
         for (i, approach) in vehicles.iter().enumerate() {
@@ -64,6 +71,9 @@ impl Batch {
         table.pedestrians = self.entries.len() as u32;
         table.pedestrians_len = pedestrians.len() as u32;
         self.entries.extend_from_slice(pedestrians);
+        table.signal = self.entries.len() as u32;
+        table.signal_len = signal.len() as u32;
+        self.entries.extend_from_slice(signal);
         self.tables.push(table);
         self.tables.len() as u32 - 1
     }
@@ -89,12 +99,14 @@ pub fn initial_state(cycle: u32) -> PlantState {
 }
 
 /// How the signal of a job decides, second by second (`Job::mode`): a plan's cycle and split,
-/// or in the plant, from what its stop-bar detectors see (docs/model.md, "Plan modes").
+/// in the plant from what its stop-bar detectors see, or as a real controller showed it (its
+/// table's field timing) (docs/model.md, "Plan modes").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
     Plan,
     Actuated,
     MaxPressure,
+    Field,
 }
 
 impl Mode {
@@ -104,6 +116,7 @@ impl Mode {
             Mode::Plan => MODE_PLAN,
             Mode::Actuated => MODE_ACTUATED,
             Mode::MaxPressure => MODE_MAX_PRESSURE,
+            Mode::Field => MODE_FIELD,
         }
     }
 }

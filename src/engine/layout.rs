@@ -51,10 +51,19 @@ pub const SHARED_LANE_STORAGE: u32 = 64;
 
 /// `Job::mode`: how the signal decides, second by second. A fixed plan runs the job's cycle
 /// and split; the actuated controller and max-pressure decide from what the plant's stop-bar
-/// detectors see (docs/model.md, "Plan modes").
+/// detectors see; a field timing replays the signal a real controller showed, second by
+/// second from its table (docs/model.md, "Plan modes").
 pub const MODE_PLAN: u32 = 0;
 pub const MODE_ACTUATED: u32 = 1;
 pub const MODE_MAX_PRESSURE: u32 = 2;
+pub const MODE_FIELD: u32 = 3;
+/// One second of a field timing (`ArrivalTable::signal`, `pack_field_second`): the phases
+/// green in bits 0-7, those discharging as on effective green in bits 8-15, those in the rest
+/// of their intergreen in bits 16-23, and FIELD_CYCLE_ENDS where a cycle ends with the second.
+pub const FIELD_FLOW_SHIFT: u32 = 8;
+pub const FIELD_CLEARING_SHIFT: u32 = 16;
+pub const FIELD_PHASE_MASK: u32 = 0xff;
+pub const FIELD_CYCLE_ENDS: u32 = 1 << 24;
 /// NEMA phases 1..8, as the plant indexes them (`phase - 1`), and the ring-barrier sequence
 /// `PlantParams::sequence` holds: per ring, per barrier side, two places (leading, lagging).
 pub const PHASES: usize = 8;
@@ -125,6 +134,11 @@ pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
     ("MODE_PLAN", MODE_PLAN),
     ("MODE_ACTUATED", MODE_ACTUATED),
     ("MODE_MAX_PRESSURE", MODE_MAX_PRESSURE),
+    ("MODE_FIELD", MODE_FIELD),
+    ("FIELD_FLOW_SHIFT", FIELD_FLOW_SHIFT),
+    ("FIELD_CLEARING_SHIFT", FIELD_CLEARING_SHIFT),
+    ("FIELD_PHASE_MASK", FIELD_PHASE_MASK),
+    ("FIELD_CYCLE_ENDS", FIELD_CYCLE_ENDS),
     ("PHASES", PHASES as u32),
     ("RINGS", RINGS as u32),
     ("SIDES", SIDES as u32),
@@ -193,6 +207,12 @@ pub const fn pedestrian_time(p: u32) -> u32 {
 }
 pub const fn pedestrian_phase(p: u32) -> u32 {
     p & 1
+}
+/// One second of a field timing: the phases green, on effective green and clearing
+/// (`phase_bit` masks), and whether a cycle ends with it.
+pub const fn pack_field_second(green: u32, flow: u32, clearing: u32, cycle_ends: bool) -> u32 {
+    let ends = if cycle_ends { FIELD_CYCLE_ENDS } else { 0 };
+    green | (flow << FIELD_FLOW_SHIFT) | (clearing << FIELD_CLEARING_SHIFT) | ends
 }
 /// The same vehicle at another time.
 pub const fn retimed(v: u32, time: u32) -> u32 {
@@ -302,7 +322,9 @@ mirrored! {
     /// first that has not joined a lane); and the vehicles of all approaches merged in time
     /// order, `entries[events .. events + events_len]`, so that a job finds each second's
     /// arrivals with one comparison; the pedestrians' button pushes in time order (actuated
-    /// mode), `entries[pedestrians .. pedestrians + pedestrians_len]`.
+    /// mode), `entries[pedestrians .. pedestrians + pedestrians_len]`; under MODE_FIELD the
+    /// signal shown in each second `t` of the job, `entries[signal + t]` (`pack_field_second`,
+    /// `signal_len` of them).
     pub struct ArrivalTable {
         pub conflicts: [u32; APPROACHES],
         pub lane_l: [u32; APPROACHES],
@@ -311,6 +333,8 @@ mirrored! {
         pub events_len: u32,
         pub pedestrians: u32,
         pub pedestrians_len: u32,
+        pub signal: u32,
+        pub signal_len: u32,
     }
 }
 

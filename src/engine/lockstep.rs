@@ -365,12 +365,12 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     /// `Walk::second`, for all candidates.
     #[inline(always)]
     fn second(&mut self, t: u32, walks: &mut [Walk<'a>]) {
-        let stage = self.signal_stage();
+        let stage = if self.mode == MODE_FIELD { self.field_stage(self.field_second(t)) } else { self.signal_stage() };
         self.admit_arrivals(t);
         if self.mode == MODE_ACTUATED {
             self.admit_pedestrians(t);
         }
-        if self.mode != MODE_PLAN {
+        if self.mode == MODE_ACTUATED || self.mode == MODE_MAX_PRESSURE {
             self.read_detectors(t);
         }
         self.discharge(stage, t);
@@ -507,6 +507,21 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
                     start = end;
                 }
             }
+        }
+        stage
+    }
+
+    /// `plant::field_stage`: the same for every candidate (a field timing shows only the
+    /// phasing's phases).
+    #[inline(always)]
+    fn field_stage(&self, word: u32) -> Stage<S::M> {
+        let s = self.s;
+        let mut stage = self.empty_stage();
+        for p in self.shown() {
+            let shows = |shift: u32| s.mask((word >> shift) & (1 << p) != 0);
+            stage.green[p] = shows(0);
+            stage.flow[p] = shows(FIELD_FLOW_SHIFT);
+            stage.clearing[p] = shows(FIELD_CLEARING_SHIFT);
         }
         stage
     }
@@ -1353,6 +1368,22 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         ended
     }
 
+    /// `Walk::field_second`: the table's signal in second `t`.
+    #[inline(always)]
+    fn field_second(&self, t: u32) -> u32 {
+        self.entries[(self.table.signal + t) as usize]
+    }
+
+    /// `Walk::advance_field`; returns the candidates whose cycle ended (all or none).
+    #[inline(always)]
+    fn advance_field(&mut self, t: u32) -> S::M {
+        let s = self.s;
+        self.cycle_pos = s.add(self.cycle_pos, s.splat(1));
+        let ended = s.mask(self.field_second(t) & FIELD_CYCLE_ENDS != 0);
+        self.cycle_pos = s.select(ended, s.splat(0), self.cycle_pos);
+        ended
+    }
+
     /// `Walk::advance_rings`; returns the candidates whose cycle ended.
     #[inline(always)]
     fn advance_rings(&mut self, t: u32) -> S::M {
@@ -1400,7 +1431,11 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     #[inline(always)]
     fn advance_signal(&mut self, walks: &mut [Walk<'a>], t: u32) {
         let s = self.s;
-        let ended = if self.mode == MODE_PLAN { self.advance_plan() } else { self.advance_rings(t) };
+        let ended = match self.mode {
+            MODE_PLAN => self.advance_plan(),
+            MODE_FIELD => self.advance_field(t),
+            _ => self.advance_rings(t),
+        };
         if !s.any(ended) {
             return;
         }

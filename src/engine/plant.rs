@@ -156,6 +156,14 @@ fn plan_stage(s: &PlantState, params: &PlantParams) -> Stage {
     stage
 }
 
+/// A field timing's second (`pack_field_second`): the stage it shows.
+pub fn field_stage(word: u32) -> Stage {
+    let green = word & FIELD_PHASE_MASK;
+    let flow = (word >> FIELD_FLOW_SHIFT) & FIELD_PHASE_MASK;
+    let clearing = (word >> FIELD_CLEARING_SHIFT) & FIELD_PHASE_MASK;
+    Stage { green, flow, clearing }
+}
+
 /// Time of `table`'s event `index`, or NEVER past the last one (`Walk::event_at`; the lockstep
 /// plant reads the same events for all its candidates).
 pub(crate) fn event_time(table: &ArrivalTable, entries: &[u32], index: u32) -> u32 {
@@ -864,6 +872,21 @@ impl<'a> Walk<'a> {
         false
     }
 
+    /// Field mode: the table's signal in second `t` of the job.
+    fn field_second(&self, t: u32) -> u32 {
+        self.entries[(self.table.signal + t) as usize]
+    }
+
+    /// Field mode: the timing says where its cycles end. Returns whether one did.
+    fn advance_field(&mut self, t: u32) -> bool {
+        self.s.cycle_pos += 1;
+        let ended = self.field_second(t) & FIELD_CYCLE_ENDS != 0;
+        if ended {
+            self.s.cycle_pos = 0;
+        }
+        ended
+    }
+
     /// Actuated and max-pressure: each ring's greens end by the mode's rule, its intergreens
     /// after its side's clearance; both rings at the barrier cross it. Returns whether a new
     /// cycle (side 0's greens) started.
@@ -903,8 +926,11 @@ impl<'a> Walk<'a> {
     }
 
     fn advance_signal(&mut self, job: &Job, t: u32) {
-        let cycle_ended =
-            if job.mode == MODE_PLAN { self.advance_plan(job) } else { self.advance_rings(job.mode, t) };
+        let cycle_ended = match job.mode {
+            MODE_PLAN => self.advance_plan(job),
+            MODE_FIELD => self.advance_field(t),
+            _ => self.advance_rings(job.mode, t),
+        };
         if cycle_ended {
             self.record_cycle();
         }
@@ -983,12 +1009,16 @@ impl<'a> Walk<'a> {
 
     /// Second `t` of the job.
     fn second(&mut self, job: &Job, t: u32) {
-        let stage = signal_stage(&self.s, self.params, job.mode);
+        let stage = if job.mode == MODE_FIELD {
+            field_stage(self.field_second(t))
+        } else {
+            signal_stage(&self.s, self.params, job.mode)
+        };
         self.admit_arrivals(t, job.horizon);
         if job.mode == MODE_ACTUATED {
             self.admit_pedestrians(t);
         }
-        if job.mode != MODE_PLAN {
+        if job.mode == MODE_ACTUATED || job.mode == MODE_MAX_PRESSURE {
             self.read_detectors(t);
         }
         self.discharge(stage, t, job.horizon);

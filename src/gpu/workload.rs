@@ -38,10 +38,10 @@ pub struct Dispatch {
     pub slots: Vec<u32>,
 }
 
-/// Where table `t`'s block of entries (conflict lists, lane-L lists, events, pedestrians)
-/// begins and ends.
+/// Where table `t`'s block of entries (conflict lists, lane-L lists, events, pedestrians,
+/// field signal) begins and ends.
 fn table_block(t: &ArrivalTable) -> Range<usize> {
-    t.conflicts[0] as usize..(t.pedestrians + t.pedestrians_len) as usize
+    t.conflicts[0] as usize..(t.signal + t.signal_len) as usize
 }
 
 impl Dispatch {
@@ -56,6 +56,7 @@ impl Dispatch {
                 vehicles: t.vehicles.map(|o| o - base),
                 events: t.events - base,
                 pedestrians: t.pedestrians - base,
+                signal: t.signal - base,
                 ..*t
             })
             .collect()

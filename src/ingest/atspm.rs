@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::ingest::demand::MovementCounts;
 use crate::ingest::detector_map::{Detector, DetectorMap, Role};
 use crate::ingest::eventlog::format_timestamp;
+use crate::ingest::phase_events::PhaseSummary;
 use crate::ingest::tally::{Gap, Tally};
 
 /// What to do with periods a gap in the log cuts into.
@@ -59,6 +60,7 @@ pub struct CountRow {
     approach: String,
     movement: String,
     role: String,
+    phase: String,
     counted: bool,
 }
 
@@ -84,6 +86,8 @@ pub struct ImportReport {
     pub approaches: Vec<ApproachReport>,
     pub unmapped_detectors: BTreeMap<i64, u64>,
     pub silent_detectors: Vec<u32>,
+    /// The phases the log times, with their greens (the scenario's `[field]` timing).
+    pub phases: Vec<PhaseSummary>,
     pub warnings: Vec<String>,
 }
 
@@ -170,6 +174,7 @@ pub fn tally_demand(
         approaches,
         unmapped_detectors: unmapped,
         silent_detectors: silent,
+        phases: Vec::new(),
         warnings,
     };
     Ok((demand, report, rows))
@@ -280,6 +285,7 @@ fn count_row(
         approach: mapped.map_or(String::new(), |d| d.approach.to_string()),
         movement: mapped.map_or(String::new(), |d| kebab(&d.movement)),
         role: mapped.map_or(String::new(), |d| kebab(&d.role)),
+        phase: mapped.and_then(|d| d.phase).map_or(String::new(), |p| p.to_string()),
         counted,
     }
 }
@@ -353,6 +359,17 @@ pub fn print_report(r: &ImportReport) {
         r.period_min,
         r.incomplete_periods.len()
     );
+    for p in &r.phases {
+        crate::say!(
+            "  phase {}: {} greens, {} s on average ({} gap-out, {} max-out, {} force-off)",
+            p.phase,
+            p.greens,
+            p.mean_green_s,
+            p.gap_outs,
+            p.max_outs,
+            p.force_offs
+        );
+    }
     for a in &r.approaches {
         let by = a.counted_by.map_or("no detector".to_string(), |role| {
             format!("{} detectors {:?}", kebab(&role), a.detectors)

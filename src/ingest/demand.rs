@@ -58,7 +58,8 @@ pub fn scenario_toml(
         msg: e.message().trim().replace('\n', " "),
     })?;
     let geometry = approach_geometry(table.remove("approach"));
-    for key in ["name", "start", "period_s", "periods", "segments"] {
+    // The template's own timing as operated, if any, was of another day.
+    for key in ["name", "start", "period_s", "periods", "segments", "field"] {
         table.remove(key);
     }
     let periods = demand.counts.len();

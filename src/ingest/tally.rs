@@ -1,7 +1,7 @@
-//! Counting an event log: detector-on events per detector per period, with everything else
-//! the log held (gaps, duplicates, other controllers, codes beyond the enumeration). The tally
-//! takes one event at a time: its memory grows with the log's span in periods, not with its
-//! events.
+//! Counting an event log: detector-on events per detector per period, the phase events, and
+//! everything else the log held (gaps, duplicates, other controllers, codes beyond the
+//! enumeration). The tally takes one event at a time: its memory grows with the log's span in
+//! periods and its phases' greens, not with its events.
 
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -10,6 +10,7 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::ingest::detector_map::DetectorMap;
 use crate::ingest::eventlog::{self, format_timestamp, Event, Place, DAY_MS};
+use crate::ingest::phase_events::{is_phase_event, PhaseEvents};
 use crate::output::progress::counter;
 
 /// The Indiana enumeration's detector-on and detector-off codes.
@@ -43,6 +44,8 @@ pub struct Tally {
     at_last: Vec<(i64, i64, i64)>,
     /// Detector -> on events per period.
     pub on: BTreeMap<i64, Vec<u32>>,
+    /// The phases' greens, as their events tell.
+    pub phases: PhaseEvents,
     pub periods: usize,
     pub events: u64,
     pub counted_controller_events: u64,
@@ -65,6 +68,7 @@ impl Tally {
             last: None,
             at_last: Vec::new(),
             on: BTreeMap::new(),
+            phases: PhaseEvents::default(),
             periods: 0,
             events: 0,
             counted_controller_events: 0,
@@ -145,6 +149,7 @@ impl Tally {
                 counts[k] += 1;
             }
             DETECTOR_OFF => self.off_events += 1,
+            code if is_phase_event(code) => self.phases.add(e, at, file)?,
             _ => {}
         }
         Ok(())
@@ -227,5 +232,6 @@ pub fn tally_log(path: &Path, map: &DetectorMap, period_min: u32, max_gap_s: u32
         tally.add(e, at, &file)
     })?;
     bar.finish_and_clear();
+    tally.phases.finish();
     Ok(tally)
 }

@@ -7,7 +7,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sifrc::engine::batch::{initial_state, Batch, Carried};
 use sifrc::engine::layout::*;
-use sifrc::engine::plant::{lane_l_ordered, lefts_overflow, run_job, side_phases, signal_stage, Stage};
+use sifrc::engine::plant::{
+    field_stage, lane_l_ordered, lefts_overflow, run_job, side_phases, signal_stage, Stage,
+};
 use sifrc::model::intersection::lanes::LaneGroups;
 use sifrc::model::intersection::plant_lanes::{bay_entrance, group_headway, per_group, scaled, Storage};
 use sifrc::model::intersection::Intersection;
@@ -397,7 +399,8 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
             })
             .collect();
         let pedestrians = random_pedestrians(&mut rng, horizon);
-        let table = batch.add_queued_table(&state.1, &vehicles, &pedestrians);
+        let signal = random_field_signal(&mut rng, &params, horizon);
+        let table = batch.add_queued_table(&state.1, &vehicles, &pedestrians, &signal);
         random_signal_state(&mut rng, &mut state.0, &params, cycle, green);
         for _ in 0..jobs_per_table {
             let (next_cycle, next_green) = if rng.random::<bool>() {
@@ -410,7 +413,7 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
                 horizon,
                 next_cycle,
                 next_green,
-                mode: rng.random_range(MODE_PLAN..=MODE_MAX_PRESSURE),
+                mode: rng.random_range(MODE_PLAN..=MODE_FIELD),
                 state: state.0,
             });
         }
@@ -433,6 +436,37 @@ fn random_pedestrians(rng: &mut ChaCha8Rng, horizon: u32) -> Vec<u32> {
         }
     }
     pushes
+}
+
+/// A field timing's signal for `horizon` seconds (`pack_field_second`): each barrier side in
+/// turn for a random stretch, some of its phases green, then in their change interval, with
+/// the side's start-up lost time and extension (as `FieldTiming` makes them); a cycle ends
+/// after each side 2. Phases the phasing lacks never show.
+fn random_field_signal(rng: &mut ChaCha8Rng, p: &PlantParams, horizon: u32) -> Vec<u32> {
+    let mut out = Vec::with_capacity(horizon as usize);
+    let mut side = rng.random_range(0..SIDES as u32);
+    while out.len() < horizon as usize {
+        let phases = side_phases(p, side);
+        let shown = phases & rng.random_range(0..=FIELD_PHASE_MASK);
+        let (green, change) = (draw(rng, 1..=90, 1..=20), rng.random_range(0..=8));
+        let (lost, extension) = (p.start_lost[side as usize], p.extension[side as usize]);
+        let ends = side == 1;
+        for t in 0..green + change {
+            let flow = if t < green { t >= lost } else { t - green < extension };
+            let word = match (t < green, flow) {
+                (true, flow) => pack_field_second(shown, if flow { shown } else { 0 }, 0, false),
+                (false, true) => pack_field_second(0, shown, 0, false),
+                (false, false) => pack_field_second(0, 0, shown, false),
+            };
+            out.push(word);
+        }
+        if let Some(last) = out.last_mut().filter(|_| ends) {
+            *last |= FIELD_CYCLE_ENDS;
+        }
+        side = 1 - side;
+    }
+    out.truncate(horizon as usize);
+    out
 }
 
 /// Where the signal and the timers may stand at a job start: any second of the cycle in
@@ -520,7 +554,7 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 27]
 }
 
 /// What else the batches must reach: plans, horizons, tables, lane choices and modes.
-const CASES: [&str; 49] = [
+const CASES: [&str; 50] = [
     "fixed lanes",
     "shortest-queue lanes",
     "a cycle of two minimum greens and change intervals",
@@ -570,6 +604,7 @@ const CASES: [&str; 49] = [
     "a left bay",
     "a right bay",
     "a bay's entrance covered by the queue beside it",
+    "field mode",
 ];
 
 /// Which bounds of the accepted ranges, and which of `CASES`, a batch reached.
@@ -634,7 +669,7 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
             (CASES[5], side_green(p, s, 1) == g),
             (CASES[6], job.horizon % s.cycle == 0),
             (CASES[7], job.horizon % s.cycle != 0),
-            (CASES[8 + job.mode as usize], true),
+            (CASES[if job.mode == MODE_FIELD { 49 } else { 8 + job.mode as usize }], true),
             (CASES[17], s.entry.iter().any(|&n| n > 0)),
             (CASES[26], job.mode == MODE_ACTUATED && s.walk & 3 != 0),
             (CASES[27], job.mode == MODE_ACTUATED && s.walk & 12 != 0),
@@ -813,7 +848,10 @@ pub fn trace(batch: &Batch, vehicles: &[Vec<u32>], job: &Job) -> Vec<Second> {
     let mut state = job.state;
     let mut changes = [0; APPROACHES];
     for h in 1..=job.horizon {
-        let stage = signal_stage(&state, p, job.mode);
+        let stage = match job.mode {
+            MODE_FIELD => field_stage(batch.entries[(table.signal + h - 1) as usize]),
+            _ => signal_stage(&state, p, job.mode),
+        };
         let r = run_job(p, &batch.tables, &batch.entries, &Job { horizon: h, ..*job });
         let (mut queue, mut lefts) = (state.queue, state.lefts);
         let mut joined = [0; LANES];

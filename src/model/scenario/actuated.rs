@@ -56,7 +56,7 @@ impl Check<'_> {
     }
 
     /// Phase `key` of the phasing, as its index (`phase - 1`).
-    fn phase_in(&self, field: &str, key: &str, phasing: &Phasing) -> Result<usize> {
+    pub(super) fn phase_in(&self, field: &str, key: &str, phasing: &Phasing) -> Result<usize> {
         match key.parse().ok().and_then(nema_phase).filter(|&q| phasing.place(q).is_some()) {
             Some(q) => Ok(q as usize - 1),
             None => {

@@ -18,10 +18,12 @@ use crate::model::intersection::plant_lanes::{
 };
 use crate::model::intersection::ring_plan::PhaseTimes;
 use crate::model::intersection::Intersection;
+use crate::model::scenario::field::FieldTiming;
 use crate::model::scenario::limits::MAX_ARRIVALS_PER_S;
 use crate::model::signal::Demand;
 
 mod actuated;
+pub mod field;
 mod geometry;
 pub mod limits;
 mod plans;
@@ -185,6 +187,8 @@ pub struct Scenario {
     pub intersection: Intersection,
     /// Each NEMA phase's times (`phase_times[p - 1]`), from its barrier side's.
     pub phase_times: PhaseTimes,
+    /// The timing a real controller operated (`[field]`), for the field method.
+    pub field: Option<FieldTiming>,
 }
 
 /// Time-of-day segments used when a scenario names none: early morning, morning peak,

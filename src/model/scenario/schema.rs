@@ -7,6 +7,7 @@ use crate::engine::layout::{LANES_PER_APPROACH, TICKS_PER_S};
 use crate::model::faults::Faults;
 use crate::model::intersection::lanes::LaneGroups;
 use crate::model::intersection::phasing::GapOut;
+use crate::model::scenario::field::FieldTiming;
 use crate::model::scenario::{Headways, LaneChoice};
 
 #[derive(Deserialize)]
@@ -36,6 +37,8 @@ pub(super) struct RawScenario {
     pub(super) crosswalk: Vec<RawCrosswalk>,
     /// NEMA dual-ring phasing (none: the paper's phases 2 + 6 | 4 + 8).
     pub(super) phasing: Option<RawPhasing>,
+    /// The timing as operated (none: no field method).
+    pub(super) field: Option<FieldTiming>,
 }
 
 /// `[phasing]`: each ring as its two barrier sides, each side its phases in the order they

@@ -322,8 +322,9 @@ impl Scenario {
     }
 
     /// The scenario of `raw`, every field checked.
-    fn validate(raw: RawScenario, file: &str) -> Result<Scenario> {
+    fn validate(mut raw: RawScenario, file: &str) -> Result<Scenario> {
         let check = Check { file };
+        let field = raw.field.take();
         if raw.name.is_empty() || raw.name.chars().count() > 200 || raw.name.chars().any(char::is_control) {
             return Err(check.bad("name", "must be 1 to 200 characters with no control characters".into()));
         }
@@ -363,6 +364,7 @@ impl Scenario {
         scn.intersection = intersection;
         scn.approach_names = names;
         scn.actuated = check.actuated(&raw.controllers.actuated, &scn)?;
+        scn.field = field.map(|f| check.field(f, &scn)).transpose()?;
         scn.check_delay_fits().map_err(|(field, msg)| check.bad(&field, msg))?;
         scn.check_cycle_slots().map_err(|(field, msg)| check.bad(field, msg))?;
         Ok(scn)
@@ -416,6 +418,7 @@ impl Scenario {
             max_pressure: MaxPressure { slot: c.max_pressure.slot_s, min_green: c.max_pressure.min_green_s },
             intersection: Intersection::paper(),
             phase_times: Default::default(),
+            field: None,
         }
     }
 
