@@ -3,6 +3,10 @@
 //! sample carried through a rule base and `compare`.
 
 use sha2::{Digest, Sha256};
+use sifrc::control::day::DayPlant;
+use sifrc::engine::batch::{Backend, Batch, Mode};
+use sifrc::engine::cpu::CpuBackend;
+use sifrc::engine::layout::{Job, PHASES};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -93,8 +97,11 @@ fn sample_counts_equal_the_atspm_packages() {
             assert_eq!(scn.approaches[i].arrivals[k], want as f64, "approach {} at {bin}", i + 1);
         }
     }
-    // What it could not use is said, not guessed.
+    // What it could not use is said, not guessed: the paper's intersection has no phase 5,
+    // so the log's timing is not recorded.
     let err = stderr(&out);
+    assert!(err.contains("times phase 5") && err.contains("no timing as operated recorded"), "{err}");
+    assert!(scn.field.is_none());
     assert!(err.contains("detector(s) 3, 9, 18, 24, 42, 58, 59 fire"), "{err}");
     assert!(err.contains("approach 4 has no detector in the map: its demand is zero"), "{err}");
     let report: serde_json::Value =
@@ -404,4 +411,146 @@ fn sample_through_rulebase_and_compare() {
     {
         assert!(compare.lines().any(|l| l.starts_with(&format!("{method},"))), "{method} in {compare}");
     }
+}
+
+/// The sample by NEMA phase, from the controller's own detector configuration (phase and
+/// function per detector): the same counts, the same demand per approach, its four phases and
+/// three legs, and the timing it operated.
+#[test]
+fn the_sample_imports_by_nema_phase_from_its_own_configuration() {
+    let template = sample("intersection.toml");
+    let extra = ["-c", template.to_str().unwrap()];
+    let by_hand = tempfile::tempdir().unwrap();
+    let out = import(by_hand.path(), &sample("sample_slice.parquet"), &sample("detector_map.toml"), &extra);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let dir = tempfile::tempdir().unwrap();
+    let out = import(dir.path(), &sample("sample_slice.parquet"), &sample("sample_config.csv"), &extra);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(imported(dir.path()), recorded());
+    let (scn, hand) = (scenario(dir.path()), scenario(by_hand.path()));
+    for i in 0..4 {
+        assert_eq!(scn.approaches[i].arrivals, hand.approaches[i].arrivals, "approach {}", i + 1);
+    }
+    assert_eq!(scn.intersection, hand.intersection);
+    assert_eq!(scn.intersection.phasing.places().map(|(p, _)| p).collect::<Vec<_>>(), [2, 5, 6, 8]);
+    // Phase 5's detector sits in the left bay, phase 2's in the through lanes: the north
+    // approach's turns are counted, not assumed.
+    let rows = std::fs::read_to_string(dir.path().join("imp/counts.csv")).unwrap();
+    assert!(rows.lines().any(|l| l.contains(",15,") && l.ends_with(",1,left,advance,5,true")), "{rows}");
+    assert!(rows.lines().any(|l| l.contains(",2,") && l.ends_with(",1,through,advance,2,true")), "{rows}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("imp/import_report.json")).unwrap()).unwrap();
+    let phases: Vec<u64> = report["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_u64().unwrap()).collect();
+    assert_eq!(phases, [2, 5, 6, 8]);
+    assert!(scn.field.is_some() && hand.field == scn.field);
+}
+
+/// Per phase, the seconds (from 12:00, rounded down) the log's own phase events show it
+/// green: from begin green (1) to begin yellow (8), or from the log's start or to its end.
+fn logged_green_seconds() -> BTreeMap<u32, Vec<u32>> {
+    let start_ms = sample_events()[0].ms / 3_600_000 * 3_600_000;
+    let second = |ms: i64| ((ms - start_ms) / 1000) as u32;
+    let (mut open, mut out) = (BTreeMap::new(), BTreeMap::<u32, Vec<u32>>::new());
+    for e in sample_events() {
+        let phase = e.param as u32;
+        match e.code {
+            1 => _ = open.insert(phase, second(e.ms)),
+            8 => {
+                let from = open.remove(&phase).unwrap_or(0);
+                out.entry(phase).or_default().extend(from..second(e.ms));
+            }
+            _ => {}
+        }
+    }
+    for (phase, from) in open {
+        out.entry(phase).or_default().extend(from..3600);
+    }
+    out
+}
+
+#[test]
+fn field_replays_the_logged_greens_second_for_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let template = sample("intersection.toml");
+    let extra = ["-c", template.to_str().unwrap()];
+    let out = import(dir.path(), &sample("sample_slice.parquet"), &sample("sample_config.csv"), &extra);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let scn = scenario(dir.path());
+    let arrivals = sifrc::model::arrivals::generate_day(&scn, 1);
+    let mut plant = DayPlant::new(&scn, &arrivals);
+    let mut shown = BTreeMap::<u32, Vec<u32>>::new();
+    for k in 0..scn.periods as u32 {
+        // One job per second of the period: what each second adds to the greens shown.
+        let mut batch = Batch::new(scn.plant_params());
+        plant.push_job(&mut batch, &scn.fixed_plan(), Mode::Field);
+        let job = batch.jobs.pop().unwrap();
+        for horizon in 1..=scn.period_s {
+            batch.jobs.push(Job { horizon, ..job });
+        }
+        let results = CpuBackend::default().run(&batch).unwrap();
+        let mut before = [0; PHASES];
+        for (t, r) in results.iter().enumerate() {
+            for q in 0..PHASES {
+                if r.green[q] > before[q] {
+                    shown.entry(q as u32 + 1).or_default().push(k * scn.period_s + t as u32);
+                }
+            }
+            before = r.green;
+        }
+        plant.absorb(results.last().unwrap());
+    }
+    let logged = logged_green_seconds();
+    assert_eq!(logged.keys().collect::<Vec<_>>(), [&2, &5, &6, &8]);
+    assert_eq!(shown, logged);
+}
+
+#[test]
+fn field_needs_a_recorded_timing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sifrc(&["compare", "--methods", "field", "--backend", "cpu", "--out", "cmp"], dir.path());
+    refuses(&out, &["method field", "records none", "import atspm"]);
+}
+
+/// Phase events out of order, a phase the intersection lacks, greens the phasing forbids,
+/// detectors on a phase the intersection lacks: one-line errors, nothing written.
+#[test]
+fn phase_events_and_phase_maps_that_contradict_the_intersection() {
+    let ok = "7,2024-05-01 08:00:00.0,82,1";
+    let at = |s: u32, code: u32, phase: u32| format!("7,2024-05-01 08:00:{s:02}.0,{code},{phase}");
+    let twice = [ok.to_string(), at(1, 1, 2), at(5, 1, 2)];
+    let lacking = [ok.to_string(), at(1, 1, 5), at(9, 8, 5)];
+    let across = [ok.to_string(), at(1, 1, 2), at(3, 1, 4), at(9, 8, 2), at(9, 8, 4)];
+    let yellow_first = [ok.to_string(), at(1, 1, 2), at(5, 10, 2)];
+    let cases: [(&[String], &[&str]); 4] = [
+        (&twice, &["log.csv: line 4:", "phase 2: begin green (1)", "while green", "out of order"]),
+        (&yellow_first, &["line 4:", "begin red clearance (10)", "while green", "out of order"]),
+        (&lacking, &["log.csv: phase events:", "times phase 5", "lacks (its phases: 2, 4, 6, 8)", "contradicts the map"]),
+        (&across, &["log.csv: phase events:", "phases 2 and 4 are green together at 3 s", "contradicts the phasing"]),
+    ];
+    // Under a map by phase the log must fit the intersection's phasing.
+    let by_phase = "controller = 7\n[detectors]\n1 = { phase = 2, function = \"Advance\" }\n";
+    for (rows, expect) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
+        refuses(&small(dir.path(), &rows, by_phase, &[]), expect);
+        assert!(!dir.path().join("imp").exists(), "nothing written for {rows:?}");
+    }
+    // Under a map by approach the counts stand without the timing.
+    let dir = tempfile::tempdir().unwrap();
+    let out = small(dir.path(), &across.iter().map(String::as_str).collect::<Vec<_>>(), MAP, &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).contains("green together at 3 s") && stderr(&out).contains("no timing as operated"));
+    assert!(scenario(dir.path()).field.is_none());
+    // Detectors given by a phase the intersection lacks, in a map and in a configuration.
+    let dir = tempfile::tempdir().unwrap();
+    let map = "[detectors]\n1 = { phase = 5, function = \"Advance\" }\n";
+    refuses(&small(dir.path(), &[ok], map, &[]), &["map.toml: detectors.1.phase", "phase 5 is not a phase"]);
+    let config = dir.path().join("config.csv");
+    std::fs::write(&config, "DeviceId,Phase,Parameter,Function\n7,2,1,Advance\n7,3,2,stop bar count\n").unwrap();
+    refuses(
+        &import(dir.path(), &dir.path().join("log.csv"), &config, &[]),
+        &["config.csv: line 3:", "detector 2: phase 3 is not a phase"],
+    );
+    std::fs::write(&config, "DeviceId,Phase,Parameter,Function\n7,2,1,Loop\n").unwrap();
+    refuses(&import(dir.path(), &dir.path().join("log.csv"), &config, &[]), &["line 2:", "function 'Loop'"]);
 }

@@ -13,7 +13,8 @@ use crate::ingest::atspm::{print_report, tally_demand, AtspmImport, GapPolicy};
 use crate::ingest::demand::{scenario_toml, MovementCounts};
 use crate::ingest::detector_map::DetectorMap;
 use crate::ingest::eventlog::{format_timestamp, DAY_MS};
-use crate::ingest::phase_events::{check_timed_phases, field_toml, summaries, timing_rows};
+use crate::ingest::phase_events::{check_timed_phases, field_toml, summaries, timing_rows, PhaseEvents};
+use crate::model::scenario::field::FieldGreen;
 use crate::ingest::tally::tally_log;
 use crate::ingest::tmc;
 use crate::model::scenario::{Scenario, DEFAULT_TOML};
@@ -151,12 +152,33 @@ fn run_atspm(a: &AtspmArgs) -> Result<()> {
         gaps: a.gaps,
     };
     let (demand, mut report, rows) = tally_demand(&import, &map, &tally)?;
-    check_timed_phases(&tally.phases, &template_scn.intersection, &file, &template_scn.origin)?;
     let start_ms = tally.first_period_ms();
+    let name = default_name(&a.template, &a.log);
+    let controller = report.controller.map_or("-".into(), |c| c.to_string());
+    let header = format!(
+        "Imported by `sifrc import atspm` from {} (controller {controller}), {} to {}.\nDetector-on events \
+         (code 82) per {}-minute period; the first period starts {}.\nSee import_report.json beside \
+         this file for what the log held besides.",
+        a.log.display(),
+        report.first_event,
+        report.last_event,
+        a.period_min,
+        format_timestamp(start_ms),
+    );
+    let start_min = (start_ms.rem_euclid(DAY_MS) / 60_000) as u32;
+    let mut text =
+        scenario_toml(&template_text, &template_scn, &name, &header, start_min, a.period_min * 60, &demand)?;
     let greens = tally.phases.field_greens(start_ms, demand.counts.len() as u32 * a.period_min * 60);
-    report.phases = summaries(&greens);
-    if greens.is_empty() {
-        report.warnings.push("the log holds no phase events: no timing as operated recorded (method field will not run)".into());
+    let source = format!("{} (controller {controller})", a.log.display());
+    let timing = Timing { greens: &greens, events: &tally.phases, by_phase: map.by_phase(), start_ms };
+    let mut files = vec![("counts.csv", rows_csv(rows)?)];
+    match timing.table(&text, &template_scn, &file, &source)? {
+        Ok(table) => {
+            text += &table;
+            files.push(("field_timing.csv", rows_csv(timing_rows(&greens, start_ms))?));
+            report.phases = summaries(&greens);
+        }
+        Err(why) => report.warnings.push(why),
     }
     if a.strict && !report.warnings.is_empty() {
         return Err(Error::Usage(format!(
@@ -168,42 +190,51 @@ fn run_atspm(a: &AtspmArgs) -> Result<()> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    let name = default_name(&a.template, &a.log);
-    let header = format!(
-        "Imported by `sifrc import atspm` from {} (controller {}), {} to {}.\nDetector-on events \
-         (code 82) per {}-minute period; the first period starts {}.\nSee import_report.json beside \
-         this file for what the log held besides.",
-        a.log.display(),
-        report.controller.map_or("-".into(), |c| c.to_string()),
-        report.first_event,
-        report.last_event,
-        a.period_min,
-        format_timestamp(start_ms),
-    );
-    let start_min = (start_ms.rem_euclid(DAY_MS) / 60_000) as u32;
-    let mut text =
-        scenario_toml(&template_text, &template_scn, &name, &header, start_min, a.period_min * 60, &demand)?;
-    let mut files = vec![("counts.csv", rows_csv(rows)?)];
-    if !greens.is_empty() {
-        let controller = report.controller.map_or("-".into(), |c| c.to_string());
-        text += &field_toml(&greens, &format!("{} (controller {controller})", a.log.display()));
-        files.push(("field_timing.csv", rows_csv(timing_rows(&greens, start_ms))?));
-    }
     print_report(&report);
     files.push(("import_report.json", json_bytes(&report)?));
-    commit(&a.template, text, files, "import atspm").map(|_| ()).map_err(|e| match e {
-        // The log's greens break a rule of the template's phasing.
-        Error::Invalid { field, msg, .. } if field.starts_with("field.") => Error::invalid(
-            &file,
-            "phase events",
-            format!(
-                "{msg} (seconds from {}): the log contradicts the phasing of {}",
-                format_timestamp(start_ms),
-                template_scn.origin
-            ),
-        ),
-        e => e,
-    })
+    commit(&a.template, text, files, "import atspm").map(|_| ())
+}
+
+/// The timing a log's phase events record, and what decides whether it fits the template.
+struct Timing<'a> {
+    greens: &'a [FieldGreen],
+    events: &'a PhaseEvents,
+    /// Whether the map gives detectors by phase: then the log must fit its phases.
+    by_phase: bool,
+    start_ms: i64,
+}
+
+impl Timing<'_> {
+    /// The scenario's `[field]` table, or why there is none (a warning). A log that does not
+    /// fit the template's phasing contradicts a map by phase (an error); under a map by
+    /// approach the counts stand without the timing.
+    fn table(&self, text: &str, template: &Scenario, log: &str, source: &str) -> Result<std::result::Result<String, String>> {
+        if self.greens.is_empty() {
+            return Ok(Err("the log holds no phase events: no timing as operated recorded (method field will not run)".into()));
+        }
+        let misfit = |e: Error| -> Result<std::result::Result<String, String>> {
+            if self.by_phase {
+                return Err(e);
+            }
+            Ok(Err(format!("{e}: no timing as operated recorded (method field will not run)")))
+        };
+        if let Err(e) = check_timed_phases(self.events, &template.intersection, log, &template.origin) {
+            return misfit(e);
+        }
+        let table = field_toml(self.greens, source);
+        match Scenario::parse(&format!("{text}{table}"), log) {
+            Err(Error::Invalid { field, msg, .. }) if field.starts_with("field.") => misfit(Error::invalid(
+                log,
+                "phase events",
+                format!(
+                    "{msg} (seconds from {}): the log contradicts the phasing of {}",
+                    format_timestamp(self.start_ms),
+                    template.origin
+                ),
+            )),
+            _ => Ok(Ok(table)),
+        }
+    }
 }
 
 fn run_counts(a: &CountsArgs) -> Result<()> {

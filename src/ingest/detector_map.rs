@@ -287,6 +287,11 @@ impl DetectorMap {
         Ok(())
     }
 
+    /// Whether it gives some detector by NEMA phase.
+    pub fn by_phase(&self) -> bool {
+        self.detectors.values().any(|d| d.phase.is_some())
+    }
+
     /// The role whose detectors count approach `i`: advance detectors where it has any (they
     /// see arrivals before the queue hides them), else stop-bar ones.
     pub fn counting_role(&self, i: usize) -> Option<Role> {
