@@ -233,6 +233,30 @@ C.append(("detectors-loop-past-the-lane",
                "[arrivals]", "[detectors]\nstop_bar_zone_m = 12\nadvance_loop_m = 299\n\n[arrivals]"),
           "detectors.advance_loop_m: the detector ends 301 m from the stop line, past the 300-m lanes"))
 controllers("controllers-unknown-table", "[controllers.fuzzy]\nwindow_s = 5", "bad.toml:")
+
+
+def field(name, greens, expect):
+    """A [field] timing on the paper's phasing (2 + 6 | 4 + 8), one green per entry."""
+    rows = ",\n".join("  { " + g + " }" for g in greens)
+    case(name, "[arrivals]", f"[field]\ngreens = [\n{rows},\n]\n\n[arrivals]", expect)
+
+
+G2 = "phase = 2, green = 0, yellow = 30, red = 34, end = 36"
+field("field-phase-absent", [G2, "phase = 5, green = 36, yellow = 50, red = 54, end = 56"],
+      "field.greens[1].phase: 5 is not a phase of the phasing (2, 4, 6, 8)")
+field("field-times-decrease", ["phase = 2, green = 30, yellow = 20, red = 34, end = 36"],
+      "field.greens[0]: green 30 s, yellow 20 s, red clearance 34 s, end 36 s: the times must not decrease")
+field("field-past-the-end", ["phase = 2, green = 0, yellow = 30, red = 34, end = 90000"],
+      "field.greens[0]: ends at 90000 s, after the scenario's")
+field("field-overlapping-greens", [G2, "phase = 2, green = 35, yellow = 60, red = 64, end = 66"],
+      "field.greens[1]: phase 2's green at 35 s begins before its previous change interval ends (36 s)")
+field("field-across-the-barrier", [G2, "phase = 4, green = 20, yellow = 50, red = 54, end = 56"],
+      "field.greens[1]: phases 2 and 4 are green together at 20 s")
+field("field-third-phase", [G2, "phase = 6, green = 0, yellow = 30, red = 34, end = 36",
+                            "phase = 8, green = 10, yellow = 40, red = 44, end = 46"],
+      "field.greens[2]: phases 2 and 8 are green together at 10 s")
+field("field-ended-by-unknown", [G2 + ', ended_by = "timeout"'], "bad.toml:")
+field("field-unknown-key", [G2 + ", walk = 3"], "unknown field `walk`")
 case("cv-nan", "cv = 0.5", "cv = nan", "arrivals.cv")
 case("cv-inf", "cv = 0.5", "cv = inf", "arrivals.cv")
 case("cv-huge", "cv = 0.5", "cv = 50", "arrivals.cv")
@@ -360,6 +384,17 @@ map_case("table-unclosed", "[detectors]", "[detectors", "map.toml:")
 M.append(("no-detectors", MAP[: MAP.index("[detectors]")] + "[detectors]\n", "maps no detector"))
 M.append(("none-fires", MAP[: MAP.index("[detectors]")] + '[detectors]\n200 = { approach = 1, movement = "all", role = "advance" }\n', "no mapped detector fired"))
 M.append(("empty-file", "", "detectors"))
+# Detectors given by NEMA phase and function, on the built-in (paper) intersection.
+by_phase = '2 = { phase = 2, function = "Advance" }'
+map_case("phase-absent", first, by_phase.replace("phase = 2", "phase = 5"), "detectors.2.phase: phase 5 is not a phase of the intersection")
+map_case("phase-9", first, by_phase.replace("phase = 2", "phase = 9"), "detectors.2.phase: phase 9 is not a phase")
+map_case("phase-text", first, by_phase.replace("phase = 2", 'phase = "two"'), "expected u32")
+map_case("function-unknown", first, by_phase.replace('"Advance"', '"Loop"'), "function 'Loop' is not one sifrc knows")
+map_case("function-missing", first, by_phase.replace(', function = "Advance"', ""), "detectors.2.function: missing")
+map_case("phase-and-approach", first, by_phase.replace("phase = 2", "phase = 2, approach = 1"), "either its approach and movement or its phase")
+map_case("phase-and-movement", first, by_phase.replace("phase = 2", 'phase = 2, movement = "left"'), "detectors.2.movement")
+map_case("phase-role-and-function", first, by_phase.replace("phase = 2", 'phase = 2, role = "advance"'), "its role or its function")
+map_case("approach-without-movement", first, '2 = { approach = 1, role = "advance" }', "detectors.2.movement: missing")
 write_cases("maps", "toml", M)
 
 # ---------------------------------------------------------------- count CSVs (counts/)
