@@ -152,7 +152,9 @@ fn the_paper_methods_refuse_another_phasing_and_the_default_lineup_leaves_them_o
         Method::RealtimeCycle,
     ];
     assert_eq!(lineup(None).methods(&scn), expect);
-    assert_eq!(lineup(None).methods(&Scenario::builtin()), Method::ALL);
+    let by_default: Vec<Method> = Method::ALL.into_iter().filter(|m| m.by_default()).collect();
+    assert_eq!(lineup(None).methods(&Scenario::builtin()), by_default);
+    assert!(!by_default.contains(&Method::Field));
 }
 
 #[test]

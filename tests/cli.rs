@@ -104,7 +104,8 @@ fn the_default_job_compares_every_method() {
     let out = sifrc(&[], dir.path());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    for m in sifrc::control::method::Method::ALL.iter().map(|m| m.name()).chain(["improvement"]) {
+    let methods = sifrc::control::method::Method::ALL.into_iter().filter(|m| m.by_default());
+    for m in methods.map(|m| m.name()).chain(["improvement"]) {
         assert!(stdout.contains(m), "{m} missing from:\n{stdout}");
     }
     let res = dir.path().join("results/compare");

@@ -245,8 +245,10 @@ fn controllers_see_counts_not_arrivals() {
     let rb = rules(|l| 50.0 + 6.0 * (l[0] + l[2]) as f64 - 5.0 * (l[1] + l[3]) as f64);
     for prediction in [Prediction::Persistence, Prediction::Oracle] {
         let settings = Settings { prediction, internal_reps: 2, ..Settings::default() };
+        // Every method but field, which replays a recorded timing and sees nothing.
         let controllers: Vec<Controller> = Method::ALL
             .iter()
+            .filter(|m| m.by_default())
             .map(|&m| Controller::new(m, &scn, &settings, Some(rb.clone())).unwrap())
             .collect();
         let mut scn2 = scn.clone();

@@ -355,12 +355,12 @@ fn the_sample_imports_on_its_controllers_phasing() {
     let scn = scenario(dir.path());
     let x = &scn.intersection;
     assert!(x.legs[3].lanes.is_absent() && x.legs[3].through_phase.is_none());
-    assert_eq!(x.phasing.places().map(|(p, _)| p).collect::<Vec<_>>(), [2, 5, 6, 8]);
+    assert_eq!(x.phasing.places().map(|(p, _)| p).collect::<Vec<_>>(), [2, 6, 5, 8]);
     assert_eq!(scn.approaches[3].arrivals, vec![0.0; 4]);
     let out = sifrc(&["phasing", "-c", "imp/scenario.toml", "--out", "ph"], dir.path());
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    assert!(stdout.contains("W: no leg") && stdout.contains("ring 2: 5 6 | 8"), "{stdout}");
+    assert!(stdout.contains("W: no leg") && stdout.contains("ring 2: 6 5 | 8"), "{stdout}");
     let plan: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("ph/plan.json")).unwrap()).unwrap();
     let green: Vec<u64> = plan["green_s"].as_array().unwrap().iter().map(|g| g.as_u64().unwrap()).collect();
@@ -432,7 +432,7 @@ fn the_sample_imports_by_nema_phase_from_its_own_configuration() {
         assert_eq!(scn.approaches[i].arrivals, hand.approaches[i].arrivals, "approach {}", i + 1);
     }
     assert_eq!(scn.intersection, hand.intersection);
-    assert_eq!(scn.intersection.phasing.places().map(|(p, _)| p).collect::<Vec<_>>(), [2, 5, 6, 8]);
+    assert_eq!(scn.intersection.phasing.places().map(|(p, _)| p).collect::<Vec<_>>(), [2, 6, 5, 8]);
     // Phase 5's detector sits in the left bay, phase 2's in the through lanes: the north
     // approach's turns are counted, not assumed.
     let rows = std::fs::read_to_string(dir.path().join("imp/counts.csv")).unwrap();
@@ -440,7 +440,8 @@ fn the_sample_imports_by_nema_phase_from_its_own_configuration() {
     assert!(rows.lines().any(|l| l.contains(",2,") && l.ends_with(",1,through,advance,2,true")), "{rows}");
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("imp/import_report.json")).unwrap()).unwrap();
-    let phases: Vec<u64> = report["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_u64().unwrap()).collect();
+    let phases: Vec<u64> =
+        report["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_u64().unwrap()).collect();
     assert_eq!(phases, [2, 5, 6, 8]);
     assert!(scn.field.is_some() && hand.field == scn.field);
 }
@@ -524,8 +525,23 @@ fn phase_events_and_phase_maps_that_contradict_the_intersection() {
     let cases: [(&[String], &[&str]); 4] = [
         (&twice, &["log.csv: line 4:", "phase 2: begin green (1)", "while green", "out of order"]),
         (&yellow_first, &["line 4:", "begin red clearance (10)", "while green", "out of order"]),
-        (&lacking, &["log.csv: phase events:", "times phase 5", "lacks (its phases: 2, 4, 6, 8)", "contradicts the map"]),
-        (&across, &["log.csv: phase events:", "phases 2 and 4 are green together at 3 s", "contradicts the phasing"]),
+        (
+            &lacking,
+            &[
+                "log.csv: phase events:",
+                "times phase 5",
+                "lacks (its phases: 2, 4, 6, 8)",
+                "contradicts the map",
+            ],
+        ),
+        (
+            &across,
+            &[
+                "log.csv: phase events:",
+                "phases 2 and 4 are green together at 3 s",
+                "contradicts the phasing",
+            ],
+        ),
     ];
     // Under a map by phase the log must fit the intersection's phasing.
     let by_phase = "controller = 7\n[detectors]\n1 = { phase = 2, function = \"Advance\" }\n";
@@ -546,7 +562,8 @@ fn phase_events_and_phase_maps_that_contradict_the_intersection() {
     let map = "[detectors]\n1 = { phase = 5, function = \"Advance\" }\n";
     refuses(&small(dir.path(), &[ok], map, &[]), &["map.toml: detectors.1.phase", "phase 5 is not a phase"]);
     let config = dir.path().join("config.csv");
-    std::fs::write(&config, "DeviceId,Phase,Parameter,Function\n7,2,1,Advance\n7,3,2,stop bar count\n").unwrap();
+    std::fs::write(&config, "DeviceId,Phase,Parameter,Function\n7,2,1,Advance\n7,3,2,stop bar count\n")
+        .unwrap();
     refuses(
         &import(dir.path(), &dir.path().join("log.csv"), &config, &[]),
         &["config.csv: line 3:", "detector 2: phase 3 is not a phase"],

@@ -41,7 +41,8 @@ fn controllers(scn: &Scenario) -> Vec<Controller> {
         .unwrap(),
     );
     let settings = Settings { internal_reps: 2, ..Settings::default() };
-    Method::ALL.iter().map(|&m| Controller::new(m, scn, &settings, Some(rules.clone())).unwrap()).collect()
+    let methods = Method::ALL.into_iter().filter(|m| m.by_default());
+    methods.map(|m| Controller::new(m, scn, &settings, Some(rules.clone())).unwrap()).collect()
 }
 
 /// The CPU backend, counting the jobs it runs.

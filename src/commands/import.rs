@@ -14,9 +14,9 @@ use crate::ingest::demand::{scenario_toml, MovementCounts};
 use crate::ingest::detector_map::DetectorMap;
 use crate::ingest::eventlog::{format_timestamp, DAY_MS};
 use crate::ingest::phase_events::{check_timed_phases, field_toml, summaries, timing_rows, PhaseEvents};
-use crate::model::scenario::field::FieldGreen;
 use crate::ingest::tally::tally_log;
 use crate::ingest::tmc;
+use crate::model::field::FieldGreen;
 use crate::model::scenario::{Scenario, DEFAULT_TOML};
 use crate::output::format::{json_bytes, rows_csv};
 
@@ -208,9 +208,18 @@ impl Timing<'_> {
     /// The scenario's `[field]` table, or why there is none (a warning). A log that does not
     /// fit the template's phasing contradicts a map by phase (an error); under a map by
     /// approach the counts stand without the timing.
-    fn table(&self, text: &str, template: &Scenario, log: &str, source: &str) -> Result<std::result::Result<String, String>> {
+    fn table(
+        &self,
+        text: &str,
+        template: &Scenario,
+        log: &str,
+        source: &str,
+    ) -> Result<std::result::Result<String, String>> {
         if self.greens.is_empty() {
-            return Ok(Err("the log holds no phase events: no timing as operated recorded (method field will not run)".into()));
+            return Ok(Err(
+                "the log holds no phase events: no timing as operated recorded (method field will not run)"
+                    .into(),
+            ));
         }
         let misfit = |e: Error| -> Result<std::result::Result<String, String>> {
             if self.by_phase {

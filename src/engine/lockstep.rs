@@ -365,7 +365,11 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     /// `Walk::second`, for all candidates.
     #[inline(always)]
     fn second(&mut self, t: u32, walks: &mut [Walk<'a>]) {
-        let stage = if self.mode == MODE_FIELD { self.field_stage(self.field_second(t)) } else { self.signal_stage() };
+        let stage = if self.mode == MODE_FIELD {
+            self.field_stage(self.field_second(t))
+        } else {
+            self.signal_stage()
+        };
         self.admit_arrivals(t);
         if self.mode == MODE_ACTUATED {
             self.admit_pedestrians(t);

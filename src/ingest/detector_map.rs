@@ -103,7 +103,8 @@ pub struct DetectorMap {
 
 /// What a configured detector function makes of it: a count in a role, or not a count.
 fn function_role(function: &str) -> std::result::Result<Option<Role>, String> {
-    let key: String = function.chars().filter(char::is_ascii_alphanumeric).flat_map(char::to_lowercase).collect();
+    let key: String =
+        function.chars().filter(char::is_ascii_alphanumeric).flat_map(char::to_lowercase).collect();
     match key.as_str() {
         "advance" | "advancecount" => Ok(Some(Role::Advance)),
         "stopbar" | "stopbarcount" | "lanebylanecount" => Ok(Some(Role::StopBar)),
@@ -185,7 +186,10 @@ impl DetectorMap {
             let bad = |what: &str, msg: String| Error::invalid(file, format!("{field}{what}"), msg);
             let detector = match (d.approach, d.movement, d.phase) {
                 (Some(_), _, Some(_)) => {
-                    return Err(bad("", "give either its approach and movement or its phase, not both".into()))
+                    return Err(bad(
+                        "",
+                        "give either its approach and movement or its phase, not both".into(),
+                    ))
                 }
                 (Some(approach), Some(movement), None) => {
                     if !(1..=APPROACHES).contains(&approach) {
@@ -200,7 +204,10 @@ impl DetectorMap {
                 (Some(_), None, None) => return Err(bad(".movement", "missing (or give its phase)".into())),
                 (None, _, Some(phase)) => {
                     if d.movement.is_some() {
-                        return Err(bad(".movement", "a detector given by phase sees its phase's lanes".into()));
+                        return Err(bad(
+                            ".movement",
+                            "a detector given by phase sees its phase's lanes".into(),
+                        ));
                     }
                     let role = match (d.role, &d.function) {
                         (Some(_), Some(_)) => return Err(bad("", "give its role or its function".into())),
@@ -208,10 +215,13 @@ impl DetectorMap {
                         (None, Some(f)) => function_role(f).map_err(|msg| bad(".function", msg))?,
                         (None, None) => return Err(bad(".function", "missing (or give its role)".into())),
                     };
-                    let (i, movement) = phase_detector(intersection, phase).map_err(|msg| bad(".phase", msg))?;
+                    let (i, movement) =
+                        phase_detector(intersection, phase).map_err(|msg| bad(".phase", msg))?;
                     role.map(|role| Detector { approach: i + 1, movement, role, phase: Some(phase) })
                 }
-                (None, _, None) => return Err(bad("", "give its approach and movement, or its phase".into())),
+                (None, _, None) => {
+                    return Err(bad("", "give its approach and movement, or its phase".into()))
+                }
             };
             map.add(number, detector).map_err(|msg| Error::invalid(file, "ignore", msg))?;
         }
@@ -226,38 +236,48 @@ impl DetectorMap {
         let headers = reader.headers().map_err(|e| at_line(1, e.to_string()))?.clone();
         let column = |names: &[&str]| {
             headers.iter().position(|h| {
-                let key: String = h.trim().chars().filter(|&c| c != '_').flat_map(char::to_lowercase).collect();
+                let key: String =
+                    h.trim().chars().filter(|&c| c != '_').flat_map(char::to_lowercase).collect();
                 names.contains(&key.as_str())
             })
         };
         let needed = |names: &[&str], what: &str| {
-            column(names).ok_or_else(|| at_line(1, format!("no {what} column (a header named {})", names.join(" or "))))
+            column(names).ok_or_else(|| {
+                at_line(1, format!("no {what} column (a header named {})", names.join(" or ")))
+            })
         };
         let phase_col = needed(&["phase"], "phase")?;
         let detector_col = needed(&["parameter", "detector", "detchannel", "channel"], "detector")?;
         let function_col = needed(&["function", "detectiontype", "type"], "function")?;
-        let controller_col = column(&["deviceid", "signalid", "controller", "controllerid", "locationidentifier"]);
+        let controller_col =
+            column(&["deviceid", "signalid", "controller", "controllerid", "locationidentifier"]);
         let mut map = DetectorMap { controller: None, ignore: BTreeSet::new(), detectors: BTreeMap::new() };
         for (k, record) in reader.records().enumerate() {
             let line = k as u64 + 2;
             let record = record.map_err(|e| at_line(line, e.to_string()))?;
             let cell = |c: usize| record.get(c).unwrap_or("").trim();
             if let Some(c) = controller_col {
-                let id: i64 = cell(c).parse().map_err(|_| at_line(line, format!("controller '{}' is not a number", cell(c))))?;
+                let id: i64 = cell(c)
+                    .parse()
+                    .map_err(|_| at_line(line, format!("controller '{}' is not a number", cell(c))))?;
                 match map.controller {
                     Some(other) if other != id => {
                         return Err(at_line(
                             line,
-                            format!("controller {id} after {other}: the configuration must be of one controller"),
+                            format!(
+                                "controller {id} after {other}: the configuration must be of one controller"
+                            ),
                         ))
                     }
                     _ => map.controller = Some(id),
                 }
             }
-            let number = detector_number(cell(detector_col))
-                .ok_or_else(|| at_line(line, format!("detector '{}' is not an integer from 1 to 255", cell(detector_col))))?;
-            let phase: u32 =
-                cell(phase_col).parse().map_err(|_| at_line(line, format!("phase '{}' is not a number", cell(phase_col))))?;
+            let number = detector_number(cell(detector_col)).ok_or_else(|| {
+                at_line(line, format!("detector '{}' is not an integer from 1 to 255", cell(detector_col)))
+            })?;
+            let phase: u32 = cell(phase_col)
+                .parse()
+                .map_err(|_| at_line(line, format!("phase '{}' is not a number", cell(phase_col))))?;
             let role = function_role(cell(function_col)).map_err(|msg| at_line(line, msg))?;
             let detector = match role {
                 Some(role) => {

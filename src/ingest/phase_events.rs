@@ -9,8 +9,8 @@ use std::fmt::Write as _;
 
 use crate::error::{Error, Result};
 use crate::ingest::eventlog::{format_timestamp, Event, Place};
+use crate::model::field::{FieldGreen, Termination};
 use crate::model::intersection::Intersection;
-use crate::model::scenario::field::{FieldGreen, Termination};
 
 const BEGIN_GREEN: i64 = 1;
 const GAP_OUT: i64 = 4;
@@ -22,7 +22,10 @@ const END_RED_CLEARANCE: i64 = 11;
 
 /// Whether `code` is one of the phase events the timing is read from.
 pub fn is_phase_event(code: i64) -> bool {
-    matches!(code, BEGIN_GREEN | GAP_OUT | MAX_OUT | FORCE_OFF | BEGIN_YELLOW | BEGIN_RED_CLEARANCE | END_RED_CLEARANCE)
+    matches!(
+        code,
+        BEGIN_GREEN | GAP_OUT | MAX_OUT | FORCE_OFF | BEGIN_YELLOW | BEGIN_RED_CLEARANCE | END_RED_CLEARANCE
+    )
 }
 
 /// What a phase shows, as its events tell (`Unseen` before its first event).
@@ -237,7 +240,12 @@ pub fn summaries(greens: &[FieldGreen]) -> Vec<PhaseSummary> {
 
 /// Every phase the log times must be one of the intersection's: else the log contradicts
 /// the map (the template's phasing, which the detector map's phases follow).
-pub fn check_timed_phases(events: &PhaseEvents, intersection: &Intersection, log: &str, template: &str) -> Result<()> {
+pub fn check_timed_phases(
+    events: &PhaseEvents,
+    intersection: &Intersection,
+    log: &str,
+    template: &str,
+) -> Result<()> {
     let known: Vec<u32> = intersection.phasing.places().map(|(p, _)| p as u32).collect();
     let Some(&phase) = events.phases().iter().find(|p| !known.contains(p)) else {
         return Ok(());

@@ -3,6 +3,7 @@
 
 pub mod arrivals;
 pub mod faults;
+pub mod field;
 pub mod intersection;
 pub mod phases;
 pub mod scenario;

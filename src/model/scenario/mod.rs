@@ -10,6 +10,7 @@ use crate::engine::layout::{
 };
 use crate::error::{Error, Result};
 use crate::model::faults::Faults;
+use crate::model::field::FieldTiming;
 use crate::model::intersection::lanes::LaneKind;
 use crate::model::intersection::movement::Turn;
 use crate::model::intersection::phasing::{GapOut, Phase};
@@ -18,12 +19,11 @@ use crate::model::intersection::plant_lanes::{
 };
 use crate::model::intersection::ring_plan::PhaseTimes;
 use crate::model::intersection::Intersection;
-use crate::model::scenario::field::FieldTiming;
 use crate::model::scenario::limits::MAX_ARRIVALS_PER_S;
 use crate::model::signal::Demand;
 
 mod actuated;
-pub mod field;
+mod field;
 mod geometry;
 pub mod limits;
 mod plans;

@@ -5,9 +5,9 @@ use std::collections::BTreeMap;
 
 use crate::engine::layout::{LANES_PER_APPROACH, TICKS_PER_S};
 use crate::model::faults::Faults;
+use crate::model::field::FieldTiming;
 use crate::model::intersection::lanes::LaneGroups;
 use crate::model::intersection::phasing::GapOut;
-use crate::model::scenario::field::FieldTiming;
 use crate::model::scenario::{Headways, LaneChoice};
 
 #[derive(Deserialize)]
