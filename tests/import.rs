@@ -491,8 +491,8 @@ fn field_replays_the_logged_greens_second_for_second() {
         let results = CpuBackend::default().run(&batch).unwrap();
         let mut before = [0; PHASES];
         for (t, r) in results.iter().enumerate() {
-            for q in 0..PHASES {
-                if r.green[q] > before[q] {
+            for (q, (now, then)) in r.green.iter().zip(before).enumerate() {
+                if *now > then {
                     shown.entry(q as u32 + 1).or_default().push(k * scn.period_s + t as u32);
                 }
             }
