@@ -13,10 +13,9 @@ use crate::ingest::atspm::{print_report, tally_demand, AtspmImport, GapPolicy};
 use crate::ingest::demand::{scenario_toml, MovementCounts};
 use crate::ingest::detector_map::DetectorMap;
 use crate::ingest::eventlog::{format_timestamp, DAY_MS};
-use crate::ingest::phase_events::{check_timed_phases, field_toml, summaries, timing_rows, PhaseEvents};
+use crate::ingest::phase_events::{summaries, timing_rows, RecordedTiming};
 use crate::ingest::tally::tally_log;
 use crate::ingest::tmc;
-use crate::model::field::FieldGreen;
 use crate::model::scenario::{Scenario, DEFAULT_TOML};
 use crate::output::format::{json_bytes, rows_csv};
 
@@ -170,7 +169,8 @@ fn run_atspm(a: &AtspmArgs) -> Result<()> {
         scenario_toml(&template_text, &template_scn, &name, &header, start_min, a.period_min * 60, &demand)?;
     let greens = tally.phases.field_greens(start_ms, demand.counts.len() as u32 * a.period_min * 60);
     let source = format!("{} (controller {controller})", a.log.display());
-    let timing = Timing { greens: &greens, events: &tally.phases, by_phase: map.by_phase(), start_ms };
+    let timing =
+        RecordedTiming { greens: &greens, events: &tally.phases, by_phase: map.by_phase(), start_ms };
     let mut files = vec![("counts.csv", rows_csv(rows)?)];
     match timing.table(&text, &template_scn, &file, &source)? {
         Ok(table) => {
@@ -193,57 +193,6 @@ fn run_atspm(a: &AtspmArgs) -> Result<()> {
     print_report(&report);
     files.push(("import_report.json", json_bytes(&report)?));
     commit(&a.template, text, files, "import atspm").map(|_| ())
-}
-
-/// The timing a log's phase events record, and what decides whether it fits the template.
-struct Timing<'a> {
-    greens: &'a [FieldGreen],
-    events: &'a PhaseEvents,
-    /// Whether the map gives detectors by phase: then the log must fit its phases.
-    by_phase: bool,
-    start_ms: i64,
-}
-
-impl Timing<'_> {
-    /// The scenario's `[field]` table, or why there is none (a warning). A log that does not
-    /// fit the template's phasing contradicts a map by phase (an error); under a map by
-    /// approach the counts stand without the timing.
-    fn table(
-        &self,
-        text: &str,
-        template: &Scenario,
-        log: &str,
-        source: &str,
-    ) -> Result<std::result::Result<String, String>> {
-        if self.greens.is_empty() {
-            return Ok(Err(
-                "the log holds no phase events: no timing as operated recorded (method field will not run)"
-                    .into(),
-            ));
-        }
-        let misfit = |e: Error| -> Result<std::result::Result<String, String>> {
-            if self.by_phase {
-                return Err(e);
-            }
-            Ok(Err(format!("{e}: no timing as operated recorded (method field will not run)")))
-        };
-        if let Err(e) = check_timed_phases(self.events, &template.intersection, log, &template.origin) {
-            return misfit(e);
-        }
-        let table = field_toml(self.greens, source);
-        match Scenario::parse(&format!("{text}{table}"), log) {
-            Err(Error::Invalid { field, msg, .. }) if field.starts_with("field.") => misfit(Error::invalid(
-                log,
-                "phase events",
-                format!(
-                    "{msg} (seconds from {}): the log contradicts the phasing of {}",
-                    format_timestamp(self.start_ms),
-                    template.origin
-                ),
-            )),
-            _ => Ok(Ok(table)),
-        }
-    }
 }
 
 fn run_counts(a: &CountsArgs) -> Result<()> {

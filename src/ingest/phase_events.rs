@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::ingest::eventlog::{format_timestamp, Event, Place};
 use crate::model::field::{FieldGreen, Termination};
 use crate::model::intersection::Intersection;
+use crate::model::scenario::Scenario;
 
 const BEGIN_GREEN: i64 = 1;
 const GAP_OUT: i64 = 4;
@@ -280,6 +281,57 @@ pub fn field_toml(greens: &[FieldGreen], source: &str) -> String {
         );
     }
     text + "]\n"
+}
+
+/// The timing a log's phase events record, and what decides whether it fits the template.
+pub struct RecordedTiming<'a> {
+    pub greens: &'a [FieldGreen],
+    pub events: &'a PhaseEvents,
+    /// Whether the map gives detectors by phase: then the log must fit its phases.
+    pub by_phase: bool,
+    pub start_ms: i64,
+}
+
+impl RecordedTiming<'_> {
+    /// The scenario's `[field]` table, or why there is none (a warning). A log that does not
+    /// fit the template's phasing contradicts a map by phase (an error); under a map by
+    /// approach the counts stand without the timing.
+    pub fn table(
+        &self,
+        text: &str,
+        template: &Scenario,
+        log: &str,
+        source: &str,
+    ) -> Result<std::result::Result<String, String>> {
+        if self.greens.is_empty() {
+            return Ok(Err(
+                "the log holds no phase events: no timing as operated recorded (method field will not run)"
+                    .into(),
+            ));
+        }
+        let misfit = |e: Error| -> Result<std::result::Result<String, String>> {
+            if self.by_phase {
+                return Err(e);
+            }
+            Ok(Err(format!("{e}: no timing as operated recorded (method field will not run)")))
+        };
+        if let Err(e) = check_timed_phases(self.events, &template.intersection, log, &template.origin) {
+            return misfit(e);
+        }
+        let table = field_toml(self.greens, source);
+        match Scenario::parse(&format!("{text}{table}"), log) {
+            Err(Error::Invalid { field, msg, .. }) if field.starts_with("field.") => misfit(Error::invalid(
+                log,
+                "phase events",
+                format!(
+                    "{msg} (seconds from {}): the log contradicts the phasing of {}",
+                    format_timestamp(self.start_ms),
+                    template.origin
+                ),
+            )),
+            _ => Ok(Ok(table)),
+        }
+    }
 }
 
 /// One row of `field_timing.csv`: a green and its change interval.
