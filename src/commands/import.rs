@@ -28,7 +28,8 @@ pub struct ImportArgs {
 #[derive(clap::Subcommand, Debug)]
 pub enum Source {
     /// A high-resolution controller event log (Indiana format, CSV or Parquet) and a detector
-    /// map: detector-on events (code 82) counted per period, per approach and movement.
+    /// map: detector-on events (code 82) counted per period, per approach and movement, and the
+    /// phase events recorded as the timing the controller operated (`--methods field`).
     Atspm(AtspmArgs),
     /// A turning-movement-count CSV: one row per interval, a column per approach and movement
     /// (layout in the README).
@@ -57,7 +58,9 @@ pub struct AtspmArgs {
     /// The event log: CSV with a header (timestamp, controller id, event code, parameter, under
     /// the names ATSPM exports use) or Parquet
     pub log: PathBuf,
-    /// Detector map TOML: detector number -> approach, movement and role (README)
+    /// Detector map: a TOML of detector number -> approach, movement and role, or -> NEMA phase
+    /// and function; or the controller's detector configuration CSV (phase, detector,
+    /// function per row). Phases are read against the template's intersection (README)
     #[arg(long, value_name = "FILE")]
     pub map: PathBuf,
     /// Period length in minutes; periods start at midnight and every multiple after
