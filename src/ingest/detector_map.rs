@@ -10,6 +10,7 @@ use std::path::Path;
 
 use crate::engine::layout::APPROACHES;
 use crate::error::{line_of, Error, Result};
+use crate::ingest::eventlog::{header_key, CONTROLLER_COLUMNS};
 use crate::model::intersection::movement::Turn;
 use crate::model::intersection::phasing::nema_phase;
 use crate::model::intersection::Intersection;
@@ -234,13 +235,7 @@ impl DetectorMap {
         let mut reader = csv::ReaderBuilder::new().flexible(false).from_reader(text.as_bytes());
         let at_line = |line: u64, msg: String| Error::invalid(file, format!("line {line}"), msg);
         let headers = reader.headers().map_err(|e| at_line(1, e.to_string()))?.clone();
-        let column = |names: &[&str]| {
-            headers.iter().position(|h| {
-                let key: String =
-                    h.trim().chars().filter(|&c| c != '_').flat_map(char::to_lowercase).collect();
-                names.contains(&key.as_str())
-            })
-        };
+        let column = |names: &[&str]| headers.iter().position(|h| names.contains(&header_key(h).as_str()));
         let needed = |names: &[&str], what: &str| {
             column(names).ok_or_else(|| {
                 at_line(1, format!("no {what} column (a header named {})", names.join(" or ")))
@@ -249,8 +244,7 @@ impl DetectorMap {
         let phase_col = needed(&["phase"], "phase")?;
         let detector_col = needed(&["parameter", "detector", "detchannel", "channel"], "detector")?;
         let function_col = needed(&["function", "detectiontype", "type"], "function")?;
-        let controller_col =
-            column(&["deviceid", "signalid", "controller", "controllerid", "locationidentifier"]);
+        let controller_col = column(CONTROLLER_COLUMNS);
         let mut map = DetectorMap { controller: None, ignore: BTreeSet::new(), detectors: BTreeMap::new() };
         for (k, record) in reader.records().enumerate() {
             let line = k as u64 + 2;

@@ -21,11 +21,16 @@ pub struct Event {
 
 pub const DAY_MS: i64 = 86_400_000;
 
+/// The names exports give a controller's id column, as `header_key` writes them (a log's, a
+/// detector configuration's).
+pub const CONTROLLER_COLUMNS: &[&str] =
+    &["deviceid", "signalid", "controller", "controllerid", "locationidentifier"];
+
 /// The columns of a log, each under the names exports give it (compared case-insensitively,
 /// ignoring `_`): the atspm package's, UDOT ATSPM's and the Indiana hi-res CSV's.
 const COLUMNS: [(&str, &[&str]); 4] = [
     ("timestamp", &["timestamp"]),
-    ("controller", &["deviceid", "signalid", "controller", "controllerid", "locationidentifier"]),
+    ("controller", CONTROLLER_COLUMNS),
     ("code", &["eventid", "eventcode", "code"]),
     ("parameter", &["parameter", "eventparam", "eventparameter", "param"]),
 ];
@@ -62,8 +67,13 @@ pub fn read(path: &Path, visit: &mut dyn FnMut(Event, Place) -> Result<()>) -> R
     }
 }
 
+/// A header name as the column lists write it: trimmed, lower case, without `_`.
+pub fn header_key(name: &str) -> String {
+    name.trim().chars().filter(|&c| c != '_').flat_map(char::to_lowercase).collect()
+}
+
 fn column_of(name: &str) -> Option<usize> {
-    let key: String = name.trim().chars().filter(|&c| c != '_').flat_map(char::to_lowercase).collect();
+    let key = header_key(name);
     COLUMNS.iter().position(|(_, aliases)| aliases.contains(&key.as_str()))
 }
 

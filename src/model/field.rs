@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::engine::layout::{pack_field_second, phase_bit};
+use crate::engine::layout::{pack_field_second, phase_bit, FIELD_CYCLE_ENDS};
 use crate::model::intersection::phasing::Phasing;
 use crate::model::phases::PhaseTiming;
 
@@ -83,26 +83,24 @@ impl FieldTiming {
     /// lost time (`phases[side]`) and through its side's extension into the change interval,
     /// as under a plan.
     pub fn with_signal(mut self, phasing: &Phasing, phases: &[PhaseTiming; 2], n: usize) -> FieldTiming {
-        let (mut green, mut flow, mut clearing) = (vec![0; n], vec![0; n], vec![0; n]);
+        let mut signal = vec![0; n];
         for g in &self.greens {
             let bit = phase_bit(g.phase);
             let timing = phases[phasing.place(g.phase as u8).map_or(0, |p| p.side)];
             for t in g.green..g.yellow {
-                green[t as usize] |= bit;
-                if t - g.green >= timing.start_lost {
-                    flow[t as usize] |= bit;
-                }
+                let flow = if t - g.green >= timing.start_lost { bit } else { 0 };
+                signal[t as usize] |= pack_field_second(bit, flow, 0, false);
             }
             for t in g.yellow..g.end {
-                let on = if t - g.yellow < timing.extension { &mut flow } else { &mut clearing };
-                on[t as usize] |= bit;
+                let flows = t - g.yellow < timing.extension;
+                let (flow, clearing) = if flows { (bit, 0) } else { (0, bit) };
+                signal[t as usize] |= pack_field_second(0, flow, clearing, false);
             }
         }
-        let mut ends = vec![false; n];
         for t in cycle_ends(&self, phasing) {
-            ends[t as usize] = true;
+            signal[t as usize] |= FIELD_CYCLE_ENDS;
         }
-        self.signal = (0..n).map(|t| pack_field_second(green[t], flow[t], clearing[t], ends[t])).collect();
+        self.signal = signal;
         self
     }
 }
