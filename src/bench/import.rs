@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::ingest::detector_map::{Detector, DetectorMap, Movement, Role};
-use crate::ingest::eventlog;
+use crate::export::atspm::log::{write_all, CsvLog, EventSink, ParquetLog};
 use crate::ingest::eventlog::Event;
 use crate::ingest::tally::tally_log;
 
@@ -75,18 +75,18 @@ pub struct ImportMeasurement {
     peak_rss_bytes_sixteenth: Option<u64>,
 }
 
-/// Writes a log in one format.
-type Writer = fn(&Path, &mut dyn Iterator<Item = Event>) -> Result<()>;
+/// Opens a log in one format.
+type Writer = fn(&Path) -> Result<Box<dyn EventSink>>;
 
 pub fn measure_all(dir: &Path, events: u64, seed: u64) -> Result<Vec<ImportMeasurement>> {
     let writers: [(&'static str, Writer); 2] =
-        [("csv", eventlog::write_csv), ("parquet", eventlog::write_parquet)];
+        [("csv", |p| Ok(Box::new(CsvLog::create(p)?))), ("parquet", |p| Ok(Box::new(ParquetLog::create(p)?)))];
     let mut measured = Vec::new();
     for (format, write) in writers {
         let (big, small) = (dir.join(format!("month.{format}")), dir.join(format!("sixteenth.{format}")));
         crate::say!("writing a {format} log of {events} events ...");
-        write(&big, &mut month(events, seed))?;
-        write(&small, &mut month(events / 16, seed))?;
+        write_all(write(&big)?, &mut month(events, seed))?;
+        write_all(write(&small)?, &mut month(events / 16, seed))?;
         let (_, peak_small) = timed_import(&small, events / 16)?;
         let (seconds, peak) = timed_import(&big, events)?;
         let bytes = std::fs::metadata(&big).map_err(|e| Error::io(&big, e))?.len();

@@ -1,12 +1,9 @@
 //! `sifrc export-sumo`: one method's day (or one plan's) as an Eclipse SUMO scenario.
 
-use std::sync::Arc;
-
-use crate::commands::options::{choice, CommonArgs, SettingsArgs};
-use crate::control::day::{realised_lights, run_day, Day};
-use crate::control::fuzzy::RuleBase;
+use crate::commands::options::{CommonArgs, DayMethodArgs};
+use crate::control::day::{run_day, Day};
+use crate::control::timeline::realised_lights;
 use crate::control::method::Method;
-use crate::control::policy::Controller;
 use crate::engine::batch::Mode;
 use crate::error::{Error, Result};
 use crate::export::sumo::{Export, Signal};
@@ -21,19 +18,8 @@ const DEFAULT_APPROACH_M: u32 = 300;
 pub struct ExportArgs {
     #[command(flatten)]
     pub common: CommonArgs,
-    /// The method whose day (signal plans) is exported
-    #[arg(long, value_parser = choice::<Method>(), default_value_t = Method::FuzzyReal)]
-    pub method: Method,
-    /// Instead of a method's plans, one plan all day, as `sifrc simulate --plan` takes it:
-    /// `fixed`, `webster`, the green of phase A in seconds (the paper's phasing), or
-    /// `PHASE:SECONDS,...` for every phase
-    #[arg(long, value_name = "fixed|webster|SECONDS|P:G,...", conflicts_with = "method")]
-    pub plan: Option<String>,
-    /// Rule base of `fuzzy` and `fuzzy-real` [default: the shipped one, for the built-in scenario]
-    #[arg(long, value_name = "FILE")]
-    pub rules: Option<std::path::PathBuf>,
     #[command(flatten)]
-    pub settings: SettingsArgs,
+    pub day: DayMethodArgs,
     /// Export only the first N periods of the day
     #[arg(long, value_name = "N")]
     pub periods: Option<usize>,
@@ -59,7 +45,7 @@ pub struct ExportArgs {
 
 pub fn run(a: &ExportArgs) -> Result<()> {
     let mut scn = a.common.scenario()?;
-    if a.nema && (a.plan.is_some() || a.method != Method::Actuated) {
+    if a.nema && (a.day.plan.is_some() || a.day.method != Method::Actuated) {
         return Err(Error::Usage(
             "--nema writes SUMO's NEMA controller for the actuated method: use it with --method actuated"
                 .into(),
@@ -71,11 +57,10 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         }
         scn.periods = n;
     }
-    let label = a.plan.as_ref().map_or(a.method.name().to_string(), |p| format!("plan {p}"));
     // SUMO's lanes as long as the plant's, where the scenario bounds them.
     let approach_m = a.approach_m.or(scn.approach_length_m).unwrap_or(DEFAULT_APPROACH_M);
     let export = Export {
-        label,
+        label: a.day.label(),
         seed: a.common.seed,
         approach_m,
         tail_s: a.tail_s,
@@ -83,17 +68,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         nema: a.nema,
     };
     export.check(&scn)?;
-    let controller = match &a.plan {
-        Some(plan) => Controller::constant(scn.parse_plan(plan)?, scn.periods),
-        None => {
-            a.method.check_phasing(&scn)?;
-            let rules = match a.method.needs_rules() {
-                true => Some(Arc::new(RuleBase::for_scenario(&scn, a.rules.as_deref())?)),
-                false => None,
-            };
-            Controller::new(a.method, &scn, &a.settings.settings(), rules)?
-        }
-    };
+    let controller = a.day.controller(&scn)?;
     let out = a.common.output("results/sumo")?;
     out.check_folder()?;
     let arrivals = generate_day(&scn, export.seed);

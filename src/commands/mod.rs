@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod compare;
+pub mod export_atspm;
 pub mod export_sumo;
 pub mod import;
 pub mod merge;
@@ -17,6 +18,7 @@ use clap::{Parser, Subcommand};
 
 use crate::commands::bench::BenchArgs;
 use crate::commands::compare::CompareArgs;
+use crate::commands::export_atspm::ExportAtspmArgs;
 use crate::commands::export_sumo::ExportArgs;
 use crate::commands::import::ImportArgs;
 use crate::commands::merge::MergeArgs;
@@ -57,6 +59,10 @@ pub enum Command {
     /// bays, the very vehicles, the signal program; optionally SUMO's NEMA controller) that
     /// SUMO runs as it is.
     ExportSumo(ExportArgs),
+    /// Export one method's simulated days as a controller's high-resolution event log (Indiana
+    /// event codes: phase intervals and terminations, detector and pedestrian events; CSV and
+    /// Parquet) with its detector configuration, for `import atspm` and any ATSPM tool.
+    ExportAtspm(ExportAtspmArgs),
     /// Measure plant throughput (isec/s) on decision-shaped batches; for a GPU, end to end
     /// (uploads and readbacks included), the kernel alone (data already on the device), and
     /// the CPU in the same run for the ratio.
@@ -87,6 +93,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sweep(a) => sweep::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::ExportSumo(a) => export_sumo::run(&a),
+        Command::ExportAtspm(a) => export_atspm::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Merge(a) => merge::run(&a),
         Command::Import(a) => import::run(&a),

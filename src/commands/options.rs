@@ -5,8 +5,12 @@
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use std::path::{Path, PathBuf};
 
+use std::sync::Arc;
+
+use crate::control::fuzzy::RuleBase;
 use crate::control::lineup::Lineup;
 use crate::control::method::{Method, Prediction};
+use crate::control::policy::Controller;
 use crate::control::settings::{Cycles, Objective, Settings};
 use crate::engine::batch::Backend;
 use crate::engine::budget::{self, Cost};
@@ -245,5 +249,44 @@ impl ShardArgs {
     /// The shard asked for, Slurm's variables read from the environment.
     pub fn shard(&self) -> Result<Option<Shard>> {
         self.shard.as_deref().map(|s| Shard::parse(s, |k| std::env::var(k).ok())).transpose()
+    }
+}
+
+/// One method's day (or one plan's), as the exports take it.
+#[derive(clap::Args, Debug)]
+pub struct DayMethodArgs {
+    /// The method whose day is exported
+    #[arg(long, value_parser = choice::<Method>(), default_value_t = Method::FuzzyReal)]
+    pub method: Method,
+    /// Instead of a method's plans, one plan all day, as `sifrc simulate --plan` takes it:
+    /// `fixed`, `webster`, the green of phase A in seconds (the paper's phasing), or
+    /// `PHASE:SECONDS,...` for every phase
+    #[arg(long, value_name = "fixed|webster|SECONDS|P:G,...", conflicts_with = "method")]
+    pub plan: Option<String>,
+    /// Rule base of `fuzzy` and `fuzzy-real` [default: the shipped one, for the built-in scenario]
+    #[arg(long, value_name = "FILE")]
+    pub rules: Option<PathBuf>,
+    #[command(flatten)]
+    pub settings: SettingsArgs,
+}
+
+impl DayMethodArgs {
+    /// What the export says it holds: the method, or the plan.
+    pub fn label(&self) -> String {
+        self.plan.as_ref().map_or(self.method.name().to_string(), |p| format!("plan {p}"))
+    }
+
+    /// The controller that runs the day: the plan all day, or the method (which must be able
+    /// to time the scenario's phasing).
+    pub fn controller(&self, scn: &Scenario) -> Result<Controller> {
+        if let Some(plan) = &self.plan {
+            return Ok(Controller::constant(scn.parse_plan(plan)?, scn.periods));
+        }
+        self.method.check_phasing(scn)?;
+        let rules = match self.method.needs_rules() {
+            true => Some(Arc::new(RuleBase::for_scenario(scn, self.rules.as_deref())?)),
+            false => None,
+        };
+        Controller::new(self.method, scn, &self.settings.settings(), rules)
     }
 }

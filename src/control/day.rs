@@ -14,12 +14,10 @@ use crate::control::search::SearchOutcome;
 use crate::engine::batch::{initial_state, Backend, Batch, Carried, Mode};
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::layout::*;
-use crate::engine::plant::{first_intervals, ring_phase};
+use crate::engine::plant::first_intervals;
 use crate::error::{Error, Result};
 use crate::model::arrivals::DayArrivals;
 use crate::model::faults::{Counters, Counts};
-use crate::model::intersection::indication::{lights, Interval, Lights, RingClock};
-use crate::model::intersection::phasing::Phase;
 use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::scenario::Scenario;
 use crate::model::signal::{in_progress, period_job};
@@ -40,8 +38,8 @@ pub struct PeriodRecord {
 pub struct DayPlant<'a> {
     scn: &'a Scenario,
     arrivals: &'a DayArrivals,
-    state: PlantState,
-    period: usize,
+    pub(crate) state: PlantState,
+    pub(crate) period: usize,
 }
 
 impl<'a> DayPlant<'a> {
@@ -64,7 +62,7 @@ impl<'a> DayPlant<'a> {
     }
 
     /// The coming period's table (as `push_job` describes it) in `batch`; returns its index.
-    fn add_table(&self, batch: &mut Batch, mode: Mode) -> u32 {
+    pub(crate) fn add_table(&self, batch: &mut Batch, mode: Mode) -> u32 {
         let t0 = self.period as u32 * self.scn.period_s;
         let (queued, waiting) =
             (|i: usize| self.state.queue[lane_index(i, LANE_L)], |i: usize| self.state.entry[i]);
@@ -350,64 +348,6 @@ pub fn run_day(
 ) -> Result<MethodRun> {
     let mut runs = run_days(scn, &[day], std::slice::from_ref(controller), backend, &[], |_, _| Ok(()))?;
     Ok(runs.remove(0).remove(0))
-}
-
-/// What every phase showed in every second of a day that an in-plant controller (`mode`)
-/// ran as `run` (`ring_lights`): each period re-run from the state the run left it in, one
-/// job per second of the period (a state holds the intervals its next second shows). Each
-/// period's last job must end where the run's period did.
-pub fn realised_lights(
-    scn: &Scenario,
-    arrivals: &DayArrivals,
-    run: &MethodRun,
-    mode: Mode,
-    backend: &dyn Backend,
-) -> Result<Vec<Lights>> {
-    let mut plant = DayPlant::new(scn, arrivals);
-    let params = scn.plant_params();
-    let mut out = Vec::with_capacity(run.periods.len() * scn.period_s as usize);
-    for record in &run.periods {
-        let mut batch = Batch::new(scn.plant_params());
-        let table = plant.add_table(&mut batch, mode);
-        batch.jobs = (1..=scn.period_s)
-            .map(|h| Job { mode: mode.code(), ..period_job(plant.state, &record.plan, table, h) })
-            .collect();
-        let seconds = backend.run(&batch)?;
-        let last = seconds.last().expect("a period lasts at least a second");
-        if last.end != record.result.end {
-            return Err(Error::Output(format!(
-                "the re-run of period {} did not end where the day did",
-                plant.period + 1
-            )));
-        }
-        let shown = std::iter::once(&plant.state).chain(seconds.iter().map(|r| &r.end));
-        out.extend(shown.take(scn.period_s as usize).map(|s| ring_lights(s, &params, scn)));
-        plant.absorb(last);
-    }
-    Ok(out)
-}
-
-/// What each ring's interval in `s` shows: its phase's green, or in its change interval the
-/// yellow and then the all-red, with the seconds into the green or the change interval (as
-/// `RingPlan::rings_at` counts them); nothing at the barrier.
-fn ring_lights(s: &PlantState, params: &PlantParams, scn: &Scenario) -> Lights {
-    let clocks: Vec<Option<RingClock>> = (0..RINGS)
-        .map(|ring| {
-            let at = s.ring_interval[ring];
-            if at == AT_BARRIER {
-                return None;
-            }
-            let phase = ring_phase(params, ring, s.side, at);
-            let pos = s.ring_pos[ring];
-            let interval = match at % 2 {
-                0 => Interval::Green,
-                _ if pos < scn.phase_times[phase as usize - 1].yellow => Interval::Yellow,
-                _ => Interval::AllRed,
-            };
-            Some(RingClock { phase: phase as Phase, interval, pos })
-        })
-        .collect();
-    lights(&clocks)
 }
 
 /// The first `seconds` of a day under `plan`, second by second: element `t` is the state and

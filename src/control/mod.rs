@@ -11,3 +11,4 @@ pub mod policy;
 pub mod rulebase;
 pub mod search;
 pub mod settings;
+pub mod timeline;

@@ -375,62 +375,6 @@ fn read_batch(
     Ok(rows)
 }
 
-/// Write `events` as a CSV log with the atspm package's column names.
-pub fn write_csv(path: &Path, events: &mut dyn Iterator<Item = Event>) -> Result<()> {
-    use std::io::Write;
-    let io = |e: std::io::Error| Error::io(path, e);
-    let mut w = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(path).map_err(io)?);
-    writeln!(w, "TimeStamp,DeviceId,EventId,Parameter").map_err(io)?;
-    for e in events {
-        writeln!(w, "{},{},{},{}", format_timestamp(e.ms), e.controller, e.code, e.param).map_err(io)?;
-    }
-    w.flush().map_err(io)
-}
-
-/// Write `events` as a Parquet log in the atspm package's schema (microsecond timestamps,
-/// snappy), `ROW_GROUP` rows to a row group.
-pub fn write_parquet(path: &Path, events: &mut dyn Iterator<Item = Event>) -> Result<()> {
-    use parquet::basic::Compression;
-    use parquet::data_type::Int64Type;
-    use parquet::file::properties::WriterProperties;
-    use parquet::file::writer::SerializedFileWriter;
-    use std::sync::Arc;
-    const ROW_GROUP: usize = 1 << 20;
-    let bad = |e: parquet::errors::ParquetError| Error::io(path, e);
-    let schema = parquet::schema::parser::parse_message_type(
-        "message schema { OPTIONAL INT64 TimeStamp (TIMESTAMP(MICROS,false)); OPTIONAL INT64 DeviceId; \
-         OPTIONAL INT64 EventId; OPTIONAL INT64 Parameter; }",
-    )
-    .map_err(bad)?;
-    let props = WriterProperties::builder().set_compression(Compression::SNAPPY).build();
-    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
-    let mut writer = SerializedFileWriter::new(file, Arc::new(schema), Arc::new(props)).map_err(bad)?;
-    let mut columns: [Vec<i64>; 4] = Default::default();
-    loop {
-        columns.iter_mut().for_each(Vec::clear);
-        for e in (&mut *events).take(ROW_GROUP) {
-            for (c, v) in columns.iter_mut().zip([e.ms * 1000, e.controller, e.code, e.param]) {
-                c.push(v);
-            }
-        }
-        if columns[0].is_empty() {
-            break;
-        }
-        let defs = vec![1i16; columns[0].len()];
-        let mut group = writer.next_row_group().map_err(bad)?;
-        for values in &columns {
-            let mut column = group
-                .next_column()
-                .map_err(bad)?
-                .ok_or_else(|| Error::io(path, "schema has fewer columns"))?;
-            column.typed::<Int64Type>().write_batch(values, Some(&defs), None).map_err(bad)?;
-            column.close().map_err(bad)?;
-        }
-        group.close().map_err(bad)?;
-    }
-    writer.close().map_err(bad).map(|_| ())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -147,14 +147,43 @@ impl Output {
         extra: Option<&E>,
     ) -> Result<()> {
         self.check_folder()?;
-        let tmp = beside(&self.path, &format!("tmp-{}", std::process::id()));
-        let written =
-            write_folder(&tmp, command, files, extra).and_then(|()| swap_into_place(&tmp, &self.path));
+        self.commit(command, &[], files, extra)
+    }
+
+    /// Where a command writes outputs too large to hold as it computes them: a folder beside
+    /// `--out` that `commit_staged` puts in place (and an error leaves to the next run's
+    /// clean-up).
+    pub fn stage(&self) -> Result<PathBuf> {
+        self.check_folder()?;
+        let tmp = self.staging();
+        std::fs::create_dir_all(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        Ok(tmp)
+    }
+
+    /// `commit_folder` of a staged folder: `staged` names the files already written there.
+    pub fn commit_staged(self, command: &str, staged: &[&str], files: &[(&str, Vec<u8>)]) -> Result<()> {
+        self.commit(command, staged, files, None::<&()>)
+    }
+
+    fn staging(&self) -> PathBuf {
+        beside(&self.path, &format!("tmp-{}", std::process::id()))
+    }
+
+    fn commit<E: Serialize>(
+        self,
+        command: &str,
+        staged: &[&str],
+        files: &[(&str, Vec<u8>)],
+        extra: Option<&E>,
+    ) -> Result<()> {
+        let tmp = self.staging();
+        let written = write_folder(&tmp, command, staged, files, extra)
+            .and_then(|()| swap_into_place(&tmp, &self.path));
         if written.is_err() {
             let _ = std::fs::remove_dir_all(&tmp);
         }
         written?;
-        let names: Vec<&str> = files.iter().map(|f| f.0).collect();
+        let names: Vec<&str> = staged.iter().copied().chain(files.iter().map(|f| f.0)).collect();
         crate::say!("wrote {} under {}", names.join(", "), self.path.display());
         Ok(())
     }
@@ -193,6 +222,7 @@ struct Manifest<'a, E> {
 fn write_folder<E: Serialize>(
     tmp: &Path,
     command: &str,
+    staged: &[&str],
     files: &[(&str, Vec<u8>)],
     extra: Option<&E>,
 ) -> Result<()> {
@@ -201,7 +231,7 @@ fn write_folder<E: Serialize>(
         tool: "sifrc",
         version: env!("CARGO_PKG_VERSION"),
         command,
-        files: files.iter().map(|(name, _)| *name).collect(),
+        files: staged.iter().copied().chain(files.iter().map(|(name, _)| *name)).collect(),
         extra,
     };
     let manifest = json_bytes(&manifest)?;

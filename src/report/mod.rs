@@ -2,6 +2,7 @@
 
 pub mod compare;
 pub mod explain;
+pub mod atspm;
 pub mod measures;
 pub mod ring_barrier;
 pub mod stats;

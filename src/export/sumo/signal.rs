@@ -7,9 +7,9 @@ use std::fmt::Write as _;
 
 use super::network::Layout;
 use crate::control::day::MethodRun;
+use crate::control::timeline::{field_lights, plan_lights, run_lights};
 use crate::model::field::FieldTiming;
 use crate::model::intersection::indication::{Interval, Lights, Lit};
-use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::scenario::Scenario;
 
 /// The day's signal for the export.
@@ -27,9 +27,7 @@ impl Signal<'_> {
     /// Every second's lights from the day's start until `end`.
     fn lights(&self, scn: &Scenario, end: u64) -> Vec<Lights> {
         let mut out = match self {
-            Signal::Plans(run) => {
-                plan_lights(scn, end, |t| run.periods[period(scn, t, run.periods.len())].plan)
-            }
+            Signal::Plans(run) => run_lights(scn, run, end),
             Signal::Realised(lights) => lights.to_vec(),
             Signal::Field(field) => field_lights(field, scn.day_seconds()),
         };
@@ -80,35 +78,6 @@ fn change_intervals(scn: &Scenario, last: Lights) -> Vec<Lights> {
         })
     };
     (0..).map(after).take_while(|l| l.iter().any(Option::is_some)).collect()
-}
-
-/// The period second `t` falls in, the last one after the day.
-fn period(scn: &Scenario, t: u64, periods: usize) -> usize {
-    ((t / scn.period_s as u64) as usize).min(periods - 1)
-}
-
-/// Whole cycles from the day's start until at least `seconds`, each of the plan `at` gives
-/// for its first second.
-fn plan_lights(scn: &Scenario, seconds: u64, at: impl Fn(u64) -> RingPlan) -> Vec<Lights> {
-    let (phasing, times) = (&scn.intersection.phasing, &scn.phase_times);
-    let mut out = Vec::new();
-    while (out.len() as u64) < seconds {
-        let plan = at(out.len() as u64);
-        out.extend((0..plan.cycle).map(|t| plan.lights_at(phasing, times, t)));
-    }
-    out
-}
-
-/// The logged greens over `seconds`: each phase's green, yellow and red clearance, with the
-/// seconds into the green or into the change interval.
-fn field_lights(field: &FieldTiming, seconds: u64) -> Vec<Lights> {
-    let mut out = vec![[None; 8]; seconds as usize];
-    for g in &field.greens {
-        for (t, interval, pos) in g.seconds().take_while(|&(t, ..)| (t as u64) < seconds) {
-            out[t as usize][g.phase as usize - 1] = Some(Lit { interval, pos });
-        }
-    }
-    out
 }
 
 /// A second's state string: each link's indication, then each crossing's walk (`G`) for its

@@ -19,6 +19,11 @@ pub enum Turn {
 impl Turn {
     pub const ALL: [Turn; 3] = [Turn::Left, Turn::Through, Turn::Right];
 
+    /// Its place in `ALL`.
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
     pub const fn name(self) -> &'static str {
         match self {
             Turn::Left => "left",

@@ -1,0 +1,151 @@
+//! A simulated day second by second: what every phase showed (a plan method's cycles, an
+//! in-plant controller's rings, the field log's greens) and where the plant stood after each
+//! second. The SUMO program and the ATSPM event log both read the day this way.
+
+use crate::control::day::{DayPlant, MethodRun};
+use crate::engine::batch::{Backend, Batch, Mode};
+use crate::engine::layout::*;
+use crate::engine::plant::ring_phase;
+use crate::error::{Error, Result};
+use crate::model::arrivals::DayArrivals;
+use crate::model::field::FieldTiming;
+use crate::model::intersection::indication::{lights, Interval, Lights, Lit, RingClock};
+use crate::model::intersection::phasing::Phase;
+use crate::model::intersection::ring_plan::RingPlan;
+use crate::model::scenario::Scenario;
+use crate::model::signal::period_job;
+
+/// One period re-run second by second: the state it started from and, for every second h of
+/// it, what the plant measured from the period's start to the end of that second (`seconds[h]`
+/// covers h + 1 seconds; its `end` is the state the next second starts from).
+pub struct PeriodTrace<'a> {
+    pub period: usize,
+    pub start: &'a PlantState,
+    pub seconds: &'a [JobResult],
+}
+
+impl PeriodTrace<'_> {
+    /// The state second `h` of the period starts from.
+    pub fn state_at(&self, h: usize) -> &PlantState {
+        match h {
+            0 => self.start,
+            _ => &self.seconds[h - 1].end,
+        }
+    }
+
+    /// Vehicles that left lane group `l` in second `h` of the period.
+    pub fn departed(&self, h: usize, l: usize) -> u32 {
+        let before = if h == 0 { 0 } else { self.seconds[h - 1].lane_departed[l] };
+        self.seconds[h].lane_departed[l] - before
+    }
+}
+
+/// Re-run every period of `run` (a day that controller mode `mode` ran) second by second, one
+/// job per second of the period (a job of horizon h ends where the period's first h seconds
+/// did), handing each period to `visit` in order. Each period's last job must end where the
+/// run's period did.
+pub fn trace_periods(
+    scn: &Scenario,
+    arrivals: &DayArrivals,
+    run: &MethodRun,
+    mode: Mode,
+    backend: &dyn Backend,
+    mut visit: impl FnMut(&PeriodTrace) -> Result<()>,
+) -> Result<()> {
+    let mut plant = DayPlant::new(scn, arrivals);
+    for record in &run.periods {
+        let mut batch = Batch::new(scn.plant_params());
+        let table = plant.add_table(&mut batch, mode);
+        batch.jobs = (1..=scn.period_s)
+            .map(|h| Job { mode: mode.code(), ..period_job(plant.state, &record.plan, table, h) })
+            .collect();
+        let seconds = backend.run(&batch)?;
+        let last = seconds.last().expect("a period lasts at least a second");
+        if last.end != record.result.end {
+            return Err(Error::Output(format!(
+                "the re-run of period {} did not end where the day did",
+                plant.period + 1
+            )));
+        }
+        visit(&PeriodTrace { period: plant.period, start: &plant.state, seconds: &seconds })?;
+        plant.absorb(last);
+    }
+    Ok(())
+}
+
+/// What every phase showed in every second of a day that an in-plant controller (`mode`)
+/// ran as `run`: each period re-run (`trace_periods`), each second's lights read from the
+/// state it starts from (`ring_lights`).
+pub fn realised_lights(
+    scn: &Scenario,
+    arrivals: &DayArrivals,
+    run: &MethodRun,
+    mode: Mode,
+    backend: &dyn Backend,
+) -> Result<Vec<Lights>> {
+    let params = scn.plant_params();
+    let mut out = Vec::with_capacity(run.periods.len() * scn.period_s as usize);
+    trace_periods(scn, arrivals, run, mode, backend, |trace| {
+        out.extend((0..trace.seconds.len()).map(|h| ring_lights(trace.state_at(h), &params, scn)));
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// What each ring's interval in `s` shows: its phase's green, or in its change interval the
+/// yellow and then the all-red, with the seconds into the green or the change interval (as
+/// `RingPlan::rings_at` counts them); nothing at the barrier.
+pub fn ring_lights(s: &PlantState, params: &PlantParams, scn: &Scenario) -> Lights {
+    let clocks: Vec<Option<RingClock>> = (0..RINGS)
+        .map(|ring| {
+            let at = s.ring_interval[ring];
+            if at == AT_BARRIER {
+                return None;
+            }
+            let phase = ring_phase(params, ring, s.side, at);
+            let pos = s.ring_pos[ring];
+            let interval = match at % 2 {
+                0 => Interval::Green,
+                _ if pos < scn.phase_times[phase as usize - 1].yellow => Interval::Yellow,
+                _ => Interval::AllRed,
+            };
+            Some(RingClock { phase: phase as Phase, interval, pos })
+        })
+        .collect();
+    lights(&clocks)
+}
+
+/// The period second `t` falls in, the last one after the day.
+pub fn period_of(scn: &Scenario, t: u64, periods: usize) -> usize {
+    ((t / scn.period_s as u64) as usize).min(periods - 1)
+}
+
+/// Whole cycles from the day's start until at least `seconds`, each of the plan `at` gives
+/// for its first second.
+pub fn plan_lights(scn: &Scenario, seconds: u64, at: impl Fn(u64) -> RingPlan) -> Vec<Lights> {
+    let (phasing, times) = (&scn.intersection.phasing, &scn.phase_times);
+    let mut out = Vec::new();
+    while (out.len() as u64) < seconds {
+        let plan = at(out.len() as u64);
+        out.extend((0..plan.cycle).map(|t| plan.lights_at(phasing, times, t)));
+    }
+    out
+}
+
+/// The plans a method ordered over its day, cycle by cycle: a cycle starting at t runs the
+/// plan of the period t falls in.
+pub fn run_lights(scn: &Scenario, run: &MethodRun, seconds: u64) -> Vec<Lights> {
+    plan_lights(scn, seconds, |t| run.periods[period_of(scn, t, run.periods.len())].plan)
+}
+
+/// The logged greens over `seconds`: each phase's green, yellow and red clearance, with the
+/// seconds into the green or into the change interval.
+pub fn field_lights(field: &FieldTiming, seconds: u64) -> Vec<Lights> {
+    let mut out = vec![[None; 8]; seconds as usize];
+    for g in &field.greens {
+        for (t, interval, pos) in g.seconds().take_while(|&(t, ..)| (t as u64) < seconds) {
+            out[t as usize][g.phase as usize - 1] = Some(Lit { interval, pos });
+        }
+    }
+    out
+}

@@ -1,0 +1,384 @@
+//! ATSPM measures of a controller's event log, each as the atspm package (2.6.1) defines it in
+//! its queries, read one event at a time in the package's order (time, then code): actuations,
+//! arrivals on green, split failures (per phase), terminations, and actuations in yellow and
+//! red by their offset from the begin of red. Values the package computes in single precision
+//! (its FLOAT) are computed so here too, so that the two agree to the last bit. Settings: no
+//! latency offsets; split failures with the first `red_time_s` of red and the occupancy
+//! thresholds; no bins removed for incomplete data. The log must turn each presence detector
+//! on and off in turn (sifrc's logs do; the package's repair of unpaired events is not
+//! reproduced).
+
+use std::collections::{BTreeMap, VecDeque};
+use std::fmt::Write as _;
+
+use crate::export::atspm::detectors::Function;
+use crate::export::atspm::events::*;
+use crate::ingest::eventlog::{format_timestamp, Event};
+
+/// How the measures are taken (docs/model.md, "ATSPM measures").
+#[derive(Clone, Copy, Debug)]
+pub struct Settings {
+    pub bin_min: u32,
+    /// The first seconds of red whose occupancy a split failure reads.
+    pub red_time_s: u32,
+    pub red_occupancy: f64,
+    pub green_occupancy: f64,
+}
+
+impl Default for Settings {
+    /// The package's documented example: 15-minute bins, 5 s of red, 0.80 and 0.80.
+    fn default() -> Self {
+        Settings { bin_min: 15, red_time_s: 5, red_occupancy: 0.80, green_occupancy: 0.80 }
+    }
+}
+
+/// One row of a detector configuration: detector `detector` on `phase` with `function`.
+#[derive(Clone, Copy, Debug)]
+pub struct Configured {
+    pub detector: i64,
+    pub phase: i64,
+    pub function: Function,
+}
+
+/// A phase's signal state as the package's queries carry it: the highest of begin green (1),
+/// begin yellow (8), begin red clearance (10) and, for split failures, the end of the red
+/// that counts (11) since the cycle's begin green.
+fn raise(state: u8, code: i64) -> u8 {
+    match code {
+        BEGIN_GREEN => 1,
+        BEGIN_YELLOW | BEGIN_RED_CLEARANCE | END_RED_CLEARANCE => state.max(code as u8),
+        _ => state,
+    }
+}
+
+/// Arrivals on green of one phase: its advance detectors' actuations, those in green.
+#[derive(Default)]
+struct ArrivalOnGreen {
+    state: u8,
+}
+
+/// Yellow and red actuations of one phase: the cycle in progress (from its begin green), its
+/// phase events and the actuations of its yellow/red detectors, kept until the cycle is whole.
+#[derive(Default)]
+struct YellowRedCycle {
+    number: u32,
+    state: u8,
+    counts: [u32; 3],
+    red_at: i64,
+    actuations: Vec<(i64, u8)>,
+}
+
+/// Split failures of one phase: its presence detectors combined (on while any is), time summed
+/// per cycle and state.
+#[derive(Default)]
+struct SplitCycle {
+    number: u32,
+    state: u8,
+    yellows: u32,
+    barriers: u32,
+    /// A row of the cycle had no detector state yet.
+    unknown: bool,
+    green_on: i64,
+    green_off: i64,
+    red_on: i64,
+    barrier_at: i64,
+}
+
+#[derive(Default)]
+struct SplitPhase {
+    on: i64,
+    detector: Option<bool>,
+    last: Option<i64>,
+    barriers: VecDeque<i64>,
+    cycle: SplitCycle,
+}
+
+/// Split-failure totals of one bin and phase.
+#[derive(Default, Clone, Copy)]
+struct SplitBin {
+    cycles: u32,
+    green_time: f64,
+    green_occupancy: f64,
+    red_occupancy: f64,
+    failures: u32,
+}
+
+/// The measures of one controller's log, taken as its events come.
+pub struct Measures {
+    settings: Settings,
+    device: i64,
+    /// Per function, the phases each detector is configured on.
+    configured: BTreeMap<(Function, i64), Vec<i64>>,
+    aog_phases: BTreeMap<i64, ArrivalOnGreen>,
+    yr_phases: BTreeMap<i64, YellowRedCycle>,
+    sf_phases: BTreeMap<i64, SplitPhase>,
+    last_ms: i64,
+    actuations: BTreeMap<(i64, i64), u32>,
+    aog: BTreeMap<(i64, i64), (u32, u32)>,
+    terminations: BTreeMap<(i64, i64, i64), u32>,
+    yellow_red: BTreeMap<(i64, i64, u8, i32), u32>,
+    split: BTreeMap<(i64, i64), SplitBin>,
+}
+
+/// The measures as CSV tables, the package's column names.
+pub struct Tables {
+    pub actuations: String,
+    pub arrival_on_green: String,
+    pub split_failures: String,
+    pub terminations: String,
+    pub yellow_red: String,
+}
+
+impl Measures {
+    pub fn new(settings: Settings, device: i64, config: &[Configured]) -> Measures {
+        let mut configured: BTreeMap<(Function, i64), Vec<i64>> = BTreeMap::new();
+        for c in config {
+            configured.entry((c.function, c.detector)).or_default().push(c.phase);
+        }
+        let phases = |f: Function| config.iter().filter(move |c| c.function == f).map(|c| c.phase);
+        Measures {
+            settings,
+            device,
+            aog_phases: phases(Function::Advance).map(|p| (p, ArrivalOnGreen::default())).collect(),
+            yr_phases: phases(Function::YellowRed).map(|p| (p, YellowRedCycle::default())).collect(),
+            sf_phases: phases(Function::Presence).map(|p| (p, SplitPhase::default())).collect(),
+            configured,
+            last_ms: i64::MIN,
+            actuations: BTreeMap::new(),
+            aog: BTreeMap::new(),
+            terminations: BTreeMap::new(),
+            yellow_red: BTreeMap::new(),
+            split: BTreeMap::new(),
+        }
+    }
+
+    fn bin(&self, ms: i64) -> i64 {
+        let width = self.settings.bin_min as i64 * 60_000;
+        ms - ms.rem_euclid(width)
+    }
+
+    fn phases_of(&self, function: Function, detector: i64) -> Vec<i64> {
+        self.configured.get(&(function, detector)).cloned().unwrap_or_default()
+    }
+
+    /// The next event of the controller's log (events in time order, then by code).
+    pub fn push(&mut self, e: &Event) {
+        self.last_ms = self.last_ms.max(e.ms);
+        let bin = self.bin(e.ms);
+        match e.code {
+            GAP_OUT | MAX_OUT | FORCE_OFF => *self.terminations.entry((bin, e.param, e.code)).or_default() += 1,
+            DETECTOR_ON => *self.actuations.entry((bin, e.param)).or_default() += 1,
+            _ => {}
+        }
+        self.arrival_on_green(e, bin);
+        self.yellow_red_event(e);
+        self.split_event(e);
+    }
+
+    fn arrival_on_green(&mut self, e: &Event, bin: i64) {
+        if matches!(e.code, BEGIN_GREEN | BEGIN_YELLOW | BEGIN_RED_CLEARANCE) {
+            if let Some(p) = self.aog_phases.get_mut(&e.param) {
+                p.state = raise(p.state, e.code);
+            }
+        } else if e.code == DETECTOR_ON {
+            for phase in self.phases_of(Function::Advance, e.param) {
+                let green = self.aog_phases.get(&phase).is_some_and(|p| p.state == 1);
+                let (total, on_green) = self.aog.entry((bin, phase)).or_default();
+                *total += 1;
+                *on_green += green as u32;
+            }
+        }
+    }
+
+    fn yellow_red_event(&mut self, e: &Event) {
+        match e.code {
+            BEGIN_GREEN | BEGIN_YELLOW | BEGIN_RED_CLEARANCE => {
+                let Some(mut c) = self.yr_phases.remove(&e.param) else { return };
+                if e.code == BEGIN_GREEN {
+                    self.close_yellow_red(e.param, &c);
+                    c = YellowRedCycle { number: c.number + 1, ..Default::default() };
+                }
+                c.state = raise(c.state, e.code);
+                c.counts[match e.code {
+                    BEGIN_GREEN => 0,
+                    BEGIN_YELLOW => 1,
+                    _ => 2,
+                }] += 1;
+                if e.code == BEGIN_RED_CLEARANCE {
+                    c.red_at = e.ms;
+                }
+                self.yr_phases.insert(e.param, c);
+            }
+            DETECTOR_ON => {
+                for phase in self.phases_of(Function::YellowRed, e.param) {
+                    if let Some(c) = self.yr_phases.get_mut(&phase) {
+                        c.actuations.push((e.ms, c.state));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// A whole cycle of yellow/red actuations: counted by offset from its begin of red where it
+    /// has one begin green, one yellow and one red clearance (the package's valid cycles).
+    fn close_yellow_red(&mut self, phase: i64, c: &YellowRedCycle) {
+        if c.number == 0 || c.counts != [1, 1, 1] {
+            return;
+        }
+        let bin = c.red_at - c.red_at.rem_euclid(15 * 60_000);
+        for &(ms, state) in &c.actuations {
+            // DATEDIFF(ms)::float * 2 / 1000, rounded half away from zero, in halves.
+            let halves = ((ms - c.red_at) as f32 * 2.0 / 1000.0).round() as i32;
+            *self.yellow_red.entry((bin, phase, state, halves)).or_default() += 1;
+        }
+    }
+
+    fn split_event(&mut self, e: &Event) {
+        let red_ms = self.settings.red_time_s as i64 * 1000;
+        if matches!(e.code, BEGIN_GREEN | BEGIN_YELLOW | BEGIN_RED_CLEARANCE) {
+            if let Some(mut p) = self.sf_phases.remove(&e.param) {
+                self.split_barriers_before(&mut p, e.ms, e.code, e.param);
+                self.split_row(&mut p, e.ms, e.code, e.param);
+                if e.code == BEGIN_RED_CLEARANCE {
+                    p.barriers.push_back(e.ms + red_ms);
+                }
+                self.sf_phases.insert(e.param, p);
+            }
+        } else if matches!(e.code, DETECTOR_ON | DETECTOR_OFF) {
+            for phase in self.phases_of(Function::Presence, e.param) {
+                let Some(mut p) = self.sf_phases.remove(&phase) else { continue };
+                self.split_barriers_before(&mut p, e.ms, e.code, phase);
+                self.split_row(&mut p, e.ms, e.code, phase);
+                self.sf_phases.insert(phase, p);
+            }
+        }
+    }
+
+    /// The red barriers (code 11, `red_time_s` after a begin of red clearance) that come before
+    /// an event at `ms` with `code`.
+    fn split_barriers_before(&mut self, p: &mut SplitPhase, ms: i64, code: i64, phase: i64) {
+        while let Some(&at) = p.barriers.front().filter(|&&at| (at, END_RED_CLEARANCE) < (ms, code)) {
+            p.barriers.pop_front();
+            self.split_row(p, at, END_RED_CLEARANCE, phase);
+        }
+    }
+
+    /// One row of a phase's split-failure stream: the time since the last row goes to that
+    /// row's cycle, state and detector state; then the row takes effect.
+    fn split_row(&mut self, p: &mut SplitPhase, ms: i64, code: i64, phase: i64) {
+        if let (Some(last), Some(on)) = (p.last, p.detector) {
+            let dt = ms - last;
+            let c = &mut p.cycle;
+            match (c.state, on) {
+                (1, true) => c.green_on += dt,
+                (1, false) => c.green_off += dt,
+                (10, true) => c.red_on += dt,
+                _ => {}
+            }
+        }
+        p.last = Some(ms);
+        if matches!(code, DETECTOR_ON | DETECTOR_OFF) {
+            p.on += if code == DETECTOR_ON { 1 } else { -1 };
+            p.detector = Some(p.on > 0);
+        }
+        if code == BEGIN_GREEN {
+            let closed = std::mem::take(&mut p.cycle);
+            self.close_split(phase, &closed);
+            p.cycle.number = closed.number + 1;
+        }
+        let c = &mut p.cycle;
+        c.state = raise(c.state, code);
+        c.yellows += (code == BEGIN_YELLOW) as u32;
+        if code == END_RED_CLEARANCE {
+            c.barriers += 1;
+            c.barrier_at = ms;
+        }
+        c.unknown |= p.detector.is_none();
+    }
+
+    /// A whole cycle: its occupancies, and a split failure where both reach their thresholds.
+    fn close_split(&mut self, phase: i64, c: &SplitCycle) {
+        if c.number == 0 || c.yellows != 1 || c.barriers != 1 || c.unknown {
+            return;
+        }
+        let green = (c.green_on + c.green_off) as f32;
+        let green_time = green / 1000.0;
+        let green_occupancy = c.green_on as f32 / green;
+        let red_occupancy = c.red_on as f32 / (self.settings.red_time_s as f32 * 1000.0);
+        let fails = f64::from(red_occupancy) >= self.settings.red_occupancy
+            && f64::from(green_occupancy) >= self.settings.green_occupancy;
+        let bin = self.bin(c.barrier_at);
+        let b = self.split.entry((bin, phase)).or_default();
+        b.cycles += 1;
+        b.green_time += f64::from(green_time);
+        b.green_occupancy += f64::from(green_occupancy);
+        b.red_occupancy += f64::from(red_occupancy);
+        b.failures += fails as u32;
+    }
+
+    /// The tables, after the last event: the cycles in progress close, and the red barriers
+    /// that fall before the end of the last event's bin are added.
+    pub fn finish(mut self) -> Tables {
+        let width = self.settings.bin_min as i64 * 60_000;
+        let cutoff = self.bin(self.last_ms) + width;
+        for phase in self.yr_phases.keys().copied().collect::<Vec<_>>() {
+            if let Some(c) = self.yr_phases.remove(&phase) {
+                self.close_yellow_red(phase, &c);
+            }
+        }
+        for phase in self.sf_phases.keys().copied().collect::<Vec<_>>() {
+            let Some(mut p) = self.sf_phases.remove(&phase) else { continue };
+            while let Some(at) = p.barriers.pop_front().filter(|&at| at < cutoff) {
+                self.split_row(&mut p, at, END_RED_CLEARANCE, phase);
+            }
+            let closed = std::mem::take(&mut p.cycle);
+            self.close_split(phase, &closed);
+        }
+        self.tables()
+    }
+
+    fn tables(&self) -> Tables {
+        let d = self.device;
+        let stamp = |ms: i64| format_timestamp(ms);
+        let mut t = Tables {
+            actuations: "TimeStamp,DeviceId,Detector,Total\n".into(),
+            arrival_on_green: "TimeStamp,DeviceId,Phase,Total_Actuations,Percent_AOG\n".into(),
+            split_failures: "TimeStamp,DeviceId,Phase,Green_Time,Green_Occupancy,Red_Occupancy,Split_Failure\n".into(),
+            terminations: "TimeStamp,DeviceId,Phase,PerformanceMeasure,Total\n".into(),
+            yellow_red: "TimeStamp,DeviceId,Phase,Signal_State,Red_Offset,Count\n".into(),
+        };
+        for (&(bin, detector), n) in &self.actuations {
+            let _ = writeln!(t.actuations, "{},{d},{detector},{n}", stamp(bin));
+        }
+        for (&(bin, phase), &(total, green)) in self.aog.iter().filter(|(_, &(_, green))| green > 0) {
+            let share = f64::from(green as f32 / total as f32);
+            let _ = writeln!(t.arrival_on_green, "{},{d},{phase},{total},{share}", stamp(bin));
+        }
+        for (&(bin, phase), b) in &self.split {
+            let mean = |sum: f64| f64::from((sum / b.cycles as f64) as f32);
+            let _ = writeln!(
+                t.split_failures,
+                "{},{d},{phase},{},{},{},{}",
+                stamp(bin),
+                mean(b.green_time),
+                mean(b.green_occupancy),
+                mean(b.red_occupancy),
+                b.failures
+            );
+        }
+        for (&(bin, phase, code), n) in &self.terminations {
+            let name = match code {
+                GAP_OUT => "GapOut",
+                MAX_OUT => "MaxOut",
+                _ => "ForceOff",
+            };
+            let _ = writeln!(t.terminations, "{},{d},{phase},{name},{n}", stamp(bin));
+        }
+        for (&(bin, phase, state, halves), n) in &self.yellow_red {
+            let offset = halves as f64 / 2.0;
+            let _ = writeln!(t.yellow_red, "{},{d},{phase},{state},{offset},{n}", stamp(bin));
+        }
+        t
+    }
+}
