@@ -73,12 +73,25 @@ fn round_trip(scenario: &str, method: &str, days: usize) {
     let log = export(dir.path(), scenario, method, days);
     let (events, map) = (log.join("events.parquet"), log.join("detector_map.toml"));
     // Between days the log is silent all night: keep those periods as logged (no vehicles).
-    let args = ["import", "atspm", events.to_str().unwrap(), "--map", map.to_str().unwrap(), "-c", &config(scenario)];
+    let args = [
+        "import",
+        "atspm",
+        events.to_str().unwrap(),
+        "--map",
+        map.to_str().unwrap(),
+        "-c",
+        &config(scenario),
+    ];
     sifrc(&[&args[..], &["--gaps", "keep", "--out", "imp"]].concat(), dir.path());
     let scn = Scenario::load(Path::new(&config(scenario))).unwrap();
     let (got, want) = (imported(&dir.path().join("imp/counts.csv")), arrived(&scn, days));
     let differ: Vec<_> = want.iter().filter(|(k, n)| got.get(k) != Some(n)).take(5).collect();
-    assert!(got.len() == want.len() && differ.is_empty(), "{scenario} {method}: {} counts imported, {} arrived; {differ:?}", got.len(), want.len());
+    assert!(
+        got.len() == want.len() && differ.is_empty(),
+        "{scenario} {method}: {} counts imported, {} arrived; {differ:?}",
+        got.len(),
+        want.len()
+    );
 }
 
 fn exported_days_import_back_to_the_days_arrivals() {
@@ -110,7 +123,10 @@ fn greens_end_as_each_controller_logs_it() {
         let counted = codes(&export(dir.path(), scenario, method, 1));
         let ends: usize = [4, 5, 6].iter().filter_map(|c| counted.get(c)).sum();
         assert_eq!(ends, counted[&7], "{method}: every green termination has its cause");
-        assert!([4, 5, 6].iter().all(|c| terminations.contains(c) || !counted.contains_key(c)), "{method}: {counted:?}");
+        assert!(
+            [4, 5, 6].iter().all(|c| terminations.contains(c) || !counted.contains_key(c)),
+            "{method}: {counted:?}"
+        );
         for (a, b) in [(1, 8), (8, 9), (9, 10), (10, 11), (81, 82)] {
             assert!(counted[&a].abs_diff(counted[&b]) <= 8, "{method}: {a} and {b} pair up: {counted:?}");
         }
@@ -126,7 +142,9 @@ fn atspm_python() -> std::result::Result<String, String> {
     let probe = "import atspm, duckdb, pyarrow; assert atspm.__version__ == '2.6.1', atspm.__version__";
     match Command::new(&python).args(["-c", probe]).output() {
         Ok(out) if out.status.success() => Ok(python),
-        Ok(out) => Err(format!("{python} has no atspm 2.6.1: {}", String::from_utf8_lossy(&out.stderr).trim())),
+        Ok(out) => {
+            Err(format!("{python} has no atspm 2.6.1: {}", String::from_utf8_lossy(&out.stderr).trim()))
+        }
         Err(e) => Err(format!("{python}: {e}")),
     }
 }
@@ -135,13 +153,19 @@ fn the_atspm_package_scores_the_log_as_sifrc_does() {
     let python = atspm_python().unwrap();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/atspm-check.py");
     let dir = tempfile::tempdir().unwrap();
-    for (scenario, method, days) in
-        [("abshar.toml", "fixed", 1), ("abshar-protected.toml", "actuated", 1), ("abshar-realistic.toml", "max-pressure", 2)]
-    {
+    for (scenario, method, days) in [
+        ("abshar.toml", "fixed", 1),
+        ("abshar-protected.toml", "actuated", 1),
+        ("abshar-realistic.toml", "max-pressure", 2),
+    ] {
         let log = export(dir.path(), scenario, method, days);
         let out = Command::new(&python).arg(&script).arg(&log).output().unwrap();
         let report = String::from_utf8_lossy(&out.stdout);
-        assert!(out.status.success(), "{scenario} {method}:\n{report}{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{scenario} {method}:\n{report}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         assert!(report.contains("yellow_red:") && !report.contains(" 0 rows"), "{report}");
     }
 }
@@ -149,8 +173,14 @@ fn the_atspm_package_scores_the_log_as_sifrc_does() {
 fn main() {
     let atspm = Tool { require: "SIFRC_REQUIRE_ATSPM", missing: atspm_python().err() };
     run(vec![
-        trial("exported_days_import_back_to_the_days_arrivals", exported_days_import_back_to_the_days_arrivals),
+        trial(
+            "exported_days_import_back_to_the_days_arrivals",
+            exported_days_import_back_to_the_days_arrivals,
+        ),
         trial("greens_end_as_each_controller_logs_it", greens_end_as_each_controller_logs_it),
-        atspm.trial("the_atspm_package_scores_the_log_as_sifrc_does", the_atspm_package_scores_the_log_as_sifrc_does),
+        atspm.trial(
+            "the_atspm_package_scores_the_log_as_sifrc_does",
+            the_atspm_package_scores_the_log_as_sifrc_does,
+        ),
     ])
 }

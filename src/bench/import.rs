@@ -8,8 +8,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::ingest::detector_map::{Detector, DetectorMap, Movement, Role};
 use crate::export::atspm::log::{write_all, CsvLog, EventSink, ParquetLog};
+use crate::ingest::detector_map::{Detector, DetectorMap, Movement, Role};
 use crate::ingest::eventlog::Event;
 use crate::ingest::tally::tally_log;
 
@@ -79,8 +79,10 @@ pub struct ImportMeasurement {
 type Writer = fn(&Path) -> Result<Box<dyn EventSink>>;
 
 pub fn measure_all(dir: &Path, events: u64, seed: u64) -> Result<Vec<ImportMeasurement>> {
-    let writers: [(&'static str, Writer); 2] =
-        [("csv", |p| Ok(Box::new(CsvLog::create(p)?))), ("parquet", |p| Ok(Box::new(ParquetLog::create(p)?)))];
+    let writers: [(&'static str, Writer); 2] = [
+        ("csv", |p| Ok(Box::new(CsvLog::create(p)?))),
+        ("parquet", |p| Ok(Box::new(ParquetLog::create(p)?))),
+    ];
     let mut measured = Vec::new();
     for (format, write) in writers {
         let (big, small) = (dir.join(format!("month.{format}")), dir.join(format!("sixteenth.{format}")));

@@ -7,9 +7,9 @@ use crate::export::atspm::detectors::Detectors;
 use crate::export::atspm::log::{CsvLog, EventSink, ParquetLog};
 use crate::export::atspm::{log_days, readme, LogDays};
 use crate::ingest::eventlog::{parse_timestamp, Event, DAY_MS};
-use crate::report::atspm::{Measures, Settings};
 use crate::model::scenario::limits::MAX_DAY_S;
 use crate::output::progress::progress;
+use crate::report::atspm::{Measures, Settings};
 
 /// The most days one log holds: as many as `import atspm` reads back into one scenario.
 const MAX_DAYS: usize = (MAX_DAY_S / 86_400) as usize;
@@ -45,7 +45,12 @@ pub fn run(a: &ExportAtspmArgs) -> Result<()> {
     let midnight = parse_timestamp(format!("{} 00:00:00", a.date).as_bytes())
         .ok_or_else(|| Error::Usage(format!("--date {}: is not a date (YYYY-MM-DD)", a.date)))?;
     let controller = a.day.controller(&scn)?;
-    let spec = LogDays { device: a.device, first_midnight_ms: midnight - midnight.rem_euclid(DAY_MS), days: a.days, seed: a.common.seed };
+    let spec = LogDays {
+        device: a.device,
+        first_midnight_ms: midnight - midnight.rem_euclid(DAY_MS),
+        days: a.days,
+        seed: a.common.seed,
+    };
     let out = a.common.output("results/atspm")?;
     let backend = a.common.open_backend()?;
     let folder = out.stage()?;

@@ -2,8 +2,8 @@
 
 use crate::commands::options::{CommonArgs, DayMethodArgs};
 use crate::control::day::{run_day, Day};
-use crate::control::timeline::realised_lights;
 use crate::control::method::Method;
+use crate::control::timeline::realised_lights;
 use crate::engine::batch::Mode;
 use crate::error::{Error, Result};
 use crate::export::sumo::{Export, Signal};

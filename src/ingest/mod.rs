@@ -6,6 +6,7 @@ pub mod atspm;
 pub mod demand;
 pub mod detector_map;
 pub mod eventlog;
+pub mod indiana;
 pub mod phase_events;
 pub mod tally;
 pub mod tmc;

@@ -9,17 +9,12 @@ use std::fmt::Write as _;
 
 use crate::error::{Error, Result};
 use crate::ingest::eventlog::{format_timestamp, Event, Place};
+use crate::ingest::indiana::{
+    BEGIN_GREEN, BEGIN_RED_CLEARANCE, BEGIN_YELLOW, END_RED_CLEARANCE, FORCE_OFF, GAP_OUT, MAX_OUT,
+};
 use crate::model::field::{FieldGreen, Termination};
 use crate::model::intersection::Intersection;
 use crate::model::scenario::Scenario;
-
-const BEGIN_GREEN: i64 = 1;
-const GAP_OUT: i64 = 4;
-const MAX_OUT: i64 = 5;
-const FORCE_OFF: i64 = 6;
-const BEGIN_YELLOW: i64 = 8;
-const BEGIN_RED_CLEARANCE: i64 = 10;
-const END_RED_CLEARANCE: i64 = 11;
 
 /// Whether `code` is one of the phase events the timing is read from.
 pub fn is_phase_event(code: i64) -> bool {

@@ -10,14 +10,9 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::ingest::detector_map::DetectorMap;
 use crate::ingest::eventlog::{self, format_timestamp, Event, Place, DAY_MS};
+use crate::ingest::indiana::{DETECTOR_OFF, DETECTOR_ON, ENUMERATION};
 use crate::ingest::phase_events::{is_phase_event, PhaseEvents};
 use crate::output::progress::counter;
-
-/// The Indiana enumeration's detector-on and detector-off codes.
-const DETECTOR_ON: i64 = 82;
-const DETECTOR_OFF: i64 = 81;
-/// The published enumeration's codes; vendors log others beyond it.
-const ENUMERATION: std::ops::RangeInclusive<i64> = 0..=255;
 
 /// A stretch of the log with no event.
 #[derive(Clone, Debug, Serialize)]

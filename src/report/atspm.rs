@@ -11,9 +11,8 @@
 use std::collections::{BTreeMap, VecDeque};
 use std::fmt::Write as _;
 
-use crate::export::atspm::detectors::Function;
-use crate::export::atspm::events::*;
 use crate::ingest::eventlog::{format_timestamp, Event};
+use crate::ingest::indiana::*;
 
 /// How the measures are taken (docs/model.md, "ATSPM measures").
 #[derive(Clone, Copy, Debug)]
@@ -30,14 +29,6 @@ impl Default for Settings {
     fn default() -> Self {
         Settings { bin_min: 15, red_time_s: 5, red_occupancy: 0.80, green_occupancy: 0.80 }
     }
-}
-
-/// One row of a detector configuration: detector `detector` on `phase` with `function`.
-#[derive(Clone, Copy, Debug)]
-pub struct Configured {
-    pub detector: i64,
-    pub phase: i64,
-    pub function: Function,
 }
 
 /// A phase's signal state as the package's queries carry it: the highest of begin green (1),
@@ -166,7 +157,9 @@ impl Measures {
         self.last_ms = self.last_ms.max(e.ms);
         let bin = self.bin(e.ms);
         match e.code {
-            GAP_OUT | MAX_OUT | FORCE_OFF => *self.terminations.entry((bin, e.param, e.code)).or_default() += 1,
+            GAP_OUT | MAX_OUT | FORCE_OFF => {
+                *self.terminations.entry((bin, e.param, e.code)).or_default() += 1
+            }
             DETECTOR_ON => *self.actuations.entry((bin, e.param)).or_default() += 1,
             _ => {}
         }
@@ -344,7 +337,8 @@ impl Measures {
         let mut t = Tables {
             actuations: "TimeStamp,DeviceId,Detector,Total\n".into(),
             arrival_on_green: "TimeStamp,DeviceId,Phase,Total_Actuations,Percent_AOG\n".into(),
-            split_failures: "TimeStamp,DeviceId,Phase,Green_Time,Green_Occupancy,Red_Occupancy,Split_Failure\n".into(),
+            split_failures:
+                "TimeStamp,DeviceId,Phase,Green_Time,Green_Occupancy,Red_Occupancy,Split_Failure\n".into(),
             terminations: "TimeStamp,DeviceId,Phase,PerformanceMeasure,Total\n".into(),
             yellow_red: "TimeStamp,DeviceId,Phase,Signal_State,Red_Offset,Count\n".into(),
         };

@@ -15,28 +15,10 @@
 use std::fmt::Write as _;
 
 use crate::engine::layout::{lane_index, PlantParams, APPROACHES, LANES, LANES_PER_APPROACH, NO_PHASE};
+use crate::ingest::indiana::{Configured, Function};
 use crate::model::intersection::movement::{Movement, Turn};
 use crate::model::intersection::phasing::Phase;
 use crate::model::scenario::Scenario;
-use crate::report::atspm::Configured;
-
-/// A vehicle detector's function, as the atspm package's configuration names it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Function {
-    Advance,
-    Presence,
-    YellowRed,
-}
-
-impl Function {
-    pub const fn name(self) -> &'static str {
-        match self {
-            Function::Advance => "Advance",
-            Function::Presence => "Presence",
-            Function::YellowRed => "Yellow_Red",
-        }
-    }
-}
 
 /// What a vehicle detector sees.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -84,25 +66,37 @@ impl Detectors {
             };
             if let Some(phase) = phase {
                 let channel = 1 + (LANES_PER_APPROACH * m.approach + m.turn.index()) as u32;
-                vehicles.push(VehicleDetector { channel, phase, function: Function::Advance, sees: Sees::Arrivals(m) });
+                vehicles.push(VehicleDetector {
+                    channel,
+                    phase,
+                    function: Function::Advance,
+                    sees: Sees::Arrivals(m),
+                });
             }
         }
         let params = scn.plant_params();
-        for (base, function) in [(PRESENCE_BASE, Function::Presence), (YELLOW_RED_BASE, Function::YellowRed)] {
+        for (base, function) in [(PRESENCE_BASE, Function::Presence), (YELLOW_RED_BASE, Function::YellowRed)]
+        {
             for (l, phase) in lane_group_phases(&params) {
                 let channel = base + l as u32;
                 vehicles.push(VehicleDetector { channel, phase, function, sees: Sees::LaneGroup(l) });
             }
         }
         let buttons = (scn.crosswalks.iter().enumerate())
-            .filter_map(|(k, c)| Some(PushButton { channel: k as u32 + 1, crosswalk: k, phase: x.walk_phase(c.approach)? }))
+            .filter_map(|(k, c)| {
+                Some(PushButton { channel: k as u32 + 1, crosswalk: k, phase: x.walk_phase(c.approach)? })
+            })
             .collect();
         Detectors { vehicles, buttons }
     }
 
     /// The configuration the measures read (`detector_config.csv`'s rows).
     pub fn config(&self) -> Vec<Configured> {
-        let row = |d: &VehicleDetector| Configured { detector: d.channel as i64, phase: d.phase as i64, function: d.function };
+        let row = |d: &VehicleDetector| Configured {
+            detector: d.channel as i64,
+            phase: d.phase as i64,
+            function: d.function,
+        };
         self.vehicles.iter().map(row).collect()
     }
 

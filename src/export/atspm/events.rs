@@ -3,27 +3,10 @@
 //! from second to second (and day to day): an event is logged where something changes.
 
 use crate::engine::layout::{APPROACHES, LANES};
-use crate::export::atspm::detectors::{Detectors, Function, Sees};
+use crate::export::atspm::detectors::{Detectors, Sees};
 use crate::ingest::eventlog::Event;
+use crate::ingest::indiana::*;
 use crate::model::intersection::indication::{Interval, Lights, Lit};
-
-pub const BEGIN_GREEN: i64 = 1;
-pub const GAP_OUT: i64 = 4;
-pub const MAX_OUT: i64 = 5;
-pub const FORCE_OFF: i64 = 6;
-pub const GREEN_TERMINATION: i64 = 7;
-pub const BEGIN_YELLOW: i64 = 8;
-pub const END_YELLOW: i64 = 9;
-pub const BEGIN_RED_CLEARANCE: i64 = 10;
-pub const END_RED_CLEARANCE: i64 = 11;
-pub const PED_WALK: i64 = 21;
-pub const PED_CLEARANCE: i64 = 22;
-pub const PED_DONT_WALK: i64 = 23;
-pub const PED_CALL: i64 = 45;
-pub const PED_DETECTOR_OFF: i64 = 89;
-pub const PED_DETECTOR_ON: i64 = 90;
-pub const DETECTOR_OFF: i64 = 81;
-pub const DETECTOR_ON: i64 = 82;
 
 /// Why the controller ends a green, as it logs it.
 #[derive(Clone, Copy, Debug)]
@@ -177,7 +160,9 @@ impl<'a> Log<'a> {
                 (Function::Advance, Sees::Arrivals(m)) => {
                     self.pulses(ms, DETECTOR_ON, d.channel, s.arrivals[m.approach][m.turn.index()]);
                 }
-                (Function::YellowRed, Sees::LaneGroup(l)) => self.pulses(ms, DETECTOR_ON, d.channel, s.departed[l]),
+                (Function::YellowRed, Sees::LaneGroup(l)) => {
+                    self.pulses(ms, DETECTOR_ON, d.channel, s.departed[l])
+                }
                 (Function::Presence, Sees::LaneGroup(l)) if s.occupied[l] != self.occupied[l] => {
                     let code = if s.occupied[l] { DETECTOR_ON } else { DETECTOR_OFF };
                     self.log(ms, code, d.channel);

@@ -30,7 +30,8 @@ pub struct CsvLog {
 impl CsvLog {
     pub fn create(path: &Path) -> Result<CsvLog> {
         let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
-        let mut log = CsvLog { path: path.to_path_buf(), w: std::io::BufWriter::with_capacity(1 << 20, file) };
+        let mut log =
+            CsvLog { path: path.to_path_buf(), w: std::io::BufWriter::with_capacity(1 << 20, file) };
         writeln!(log.w, "TimeStamp,DeviceId,EventId,Parameter").map_err(|e| Error::io(path, e))?;
         Ok(log)
     }
@@ -77,8 +78,10 @@ impl ParquetLog {
         let defs = vec![1i16; self.columns[0].len()];
         let mut group = self.writer.next_row_group().map_err(bad)?;
         for values in &self.columns {
-            let mut column =
-                group.next_column().map_err(bad)?.ok_or_else(|| Error::io(path, "schema has fewer columns"))?;
+            let mut column = group
+                .next_column()
+                .map_err(bad)?
+                .ok_or_else(|| Error::io(path, "schema has fewer columns"))?;
             column.typed::<Int64Type>().write_batch(values, Some(&defs), None).map_err(bad)?;
             column.close().map_err(bad)?;
         }

@@ -72,12 +72,15 @@ pub fn log_days(
             for h in 0..trace.seconds.len() {
                 let t = (trace.period * scn.period_s as usize + h) as u32;
                 let state = trace.state_at(h);
-                let lights = shown.as_ref().map_or_else(|| ring_lights(state, &params, scn), |l| l[t as usize]);
+                let lights =
+                    shown.as_ref().map_or_else(|| ring_lights(state, &params, scn), |l| l[t as usize]);
                 let arrivals = feed.arrivals_at(t);
                 let second = Second {
                     walks: walks(mode, state, &lights, &walk),
                     lights,
-                    occupied: std::array::from_fn(|l| trace.seconds[h].end.queue[l] + trace.departed(h, l) > 0),
+                    occupied: std::array::from_fn(|l| {
+                        trace.seconds[h].end.queue[l] + trace.departed(h, l) > 0
+                    }),
                     departed: std::array::from_fn(|l| trace.departed(h, l)),
                     arrivals,
                     pushes: feed.pushes_at(t),
@@ -131,7 +134,8 @@ struct DayFeed<'a> {
 
 impl<'a> DayFeed<'a> {
     fn new(scn: &Scenario, seed: u64, arrivals: &'a DayArrivals) -> DayFeed<'a> {
-        let pushes: Vec<Vec<u32>> = (0..scn.crosswalks.len()).map(|k| crosswalk_pedestrians(scn, seed, k)).collect();
+        let pushes: Vec<Vec<u32>> =
+            (0..scn.crosswalks.len()).map(|k| crosswalk_pedestrians(scn, seed, k)).collect();
         let n = pushes.len();
         DayFeed { arrivals, next: [0; APPROACHES], pushes, next_push: vec![0; n], pushed: vec![0; n] }
     }

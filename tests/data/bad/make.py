@@ -612,6 +612,13 @@ A = [
     ("a rule base runs on the paper's intersection only", "rulebase -c configs/abshar-protected.toml"),
     ("method fuzzy-real runs on the paper's intersection only", "export-sumo -c configs/abshar-protected.toml"),
     ("--nema writes SUMO's NEMA controller for the actuated method", "export-sumo --method fixed --nema"),
+    ("method fuzzy-real runs on the paper's intersection only", "export-atspm -c configs/abshar-protected.toml"),
+    # A log holds at most as many days as import atspm reads back into one scenario.
+    ("--days 0: must be within 1..=31", "export-atspm --days 0"),
+    ("--days 32: must be within 1..=31 (the longest log import atspm reads back)", "export-atspm --days 32"),
+    ("--days", "export-atspm --days 18446744073709551616"),
+    ("--date 2024-13-01: is not a date (YYYY-MM-DD)", "export-atspm --date 2024-13-01"),
+    ("--date yesterday: is not a date", "export-atspm --date yesterday"),
     ("one green is phase A's", "simulate -c configs/abshar-protected.toml --plan 50"),
     ("phase 8 has no green", "simulate -c configs/abshar-protected.toml --plan 1:10,2:40,4:40,5:10,6:40"),
     ("--split-step", "compare --methods realtime --split-step 0"),
