@@ -9,7 +9,7 @@ use crate::export::atspm::{log_days, readme, LogDays};
 use crate::ingest::eventlog::{parse_timestamp, Event, DAY_MS};
 use crate::model::scenario::limits::MAX_DAY_S;
 use crate::output::progress::progress;
-use crate::report::atspm::{Measures, Settings};
+use crate::report::atspm::{Measures, Settings, TableFiles, TABLES};
 
 /// The most days one log holds: as many as `import atspm` reads back into one scenario.
 const MAX_DAYS: usize = (MAX_DAY_S / 86_400) as usize;
@@ -60,9 +60,10 @@ pub fn run(a: &ExportAtspmArgs) -> Result<()> {
     ];
     let bar = progress(a.days * scn.periods, &format!("export-atspm {}", a.day.label()), "periods");
     let detectors = Detectors::new(&scn);
-    let mut measures = Measures::new(Settings::default(), a.device, &detectors.config());
+    let tables = TableFiles::create(&folder.join("measures"))?;
+    let mut measures = Measures::new(Settings::default(), a.device, &detectors.config(), Box::new(tables));
     let on_event = |e: Event| {
-        measures.push(&e);
+        measures.push(&e)?;
         sinks.iter_mut().try_for_each(|sink| sink.push(e))
     };
     log_days(&scn, &controller, backend.as_ref(), &spec, on_event, || bar.inc(1))?;
@@ -70,16 +71,14 @@ pub fn run(a: &ExportAtspmArgs) -> Result<()> {
     for sink in sinks {
         sink.finish()?;
     }
-    let tables = measures.finish();
+    measures.finish()?.finish()?;
     let files = [
         ("detector_config.csv", detectors.config_csv(a.device).into_bytes()),
         ("detector_map.toml", detectors.map_toml(a.device).into_bytes()),
         ("README.md", readme(&scn, &a.day.label(), &spec).into_bytes()),
-        ("measures/actuations.csv", tables.actuations.into_bytes()),
-        ("measures/arrival_on_green.csv", tables.arrival_on_green.into_bytes()),
-        ("measures/split_failures.csv", tables.split_failures.into_bytes()),
-        ("measures/terminations.csv", tables.terminations.into_bytes()),
-        ("measures/yellow_red.csv", tables.yellow_red.into_bytes()),
     ];
-    out.commit_staged("export-atspm", &["events.csv", "events.parquet"], &files)
+    let staged = ["events.csv", "events.parquet"].into_iter().map(String::from);
+    let staged: Vec<String> = staged.chain(TABLES.iter().map(|(name, _)| format!("measures/{name}.csv"))).collect();
+    let staged: Vec<&str> = staged.iter().map(String::as_str).collect();
+    out.commit_staged("export-atspm", &staged, &files)
 }

@@ -78,7 +78,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         (Mode::Plan, _) => export.files(&scn, &Signal::Plans(&run), &arrivals)?,
         (Mode::Field, Some(field)) => export.files(&scn, &Signal::Field(field), &arrivals)?,
         (mode, _) => {
-            let lights = realised_lights(&scn, &arrivals, &run, mode, backend.as_ref())?;
+            let lights = realised_lights(&scn, &arrivals, &run, mode)?;
             export.files(&scn, &Signal::Realised(&lights), &arrivals)?
         }
     };

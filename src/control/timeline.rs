@@ -3,9 +3,9 @@
 //! second. The SUMO program and the ATSPM event log both read the day this way.
 
 use crate::control::day::{DayPlant, MethodRun};
-use crate::engine::batch::{Backend, Batch, Mode};
+use crate::engine::batch::{Batch, Mode};
 use crate::engine::layout::*;
-use crate::engine::plant::ring_phase;
+use crate::engine::plant::{ring_phase, Walk};
 use crate::error::{Error, Result};
 use crate::model::arrivals::DayArrivals;
 use crate::model::field::FieldTiming;
@@ -15,78 +15,78 @@ use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::scenario::Scenario;
 use crate::model::signal::period_job;
 
-/// One period re-run second by second: the state it started from and, for every second h of
-/// it, what the plant measured from the period's start to the end of that second (`seconds[h]`
-/// covers h + 1 seconds; its `end` is the state the next second starts from).
-pub struct PeriodTrace<'a> {
+/// One second of a period as re-run: the state it started from (which holds what the signal
+/// showed in it), and per lane group the vehicles left queued at its end and those that left
+/// in it.
+pub struct TracedSecond {
+    pub shown: PlantState,
+    pub queue: [u32; LANES],
+    pub departed: [u32; LANES],
+}
+
+impl TracedSecond {
+    /// Whether a vehicle stood at or crossed lane group `l`'s stop line in the second, after
+    /// its arrivals.
+    pub fn occupied(&self, l: usize) -> bool {
+        self.queue[l] + self.departed[l] > 0
+    }
+}
+
+/// One period re-run second by second.
+pub struct PeriodTrace {
     pub period: usize,
-    pub start: &'a PlantState,
-    pub seconds: &'a [JobResult],
+    pub seconds: Vec<TracedSecond>,
 }
 
-impl PeriodTrace<'_> {
-    /// The state second `h` of the period starts from.
-    pub fn state_at(&self, h: usize) -> &PlantState {
-        match h {
-            0 => self.start,
-            _ => &self.seconds[h - 1].end,
-        }
-    }
-
-    /// Vehicles that left lane group `l` in second `h` of the period.
-    pub fn departed(&self, h: usize, l: usize) -> u32 {
-        let before = if h == 0 { 0 } else { self.seconds[h - 1].lane_departed[l] };
-        self.seconds[h].lane_departed[l] - before
-    }
-}
-
-/// Re-run every period of `run` (a day that controller mode `mode` ran) second by second, one
-/// job per second of the period (a job of horizon h ends where the period's first h seconds
-/// did), handing each period to `visit` in order. Each period's last job must end where the
-/// run's period did.
+/// Re-run every period of `run` (a day that controller mode `mode` ran) on the scalar plant,
+/// reading the plant between its seconds, and hand each period to `visit` in order. Each
+/// period must end where the run's period did (on any backend: they agree bit for bit).
 pub fn trace_periods(
     scn: &Scenario,
     arrivals: &DayArrivals,
     run: &MethodRun,
     mode: Mode,
-    backend: &dyn Backend,
     mut visit: impl FnMut(&PeriodTrace) -> Result<()>,
 ) -> Result<()> {
     let mut plant = DayPlant::new(scn, arrivals);
     for record in &run.periods {
         let mut batch = Batch::new(scn.plant_params());
         let table = plant.add_table(&mut batch, mode);
-        batch.jobs = (1..=scn.period_s)
-            .map(|h| Job { mode: mode.code(), ..period_job(plant.state, &record.plan, table, h) })
-            .collect();
-        let seconds = backend.run(&batch)?;
-        let last = seconds.last().expect("a period lasts at least a second");
-        if last.end != record.result.end {
+        let job = Job { mode: mode.code(), ..period_job(plant.state, &record.plan, table, scn.period_s) };
+        let mut walk = Walk::new(&batch.params, &batch.tables, &batch.entries, &job);
+        let mut seconds = Vec::with_capacity(scn.period_s as usize);
+        for t in 0..job.horizon {
+            let (shown, left) = (walk.s, walk.head);
+            walk.second(&job, t);
+            let departed = std::array::from_fn(|l| walk.head[l] - left[l]);
+            seconds.push(TracedSecond { shown, queue: walk.s.queue, departed });
+        }
+        let result = walk.end(&job);
+        if result.end != record.result.end {
             return Err(Error::Output(format!(
                 "the re-run of period {} did not end where the day did",
                 plant.period + 1
             )));
         }
-        visit(&PeriodTrace { period: plant.period, start: &plant.state, seconds: &seconds })?;
-        plant.absorb(last);
+        visit(&PeriodTrace { period: plant.period, seconds })?;
+        plant.absorb(&result);
     }
     Ok(())
 }
 
 /// What every phase showed in every second of a day that an in-plant controller (`mode`)
 /// ran as `run`: each period re-run (`trace_periods`), each second's lights read from the
-/// state it starts from (`ring_lights`).
+/// state it started from (`ring_lights`).
 pub fn realised_lights(
     scn: &Scenario,
     arrivals: &DayArrivals,
     run: &MethodRun,
     mode: Mode,
-    backend: &dyn Backend,
 ) -> Result<Vec<Lights>> {
     let params = scn.plant_params();
     let mut out = Vec::with_capacity(run.periods.len() * scn.period_s as usize);
-    trace_periods(scn, arrivals, run, mode, backend, |trace| {
-        out.extend((0..trace.seconds.len()).map(|h| ring_lights(trace.state_at(h), &params, scn)));
+    trace_periods(scn, arrivals, run, mode, |trace| {
+        out.extend(trace.seconds.iter().map(|s| ring_lights(&s.shown, &params, scn)));
         Ok(())
     })?;
     Ok(out)

@@ -1008,7 +1008,7 @@ impl<'a> Walk<'a> {
     }
 
     /// Second `t` of the job.
-    fn second(&mut self, job: &Job, t: u32) {
+    pub(crate) fn second(&mut self, job: &Job, t: u32) {
         let stage = if job.mode == MODE_FIELD {
             field_stage(self.field_second(t))
         } else {

@@ -10,6 +10,11 @@
 
 use std::collections::{BTreeMap, VecDeque};
 use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write as _};
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
 
 use crate::ingest::eventlog::{format_timestamp, Event};
 use crate::ingest::indiana::*;
@@ -104,6 +109,9 @@ pub struct Measures {
     yr_phases: BTreeMap<i64, YellowRedCycle>,
     sf_phases: BTreeMap<i64, SplitPhase>,
     last_ms: i64,
+    /// Bins before this one are written out.
+    written: i64,
+    out: Box<dyn TableOut>,
     actuations: BTreeMap<(i64, i64), u32>,
     aog: BTreeMap<(i64, i64), (u32, u32)>,
     terminations: BTreeMap<(i64, i64, i64), u32>,
@@ -111,17 +119,63 @@ pub struct Measures {
     split: BTreeMap<(i64, i64), SplitBin>,
 }
 
-/// The measures as CSV tables, the package's column names.
-pub struct Tables {
-    pub actuations: String,
-    pub arrival_on_green: String,
-    pub split_failures: String,
-    pub terminations: String,
-    pub yellow_red: String,
+/// The measures' tables, as the package names them and their columns.
+pub const TABLES: [(&str, &str); 5] = [
+    ("actuations", "TimeStamp,DeviceId,Detector,Total"),
+    ("arrival_on_green", "TimeStamp,DeviceId,Phase,Total_Actuations,Percent_AOG"),
+    ("split_failures", "TimeStamp,DeviceId,Phase,Green_Time,Green_Occupancy,Red_Occupancy,Split_Failure"),
+    ("terminations", "TimeStamp,DeviceId,Phase,PerformanceMeasure,Total"),
+    ("yellow_red", "TimeStamp,DeviceId,Phase,Signal_State,Red_Offset,Count"),
+];
+
+/// Where the tables' rows go, one CSV per table, in `TABLES` order.
+pub trait TableOut {
+    fn write(&mut self, table: usize, rows: &str) -> Result<()>;
+    /// Write what is buffered and close the tables.
+    fn finish(self: Box<Self>) -> Result<()>;
+}
+
+/// The tables as `NAME.csv` files in a folder, each begun with its header.
+pub struct TableFiles {
+    files: Vec<(PathBuf, BufWriter<File>)>,
+}
+
+impl TableFiles {
+    pub fn create(folder: &Path) -> Result<TableFiles> {
+        std::fs::create_dir_all(folder).map_err(|e| Error::io(folder, e))?;
+        let mut files = Vec::new();
+        for (name, header) in TABLES {
+            let path = folder.join(format!("{name}.csv"));
+            let mut w = BufWriter::new(File::create(&path).map_err(|e| Error::io(&path, e))?);
+            writeln!(w, "{header}").map_err(|e| Error::io(&path, e))?;
+            files.push((path, w));
+        }
+        Ok(TableFiles { files })
+    }
+}
+
+impl TableOut for TableFiles {
+    fn write(&mut self, table: usize, rows: &str) -> Result<()> {
+        let (path, w) = &mut self.files[table];
+        w.write_all(rows.as_bytes()).map_err(|e| Error::io(path, e))
+    }
+
+    fn finish(self: Box<Self>) -> Result<()> {
+        for (path, mut w) in self.files {
+            w.flush().map_err(|e| Error::io(&path, e))?;
+        }
+        Ok(())
+    }
+}
+
+/// The entries of `map` before `cut`, taken out of it.
+fn take_before<K: Ord + Copy, V>(map: &mut BTreeMap<K, V>, cut: K) -> BTreeMap<K, V> {
+    let rest = map.split_off(&cut);
+    std::mem::replace(map, rest)
 }
 
 impl Measures {
-    pub fn new(settings: Settings, device: i64, config: &[Configured]) -> Measures {
+    pub fn new(settings: Settings, device: i64, config: &[Configured], out: Box<dyn TableOut>) -> Measures {
         let mut configured: BTreeMap<(Function, i64), Vec<i64>> = BTreeMap::new();
         for c in config {
             configured.entry((c.function, c.detector)).or_default().push(c.phase);
@@ -135,6 +189,8 @@ impl Measures {
             sf_phases: phases(Function::Presence).map(|p| (p, SplitPhase::default())).collect(),
             configured,
             last_ms: i64::MIN,
+            written: i64::MIN,
+            out,
             actuations: BTreeMap::new(),
             aog: BTreeMap::new(),
             terminations: BTreeMap::new(),
@@ -152,10 +208,14 @@ impl Measures {
         self.configured.get(&(function, detector)).cloned().unwrap_or_default()
     }
 
-    /// The next event of the controller's log (events in time order, then by code).
-    pub fn push(&mut self, e: &Event) {
-        self.last_ms = self.last_ms.max(e.ms);
+    /// The next event of the controller's log (events in time order, then by code). The
+    /// bins no cycle in progress can still add to are written out as the log moves on.
+    pub fn push(&mut self, e: &Event) -> Result<()> {
         let bin = self.bin(e.ms);
+        if bin > self.bin(self.last_ms.max(self.written)) {
+            self.write_before(self.bin(self.settled(e.ms)))?;
+        }
+        self.last_ms = self.last_ms.max(e.ms);
         match e.code {
             GAP_OUT | MAX_OUT | FORCE_OFF => {
                 *self.terminations.entry((bin, e.param, e.code)).or_default() += 1
@@ -166,6 +226,19 @@ impl Measures {
         self.arrival_on_green(e, bin);
         self.yellow_red_event(e);
         self.split_event(e);
+        Ok(())
+    }
+
+    /// The earliest time a cycle in progress may still be counted at, with the log at `now`:
+    /// a yellow/red cycle at its begin of red, a split-failure cycle at the end of its red's
+    /// first seconds (a barrier not yet passed, or passed in it).
+    fn settled(&self, now: i64) -> i64 {
+        let reds = self.yr_phases.values().filter(|c| c.counts[2] > 0).map(|c| c.red_at);
+        let barriers = self.sf_phases.values().flat_map(|p| {
+            let passed = (p.cycle.barriers > 0).then_some(p.cycle.barrier_at);
+            p.barriers.iter().copied().chain(passed)
+        });
+        reds.chain(barriers).fold(now, i64::min)
     }
 
     fn arrival_on_green(&mut self, e: &Event, bin: i64) {
@@ -310,9 +383,9 @@ impl Measures {
         b.failures += fails as u32;
     }
 
-    /// The tables, after the last event: the cycles in progress close, and the red barriers
-    /// that fall before the end of the last event's bin are added.
-    pub fn finish(mut self) -> Tables {
+    /// After the last event: the cycles in progress close, the red barriers that fall before
+    /// the end of the last event's bin are added, and every bin left is written out.
+    pub fn finish(mut self) -> Result<Box<dyn TableOut>> {
         let width = self.settings.bin_min as i64 * 60_000;
         let cutoff = self.bin(self.last_ms) + width;
         for phase in self.yr_phases.keys().copied().collect::<Vec<_>>() {
@@ -328,51 +401,46 @@ impl Measures {
             let closed = std::mem::take(&mut p.cycle);
             self.close_split(phase, &closed);
         }
-        self.tables()
+        self.write_before(i64::MAX)?;
+        Ok(self.out)
     }
 
-    fn tables(&self) -> Tables {
+    /// Write the rows of the bins before `cut`, table by table, and let them go.
+    fn write_before(&mut self, cut: i64) -> Result<()> {
+        self.written = self.written.max(cut);
         let d = self.device;
-        let stamp = |ms: i64| format_timestamp(ms);
-        let mut t = Tables {
-            actuations: "TimeStamp,DeviceId,Detector,Total\n".into(),
-            arrival_on_green: "TimeStamp,DeviceId,Phase,Total_Actuations,Percent_AOG\n".into(),
-            split_failures:
-                "TimeStamp,DeviceId,Phase,Green_Time,Green_Occupancy,Red_Occupancy,Split_Failure\n".into(),
-            terminations: "TimeStamp,DeviceId,Phase,PerformanceMeasure,Total\n".into(),
-            yellow_red: "TimeStamp,DeviceId,Phase,Signal_State,Red_Offset,Count\n".into(),
-        };
-        for (&(bin, detector), n) in &self.actuations {
-            let _ = writeln!(t.actuations, "{},{d},{detector},{n}", stamp(bin));
+        let stamp = format_timestamp;
+        let mut rows = String::new();
+        for ((bin, detector), n) in take_before(&mut self.actuations, (cut, i64::MIN)) {
+            let _ = writeln!(rows, "{},{d},{detector},{n}", stamp(bin));
         }
-        for (&(bin, phase), &(total, green)) in self.aog.iter().filter(|(_, &(_, green))| green > 0) {
-            let share = f64::from(green as f32 / total as f32);
-            let _ = writeln!(t.arrival_on_green, "{},{d},{phase},{total},{share}", stamp(bin));
+        self.out.write(0, &std::mem::take(&mut rows))?;
+        for ((bin, phase), (total, green)) in take_before(&mut self.aog, (cut, i64::MIN)) {
+            if green > 0 {
+                let share = f64::from(green as f32 / total as f32);
+                let _ = writeln!(rows, "{},{d},{phase},{total},{share}", stamp(bin));
+            }
         }
-        for (&(bin, phase), b) in &self.split {
+        self.out.write(1, &std::mem::take(&mut rows))?;
+        for ((bin, phase), b) in take_before(&mut self.split, (cut, i64::MIN)) {
             let mean = |sum: f64| f64::from((sum / b.cycles as f64) as f32);
-            let _ = writeln!(
-                t.split_failures,
-                "{},{d},{phase},{},{},{},{}",
-                stamp(bin),
-                mean(b.green_time),
-                mean(b.green_occupancy),
-                mean(b.red_occupancy),
-                b.failures
-            );
+            let (g, go, ro) = (mean(b.green_time), mean(b.green_occupancy), mean(b.red_occupancy));
+            let _ = writeln!(rows, "{},{d},{phase},{g},{go},{ro},{}", stamp(bin), b.failures);
         }
-        for (&(bin, phase, code), n) in &self.terminations {
+        self.out.write(2, &std::mem::take(&mut rows))?;
+        for ((bin, phase, code), n) in take_before(&mut self.terminations, (cut, i64::MIN, i64::MIN)) {
             let name = match code {
                 GAP_OUT => "GapOut",
                 MAX_OUT => "MaxOut",
                 _ => "ForceOff",
             };
-            let _ = writeln!(t.terminations, "{},{d},{phase},{name},{n}", stamp(bin));
+            let _ = writeln!(rows, "{},{d},{phase},{name},{n}", stamp(bin));
         }
-        for (&(bin, phase, state, halves), n) in &self.yellow_red {
+        self.out.write(3, &std::mem::take(&mut rows))?;
+        for ((bin, phase, state, halves), n) in take_before(&mut self.yellow_red, (cut, i64::MIN, 0, i32::MIN)) {
             let offset = halves as f64 / 2.0;
-            let _ = writeln!(t.yellow_red, "{},{d},{phase},{state},{offset},{n}", stamp(bin));
+            let _ = writeln!(rows, "{},{d},{phase},{state},{offset},{n}", stamp(bin));
         }
-        t
+        self.out.write(4, &rows)
     }
 }

@@ -48,8 +48,8 @@ impl EventSink for CsvLog {
     }
 }
 
-/// Rows to a Parquet row group: the columns of one group are held until it is written.
-const ROW_GROUP: usize = 1 << 20;
+/// Rows to a Parquet row group: the columns of one group (4 MiB) are held until it is written.
+const ROW_GROUP: usize = 1 << 17;
 
 /// A Parquet log in the atspm package's schema.
 pub struct ParquetLog {

@@ -68,20 +68,18 @@ pub fn log_days(
         };
         let mut feed = DayFeed::new(scn, seed, &arrivals);
         let day_start = spec.first_midnight_ms + d as i64 * DAY_MS + scn.start_min as i64 * 60_000;
-        trace_periods(scn, &arrivals, &run, mode, backend, |trace| {
-            for h in 0..trace.seconds.len() {
+        trace_periods(scn, &arrivals, &run, mode, |trace| {
+            for (h, traced) in trace.seconds.iter().enumerate() {
                 let t = (trace.period * scn.period_s as usize + h) as u32;
-                let state = trace.state_at(h);
+                let state = &traced.shown;
                 let lights =
                     shown.as_ref().map_or_else(|| ring_lights(state, &params, scn), |l| l[t as usize]);
                 let arrivals = feed.arrivals_at(t);
                 let second = Second {
                     walks: walks(mode, state, &lights, &walk),
                     lights,
-                    occupied: std::array::from_fn(|l| {
-                        trace.seconds[h].end.queue[l] + trace.departed(h, l) > 0
-                    }),
-                    departed: std::array::from_fn(|l| trace.departed(h, l)),
+                    occupied: std::array::from_fn(|l| traced.occupied(l)),
+                    departed: traced.departed,
                     arrivals,
                     pushes: feed.pushes_at(t),
                 };
