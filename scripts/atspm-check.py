@@ -7,10 +7,11 @@ measures of the same days (the folder's measures/*.csv).
 
 The package runs on events.parquet with the folder's detector_config.csv and these settings
 (the same as sifrc's, src/report/atspm.rs): 15-minute bins; no latency offsets; split failures
-per phase (by approach) with 5 s of red and occupancy thresholds 0.80 and 0.80; no removal of
-incomplete bins; no zero filling of actuations. Its `actuations` must equal sifrc's exactly, and
-its `arrival_on_green`, `split_failures`, `terminations` and `yellow_red` must equal them
-within 1e-9, row for row. Prints what differs; exits 1 if anything does.
+per phase (by approach) with 5 s of red and occupancy thresholds 0.80 and 0.80; pedestrian
+delay from its timeline with no minimum duration and device silences of over 300 s; no removal
+of incomplete bins; no zero filling of actuations. Its `actuations` must equal sifrc's exactly, and
+its `arrival_on_green`, `split_failures`, `terminations`, `yellow_red` and `ped_delay` must
+equal them within 1e-9, row for row. Prints what differs; exits 1 if anything does.
 """
 import argparse
 import pathlib
@@ -28,6 +29,9 @@ AGGREGATIONS = [
         "by_approach": True, "by_cycle": False}},
     {"name": "terminations", "params": {}},
     {"name": "yellow_red", "params": {"latency_offset_seconds": 0}},
+    {"name": "has_data", "params": {"no_data_min": 5, "min_data_points": 3}},
+    {"name": "timeline", "params": {"maxtime": False, "min_duration": 0, "cushion_time": 0, "max_event_gap_seconds": 300}},
+    {"name": "ped_delay", "params": {}},
 ]
 # Per measure: the key columns, and the value columns compared within the tolerance.
 COLUMNS = {
@@ -36,6 +40,7 @@ COLUMNS = {
     "split_failures": (["TimeStamp", "Phase"], ["Green_Time", "Green_Occupancy", "Red_Occupancy", "Split_Failure"]),
     "terminations": (["TimeStamp", "Phase", "PerformanceMeasure"], ["Total"]),
     "yellow_red": (["TimeStamp", "Phase", "Signal_State", "Red_Offset"], ["Count"]),
+    "ped_delay": (["TimeStamp", "Phase"], ["AvgPedDelay", "Samples"]),
 }
 TOLERANCE = 1e-9
 
@@ -53,7 +58,8 @@ def package_measures(folder):
 
 
 def keyed(frame, keys, values):
-    frame = frame.copy()
+    # A push no walk followed has no bin (the package's row of no time).
+    frame = frame.dropna(subset=["TimeStamp"]).copy()
     frame["TimeStamp"] = pd.to_datetime(frame["TimeStamp"])
     return {tuple(row[k] for k in keys): [float(row[v]) for v in values] for _, row in frame.iterrows()}
 
@@ -82,7 +88,8 @@ def main():
         print(f"{name}: {rows} rows from the package, {len(problems)} differences")
         for p in problems[:20]:
             print("  " + p)
-        failed |= bool(problems) or rows == 0
+        # Pedestrian delay needs crosswalks; every other measure needs rows.
+        failed |= bool(problems) or (rows == 0 and name != "ped_delay")
     sys.exit(1 if failed else 0)
 
 

@@ -1,7 +1,7 @@
 //! ATSPM measures of a controller's event log, each as the atspm package (2.6.1) defines it in
 //! its queries, read one event at a time in the package's order (time, then code): actuations,
 //! arrivals on green, split failures (per phase), terminations, and actuations in yellow and
-//! red by their offset from the begin of red. Values the package computes in single precision
+//! red by their offset from the begin of red, and pedestrian delay. Values the package computes in single precision
 //! (its FLOAT) are computed so here too, so that the two agree to the last bit. Settings: no
 //! latency offsets; split failures with the first `red_time_s` of red and the occupancy
 //! thresholds; no bins removed for incomplete data. The log must turn each presence detector
@@ -27,12 +27,16 @@ pub struct Settings {
     pub red_time_s: u32,
     pub red_occupancy: f64,
     pub green_occupancy: f64,
+    /// A stretch with no event longer than this is a silence: a pedestrian's wait across one
+    /// is not known and is not counted.
+    pub max_silence_s: u32,
 }
 
 impl Default for Settings {
-    /// The package's documented example: 15-minute bins, 5 s of red, 0.80 and 0.80.
+    /// The package's documented example: 15-minute bins, 5 s of red, 0.80 and 0.80; silences
+    /// of five minutes (the package's and `import atspm`'s no-data threshold).
     fn default() -> Self {
-        Settings { bin_min: 15, red_time_s: 5, red_occupancy: 0.80, green_occupancy: 0.80 }
+        Settings { bin_min: 15, red_time_s: 5, red_occupancy: 0.80, green_occupancy: 0.80, max_silence_s: 300 }
     }
 }
 
@@ -89,6 +93,14 @@ struct SplitPhase {
     cycle: SplitCycle,
 }
 
+/// Pedestrian delay of one phase (its pushes, walks and clearances, by the parameter they
+/// share): the pushes that wait for its next walk.
+#[derive(Default)]
+struct PedPhase {
+    last: Option<i64>,
+    waiting: Vec<i64>,
+}
+
 /// Split-failure totals of one bin and phase.
 #[derive(Default, Clone, Copy)]
 struct SplitBin {
@@ -108,6 +120,7 @@ pub struct Measures {
     aog_phases: BTreeMap<i64, ArrivalOnGreen>,
     yr_phases: BTreeMap<i64, YellowRedCycle>,
     sf_phases: BTreeMap<i64, SplitPhase>,
+    ped_phases: BTreeMap<i64, PedPhase>,
     last_ms: i64,
     /// Bins before this one are written out.
     written: i64,
@@ -117,15 +130,17 @@ pub struct Measures {
     terminations: BTreeMap<(i64, i64, i64), u32>,
     yellow_red: BTreeMap<(i64, i64, u8, i32), u32>,
     split: BTreeMap<(i64, i64), SplitBin>,
+    ped_delay: BTreeMap<(i64, i64), (f64, u32)>,
 }
 
 /// The measures' tables, as the package names them and their columns.
-pub const TABLES: [(&str, &str); 5] = [
+pub const TABLES: [(&str, &str); 6] = [
     ("actuations", "TimeStamp,DeviceId,Detector,Total"),
     ("arrival_on_green", "TimeStamp,DeviceId,Phase,Total_Actuations,Percent_AOG"),
     ("split_failures", "TimeStamp,DeviceId,Phase,Green_Time,Green_Occupancy,Red_Occupancy,Split_Failure"),
     ("terminations", "TimeStamp,DeviceId,Phase,PerformanceMeasure,Total"),
     ("yellow_red", "TimeStamp,DeviceId,Phase,Signal_State,Red_Offset,Count"),
+    ("ped_delay", "TimeStamp,DeviceId,Phase,AvgPedDelay,Samples"),
 ];
 
 /// Where the tables' rows go, one CSV per table, in `TABLES` order.
@@ -187,6 +202,7 @@ impl Measures {
             aog_phases: phases(Function::Advance).map(|p| (p, ArrivalOnGreen::default())).collect(),
             yr_phases: phases(Function::YellowRed).map(|p| (p, YellowRedCycle::default())).collect(),
             sf_phases: phases(Function::Presence).map(|p| (p, SplitPhase::default())).collect(),
+            ped_phases: BTreeMap::new(),
             configured,
             last_ms: i64::MIN,
             written: i64::MIN,
@@ -196,6 +212,7 @@ impl Measures {
             terminations: BTreeMap::new(),
             yellow_red: BTreeMap::new(),
             split: BTreeMap::new(),
+            ped_delay: BTreeMap::new(),
         }
     }
 
@@ -215,6 +232,9 @@ impl Measures {
         if bin > self.bin(self.last_ms.max(self.written)) {
             self.write_before(self.bin(self.settled(e.ms)))?;
         }
+        if e.ms.saturating_sub(self.last_ms) > self.settings.max_silence_s as i64 * 1000 {
+            self.ped_phases.values_mut().for_each(|p| p.waiting.clear());
+        }
         self.last_ms = self.last_ms.max(e.ms);
         match e.code {
             GAP_OUT | MAX_OUT | FORCE_OFF => {
@@ -226,7 +246,29 @@ impl Measures {
         self.arrival_on_green(e, bin);
         self.yellow_red_event(e);
         self.split_event(e);
+        self.pedestrian_event(e, bin);
         Ok(())
+    }
+
+    /// A push that follows a pedestrian clearance (or starts the log) waits until the next
+    /// walk or clearance of the phase; its wait is counted in that one's bin.
+    fn pedestrian_event(&mut self, e: &Event, bin: i64) {
+        if !matches!(e.code, PED_DETECTOR_ON | PED_WALK | PED_CLEARANCE) {
+            return;
+        }
+        let p = self.ped_phases.entry(e.param).or_default();
+        if e.code == PED_DETECTOR_ON {
+            if matches!(p.last, None | Some(PED_CLEARANCE)) {
+                p.waiting.push(e.ms);
+            }
+        } else {
+            let (sum, n) = self.ped_delay.entry((bin, e.param)).or_default();
+            for pushed in p.waiting.drain(..) {
+                *sum += f64::from((e.ms - pushed) as f32 / 1000.0);
+                *n += 1;
+            }
+        }
+        p.last = Some(e.code);
     }
 
     /// The earliest time a cycle in progress may still be counted at, with the log at `now`:
@@ -441,6 +483,12 @@ impl Measures {
             let offset = halves as f64 / 2.0;
             let _ = writeln!(rows, "{},{d},{phase},{state},{offset},{n}", stamp(bin));
         }
-        self.out.write(4, &rows)
+        self.out.write(4, &std::mem::take(&mut rows))?;
+        for ((bin, phase), (sum, n)) in take_before(&mut self.ped_delay, (cut, i64::MIN)) {
+            if n > 0 {
+                let _ = writeln!(rows, "{},{d},{phase},{},{n}", stamp(bin), sum / n as f64);
+            }
+        }
+        self.out.write(5, &rows)
     }
 }

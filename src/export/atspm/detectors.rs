@@ -9,8 +9,8 @@
 //!   vehicle stands at or crosses the group's stop line (the plant's stop-bar zone).
 //! - Yellow_Red (25-36): one per lane group at the stop line, 25 + the group's index: each
 //!   vehicle that crosses the stop line drives over it once.
-//! - Pedestrian (1 up, in their own numbering as controllers keep it): one push button per
-//!   crosswalk.
+//! - Pedestrian (in their own numbering, as controllers keep it): the push buttons of a walk
+//!   phase's crosswalks, numbered as the phase.
 
 use std::fmt::Write as _;
 
@@ -37,12 +37,13 @@ pub struct VehicleDetector {
     pub sees: Sees,
 }
 
-/// A crosswalk's push button.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A walk phase's push buttons: its crosswalks' buttons on one input, numbered as the phase
+/// (as controllers number pedestrian detectors, and as the atspm package pairs them with the
+/// phase's walks).
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct PushButton {
-    pub channel: u32,
-    pub crosswalk: usize,
     pub phase: Phase,
+    pub crosswalks: Vec<usize>,
 }
 
 /// Every detector of the intersection.
@@ -82,11 +83,14 @@ impl Detectors {
                 vehicles.push(VehicleDetector { channel, phase, function, sees: Sees::LaneGroup(l) });
             }
         }
-        let buttons = (scn.crosswalks.iter().enumerate())
-            .filter_map(|(k, c)| {
-                Some(PushButton { channel: k as u32 + 1, crosswalk: k, phase: x.walk_phase(c.approach)? })
-            })
-            .collect();
+        let mut buttons: Vec<PushButton> = Vec::new();
+        for (k, c) in scn.crosswalks.iter().enumerate() {
+            let Some(phase) = x.walk_phase(c.approach) else { continue };
+            match buttons.iter_mut().find(|b| b.phase == phase) {
+                Some(b) => b.crosswalks.push(k),
+                None => buttons.push(PushButton { phase, crosswalks: vec![k] }),
+            }
+        }
         Detectors { vehicles, buttons }
     }
 

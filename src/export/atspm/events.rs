@@ -174,23 +174,28 @@ impl<'a> Log<'a> {
             self.occupied[l] = s.occupied[l];
         }
         for b in &self.detectors.buttons {
-            let n = s.pushes[b.crosswalk];
+            let n: u32 = b.crosswalks.iter().map(|&k| s.pushes[k]).sum();
             if n > 0 && self.called >> (b.phase - 1) & 1 == 0 {
                 self.called |= 1 << (b.phase - 1);
-                self.log(ms, PED_CALL, b.phase as u32);
+                self.log(ms + 500 / n as i64, PED_CALL, b.phase as u32);
             }
-            self.pulses(ms, PED_DETECTOR_ON, b.channel, n);
+            self.pulses(ms, PED_DETECTOR_ON, b.phase as u32, n);
         }
     }
 
     /// `n` vehicles (or pushes) over detector `channel` in the second from `ms`, spread evenly
-    /// over it: each an on (`on`) and, half the spacing later, its off.
+    /// over it: each an on (`on`) and, half the spacing later, its off. Pushes fall in the
+    /// middle of their share of the second, never at its start, where the walks begin: the
+    /// atspm package orders a push and a walk by their times alone.
     fn pulses(&mut self, ms: i64, on: i64, channel: u32, n: u32) {
-        let off = if on == PED_DETECTOR_ON { PED_DETECTOR_OFF } else { DETECTOR_OFF };
-        for k in 0..n as i64 {
-            let at = ms + k * 1000 / n as i64;
+        let n = n as i64;
+        for k in 0..n {
+            let (at, off) = match on {
+                PED_DETECTOR_ON => (ms + (2 * k + 1) * 500 / n, (PED_DETECTOR_OFF, 250 / n)),
+                _ => (ms + k * 1000 / n, (DETECTOR_OFF, 500 / n)),
+            };
             self.log(at, on, channel);
-            self.log(at + 500 / n as i64, off, channel);
+            self.log(at + off.1, off.0, channel);
         }
     }
 }
