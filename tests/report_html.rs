@@ -93,8 +93,9 @@ fn page_requests(net_log: &Path) -> Vec<String> {
         .collect()
 }
 
-/// Render `report`, keep its screenshot and network log as `name.*` in `keep`, and check it.
-fn check_report(browser: &Path, report: &Path, keep: &Path, name: &str, rows: &[&str]) {
+/// Render `report`, keep its screenshot and network log as `name.*` in `keep`, and check it,
+/// and that it shows every one of `shows` (headings, plots' titles).
+fn check_report(browser: &Path, report: &Path, keep: &Path, name: &str, rows: &[&str], shows: &[&str]) {
     let net_log = keep.join(format!("{name}.netlog.json"));
     let dom = headless(browser, report, "--dump-dom", Some(&net_log));
     for method in rows {
@@ -102,6 +103,9 @@ fn check_report(browser: &Path, report: &Path, keep: &Path, name: &str, rows: &[
     }
     assert!(dom.matches("<table>").count() >= 4, "{name}: tables");
     assert!(dom.contains("<svg"), "{name}: inline plots");
+    for shown in shows {
+        assert!(dom.contains(shown), "{name}: no {shown}");
+    }
     let requests = page_requests(&net_log);
     assert!(requests.is_empty(), "{name} asked the network for {requests:?}");
     let shot = keep.join(format!("{name}.png"));
@@ -161,6 +165,17 @@ fn reports_render_every_method_with_no_network_request() {
         &[&["sweep", "--days", "2", "--demand-scale", "0.9:1:0.1", "--out", "sw"], &quick[..]].concat(),
         dir.path(),
     );
-    check_report(&browser, &dir.path().join("cmp/report.html"), &keep, "compare", &METHODS);
-    check_report(&browser, &dir.path().join("sw/report.html"), &keep, "sweep", &METHODS);
+    // The ATSPM plots of the method with the least delay, a coordination diagram per phase with
+    // arrivals (the imported scenario runs the paper's phasing; phase 8's west approach has no
+    // detector in the sample, so no demand and no diagram).
+    let atspm = [
+        "ATSPM measures",
+        "Purdue coordination diagram, phase 2",
+        "Purdue coordination diagram, phase 4",
+        "Purdue coordination diagram, phase 6",
+        "Split monitor",
+        "Timing and actuations",
+    ];
+    check_report(&browser, &dir.path().join("cmp/report.html"), &keep, "compare", &METHODS, &atspm);
+    check_report(&browser, &dir.path().join("sw/report.html"), &keep, "sweep", &METHODS, &[]);
 }

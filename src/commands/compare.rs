@@ -2,17 +2,22 @@
 //! its way of reporting the fuzzy-real improvement (Figs. 11 and 12).
 
 use crate::commands::options::{CommonArgs, LineupArgs};
-use crate::control::day::{days_cost, run_days, trace_start, Day};
+use crate::control::day::{days_cost, run_days, trace_start, Day, MethodRun};
 use crate::control::policy::Controller;
 use crate::error::Result;
+use crate::export::atspm::detectors::Detectors;
+use crate::export::atspm::{day_totals, LoggedDay};
 use crate::export::gmns;
 use crate::model::arrivals::generate_day;
 use crate::model::faults::Faults;
+use crate::model::scenario::Scenario;
 use crate::output::format::json_bytes;
 use crate::output::progress::progress;
+use crate::report::atspm::PhaseTotals;
+use crate::report::atspm_plots::{atspm_csv, PlotData};
 use crate::report::compare::{
     comparison_csv, day_charts, improvements, periods_json, print_table, report_page, start_charts,
-    summarize_methods,
+    summarize_methods, MethodSummary,
 };
 use crate::report::timing::{sheets, timing_csv};
 
@@ -79,8 +84,16 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         scn.period_label(0),
         backend.name()
     );
-    let page =
-        report_page(&format!("sifrc compare: {}", scn.name), &meta, &summaries, &improvements, &charts);
+    let day = Day { seed, arrivals: &arrivals };
+    let (atspm, figures) = atspm_days(&scn, &controllers, &runs, &summaries, &day)?;
+    let page = report_page(
+        &format!("sifrc compare: {}", scn.name),
+        &meta,
+        &summaries,
+        &improvements,
+        (&atspm, &figures),
+        &charts,
+    );
     files.push(("report.html", page.into_bytes()));
     for (name, svg) in charts {
         files.push((name, svg.into_bytes()));
@@ -93,9 +106,32 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         "periods": periods_json(&runs, &scn.intersection),
     });
     files.push(("compare.json", json_bytes(&json)?));
+    files.push(("atspm.csv", atspm_csv(&atspm)?));
     let modes: Vec<_> = controllers.iter().map(Controller::mode).zip(&runs).collect();
     let sheets = sheets(&scn, &modes);
     files.push(("timing.csv", timing_csv(&sheets)?));
     files.extend(gmns::tables(&scn, &sheets)?);
     out.commit_folder("compare", &files)
+}
+
+/// Each method's day as an event log, measured as ATSPM measures it; the plots of the method
+/// with the least delay.
+fn atspm_days(
+    scn: &Scenario,
+    controllers: &[Controller],
+    runs: &[MethodRun],
+    summaries: &[MethodSummary],
+    day: &Day,
+) -> Result<(Vec<(String, Vec<PhaseTotals>)>, Vec<(String, String)>)> {
+    let least = (0..runs.len())
+        .min_by(|&a, &b| summaries[a].day.total_delay_veh_h.total_cmp(&summaries[b].day.total_delay_veh_h));
+    let mut plot = PlotData::new(&Detectors::new(scn).config());
+    let mut totals = Vec::new();
+    for (k, (controller, run)) in controllers.iter().zip(runs).enumerate() {
+        let logged = LoggedDay { run, mode: controller.mode(), arrivals: day.arrivals, seed: day.seed };
+        let plotted = (least == Some(k)).then_some(&mut plot);
+        totals.push((run.label().to_string(), day_totals(scn, &logged, plotted)?));
+    }
+    let method = least.map_or("", |k| runs[k].label());
+    Ok((totals, plot.figures(method, 600)?))
 }

@@ -5,7 +5,7 @@ use crate::commands::options::{CommonArgs, DayMethodArgs};
 use crate::error::{Error, Result};
 use crate::export::atspm::detectors::Detectors;
 use crate::export::atspm::log::{CsvLog, EventSink, ParquetLog};
-use crate::export::atspm::{log_days, readme, LogDays};
+use crate::export::atspm::{log_days, readme, LogDays, DEFAULT_DATE};
 use crate::ingest::eventlog::{parse_timestamp, Event, DAY_MS};
 use crate::model::scenario::limits::MAX_DAY_S;
 use crate::output::progress::progress;
@@ -27,7 +27,7 @@ pub struct ExportAtspmArgs {
     pub days: usize,
     /// Date of the first day (the scenario's clock times are that day's) [default: 2024-04-15,
     /// the date of the atspm package's sample log]
-    #[arg(long, default_value = "2024-04-15", value_name = "YYYY-MM-DD")]
+    #[arg(long, default_value = DEFAULT_DATE, value_name = "YYYY-MM-DD")]
     pub date: String,
     /// The controller's id in the log (DeviceId)
     #[arg(long, default_value_t = 1, value_name = "ID")]
@@ -71,14 +71,15 @@ pub fn run(a: &ExportAtspmArgs) -> Result<()> {
     for sink in sinks {
         sink.finish()?;
     }
-    measures.finish()?.finish()?;
+    measures.finish()?.0.finish()?;
     let files = [
         ("detector_config.csv", detectors.config_csv(a.device).into_bytes()),
         ("detector_map.toml", detectors.map_toml(a.device).into_bytes()),
         ("README.md", readme(&scn, &a.day.label(), &spec).into_bytes()),
     ];
     let staged = ["events.csv", "events.parquet"].into_iter().map(String::from);
-    let staged: Vec<String> = staged.chain(TABLES.iter().map(|(name, _)| format!("measures/{name}.csv"))).collect();
+    let staged: Vec<String> =
+        staged.chain(TABLES.iter().map(|(name, _)| format!("measures/{name}.csv"))).collect();
     let staged: Vec<&str> = staged.iter().map(String::as_str).collect();
     out.commit_staged("export-atspm", &staged, &files)
 }

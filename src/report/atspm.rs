@@ -36,7 +36,13 @@ impl Default for Settings {
     /// The package's documented example: 15-minute bins, 5 s of red, 0.80 and 0.80; silences
     /// of five minutes (the package's and `import atspm`'s no-data threshold).
     fn default() -> Self {
-        Settings { bin_min: 15, red_time_s: 5, red_occupancy: 0.80, green_occupancy: 0.80, max_silence_s: 300 }
+        Settings {
+            bin_min: 15,
+            red_time_s: 5,
+            red_occupancy: 0.80,
+            green_occupancy: 0.80,
+            max_silence_s: 300,
+        }
     }
 }
 
@@ -111,6 +117,25 @@ struct SplitBin {
     failures: u32,
 }
 
+/// One phase's measures over the whole log: the bins' counts summed.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PhaseTotals {
+    pub phase: i64,
+    pub advance_actuations: u32,
+    pub arrivals_on_green: u32,
+    /// Cycles the split-failure measure counted, and those that failed.
+    pub cycles: u32,
+    pub split_failures: u32,
+    pub gap_outs: u32,
+    pub max_outs: u32,
+    pub force_offs: u32,
+    /// Yellow/red detector actuations of whole cycles in the yellow and in the red.
+    pub yellow_actuations: u32,
+    pub red_actuations: u32,
+    pub pedestrian_waits: u32,
+    pub pedestrian_wait_s: f64,
+}
+
 /// The measures of one controller's log, taken as its events come.
 pub struct Measures {
     settings: Settings,
@@ -131,6 +156,7 @@ pub struct Measures {
     yellow_red: BTreeMap<(i64, i64, u8, i32), u32>,
     split: BTreeMap<(i64, i64), SplitBin>,
     ped_delay: BTreeMap<(i64, i64), (f64, u32)>,
+    totals: BTreeMap<i64, PhaseTotals>,
 }
 
 /// The measures' tables, as the package names them and their columns.
@@ -183,6 +209,19 @@ impl TableOut for TableFiles {
     }
 }
 
+/// Tables no one reads: where only the totals are wanted.
+pub struct Discard;
+
+impl TableOut for Discard {
+    fn write(&mut self, _: usize, _: &str) -> Result<()> {
+        Ok(())
+    }
+
+    fn finish(self: Box<Self>) -> Result<()> {
+        Ok(())
+    }
+}
+
 /// The entries of `map` before `cut`, taken out of it.
 fn take_before<K: Ord + Copy, V>(map: &mut BTreeMap<K, V>, cut: K) -> BTreeMap<K, V> {
     let rest = map.split_off(&cut);
@@ -213,7 +252,12 @@ impl Measures {
             yellow_red: BTreeMap::new(),
             split: BTreeMap::new(),
             ped_delay: BTreeMap::new(),
+            totals: BTreeMap::new(),
         }
+    }
+
+    fn total(&mut self, phase: i64) -> &mut PhaseTotals {
+        self.totals.entry(phase).or_insert(PhaseTotals { phase, ..Default::default() })
     }
 
     fn bin(&self, ms: i64) -> i64 {
@@ -238,7 +282,13 @@ impl Measures {
         self.last_ms = self.last_ms.max(e.ms);
         match e.code {
             GAP_OUT | MAX_OUT | FORCE_OFF => {
-                *self.terminations.entry((bin, e.param, e.code)).or_default() += 1
+                *self.terminations.entry((bin, e.param, e.code)).or_default() += 1;
+                let t = self.total(e.param);
+                *match e.code {
+                    GAP_OUT => &mut t.gap_outs,
+                    MAX_OUT => &mut t.max_outs,
+                    _ => &mut t.force_offs,
+                } += 1;
             }
             DETECTOR_ON => *self.actuations.entry((bin, e.param)).or_default() += 1,
             _ => {}
@@ -263,9 +313,14 @@ impl Measures {
             }
         } else {
             let (sum, n) = self.ped_delay.entry((bin, e.param)).or_default();
+            let t =
+                self.totals.entry(e.param).or_insert(PhaseTotals { phase: e.param, ..Default::default() });
             for pushed in p.waiting.drain(..) {
-                *sum += f64::from((e.ms - pushed) as f32 / 1000.0);
+                let wait = f64::from((e.ms - pushed) as f32 / 1000.0);
+                *sum += wait;
                 *n += 1;
+                t.pedestrian_waits += 1;
+                t.pedestrian_wait_s += wait;
             }
         }
         p.last = Some(e.code);
@@ -294,6 +349,9 @@ impl Measures {
                 let (total, on_green) = self.aog.entry((bin, phase)).or_default();
                 *total += 1;
                 *on_green += green as u32;
+                let t = self.total(phase);
+                t.advance_actuations += 1;
+                t.arrivals_on_green += green as u32;
             }
         }
     }
@@ -339,6 +397,9 @@ impl Measures {
             // DATEDIFF(ms)::float * 2 / 1000, rounded half away from zero, in halves.
             let halves = ((ms - c.red_at) as f32 * 2.0 / 1000.0).round() as i32;
             *self.yellow_red.entry((bin, phase, state, halves)).or_default() += 1;
+            let t = self.total(phase);
+            t.yellow_actuations += (state == BEGIN_YELLOW as u8) as u32;
+            t.red_actuations += (state == BEGIN_RED_CLEARANCE as u8) as u32;
         }
     }
 
@@ -423,11 +484,14 @@ impl Measures {
         b.green_occupancy += f64::from(green_occupancy);
         b.red_occupancy += f64::from(red_occupancy);
         b.failures += fails as u32;
+        let t = self.total(phase);
+        t.cycles += 1;
+        t.split_failures += fails as u32;
     }
 
     /// After the last event: the cycles in progress close, the red barriers that fall before
     /// the end of the last event's bin are added, and every bin left is written out.
-    pub fn finish(mut self) -> Result<Box<dyn TableOut>> {
+    pub fn finish(mut self) -> Result<(Box<dyn TableOut>, Vec<PhaseTotals>)> {
         let width = self.settings.bin_min as i64 * 60_000;
         let cutoff = self.bin(self.last_ms) + width;
         for phase in self.yr_phases.keys().copied().collect::<Vec<_>>() {
@@ -444,7 +508,7 @@ impl Measures {
             self.close_split(phase, &closed);
         }
         self.write_before(i64::MAX)?;
-        Ok(self.out)
+        Ok((self.out, self.totals.into_values().collect()))
     }
 
     /// Write the rows of the bins before `cut`, table by table, and let them go.
@@ -479,7 +543,9 @@ impl Measures {
             let _ = writeln!(rows, "{},{d},{phase},{name},{n}", stamp(bin));
         }
         self.out.write(3, &std::mem::take(&mut rows))?;
-        for ((bin, phase, state, halves), n) in take_before(&mut self.yellow_red, (cut, i64::MIN, 0, i32::MIN)) {
+        for ((bin, phase, state, halves), n) in
+            take_before(&mut self.yellow_red, (cut, i64::MIN, 0, i32::MIN))
+        {
             let offset = halves as f64 / 2.0;
             let _ = writeln!(rows, "{},{d},{phase},{state},{offset},{n}", stamp(bin));
         }

@@ -8,17 +8,19 @@ pub mod detectors;
 pub mod events;
 pub mod log;
 
-use crate::control::day::{run_day, Day};
+use crate::control::day::{run_day, Day, MethodRun};
 use crate::control::policy::Controller;
 use crate::control::timeline::{field_lights, ring_lights, run_lights, trace_periods};
 use crate::engine::batch::{Backend, Mode};
 use crate::engine::layout::*;
 use crate::error::Result;
-use crate::ingest::eventlog::{Event, DAY_MS};
+use crate::ingest::eventlog::{parse_timestamp, Event, DAY_MS};
 use crate::model::arrivals::{crosswalk_pedestrians, generate_day, DayArrivals};
 use crate::model::intersection::indication::{Interval, Lights};
 use crate::model::scenario::Scenario;
 use crate::model::streams::day_seed;
+use crate::report::atspm::{Discard, Measures, PhaseTotals, Settings};
+use crate::report::atspm_plots::PlotData;
 
 use detectors::Detectors;
 use events::{Ending, Log, Second};
@@ -46,56 +48,105 @@ pub fn log_days(
 ) -> Result<()> {
     let detectors = Detectors::new(scn);
     let mode = controller.mode();
-    let params = scn.plant_params();
-    let ending = match mode {
-        Mode::Actuated => Ending::GapOrMax(params.max_green),
-        Mode::Field => Ending::Unknown,
-        _ => Ending::ForceOff,
-    };
-    let walk = walk_times(scn);
-    let mut log = Log::new(&detectors, spec.device, ending, walk);
+    let mut log = Log::new(&detectors, spec.device, ending(scn, mode), walk_times(scn));
     for d in 0..spec.days {
         let seed = day_seed(spec.seed, d);
         let arrivals = generate_day(scn, seed);
         let run = run_day(scn, Day { seed, arrivals: &arrivals }, controller, backend)?;
-        let seconds = scn.day_seconds();
-        // Plans and field greens are known before the re-run; an in-plant controller's rings
-        // are read from its states.
-        let shown = match (mode, &scn.field) {
-            (Mode::Plan, _) => Some(run_lights(scn, &run, seconds)),
-            (Mode::Field, Some(field)) => Some(field_lights(field, seconds)),
-            _ => None,
-        };
-        let mut feed = DayFeed::new(scn, seed, &arrivals);
-        let day_start = spec.first_midnight_ms + d as i64 * DAY_MS + scn.start_min as i64 * 60_000;
-        trace_periods(scn, &arrivals, &run, mode, |trace| {
-            for (h, traced) in trace.seconds.iter().enumerate() {
-                let t = (trace.period * scn.period_s as usize + h) as u32;
-                let state = &traced.shown;
-                let lights =
-                    shown.as_ref().map_or_else(|| ring_lights(state, &params, scn), |l| l[t as usize]);
-                let arrivals = feed.arrivals_at(t);
-                let second = Second {
-                    walks: walks(mode, state, &lights, &walk),
-                    lights,
-                    occupied: std::array::from_fn(|l| traced.occupied(l)),
-                    departed: traced.departed,
-                    arrivals,
-                    pushes: feed.pushes_at(t),
-                };
-                for e in log.second(day_start + t as i64 * 1000, &second) {
-                    on_event(e)?;
-                }
-            }
-            on_period();
-            Ok(())
-        })?;
+        let day = LoggedDay { run: &run, mode, arrivals: &arrivals, seed };
+        let start = spec.first_midnight_ms + d as i64 * DAY_MS + scn.start_min as i64 * 60_000;
+        log_day(scn, &day, start, &mut log, &mut on_event, &mut on_period)?;
     }
     Ok(())
 }
 
+/// The first day's date where none is given: that of the atspm package's sample log.
+pub const DEFAULT_DATE: &str = "2024-04-15";
+
+/// The ATSPM measures of a simulated day per phase, from its log (on `DEFAULT_DATE`), and,
+/// given `plot`, what the report's plots draw of it.
+pub fn day_totals(
+    scn: &Scenario,
+    day: &LoggedDay,
+    mut plot: Option<&mut PlotData>,
+) -> Result<Vec<PhaseTotals>> {
+    let detectors = Detectors::new(scn);
+    let mut log = Log::new(&detectors, 1, ending(scn, day.mode), walk_times(scn));
+    let mut measures = Measures::new(Settings::default(), 1, &detectors.config(), Box::new(Discard));
+    let midnight = parse_timestamp(format!("{DEFAULT_DATE} 00:00:00").as_bytes()).unwrap_or(0);
+    let start = midnight + scn.start_min as i64 * 60_000;
+    let on_event = |e: Event| {
+        if let Some(p) = plot.as_deref_mut() {
+            p.push(&e);
+        }
+        measures.push(&e)
+    };
+    log_day(scn, day, start, &mut log, on_event, || {})?;
+    Ok(measures.finish()?.1)
+}
+
+/// How a controller of `mode` ends its greens in the log.
+pub fn ending(scn: &Scenario, mode: Mode) -> Ending {
+    match mode {
+        Mode::Actuated => Ending::GapOrMax(scn.plant_params().max_green),
+        Mode::Field => Ending::Unknown,
+        _ => Ending::ForceOff,
+    }
+}
+
+/// A day a controller ran: its periods, its mode, its arrivals and their seed.
+pub struct LoggedDay<'a> {
+    pub run: &'a MethodRun,
+    pub mode: Mode,
+    pub arrivals: &'a DayArrivals,
+    pub seed: u64,
+}
+
+/// Log `day`, which starts at `start` (ms since 1970), into `log`, handing its events to
+/// `on_event`.
+pub fn log_day(
+    scn: &Scenario,
+    day: &LoggedDay,
+    start: i64,
+    log: &mut Log,
+    mut on_event: impl FnMut(Event) -> Result<()>,
+    mut on_period: impl FnMut(),
+) -> Result<()> {
+    let (mode, params, walk) = (day.mode, scn.plant_params(), walk_times(scn));
+    let seconds = scn.day_seconds();
+    // Plans and field greens are known before the re-run; an in-plant controller's rings
+    // are read from its states.
+    let shown = match (mode, &scn.field) {
+        (Mode::Plan, _) => Some(run_lights(scn, day.run, seconds)),
+        (Mode::Field, Some(field)) => Some(field_lights(field, seconds)),
+        _ => None,
+    };
+    let mut feed = DayFeed::new(scn, day.seed, day.arrivals);
+    trace_periods(scn, day.arrivals, day.run, mode, |trace| {
+        for (h, traced) in trace.seconds.iter().enumerate() {
+            let t = (trace.period * scn.period_s as usize + h) as u32;
+            let state = &traced.shown;
+            let lights = shown.as_ref().map_or_else(|| ring_lights(state, &params, scn), |l| l[t as usize]);
+            let arrivals = feed.arrivals_at(t);
+            let second = Second {
+                walks: walks(mode, state, &lights, &walk),
+                lights,
+                occupied: std::array::from_fn(|l| traced.occupied(l)),
+                departed: traced.departed,
+                arrivals,
+                pushes: feed.pushes_at(t),
+            };
+            for e in log.second(start + t as i64 * 1000, &second) {
+                on_event(e)?;
+            }
+        }
+        on_period();
+        Ok(())
+    })
+}
+
 /// Per phase, the longest walk and pedestrian clearance of the crosswalks that walk with it.
-fn walk_times(scn: &Scenario) -> [(u32, u32); 8] {
+pub fn walk_times(scn: &Scenario) -> [(u32, u32); 8] {
     let mut out = [(0, 0); 8];
     for c in &scn.crosswalks {
         if let Some(p) = scn.intersection.walk_phase(c.approach) {
@@ -184,7 +235,10 @@ pub fn readme(scn: &Scenario, label: &str, spec: &LogDays) -> String {
          group, 3i + 0 left, 1 through, 2 right): on in every second a vehicle stands at or crosses the \
          group's stop line. Yellow_Red 25-36 (25 + lane group): every vehicle crossing the stop line \
          drives over it once. Several vehicles in one second are spread evenly over it. Push buttons: \
-         one per crosswalk, numbered from 1 in their own numbering.\n\
+         a walk phase's crosswalks' on one input, numbered as the phase.\n\
+         - `measures/`: sifrc's ATSPM measures of the log, as the atspm package defines them \
+         (actuations, arrival_on_green, split_failures, terminations, yellow_red, ped_delay; settings \
+         in the repository's docs/model.md, \"ATSPM measures\").\n\
          - `detector_map.toml`: the map `sifrc import atspm --map` takes: the advance detectors by \
          approach and movement, the others ignored; importing the log gives back the day's arrivals.\n",
         days = spec.days,
