@@ -18,21 +18,9 @@ import pathlib
 import sys
 
 import pandas as pd
-import pyarrow.parquet as pq
-from atspm import SignalDataProcessor
 
-AGGREGATIONS = [
-    {"name": "actuations", "params": {"fill_in_missing": False}},
-    {"name": "arrival_on_green", "params": {"latency_offset_seconds": 0}},
-    {"name": "split_failures", "params": {
-        "red_time": 5, "red_occupancy_threshold": 0.80, "green_occupancy_threshold": 0.80,
-        "by_approach": True, "by_cycle": False}},
-    {"name": "terminations", "params": {}},
-    {"name": "yellow_red", "params": {"latency_offset_seconds": 0}},
-    {"name": "has_data", "params": {"no_data_min": 5, "min_data_points": 3}},
-    {"name": "timeline", "params": {"maxtime": False, "min_duration": 0, "cushion_time": 0, "max_event_gap_seconds": 300}},
-    {"name": "ped_delay", "params": {}},
-]
+from atspm_runs import package_measures
+
 # Per measure: the key columns, and the value columns compared within the tolerance.
 COLUMNS = {
     "actuations": (["TimeStamp", "Detector"], ["Total"]),
@@ -43,18 +31,6 @@ COLUMNS = {
     "ped_delay": (["TimeStamp", "Phase"], ["AvgPedDelay", "Samples"]),
 }
 TOLERANCE = 1e-9
-
-
-def package_measures(folder):
-    """The package's tables, read from its database (its CSV output would round the floats)."""
-    with SignalDataProcessor(
-        raw_data=pq.read_table(folder / "events.parquet").to_pandas(),
-        detector_config=pd.read_csv(folder / "detector_config.csv"),
-        bin_size=15, remove_incomplete=False, verbose=0, aggregations=AGGREGATIONS,
-    ) as processor:
-        processor.load()
-        processor.aggregate()
-        return {name: processor.conn.query(f"SELECT * FROM {name}").df() for name in COLUMNS}
 
 
 def keyed(frame, keys, values):
@@ -81,7 +57,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folder", type=pathlib.Path, help="an export-atspm output folder")
     folder = ap.parse_args().folder
-    theirs = package_measures(folder)
+    theirs = package_measures(folder / "events.parquet", folder / "detector_config.csv", COLUMNS)
     failed = False
     for name in COLUMNS:
         rows, problems = compare(name, theirs[name], pd.read_csv(folder / "measures" / f"{name}.csv"))

@@ -166,7 +166,25 @@ fn the_atspm_package_scores_the_log_as_sifrc_does() {
             "{scenario} {method}:\n{report}{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        assert!(report.contains("yellow_red:") && !report.contains(" 0 rows"), "{report}");
+        // The script fails on a measure with no rows; pedestrian delay needs crosswalks.
+        let pedestrians = report.lines().find(|l| l.starts_with("ped_delay:")).unwrap_or_default();
+        assert!(scenario != "abshar-realistic.toml" || !pedestrians.contains(" 0 rows"), "{report}");
+    }
+}
+
+/// The sample hour and its `field` twin measured alike: four phases, and the replayed greens'
+/// means within a second of the logged ones.
+fn the_field_hour_twin_keeps_the_logged_greens() {
+    let python = atspm_python().unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/atspm-twin.py");
+    let out = Command::new(&python).arg(&script).args(["--bin", env!("CARGO_BIN_EXE_sifrc")]).output().unwrap();
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{table}{}", String::from_utf8_lossy(&out.stderr));
+    let rows: Vec<Vec<&str>> = (table.lines().skip(2)).map(|l| l.split('|').map(str::trim).collect()).collect();
+    assert_eq!(rows.iter().map(|r| r[1]).collect::<Vec<_>>(), ["2", "5", "6", "8"], "{table}");
+    for r in &rows {
+        let greens: Vec<f64> = r[5].split(" / ").map(|g| g.parse().unwrap()).collect();
+        assert!((greens[0] - greens[1]).abs() < 1.0, "phase {}: mean greens {greens:?}\n{table}", r[1]);
     }
 }
 
