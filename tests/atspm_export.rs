@@ -200,5 +200,6 @@ fn main() {
             "the_atspm_package_scores_the_log_as_sifrc_does",
             the_atspm_package_scores_the_log_as_sifrc_does,
         ),
+        atspm.trial("the_field_hour_twin_keeps_the_logged_greens", the_field_hour_twin_keeps_the_logged_greens),
     ])
 }
