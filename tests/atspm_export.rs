@@ -177,10 +177,12 @@ fn the_atspm_package_scores_the_log_as_sifrc_does() {
 fn the_field_hour_twin_keeps_the_logged_greens() {
     let python = atspm_python().unwrap();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/atspm-twin.py");
-    let out = Command::new(&python).arg(&script).args(["--bin", env!("CARGO_BIN_EXE_sifrc")]).output().unwrap();
+    let out =
+        Command::new(&python).arg(&script).args(["--bin", env!("CARGO_BIN_EXE_sifrc")]).output().unwrap();
     let table = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{table}{}", String::from_utf8_lossy(&out.stderr));
-    let rows: Vec<Vec<&str>> = (table.lines().skip(2)).map(|l| l.split('|').map(str::trim).collect()).collect();
+    let rows: Vec<Vec<&str>> =
+        (table.lines().skip(2)).map(|l| l.split('|').map(str::trim).collect()).collect();
     assert_eq!(rows.iter().map(|r| r[1]).collect::<Vec<_>>(), ["2", "5", "6", "8"], "{table}");
     for r in &rows {
         let greens: Vec<f64> = r[5].split(" / ").map(|g| g.parse().unwrap()).collect();
@@ -200,6 +202,9 @@ fn main() {
             "the_atspm_package_scores_the_log_as_sifrc_does",
             the_atspm_package_scores_the_log_as_sifrc_does,
         ),
-        atspm.trial("the_field_hour_twin_keeps_the_logged_greens", the_field_hour_twin_keeps_the_logged_greens),
+        atspm.trial(
+            "the_field_hour_twin_keeps_the_logged_greens",
+            the_field_hour_twin_keeps_the_logged_greens,
+        ),
     ])
 }

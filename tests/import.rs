@@ -7,6 +7,7 @@ use sifrc::control::day::DayPlant;
 use sifrc::engine::batch::{Backend, Batch, Mode};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::layout::{Job, PHASES};
+use sifrc::export::atspm::log::{write_all, CsvLog, ParquetLog};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -117,12 +118,14 @@ fn sample_counts_equal_the_atspm_packages() {
 fn csv_form_of_the_sample_gives_the_same_counts() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("log.csv");
-    sifrc::ingest::eventlog::write_csv(&csv, &mut sample_events().into_iter()).unwrap();
+    let csv_log = Box::new(CsvLog::create(&csv).unwrap());
+    write_all(csv_log, &mut sample_events().into_iter()).unwrap();
     let out = import(dir.path(), &csv, &sample("detector_map.toml"), &[]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(imported(dir.path()), recorded());
     let parquet = dir.path().join("log.parquet");
-    sifrc::ingest::eventlog::write_parquet(&parquet, &mut sample_events().into_iter()).unwrap();
+    let parquet_log = Box::new(ParquetLog::create(&parquet).unwrap());
+    write_all(parquet_log, &mut sample_events().into_iter()).unwrap();
     let out = import(dir.path(), &parquet, &sample("detector_map.toml"), &[]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(imported(dir.path()), recorded());

@@ -13,8 +13,7 @@ use crate::model::faults::Faults;
 use crate::model::scenario::Scenario;
 use crate::output::format::json_bytes;
 use crate::output::progress::progress;
-use crate::report::atspm::PhaseTotals;
-use crate::report::atspm_plots::{atspm_csv, PlotData};
+use crate::report::atspm_plots::{AtspmReport, PlotData};
 use crate::report::compare::{
     comparison_csv, day_charts, improvements, periods_json, print_table, report_page, start_charts,
     summarize_methods, MethodSummary,
@@ -85,13 +84,13 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         backend.name()
     );
     let day = Day { seed, arrivals: &arrivals };
-    let (atspm, figures) = atspm_days(&scn, &controllers, &runs, &summaries, &day)?;
+    let atspm = atspm_days(&scn, &controllers, &runs, &summaries, &day)?;
     let page = report_page(
         &format!("sifrc compare: {}", scn.name),
         &meta,
         &summaries,
         &improvements,
-        (&atspm, &figures),
+        &atspm,
         &charts,
     );
     files.push(("report.html", page.into_bytes()));
@@ -106,7 +105,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         "periods": periods_json(&runs, &scn.intersection),
     });
     files.push(("compare.json", json_bytes(&json)?));
-    files.push(("atspm.csv", atspm_csv(&atspm)?));
+    files.push(("atspm.csv", atspm.csv()?));
     let modes: Vec<_> = controllers.iter().map(Controller::mode).zip(&runs).collect();
     let sheets = sheets(&scn, &modes);
     files.push(("timing.csv", timing_csv(&sheets)?));
@@ -122,7 +121,7 @@ fn atspm_days(
     runs: &[MethodRun],
     summaries: &[MethodSummary],
     day: &Day,
-) -> Result<(Vec<(String, Vec<PhaseTotals>)>, Vec<(String, String)>)> {
+) -> Result<AtspmReport> {
     let least = (0..runs.len())
         .min_by(|&a, &b| summaries[a].day.total_delay_veh_h.total_cmp(&summaries[b].day.total_delay_veh_h));
     let mut plot = PlotData::new(&Detectors::new(scn).config());
@@ -133,5 +132,5 @@ fn atspm_days(
         totals.push((run.label().to_string(), day_totals(scn, &logged, plotted)?));
     }
     let method = least.map_or("", |k| runs[k].label());
-    Ok((totals, plot.figures(method, 600)?))
+    Ok(AtspmReport { methods: totals, figures: plot.figures(method, 600)? })
 }

@@ -199,14 +199,26 @@ fn row<'a>(method: &'a str, t: &PhaseTotals) -> Row<'a> {
     }
 }
 
-/// `atspm.csv`: per method and phase the day's ATSPM totals.
-pub fn atspm_csv(methods: &[(String, Vec<PhaseTotals>)]) -> Result<Vec<u8>> {
-    rows_csv(methods.iter().flat_map(|(m, phases)| phases.iter().map(move |t| row(m, t))))
+/// What `compare` reports of ATSPM: every method's totals per phase, and the figures (with
+/// their captions) of the method plotted.
+pub struct AtspmReport {
+    pub methods: Vec<(String, Vec<PhaseTotals>)>,
+    pub figures: Vec<(String, String)>,
 }
 
-/// The report's ATSPM section: the table of every method's totals, then the plotted method's
-/// figures.
-pub fn atspm_section(page: &mut Page, methods: &[(String, Vec<PhaseTotals>)], figures: &[(String, String)]) {
+impl AtspmReport {
+    /// `atspm.csv`: per method and phase the day's ATSPM totals.
+    pub fn csv(&self) -> Result<Vec<u8>> {
+        rows_csv(self.methods.iter().flat_map(|(m, phases)| phases.iter().map(move |t| row(m, t))))
+    }
+
+    /// The report's ATSPM section: the table of every method's totals, then the figures.
+    pub fn section(&self, page: &mut Page) {
+        atspm_section(page, &self.methods, &self.figures)
+    }
+}
+
+fn atspm_section(page: &mut Page, methods: &[(String, Vec<PhaseTotals>)], figures: &[(String, String)]) {
     page.heading("ATSPM measures");
     page.paragraph(
         "Each method's simulated day as a controller's event log (sifrc export-atspm), measured as the atspm \

@@ -12,8 +12,7 @@ use crate::model::scenario::Scenario;
 use crate::output::format::{csv_error, finish_csv};
 use crate::output::html::{Cell, Page};
 use crate::output::svg::{line_chart, Chart, Series};
-use crate::report::atspm::PhaseTotals;
-use crate::report::atspm_plots::atspm_section;
+use crate::report::atspm_plots::AtspmReport;
 use crate::report::measures::{self, approach_queue, summarize, DaySummary, Measures};
 
 #[derive(Clone, Debug, Serialize)]
@@ -178,7 +177,7 @@ pub fn report_page(
     meta: &str,
     methods: &[MethodSummary],
     improvements: &[Improvement],
-    atspm: (&[(String, Vec<PhaseTotals>)], &[(String, String)]),
+    atspm: &AtspmReport,
     charts: &[(&str, String)],
 ) -> String {
     let mut page = Page::new(title, meta);
@@ -245,7 +244,7 @@ pub fn report_page(
             .collect();
         page.table(&["over", "delay %", "max SQS %"], &rows);
     }
-    atspm_section(&mut page, atspm.0, atspm.1);
+    atspm.section(&mut page);
     page.heading("Charts");
     for (name, svg) in charts {
         page.figure(svg, name);
