@@ -6,7 +6,7 @@ measures of the same days (the folder's measures/*.csv).
     /tmp/atspm-venv/bin/python scripts/atspm-check.py results/atspm
 
 The package runs on events.parquet with the folder's detector_config.csv and these settings
-(the same as sifrc's, src/report/atspm.rs): 15-minute bins; no latency offsets; split failures
+(the same as sifrc's, src/report/atspm/): 15-minute bins; no latency offsets; split failures
 per phase (by approach) with 5 s of red and occupancy thresholds 0.80 and 0.80; pedestrian
 delay from its timeline with no minimum duration and device silences of over 300 s; no removal
 of incomplete bins; no zero filling of actuations. Its `actuations` must equal sifrc's exactly, and

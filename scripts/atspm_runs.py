@@ -1,5 +1,5 @@
 """The atspm package (2.6.1) run on a log as sifrc's checks run it: the settings sifrc's own
-measures follow (src/report/atspm.rs, docs/model.md "ATSPM measures"), the tables read from
+measures follow (src/report/atspm/, docs/model.md "ATSPM measures"), the tables read from
 the package's database (its CSV output would round the floats)."""
 import pandas as pd
 import pyarrow.parquet as pq

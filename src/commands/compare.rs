@@ -13,7 +13,7 @@ use crate::model::faults::Faults;
 use crate::model::scenario::Scenario;
 use crate::output::format::json_bytes;
 use crate::output::progress::progress;
-use crate::report::atspm_plots::{AtspmReport, PlotData};
+use crate::report::atspm::plots::{AtspmReport, PlotData};
 use crate::report::compare::{
     comparison_csv, day_charts, improvements, periods_json, print_table, report_page, start_charts,
     summarize_methods, MethodSummary,

@@ -9,7 +9,8 @@ use crate::export::atspm::{log_days, readme, LogDays, DEFAULT_DATE};
 use crate::ingest::eventlog::{parse_timestamp, Event, DAY_MS};
 use crate::model::scenario::limits::MAX_DAY_S;
 use crate::output::progress::progress;
-use crate::report::atspm::{Measures, Settings, TableFiles, TABLES};
+use crate::report::atspm::tables::{TableFiles, TABLES};
+use crate::report::atspm::{Measures, Settings};
 
 /// The most days one log holds: as many as `import atspm` reads back into one scenario.
 const MAX_DAYS: usize = (MAX_DAY_S / 86_400) as usize;

@@ -12,7 +12,7 @@ use crate::model::scenario::Scenario;
 use crate::output::format::{csv_error, finish_csv};
 use crate::output::html::{Cell, Page};
 use crate::output::svg::{line_chart, Chart, Series};
-use crate::report::atspm_plots::AtspmReport;
+use crate::report::atspm::plots::AtspmReport;
 use crate::report::measures::{self, approach_queue, summarize, DaySummary, Measures};
 
 #[derive(Clone, Debug, Serialize)]

@@ -1,7 +1,6 @@
 //! The engineers' measures of simulated days, and the statistics of many of them.
 
 pub mod atspm;
-pub mod atspm_plots;
 pub mod compare;
 pub mod explain;
 pub mod measures;

@@ -19,8 +19,9 @@ use crate::model::arrivals::{crosswalk_pedestrians, generate_day, DayArrivals};
 use crate::model::intersection::indication::{Interval, Lights};
 use crate::model::scenario::Scenario;
 use crate::model::streams::day_seed;
-use crate::report::atspm::{Discard, Measures, PhaseTotals, Settings};
-use crate::report::atspm_plots::PlotData;
+use crate::report::atspm::plots::PlotData;
+use crate::report::atspm::tables::Discard;
+use crate::report::atspm::{Measures, PhaseTotals, Settings};
 
 use detectors::Detectors;
 use events::{Ending, Log, Second};

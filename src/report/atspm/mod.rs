@@ -8,16 +8,17 @@
 //! on and off in turn (sifrc's logs do; the package's repair of unpaired events is not
 //! reproduced).
 
+use crate::error::Result;
 use std::collections::{BTreeMap, VecDeque};
 use std::fmt::Write as _;
-use std::fs::File;
-use std::io::{BufWriter, Write as _};
-use std::path::{Path, PathBuf};
-
-use crate::error::{Error, Result};
 
 use crate::ingest::eventlog::{format_timestamp, Event};
 use crate::ingest::indiana::*;
+
+pub mod plots;
+pub mod tables;
+
+use tables::TableOut;
 
 /// How the measures are taken (docs/model.md, "ATSPM measures").
 #[derive(Clone, Copy, Debug)]
@@ -157,69 +158,6 @@ pub struct Measures {
     split: BTreeMap<(i64, i64), SplitBin>,
     ped_delay: BTreeMap<(i64, i64), (f64, u32)>,
     totals: BTreeMap<i64, PhaseTotals>,
-}
-
-/// The measures' tables, as the package names them and their columns.
-pub const TABLES: [(&str, &str); 6] = [
-    ("actuations", "TimeStamp,DeviceId,Detector,Total"),
-    ("arrival_on_green", "TimeStamp,DeviceId,Phase,Total_Actuations,Percent_AOG"),
-    ("split_failures", "TimeStamp,DeviceId,Phase,Green_Time,Green_Occupancy,Red_Occupancy,Split_Failure"),
-    ("terminations", "TimeStamp,DeviceId,Phase,PerformanceMeasure,Total"),
-    ("yellow_red", "TimeStamp,DeviceId,Phase,Signal_State,Red_Offset,Count"),
-    ("ped_delay", "TimeStamp,DeviceId,Phase,AvgPedDelay,Samples"),
-];
-
-/// Where the tables' rows go, one CSV per table, in `TABLES` order.
-pub trait TableOut {
-    fn write(&mut self, table: usize, rows: &str) -> Result<()>;
-    /// Write what is buffered and close the tables.
-    fn finish(self: Box<Self>) -> Result<()>;
-}
-
-/// The tables as `NAME.csv` files in a folder, each begun with its header.
-pub struct TableFiles {
-    files: Vec<(PathBuf, BufWriter<File>)>,
-}
-
-impl TableFiles {
-    pub fn create(folder: &Path) -> Result<TableFiles> {
-        std::fs::create_dir_all(folder).map_err(|e| Error::io(folder, e))?;
-        let mut files = Vec::new();
-        for (name, header) in TABLES {
-            let path = folder.join(format!("{name}.csv"));
-            let mut w = BufWriter::new(File::create(&path).map_err(|e| Error::io(&path, e))?);
-            writeln!(w, "{header}").map_err(|e| Error::io(&path, e))?;
-            files.push((path, w));
-        }
-        Ok(TableFiles { files })
-    }
-}
-
-impl TableOut for TableFiles {
-    fn write(&mut self, table: usize, rows: &str) -> Result<()> {
-        let (path, w) = &mut self.files[table];
-        w.write_all(rows.as_bytes()).map_err(|e| Error::io(path, e))
-    }
-
-    fn finish(self: Box<Self>) -> Result<()> {
-        for (path, mut w) in self.files {
-            w.flush().map_err(|e| Error::io(&path, e))?;
-        }
-        Ok(())
-    }
-}
-
-/// Tables no one reads: where only the totals are wanted.
-pub struct Discard;
-
-impl TableOut for Discard {
-    fn write(&mut self, _: usize, _: &str) -> Result<()> {
-        Ok(())
-    }
-
-    fn finish(self: Box<Self>) -> Result<()> {
-        Ok(())
-    }
 }
 
 /// The entries of `map` before `cut`, taken out of it.
