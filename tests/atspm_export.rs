@@ -7,9 +7,10 @@
 mod common;
 
 use common::tools::{run, trial, Tool};
-use sifrc::engine::layout::{vehicle_movement, vehicle_time, LEFT, THROUGH};
+use sifrc::engine::layout::{vehicle_movement, vehicle_time};
 use sifrc::ingest::eventlog::{format_timestamp, parse_timestamp, DAY_MS};
 use sifrc::model::arrivals::generate_day;
+use sifrc::model::intersection::movement::Turn;
 use sifrc::model::scenario::Scenario;
 use sifrc::model::streams::day_seed;
 use std::collections::BTreeMap;
@@ -55,13 +56,9 @@ fn arrived(scn: &Scenario, days: usize) -> BTreeMap<(String, u32), u32> {
         for (i, vehicles) in arrivals.approaches.iter().enumerate() {
             for &v in vehicles {
                 let period = (vehicle_time(v) / scn.period_s * scn.period_s) as i64 * 1000;
-                let turn = match vehicle_movement(v) {
-                    LEFT => 1,
-                    THROUGH => 2,
-                    _ => 3,
-                };
+                let turn = Turn::of_code(vehicle_movement(v)).index() as u32;
                 let at = format_timestamp(first + d as i64 * DAY_MS + period)[..19].to_string();
-                *out.entry((at, 3 * i as u32 + turn)).or_default() += 1;
+                *out.entry((at, 3 * i as u32 + turn + 1)).or_default() += 1;
             }
         }
     }

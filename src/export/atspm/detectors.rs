@@ -14,7 +14,7 @@
 
 use std::fmt::Write as _;
 
-use crate::engine::layout::{lane_index, PlantParams, APPROACHES, LANES, LANES_PER_APPROACH, NO_PHASE};
+use crate::engine::layout::{PlantParams, LANES, LANES_PER_APPROACH, NO_PHASE};
 use crate::ingest::indiana::{Configured, Function};
 use crate::model::intersection::movement::{Movement, Turn};
 use crate::model::intersection::phasing::Phase;
@@ -143,9 +143,8 @@ impl Detectors {
 
 /// The lane groups with lanes and a phase to call, and that phase.
 fn lane_group_phases(params: &PlantParams) -> Vec<(usize, Phase)> {
-    (0..APPROACHES)
-        .flat_map(|i| (0..LANES_PER_APPROACH).map(move |g| lane_index(i, g)))
-        .filter(|&l| l < LANES && params.lanes[l] > 0 && params.detector_phase[l] != NO_PHASE)
+    (0..LANES)
+        .filter(|&l| params.lanes[l] > 0 && params.detector_phase[l] != NO_PHASE)
         .map(|l| (l, params.detector_phase[l] as Phase))
         .collect()
 }

@@ -74,6 +74,11 @@ impl<'a> Log<'a> {
         }
     }
 
+    /// Per phase the walk and pedestrian clearance it times, s.
+    pub fn walk_times(&self) -> [(u32, u32); 8] {
+        self.walk
+    }
+
     fn log(&mut self, ms: i64, code: i64, param: u32) {
         self.out.push(Event { ms, controller: self.device, code, param: param as i64 });
     }

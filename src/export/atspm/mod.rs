@@ -17,6 +17,7 @@ use crate::error::Result;
 use crate::ingest::eventlog::{parse_timestamp, Event, DAY_MS};
 use crate::model::arrivals::{crosswalk_pedestrians, generate_day, DayArrivals};
 use crate::model::intersection::indication::{Interval, Lights};
+use crate::model::intersection::movement::Turn;
 use crate::model::scenario::Scenario;
 use crate::model::streams::day_seed;
 use crate::report::atspm::plots::PlotData;
@@ -49,7 +50,7 @@ pub fn log_days(
 ) -> Result<()> {
     let detectors = Detectors::new(scn);
     let mode = controller.mode();
-    let mut log = Log::new(&detectors, spec.device, ending(scn, mode), walk_times(scn));
+    let mut log = new_log(scn, &detectors, spec.device, mode);
     for d in 0..spec.days {
         let seed = day_seed(spec.seed, d);
         let arrivals = generate_day(scn, seed);
@@ -72,7 +73,7 @@ pub fn day_totals(
     mut plot: Option<&mut PlotData>,
 ) -> Result<Vec<PhaseTotals>> {
     let detectors = Detectors::new(scn);
-    let mut log = Log::new(&detectors, 1, ending(scn, day.mode), walk_times(scn));
+    let mut log = new_log(scn, &detectors, 1, day.mode);
     let mut measures = Measures::new(Settings::default(), 1, &detectors.config(), Box::new(Discard));
     let midnight = parse_timestamp(format!("{DEFAULT_DATE} 00:00:00").as_bytes()).unwrap_or(0);
     let start = midnight + scn.start_min as i64 * 60_000;
@@ -86,13 +87,15 @@ pub fn day_totals(
     Ok(measures.finish()?.1)
 }
 
-/// How a controller of `mode` ends its greens in the log.
-pub fn ending(scn: &Scenario, mode: Mode) -> Ending {
-    match mode {
+/// The log of a controller of `mode` on `scn`'s intersection: how it ends its greens, and its
+/// walk phases' walks and clearances.
+fn new_log<'a>(scn: &Scenario, detectors: &'a Detectors, device: i64, mode: Mode) -> Log<'a> {
+    let ending = match mode {
         Mode::Actuated => Ending::GapOrMax(scn.plant_params().max_green),
         Mode::Field => Ending::Unknown,
         _ => Ending::ForceOff,
-    }
+    };
+    Log::new(detectors, device, ending, walk_times(scn))
 }
 
 /// A day a controller ran: its periods, its mode, its arrivals and their seed.
@@ -113,7 +116,7 @@ pub fn log_day(
     mut on_event: impl FnMut(Event) -> Result<()>,
     mut on_period: impl FnMut(),
 ) -> Result<()> {
-    let (mode, params, walk) = (day.mode, scn.plant_params(), walk_times(scn));
+    let (mode, params, walk) = (day.mode, scn.plant_params(), log.walk_times());
     let seconds = scn.day_seconds();
     // Plans and field greens are known before the re-run; an in-plant controller's rings
     // are read from its states.
@@ -147,7 +150,7 @@ pub fn log_day(
 }
 
 /// Per phase, the longest walk and pedestrian clearance of the crosswalks that walk with it.
-pub fn walk_times(scn: &Scenario) -> [(u32, u32); 8] {
+fn walk_times(scn: &Scenario) -> [(u32, u32); 8] {
     let mut out = [(0, 0); 8];
     for c in &scn.crosswalks {
         if let Some(p) = scn.intersection.walk_phase(c.approach) {
@@ -195,12 +198,7 @@ impl<'a> DayFeed<'a> {
         let mut out = [[0; 3]; APPROACHES];
         for (i, vehicles) in self.arrivals.approaches.iter().enumerate() {
             while let Some(&v) = vehicles.get(self.next[i]).filter(|&&v| vehicle_time(v) <= t) {
-                let turn = match vehicle_movement(v) {
-                    LEFT => 0,
-                    THROUGH => 1,
-                    _ => 2,
-                };
-                out[i][turn] += (vehicle_time(v) == t) as u32;
+                out[i][Turn::of_code(vehicle_movement(v)).index()] += (vehicle_time(v) == t) as u32;
                 self.next[i] += 1;
             }
         }

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use super::network::{Layout, NAMES};
-use crate::engine::layout::{vehicle_approach, vehicle_movement, vehicle_time, LEFT, RIGHT};
+use crate::engine::layout::{vehicle_approach, vehicle_movement, vehicle_time};
 use crate::model::arrivals::DayArrivals;
 use crate::model::intersection::movement::{Movement, Turn};
 use crate::model::scenario::Scenario;
@@ -14,15 +14,6 @@ pub(super) struct Trips {
     pub xml: String,
     pub vehicles: usize,
     pub pedestrians: usize,
-}
-
-/// The turn of a vehicle's movement code.
-fn turn(code: u32) -> Turn {
-    match code {
-        LEFT => Turn::Left,
-        RIGHT => Turn::Right,
-        _ => Turn::Through,
-    }
 }
 
 /// The route of movement `m`: "N_left".
@@ -53,7 +44,7 @@ pub(super) fn routes(
     }
     let mut trips: Vec<(u32, String)> = (vehicles.iter().enumerate())
         .map(|(n, &(t, i, code))| {
-            let route = route_id(Movement::new(i, turn(code)));
+            let route = route_id(Movement::new(i, Turn::of_code(code)));
             let line = format!(
                 "    <vehicle id=\"v{n}\" type=\"car\" route=\"{route}\" depart=\"{t}\" departLane=\"best\" departSpeed=\"max\"/>"
             );

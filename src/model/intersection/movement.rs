@@ -4,7 +4,7 @@
 //! right. From approach `i` a left turn leaves by leg `i + 1`, a through by `i + 2` and a
 //! right turn by `i + 3` (mod 4): north's left-turners head east.
 
-use crate::engine::layout::APPROACHES;
+use crate::engine::layout::{APPROACHES, LEFT, RIGHT};
 
 /// Short names of approaches 0..4, for where their vehicles come from.
 pub const APPROACH_CODES: [&str; APPROACHES] = ["N", "E", "S", "W"];
@@ -22,6 +22,15 @@ impl Turn {
     /// Its place in `ALL`.
     pub const fn index(self) -> usize {
         self as usize
+    }
+
+    /// The turn of a vehicle's movement code (`layout::vehicle_movement`).
+    pub const fn of_code(code: u32) -> Turn {
+        match code {
+            LEFT => Turn::Left,
+            RIGHT => Turn::Right,
+            _ => Turn::Through,
+        }
     }
 
     pub const fn name(self) -> &'static str {
