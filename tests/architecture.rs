@@ -10,17 +10,19 @@ use std::path::Path;
 
 /// The top-level modules (folders of `src/`, or files at its top), from the bottom up.
 const LAYERS: &[&str] = &[
-    "error",   // Files and formats, nothing of the domain.
-    "output",  // The plant, the lockstep kernel, the CPU backend and batches.
-    "engine",  // The wgpu backend, and the choice between it and the CPU.
-    "gpu",     // The intersection, its demand and signal plans, seeded streams, detector faults.
-    "model",   // Real data in.
-    "ingest",  // Cutting a command into shards and checking a set of them.
-    "shard",   // The timing methods, the days they run, the rule base.
-    "control", // The engineers' measures and the statistics of many days.
-    "report",  // Sweeps over many days and levels.
-    "study", "export", "bench", // The command line: options in, one call per command.
-    "commands",
+    "error",    // What can go wrong, with its exit status.
+    "output",   // Files and formats, nothing of the domain.
+    "engine",   // The plant, the lockstep kernel, the CPU backend and batches.
+    "gpu",      // The wgpu backend, and the choice between it and the CPU.
+    "model",    // The intersection, its demand and signal plans, seeded streams, detector faults.
+    "ingest",   // Real data in.
+    "shard",    // Cutting a command into shards and checking a set of them.
+    "control",  // The timing methods, the days they run, the rule base.
+    "report",   // The engineers' measures and the statistics of many days.
+    "export",   // Simulated days out: SUMO scenarios, event logs, timing tables.
+    "study",    // Sweeps over many days and levels (measured as the exports log them).
+    "bench",    // What `sifrc bench` measures.
+    "commands", // The command line: options in, one call per command.
 ];
 
 /// The modules allowed `unsafe` code, each for one reason.

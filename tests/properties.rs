@@ -171,7 +171,7 @@ proptest! {
         let settings = Settings { internal_reps: 1, ..Settings::default() };
         let controllers: Vec<Controller> =
             [Method::Fixed, Method::Realtime].iter().map(|&m| Controller::new(m, &scn, &settings, None).unwrap()).collect();
-        let spec = SweepSpec { scn: &scn, seed: 1, days: 2, scales: vec![1.0], faults: vec![Faults::NONE] };
+        let spec = SweepSpec { scn: &scn, seed: 1, days: 2, scales: vec![1.0], faults: vec![Faults::NONE], atspm: false };
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("c.jsonl");
         let mut text = "\"fp\"\n".to_string() + &records.join("\n");

@@ -78,7 +78,14 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
         .unwrap();
     let compare = summarize_methods(&scn, &compare[0]);
 
-    let spec = SweepSpec { scn: &scn, seed: 11, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
+    let spec = SweepSpec {
+        scn: &scn,
+        seed: 11,
+        days: 3,
+        scales: vec![1.0],
+        faults: vec![Faults::NONE],
+        atspm: false,
+    };
     let dir = tempfile::tempdir().unwrap();
     let days = run_checkpointed(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {})
         .unwrap();
@@ -99,7 +106,14 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
 fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     let scn = short_scenario();
     let cs = controllers(&scn);
-    let spec = SweepSpec { scn: &scn, seed: 5, days: 5, scales: vec![0.9, 1.1], faults: vec![Faults::NONE] };
+    let spec = SweepSpec {
+        scn: &scn,
+        seed: 5,
+        days: 5,
+        scales: vec![0.9, 1.1],
+        faults: vec![Faults::NONE],
+        atspm: false,
+    };
     let dir = tempfile::tempdir().unwrap();
     let whole =
         run_checkpointed(&spec, &cs, "fp", &dir.path().join("a.jsonl"), false, &CpuBackend::default(), || {})
@@ -150,6 +164,7 @@ fn stats_row(day: usize, method: Method, delay: f64) -> DayStats {
         peak_critical_v_c: 0.5,
         compute_s: 0.0,
         measures: Default::default(),
+        atspm: None,
     }
 }
 
@@ -191,7 +206,14 @@ fn demand_scales_parse() {
 fn sweep_measures_pool_every_days_cycles() {
     let scn = short_scenario();
     let cs = controllers(&scn);
-    let spec = SweepSpec { scn: &scn, seed: 5, days: 3, scales: vec![1.0], faults: vec![Faults::NONE] };
+    let spec = SweepSpec {
+        scn: &scn,
+        seed: 5,
+        days: 3,
+        scales: vec![1.0],
+        faults: vec![Faults::NONE],
+        atspm: false,
+    };
     let dir = tempfile::tempdir().unwrap();
     let days = run_checkpointed(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {})
         .unwrap();

@@ -13,14 +13,17 @@ use crate::output::checkpoint::Checkpoint;
 use crate::output::folder::Output;
 use crate::output::format::{json_bytes, rows_csv};
 use crate::output::progress::progress;
-use crate::report::sweep::{demand_chart, print_table, report_page, statistics, summary_csv, DayStats};
+use crate::report::atspm::summary::stats_csv;
+use crate::report::sweep::{
+    atspm_days_csv, atspm_of, demand_chart, print_table, report_page, statistics, summary_csv, DayStats,
+};
 use crate::shard::set::ShardSet;
 use crate::shard::write::{commit, RunInfo, ShardInfo};
 use crate::shard::{Shard, Units};
 use crate::study::sweep::{merged_days, parse_scales, run_sweep, DayPart, SweepRun, SweepSpec};
 
 #[derive(clap::Args, Debug)]
-#[command(mut_arg("out", |a| a.help("Folder for sweep_days.csv, sweep_summary.csv, sweep.json, report.html and delay_vs_demand.svg [default: results/sweep]; with --shard, the folder of the shards' folders [default: results/sweep-shards]")))]
+#[command(mut_arg("out", |a| a.help("Folder for sweep_days.csv, sweep_summary.csv, sweep.json, report.html and delay_vs_demand.svg (and, with --atspm, sweep_atspm.csv and sweep_atspm_days.csv) [default: results/sweep]; with --shard, the folder of the shards' folders [default: results/sweep-shards]")))]
 pub struct SweepArgs {
     #[command(flatten)]
     pub common: CommonArgs,
@@ -39,6 +42,12 @@ pub struct SweepArgs {
     /// folder, written after every period)
     #[arg(long)]
     pub resume: bool,
+    /// Also log every day of every method as a controller's event log and measure it as the
+    /// atspm package does (arrivals on green, split failures, terminations, actuations in
+    /// yellow and red, pedestrian delay): sweep_atspm.csv, sweep_atspm_days.csv and a section
+    /// of report.html. About 0.1-0.2 s per day and method on one core
+    #[arg(long)]
+    pub atspm: bool,
     #[command(flatten)]
     pub shard: ShardArgs,
     #[command(flatten)]
@@ -54,6 +63,7 @@ struct Setup {
     faults: Vec<Faults>,
     seed: u64,
     days: usize,
+    atspm: bool,
     /// Every setting the results depend on (`SweepSpec::fingerprint`).
     fingerprint: String,
 }
@@ -82,6 +92,7 @@ impl Setup {
             faults,
             seed: a.common.seed,
             days: a.days,
+            atspm: a.atspm,
             fingerprint: String::new(),
         };
         setup.fingerprint = setup.spec().fingerprint(&setup.lineup, &setup.controllers);
@@ -95,6 +106,7 @@ impl Setup {
             days: self.days,
             scales: self.scales.clone(),
             faults: self.faults.clone(),
+            atspm: self.atspm,
         }
     }
 }
@@ -193,14 +205,16 @@ fn render(setup: &Setup, days: &[DayStats], took: &str, out: Output) -> Result<(
         setup.seed,
     );
     let page = report_page(&format!("sifrc sweep: {}", scn.name), &meta, &stats, &chart);
-    out.commit_folder(
-        "sweep",
-        &[
-            ("sweep_days.csv", rows_csv(days)?),
-            ("sweep_summary.csv", summary_csv(&stats)?),
-            ("sweep.json", json_bytes(&json)?),
-            ("report.html", page.into_bytes()),
-            ("delay_vs_demand.svg", chart.into_bytes()),
-        ],
-    )
+    let mut files = vec![
+        ("sweep_days.csv", rows_csv(days)?),
+        ("sweep_summary.csv", summary_csv(&stats)?),
+        ("sweep.json", json_bytes(&json)?),
+        ("report.html", page.into_bytes()),
+        ("delay_vs_demand.svg", chart.into_bytes()),
+    ];
+    if setup.atspm {
+        files.push(("sweep_atspm.csv", stats_csv(&atspm_of(&stats))?));
+        files.push(("sweep_atspm_days.csv", atspm_days_csv(days)?));
+    }
+    out.commit_folder("sweep", &files)
 }

@@ -34,6 +34,20 @@ pub fn t975(df: usize) -> f64 {
     }
 }
 
+/// Mean and 95% CI half-width.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct MeanCi {
+    pub mean: f64,
+    pub ci95: f64,
+}
+
+impl MeanCi {
+    pub fn of(xs: &[f64]) -> MeanCi {
+        let (mean, ci95) = mean_ci95(xs);
+        MeanCi { mean, ci95 }
+    }
+}
+
 /// Mean and half-width of the 95% t interval of `xs` (half-width 0 for fewer than two values).
 pub fn mean_ci95(xs: &[f64]) -> (f64, f64) {
     let n = xs.len();

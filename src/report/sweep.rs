@@ -7,12 +7,14 @@ use serde::{Deserialize, Serialize};
 use crate::control::method::Method;
 use crate::error::Result;
 use crate::model::scenario::Scenario;
-use crate::output::format::{csv_error, finish_csv};
+use crate::output::format::{csv_error, finish_csv, rows_csv};
 use crate::output::html::{Cell, Page};
 use crate::output::svg::{line_chart, Chart, Series};
+use crate::report::atspm::summary::{phase_stats, stats_section, PhaseStats, StatsOf};
+use crate::report::atspm::PhaseTotals;
 use crate::report::measures;
 use crate::report::measures::{measure_columns, measure_values, DayMeasures, Measures};
-use crate::report::stats::mean_ci95;
+use crate::report::stats::MeanCi;
 
 /// One method on one day at one level (demand scale and detector faults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,20 +40,9 @@ pub struct DayStats {
     /// What the day adds to the method's engineers' measures (per approach: in the summary).
     #[serde(skip)]
     pub measures: DayMeasures,
-}
-
-/// Mean and 95% CI half-width.
-#[derive(Clone, Debug, Serialize)]
-pub struct MeanCi {
-    pub mean: f64,
-    pub ci95: f64,
-}
-
-impl MeanCi {
-    fn of(xs: &[f64]) -> MeanCi {
-        let (mean, ci95) = mean_ci95(xs);
-        MeanCi { mean, ci95 }
-    }
+    /// The day's ATSPM totals per phase, when the sweep measures them (`sweep_atspm_days.csv`).
+    #[serde(skip)]
+    pub atspm: Option<Vec<PhaseTotals>>,
 }
 
 /// A method at one level, over the sweep's days.
@@ -81,6 +72,9 @@ pub struct MethodStats {
     /// Over all the days together: percentiles over all their cycles (measures::Measures).
     #[serde(flatten)]
     pub measures: Measures,
+    /// Per phase the ATSPM measures over the days, when the sweep measures them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub atspm: Vec<PhaseStats>,
 }
 
 /// Per level (demand scale, faults label) and method: estimates over the days, and paired
@@ -130,10 +124,17 @@ pub fn statistics(
                 evaluations: mine.iter().map(|d| d.evaluations).sum(),
                 compute_s: mine.iter().map(|d| d.compute_s).sum(),
                 measures: Measures::over(scn, &mine.iter().map(|d| &d.measures).collect::<Vec<_>>()),
+                atspm: atspm_stats(&mine),
             });
         }
     }
     out
+}
+
+/// The ATSPM statistics of a method's days, none unless every day was measured.
+fn atspm_stats(days: &[&DayStats]) -> Vec<PhaseStats> {
+    let totals: Option<Vec<&[PhaseTotals]>> = days.iter().map(|d| d.atspm.as_deref()).collect();
+    totals.filter(|t| !t.is_empty()).map_or(Vec::new(), |t| phase_stats(&t))
 }
 
 pub fn print_table(stats: &[MethodStats]) {
@@ -276,6 +277,10 @@ pub fn report_page(title: &str, meta: &str, stats: &[MethodStats], chart: &str) 
         stats.iter().map(|m| (Method::label(m.method).to_string(), best(m), lead(m))).collect();
     let measures: Vec<&Measures> = stats.iter().map(|m| &m.measures).collect();
     measures::approach_tables(&mut page, &["level", "method"], &leads, &measures);
+    let atspm = atspm_of(stats);
+    if !atspm.is_empty() {
+        stats_section(&mut page, &atspm);
+    }
     page.heading("Delay against demand");
     if stats.iter().any(|m| m.scale != stats[0].scale) {
         page.figure(chart, "delay_vs_demand.svg");
@@ -283,6 +288,42 @@ pub fn report_page(title: &str, meta: &str, stats: &[MethodStats], chart: &str) 
         page.paragraph("One demand level: sweep several with --demand-scale A:B:STEP to see where each method breaks down.");
     }
     page.finish(title)
+}
+
+/// The methods' ATSPM statistics, level by level (none where the sweep did not measure them).
+pub fn atspm_of<'a>(stats: &'a [MethodStats]) -> Vec<StatsOf<'a>> {
+    let of = |m: &'a MethodStats| StatsOf {
+        scale: m.scale,
+        faults: &m.faults,
+        method: Method::label(m.method),
+        phases: &m.atspm,
+    };
+    stats.iter().filter(|m| !m.atspm.is_empty()).map(of).collect()
+}
+
+/// Which day a row of `sweep_atspm_days.csv` is of, before its phase's totals.
+#[derive(Serialize)]
+struct DayColumns<'a> {
+    scale: f64,
+    faults: &'a str,
+    day: usize,
+    seed: u64,
+    method: &'static str,
+}
+
+/// `sweep_atspm_days.csv`: every measured day's ATSPM totals, per method and phase.
+pub fn atspm_days_csv(days: &[DayStats]) -> Result<Vec<u8>> {
+    let rows = days.iter().flat_map(|d| {
+        let of = DayColumns {
+            scale: d.scale,
+            faults: &d.faults,
+            day: d.day,
+            seed: d.seed,
+            method: Method::label(d.method),
+        };
+        d.atspm.iter().flatten().map(move |t| (DayColumns { ..of }, t.row()))
+    });
+    rows_csv(rows)
 }
 
 /// Average delay against demand scale, one line per method (where does each break down?), at

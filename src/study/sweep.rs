@@ -2,6 +2,7 @@
 //! every demand level and detector-fault setting, each level's days and methods together (one
 //! evaluation batch per period for all of them); checkpointed, and cut into shards.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::control::day::{check_decision, run_days, Day, Decision, MethodRun};
@@ -11,11 +12,13 @@ use crate::control::method::Method;
 use crate::control::policy::Controller;
 use crate::engine::batch::Backend;
 use crate::error::{Error, Result};
+use crate::export::atspm::{day_totals, LoggedDay};
 use crate::model::arrivals::generate_day;
 use crate::model::faults::Faults;
 use crate::model::scenario::Scenario;
 use crate::model::streams::day_seed;
 use crate::output::checkpoint::Checkpoint;
+use crate::report::atspm::PhaseTotals;
 use crate::report::measures::{summarize, DayMeasures};
 use crate::report::sweep::DayStats;
 use crate::shard::set::ShardSet;
@@ -27,17 +30,20 @@ use crate::shard::Units;
 pub struct DayPart {
     stats: DayStats,
     measures: DayMeasures,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    atspm: Option<Vec<PhaseTotals>>,
 }
 
 impl DayPart {
     pub fn split(mut stats: DayStats) -> (DayPart, f64) {
         let measures = std::mem::take(&mut stats.measures);
+        let atspm = stats.atspm.take();
         let compute_s = std::mem::take(&mut stats.compute_s);
-        (DayPart { stats, measures }, compute_s)
+        (DayPart { stats, measures, atspm }, compute_s)
     }
 
     fn join(self, compute_s: f64) -> DayStats {
-        DayStats { measures: self.measures, compute_s, ..self.stats }
+        DayStats { measures: self.measures, atspm: self.atspm, compute_s, ..self.stats }
     }
 }
 
@@ -71,6 +77,8 @@ pub struct SweepSpec<'a> {
     pub scales: Vec<f64>,
     /// Detector faults; every demand scale is run with each.
     pub faults: Vec<Faults>,
+    /// Whether every day of every method is also logged and measured as ATSPM measures it.
+    pub atspm: bool,
 }
 
 impl SweepSpec<'_> {
@@ -128,7 +136,7 @@ impl SweepSpec<'_> {
         format!(
             "sifrc sweep: scenario {} ({}, digest {:016x}), seed {}, days {}, scales {:?}, faults {:?}, \
              methods {}, prediction {:?}, internal reps {}, window {}, webster cycle {}, cycles {}, split step {}, candidates {}, \
-             objective {}, rules {}{}",
+             objective {}, rules {}{}{}",
             self.scn.name,
             self.scn.origin,
             self.scn.digest,
@@ -146,7 +154,8 @@ impl SweepSpec<'_> {
             s.candidates,
             s.objective,
             lineup.rules.as_ref().map_or(DEFAULT_RULES_NAME.to_string(), |r| r.display().to_string()),
-            rules.map_or(String::new(), |d| format!(" (digest {d:016x})"))
+            rules.map_or(String::new(), |d| format!(" (digest {d:016x})")),
+            if self.atspm { ", ATSPM measures" } else { "" }
         )
     }
 }
@@ -245,12 +254,40 @@ pub fn run_sweep(
             on_period();
             Ok(())
         })?;
+        let mut atspm = match spec.atspm {
+            true => atspm_totals(&scn, &days, controllers, &runs)?.into_iter().map(Some).collect(),
+            false => vec![None; days.len() * controllers.len()],
+        }
+        .into_iter();
         for (k, day_runs) in runs.iter().enumerate() {
             let at = DayAt { scale, faults: faults.label(), day: day_numbers[k], seed: seeds[k] };
-            out.extend(day_runs.iter().map(|run| at.stats(&scn, run)));
+            for run in day_runs {
+                out.push(DayStats { atspm: atspm.next().flatten(), ..at.stats(&scn, run) });
+            }
         }
     }
     Ok(out)
+}
+
+/// Every run's day as an event log, measured as ATSPM measures it: per day, per method (in
+/// the order of `runs`), the totals per phase. Runs are logged in parallel, each on its own.
+fn atspm_totals(
+    scn: &Scenario,
+    days: &[Day],
+    controllers: &[Controller],
+    runs: &[Vec<MethodRun>],
+) -> Result<Vec<Vec<PhaseTotals>>> {
+    let logged: Vec<LoggedDay> = (days.iter().zip(runs))
+        .flat_map(|(day, day_runs)| {
+            controllers.iter().zip(day_runs).map(|(c, run)| LoggedDay {
+                run,
+                mode: c.mode(),
+                arrivals: day.arrivals,
+                seed: day.seed,
+            })
+        })
+        .collect();
+    logged.par_iter().map(|day| day_totals(scn, day, None)).collect()
 }
 
 /// Which day of which level a run is.
@@ -282,6 +319,7 @@ impl DayAt {
             peak_critical_v_c: summary.measures.peak_critical_v_c,
             compute_s: run.compute_s,
             measures: DayMeasures::of(scn, &run.periods),
+            atspm: None,
         }
     }
 }
@@ -298,6 +336,10 @@ pub fn merged_days(spec: &SweepSpec, controllers: &[Controller], set: &ShardSet)
             return Err(record.error(format!("record for {theirs}, expected {key}")));
         }
         let compute_s = record.compute_s.ok_or_else(|| record.error("no compute time in run.json".into()))?;
+        if record.value.atspm.is_some() != spec.atspm {
+            let has = if spec.atspm { "no" } else { "unasked" };
+            return Err(record.error(format!("{has} ATSPM measures for {key}")));
+        }
         days.push(record.value.join(compute_s));
     }
     Ok(days)

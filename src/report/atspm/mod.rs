@@ -16,6 +16,7 @@ use crate::ingest::eventlog::{format_timestamp, Event};
 use crate::ingest::indiana::*;
 
 pub mod plots;
+pub mod summary;
 pub mod tables;
 
 use tables::TableOut;
@@ -119,7 +120,7 @@ struct SplitBin {
 }
 
 /// One phase's measures over the whole log: the bins' counts summed.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseTotals {
     pub phase: i64,
     pub advance_actuations: u32,

@@ -157,46 +157,10 @@ fn timing_row(phase: i64, p: &PhaseLog, from: i64, window_s: i64) -> TimingRow {
     TimingRow { label: format!("phase {phase}"), intervals, ticks }
 }
 
-/// One method's ATSPM totals of one phase, as `atspm.csv` lists them.
+/// The method of a row of `atspm.csv`, before its phase's totals.
 #[derive(serde::Serialize)]
-struct Row<'a> {
+struct MethodColumn<'a> {
     method: &'a str,
-    phase: i64,
-    advance_actuations: u32,
-    arrivals_on_green: u32,
-    arrivals_on_green_pct: f64,
-    cycles: u32,
-    split_failures: u32,
-    split_failures_pct: f64,
-    gap_outs: u32,
-    max_outs: u32,
-    force_offs: u32,
-    yellow_actuations: u32,
-    red_actuations: u32,
-    pedestrian_waits: u32,
-    pedestrian_delay_s: f64,
-}
-
-fn row<'a>(method: &'a str, t: &PhaseTotals) -> Row<'a> {
-    let pct = |a: u32, b: u32| if b > 0 { 100.0 * a as f64 / b as f64 } else { 0.0 };
-    let delay = if t.pedestrian_waits > 0 { t.pedestrian_wait_s / t.pedestrian_waits as f64 } else { 0.0 };
-    Row {
-        method,
-        phase: t.phase,
-        advance_actuations: t.advance_actuations,
-        arrivals_on_green: t.arrivals_on_green,
-        arrivals_on_green_pct: pct(t.arrivals_on_green, t.advance_actuations),
-        cycles: t.cycles,
-        split_failures: t.split_failures,
-        split_failures_pct: pct(t.split_failures, t.cycles),
-        gap_outs: t.gap_outs,
-        max_outs: t.max_outs,
-        force_offs: t.force_offs,
-        yellow_actuations: t.yellow_actuations,
-        red_actuations: t.red_actuations,
-        pedestrian_waits: t.pedestrian_waits,
-        pedestrian_delay_s: delay,
-    }
 }
 
 /// What `compare` reports of ATSPM: every method's totals per phase, and the figures (with
@@ -209,7 +173,11 @@ pub struct AtspmReport {
 impl AtspmReport {
     /// `atspm.csv`: per method and phase the day's ATSPM totals.
     pub fn csv(&self) -> Result<Vec<u8>> {
-        rows_csv(self.methods.iter().flat_map(|(m, phases)| phases.iter().map(move |t| row(m, t))))
+        rows_csv(
+            self.methods
+                .iter()
+                .flat_map(|(method, phases)| phases.iter().map(move |t| (MethodColumn { method }, t.row()))),
+        )
     }
 
     /// The report's ATSPM section: the table of every method's totals, then the figures.
@@ -228,7 +196,7 @@ fn atspm_section(page: &mut Page, methods: &[(String, Vec<PhaseTotals>)], figure
     );
     let num = |x: f64, digits: usize| Cell::Number(format!("{x:.digits$}"));
     let rows: Vec<(String, bool, Vec<Cell>)> = (methods.iter())
-        .flat_map(|(m, phases)| phases.iter().map(move |t| (m, row(m, t))))
+        .flat_map(|(m, phases)| phases.iter().map(move |t| (m, t.row())))
         .map(|(m, r)| {
             let cells = vec![
                 Cell::Text(m.clone()),
