@@ -160,9 +160,11 @@ fn reports_render_every_method_with_no_network_request() {
         "cpu",
     ];
     sifrc(&[&["compare", "--out", "cmp"], &quick[..]].concat(), dir.path());
-    // Two demand levels, so the sweep's page has its delay-against-demand plot.
+    // Two demand levels, so the sweep's page has its delay-against-demand plot, and its days'
+    // ATSPM measures.
     sifrc(
-        &[&["sweep", "--days", "2", "--demand-scale", "0.9:1:0.1", "--out", "sw"], &quick[..]].concat(),
+        &[&["sweep", "--days", "2", "--demand-scale", "0.9:1:0.1", "--atspm", "--out", "sw"], &quick[..]]
+            .concat(),
         dir.path(),
     );
     // The ATSPM plots of the method with the least delay, a coordination diagram per phase with
@@ -177,5 +179,7 @@ fn reports_render_every_method_with_no_network_request() {
         "Timing and actuations",
     ];
     check_report(&browser, &dir.path().join("cmp/report.html"), &keep, "compare", &METHODS, &atspm);
-    check_report(&browser, &dir.path().join("sw/report.html"), &keep, "sweep", &METHODS, &[]);
+    // The sweep's ATSPM table, a row per method and phase.
+    let sweep_atspm = ["<h2>ATSPM measures</h2>", "<tr data-key=\"fixed-2\"", "<tr data-key=\"actuated-6\""];
+    check_report(&browser, &dir.path().join("sw/report.html"), &keep, "sweep", &METHODS, &sweep_atspm);
 }

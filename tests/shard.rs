@@ -14,7 +14,8 @@ use sifrc::shard::{Shard, Units};
 
 const RULES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/rulebase-abshar.csv");
 
-/// Two demand levels and two fault settings of five days: 20 units, every kind of method.
+/// Two demand levels and two fault settings of five days: 20 units, every kind of method, each
+/// day measured as an event log too.
 fn sweep_args() -> Vec<&'static str> {
     vec![
         "sweep",
@@ -34,6 +35,7 @@ fn sweep_args() -> Vec<&'static str> {
         "1",
         "--backend",
         "cpu",
+        "--atspm",
     ]
 }
 
@@ -92,7 +94,7 @@ fn merged_sweep_shards_are_the_single_machine_outputs() {
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     }
     ok(&["merge", "set", "--out", "merged"], d);
-    assert_eq!(std::fs::read_dir(d.join("merged")).unwrap().count(), 6);
+    assert_eq!(std::fs::read_dir(d.join("merged")).unwrap().count(), 8);
     common::assert_same_outputs(&d.join("merged"), &d.join("single"));
     // The files without compute times are equal byte for byte, manifest included.
     for name in ["report.html", "delay_vs_demand.svg", "manifest.json"] {
@@ -216,11 +218,14 @@ fn merge_refuses_every_bad_set() {
     let d = dir.path();
     let sweep = sweep_args();
     shards(&sweep, 3, "set", d);
-    // A shard of another seed, of another count, of a rule base, and a whole output.
+    // A shard of another seed, of another count, without the ATSPM measures, of a rule base,
+    // and a whole output.
     ok(&strs(&with(&sweep, &["--seed", "2", "--shard", "1/3", "--out", "seed2"])), d);
     ok(&strs(&with(&sweep, &["--shard", "0/4", "--out", "four"])), d);
     ok(&strs(&with(RULEBASE, &["--shard", "1/3", "--out", "rules"])), d);
     ok(&strs(&with(&sweep, &["--out", "whole"])), d);
+    let plain: Vec<&str> = sweep.iter().copied().filter(|&a| a != "--atspm").collect();
+    ok(&strs(&with(&plain, &["--shard", "1/3", "--out", "plain"])), d);
     let merge = |dirs: &[&str]| refused(&[&["merge"], dirs, &["--out", "merged"]].concat(), d, "merged");
 
     let err = merge(&["set/shard-0-of-3", "set/shard-2-of-3"]);
@@ -232,6 +237,8 @@ fn merge_refuses_every_bad_set() {
         err.contains("shards of different runs") && err.contains("seed 1") && err.contains("seed 2"),
         "{err}"
     );
+    let err = merge(&["set/shard-0-of-3", "plain/shard-1-of-3", "set/shard-2-of-3"]);
+    assert!(err.contains("shards of different runs") && err.contains("ATSPM measures"), "{err}");
     let err = merge(&["set/shard-0-of-3", "four/shard-0-of-4"]);
     assert!(err.contains("3 and 4 shards"), "{err}");
     let err = merge(&["set/shard-0-of-3", "rules/shard-1-of-3"]);

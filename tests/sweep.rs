@@ -1,4 +1,4 @@
-//! Sweeps: day 0 is `compare`, an interrupted sweep resumes to the same answer, and the
+//! Sweeps: day 0 is `compare` (its ATSPM measures included), an interrupted sweep resumes to the same answer, and the
 //! statistics are the textbook ones.
 
 mod common;
@@ -12,6 +12,7 @@ use sifrc::control::settings::Settings;
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::layout::JobResult;
+use sifrc::export::atspm::{day_totals, LoggedDay};
 use sifrc::model::arrivals::generate_day;
 use sifrc::model::faults::Faults;
 use sifrc::model::scenario::Scenario;
@@ -71,12 +72,12 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
     let scn = short_scenario();
     let cs = controllers(&scn);
     let arrivals = generate_day(&scn, 11);
-    let compare =
+    let runs =
         run_days(&scn, &[Day { seed: 11, arrivals: &arrivals }], &cs, &CpuBackend::default(), &[], |_, _| {
             Ok(())
         })
         .unwrap();
-    let compare = summarize_methods(&scn, &compare[0]);
+    let compare = summarize_methods(&scn, &runs[0]);
 
     let spec = SweepSpec {
         scn: &scn,
@@ -84,7 +85,7 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
         days: 3,
         scales: vec![1.0],
         faults: vec![Faults::NONE],
-        atspm: false,
+        atspm: true,
     };
     let dir = tempfile::tempdir().unwrap();
     let days = run_checkpointed(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {})
@@ -96,6 +97,12 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
         assert_eq!(d0.total_delay_veh_h, m.day.total_delay_veh_h, "{:?}", m.method);
         assert_eq!((d0.max_sqs, d0.mean_sqs), (m.day.max_sqs, m.day.mean_sqs));
         assert_eq!(d0.evaluations, m.evaluations_total);
+    }
+    // Its ATSPM measures are those of compare's event log of the day.
+    for (c, run) in cs.iter().zip(&runs[0]) {
+        let logged = LoggedDay { run, mode: c.mode(), arrivals: &arrivals, seed: 11 };
+        let d0 = days.iter().find(|d| d.day == 0 && d.method == run.method).unwrap();
+        assert_eq!(d0.atspm.as_ref(), Some(&day_totals(&scn, &logged, None).unwrap()), "{:?}", run.method);
     }
     // Later days are other days.
     assert_ne!(days.iter().find(|d| d.day == 1).unwrap().total_delay_veh_h, days[0].total_delay_veh_h);
@@ -112,7 +119,7 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
         days: 5,
         scales: vec![0.9, 1.1],
         faults: vec![Faults::NONE],
-        atspm: false,
+        atspm: true,
     };
     let dir = tempfile::tempdir().unwrap();
     let whole =
@@ -134,6 +141,7 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
 
     let counting = Counting::default();
     let resumed = run_checkpointed(&spec, &cs, "fp", &ckpt, true, &counting, || {}).unwrap();
+    assert!(whole.iter().all(|d| d.atspm.is_some()));
     assert_eq!(strip_time(resumed), strip_time(whole));
     // Replayed periods re-run only the plant (one job per day and method), not the searches.
     let first_level_plant_jobs = 12 * 5 * cs.len();

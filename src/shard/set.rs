@@ -228,9 +228,13 @@ fn same_run(a: &Part, b: &Part) -> Result<()> {
 fn first_difference(a: &str, b: &str) -> String {
     let split = |s: &str| s.split([',', '\n']).map(str::trim).map(String::from).collect::<Vec<_>>();
     let (a, b) = (split(a), split(b));
-    match a.iter().zip(&b).find(|(x, y)| x != y) {
-        Some((x, y)) => format!("'{x}' against '{y}'"),
-        None => "the same settings in another order or with others".into(),
+    if let Some((x, y)) = a.iter().zip(&b).find(|(x, y)| x != y) {
+        return format!("'{x}' against '{y}'");
+    }
+    let (longer, shorter) = if a.len() > b.len() { (&a, &b) } else { (&b, &a) };
+    match longer.get(shorter.len()) {
+        Some(extra) => format!("'{extra}' in one only"),
+        None => "the same settings, other units".into(),
     }
 }
 
