@@ -62,6 +62,11 @@ impl Backend for Counting {
     }
 }
 
+/// A sweep of `days` days at the scenario's own demand with honest detectors.
+fn one_level(scn: &Scenario, seed: u64, days: usize, atspm: bool) -> SweepSpec<'_> {
+    SweepSpec { scn, seed, days, scales: vec![1.0], faults: vec![Faults::NONE], atspm }
+}
+
 fn strip_time(mut days: Vec<DayStats>) -> Vec<DayStats> {
     days.iter_mut().for_each(|d| d.compute_s = 0.0);
     days
@@ -79,14 +84,7 @@ fn day_zero_of_a_sweep_is_compare_with_the_same_seed() {
         .unwrap();
     let compare = summarize_methods(&scn, &runs[0]);
 
-    let spec = SweepSpec {
-        scn: &scn,
-        seed: 11,
-        days: 3,
-        scales: vec![1.0],
-        faults: vec![Faults::NONE],
-        atspm: true,
-    };
+    let spec = one_level(&scn, 11, 3, true);
     let dir = tempfile::tempdir().unwrap();
     let days = run_checkpointed(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {})
         .unwrap();
@@ -214,14 +212,7 @@ fn demand_scales_parse() {
 fn sweep_measures_pool_every_days_cycles() {
     let scn = short_scenario();
     let cs = controllers(&scn);
-    let spec = SweepSpec {
-        scn: &scn,
-        seed: 5,
-        days: 3,
-        scales: vec![1.0],
-        faults: vec![Faults::NONE],
-        atspm: false,
-    };
+    let spec = one_level(&scn, 5, 3, false);
     let dir = tempfile::tempdir().unwrap();
     let days = run_checkpointed(&spec, &cs, "t", &dir.path().join("c"), false, &CpuBackend::default(), || {})
         .unwrap();

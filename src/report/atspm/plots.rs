@@ -11,6 +11,7 @@ use crate::ingest::indiana::*;
 use crate::output::format::rows_csv;
 use crate::output::html::{Cell, Page};
 use crate::output::svg::{dot_chart, timing_chart, Chart, Series, TimingRow};
+use crate::report::atspm::summary::{table_header, Measure, MEASURES};
 use crate::report::atspm::PhaseTotals;
 
 /// One phase's greens and the actuations of its advance detectors, as the log gives them.
@@ -194,42 +195,18 @@ fn atspm_section(page: &mut Page, methods: &[(String, Vec<PhaseTotals>)], figure
          failures (cycles whose green and first 5 s of red were both at least 80 % occupied at the stop bar), \
          terminations, detector actuations in the yellow and the red, pedestrian delay (push to walk).",
     );
-    let num = |x: f64, digits: usize| Cell::Number(format!("{x:.digits$}"));
+    // A day with nothing to measure shows 0, as atspm.csv has it.
+    let num =
+        |m: &Measure, t: &PhaseTotals| Cell::Number(format!("{:.*}", m.digits, (m.value)(t).unwrap_or(0.0)));
     let rows: Vec<(String, bool, Vec<Cell>)> = (methods.iter())
-        .flat_map(|(m, phases)| phases.iter().map(move |t| (m, t.row())))
-        .map(|(m, r)| {
-            let cells = vec![
-                Cell::Text(m.clone()),
-                Cell::Text(format!("{}", r.phase)),
-                num(r.arrivals_on_green_pct, 1),
-                num(r.split_failures as f64, 0),
-                num(r.split_failures_pct, 1),
-                num(r.gap_outs as f64, 0),
-                num(r.max_outs as f64, 0),
-                num(r.force_offs as f64, 0),
-                num(r.yellow_actuations as f64, 0),
-                num(r.red_actuations as f64, 0),
-                num(r.pedestrian_delay_s, 1),
-            ];
-            (format!("{m}-{}", r.phase), false, cells)
+        .flat_map(|(m, phases)| phases.iter().map(move |t| (m, t)))
+        .map(|(m, t)| {
+            let mut cells = vec![Cell::Text(m.clone()), Cell::Text(t.phase.to_string())];
+            cells.extend(MEASURES.iter().map(|measure| num(measure, t)));
+            (format!("{m}-{}", t.phase), false, cells)
         })
         .collect();
-    page.table(
-        &[
-            "method",
-            "phase",
-            "AOG %",
-            "split failures",
-            "of cycles %",
-            "gap-outs",
-            "max-outs",
-            "force-offs",
-            "yellow act.",
-            "red act.",
-            "ped delay s",
-        ],
-        &rows,
-    );
+    page.table(&table_header(&["method", "phase"]), &rows);
     for (caption, svg) in figures {
         page.figure(svg, caption);
     }

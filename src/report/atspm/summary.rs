@@ -61,23 +61,59 @@ fn pedestrian_delay_s(t: &PhaseTotals) -> Option<f64> {
     (t.pedestrian_waits > 0).then(|| t.pedestrian_wait_s / t.pedestrian_waits as f64)
 }
 
-/// A measure a sweep estimates from its days: its name and its value on one day, none where
-/// the day has nothing to measure (a rate of no actuations, a delay of no pedestrians), so
-/// that such days do not count as zeros.
-type Daily = (&'static str, fn(&PhaseTotals) -> Option<f64>);
+/// A measure of a phase's day as the reports show it: its column in the CSV outputs, its
+/// heading in the reports' tables, the digits it is shown with, and its value, none where the
+/// day has nothing to measure (a rate of no actuations, a delay of no pedestrians), so that a
+/// sweep does not count such days as zeros.
+pub struct Measure {
+    pub name: &'static str,
+    pub heading: &'static str,
+    pub digits: usize,
+    pub value: fn(&PhaseTotals) -> Option<f64>,
+}
 
-/// The measures of a sweep's ATSPM statistics, in their order in the outputs.
-const DAILY: [Daily; 9] = [
-    ("arrivals_on_green_pct", |t| percent(t.arrivals_on_green, t.advance_actuations)),
-    ("split_failures", |t| Some(t.split_failures as f64)),
-    ("split_failures_pct", |t| percent(t.split_failures, t.cycles)),
-    ("gap_outs", |t| Some(t.gap_outs as f64)),
-    ("max_outs", |t| Some(t.max_outs as f64)),
-    ("force_offs", |t| Some(t.force_offs as f64)),
-    ("yellow_actuations", |t| Some(t.yellow_actuations as f64)),
-    ("red_actuations", |t| Some(t.red_actuations as f64)),
-    ("pedestrian_delay_s", pedestrian_delay_s),
+/// The measures of the reports' ATSPM tables and a sweep's statistics, in their order.
+pub const MEASURES: [Measure; 9] = [
+    Measure {
+        name: "arrivals_on_green_pct",
+        heading: "AOG %",
+        digits: 1,
+        value: |t| percent(t.arrivals_on_green, t.advance_actuations),
+    },
+    Measure {
+        name: "split_failures",
+        heading: "split failures",
+        digits: 0,
+        value: |t| Some(t.split_failures as f64),
+    },
+    Measure {
+        name: "split_failures_pct",
+        heading: "of cycles %",
+        digits: 1,
+        value: |t| percent(t.split_failures, t.cycles),
+    },
+    Measure { name: "gap_outs", heading: "gap-outs", digits: 0, value: |t| Some(t.gap_outs as f64) },
+    Measure { name: "max_outs", heading: "max-outs", digits: 0, value: |t| Some(t.max_outs as f64) },
+    Measure { name: "force_offs", heading: "force-offs", digits: 0, value: |t| Some(t.force_offs as f64) },
+    Measure {
+        name: "yellow_actuations",
+        heading: "yellow act.",
+        digits: 0,
+        value: |t| Some(t.yellow_actuations as f64),
+    },
+    Measure {
+        name: "red_actuations",
+        heading: "red act.",
+        digits: 0,
+        value: |t| Some(t.red_actuations as f64),
+    },
+    Measure { name: "pedestrian_delay_s", heading: "ped delay s", digits: 1, value: pedestrian_delay_s },
 ];
+
+/// A report table's header: `first`, then the measures' headings.
+pub fn table_header(first: &[&'static str]) -> Vec<&'static str> {
+    first.iter().copied().chain(MEASURES.iter().map(|m| m.heading)).collect()
+}
 
 /// One measure over the days that had it.
 #[derive(Clone, Debug, Serialize)]
@@ -106,9 +142,9 @@ pub fn phase_stats(days: &[&[PhaseTotals]]) -> Vec<PhaseStats> {
     };
     let stats = |phase: i64| {
         let totals: Vec<PhaseTotals> = days.iter().map(|d| on(d, phase)).collect();
-        let measures = DAILY.iter().map(|&(measure, value)| {
-            let values: Vec<f64> = totals.iter().filter_map(value).collect();
-            MeasureCi { measure, days: values.len(), estimate: MeanCi::of(&values) }
+        let measures = MEASURES.iter().map(|m| {
+            let values: Vec<f64> = totals.iter().filter_map(m.value).collect();
+            MeasureCi { measure: m.name, days: values.len(), estimate: MeanCi::of(&values) }
         });
         PhaseStats { phase, measures: measures.collect() }
     };
@@ -127,7 +163,7 @@ pub struct StatsOf<'a> {
 pub fn stats_csv(of: &[StatsOf]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<String> = ["scale", "faults", "method", "phase"].map(String::from).to_vec();
-    for (name, _) in DAILY {
+    for Measure { name, .. } in &MEASURES {
         header.extend([name.to_string(), format!("{name}_ci95"), format!("{name}_days")]);
     }
     w.write_record(&header).map_err(csv_error)?;
@@ -174,20 +210,7 @@ pub fn stats_section(page: &mut Page, of: &[StatsOf]) {
             rows.push((format!("{}-{}", s.method, p.phase), false, cells));
         }
     }
-    let header = [
-        "level",
-        "method",
-        "phase",
-        "AOG %",
-        "split failures",
-        "of cycles %",
-        "gap-outs",
-        "max-outs",
-        "force-offs",
-        "yellow act.",
-        "red act.",
-        "ped delay s",
-    ];
+    let header = table_header(&["level", "method", "phase"]);
     page.table(&header, &rows);
 }
 
