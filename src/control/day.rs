@@ -3,6 +3,7 @@
 //! advance together, period by period, so that one period's candidate evaluations for all of
 //! them form one batch and their plant periods another.
 
+use rayon::prelude::*;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -166,28 +167,38 @@ fn decide(
 ) -> Result<Vec<Decision>> {
     let controller_of = |r: usize| &controllers[r % controllers.len()];
     let seed_of = |r: usize| days[r / controllers.len()].seed;
+    // Each run's proposal depends only on its own history: made in parallel, then its jobs
+    // go into the batch in run order.
+    let proposed: Vec<(Proposal, f64, [Option<DataFault>; APPROACHES])> = runs
+        .par_iter()
+        .enumerate()
+        .map(|(r, run)| {
+            let t = Instant::now();
+            let s = &run.plant.state;
+            let plans: Vec<RingPlan> = run.out.periods.iter().map(|p| p.plan).collect();
+            let obs = Observation {
+                period: k,
+                history: &run.history,
+                estimate: Estimate::of(scn, &run.history, &plans),
+                cycle_pos: s.cycle_pos,
+                plan_in_progress: in_progress(s),
+                model_seed: seed_of(r),
+                oracle_next: controller_of(r).wants_oracle().then(|| run.plant.coming_arrivals()),
+            };
+            let proposal = controller_of(r).propose(scn, &obs);
+            (proposal, t.elapsed().as_secs_f64(), obs.estimate.distrusted)
+        })
+        .collect();
     let mut searches = Batch::new(scn.plant_params());
     let mut proposals = Vec::with_capacity(runs.len());
-    for (r, run) in runs.iter().enumerate() {
+    for (proposal, own_s, distrusted) in proposed {
         let t = Instant::now();
-        let s = &run.plant.state;
-        let plans: Vec<RingPlan> = run.out.periods.iter().map(|p| p.plan).collect();
-        let obs = Observation {
-            period: k,
-            history: &run.history,
-            estimate: Estimate::of(scn, &run.history, &plans),
-            cycle_pos: s.cycle_pos,
-            plan_in_progress: in_progress(s),
-            model_seed: seed_of(r),
-            oracle_next: controller_of(r).wants_oracle().then(|| run.plant.coming_arrivals()),
-        };
-        let proposal = controller_of(r).propose(scn, &obs);
         let first_job = searches.jobs.len();
         if let Proposal::Search(search) = &proposal {
             search.push_jobs(&mut searches);
         }
-        let distrusted = obs.estimate.distrusted;
-        proposals.push((proposal, first_job..searches.jobs.len(), t.elapsed().as_secs_f64(), distrusted));
+        let own_s = own_s + t.elapsed().as_secs_f64();
+        proposals.push((proposal, first_job..searches.jobs.len(), own_s, distrusted));
     }
     let t = Instant::now();
     let results = if searches.jobs.is_empty() { Vec::new() } else { backend.run(&searches)? };

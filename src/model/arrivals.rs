@@ -139,6 +139,9 @@ pub fn generate_approach(
     // Start the stream at a random (uniform: half) fraction of the first headway.
     let mut t = 0.0;
     let mut first = true;
+    // The lane groups' shares of the throughs change only with the period: worked out once
+    // per period, not per vehicle.
+    let mut shares_of: Option<(usize, [f64; 3])> = None;
     while t < end {
         let k = (t / period) as usize;
         if a.arrivals[k] <= 0.0 {
@@ -161,7 +164,14 @@ pub fn generate_approach(
         }
         let k = (t / period) as usize;
         let movement = choose_movement(a.left[k], a.right[k], rng.random());
-        let shares = scn.intersection.legs[i].lanes.through_groups(a.left[k], a.through[k], a.right[k]);
+        let shares = match shares_of {
+            Some((at, shares)) if at == k => shares,
+            _ => {
+                let shares =
+                    scn.intersection.legs[i].lanes.through_groups(a.left[k], a.through[k], a.right[k]);
+                shares_of.insert((k, shares)).1
+            }
+        };
         let lane = choose_lane(movement, &shares, rng.random());
         vehicles.push(pack_vehicle(t as u32, i, lane, movement));
         t += h;
