@@ -242,7 +242,7 @@ pub fn run_sweep(
         scn.faults = faults;
         let day_numbers: Vec<usize> = group.days.iter().collect();
         let seeds: Vec<u64> = day_numbers.iter().map(|&d| day_seed(spec.seed, d)).collect();
-        let arrivals: Vec<_> = seeds.iter().map(|&seed| generate_day(&scn, seed)).collect();
+        let arrivals: Vec<_> = seeds.par_iter().map(|&seed| generate_day(&scn, seed)).collect();
         let days: Vec<Day> =
             seeds.iter().zip(&arrivals).map(|(&seed, a)| Day { seed, arrivals: a }).collect();
         let replay: Vec<Vec<Decision>> =
