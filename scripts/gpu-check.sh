@@ -63,6 +63,9 @@ run() {
         .device/sifrc bench --tables 2000 --runs 5 --out "$out/bench-2000"
         .device/sifrc bench --tables 8000 --runs 3 --out "$out/bench-8000"
         .device/sifrc bench --backend gpu --runs 5 --out "$out/bench-gpu"
+        # The realistic scenario's plant (bounded storage, lost time in parts, per-lane
+        # headways, lane groups): 100 tables x 62 splits, GPU against CPU.
+        .device/sifrc bench -c configs/abshar-realistic.toml --runs 5 --out "$out/bench-realistic"
         # The multi-phase search: one realtime decision of the protected-left scenario (its
         # 6,201 splits of 120 s on the default 2-s grid) on 30 tables: 186,030 jobs, 1.7e8 isec;
         # GPU against CPU in the same run.
