@@ -45,7 +45,7 @@ pub struct SweepArgs {
     /// Also log every day of every method as a controller's event log and measure it as the
     /// atspm package does (arrivals on green, split failures, terminations, actuations in
     /// yellow and red, pedestrian delay): sweep_atspm.csv, sweep_atspm_days.csv and a section
-    /// of report.html. About 0.1-0.2 s per day and method on one core
+    /// of report.html. About 30 ms per day and method on one core
     #[arg(long)]
     pub atspm: bool,
     #[command(flatten)]

@@ -302,7 +302,7 @@ pub fn atspm_of<'a>(stats: &'a [MethodStats]) -> Vec<StatsOf<'a>> {
 }
 
 /// Which day a row of `sweep_atspm_days.csv` is of, before its phase's totals.
-#[derive(Serialize)]
+#[derive(Clone, Copy, Serialize)]
 struct DayColumns<'a> {
     scale: f64,
     faults: &'a str,
@@ -321,7 +321,7 @@ pub fn atspm_days_csv(days: &[DayStats]) -> Result<Vec<u8>> {
             seed: d.seed,
             method: Method::label(d.method),
         };
-        d.atspm.iter().flatten().map(move |t| (DayColumns { ..of }, t.row()))
+        d.atspm.iter().flatten().map(move |t| (of, t.row()))
     });
     rows_csv(rows)
 }

@@ -254,15 +254,13 @@ pub fn run_sweep(
             on_period();
             Ok(())
         })?;
-        let mut atspm = match spec.atspm {
-            true => atspm_totals(&scn, &days, controllers, &runs)?.into_iter().map(Some).collect(),
-            false => vec![None; days.len() * controllers.len()],
-        }
-        .into_iter();
+        // One per run in order, or none at all.
+        let mut atspm =
+            if spec.atspm { atspm_totals(&scn, &days, controllers, &runs)? } else { Vec::new() }.into_iter();
         for (k, day_runs) in runs.iter().enumerate() {
             let at = DayAt { scale, faults: faults.label(), day: day_numbers[k], seed: seeds[k] };
             for run in day_runs {
-                out.push(DayStats { atspm: atspm.next().flatten(), ..at.stats(&scn, run) });
+                out.push(DayStats { atspm: atspm.next(), ..at.stats(&scn, run) });
             }
         }
     }
