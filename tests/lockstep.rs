@@ -58,7 +58,7 @@ fn assert_same(batch: &Batch, kernel: Kernel, what: &str) {
 fn lockstep_equals_the_scalar_plant_for_every_table_size() {
     let kernels = lockstep_kernels();
     let mut reached = std::collections::BTreeSet::new();
-    for &jobs in &[1usize, 7, 16, 103, 1000] {
+    for &jobs in &[1usize, 7, 16, 32, 103, 1000] {
         for seed in 0..12u64 {
             let tables = if jobs == 1000 { 1 } else { 3 };
             let horizon = if jobs == 1000 { 400 } else { 900 };

@@ -8,6 +8,7 @@ use crate::engine::batch::{Backend, Batch};
 use crate::engine::layout::*;
 use crate::engine::lockstep::Candidates;
 use crate::engine::plant::run_job;
+use crate::engine::simd::pair::Paired;
 use crate::engine::simd::portable::Portable;
 #[cfg(target_arch = "x86_64")]
 use crate::engine::simd::x86::{Avx2, Avx512};
@@ -24,15 +25,19 @@ pub enum Kernel {
     Avx2,
     /// 16 candidates in lockstep (AVX-512F).
     Avx512,
+    /// 32 candidates in lockstep on pairs of AVX-512F vectors: the shared work of a second is
+    /// done once for twice the candidates (`simd/pair.rs`).
+    Avx512x2,
 }
 
-/// The environment variable that picks the CPU plant (`scalar`, `portable`, `avx2`, `avx512`;
-/// unset or `auto`: the widest the CPU runs).
+/// The environment variable that picks the CPU plant (`scalar`, `portable`, `avx2`, `avx512`,
+/// `avx512x2`; unset or `auto`: the widest the CPU runs).
 pub const KERNEL_VAR: &str = "SIFRC_CPU_KERNEL";
 
 impl Kernel {
     /// Narrowest first; the last one this CPU runs is the best.
-    pub const ALL: [Kernel; 4] = [Kernel::Scalar, Kernel::Portable, Kernel::Avx2, Kernel::Avx512];
+    pub const ALL: [Kernel; 5] =
+        [Kernel::Scalar, Kernel::Portable, Kernel::Avx2, Kernel::Avx512, Kernel::Avx512x2];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -40,6 +45,7 @@ impl Kernel {
             Kernel::Portable => "portable",
             Kernel::Avx2 => "avx2",
             Kernel::Avx512 => "avx512",
+            Kernel::Avx512x2 => "avx512x2",
         }
     }
 
@@ -50,7 +56,7 @@ impl Kernel {
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2 => Avx2::detect().is_some(),
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 => Avx512::detect().is_some(),
+            Kernel::Avx512 | Kernel::Avx512x2 => Avx512::detect().is_some(),
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }
@@ -85,15 +91,19 @@ impl Kernel {
             Kernel::Portable => 8,
             Kernel::Avx2 => 8,
             Kernel::Avx512 => 16,
+            Kernel::Avx512x2 => 32,
         }
     }
 
     /// The kernel for `n` candidates left over from full vectors of this one (0 < n < width):
-    /// this one with idle lanes from three candidates up, else the scalar plant. Measured
-    /// (docs/benchmarks.md): a vector of three candidates already beats walking them one by
-    /// one, and on AVX-512 a part-full 16-lane vector beats a full 8-lane AVX2 one.
+    /// a single AVX-512 vector where they fit one, else this one with idle lanes from three
+    /// candidates up, else the scalar plant. Measured (docs/benchmarks.md): a vector of three
+    /// candidates already beats walking them one by one, on AVX-512 a part-full 16-lane vector
+    /// beats a full 8-lane AVX2 one, and a pair of vectors with one idle is slower than one.
     fn for_remainder(self, n: usize) -> Kernel {
-        if n >= 3 {
+        if self == Kernel::Avx512x2 && n <= Kernel::Avx512.width() {
+            Kernel::Avx512.for_remainder(n)
+        } else if n >= 3 {
             self
         } else {
             Kernel::Scalar
@@ -129,6 +139,8 @@ pub fn run(
         match k {
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx512 => Avx512::detect().expect("checked by Kernel::available").run(group),
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512x2 => Avx512::detect().expect("checked by Kernel::available").run(Paired(group)),
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2 => Avx2::detect().expect("checked by Kernel::available").run(group),
             Kernel::Portable => Portable.run(group),

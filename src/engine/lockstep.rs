@@ -1,5 +1,5 @@
 //! The CPU plant for many candidates at once: the jobs of one decision share one arrival table
-//! and differ only in their plan (or starting state), so up to 16 of them walk the table
+//! and differ only in their plan (or starting state), so up to 32 of them walk the table
 //! together, one per SIMD lane. Every per-candidate decision of `plant.rs` (may this lane
 //! discharge, may this left go, which lane does this through vehicle join, does the green end)
 //! is a mask here; what all candidates share (the table's arrivals of the second, the opposing
@@ -23,7 +23,7 @@ use crate::engine::plant::{
 use crate::engine::simd::{Simd, Vectorized};
 
 /// The widest lockstep kernel, in candidates.
-const MAX_WIDTH: usize = 16;
+const MAX_WIDTH: usize = 32;
 
 /// Up to one vector of jobs of one table, horizon and mode, and where their results go.
 pub(crate) struct Candidates<'a, 'o> {
@@ -143,7 +143,7 @@ struct Rights<M> {
     sneak: [M; APPROACHES],
 }
 
-/// The walk state of `Walk` for up to 16 candidates, one SIMD lane each, and what all of them
+/// The walk state of `Walk` for up to 32 candidates, one SIMD lane each, and what all of them
 /// share. `BOUNDED`: some lane's storage is bounded, so entry queues may form (else their rules are
 /// skipped). `LOST`: some phase has a start-up lost time or an extension (else effective green
 /// is the green shown, and its rules are skipped).
@@ -1449,7 +1449,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             self.cycle_max[i] = s.select(ended, s.splat(0), self.cycle_max[i]);
         }
         for (j, w) in walks.iter_mut().enumerate() {
-            if bits & (1 << j) != 0 {
+            if bits >> j & 1 == 1 {
                 w.record_cycle();
             }
         }

@@ -1,9 +1,9 @@
 //! Vectors of u32 for the lockstep plant (`lockstep.rs`): one SIMD lane per candidate job. An
 //! instruction set is a zero-sized token whose methods are the vector operations: AVX-512F and
 //! AVX2 (`x86.rs`, the only SIMD `unsafe` code: a token there is proof that the CPU has the
-//! instruction set), and a portable one of plain arrays and bit masks (`portable.rs`), which
-//! every CPU runs and which lets the lockstep kernel be compared with the scalar plant on any
-//! machine.
+//! instruction set), a pair of one set's vectors as one of twice the lanes (`pair.rs`), and a
+//! portable one of plain arrays and bit masks (`portable.rs`), which every CPU runs and which
+//! lets the lockstep kernel be compared with the scalar plant on any machine.
 
 /// Lanes of u32, with masks (one bit or one all-ones lane per lane), for one instruction set.
 /// Every comparison is unsigned. A token is proof that the CPU runs the instruction set.
@@ -66,6 +66,7 @@ pub trait Vectorized {
     fn run<S: Simd>(self, s: S) -> Self::Output;
 }
 
+pub mod pair;
 pub mod portable;
 #[cfg(target_arch = "x86_64")]
 pub mod x86;
