@@ -2,6 +2,7 @@
 //! against what the machine has (or `--max-memory`). A command that would not fit is refused
 //! with the flags to change, instead of aborting on an allocation hours in.
 
+use crate::engine::cpu::Kernel;
 use crate::error::{Error, Result};
 
 /// Bytes a plant job costs while its batch is alive: the job and its result.
@@ -11,8 +12,6 @@ pub const JOB_BYTES: f64 = (std::mem::size_of::<crate::engine::layout::Job>()
 pub const ENTRY_BYTES: f64 = 8.0;
 /// Simulated seconds above which a command says how long it will take before it starts.
 const LONG_ISEC: f64 = 1e11;
-/// The CPU plant's speed on a small machine, for that estimate (docs/benchmarks.md).
-const CPU_ISEC_PER_S: f64 = 4e7;
 
 /// What one command will need at its peak and in all.
 #[derive(Clone, Debug)]
@@ -75,12 +74,14 @@ impl Cost {
             )));
         }
         if self.isec > LONG_ISEC {
+            let kernel = Kernel::from_env().unwrap_or_else(|_| Kernel::best());
             eprintln!(
                 "sifrc: {command}: {:.2e} simulated intersection-seconds in {:.2e} jobs, about {:.0} min on a \
-                 2-core CPU (less on a GPU)",
+                 2-core CPU with the {} plant (less on a GPU)",
                 self.isec,
                 self.jobs,
-                self.isec / CPU_ISEC_PER_S / 60.0
+                self.isec / kernel.isec_per_s() / 60.0,
+                kernel.name()
             );
         }
         Ok(())

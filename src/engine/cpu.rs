@@ -84,6 +84,18 @@ impl Kernel {
         Ok(kernel)
     }
 
+    /// The plant's speed on the bench batch on the 2-core machine (docs/benchmarks.md), for the
+    /// estimate of how long a long command takes.
+    pub fn isec_per_s(self) -> f64 {
+        match self {
+            Kernel::Scalar => 4.6e7,
+            Kernel::Portable => 6.3e7,
+            Kernel::Avx2 => 7.0e7,
+            Kernel::Avx512 => 2.7e8,
+            Kernel::Avx512x2 => 3.6e8,
+        }
+    }
+
     /// Candidates walked at once.
     pub fn width(self) -> usize {
         match self {
