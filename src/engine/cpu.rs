@@ -90,7 +90,7 @@ impl Kernel {
         match self {
             Kernel::Scalar => 4.6e7,
             Kernel::Portable => 6.3e7,
-            Kernel::Avx2 => 7.0e7,
+            Kernel::Avx2 => 1.8e8,
             Kernel::Avx512 => 2.7e8,
             Kernel::Avx512x2 => 3.6e8,
         }

@@ -5,7 +5,7 @@
 //! portable one of plain arrays and bit masks (`portable.rs`), which every CPU runs and which
 //! lets the lockstep kernel be compared with the scalar plant on any machine.
 
-/// Lanes of u32, with masks (one bit or one all-ones lane per lane), for one instruction set.
+/// Lanes of u32, with masks (one bit per lane), for one instruction set.
 /// Every comparison is unsigned. A token is proof that the CPU runs the instruction set.
 pub trait Simd: Copy + Send + Sync {
     /// Lanes per vector.

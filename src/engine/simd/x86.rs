@@ -14,7 +14,9 @@ use std::arch::x86_64::*;
 #[derive(Clone, Copy, Debug)]
 pub struct Avx512(());
 
-/// AVX2: 8 lanes, masks as all-ones lanes.
+/// AVX2: 8 lanes, masks as the bits of a u32 (all-ones lanes only where an instruction takes
+/// one: a kernel's many masks then stay in general registers instead of vectors spilled to the
+/// stack, 2.6 times faster on the bench batch, docs/benchmarks.md).
 #[derive(Clone, Copy, Debug)]
 pub struct Avx2(());
 
@@ -48,7 +50,7 @@ impl Avx2 {
     }
 }
 
-// SAFETY (every `unsafe` block of the two impls below): the intrinsic's instruction set is
+// SAFETY (every `unsafe` block from here on): the intrinsic's instruction set is
 // the token's, which the CPU has (see `detect`); loads and stores are unaligned and
 // bounded by the slice-length checks just before them; the gathers read only indices
 // that were just checked to be within `base`.
@@ -176,10 +178,24 @@ impl Simd for Avx512 {
     }
 }
 
+impl Avx2 {
+    /// The all-ones lanes of bit mask `m`.
+    #[inline(always)]
+    fn lanes(self, m: u32) -> __m256i {
+        let bit = unsafe { _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128) };
+        unsafe { _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(m as i32), bit), bit) }
+    }
+    /// The bit mask of all-ones lanes `v`.
+    #[inline(always)]
+    fn of(self, v: __m256i) -> u32 {
+        unsafe { _mm256_movemask_ps(_mm256_castsi256_ps(v)) as u32 }
+    }
+}
+
 impl Simd for Avx2 {
     const WIDTH: usize = 8;
     type V = __m256i;
-    type M = __m256i;
+    type M = u32;
 
     #[inline(always)]
     fn splat(self, x: u32) -> __m256i {
@@ -228,74 +244,78 @@ impl Simd for Avx2 {
         unsafe { _mm256_slli_epi32::<31>(a) }
     }
     #[inline(always)]
-    fn select(self, m: __m256i, a: __m256i, b: __m256i) -> __m256i {
-        unsafe { _mm256_blendv_epi8(b, a, m) }
+    fn select(self, m: u32, a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_blendv_epi8(b, a, self.lanes(m)) }
     }
     #[inline(always)]
-    fn add_if(self, m: __m256i, a: __m256i, b: __m256i) -> __m256i {
-        self.add(a, self.and(m, b))
+    fn add_if(self, m: u32, a: __m256i, b: __m256i) -> __m256i {
+        self.add(a, self.and(self.lanes(m), b))
     }
     #[inline(always)]
-    fn sub_if(self, m: __m256i, a: __m256i, b: __m256i) -> __m256i {
-        self.sub(a, self.and(m, b))
+    fn sub_if(self, m: u32, a: __m256i, b: __m256i) -> __m256i {
+        self.sub(a, self.and(self.lanes(m), b))
     }
-    /// A set lane is -1, so subtracting the mask adds one.
+    /// A set lane is -1, so subtracting its lanes adds one.
     #[inline(always)]
-    fn inc_if(self, m: __m256i, a: __m256i) -> __m256i {
-        self.sub(a, m)
-    }
-    #[inline(always)]
-    fn dec_if(self, m: __m256i, a: __m256i) -> __m256i {
-        self.add(a, m)
+    fn inc_if(self, m: u32, a: __m256i) -> __m256i {
+        self.sub(a, self.lanes(m))
     }
     #[inline(always)]
-    fn eq(self, a: __m256i, b: __m256i) -> __m256i {
-        unsafe { _mm256_cmpeq_epi32(a, b) }
+    fn dec_if(self, m: u32, a: __m256i) -> __m256i {
+        self.add(a, self.lanes(m))
+    }
+    #[inline(always)]
+    fn eq(self, a: __m256i, b: __m256i) -> u32 {
+        self.of(unsafe { _mm256_cmpeq_epi32(a, b) })
     }
     /// AVX2 compares signed only: a >= b (unsigned) exactly when max(a, b) == a.
     #[inline(always)]
-    fn ge(self, a: __m256i, b: __m256i) -> __m256i {
+    fn ge(self, a: __m256i, b: __m256i) -> u32 {
         self.eq(self.max(a, b), a)
     }
     #[inline(always)]
-    fn lt(self, a: __m256i, b: __m256i) -> __m256i {
+    fn lt(self, a: __m256i, b: __m256i) -> u32 {
         self.mnot(self.ge(a, b))
     }
     #[inline(always)]
-    fn nonzero(self, a: __m256i) -> __m256i {
+    fn nonzero(self, a: __m256i) -> u32 {
         self.mnot(self.eq(a, self.splat(0)))
     }
     #[inline(always)]
-    fn mask(self, all: bool) -> __m256i {
-        self.splat(if all { u32::MAX } else { 0 })
+    fn mask(self, all: bool) -> u32 {
+        if all {
+            0xff
+        } else {
+            0
+        }
     }
     #[inline(always)]
-    fn mand(self, a: __m256i, b: __m256i) -> __m256i {
-        unsafe { _mm256_and_si256(a, b) }
+    fn mand(self, a: u32, b: u32) -> u32 {
+        a & b
     }
     #[inline(always)]
-    fn mor(self, a: __m256i, b: __m256i) -> __m256i {
-        unsafe { _mm256_or_si256(a, b) }
+    fn mor(self, a: u32, b: u32) -> u32 {
+        a | b
     }
     #[inline(always)]
-    fn mnot(self, a: __m256i) -> __m256i {
-        unsafe { _mm256_xor_si256(a, _mm256_set1_epi32(-1)) }
+    fn mnot(self, a: u32) -> u32 {
+        !a & 0xff
     }
     #[inline(always)]
-    fn mandnot(self, a: __m256i, b: __m256i) -> __m256i {
-        unsafe { _mm256_andnot_si256(b, a) }
+    fn mandnot(self, a: u32, b: u32) -> u32 {
+        a & !b
     }
     #[inline(always)]
-    fn bits(self, m: __m256i) -> u32 {
-        unsafe { _mm256_movemask_ps(_mm256_castsi256_ps(m)) as u32 }
+    fn bits(self, m: u32) -> u32 {
+        m
     }
     #[inline(always)]
-    fn gather(self, base: &[u32], index: __m256i, m: __m256i) -> __m256i {
+    fn gather(self, base: &[u32], index: __m256i, m: u32) -> __m256i {
         let out_of_bounds = self.mandnot(m, self.lt(index, self.splat(base.len() as u32)));
         assert!(
             self.bits(out_of_bounds) == 0 && base.len() <= i32::MAX as usize,
             "gather index out of bounds"
         );
-        unsafe { _mm256_mask_i32gather_epi32::<4>(self.splat(0), base.as_ptr().cast(), index, m) }
+        unsafe { _mm256_mask_i32gather_epi32::<4>(self.splat(0), base.as_ptr().cast(), index, self.lanes(m)) }
     }
 }
