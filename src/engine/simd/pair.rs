@@ -2,7 +2,9 @@
 //! first, `W..2W` in the second. The kernel's shared work of a second (the table's arrivals, the
 //! opposing streams' look-ahead, the signal's branches) is then done once for twice the
 //! candidates, and the two halves' independent instructions overlap in the core. No `unsafe`
-//! here: every operation is the half's own, so a pair is sound wherever its half is.
+//! here: every operation is the half's own, so a pair is sound wherever its half is. Only
+//! AVX-512's pairs are a kernel (`cpu::Kernel::Avx512x2`): pairs of AVX2 vectors, and three or
+//! four AVX-512 vectors to a word, measured slower (docs/benchmarks.md).
 
 use super::{Simd, Vectorized};
 
@@ -23,8 +25,9 @@ impl<K: Vectorized> Vectorized for Paired<K> {
     }
 }
 
-/// The half's `op` on both halves of its arguments (written out, not a closure: a closure
-/// would not take the instruction set that the kernel is compiled for).
+/// The half's `op` on both halves of its arguments, written out: a closure would not take the
+/// instruction set that the kernel is compiled for, and a loop over the halves measured 3.5
+/// times slower.
 macro_rules! halves {
     ($s:expr, $op:ident, $($arg:expr),+) => {
         [$s.$op($($arg[0]),+), $s.$op($($arg[1]),+)]
