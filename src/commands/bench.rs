@@ -132,7 +132,7 @@ fn measure_backends(
         let scalar = end_to_end(&CpuBackend { kernel: Kernel::Scalar })?.expect("timed");
         let gain = measured[0].isec_per_s() / scalar.isec_per_s();
         let isa = cpu.kernel.name();
-        crate::say!("lockstep / scalar: {gain:.1}x ({isa}, {} candidates a vector)", cpu.kernel.width());
+        crate::say!("lockstep / scalar: {gain:.1}x ({isa}, {} candidates at once)", cpu.kernel.width());
         lockstep_gain =
             Some(serde_json::json!({ "instruction_set": isa, "lanes": cpu.kernel.width(), "ratio": gain }));
         measured.push(scalar);
