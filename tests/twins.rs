@@ -87,6 +87,7 @@ const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
 const LOCKSTEP_ONLY: &[&str] = &[
     "new",
     "each_word",
+    "each_wide_word",
     "shown",
     "second",
     "empty_stage",

@@ -78,6 +78,7 @@ fn walk_all<'a, S: Simd, const BOUNDED: bool, const LOST: bool>(
         wide.effective_green = wide.green;
     }
     wide.each_word(|v, word| scatter(s, *v, walks, word));
+    wide.each_wide_word(|v, word| scatter(s.wide(), *v, walks, word));
 }
 
 /// `q * n` for the lanes `n` of a group (at most MOST_GROUP_LANES): sums, as the vectors have
@@ -91,6 +92,9 @@ fn times<S: Simd>(s: S, q: S::V, n: u32) -> S::V {
     }
     x
 }
+
+/// A vector of wide words (`Simd::Wide`).
+type W<S> = <<S as Simd>::Wide as Simd>::V;
 
 /// Where one per-candidate word lives in a scalar walk.
 type Word<'a> = dyn for<'w> Fn(&'w mut Walk<'a>) -> &'w mut u32;
@@ -149,6 +153,7 @@ struct Rights<M> {
 /// is the green shown, and its rules are skipped).
 struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     s: S,
+    w: S::Wide,
     params: &'a PlantParams,
     table: &'a ArrivalTable,
     entries: &'a [u32],
@@ -187,10 +192,10 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     sneaked: [S::V; APPROACHES],
     cycle_max: [S::V; APPROACHES],
     entry: [S::V; APPROACHES],
-    lane_l_lefts: [S::V; 2 * APPROACHES],
+    lane_l_lefts: [W<S>; 2 * APPROACHES],
     // Walk.
     head: [S::V; LANES],
-    free_at: [S::V; LANES],
+    free_at: [W<S>; LANES],
     crossed_at: [S::V; APPROACHES],
     joined: [S::V; APPROACHES],
     // Job: the plan of cycles that start later, and, under max-pressure, seconds into the
@@ -200,8 +205,8 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     next_green: [S::V; PHASES],
     slot_pos: S::V,
     // JobResult (`cycles` and the cycle records stay in the walks).
-    delay: [S::V; LANES],
-    entry_delay: [S::V; APPROACHES],
+    delay: [W<S>; LANES],
+    entry_delay: [W<S>; APPROACHES],
     max_queue: [S::V; APPROACHES],
     critical: [S::V; APPROACHES],
     max_sqs: S::V,
@@ -219,10 +224,12 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     #[inline(always)]
     fn new(s: S, walks: &mut [Walk<'a>], job: impl Fn(usize) -> &'a Job) -> WideWalk<'a, S, BOUNDED, LOST> {
         let zero = s.splat(0);
+        let wide_zero = s.wide().splat(0);
         let w0 = &walks[0];
         let sides = [0, 1].map(|side| side_phases(w0.params, side));
         let mut wide = WideWalk {
             s,
+            w: s.wide(),
             params: w0.params,
             table: w0.table,
             entries: w0.entries,
@@ -252,16 +259,16 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             sneaked: [zero; APPROACHES],
             cycle_max: [zero; APPROACHES],
             entry: [zero; APPROACHES],
-            lane_l_lefts: [zero; 2 * APPROACHES],
+            lane_l_lefts: [wide_zero; 2 * APPROACHES],
             head: [zero; LANES],
-            free_at: [zero; LANES],
+            free_at: [wide_zero; LANES],
             crossed_at: [zero; APPROACHES],
             joined: [zero; APPROACHES],
             next_cycle: zero,
             next_green: [zero; PHASES],
             slot_pos: zero,
-            delay: [zero; LANES],
-            entry_delay: [zero; APPROACHES],
+            delay: [wide_zero; LANES],
+            entry_delay: [wide_zero; APPROACHES],
             max_queue: [zero; APPROACHES],
             critical: [zero; APPROACHES],
             max_sqs: zero,
@@ -274,6 +281,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             loop_passed_at: [zero; LANES],
         };
         wide.each_word(|v, word| *v = gather(s, walks, word));
+        wide.each_wide_word(|v, word| *v = gather(s.wide(), walks, word));
         let per_job = |f: &dyn Fn(&Job) -> u32| {
             let mut words = [0; MAX_WIDTH];
             for (j, x) in words.iter_mut().enumerate().take(S::WIDTH) {
@@ -317,8 +325,6 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         for l in 0..LANES {
             f(&mut self.queue[l], &move |w| &mut w.s.queue[l]);
             f(&mut self.head[l], &move |w| &mut w.head[l]);
-            f(&mut self.free_at[l], &move |w| &mut w.free_at[l]);
-            f(&mut self.delay[l], &move |w| &mut w.r.delay[l]);
             f(&mut self.joined_empty[l], &move |w| &mut w.joined_empty[l]);
             if detectors {
                 f(&mut self.loop_passed_at[l], &move |w| &mut w.loop_passed_at[l]);
@@ -335,13 +341,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             f(&mut self.stops[i], &move |w| &mut w.r.stops[i]);
             if BOUNDED {
                 f(&mut self.entry[i], &move |w| &mut w.s.entry[i]);
-                f(&mut self.entry_delay[i], &move |w| &mut w.r.entry_delay[i]);
                 f(&mut self.joined[i], &move |w| &mut w.joined[i]);
-            }
-        }
-        if lane_l_ordered(p) {
-            for k in 0..2 * APPROACHES {
-                f(&mut self.lane_l_lefts[k], &move |w| &mut w.s.lane_l_lefts[k]);
             }
         }
         if p.lane_choice == LANE_CHOICE_CHANGING {
@@ -352,6 +352,25 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         for p in self.shown() {
             f(&mut self.green[p], &move |w| &mut w.r.green[p]);
             f(&mut self.effective_green[p], &move |w| &mut w.r.effective_green[p]);
+        }
+    }
+
+    /// `each_word` for the wide words.
+    #[inline(always)]
+    fn each_wide_word(&mut self, mut f: impl FnMut(&mut W<S>, &Word<'a>)) {
+        for l in 0..LANES {
+            f(&mut self.free_at[l], &move |w| &mut w.free_at[l]);
+            f(&mut self.delay[l], &move |w| &mut w.r.delay[l]);
+        }
+        if BOUNDED {
+            for i in 0..APPROACHES {
+                f(&mut self.entry_delay[i], &move |w| &mut w.r.entry_delay[i]);
+            }
+        }
+        if lane_l_ordered(self.params) {
+            for k in 0..2 * APPROACHES {
+                f(&mut self.lane_l_lefts[k], &move |w| &mut w.s.lane_l_lefts[k]);
+            }
         }
     }
 
@@ -573,17 +592,17 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
 
     /// `plant::may_discharge`, for lane clocks `free_at`.
     #[inline(always)]
-    fn may_discharge(&self, free_at: S::V, t: u32) -> S::M {
-        self.s.ge(self.s.splat(t * TICKS_PER_S), free_at)
+    fn may_discharge(&self, free_at: W<S>, t: u32) -> S::M {
+        self.w.ge(self.w.splat(t * TICKS_PER_S), free_at)
     }
 
     /// `plant::next_free`, for lane clocks `free_at`.
     #[inline(always)]
-    fn next_free(&self, free_at: S::V, t: u32, headway: S::V) -> S::V {
-        let s = self.s;
-        let now = s.splat(t * TICKS_PER_S);
-        let saturated = s.lt(s.sub(now, free_at), s.splat(TICKS_PER_S));
-        s.add(s.select(saturated, free_at, now), headway)
+    fn next_free(&self, free_at: W<S>, t: u32, headway: S::V) -> W<S> {
+        let w = self.w;
+        let now = w.splat(t * TICKS_PER_S);
+        let saturated = w.lt(w.sub(now, free_at), w.splat(TICKS_PER_S));
+        w.add(w.select(saturated, free_at, now), self.s.widen(headway))
     }
 
     /// `Walk::head_is_left`, false where lane L is empty.
@@ -596,7 +615,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             return queued;
         }
         if lane_l_ordered(self.params) {
-            return s.nonzero(s.and(self.lane_l_lefts[2 * i], s.splat(1)));
+            let w = self.w;
+            return w.nonzero(w.and(self.lane_l_lefts[2 * i], w.splat(1)));
         }
         if self.params.lane_choice != LANE_CHOICE_FIXED {
             return s.mand(queued, s.eq(self.queue[l], self.lefts[i]));
@@ -604,8 +624,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         if !s.any(queued) {
             return queued;
         }
-        let at = s.add(s.splat(self.table.lane_l[i]), self.head[l]);
-        s.mand(queued, s.eq(s.gather(self.entries, at, queued), s.splat(LEFT)))
+        let w = self.w;
+        let at = w.add(w.splat(self.table.lane_l[i]), s.widen(self.head[l]));
+        s.mand(queued, w.eq(w.gather(self.entries, at, queued), w.splat(LEFT)))
     }
 
     /// The lane vehicle `v` joins in every candidate, unless it is a through vehicle choosing
@@ -658,46 +679,46 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         if !lane_l_ordered(self.params) || !carries_throughs(self.params, lane_index(i, LANE_L)) {
             return;
         }
-        let s = self.s;
-        let k = s.sub(self.queue[lane_index(i, LANE_L)], s.splat(1));
-        let one = s.splat(1);
+        let w = self.w;
+        let k = w.sub(self.s.widen(self.queue[lane_index(i, LANE_L)]), w.splat(1));
+        let one = w.splat(1);
         // A place k < 32 sets a bit of the low word, k >= 32 of the high one (k - 32 wraps for
         // k < 32, and a shift by 32 or more gives 0).
-        self.lane_l_lefts[2 * i] = s.add_if(joined, self.lane_l_lefts[2 * i], s.shl_var(one, k));
-        let high = s.shl_var(one, s.sub(k, s.splat(32)));
-        self.lane_l_lefts[2 * i + 1] = s.add_if(joined, self.lane_l_lefts[2 * i + 1], high);
+        self.lane_l_lefts[2 * i] = w.add_if(joined, self.lane_l_lefts[2 * i], w.shl_var(one, k));
+        let high = w.shl_var(one, w.sub(k, w.splat(32)));
+        self.lane_l_lefts[2 * i + 1] = w.add_if(joined, self.lane_l_lefts[2 * i + 1], high);
     }
 
     /// `Walk::lane_l_moves_up` for the candidates `goes`, each with its own mask `ahead`.
     #[inline(always)]
-    fn lane_l_moves_up(&mut self, i: usize, goes: S::M, ahead: S::V) {
+    fn lane_l_moves_up(&mut self, i: usize, goes: S::M, ahead: W<S>) {
         if !lane_l_ordered(self.params) {
             return;
         }
-        let s = self.s;
+        let w = self.w;
         let [lo, hi] = [self.lane_l_lefts[2 * i], self.lane_l_lefts[2 * i + 1]];
         // The three parts are disjoint bits, so their sum is their union.
-        let behind = s.and(s.shr1(lo), s.sub(s.splat(!0), ahead));
-        let moved = s.add(s.add(s.and(lo, ahead), behind), s.shl31(hi));
-        self.lane_l_lefts[2 * i] = s.select(goes, moved, lo);
-        self.lane_l_lefts[2 * i + 1] = s.select(goes, s.shr1(hi), hi);
+        let behind = w.and(w.shr1(lo), w.sub(w.splat(!0), ahead));
+        let moved = w.add(w.add(w.and(lo, ahead), behind), w.shl31(hi));
+        self.lane_l_lefts[2 * i] = w.select(goes, moved, lo);
+        self.lane_l_lefts[2 * i + 1] = w.select(goes, w.shr1(hi), hi);
     }
 
     /// `Walk::entry_head`: for the candidates `has` (a non-empty entry queue of approach
     /// `i`), its head vehicle.
     #[inline(always)]
-    fn entry_head(&self, i: usize, has: S::M) -> S::V {
-        let s = self.s;
-        s.gather(self.entries, s.add(s.splat(self.table.vehicles[i]), self.joined[i]), has)
+    fn entry_head(&self, i: usize, has: S::M) -> W<S> {
+        let w = self.w;
+        w.gather(self.entries, w.add(w.splat(self.table.vehicles[i]), self.s.widen(self.joined[i])), has)
     }
 
     /// The lanes of approach `i` that each candidate's vehicle `v` takes (`Walk::join_lane`),
     /// for the candidates `has`; every candidate's vehicle may differ.
     #[inline(always)]
-    fn lanes_of(&self, i: usize, v: S::V, has: S::M) -> [S::M; LANES_PER_APPROACH] {
-        let s = self.s;
+    fn lanes_of(&self, i: usize, v: W<S>, has: S::M) -> [S::M; LANES_PER_APPROACH] {
+        let (s, w) = (self.s, self.w);
         let is =
-            |bits: S::V, mask: u32, value: u32| s.mand(has, s.eq(s.and(bits, s.splat(mask)), s.splat(value)));
+            |bits: W<S>, mask: u32, value: u32| s.mand(has, w.eq(w.and(bits, w.splat(mask)), w.splat(value)));
         if drawn_lanes(self.params) {
             let lane = |k: usize| is(v, 3 << LANE_SHIFT, (k as u32) << LANE_SHIFT);
             return [lane(LANE_L), lane(LANE_M), lane(LANE_R)];
@@ -742,8 +763,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         t: u32,
         arriving: bool,
     ) -> [S::M; LANES_PER_APPROACH] {
-        let s = self.s;
-        let waits = s.splat(self.horizon - t);
+        let (s, w) = (self.s, self.w);
+        let waits = w.splat(self.horizon - t);
         let mut entered = joins;
         for (lane, joins) in entered.iter_mut().enumerate() {
             // A uniform lane's vehicle leaves the other two masks empty.
@@ -754,7 +775,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             if BOUNDED {
                 *joins = s.mand(*joins, self.has_room(i, l, left));
             }
-            self.delay[l] = s.add_if(*joins, self.delay[l], waits);
+            self.delay[l] = w.add_if(*joins, self.delay[l], waits);
             if arriving {
                 // Where the lane was empty, the vehicle may leave unstopped in this second.
                 let empty = s.mand(*joins, s.eq(self.queue[l], s.splat(0)));
@@ -812,7 +833,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             if BOUNDED {
                 let queued = s.mnot(s.mor(s.mor(entered[0], entered[1]), entered[2]));
                 self.entry[i] = s.inc_if(queued, self.entry[i]);
-                self.entry_delay[i] = s.add_if(queued, self.entry_delay[i], s.splat(self.horizon - t));
+                let w = self.w;
+                self.entry_delay[i] = w.add_if(queued, self.entry_delay[i], w.splat(self.horizon - t));
             }
             self.event += 1;
             self.next = event_time(self.table, self.entries, self.event);
@@ -830,7 +852,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             }
             let v = self.entry_head(i, has);
             let lanes = self.lanes_of(i, v, has);
-            let left = s.eq(s.and(v, s.splat((1 << MOVEMENT_BITS) - 1)), s.splat(LEFT));
+            let w = self.w;
+            let left = w.eq(w.and(v, w.splat((1 << MOVEMENT_BITS) - 1)), w.splat(LEFT));
             let entered = self.enter_lane(i, lanes, left, t, false);
             let goes = s.mor(s.mor(entered[0], entered[1]), entered[2]);
             if !s.any(goes) {
@@ -839,7 +862,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             self.lefts[i] = s.inc_if(s.mand(goes, left), self.lefts[i]);
             self.mark_left(i, s.mand(entered[LANE_L], left));
             self.entry[i] = s.dec_if(goes, self.entry[i]);
-            self.entry_delay[i] = s.sub_if(goes, self.entry_delay[i], s.splat(self.horizon - t));
+            self.entry_delay[i] = w.sub_if(goes, self.entry_delay[i], w.splat(self.horizon - t));
         }
     }
 
@@ -873,11 +896,11 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     /// `headway` (lane L's order and the crossing are their callers').
     #[inline(always)]
     fn leave(&mut self, l: usize, goes: S::M, headway: S::V, t: u32) {
-        let s = self.s;
-        self.delay[l] = s.sub_if(goes, self.delay[l], s.splat(self.horizon - t));
+        let (s, w) = (self.s, self.w);
+        self.delay[l] = w.sub_if(goes, self.delay[l], w.splat(self.horizon - t));
         self.head[l] = s.inc_if(goes, self.head[l]);
         self.queue[l] = s.dec_if(goes, self.queue[l]);
-        self.free_at[l] = s.select(goes, self.next_free(self.free_at[l], t, headway), self.free_at[l]);
+        self.free_at[l] = w.select(goes, self.next_free(self.free_at[l], t, headway), self.free_at[l]);
     }
 
     /// `Walk::pass_waiting_left` for the candidates `blocked`; returns those whose through went.
@@ -889,10 +912,11 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         if p.lefts_in_junction == 0 || !lane_l_ordered(p) || !carries_throughs(p, l) || !s.any(blocked) {
             return s.mask(false);
         }
-        let second = s.nonzero(s.and(self.lane_l_lefts[2 * i], s.splat(2)));
+        let w = self.w;
+        let second = w.nonzero(w.and(self.lane_l_lefts[2 * i], w.splat(2)));
         let goes = s.mand(blocked, s.mandnot(s.lt(s.splat(1), self.queue[l]), second));
         self.leave(l, goes, s.splat(self.params.saturation_headway[l]), t);
-        self.lane_l_moves_up(i, goes, s.splat(1));
+        self.lane_l_moves_up(i, goes, w.splat(1));
         self.crossed_at[i] = s.select(goes, s.splat(t + AGE_CAP), self.crossed_at[i]);
         goes
     }
@@ -904,26 +928,26 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         if p.lane_choice != LANE_CHOICE_CHANGING || !carries_throughs(p, lane_index(i, LANE_L)) {
             return;
         }
-        let s = self.s;
+        let (s, w) = (self.s, self.w);
         let (l, m) = (lane_index(i, LANE_L), lane_index(i, LANE_M));
-        let [lo, q] = [self.lane_l_lefts[2 * i], self.queue[l]];
-        let through = s.and(s.sub(s.splat(!0), lo), s.add(lo, s.splat(1)));
+        let (lo, q) = (self.lane_l_lefts[2 * i], self.queue[l]);
+        let through = w.and(w.sub(w.splat(!0), lo), w.add(lo, w.splat(1)));
         // A shift by 32 or more gives 0.
-        let within = s.mor(s.lt(through, s.shl_var(s.splat(1), q)), s.ge(q, s.splat(32)));
-        let mut changes = s.mand(blocked, s.mand(s.nonzero(through), within));
+        let within = s.mor(w.lt(through, w.shl_var(w.splat(1), s.widen(q))), s.ge(q, s.splat(32)));
+        let mut changes = s.mand(blocked, s.mand(w.nonzero(through), within));
         if BOUNDED {
             changes = s.mand(changes, s.lt(self.queue[m], s.splat(self.params.storage[m])));
         }
         if !s.any(changes) {
             return;
         }
-        let waits = s.splat(self.horizon - t);
-        self.delay[l] = s.sub_if(changes, self.delay[l], waits);
-        self.delay[m] = s.add_if(changes, self.delay[m], waits);
+        let waits = w.splat(self.horizon - t);
+        self.delay[l] = w.sub_if(changes, self.delay[l], waits);
+        self.delay[m] = w.add_if(changes, self.delay[m], waits);
         self.queue[l] = s.dec_if(changes, self.queue[l]);
         self.queue[m] = s.inc_if(changes, self.queue[m]);
         self.lane_changes[i] = s.inc_if(changes, self.lane_changes[i]);
-        self.lane_l_moves_up(i, changes, s.sub(through, s.splat(1)));
+        self.lane_l_moves_up(i, changes, w.sub(through, w.splat(1)));
     }
 
     /// `Walk::left_blocked` for the candidates `permitted` (approach `i`'s left permitted and
@@ -1023,7 +1047,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let saturation = |l: usize| s.splat(params.saturation_headway[l]);
         let left_headway = s.select(arrow, saturation(lane(LANE_L)), s.splat(params.follow_up[i]));
         self.depart(lane(LANE_L), goes_l, s.select(head_left, left_headway, saturation(lane(LANE_L))), t);
-        self.lane_l_moves_up(i, goes_l, s.splat(0));
+        self.lane_l_moves_up(i, goes_l, self.w.splat(0));
         self.depart(lane(LANE_M), goes_m, saturation(lane(LANE_M)), t);
         self.depart(lane(LANE_R), goes_r, saturation(lane(LANE_R)), t);
         self.lefts[i] = s.dec_if(left_goes, self.lefts[i]);
@@ -1054,7 +1078,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             self.sneaked[i] = s.inc_if(sneaks, self.sneaked[i]);
             let goes = s.mor(s.mand(left, may(self, l)), sneaks);
             self.depart(l, goes, left_headway, t);
-            self.lane_l_moves_up(i, goes, s.splat(0));
+            self.lane_l_moves_up(i, goes, self.w.splat(0));
             self.lefts[i] = s.dec_if(goes, self.lefts[i]);
         }
         for lane in [LANE_M, LANE_R] {

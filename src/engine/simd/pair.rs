@@ -39,6 +39,16 @@ impl<S: Simd> Simd for Pair<S> {
     type V = [S::V; 2];
     type M = [S::M; 2];
 
+    type Wide = Self;
+    #[inline(always)]
+    fn wide(self) -> Self {
+        self
+    }
+    #[inline(always)]
+    fn widen(self, v: Self::V) -> Self::V {
+        v
+    }
+
     #[inline(always)]
     fn splat(self, x: u32) -> [S::V; 2] {
         let v = self.0.splat(x);

@@ -36,6 +36,16 @@ impl Simd for Portable {
     type V = [u32; N];
     type M = u32;
 
+    type Wide = Self;
+    #[inline(always)]
+    fn wide(self) -> Self {
+        self
+    }
+    #[inline(always)]
+    fn widen(self, v: Self::V) -> Self::V {
+        v
+    }
+
     #[inline(always)]
     fn splat(self, x: u32) -> [u32; N] {
         [x; N]

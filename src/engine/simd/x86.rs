@@ -60,6 +60,16 @@ impl Simd for Avx512 {
     type V = __m512i;
     type M = __mmask16;
 
+    type Wide = Self;
+    #[inline(always)]
+    fn wide(self) -> Self {
+        self
+    }
+    #[inline(always)]
+    fn widen(self, v: Self::V) -> Self::V {
+        v
+    }
+
     #[inline(always)]
     fn splat(self, x: u32) -> __m512i {
         unsafe { _mm512_set1_epi32(x as i32) }
@@ -196,6 +206,16 @@ impl Simd for Avx2 {
     const WIDTH: usize = 8;
     type V = __m256i;
     type M = u32;
+
+    type Wide = Self;
+    #[inline(always)]
+    fn wide(self) -> Self {
+        self
+    }
+    #[inline(always)]
+    fn widen(self, v: Self::V) -> Self::V {
+        v
+    }
 
     #[inline(always)]
     fn splat(self, x: u32) -> __m256i {
