@@ -11,7 +11,7 @@ use crate::engine::plant::run_job;
 use crate::engine::simd::pair::Paired;
 use crate::engine::simd::portable::Portable;
 #[cfg(target_arch = "x86_64")]
-use crate::engine::simd::x86::{Avx2, Avx512};
+use crate::engine::simd::x86::{Avx2, Avx512, Avx512Bw};
 use crate::error::{Error, Result};
 
 /// Which CPU plant walks a batch.
@@ -28,6 +28,8 @@ pub enum Kernel {
     /// 32 candidates in lockstep on pairs of AVX-512F vectors: the shared work of a second is
     /// done once for twice the candidates (`simd/pair.rs`).
     Avx512x2,
+    /// 32 candidates in lockstep in 16-bit lanes (AVX-512BW), the wide words in pairs.
+    Avx512Bw,
 }
 
 /// The environment variable that picks the CPU plant (`scalar`, `portable`, `avx2`, `avx512`,
@@ -36,8 +38,8 @@ pub const KERNEL_VAR: &str = "SIFRC_CPU_KERNEL";
 
 impl Kernel {
     /// Narrowest first; the last one this CPU runs is the best.
-    pub const ALL: [Kernel; 5] =
-        [Kernel::Scalar, Kernel::Portable, Kernel::Avx2, Kernel::Avx512, Kernel::Avx512x2];
+    pub const ALL: [Kernel; 6] =
+        [Kernel::Scalar, Kernel::Portable, Kernel::Avx2, Kernel::Avx512, Kernel::Avx512Bw, Kernel::Avx512x2];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -46,6 +48,7 @@ impl Kernel {
             Kernel::Avx2 => "avx2",
             Kernel::Avx512 => "avx512",
             Kernel::Avx512x2 => "avx512x2",
+            Kernel::Avx512Bw => "avx512bw",
         }
     }
 
@@ -57,6 +60,8 @@ impl Kernel {
             Kernel::Avx2 => Avx2::detect().is_some(),
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx512 | Kernel::Avx512x2 => Avx512::detect().is_some(),
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512Bw => Avx512Bw::detect().is_some(),
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }
@@ -93,6 +98,7 @@ impl Kernel {
             Kernel::Avx2 => 1.8e8,
             Kernel::Avx512 => 2.7e8,
             Kernel::Avx512x2 => 3.6e8,
+            Kernel::Avx512Bw => 3.6e8,
         }
     }
 
@@ -103,7 +109,7 @@ impl Kernel {
             Kernel::Portable => 8,
             Kernel::Avx2 => 8,
             Kernel::Avx512 => 16,
-            Kernel::Avx512x2 => 32,
+            Kernel::Avx512x2 | Kernel::Avx512Bw => 32,
         }
     }
 
@@ -113,7 +119,7 @@ impl Kernel {
     /// candidates already beats walking them one by one, on AVX-512 a part-full 16-lane vector
     /// beats a full 8-lane AVX2 one, and a pair of vectors with one idle is slower than one.
     fn for_remainder(self, n: usize) -> Kernel {
-        if self == Kernel::Avx512x2 && n <= Kernel::Avx512.width() {
+        if matches!(self, Kernel::Avx512x2 | Kernel::Avx512Bw) && n <= Kernel::Avx512.width() {
             Kernel::Avx512.for_remainder(n)
         } else if n >= 3 {
             self
@@ -153,6 +159,8 @@ pub fn run(
             Kernel::Avx512 => Avx512::detect().expect("checked by Kernel::available").run(group),
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx512x2 => Avx512::detect().expect("checked by Kernel::available").run(Paired(group)),
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512Bw => Avx512Bw::detect().expect("checked by Kernel::available").run(group),
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2 => Avx2::detect().expect("checked by Kernel::available").run(group),
             Kernel::Portable => Portable.run(group),

@@ -196,7 +196,7 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     // Walk.
     head: [S::V; LANES],
     free_at: [W<S>; LANES],
-    crossed_at: [S::V; APPROACHES],
+    crossed_at: [W<S>; APPROACHES],
     joined: [S::V; APPROACHES],
     // Job: the plan of cycles that start later, and, under max-pressure, seconds into the
     // side's greens modulo the slot (the scalar plant's `side_pos % slot`, kept as a counter
@@ -262,7 +262,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             lane_l_lefts: [wide_zero; 2 * APPROACHES],
             head: [zero; LANES],
             free_at: [wide_zero; LANES],
-            crossed_at: [zero; APPROACHES],
+            crossed_at: [wide_zero; APPROACHES],
             joined: [zero; APPROACHES],
             next_cycle: zero,
             next_green: [zero; PHASES],
@@ -334,7 +334,6 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             f(&mut self.lefts[i], &move |w| &mut w.s.lefts[i]);
             f(&mut self.sneaked[i], &move |w| &mut w.s.sneaked[i]);
             f(&mut self.cycle_max[i], &move |w| &mut w.s.cycle_max[i]);
-            f(&mut self.crossed_at[i], &move |w| &mut w.crossed_at[i]);
             f(&mut self.max_queue[i], &move |w| &mut w.r.max_queue[i]);
             f(&mut self.critical[i], &move |w| &mut w.r.critical[i]);
             f(&mut self.left_blocked[i], &move |w| &mut w.r.left_blocked[i]);
@@ -362,8 +361,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             f(&mut self.free_at[l], &move |w| &mut w.free_at[l]);
             f(&mut self.delay[l], &move |w| &mut w.r.delay[l]);
         }
-        if BOUNDED {
-            for i in 0..APPROACHES {
+        for i in 0..APPROACHES {
+            f(&mut self.crossed_at[i], &move |w| &mut w.crossed_at[i]);
+            if BOUNDED {
                 f(&mut self.entry_delay[i], &move |w| &mut w.r.entry_delay[i]);
             }
         }
@@ -917,7 +917,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let goes = s.mand(blocked, s.mandnot(s.lt(s.splat(1), self.queue[l]), second));
         self.leave(l, goes, s.splat(self.params.saturation_headway[l]), t);
         self.lane_l_moves_up(i, goes, w.splat(1));
-        self.crossed_at[i] = s.select(goes, s.splat(t + AGE_CAP), self.crossed_at[i]);
+        self.crossed_at[i] = w.select(goes, w.splat(t + AGE_CAP), self.crossed_at[i]);
         goes
     }
 
@@ -969,8 +969,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
         let queued = |lane| s.nonzero(self.queue[lane_index(o, lane)]);
         let waiting = s.mor(s.mor(queued(LANE_M), queued(LANE_R)), s.mandnot(queued(LANE_L), head_left[o]));
-        let since = s.sub(s.splat(t + AGE_CAP), self.crossed_at[o]);
-        let gap_ok = s.lt(s.splat(self.params.left_gap), since);
+        let w = self.w;
+        let since = w.sub(w.splat(t + AGE_CAP), self.crossed_at[o]);
+        let gap_ok = w.lt(w.splat(self.params.left_gap), since);
         // The opposing stream is the same for every candidate: one search for all of them.
         let next = next_conflict_after(self.table, self.entries, &mut self.conflict[o], o, t);
         let stream_ok = s.mask(next >= t + self.params.critical_gap);
@@ -1052,7 +1053,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.depart(lane(LANE_R), goes_r, saturation(lane(LANE_R)), t);
         self.lefts[i] = s.dec_if(left_goes, self.lefts[i]);
         let crossing = s.mor(s.mandnot(goes_l, left_goes), s.mor(goes_m, goes_r));
-        self.crossed_at[i] = s.select(crossing, s.splat(t + AGE_CAP), self.crossed_at[i]);
+        let w = self.w;
+        self.crossed_at[i] = w.select(crossing, w.splat(t + AGE_CAP), self.crossed_at[i]);
         let unblocked = s.mandnot(left, blocked);
         for k in 1..MOST_GROUP_LANES {
             self.discharge_further_lanes(i, k, [through, unblocked, yellow], left_headway, t);
@@ -1086,7 +1088,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             if p.lanes[l] > k {
                 let goes = s.mand(through, may(self, l));
                 self.depart(l, goes, s.splat(p.saturation_headway[l]), t);
-                self.crossed_at[i] = s.select(goes, s.splat(t + AGE_CAP), self.crossed_at[i]);
+                self.crossed_at[i] = self.w.select(goes, self.w.splat(t + AGE_CAP), self.crossed_at[i]);
             }
         }
     }
