@@ -28,7 +28,8 @@ pub enum Kernel {
     /// 32 candidates in lockstep on pairs of AVX-512F vectors: the shared work of a second is
     /// done once for twice the candidates (`simd/pair.rs`).
     Avx512x2,
-    /// 32 candidates in lockstep in 16-bit lanes (AVX-512BW), the wide words in pairs.
+    /// 32 candidates in lockstep in 16-bit lanes (AVX-512BW, the wide words in pairs of
+    /// vectors) where a group's bounds allow (`narrow_fits`), else as `Avx512x2`.
     Avx512Bw,
 }
 
@@ -39,7 +40,7 @@ pub const KERNEL_VAR: &str = "SIFRC_CPU_KERNEL";
 impl Kernel {
     /// Narrowest first; the last one this CPU runs is the best.
     pub const ALL: [Kernel; 6] =
-        [Kernel::Scalar, Kernel::Portable, Kernel::Avx2, Kernel::Avx512, Kernel::Avx512Bw, Kernel::Avx512x2];
+        [Kernel::Scalar, Kernel::Portable, Kernel::Avx2, Kernel::Avx512, Kernel::Avx512x2, Kernel::Avx512Bw];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -113,6 +114,16 @@ impl Kernel {
         }
     }
 
+    /// The kernel for the group `jobs` of one table: the 16-bit one only where their bounds
+    /// allow it.
+    pub fn for_group(self, params: &PlantParams, table: &ArrivalTable, jobs: &[Job]) -> Kernel {
+        if self == Kernel::Avx512Bw && !narrow_fits(params, table, jobs) {
+            Kernel::Avx512x2
+        } else {
+            self
+        }
+    }
+
     /// The kernel for `n` candidates left over from full vectors of this one (0 < n < width):
     /// a single AVX-512 vector where they fit one, else this one with idle lanes from three
     /// candidates up, else the scalar plant. Measured (docs/benchmarks.md): a vector of three
@@ -127,6 +138,31 @@ impl Kernel {
             Kernel::Scalar
         }
     }
+}
+
+/// Below this, a word of the 16-bit kernel's lanes is in bounds: a few of them summed (a
+/// lane group's queue times its lanes, a time plus a parameter) stay below 65,535, where its
+/// lanes saturate or wrap.
+pub const NARROW_BOUND: u32 = 1 << 14;
+
+/// Whether 16-bit lanes hold every narrow word of `jobs` (one table's) through their horizon:
+/// every parameter (but `UNBOUNDED`), every word the jobs start from (but lane L's places and
+/// the crossing ages, which are wide), their horizon, and all the vehicles they may hold at
+/// once (their queues, entry queues and the table's arrivals) times the most lanes of a group.
+pub fn narrow_fits(params: &PlantParams, table: &ArrivalTable, jobs: &[Job]) -> bool {
+    let small = |x: u32| x < NARROW_BOUND;
+    let parameters = bytemuck::cast_slice::<PlantParams, u32>(std::slice::from_ref(params));
+    parameters.iter().all(|&x| small(x) || x == UNBOUNDED)
+        && jobs.iter().all(|job| {
+            let s = &job.state;
+            let held = s.queue.iter().chain(&s.entry).fold(table.events_len as u64, |n, &q| n + q as u64);
+            let words = [job.horizon, job.next_cycle, s.cycle_pos, s.cycle, s.walk, s.side, s.side_pos];
+            let arrays = [&job.next_green[..], &s.green, &s.lefts, &s.sneaked, &s.cycle_max];
+            held * (MOST_GROUP_LANES as u64) < NARROW_BOUND as u64
+                && words.into_iter().all(small)
+                && arrays.into_iter().flatten().all(|&x| small(x))
+                && [s.ring_interval, s.ring_pos, s.ring_gap].into_iter().flatten().all(small)
+        })
 }
 
 /// Run `jobs` with `kernel`, results into `out` (job order). Consecutive jobs of one table,
@@ -148,6 +184,7 @@ pub fn run(
         let (n, k) =
             if run >= kernel.width() { (kernel.width(), kernel) } else { (run, kernel.for_remainder(run)) };
         let (these, rest) = jobs.split_at(n);
+        let k = k.for_group(params, &tables[these[0].table as usize], these);
         let (results, rest_out) = std::mem::take(&mut out).split_at_mut(n);
         work.push((these, results, k));
         (jobs, out) = (rest, rest_out);

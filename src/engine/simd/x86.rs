@@ -520,7 +520,10 @@ impl Simd for Avx512Bw {
         let w = self.wide();
         let [lo, hi] = w.gather(base, self.widen(index), m);
         unsafe {
-            _mm512_inserti64x4::<1>(_mm512_castsi256_si512(_mm512_cvtepi32_epi16(lo)), _mm512_cvtepi32_epi16(hi))
+            _mm512_inserti64x4::<1>(
+                _mm512_castsi256_si512(_mm512_cvtepi32_epi16(lo)),
+                _mm512_cvtepi32_epi16(hi),
+            )
         }
     }
 }
