@@ -28,6 +28,7 @@ const LAYERS: &[&str] = &[
 /// The modules allowed `unsafe` code, each for one reason.
 const UNSAFE: &[(&str, &str)] = &[
     ("engine::simd::x86", "SIMD intrinsics behind a detected-CPU token"),
+    ("engine::simd::x86::avx512bw", "the same, for AVX-512BW (the safety argument is its parent's)"),
     ("output::folder", "renameat2, the atomic swap of an output folder"),
 ];
 

@@ -1,6 +1,8 @@
 //! The lockstep plant against the scalar plant, bit for bit, on every lockstep kernel this CPU
-//! runs (the portable one everywhere, AVX-512 and AVX2 on the CI machine), for tables of 1, 7,
-//! 16, 103 and 1,000 jobs: full vectors, remainders and single jobs.
+//! runs (the portable one everywhere, AVX-512, its pairs, AVX-512BW and AVX2 on the CI machine),
+//! for tables of 1, 7, 16, 32, 103 and 1,000 jobs: full vectors, remainders and single jobs. The
+//! random batches here pass the 16-bit kernel's bounds (tests/narrow_kernel.rs), so under
+//! avx512bw they walk on its 32-bit pairs.
 
 mod common;
 

@@ -72,7 +72,7 @@ pub struct CommonArgs {
     /// Where the plant runs: auto picks a real GPU when there is one, else the CPU; cpu and
     /// gpu give bit-identical results. On the CPU, candidates of one arrival table walk
     /// together in SIMD lanes (AVX-512, AVX2 or portable, the widest the CPU has);
-    /// SIFRC_CPU_KERNEL=scalar|portable|avx2|avx512|avx512x2 picks the plant instead
+    /// SIFRC_CPU_KERNEL=scalar|portable|avx2|avx512|avx512x2|avx512bw picks the plant instead
     #[arg(long, value_parser = choice::<BackendChoice>(), default_value_t = BackendChoice::Auto)]
     pub backend: BackendChoice,
     /// Where the outputs go (each command's help gives its default)

@@ -34,7 +34,7 @@ pub enum Kernel {
 }
 
 /// The environment variable that picks the CPU plant (`scalar`, `portable`, `avx2`, `avx512`,
-/// `avx512x2`; unset or `auto`: the widest the CPU runs).
+/// `avx512x2`, `avx512bw`; unset or `auto`: the widest the CPU runs).
 pub const KERNEL_VAR: &str = "SIFRC_CPU_KERNEL";
 
 impl Kernel {
@@ -99,7 +99,7 @@ impl Kernel {
             Kernel::Avx2 => 1.8e8,
             Kernel::Avx512 => 2.7e8,
             Kernel::Avx512x2 => 3.6e8,
-            Kernel::Avx512Bw => 3.6e8,
+            Kernel::Avx512Bw => 4.4e8,
         }
     }
 

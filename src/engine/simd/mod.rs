@@ -1,11 +1,13 @@
-//! Vectors of u32 for the lockstep plant (`lockstep.rs`): one SIMD lane per candidate job. An
-//! instruction set is a zero-sized token whose methods are the vector operations: AVX-512F and
-//! AVX2 (`x86.rs`, the only SIMD `unsafe` code: a token there is proof that the CPU has the
-//! instruction set), a pair of one set's vectors as one of twice the lanes (`pair.rs`), and a
+//! Vectors for the lockstep plant (`lockstep.rs`): one SIMD lane per candidate job, of u32 or,
+//! with AVX-512BW where a group's bounds allow, of u16 beside u32 ones for the wide words. An
+//! instruction set is a zero-sized token whose methods are the vector operations: AVX-512F,
+//! AVX2 and AVX-512BW (`x86.rs`, the only SIMD `unsafe` code: a token there is proof that the
+//! CPU has the instruction set), a pair of one set's vectors as one of twice the lanes (`pair.rs`), and a
 //! portable one of plain arrays and bit masks (`portable.rs`), which every CPU runs and which
 //! lets the lockstep kernel be compared with the scalar plant on any machine.
 
-/// Lanes of u32, with masks (one bit per lane), for one instruction set.
+/// Lanes of u32 (of u16 for AVX-512BW's narrow words), with masks (one bit per lane), for one
+/// instruction set.
 /// Every comparison is unsigned. A token is proof that the CPU runs the instruction set.
 pub trait Simd: Copy + Send + Sync {
     /// Lanes per vector.
