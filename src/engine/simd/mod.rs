@@ -76,6 +76,55 @@ pub trait Vectorized {
     fn run<S: Simd>(self, s: S) -> Self::Output;
 }
 
+/// `Simd::Wide` for a set whose lanes are all 32-bit: itself.
+macro_rules! own_wide {
+    () => {
+        type Wide = Self;
+        #[inline(always)]
+        fn wide(self) -> Self {
+            self
+        }
+        #[inline(always)]
+        fn widen(self, v: Self::V) -> Self::V {
+            v
+        }
+    };
+}
+
+/// The mask operations of a set whose masks are the bits of a u32, `$all` for every lane.
+macro_rules! bit_masks {
+    ($all:expr) => {
+        #[inline(always)]
+        fn mask(self, all: bool) -> u32 {
+            if all {
+                $all
+            } else {
+                0
+            }
+        }
+        #[inline(always)]
+        fn mand(self, a: u32, b: u32) -> u32 {
+            a & b
+        }
+        #[inline(always)]
+        fn mor(self, a: u32, b: u32) -> u32 {
+            a | b
+        }
+        #[inline(always)]
+        fn mnot(self, a: u32) -> u32 {
+            !a & $all
+        }
+        #[inline(always)]
+        fn mandnot(self, a: u32, b: u32) -> u32 {
+            a & !b
+        }
+        #[inline(always)]
+        fn bits(self, m: u32) -> u32 {
+            m
+        }
+    };
+}
+
 pub mod pair;
 pub mod portable;
 #[cfg(target_arch = "x86_64")]

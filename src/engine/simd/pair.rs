@@ -38,16 +38,7 @@ impl<S: Simd> Simd for Pair<S> {
     const WIDTH: usize = 2 * S::WIDTH;
     type V = [S::V; 2];
     type M = [S::M; 2];
-
-    type Wide = Self;
-    #[inline(always)]
-    fn wide(self) -> Self {
-        self
-    }
-    #[inline(always)]
-    fn widen(self, v: Self::V) -> Self::V {
-        v
-    }
+    own_wide!();
 
     #[inline(always)]
     fn splat(self, x: u32) -> [S::V; 2] {

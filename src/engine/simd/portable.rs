@@ -35,16 +35,7 @@ impl Simd for Portable {
     const WIDTH: usize = N;
     type V = [u32; N];
     type M = u32;
-
-    type Wide = Self;
-    #[inline(always)]
-    fn wide(self) -> Self {
-        self
-    }
-    #[inline(always)]
-    fn widen(self, v: Self::V) -> Self::V {
-        v
-    }
+    own_wide!();
 
     #[inline(always)]
     fn splat(self, x: u32) -> [u32; N] {
@@ -126,34 +117,7 @@ impl Simd for Portable {
     fn nonzero(self, a: [u32; N]) -> u32 {
         bits(|j| a[j] != 0)
     }
-    #[inline(always)]
-    fn mask(self, all: bool) -> u32 {
-        if all {
-            ALL
-        } else {
-            0
-        }
-    }
-    #[inline(always)]
-    fn mand(self, a: u32, b: u32) -> u32 {
-        a & b
-    }
-    #[inline(always)]
-    fn mor(self, a: u32, b: u32) -> u32 {
-        a | b
-    }
-    #[inline(always)]
-    fn mnot(self, a: u32) -> u32 {
-        !a & ALL
-    }
-    #[inline(always)]
-    fn mandnot(self, a: u32, b: u32) -> u32 {
-        a & !b
-    }
-    #[inline(always)]
-    fn bits(self, m: u32) -> u32 {
-        m
-    }
+    bit_masks!(ALL);
     #[inline(always)]
     fn gather(self, base: &[u32], index: [u32; N], m: u32) -> [u32; N] {
         lanes(|j| if set(m, j) { base[index[j] as usize] } else { 0 })

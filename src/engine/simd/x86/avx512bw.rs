@@ -1,6 +1,7 @@
 //! AVX-512BW: the 16-bit lanes, and the pairs of AVX-512F vectors that hold their wide words
 //! (the safety argument of every `unsafe` block here is the parent module's).
 
+use super::super::pair::Pair;
 use super::{Avx512, Simd, Vectorized};
 use std::arch::x86_64::*;
 
@@ -11,10 +12,10 @@ use std::arch::x86_64::*;
 #[derive(Clone, Copy, Debug)]
 pub struct Avx512Bw(());
 
-/// The wide words of `Avx512Bw`: lanes 0..16 in the first AVX-512F vector, 16..32 in the
-/// second, the mask's low and high halves for each.
+/// The wide words of `Avx512Bw`: a pair of AVX-512F vectors (`pair.rs`) under one 32-bit
+/// mask, split into the pair's halves for each masked operation.
 #[derive(Clone, Copy, Debug)]
-pub struct Avx512BwWide(Avx512);
+pub struct Avx512BwWide(Pair<Avx512>);
 
 impl Avx512Bw {
     pub fn detect() -> Option<Avx512Bw> {
@@ -50,7 +51,7 @@ impl Simd for Avx512Bw {
     type Wide = Avx512BwWide;
     #[inline(always)]
     fn wide(self) -> Avx512BwWide {
-        Avx512BwWide(Avx512(()))
+        Avx512BwWide(Pair(Avx512(())))
     }
     #[inline(always)]
     fn widen(self, v: __m512i) -> [__m512i; 2] {
@@ -150,34 +151,7 @@ impl Simd for Avx512Bw {
     fn nonzero(self, a: __m512i) -> u32 {
         unsafe { _mm512_test_epi16_mask(a, a) }
     }
-    #[inline(always)]
-    fn mask(self, all: bool) -> u32 {
-        if all {
-            u32::MAX
-        } else {
-            0
-        }
-    }
-    #[inline(always)]
-    fn mand(self, a: u32, b: u32) -> u32 {
-        a & b
-    }
-    #[inline(always)]
-    fn mor(self, a: u32, b: u32) -> u32 {
-        a | b
-    }
-    #[inline(always)]
-    fn mnot(self, a: u32) -> u32 {
-        !a
-    }
-    #[inline(always)]
-    fn mandnot(self, a: u32, b: u32) -> u32 {
-        a & !b
-    }
-    #[inline(always)]
-    fn bits(self, m: u32) -> u32 {
-        m
-    }
+    bit_masks!(u32::MAX);
     /// Through the wide words: the indices of a batch's arrivals pass 65,535.
     #[inline(always)]
     fn gather(self, base: &[u32], index: __m512i, m: u32) -> __m512i {
@@ -193,154 +167,102 @@ impl Simd for Avx512Bw {
 }
 
 impl Avx512BwWide {
+    /// The pair's masks of a one-word mask: lanes 0..16 and 16..32.
     #[inline(always)]
-    fn lo(self, m: u32) -> __mmask16 {
-        m as __mmask16
+    fn split(self, m: u32) -> [__mmask16; 2] {
+        [m as __mmask16, (m >> 16) as __mmask16]
     }
-    #[inline(always)]
-    fn hi(self, m: u32) -> __mmask16 {
-        (m >> 16) as __mmask16
-    }
-    #[inline(always)]
-    fn join(self, lo: __mmask16, hi: __mmask16) -> u32 {
-        lo as u32 | (hi as u32) << 16
-    }
-}
-
-/// Each operation is AVX-512F's on both halves.
-macro_rules! on_halves {
-    ($s:expr, $op:ident, $($arg:expr),+) => {
-        [$s.0.$op($($arg[0]),+), $s.0.$op($($arg[1]),+)]
-    };
 }
 
 impl Simd for Avx512BwWide {
     const WIDTH: usize = 32;
     type V = [__m512i; 2];
     type M = u32;
-
-    type Wide = Self;
-    #[inline(always)]
-    fn wide(self) -> Self {
-        self
-    }
-    #[inline(always)]
-    fn widen(self, v: Self::V) -> Self::V {
-        v
-    }
+    own_wide!();
 
     #[inline(always)]
     fn splat(self, x: u32) -> [__m512i; 2] {
-        let v = self.0.splat(x);
-        [v, v]
+        self.0.splat(x)
     }
     #[inline(always)]
     fn load(self, x: &[u32]) -> [__m512i; 2] {
-        [self.0.load(x), self.0.load(&x[16..])]
+        self.0.load(x)
     }
     #[inline(always)]
     fn store(self, v: [__m512i; 2], out: &mut [u32]) {
-        self.0.store(v[0], out);
-        self.0.store(v[1], &mut out[16..]);
+        self.0.store(v, out)
     }
     #[inline(always)]
     fn add(self, a: [__m512i; 2], b: [__m512i; 2]) -> [__m512i; 2] {
-        on_halves!(self, add, a, b)
+        self.0.add(a, b)
     }
     #[inline(always)]
     fn sub(self, a: [__m512i; 2], b: [__m512i; 2]) -> [__m512i; 2] {
-        on_halves!(self, sub, a, b)
+        self.0.sub(a, b)
     }
     #[inline(always)]
     fn min(self, a: [__m512i; 2], b: [__m512i; 2]) -> [__m512i; 2] {
-        on_halves!(self, min, a, b)
+        self.0.min(a, b)
     }
     #[inline(always)]
     fn max(self, a: [__m512i; 2], b: [__m512i; 2]) -> [__m512i; 2] {
-        on_halves!(self, max, a, b)
+        self.0.max(a, b)
     }
     #[inline(always)]
     fn and(self, a: [__m512i; 2], b: [__m512i; 2]) -> [__m512i; 2] {
-        on_halves!(self, and, a, b)
+        self.0.and(a, b)
     }
     #[inline(always)]
     fn shl_var(self, a: [__m512i; 2], n: [__m512i; 2]) -> [__m512i; 2] {
-        on_halves!(self, shl_var, a, n)
+        self.0.shl_var(a, n)
     }
     #[inline(always)]
     fn shr1(self, a: [__m512i; 2]) -> [__m512i; 2] {
-        on_halves!(self, shr1, a)
+        self.0.shr1(a)
     }
     #[inline(always)]
     fn shl31(self, a: [__m512i; 2]) -> [__m512i; 2] {
-        on_halves!(self, shl31, a)
+        self.0.shl31(a)
     }
     #[inline(always)]
     fn select(self, m: u32, a: [__m512i; 2], b: [__m512i; 2]) -> [__m512i; 2] {
-        [self.0.select(self.lo(m), a[0], b[0]), self.0.select(self.hi(m), a[1], b[1])]
+        self.0.select(self.split(m), a, b)
     }
     #[inline(always)]
     fn add_if(self, m: u32, a: [__m512i; 2], b: [__m512i; 2]) -> [__m512i; 2] {
-        [self.0.add_if(self.lo(m), a[0], b[0]), self.0.add_if(self.hi(m), a[1], b[1])]
+        self.0.add_if(self.split(m), a, b)
     }
     #[inline(always)]
     fn sub_if(self, m: u32, a: [__m512i; 2], b: [__m512i; 2]) -> [__m512i; 2] {
-        [self.0.sub_if(self.lo(m), a[0], b[0]), self.0.sub_if(self.hi(m), a[1], b[1])]
+        self.0.sub_if(self.split(m), a, b)
     }
     #[inline(always)]
     fn inc_if(self, m: u32, a: [__m512i; 2]) -> [__m512i; 2] {
-        [self.0.inc_if(self.lo(m), a[0]), self.0.inc_if(self.hi(m), a[1])]
+        self.0.inc_if(self.split(m), a)
     }
     #[inline(always)]
     fn dec_if(self, m: u32, a: [__m512i; 2]) -> [__m512i; 2] {
-        [self.0.dec_if(self.lo(m), a[0]), self.0.dec_if(self.hi(m), a[1])]
+        self.0.dec_if(self.split(m), a)
     }
     #[inline(always)]
     fn eq(self, a: [__m512i; 2], b: [__m512i; 2]) -> u32 {
-        self.join(self.0.eq(a[0], b[0]), self.0.eq(a[1], b[1]))
+        self.0.bits(self.0.eq(a, b))
     }
     #[inline(always)]
     fn lt(self, a: [__m512i; 2], b: [__m512i; 2]) -> u32 {
-        self.join(self.0.lt(a[0], b[0]), self.0.lt(a[1], b[1]))
+        self.0.bits(self.0.lt(a, b))
     }
     #[inline(always)]
     fn ge(self, a: [__m512i; 2], b: [__m512i; 2]) -> u32 {
-        self.join(self.0.ge(a[0], b[0]), self.0.ge(a[1], b[1]))
+        self.0.bits(self.0.ge(a, b))
     }
     #[inline(always)]
     fn nonzero(self, a: [__m512i; 2]) -> u32 {
-        self.join(self.0.nonzero(a[0]), self.0.nonzero(a[1]))
+        self.0.bits(self.0.nonzero(a))
     }
-    #[inline(always)]
-    fn mask(self, all: bool) -> u32 {
-        if all {
-            u32::MAX
-        } else {
-            0
-        }
-    }
-    #[inline(always)]
-    fn mand(self, a: u32, b: u32) -> u32 {
-        a & b
-    }
-    #[inline(always)]
-    fn mor(self, a: u32, b: u32) -> u32 {
-        a | b
-    }
-    #[inline(always)]
-    fn mnot(self, a: u32) -> u32 {
-        !a
-    }
-    #[inline(always)]
-    fn mandnot(self, a: u32, b: u32) -> u32 {
-        a & !b
-    }
-    #[inline(always)]
-    fn bits(self, m: u32) -> u32 {
-        m
-    }
+    bit_masks!(u32::MAX);
     #[inline(always)]
     fn gather(self, base: &[u32], index: [__m512i; 2], m: u32) -> [__m512i; 2] {
-        [self.0.gather(base, index[0], self.lo(m)), self.0.gather(base, index[1], self.hi(m))]
+        self.0.gather(base, index, self.split(m))
     }
 }

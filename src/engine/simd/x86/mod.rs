@@ -53,25 +53,16 @@ impl Avx2 {
     }
 }
 
-// SAFETY (every `unsafe` block from here on, and in `avx512bw.rs`): the intrinsic's instruction set is
-// the token's, which the CPU has (see `detect`); loads and stores are unaligned and
-// bounded by the slice-length checks just before them; the gathers read only indices
-// that were just checked to be within `base`.
+// SAFETY (every `unsafe` block from here on, and in `avx512bw.rs`): the intrinsic's
+// instruction set is the token's, which the CPU has (see `detect`); loads and stores are
+// unaligned and bounded by the slice-length checks just before them; the gathers read only
+// indices that were just checked to be within `base`.
 
 impl Simd for Avx512 {
     const WIDTH: usize = 16;
     type V = __m512i;
     type M = __mmask16;
-
-    type Wide = Self;
-    #[inline(always)]
-    fn wide(self) -> Self {
-        self
-    }
-    #[inline(always)]
-    fn widen(self, v: Self::V) -> Self::V {
-        v
-    }
+    own_wide!();
 
     #[inline(always)]
     fn splat(self, x: u32) -> __m512i {
@@ -209,16 +200,7 @@ impl Simd for Avx2 {
     const WIDTH: usize = 8;
     type V = __m256i;
     type M = u32;
-
-    type Wide = Self;
-    #[inline(always)]
-    fn wide(self) -> Self {
-        self
-    }
-    #[inline(always)]
-    fn widen(self, v: Self::V) -> Self::V {
-        v
-    }
+    own_wide!();
 
     #[inline(always)]
     fn splat(self, x: u32) -> __m256i {
@@ -304,34 +286,7 @@ impl Simd for Avx2 {
     fn nonzero(self, a: __m256i) -> u32 {
         self.mnot(self.eq(a, self.splat(0)))
     }
-    #[inline(always)]
-    fn mask(self, all: bool) -> u32 {
-        if all {
-            0xff
-        } else {
-            0
-        }
-    }
-    #[inline(always)]
-    fn mand(self, a: u32, b: u32) -> u32 {
-        a & b
-    }
-    #[inline(always)]
-    fn mor(self, a: u32, b: u32) -> u32 {
-        a | b
-    }
-    #[inline(always)]
-    fn mnot(self, a: u32) -> u32 {
-        !a & 0xff
-    }
-    #[inline(always)]
-    fn mandnot(self, a: u32, b: u32) -> u32 {
-        a & !b
-    }
-    #[inline(always)]
-    fn bits(self, m: u32) -> u32 {
-        m
-    }
+    bit_masks!(0xff);
     #[inline(always)]
     fn gather(self, base: &[u32], index: __m256i, m: u32) -> __m256i {
         let out_of_bounds = self.mandnot(m, self.lt(index, self.splat(base.len() as u32)));
