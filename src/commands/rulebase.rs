@@ -7,7 +7,7 @@ use crate::commands::options::{recorded_args, CommonArgs, ShardArgs};
 use crate::control::fuzzy::{Levels, RuleBase, RuleRow};
 use crate::control::method::Method;
 use crate::control::rulebase::{build, fingerprint, header, parse_state, Build, BuildSpec, Builder};
-use crate::engine::batch::Backend;
+use crate::engine::batch::{Backend, Reused};
 use crate::error::{Error, Result};
 use crate::model::scenario::Scenario;
 use crate::output::checkpoint::Checkpoint;
@@ -192,7 +192,7 @@ fn explain(a: &RulebaseArgs, builder: &Builder, state: &str) -> Result<()> {
     out.check_file()?;
     a.common.afford(&builder.cost(1, 1), "rulebase --explain", "--reps")?;
     let backend = a.common.open_backend()?;
-    let eval = builder.evaluate(&[(key, densities)], backend.as_ref())?.remove(0);
+    let eval = builder.evaluate(&[(key, densities)], backend.as_ref(), &mut Reused::default())?.remove(0);
     let curve = delay_curve(&eval);
     let optima = eval.optima(builder.scenario());
     let mean_optimum = optima.iter().map(|&g| g as f64).sum::<f64>() / optima.len() as f64;

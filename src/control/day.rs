@@ -12,7 +12,7 @@ use crate::control::estimate::{DataFault, Estimate, Observation};
 use crate::control::method::Method;
 use crate::control::policy::{Controller, Proposal};
 use crate::control::search::SearchOutcome;
-use crate::engine::batch::{initial_state, Backend, Batch, Carried, Mode};
+use crate::engine::batch::{initial_state, Backend, Batch, Carried, Mode, Reused};
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::layout::*;
 use crate::engine::plant::first_intervals;
@@ -164,6 +164,7 @@ fn decide(
     days: &[Day],
     controllers: &[Controller],
     backend: &dyn Backend,
+    reused: &mut Reused,
 ) -> Result<Vec<Decision>> {
     let controller_of = |r: usize| &controllers[r % controllers.len()];
     let seed_of = |r: usize| days[r / controllers.len()].seed;
@@ -189,20 +190,21 @@ fn decide(
             (proposal, t.elapsed().as_secs_f64(), obs.estimate.distrusted)
         })
         .collect();
-    let mut searches = Batch::new(scn.plant_params());
+    let searches = reused.start(scn.plant_params());
     let mut proposals = Vec::with_capacity(runs.len());
     for (proposal, own_s, distrusted) in proposed {
         let t = Instant::now();
         let first_job = searches.jobs.len();
         if let Proposal::Search(search) = &proposal {
-            search.push_jobs(&mut searches);
+            search.push_jobs(searches);
         }
         let own_s = own_s + t.elapsed().as_secs_f64();
         proposals.push((proposal, first_job..searches.jobs.len(), own_s, distrusted));
     }
     let t = Instant::now();
-    let results = if searches.jobs.is_empty() { Vec::new() } else { backend.run(&searches)? };
-    let per_job_s = t.elapsed().as_secs_f64() / searches.jobs.len().max(1) as f64;
+    let jobs = searches.jobs.len();
+    let results = if jobs == 0 { &[] } else { reused.run(backend)? };
+    let per_job_s = t.elapsed().as_secs_f64() / jobs.max(1) as f64;
     Ok(proposals
         .into_iter()
         .map(|(proposal, jobs, own_s, distrusted)| {
@@ -308,6 +310,7 @@ pub fn run_days(
             })
         })
         .collect();
+    let mut searches = Reused::default();
     for k in 0..scn.periods {
         let decisions = match replay.get(k) {
             Some(d) if d.len() == runs.len() => d.clone(),
@@ -318,7 +321,7 @@ pub fn run_days(
                     runs.len()
                 )))
             }
-            None => decide(scn, k, &runs, days, controllers, backend)?,
+            None => decide(scn, k, &runs, days, controllers, backend, &mut searches)?,
         };
         let mut plant = Batch::new(scn.plant_params());
         for (r, (run, d)) in runs.iter().zip(&decisions).enumerate() {

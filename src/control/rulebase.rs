@@ -6,7 +6,7 @@
 use rayon::prelude::*;
 
 use crate::control::fuzzy::{Levels, RuleRow};
-use crate::engine::batch::{initial_state, Backend, Batch};
+use crate::engine::batch::{initial_state, Backend, Reused};
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::layout::*;
 use crate::error::{Error, Result};
@@ -65,11 +65,12 @@ impl<'a> Builder<'a> {
     }
 
     /// Simulate every feasible split over every replication of each `(key, densities)` state,
-    /// all in one batch.
+    /// all in one batch (laid out in `reused`).
     pub fn evaluate(
         &self,
         states: &[(u64, [f64; APPROACHES])],
         backend: &dyn Backend,
+        reused: &mut Reused,
     ) -> Result<Vec<StateEval>> {
         let scn = self.scn;
         let greens: Vec<u32> = scn.feasible_greens(scn.cycle).collect();
@@ -81,7 +82,7 @@ impl<'a> Builder<'a> {
                 (0..self.spec.reps).map(move |rep| self.replication(&flows, key, rep))
             })
             .collect();
-        let mut batch = Batch::new(scn.plant_params());
+        let batch = reused.start(scn.plant_params());
         for (k, vehicles) in replications.iter().enumerate() {
             let table = batch.add_table(vehicles);
             let cycle_pos = self.start_position(k % self.spec.reps);
@@ -91,7 +92,7 @@ impl<'a> Builder<'a> {
                 batch.jobs.push(period_job(start, &plan, table, scn.period_s));
             }
         }
-        let results = backend.run(&batch)?;
+        let results = reused.run(backend)?;
         let per_state = self.spec.reps * greens.len();
         Ok(results
             .chunks(per_state)
@@ -305,9 +306,10 @@ pub fn build(b: &Build, backend: &dyn Backend, mut on_states: impl FnMut(usize))
     })?;
     on_states(rows.len());
     let all: Vec<_> = all_states(b.builder.spec.levels).collect();
+    let mut reused = Reused::default();
     while rows.len() < states.len() {
         let todo: Vec<_> = states[rows.len()..].iter().take(b.chunk.max(1)).map(|&s| all[s]).collect();
-        let evals = b.builder.evaluate(&todo, backend)?;
+        let evals = b.builder.evaluate(&todo, backend, &mut reused)?;
         for ((key, _), eval) in todo.iter().zip(&evals) {
             let row = eval.row(*key as usize, b.builder.scn, b.builder.spec.levels);
             log.append(&row)?;

@@ -78,6 +78,13 @@ impl Batch {
         self.tables.len() as u32 - 1
     }
 
+    /// Empty for the next jobs, keeping the memory of its lists.
+    pub fn clear(&mut self) {
+        self.tables.clear();
+        self.entries.clear();
+        self.jobs.clear();
+    }
+
     /// Simulated intersection-seconds in the batch.
     pub fn isec(&self) -> u64 {
         self.jobs.iter().map(|j| j.horizon as u64).sum()
@@ -125,6 +132,11 @@ impl Mode {
 pub trait Backend: Send + Sync {
     fn name(&self) -> String;
     fn run(&self, batch: &Batch) -> Result<Vec<JobResult>>;
+    /// As `run`, into `out`, whose memory a backend may reuse.
+    fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> Result<()> {
+        *out = self.run(batch)?;
+        Ok(())
+    }
     /// `runs` timed runs of the plant kernel alone on `batch`, its data already resident on the
     /// device, each lasting at least `min_run_s`: `None` for a backend with no device to keep
     /// data on.
@@ -136,6 +148,30 @@ pub trait Backend: Send + Sync {
         _tick: &mut dyn FnMut(),
     ) -> Option<Result<Timing>> {
         None
+    }
+}
+
+/// A batch and its results kept from one batch to the next: a rule base's chunk or a sweep's
+/// period of searches lays out hundreds of MB, which fresh allocations would have the kernel
+/// fault in page by page each time (docs/benchmarks.md, "Memory kept").
+#[derive(Debug, Default)]
+pub struct Reused {
+    pub batch: Batch,
+    results: Vec<JobResult>,
+}
+
+impl Reused {
+    /// The emptied batch, for jobs under `params`.
+    pub fn start(&mut self, params: PlantParams) -> &mut Batch {
+        self.batch.clear();
+        self.batch.params = params;
+        &mut self.batch
+    }
+
+    /// The batch's results, in job order.
+    pub fn run(&mut self, backend: &dyn Backend) -> Result<&[JobResult]> {
+        backend.run_into(&self.batch, &mut self.results)?;
+        Ok(&self.results)
     }
 }
 

@@ -241,8 +241,15 @@ impl Backend for CpuBackend {
     }
 
     fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
-        let mut results = vec![JobResult::default(); batch.jobs.len()];
-        run(self.kernel, &batch.params, &batch.tables, &batch.entries, &batch.jobs, &mut results);
+        let mut results = Vec::new();
+        self.run_into(batch, &mut results)?;
         Ok(results)
+    }
+
+    fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> Result<()> {
+        out.clear();
+        out.resize(batch.jobs.len(), JobResult::default());
+        run(self.kernel, &batch.params, &batch.tables, &batch.entries, &batch.jobs, out);
+        Ok(())
     }
 }

@@ -81,16 +81,25 @@ impl Backend for Fallback {
     }
 
     fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
+        let mut results = Vec::new();
+        self.run_into(batch, &mut results)?;
+        Ok(results)
+    }
+
+    fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> Result<()> {
         if !self.failed.load(Ordering::Relaxed) {
             match self.gpu.run(batch) {
-                Ok(results) => return Ok(results),
+                Ok(results) => {
+                    *out = results;
+                    return Ok(());
+                }
                 Err(e) => {
                     eprintln!("sifrc: {e}; continuing on the CPU");
                     self.failed.store(true, Ordering::Relaxed);
                 }
             }
         }
-        self.cpu.run(batch)
+        self.cpu.run_into(batch, out)
     }
 
     fn kernel_seconds(
