@@ -76,6 +76,27 @@ fn lockstep_equals_the_scalar_plant_for_every_table_size() {
 }
 
 #[test]
+fn leftovers_of_many_tables_share_vectors() {
+    // Tables of one horizon and mode, so that the jobs left over from full vectors of
+    // consecutive tables walk together (`cpu::run`), up to the most tables a vector takes;
+    // a field timing's leftovers walk alone.
+    let kernels = lockstep_kernels();
+    for &(tables, jobs) in &[(12usize, 1usize), (12, 3), (10, 7), (6, 20), (20, 39)] {
+        for seed in 0..8u64 {
+            let mut case = decision_batch(7_700 + 100 * jobs as u64 + seed, tables, jobs, 900);
+            let horizon = case.batch.jobs.iter().map(|j| j.horizon).min().unwrap();
+            let mode = seed as u32 % 4;
+            for job in &mut case.batch.jobs {
+                (job.horizon, job.mode) = (horizon, mode);
+            }
+            for &kernel in &kernels {
+                assert_same(&case.batch, kernel, &format!("{tables} tables of {jobs} jobs, seed {seed}"));
+            }
+        }
+    }
+}
+
+#[test]
 fn saturated_tables_with_long_left_blockages() {
     let kernels = lockstep_kernels();
     let mut lane_choices = std::collections::BTreeSet::new();

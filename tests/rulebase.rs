@@ -4,6 +4,7 @@
 use sifrc::control::fuzzy::{Levels, RuleBase, RuleRow};
 use sifrc::control::rulebase;
 use sifrc::control::rulebase::{Build, BuildSpec, Builder};
+use sifrc::engine::batch::Reused;
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::model::scenario::Scenario;
 use sifrc::output::checkpoint::Checkpoint;
@@ -25,7 +26,7 @@ fn spec(reps: usize, seed: u64) -> BuildSpec {
 fn rows(builder: &Builder, indices: &[usize]) -> Vec<RuleRow> {
     let levels = builder.levels();
     let states: Vec<_> = indices.iter().map(|&s| (s as u64, levels.state_densities(s))).collect();
-    let evals = builder.evaluate(&states, &CpuBackend::default()).unwrap();
+    let evals = builder.evaluate(&states, &CpuBackend::default(), &mut Reused::default()).unwrap();
     indices.iter().zip(&evals).map(|(&s, e)| e.row(s, builder.scenario(), levels)).collect()
 }
 

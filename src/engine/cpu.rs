@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use crate::engine::batch::{Backend, Batch};
 use crate::engine::layout::*;
-use crate::engine::lockstep::Candidates;
+use crate::engine::lockstep::{Candidates, Slot, MAX_SLOTS};
 use crate::engine::plant::run_job;
 use crate::engine::simd::pair::Paired;
 use crate::engine::simd::portable::Portable;
@@ -166,7 +166,10 @@ pub fn narrow_fits(params: &PlantParams, table: &ArrivalTable, jobs: &[Job]) -> 
 }
 
 /// Run `jobs` with `kernel`, results into `out` (job order). Consecutive jobs of one table,
-/// horizon and mode walk together.
+/// horizon and mode walk together, in full vectors; the jobs left over of consecutive tables
+/// (of one horizon and mode, not a field timing's, two or more of a table) share a vector, as
+/// many tables as fit it (up to `MAX_SLOTS`): each table's arrivals are then walked for its
+/// own lanes, which costs less than a vector of its own (docs/benchmarks.md).
 pub fn run(
     kernel: Kernel,
     params: &PlantParams,
@@ -175,22 +178,40 @@ pub fn run(
     jobs: &[Job],
     out: &mut [JobResult],
 ) {
-    let mut work: Vec<(&[Job], &mut [JobResult], Kernel)> = Vec::new();
+    let mut work: Vec<(Vec<Slot>, Kernel)> = Vec::new();
+    let mut packed: Vec<Slot> = Vec::new();
     let (mut jobs, mut out) = (jobs, out);
     while !jobs.is_empty() {
         let same =
             |j: &Job| j.table == jobs[0].table && j.horizon == jobs[0].horizon && j.mode == jobs[0].mode;
         let run = jobs.iter().take_while(|j| same(j)).count();
-        let (n, k) =
-            if run >= kernel.width() { (kernel.width(), kernel) } else { (run, kernel.for_remainder(run)) };
+        let n = run.min(kernel.width());
         let (these, rest) = jobs.split_at(n);
-        let k = k.for_group(params, &tables[these[0].table as usize], these);
         let (results, rest_out) = std::mem::take(&mut out).split_at_mut(n);
-        work.push((these, results, k));
+        let slot = Slot { jobs: these, out: results };
+        // A single job walks faster alone (on the scalar plant) than in a shared vector.
+        if n == kernel.width() || n == 1 || these[0].mode == MODE_FIELD {
+            work.push(group(kernel, params, tables, vec![slot]));
+        } else {
+            let fits = |p: &[Slot]| {
+                let lanes: usize = p.iter().map(|s| s.jobs.len()).sum();
+                let first = &p[0].jobs[0];
+                p.len() < MAX_SLOTS
+                    && lanes + n <= kernel.width()
+                    && (first.horizon, first.mode) == (these[0].horizon, these[0].mode)
+            };
+            if !packed.is_empty() && !fits(&packed) {
+                work.push(group(kernel, params, tables, std::mem::take(&mut packed)));
+            }
+            packed.push(slot);
+        }
         (jobs, out) = (rest, rest_out);
     }
-    work.into_par_iter().for_each(|(jobs, out, k)| {
-        let group = Candidates { params, tables, entries, jobs, out };
+    if !packed.is_empty() {
+        work.push(group(kernel, params, tables, packed));
+    }
+    work.into_par_iter().for_each(|(slots, k)| {
+        let group = Candidates { params, tables, entries, slots };
         match k {
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx512 => Avx512::detect().expect("checked by Kernel::available").run(group),
@@ -202,12 +223,28 @@ pub fn run(
             Kernel::Avx2 => Avx2::detect().expect("checked by Kernel::available").run(group),
             Kernel::Portable => Portable.run(group),
             _ => {
-                for (job, r) in group.jobs.iter().zip(group.out) {
-                    *r = run_job(params, tables, entries, job);
+                for slot in group.slots {
+                    for (job, r) in slot.jobs.iter().zip(slot.out) {
+                        *r = run_job(params, tables, entries, job);
+                    }
                 }
             }
         }
     });
+}
+
+/// The slots of one vector (`run`) with the kernel that walks them: one of fewer lanes where
+/// they fit it (`for_remainder`), the 16-bit one only where every slot's bounds allow it.
+fn group<'a, 'o>(
+    kernel: Kernel,
+    params: &PlantParams,
+    tables: &[ArrivalTable],
+    slots: Vec<Slot<'a, 'o>>,
+) -> (Vec<Slot<'a, 'o>>, Kernel) {
+    let lanes: usize = slots.iter().map(|s| s.jobs.len()).sum();
+    let k = if lanes == kernel.width() { kernel } else { kernel.for_remainder(lanes) };
+    let k = slots.iter().fold(k, |k, s| k.for_group(params, &tables[s.jobs[0].table as usize], s.jobs));
+    (slots, k)
 }
 
 /// rayon over groups of jobs, each group walked by the lockstep plant of `lockstep.rs` (or,

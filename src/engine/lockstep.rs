@@ -2,8 +2,10 @@
 //! and differ only in their plan (or starting state), so up to 32 of them walk the table
 //! together, one per SIMD lane. Every per-candidate decision of `plant.rs` (may this lane
 //! discharge, may this left go, which lane does this through vehicle join, does the green end)
-//! is a mask here; what all candidates share (the table's arrivals of the second, the opposing
-//! streams' next arrivals) is worked out once.
+//! is a mask here; what all candidates of a table share (the table's arrivals of the second,
+//! the opposing streams' next arrivals) is worked out once for them. The candidates left over
+//! from full vectors of several tables share one vector (`Slot`, `TableCursor`): each table's
+//! arrivals then reach only its own lanes.
 //!
 //! The scalar plant stays the reference (and the mirror of `plant.wgsl`): each candidate starts
 //! as a scalar `Walk` (its `begin`), and goes back into one to record a cycle and to finish, so
@@ -25,13 +27,22 @@ use crate::engine::simd::{Simd, Vectorized};
 /// The widest lockstep kernel, in candidates.
 const MAX_WIDTH: usize = 32;
 
-/// Up to one vector of jobs of one table, horizon and mode, and where their results go.
+/// Most tables whose jobs share one vector (`cpu::run` packs the leftovers of full vectors).
+pub(crate) const MAX_SLOTS: usize = 8;
+
+/// Jobs of one table, and where their results go.
+pub(crate) struct Slot<'a, 'o> {
+    pub(crate) jobs: &'a [Job],
+    pub(crate) out: &'o mut [JobResult],
+}
+
+/// Up to one vector of jobs of one horizon and mode, in slots of one table each (one slot
+/// only for a field timing, whose signal is its table's).
 pub(crate) struct Candidates<'a, 'o> {
     pub(crate) params: &'a PlantParams,
     pub(crate) tables: &'a [ArrivalTable],
     pub(crate) entries: &'a [u32],
-    pub(crate) jobs: &'a [Job],
-    pub(crate) out: &'o mut [JobResult],
+    pub(crate) slots: Vec<Slot<'a, 'o>>,
 }
 
 impl Vectorized for Candidates<'_, '_> {
@@ -39,39 +50,51 @@ impl Vectorized for Candidates<'_, '_> {
 
     #[inline(always)]
     fn run<S: Simd>(self, s: S) {
-        let n = self.jobs.len();
-        // Idle SIMD lanes walk a copy of the last job; their results are dropped.
-        let job_of = |j: usize| &self.jobs[j.min(n - 1)];
+        let jobs: Vec<&Job> = self.slots.iter().flat_map(|slot| slot.jobs).collect();
+        // Idle SIMD lanes walk a copy of the last job (in the last slot); their results are
+        // dropped.
+        let job_of = |j: usize| jobs[j.min(jobs.len() - 1)];
         let mut walks: Vec<Walk> =
             (0..S::WIDTH).map(|j| Walk::new(self.params, self.tables, self.entries, job_of(j))).collect();
+        let mut first = 0;
+        let slots = self.slots.iter().map(|slot| {
+            first += slot.jobs.len();
+            first - slot.jobs.len()
+        });
+        let firsts: Vec<usize> = slots.collect();
         // One kernel per combination of the rules a batch may leave out, so that the paper's
         // plant pays nothing for the entry queues and the lost time it does not have.
         let p = self.params;
         match (p.storage.iter().any(|&c| c != UNBOUNDED), p.start_lost != [0; 2] || p.extension != [0; 2]) {
-            (false, false) => walk_all::<S, false, false>(s, &mut walks, job_of),
-            (false, true) => walk_all::<S, false, true>(s, &mut walks, job_of),
-            (true, false) => walk_all::<S, true, false>(s, &mut walks, job_of),
-            (true, true) => walk_all::<S, true, true>(s, &mut walks, job_of),
+            (false, false) => walk_all::<S, false, false>(s, &mut walks, &firsts, job_of),
+            (false, true) => walk_all::<S, false, true>(s, &mut walks, &firsts, job_of),
+            (true, false) => walk_all::<S, true, false>(s, &mut walks, &firsts, job_of),
+            (true, true) => walk_all::<S, true, true>(s, &mut walks, &firsts, job_of),
         }
-        for ((w, job), r) in walks.into_iter().zip(self.jobs).zip(self.out) {
+        let out = self.slots.into_iter().flat_map(|slot| slot.out.iter_mut());
+        for ((w, job), r) in walks.into_iter().zip(jobs).zip(out) {
             *r = w.end(job);
         }
     }
 }
 
-/// The candidates' seconds, from their walks' start to their horizon, back into the walks.
+/// The candidates' seconds, from their walks' start to their horizon, back into the walks;
+/// `firsts`: the lane of each slot's first job.
 #[inline(always)]
 fn walk_all<'a, S: Simd, const BOUNDED: bool, const LOST: bool>(
     s: S,
     walks: &mut [Walk<'a>],
+    firsts: &[usize],
     job_of: impl Fn(usize) -> &'a Job,
 ) {
-    let mut wide = WideWalk::<S, BOUNDED, LOST>::new(s, walks, job_of);
+    let mut wide = WideWalk::<S, BOUNDED, LOST>::new(s, walks, firsts, job_of);
     for t in 0..wide.horizon {
         wide.second(t, walks);
     }
-    for i in 0..APPROACHES {
-        wide.stops[i] = s.add(wide.stops[i], s.splat(wide.admitted[i]));
+    for c in &wide.cursors[..wide.tables] {
+        for i in 0..APPROACHES {
+            wide.stops[i] = s.add_if(c.lanes, wide.stops[i], s.splat(c.admitted[i]));
+        }
     }
     if !LOST {
         // Both count from 0 in a job, and every second of green was effective.
@@ -105,6 +128,16 @@ fn gather<'a, S: Simd>(s: S, walks: &mut [Walk<'a>], word: &Word<'a>) -> S::V {
     let mut words = [0; MAX_WIDTH];
     for (x, w) in words.iter_mut().zip(walks) {
         *x = *word(w);
+    }
+    s.load(&words)
+}
+
+/// Lane j of the vector is `f` of `walks[j]`'s table.
+#[inline(always)]
+fn of_tables<S: Simd>(s: S, walks: &[Walk], f: impl Fn(&ArrivalTable) -> u32) -> S::V {
+    let mut words = [0; MAX_WIDTH];
+    for (x, w) in words.iter_mut().zip(walks) {
+        *x = f(w.table);
     }
     s.load(&words)
 }
@@ -147,16 +180,62 @@ struct Rights<M> {
     sneak: [M; APPROACHES],
 }
 
+/// What the candidates of one table share: its cursors of `Walk` (the next event, each
+/// approach's look-ahead into its conflict list, the next pedestrian and their times), and
+/// the vehicles each approach admitted, the same for all of them: each stops unless it leaves
+/// unstopped, so `stops` counts the unstopped down from 0 and gets these added at the end.
+#[derive(Clone, Copy)]
+struct TableCursor<'a, M> {
+    table: &'a ArrivalTable,
+    /// The table's candidates (and the idle lanes, with the last table).
+    lanes: M,
+    event: u32,
+    next: u32,
+    pedestrian: u32,
+    pedestrian_next: u32,
+    conflict: [u32; APPROACHES],
+    admitted: [u32; APPROACHES],
+}
+
+impl<'a, M: Copy> TableCursor<'a, M> {
+    /// The cursors of the slots whose first jobs walk in lanes `firsts`, as their walks began.
+    #[inline(always)]
+    fn of_slots<S: Simd<M = M>>(s: S, walks: &[Walk<'a>], firsts: &[usize]) -> Vec<TableCursor<'a, M>> {
+        let lane = s.load(&std::array::from_fn::<u32, MAX_WIDTH, _>(|j| j as u32));
+        let ends = firsts.iter().skip(1).copied().chain([S::WIDTH]);
+        let cursor = |(&first, end): (&usize, usize)| {
+            let c = &walks[first];
+            TableCursor {
+                table: c.table,
+                lanes: s.mandnot(s.lt(lane, s.splat(end as u32)), s.lt(lane, s.splat(first as u32))),
+                event: c.event,
+                next: c.next,
+                pedestrian: c.pedestrian,
+                pedestrian_next: c.pedestrian_next,
+                conflict: c.conflict,
+                admitted: [0; APPROACHES],
+            }
+        };
+        firsts.iter().zip(ends).map(cursor).collect()
+    }
+}
+
 /// The walk state of `Walk` for up to 32 candidates, one SIMD lane each, and what all of them
-/// share. `BOUNDED`: some lane's storage is bounded, so entry queues may form (else their rules are
+/// (or all of a table's) share. `BOUNDED`: some lane's storage is bounded, so entry queues may form (else their rules are
 /// skipped). `LOST`: some phase has a start-up lost time or an extension (else effective green
 /// is the green shown, and its rules are skipped).
 struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     s: S,
     w: S::Wide,
     params: &'a PlantParams,
-    table: &'a ArrivalTable,
     entries: &'a [u32],
+    /// The first `tables` are the candidates' (held in the walk, not behind a pointer, so that
+    /// they stay in registers between vector writes).
+    cursors: [TableCursor<'a, S::M>; MAX_SLOTS],
+    tables: usize,
+    /// Per approach, where each candidate's table lists lane L's movements and the vehicles.
+    lane_l_at: [W<S>; APPROACHES],
+    vehicles_at: [W<S>; APPROACHES],
     mode: u32,
     horizon: u32,
     critical_queue: [u32; LANES],
@@ -166,17 +245,6 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     /// Per lane, the last second in which some candidate's arrival joined it empty (NEVER
     /// before any): only then may a departure be unstopped, so only then is it checked.
     fresh_at: [u32; LANES],
-    /// Vehicles each approach admitted in the job, the same for every candidate: each stops
-    /// unless it leaves unstopped, so `stops` counts the unstopped down from 0 and gets these
-    /// added at the end.
-    admitted: [u32; APPROACHES],
-    // Shared: the table's next event, and each approach's look-ahead into its conflict list;
-    // the next pedestrian and its time.
-    event: u32,
-    next: u32,
-    pedestrian: u32,
-    pedestrian_next: u32,
-    conflict: [u32; APPROACHES],
     // PlantState.
     cycle_pos: S::V,
     cycle: S::V,
@@ -222,29 +290,33 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
 impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED, LOST> {
     /// The candidates as their walks began.
     #[inline(always)]
-    fn new(s: S, walks: &mut [Walk<'a>], job: impl Fn(usize) -> &'a Job) -> WideWalk<'a, S, BOUNDED, LOST> {
+    fn new(
+        s: S,
+        walks: &mut [Walk<'a>],
+        firsts: &[usize],
+        job: impl Fn(usize) -> &'a Job,
+    ) -> WideWalk<'a, S, BOUNDED, LOST> {
         let zero = s.splat(0);
-        let wide_zero = s.wide().splat(0);
+        let w = s.wide();
+        let wide_zero = w.splat(0);
         let w0 = &walks[0];
         let sides = [0, 1].map(|side| side_phases(w0.params, side));
+        let cursors = TableCursor::of_slots(s, walks, firsts);
         let mut wide = WideWalk {
             s,
-            w: s.wide(),
+            w,
             params: w0.params,
-            table: w0.table,
             entries: w0.entries,
+            cursors: std::array::from_fn(|k| cursors[k.min(cursors.len() - 1)]),
+            tables: cursors.len(),
+            lane_l_at: std::array::from_fn(|i| of_tables(w, walks, |t| t.lane_l[i])),
+            vehicles_at: std::array::from_fn(|i| of_tables(w, walks, |t| t.vehicles[i])),
             mode: job(0).mode,
             horizon: job(0).horizon,
             critical_queue: w0.critical_queue,
             side_phases: sides,
             phases: sides[0] | sides[1],
             fresh_at: [NEVER; LANES],
-            admitted: [0; APPROACHES],
-            event: w0.event,
-            next: w0.next,
-            pedestrian: w0.pedestrian,
-            pedestrian_next: w0.pedestrian_next,
-            conflict: w0.conflict,
             cycle_pos: zero,
             cycle: zero,
             plan_green: [zero; PHASES],
@@ -625,7 +697,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             return queued;
         }
         let w = self.w;
-        let at = w.add(w.splat(self.table.lane_l[i]), s.widen(self.head[l]));
+        let at = w.add(self.lane_l_at[i], s.widen(self.head[l]));
         s.mand(queued, w.eq(w.gather(self.entries, at, queued), w.splat(LEFT)))
     }
 
@@ -709,7 +781,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
     #[inline(always)]
     fn entry_head(&self, i: usize, has: S::M) -> W<S> {
         let w = self.w;
-        w.gather(self.entries, w.add(w.splat(self.table.vehicles[i]), self.s.widen(self.joined[i])), has)
+        w.gather(self.entries, w.add(self.vehicles_at[i], self.s.widen(self.joined[i])), has)
     }
 
     /// The lanes of approach `i` that each candidate's vehicle `v` takes (`Walk::join_lane`),
@@ -797,29 +869,45 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         entered
     }
 
-    /// `Walk::admit_arrivals`: the second's arrivals are the same for all candidates; the lane a
-    /// through vehicle joins (under the shortest-queue choice) and whether its lane has room
-    /// or its entry queue holds vehicles are each candidate's own, and so are the heads of the
-    /// entry queues.
+    /// `Walk::admit_arrivals`: the second's arrivals are the same for all candidates of a
+    /// table; the lane a through vehicle joins (under the shortest-queue choice) and whether
+    /// its lane has room or its entry queue holds vehicles are each candidate's own, and so are
+    /// the heads of the entry queues.
     #[inline(always)]
     fn admit_arrivals(&mut self, t: u32) {
-        let s = self.s;
         if BOUNDED {
             for i in 0..APPROACHES {
                 self.admit_entry_queue(i, t);
             }
         }
-        while self.next <= t {
-            let v = self.entries[(self.table.events + self.event) as usize];
+        // One table's arrivals reach every lane: its masks are constants, which the compiler
+        // folds into the lane rules (measured 6 % of the kernel).
+        if self.tables == 1 {
+            self.admit_table_arrivals::<true>(0, t);
+        } else {
+            for k in 0..self.tables {
+                self.admit_table_arrivals::<false>(k, t);
+            }
+        }
+    }
+
+    /// `admit_arrivals` of the table of cursor `k`, into its lanes (`ALL`: every lane).
+    #[inline(always)]
+    fn admit_table_arrivals<const ALL: bool>(&mut self, k: usize, t: u32) {
+        let s = self.s;
+        let lanes = if ALL { s.mask(true) } else { self.cursors[k].lanes };
+        while self.cursors[k].next <= t {
+            let c = &mut self.cursors[k];
+            let v = self.entries[(c.table.events + c.event) as usize];
             let i = vehicle_approach(v);
-            self.admitted[i] += 1;
+            c.admitted[i] += 1;
             let mut joins = match self.uniform_lane(v) {
                 Some(lane) => {
                     let mut joins = [s.mask(false); LANES_PER_APPROACH];
-                    joins[lane] = s.mask(true);
+                    joins[lane] = lanes;
                     joins
                 }
-                None => self.join_lane(i),
+                None => self.join_lane(i).map(|m| s.mand(m, lanes)),
             };
             if BOUNDED {
                 let waiting = s.nonzero(self.entry[i]);
@@ -831,13 +919,14 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
                 self.mark_left(i, entered[LANE_L]);
             }
             if BOUNDED {
-                let queued = s.mnot(s.mor(s.mor(entered[0], entered[1]), entered[2]));
+                let queued = s.mandnot(lanes, s.mor(s.mor(entered[0], entered[1]), entered[2]));
                 self.entry[i] = s.inc_if(queued, self.entry[i]);
                 let w = self.w;
                 self.entry_delay[i] = w.add_if(queued, self.entry_delay[i], w.splat(self.horizon - t));
             }
-            self.event += 1;
-            self.next = event_time(self.table, self.entries, self.event);
+            let c = &mut self.cursors[k];
+            c.event += 1;
+            c.next = event_time(c.table, self.entries, c.event);
         }
     }
 
@@ -866,16 +955,19 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         }
     }
 
-    /// `Walk::admit_pedestrians`: the same pushes for every candidate.
+    /// `Walk::admit_pedestrians`: the same pushes for every candidate of a table.
     #[inline(always)]
     fn admit_pedestrians(&mut self, t: u32) {
         let s = self.s;
-        while self.pedestrian_next <= t {
-            let p = self.entries[(self.table.pedestrians + self.pedestrian) as usize];
-            let bit = s.splat(1 << pedestrian_phase(p));
-            self.walk = s.select(s.nonzero(s.and(self.walk, bit)), self.walk, s.add(self.walk, bit));
-            self.pedestrian += 1;
-            self.pedestrian_next = pedestrian_time_at(self.table, self.entries, self.pedestrian);
+        for c in &mut self.cursors[..self.tables] {
+            while c.pedestrian_next <= t {
+                let p = self.entries[(c.table.pedestrians + c.pedestrian) as usize];
+                let bit = s.splat(1 << pedestrian_phase(p));
+                let unset = s.mandnot(c.lanes, s.nonzero(s.and(self.walk, bit)));
+                self.walk = s.add_if(unset, self.walk, bit);
+                c.pedestrian += 1;
+                c.pedestrian_next = pedestrian_time_at(c.table, self.entries, c.pedestrian);
+            }
         }
     }
 
@@ -972,9 +1064,15 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let w = self.w;
         let since = w.sub(w.splat(t + AGE_CAP), self.crossed_at[o]);
         let gap_ok = w.lt(w.splat(self.params.left_gap), since);
-        // The opposing stream is the same for every candidate: one search for all of them.
-        let next = next_conflict_after(self.table, self.entries, &mut self.conflict[o], o, t);
-        let stream_ok = s.mask(next >= t + self.params.critical_gap);
+        // The opposing stream is the same for every candidate of a table: one search for all
+        // of them.
+        let mut stream_ok = s.mask(false);
+        for c in &mut self.cursors[..self.tables] {
+            let next = next_conflict_after(c.table, self.entries, &mut c.conflict[o], o, t);
+            if next >= t + self.params.critical_gap {
+                stream_ok = if self.tables == 1 { s.mask(true) } else { s.mor(stream_ok, c.lanes) };
+            }
+        }
         let stream_blocks = s.mand(opposed, s.mor(waiting, s.mnot(stream_ok)));
         let clear = s.mandnot(gap_ok, stream_blocks);
         s.mandnot(may_go, clear)
@@ -1398,10 +1496,11 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         ended
     }
 
-    /// `Walk::field_second`: the table's signal in second `t`.
+    /// `Walk::field_second`: the table's signal in second `t` (a field timing's candidates
+    /// are of one table).
     #[inline(always)]
     fn field_second(&self, t: u32) -> u32 {
-        self.entries[(self.table.signal + t) as usize]
+        self.entries[(self.cursors[0].table.signal + t) as usize]
     }
 
     /// `Walk::advance_field`; returns the candidates whose cycle ended (all or none).
