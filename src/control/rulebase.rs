@@ -72,6 +72,13 @@ impl<'a> Builder<'a> {
         backend: &dyn Backend,
         reused: &mut Reused,
     ) -> Result<Vec<StateEval>> {
+        self.lay_out(states, reused);
+        Ok(self.evals(reused.run(backend)?))
+    }
+
+    /// Every feasible split over every replication of each state, as the jobs of `reused`'s
+    /// batch.
+    fn lay_out(&self, states: &[(u64, [f64; APPROACHES])], reused: &mut Reused) {
         let scn = self.scn;
         let greens: Vec<u32> = scn.feasible_greens(scn.cycle).collect();
         // Drawing arrivals is serial per stream but independent across streams: do it in parallel.
@@ -92,9 +99,13 @@ impl<'a> Builder<'a> {
                 batch.jobs.push(period_job(start, &plan, table, scn.period_s));
             }
         }
-        let results = reused.run(backend)?;
+    }
+
+    /// The states' evaluations from the results of their batch (`lay_out`).
+    fn evals(&self, results: &[JobResult]) -> Vec<StateEval> {
+        let greens: Vec<u32> = self.scn.feasible_greens(self.scn.cycle).collect();
         let per_state = self.spec.reps * greens.len();
-        Ok(results
+        results
             .chunks(per_state)
             .map(|state| StateEval {
                 greens: greens.clone(),
@@ -103,7 +114,7 @@ impl<'a> Builder<'a> {
                     .map(|rep| rep.iter().map(JobResult::total_delay).collect())
                     .collect(),
             })
-            .collect())
+            .collect()
     }
 
     /// What the rule base is built with.
@@ -152,7 +163,8 @@ impl<'a> Builder<'a> {
         let vehicles = 1.2 * self.flows(densest).iter().sum::<f64>() + 100.0;
         let tables = chunk as f64 * reps;
         Cost {
-            bytes: tables * (112.0 + 2.0 * vehicles * ENTRY_BYTES) + tables * splits * JOB_BYTES,
+            // Two batches: the next one is laid out while one walks (`build`).
+            bytes: 2.0 * (tables * (112.0 + 2.0 * vehicles * ENTRY_BYTES) + tables * splits * JOB_BYTES),
             jobs: states as f64 * reps * splits,
             isec: states as f64 * reps * splits * self.scn.period_s as f64,
         }
@@ -306,16 +318,27 @@ pub fn build(b: &Build, backend: &dyn Backend, mut on_states: impl FnMut(usize))
     })?;
     on_states(rows.len());
     let all: Vec<_> = all_states(b.builder.spec.levels).collect();
-    let mut reused = Reused::default();
-    while rows.len() < states.len() {
-        let todo: Vec<_> = states[rows.len()..].iter().take(b.chunk.max(1)).map(|&s| all[s]).collect();
-        let evals = b.builder.evaluate(&todo, backend, &mut reused)?;
-        for ((key, _), eval) in todo.iter().zip(&evals) {
-            let row = eval.row(*key as usize, b.builder.scn, b.builder.spec.levels);
+    let chunks: Vec<Vec<_>> =
+        states[rows.len()..].chunks(b.chunk.max(1)).map(|c| c.iter().map(|&s| all[s]).collect()).collect();
+    let builder = &b.builder;
+    let [mut this, mut next] = [Reused::default(), Reused::default()];
+    if let Some(first) = chunks.first() {
+        builder.lay_out(first, &mut this);
+    }
+    for (n, todo) in chunks.iter().enumerate() {
+        // The next chunk's arrivals and layout, serial in part, overlap this chunk's walk, so
+        // that no core idles while they are made.
+        let (evals, ()) = rayon::join(
+            || this.run(backend).map(|results| builder.evals(results)),
+            || chunks.get(n + 1).into_iter().for_each(|c| builder.lay_out(c, &mut next)),
+        );
+        for ((key, _), eval) in todo.iter().zip(&evals?) {
+            let row = eval.row(*key as usize, builder.scn, builder.spec.levels);
             log.append(&row)?;
             rows.push(row);
         }
         on_states(todo.len());
+        std::mem::swap(&mut this, &mut next);
     }
     Ok(rows)
 }
