@@ -56,12 +56,14 @@ impl Vectorized for Candidates<'_, '_> {
         let job_of = |j: usize| jobs[j.min(jobs.len() - 1)];
         let mut walks: Vec<Walk> =
             (0..S::WIDTH).map(|j| Walk::new(self.params, self.tables, self.entries, job_of(j))).collect();
-        let mut first = 0;
-        let slots = self.slots.iter().map(|slot| {
-            first += slot.jobs.len();
-            first - slot.jobs.len()
-        });
-        let firsts: Vec<usize> = slots.collect();
+        let firsts: Vec<usize> = self
+            .slots
+            .iter()
+            .scan(0, |lane, slot| {
+                *lane += slot.jobs.len();
+                Some(*lane - slot.jobs.len())
+            })
+            .collect();
         // One kernel per combination of the rules a batch may leave out, so that the paper's
         // plant pays nothing for the entry queues and the lost time it does not have.
         let p = self.params;
