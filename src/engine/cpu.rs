@@ -99,7 +99,7 @@ impl Kernel {
             Kernel::Avx2 => 1.8e8,
             Kernel::Avx512 => 2.7e8,
             Kernel::Avx512x2 => 3.6e8,
-            Kernel::Avx512Bw => 4.4e8,
+            Kernel::Avx512Bw => 4.7e8,
         }
     }
 
