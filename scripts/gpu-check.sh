@@ -16,11 +16,12 @@ prepare() {
     set -e
     cargo build --release
     # The parity tests' binaries (GPU against CPU; the CPU's lockstep plant against its scalar
-    # plant, on that machine's instruction sets); they run `sifrc` from the path compiled in.
+    # plant, on that machine's instruction sets, the 16-bit kernel at its bounds); they run
+    # `sifrc` from the path compiled in.
     rm -rf .device && mkdir -p .device
     cp target/release/sifrc .device/sifrc
     local suite tests
-    for suite in gpu lockstep; do
+    for suite in gpu lockstep narrow_kernel; do
         tests=$(cargo test --release --test "$suite" --no-run 2>&1 | sed -n "s/.*Executable tests\/$suite.rs (\(.*\))/\1/p")
         cp "$tests" ".device/$suite-tests"
         strip ".device/$suite-tests"
@@ -56,6 +57,7 @@ run() {
         nproc
         SIFRC_REQUIRE_GPU=1 .device/gpu-tests --nocapture
         .device/lockstep-tests --nocapture
+        .device/narrow_kernel-tests --nocapture
         # The CPU backend alone: lockstep and scalar plants on that machine's cores.
         .device/sifrc bench --backend cpu --tables 2000 --runs 3 --out "$out/bench-cpu"
         # 2,000 tables x 103 splits x 900 s = 1.9e8 isec (206,000 jobs, one part);
