@@ -56,9 +56,9 @@ impl Backend for Counting {
     fn name(&self) -> String {
         "counting cpu".into()
     }
-    fn run(&self, batch: &Batch) -> sifrc::error::Result<Vec<JobResult>> {
+    fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> sifrc::error::Result<()> {
         self.jobs.fetch_add(batch.jobs.len(), Ordering::Relaxed);
-        CpuBackend::default().run(batch)
+        CpuBackend::default().run_into(batch, out)
     }
 }
 

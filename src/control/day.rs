@@ -202,9 +202,9 @@ fn decide(
         proposals.push((proposal, first_job..searches.jobs.len(), own_s, distrusted));
     }
     let t = Instant::now();
-    let jobs = searches.jobs.len();
-    let results = if jobs == 0 { &[] } else { reused.run(backend)? };
-    let per_job_s = t.elapsed().as_secs_f64() / jobs.max(1) as f64;
+    let searched = searches.jobs.len();
+    let results = if searched == 0 { &[] } else { reused.run(backend)? };
+    let per_job_s = t.elapsed().as_secs_f64() / searched.max(1) as f64;
     Ok(proposals
         .into_iter()
         .map(|(proposal, jobs, own_s, distrusted)| {

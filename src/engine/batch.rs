@@ -131,11 +131,13 @@ impl Mode {
 /// Something that runs batches. Results come back in job order.
 pub trait Backend: Send + Sync {
     fn name(&self) -> String;
-    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>>;
-    /// As `run`, into `out`, whose memory a backend may reuse.
-    fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> Result<()> {
-        *out = self.run(batch)?;
-        Ok(())
+    /// The batch's results into `out`, in job order; a backend may reuse `out`'s memory.
+    fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> Result<()>;
+    /// As `run_into`, into a new vector.
+    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
+        let mut results = Vec::new();
+        self.run_into(batch, &mut results)?;
+        Ok(results)
     }
     /// `runs` timed runs of the plant kernel alone on `batch`, its data already resident on the
     /// device, each lasting at least `min_run_s`: `None` for a backend with no device to keep

@@ -277,12 +277,6 @@ impl Backend for CpuBackend {
         format!("cpu (rayon, {} threads, {plant})", rayon::current_num_threads())
     }
 
-    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
-        let mut results = Vec::new();
-        self.run_into(batch, &mut results)?;
-        Ok(results)
-    }
-
     fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> Result<()> {
         out.clear();
         out.resize(batch.jobs.len(), JobResult::default());

@@ -200,12 +200,18 @@ struct TableCursor<'a, M> {
 }
 
 impl<'a, M: Copy> TableCursor<'a, M> {
-    /// The cursors of the slots whose first jobs walk in lanes `firsts`, as their walks began.
+    /// The cursors of the slots whose first jobs walk in lanes `firsts`, as their walks began
+    /// (the unused ones copies of the last).
     #[inline(always)]
-    fn of_slots<S: Simd<M = M>>(s: S, walks: &[Walk<'a>], firsts: &[usize]) -> Vec<TableCursor<'a, M>> {
+    fn of_slots<S: Simd<M = M>>(
+        s: S,
+        walks: &[Walk<'a>],
+        firsts: &[usize],
+    ) -> [TableCursor<'a, M>; MAX_SLOTS] {
         let lane = s.load(&std::array::from_fn::<u32, MAX_WIDTH, _>(|j| j as u32));
-        let ends = firsts.iter().skip(1).copied().chain([S::WIDTH]);
-        let cursor = |(&first, end): (&usize, usize)| {
+        std::array::from_fn(|k| {
+            let k = k.min(firsts.len() - 1);
+            let (first, end) = (firsts[k], firsts.get(k + 1).copied().unwrap_or(S::WIDTH));
             let c = &walks[first];
             TableCursor {
                 table: c.table,
@@ -217,14 +223,13 @@ impl<'a, M: Copy> TableCursor<'a, M> {
                 conflict: c.conflict,
                 admitted: [0; APPROACHES],
             }
-        };
-        firsts.iter().zip(ends).map(cursor).collect()
+        })
     }
 }
 
 /// The walk state of `Walk` for up to 32 candidates, one SIMD lane each, and what all of them
-/// (or all of a table's) share. `BOUNDED`: some lane's storage is bounded, so entry queues may form (else their rules are
-/// skipped). `LOST`: some phase has a start-up lost time or an extension (else effective green
+/// (or all of a table's) share. `BOUNDED`: some lane's storage is bounded, so entry queues may
+/// form (else their rules are skipped). `LOST`: some phase has a start-up lost time or an extension (else effective green
 /// is the green shown, and its rules are skipped).
 struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     s: S,
@@ -303,14 +308,13 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let wide_zero = w.splat(0);
         let w0 = &walks[0];
         let sides = [0, 1].map(|side| side_phases(w0.params, side));
-        let cursors = TableCursor::of_slots(s, walks, firsts);
         let mut wide = WideWalk {
             s,
             w,
             params: w0.params,
             entries: w0.entries,
-            cursors: std::array::from_fn(|k| cursors[k.min(cursors.len() - 1)]),
-            tables: cursors.len(),
+            cursors: TableCursor::of_slots(s, walks, firsts),
+            tables: firsts.len(),
             lane_l_at: std::array::from_fn(|i| of_tables(w, walks, |t| t.lane_l[i])),
             vehicles_at: std::array::from_fn(|i| of_tables(w, walks, |t| t.vehicles[i])),
             mode: job(0).mode,
@@ -1072,6 +1076,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         for c in &mut self.cursors[..self.tables] {
             let next = next_conflict_after(c.table, self.entries, &mut c.conflict[o], o, t);
             if next >= t + self.params.critical_gap {
+                // One table's: a constant, as in `admit_arrivals`.
                 stream_ok = if self.tables == 1 { s.mask(true) } else { s.mor(stream_ok, c.lanes) };
             }
         }

@@ -80,19 +80,10 @@ impl Backend for Fallback {
         }
     }
 
-    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
-        let mut results = Vec::new();
-        self.run_into(batch, &mut results)?;
-        Ok(results)
-    }
-
     fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> Result<()> {
         if !self.failed.load(Ordering::Relaxed) {
-            match self.gpu.run(batch) {
-                Ok(results) => {
-                    *out = results;
-                    return Ok(());
-                }
+            match self.gpu.run_into(batch, out) {
+                Ok(()) => return Ok(()),
                 Err(e) => {
                     eprintln!("sifrc: {e}; continuing on the CPU");
                     self.failed.store(true, Ordering::Relaxed);

@@ -314,7 +314,7 @@ impl Backend for GpuBackend {
         format!("gpu ({}, {:?})", self.info.name, self.info.backend)
     }
 
-    fn run(&self, batch: &Batch) -> Result<Vec<JobResult>> {
+    fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> Result<()> {
         self.check()?;
         let workload = Workload::new(batch, self.max_binding);
         // Results in walk order; the next dispatch is uploaded and submitted before the previous
@@ -335,9 +335,8 @@ impl Backend for GpuBackend {
         for (staging, out) in in_flight {
             self.collect(staging, out)?;
         }
-        let results = workload.into_job_order(walked);
-        self.check_seconds(batch, &results)?;
-        Ok(results)
+        *out = workload.into_job_order(walked);
+        self.check_seconds(batch, out)
     }
 
     fn kernel_seconds(
