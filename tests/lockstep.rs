@@ -97,6 +97,26 @@ fn leftovers_of_many_tables_share_vectors() {
 }
 
 #[test]
+fn a_kept_result_vector_gets_every_result_of_the_next_batch() {
+    // `CpuBackend::run_into` does not fill a kept vector of the right length before the walk:
+    // every result must come from the new batch, none be left from the one before (nor from
+    // a longer or a shorter one).
+    let mut kernels = lockstep_kernels();
+    kernels.push(Kernel::Scalar);
+    for &kernel in &kernels {
+        let backend = CpuBackend { kernel };
+        let mut kept = Vec::new();
+        for (seed, tables, jobs) in [(1u64, 3usize, 40usize), (2, 3, 40), (3, 4, 40), (4, 2, 40)] {
+            let batch = decision_batch(9_100 + seed, tables, jobs, 600).batch;
+            backend.run_into(&batch, &mut kept).unwrap();
+            let fresh = backend.run(&batch).unwrap();
+            assert_eq!(kept.len(), fresh.len());
+            assert!(kept == fresh, "{}: a result of batch {seed} is not its own", kernel.name());
+        }
+    }
+}
+
+#[test]
 fn saturated_tables_with_long_left_blockages() {
     let kernels = lockstep_kernels();
     let mut lane_choices = std::collections::BTreeSet::new();

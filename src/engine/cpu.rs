@@ -278,7 +278,9 @@ impl Backend for CpuBackend {
     }
 
     fn run_into(&self, batch: &Batch, out: &mut Vec<JobResult>) -> Result<()> {
-        out.clear();
+        // The walks write every job's result, so a kept vector is not filled first: a rule
+        // base's chunk of results is 280 MB, written once more for nothing.
+        out.truncate(batch.jobs.len());
         out.resize(batch.jobs.len(), JobResult::default());
         run(self.kernel, &batch.params, &batch.tables, &batch.entries, &batch.jobs, out);
         Ok(())
