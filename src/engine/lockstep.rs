@@ -196,6 +196,9 @@ struct TableCursor<'a, M> {
     pedestrian: u32,
     pedestrian_next: u32,
     conflict: [u32; APPROACHES],
+    /// The time of each `conflict`'s arrival, the first after the last second searched (0
+    /// before any search): until that second the search would not move on.
+    conflict_at: [u32; APPROACHES],
     admitted: [u32; APPROACHES],
 }
 
@@ -221,6 +224,7 @@ impl<'a, M: Copy> TableCursor<'a, M> {
                 pedestrian: c.pedestrian,
                 pedestrian_next: c.pedestrian_next,
                 conflict: c.conflict,
+                conflict_at: [0; APPROACHES],
                 admitted: [0; APPROACHES],
             }
         })
@@ -246,6 +250,8 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     mode: u32,
     horizon: u32,
     critical_queue: [u32; LANES],
+    /// `PlantParams::critical_gap`, kept beside the look-ahead that reads it every second.
+    critical_gap: u32,
     /// The phases of each barrier side, and of both (`phase_bit` masks): the others never show.
     side_phases: [u32; SIDES],
     phases: u32,
@@ -320,6 +326,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             mode: job(0).mode,
             horizon: job(0).horizon,
             critical_queue: w0.critical_queue,
+            critical_gap: w0.params.critical_gap,
             side_phases: sides,
             phases: sides[0] | sides[1],
             fresh_at: [NEVER; LANES],
@@ -1074,8 +1081,10 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         // of them.
         let mut stream_ok = s.mask(false);
         for c in &mut self.cursors[..self.tables] {
-            let next = next_conflict_after(c.table, self.entries, &mut c.conflict[o], o, t);
-            if next >= t + self.params.critical_gap {
+            if c.conflict_at[o] <= t {
+                c.conflict_at[o] = next_conflict_after(c.table, self.entries, &mut c.conflict[o], o, t);
+            }
+            if c.conflict_at[o] >= t + self.critical_gap {
                 // One table's: a constant, as in `admit_arrivals`.
                 stream_ok = if self.tables == 1 { s.mask(true) } else { s.mor(stream_ok, c.lanes) };
             }
