@@ -250,8 +250,6 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     mode: u32,
     horizon: u32,
     critical_queue: [u32; LANES],
-    /// `PlantParams::critical_gap`, kept beside the look-ahead that reads it every second.
-    critical_gap: u32,
     /// The phases of each barrier side, and of both (`phase_bit` masks): the others never show.
     side_phases: [u32; SIDES],
     phases: u32,
@@ -326,7 +324,6 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             mode: job(0).mode,
             horizon: job(0).horizon,
             critical_queue: w0.critical_queue,
-            critical_gap: w0.params.critical_gap,
             side_phases: sides,
             phases: sides[0] | sides[1],
             fresh_at: [NEVER; LANES],
@@ -1084,7 +1081,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             if c.conflict_at[o] <= t {
                 c.conflict_at[o] = next_conflict_after(c.table, self.entries, &mut c.conflict[o], o, t);
             }
-            if c.conflict_at[o] >= t + self.critical_gap {
+            if c.conflict_at[o] >= t + self.params.critical_gap {
                 // One table's: a constant, as in `admit_arrivals`.
                 stream_ok = if self.tables == 1 { s.mask(true) } else { s.mor(stream_ok, c.lanes) };
             }
