@@ -1109,12 +1109,19 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
                 *b = self.left_blocked(i, permitted, rights.through[i ^ 2], &head_left, t);
             }
         }
-        for i in 0..APPROACHES {
-            if s.any(active[i]) {
-                self.discharge_approach(i, &rights, blocked[i], head_left[i], t);
-                self.change_out_of_lane_l(i, blocked[i], t);
-            }
+        // Written out per approach, not looped: with the approach a constant in each copy, its
+        // lanes' words and parameters sit at fixed places (1.3x on the bench batch,
+        // docs/benchmarks.md); the left-blocked loop above, written out alike, measured 0.7x.
+        const _: () = assert!(APPROACHES == 4);
+        macro_rules! discharge_each {
+            ($($i:literal),*) => {$(
+                if s.any(active[$i]) {
+                    self.discharge_approach($i, &rights, blocked[$i], head_left[$i], t);
+                    self.change_out_of_lane_l($i, blocked[$i], t);
+                }
+            )*};
         }
+        discharge_each!(0, 1, 2, 3);
     }
 
     /// Approach `i`'s lanes: on effective green of their movements, or sneakers in the rest of
