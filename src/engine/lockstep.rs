@@ -1110,8 +1110,8 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             }
         }
         // Written out per approach, not looped: with the approach a constant in each copy, its
-        // lanes' words and parameters sit at fixed places (1.3x on the bench batch,
-        // docs/benchmarks.md); the left-blocked loop above, written out alike, measured 0.7x.
+        // lanes' words and parameters sit at fixed places (less lost on a loaded host, the same
+        // on a quiet one: docs/benchmarks.md); the left-blocked loop above, written out alike, 0.7x.
         const _: () = assert!(APPROACHES == 4);
         macro_rules! discharge_each {
             ($($i:literal),*) => {$(
