@@ -669,6 +669,10 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         if p.lanes[b] == 0 {
             return s.mask(true);
         }
+        // Groups of as many lanes compare their queues (most groups: one lane each).
+        if p.lanes[a] == p.lanes[b] {
+            return s.lt(qa, qb);
+        }
         s.lt(times(s, qa, p.lanes[b]), times(s, qb, p.lanes[a]))
     }
 
