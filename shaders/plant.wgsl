@@ -42,6 +42,8 @@ const MODE_PLAN: u32 = 0u;
 const MODE_ACTUATED: u32 = 1u;
 const MODE_MAX_PRESSURE: u32 = 2u;
 const MODE_FIELD: u32 = 3u;
+const MEASURE_STOPS: u32 = 1u;
+const MEASURE_PER_SECOND: u32 = 2u;
 const FIELD_FLOW_SHIFT: u32 = 8u;
 const FIELD_CLEARING_SHIFT: u32 = 16u;
 const FIELD_PHASE_MASK: u32 = 0xffu;
@@ -146,6 +148,7 @@ struct Job {
     next_cycle: u32,
     next_green: array<u32, PHASES>,
     mode: u32,
+    measures: u32,
     state: PlantState,
 }
 
@@ -194,6 +197,7 @@ var<workgroup> wg_cursor: u32;
 // The Walk of src/engine/plant.rs, one per invocation.
 var<private> table: ArrivalTable;
 var<private> s: PlantState;
+var<private> measures: u32;
 var<private> head: array<u32, LANES>;
 var<private> event: u32;
 var<private> next: u32;
@@ -503,7 +507,7 @@ fn enter_lane(i: u32, v: u32, t: u32, horizon: u32, arriving: bool) -> bool {
         return false;
     }
     r.delay[l] = r.delay[l] + (horizon - t); // wraps like Rust's wrapping_add
-    if arriving && s.queue[l] == 0u {
+    if arriving && (measures & MEASURE_STOPS) != 0u && s.queue[l] == 0u {
         joined_empty[l] = t;
     }
     if passes_loop(l, s.queue[l]) {
@@ -528,7 +532,7 @@ fn admit_arrivals(t: u32, horizon: u32) {
     while next <= t {
         let v = event_entry(event);
         let i = vehicle_approach(v);
-        r.stops[i] += 1u;
+        r.stops[i] += measures & MEASURE_STOPS;
         sqs += 1u;
         if s.entry[i] > 0u || !enter_lane(i, v, t, horizon, true) {
             s.entry[i] += 1u;
@@ -963,6 +967,10 @@ fn advance_signal(job: Job, t: u32) {
 }
 
 fn begin(horizon: u32) {
+    if (measures & MEASURE_PER_SECOND) == 0u {
+        // Not measured, so not carried either: every cycle's maxima stay 0.
+        s.cycle_max = array<u32, APPROACHES>(0u, 0u, 0u, 0u);
+    }
     next = event_at(0u);
     pedestrian = 0u;
     pedestrian_next = pedestrian_time_at(0u);
@@ -1029,6 +1037,7 @@ fn run_jobs(
     let job = jobs[job_index];
     table = tables[select(g.table, job.table - g.table_base, mixed)];
     s = job.state;
+    measures = job.measures;
     let critical_lane = params.detector_distance / params.vehicle_spacing;
     for (var l = 0u; l < LANES; l++) {
         critical_queue[l] = params.lanes[l] * critical_lane;
@@ -1077,7 +1086,9 @@ fn run_jobs(
                 read_detectors(t);
             }
             discharge(stage, t, job.horizon);
-            measure(stage);
+            if (measures & MEASURE_PER_SECOND) != 0u {
+                measure(stage);
+            }
             advance_signal(job, t);
         }
     }

@@ -40,9 +40,12 @@ fn gpu() -> GpuBackend {
     GpuBackend::new(Adapters::Any).expect("found when the tests began")
 }
 
-/// Random batch `seed` of the parity test: tables of 1 to 5, 1 to 45 jobs each.
+/// Random batch `seed` of the parity test: tables of 1 to 5, 1 to 45 jobs each, each job
+/// taking its own set of measures.
 fn parity_batch(seed: u64) -> common::RandomCase {
-    random_batch(1000 + seed, 1 + seed as usize % 5, 1 + (seed as usize * 7) % 45, 1200)
+    let mut case = random_batch(1000 + seed, 1 + seed as usize % 5, 1 + (seed as usize * 7) % 45, 1200);
+    common::vary_measures(&mut case, seed);
+    case
 }
 
 fn random_batches_are_bit_identical_on_cpu_and_gpu() {

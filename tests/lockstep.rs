@@ -26,14 +26,15 @@ fn lockstep_kernels() -> Vec<Kernel> {
 
 /// A random batch (tests/common: every parameter over its accepted range, oversaturated
 /// tables, long left blockages, queues carried in) whose jobs come table by table in runs of
-/// one mode, as commands lay them out, each candidate with its own plan and its own signal
+/// one mode and set of measures, as commands lay them out, each candidate with its own plan and its own signal
 /// state at the start.
 fn decision_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon: u32) -> RandomCase {
     let mut case = common::random_batch(seed, tables, jobs_per_table, max_horizon);
+    common::vary_measures(&mut case, seed);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let min_green = case.min_green;
     let params = case.batch.params;
-    case.batch.jobs.sort_by_key(|j| (j.table, j.mode));
+    case.batch.jobs.sort_by_key(|j| (j.table, j.mode, j.measures));
     for job in &mut case.batch.jobs {
         let s = &mut job.state;
         if rng.random::<bool>() {

@@ -6,7 +6,7 @@
 use sifrc::bench::plant::decision_batch;
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::{narrow_fits, CpuBackend, Kernel, NARROW_BOUND};
-use sifrc::engine::layout::MOST_GROUP_LANES;
+use sifrc::engine::layout::{MEASURE_ALL, MOST_GROUP_LANES};
 use sifrc::model::scenario::Scenario;
 
 fn scenarios() -> Vec<(&'static str, Scenario)> {
@@ -42,16 +42,19 @@ fn assert_same_as_scalar(batch: &Batch, what: &str) {
 #[test]
 fn the_scenarios_decisions_walk_on_16_bit_lanes_as_the_scalar_plant() {
     for (name, scn) in scenarios() {
-        let batch = decision_batch(&scn, 3, 100, scn.period_s, 1);
-        assert!(fits(&batch), "{name}: a peak decision should fit 16-bit lanes");
-        assert_same_as_scalar(&batch, name);
+        // A decision's candidates (measuring their delay) and a day's plant jobs (everything).
+        for measures in [0, MEASURE_ALL] {
+            let batch = decision_batch(&scn, 3, 100, scn.period_s, 1, measures);
+            assert!(fits(&batch), "{name}: a peak decision should fit 16-bit lanes");
+            assert_same_as_scalar(&batch, &format!("{name}, measures {measures}"));
+        }
     }
 }
 
 #[test]
 fn a_group_past_the_bounds_walks_on_the_32_bit_pair() {
     let scn = Scenario::builtin();
-    let base = decision_batch(&scn, 1, 40, scn.period_s, 7);
+    let base = decision_batch(&scn, 1, 40, scn.period_s, 7, MEASURE_ALL);
     let arrivals = base.tables[0].events_len;
     // The most vehicles a lane may bring in with the table's arrivals still inside the bound.
     let most = NARROW_BOUND / MOST_GROUP_LANES - 1 - arrivals;

@@ -48,7 +48,15 @@ fn run(permitted_too: bool, opposing: usize, horizon: u32) -> Vec<common::Second
     let cycle = 4 + 58 + 4 + 40 + 4 - 4;
     let mut state = initial_state(cycle);
     state.green = greens();
-    let job = Job { table, horizon, next_cycle: cycle, next_green: greens(), mode: MODE_PLAN, state };
+    let job = Job {
+        table,
+        horizon,
+        next_cycle: cycle,
+        next_green: greens(),
+        mode: MODE_PLAN,
+        measures: MEASURE_ALL,
+        state,
+    };
     batch.jobs.push(job);
     trace(&batch, &vehicles, &job)
 }

@@ -29,6 +29,35 @@ fn choosing() -> PlantParams {
     }
 }
 
+/// A job that does not take a measure leaves it 0, and measures everything else as a job
+/// taking every measure does: what it skips never changes what the plant does.
+#[test]
+fn a_measure_not_taken_stays_zero_and_changes_nothing_else() {
+    let mut skipped = [0; 2];
+    for seed in 0..24 {
+        let mut case = random_batch(3_000 + seed, 3, 4, 600);
+        common::vary_measures(&mut case, seed);
+        let run = |job: &Job| run_job(&case.batch.params, &case.batch.tables, &case.batch.entries, job);
+        for job in &case.batch.jobs {
+            let (r, all) = (run(job), run(&Job { measures: MEASURE_ALL, ..*job }));
+            let mut expect = all;
+            if job.measures & MEASURE_STOPS == 0 {
+                expect.stops = [0; APPROACHES];
+                skipped[0] += 1;
+            }
+            if job.measures & MEASURE_PER_SECOND == 0 {
+                let e = &mut expect;
+                (e.max_queue, e.critical, e.max_sqs, e.cycle_queues) =
+                    ([0; APPROACHES], [0; APPROACHES], 0, [0; CYCLE_WORDS]);
+                (e.green, e.effective_green, e.end.cycle_max) = ([0; PHASES], [0; PHASES], [0; APPROACHES]);
+                skipped[1] += 1;
+            }
+            assert_eq!(r, expect, "seed {seed}, measures {}", job.measures);
+        }
+    }
+    assert!(skipped.iter().all(|&n| n > 20), "{skipped:?}");
+}
+
 #[test]
 fn vehicles_are_conserved_every_second() {
     for seed in 0..8 {

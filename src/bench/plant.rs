@@ -18,8 +18,15 @@ use crate::model::signal::period_job;
 pub const MIN_RUN_S: f64 = 0.5;
 
 /// `tables` peak-period arrival tables (one per seed), each walked by the first `splits`
-/// candidates of a realtime decision (`search_grid`).
-pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32, seed: u64) -> Batch {
+/// candidates of a realtime decision (`search_grid`), taking `measures` (`Job::measures`).
+pub fn decision_batch(
+    scn: &Scenario,
+    tables: usize,
+    splits: usize,
+    horizon: u32,
+    seed: u64,
+    measures: u32,
+) -> Batch {
     let mut batch = Batch::new(scn.plant_params());
     // The busiest period of the day: the heaviest load on the plant.
     let peak = (0..scn.periods)
@@ -43,7 +50,8 @@ pub fn decision_batch(scn: &Scenario, tables: usize, splits: usize, horizon: u32
     for day in &days {
         let table = batch.add_table(&day.windows(0, horizon));
         for plan in plans.iter().take(splits) {
-            batch.jobs.push(period_job(initial_state(scn.cycle), plan, table, horizon));
+            let job = period_job(initial_state(scn.cycle), plan, table, horizon);
+            batch.jobs.push(Job { measures, ..job });
         }
     }
     batch

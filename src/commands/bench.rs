@@ -5,9 +5,11 @@
 use crate::bench::import::measure_all;
 use crate::bench::plant::{decision_batch, measure, search_grid, Measurement, MIN_RUN_S};
 use crate::commands::options::CommonArgs;
+use crate::control::settings::Objective;
 use crate::engine::batch::{Backend, Batch, Timing};
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::cpu::{CpuBackend, Kernel};
+use crate::engine::layout::MEASURE_ALL;
 use crate::error::{Error, Result};
 use crate::model::scenario::limits::{MAX_ARRIVALS_PER_S, MAX_DAY_S};
 use crate::model::scenario::Scenario;
@@ -40,6 +42,10 @@ pub struct BenchArgs {
     /// Shortest timed run, seconds: the batch runs back to back as often as that takes here
     #[arg(long, default_value_t = MIN_RUN_S, value_name = "S")]
     pub min_run_s: f64,
+    /// Walk the candidates taking every measure (queue maxima, critical seconds, stops, ...),
+    /// as a day's plant job does, not only the delay that a decision's search reads
+    #[arg(long)]
+    pub all_measures: bool,
     /// Instead of the plant: time `import atspm` on a generated month-long event log of this
     /// many events (CSV and Parquet, written to a temporary folder), and its peak memory
     /// against a log a sixteenth as long
@@ -66,20 +72,22 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let splits = grid.min(a.candidates.unwrap_or(u32::MAX) as usize);
     a.common.afford(&cost(a, &scn, splits), "bench", "--tables or --horizon")?;
     let backend = a.common.open_backend()?;
-    let batch = decision_batch(&scn, a.tables, splits, a.horizon, a.common.seed);
+    let measures = if a.all_measures { MEASURE_ALL } else { Objective::Delay.measures() };
+    let batch = decision_batch(&scn, a.tables, splits, a.horizon, a.common.seed, measures);
     crate::say!(
-        "batch: {} jobs ({} tables x {} splits) x {} s = {:.3e} isec; each timed run at least {} s",
+        "batch: {} jobs ({} tables x {} splits) x {} s = {:.3e} isec, {}; each timed run at least {} s",
         batch.jobs.len(),
         a.tables,
         splits,
         a.horizon,
         batch.isec() as f64,
+        if a.all_measures { "every measure" } else { "measuring the delay (a decision's cost)" },
         a.min_run_s
     );
     let (measured, lockstep_gain) = measure_backends(a, backend.as_ref(), &batch)?;
     let json = serde_json::json!({
         "config": scn.origin, "seed": a.common.seed, "tables": a.tables, "horizon_s": a.horizon,
-        "jobs": batch.jobs.len(), "isec": batch.isec(), "min_run_s": a.min_run_s, "measurements": measured,
+        "jobs": batch.jobs.len(), "isec": batch.isec(), "min_run_s": a.min_run_s, "all_measures": a.all_measures, "measurements": measured,
         "lockstep_over_scalar": lockstep_gain,
     });
     out.commit_folder("bench", &[("bench.json", json_bytes(&json)?)])

@@ -96,7 +96,9 @@ impl<'a> Builder<'a> {
             for &green_a in &greens {
                 let plan = scn.two_phase_plan(scn.cycle, green_a);
                 let start = PlantState { cycle_pos, green: plan.green, ..initial_state(scn.cycle) };
-                batch.jobs.push(period_job(start, &plan, table, scn.period_s));
+                // Only the delay picks a rule's green.
+                let job = period_job(start, &plan, table, scn.period_s);
+                batch.jobs.push(Job { measures: 0, ..job });
             }
         }
     }

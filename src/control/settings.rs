@@ -1,7 +1,7 @@
 //! How the controllers decide: plain settings, with the defaults the command line shows.
 
 use crate::control::method::Prediction;
-use crate::engine::layout::JobResult;
+use crate::engine::layout::{JobResult, MEASURE_STOPS};
 use crate::model::scenario::Scenario;
 
 /// How the controllers decide.
@@ -61,6 +61,14 @@ pub enum Objective {
 pub const MAX_STOP_PENALTY_S: u32 = 3600;
 
 impl Objective {
+    /// What a candidate's job measures besides its delay: what `cost` reads.
+    pub fn measures(self) -> u32 {
+        match self {
+            Objective::Delay => 0,
+            Objective::PerformanceIndex(_) => MEASURE_STOPS,
+        }
+    }
+
     /// A candidate's cost in one job.
     pub fn cost(self, r: &JobResult) -> u64 {
         match self {

@@ -182,8 +182,7 @@ pub fn run(
     let mut packed: Vec<Slot> = Vec::new();
     let (mut jobs, mut out) = (jobs, out);
     while !jobs.is_empty() {
-        let same =
-            |j: &Job| j.table == jobs[0].table && j.horizon == jobs[0].horizon && j.mode == jobs[0].mode;
+        let same = |j: &Job| j.table == jobs[0].table && walks_with(j, &jobs[0]);
         let run = jobs.iter().take_while(|j| same(j)).count();
         let n = run.min(kernel.width());
         let (these, rest) = jobs.split_at(n);
@@ -196,9 +195,7 @@ pub fn run(
             let fits = |p: &[Slot]| {
                 let lanes: usize = p.iter().map(|s| s.jobs.len()).sum();
                 let first = &p[0].jobs[0];
-                p.len() < MAX_SLOTS
-                    && lanes + n <= kernel.width()
-                    && (first.horizon, first.mode) == (these[0].horizon, these[0].mode)
+                p.len() < MAX_SLOTS && lanes + n <= kernel.width() && walks_with(first, &these[0])
             };
             if !packed.is_empty() && !fits(&packed) {
                 work.push(group(kernel, params, tables, std::mem::take(&mut packed)));
@@ -231,6 +228,12 @@ pub fn run(
             }
         }
     });
+}
+
+/// Whether jobs `a` and `b` (of one table or not) may share a vector: the kernel walks a
+/// vector's jobs to one horizon, in one mode, taking the same measures.
+fn walks_with(a: &Job, b: &Job) -> bool {
+    (a.horizon, a.mode, a.measures) == (b.horizon, b.mode, b.measures)
 }
 
 /// The slots of one vector (`run`) with the kernel that walks them: one of fewer lanes where

@@ -57,6 +57,18 @@ pub const MODE_PLAN: u32 = 0;
 pub const MODE_ACTUATED: u32 = 1;
 pub const MODE_MAX_PRESSURE: u32 = 2;
 pub const MODE_FIELD: u32 = 3;
+
+/// `Job::measures` bit: the job counts its stops (`JobResult::stops`).
+pub const MEASURE_STOPS: u32 = 1;
+/// `Job::measures` bit: the job takes what `measure` takes each second: the queue maxima (the
+/// job's, its cycles', the intersection's), the critical seconds, the seconds of green shown
+/// and effective.
+pub const MEASURE_PER_SECOND: u32 = 2;
+/// Every measure. Each job measures its delay and what arrived and departed; a candidate of a
+/// decision needs only its cost (its delay, and its stops under a performance index) and one
+/// of the rule base only its delay, and the other measures are about a tenth of their walk
+/// (docs/benchmarks.md). A measure a job does not take stays 0.
+pub const MEASURE_ALL: u32 = MEASURE_STOPS | MEASURE_PER_SECOND;
 /// One second of a field timing (`ArrivalTable::signal`, `pack_field_second`): the phases
 /// green in bits 0-7, those discharging as on effective green in bits 8-15, those in the rest
 /// of their intergreen in bits 16-23, and FIELD_CYCLE_ENDS where a cycle ends with the second.
@@ -135,6 +147,8 @@ pub const SHADER_CONSTANTS: &[(&str, u32)] = &[
     ("MODE_ACTUATED", MODE_ACTUATED),
     ("MODE_MAX_PRESSURE", MODE_MAX_PRESSURE),
     ("MODE_FIELD", MODE_FIELD),
+    ("MEASURE_STOPS", MEASURE_STOPS),
+    ("MEASURE_PER_SECOND", MEASURE_PER_SECOND),
     ("FIELD_FLOW_SHIFT", FIELD_FLOW_SHIFT),
     ("FIELD_CLEARING_SHIFT", FIELD_CLEARING_SHIFT),
     ("FIELD_PHASE_MASK", FIELD_PHASE_MASK),
@@ -390,6 +404,8 @@ mirrored! {
         pub next_cycle: u32,
         pub next_green: [u32; PHASES],
         pub mode: u32,
+        /// `MEASURE_*` bits.
+        pub measures: u32,
         pub state: PlantState,
     }
 }

@@ -36,7 +36,7 @@ pub(crate) struct Slot<'a, 'o> {
     pub(crate) out: &'o mut [JobResult],
 }
 
-/// Up to one vector of jobs of one horizon and mode, in slots of one table each (one slot
+/// Up to one vector of jobs of one horizon, mode and measures, in slots of one table each (one slot
 /// only for a field timing, whose signal is its table's).
 pub(crate) struct Candidates<'a, 'o> {
     pub(crate) params: &'a PlantParams,
@@ -93,9 +93,11 @@ fn walk_all<'a, S: Simd, const BOUNDED: bool, const LOST: bool>(
     for t in 0..wide.horizon {
         wide.second(t, walks);
     }
-    for c in &wide.cursors[..wide.tables] {
-        for i in 0..APPROACHES {
-            wide.stops[i] = s.add_if(c.lanes, wide.stops[i], s.splat(c.admitted[i]));
+    if wide.measures & MEASURE_STOPS != 0 {
+        for c in &wide.cursors[..wide.tables] {
+            for i in 0..APPROACHES {
+                wide.stops[i] = s.add_if(c.lanes, wide.stops[i], s.splat(c.admitted[i]));
+            }
         }
     }
     if !LOST {
@@ -248,6 +250,8 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     lane_l_at: [W<S>; APPROACHES],
     vehicles_at: [W<S>; APPROACHES],
     mode: u32,
+    /// The `MEASURE_*` bits, of every candidate (`cpu::run` groups by them).
+    measures: u32,
     horizon: u32,
     critical_queue: [u32; LANES],
     /// The phases of each barrier side, and of both (`phase_bit` masks): the others never show.
@@ -322,6 +326,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             lane_l_at: std::array::from_fn(|i| of_tables(w, walks, |t| t.lane_l[i])),
             vehicles_at: std::array::from_fn(|i| of_tables(w, walks, |t| t.vehicles[i])),
             mode: job(0).mode,
+            measures: job(0).measures,
             horizon: job(0).horizon,
             critical_queue: w0.critical_queue,
             side_phases: sides,
@@ -479,7 +484,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             self.read_detectors(t);
         }
         self.discharge(stage, t);
-        self.measure(stage);
+        if self.measures & MEASURE_PER_SECOND != 0 {
+            self.measure(stage);
+        }
         self.advance_signal(walks, t);
     }
 
@@ -862,7 +869,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
                 *joins = s.mand(*joins, self.has_room(i, l, left));
             }
             self.delay[l] = w.add_if(*joins, self.delay[l], waits);
-            if arriving {
+            if arriving && self.measures & MEASURE_STOPS != 0 {
                 // Where the lane was empty, the vehicle may leave unstopped in this second.
                 let empty = s.mand(*joins, s.eq(self.queue[l], s.splat(0)));
                 if s.any(empty) {

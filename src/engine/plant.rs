@@ -269,6 +269,8 @@ pub struct Walk<'a> {
     pub(crate) table: &'a ArrivalTable,
     pub(crate) entries: &'a [u32],
     pub(crate) s: PlantState,
+    /// The job's `MEASURE_*` bits.
+    pub(crate) measures: u32,
     /// Vehicles that left each lane in this job (under the fixed assignment, also the index of
     /// lane L's head in its movement list).
     pub(crate) head: [u32; LANES],
@@ -416,7 +418,7 @@ impl<'a> Walk<'a> {
             return false;
         }
         self.r.delay[l] = self.r.delay[l].wrapping_add(horizon - t);
-        if arriving && self.s.queue[l] == 0 {
+        if arriving && self.measures & MEASURE_STOPS != 0 && self.s.queue[l] == 0 {
             self.joined_empty[l] = t;
         }
         if passes_loop(self.params, l, self.s.queue[l]) {
@@ -442,7 +444,7 @@ impl<'a> Walk<'a> {
         while self.next <= t {
             let v = self.event_entry(self.event);
             let i = vehicle_approach(v);
-            self.r.stops[i] += 1;
+            self.r.stops[i] += self.measures & MEASURE_STOPS;
             self.sqs += 1;
             if self.s.entry[i] > 0 || !self.enter_lane(i, v, t, horizon, true) {
                 self.s.entry[i] += 1;
@@ -938,6 +940,10 @@ impl<'a> Walk<'a> {
 
     /// Job start: timers become absolute seconds; the queue carried in waits from the start.
     fn begin(&mut self, horizon: u32) {
+        if self.measures & MEASURE_PER_SECOND == 0 {
+            // Not measured, so not carried either: every cycle's maxima stay 0.
+            self.s.cycle_max = [0; APPROACHES];
+        }
         self.next = self.event_at(0);
         self.pedestrian_next = pedestrian_time_at(self.table, self.entries, 0);
         for l in 0..LANES {
@@ -987,6 +993,7 @@ impl<'a> Walk<'a> {
             table: &tables[job.table as usize],
             entries,
             s: job.state,
+            measures: job.measures,
             head: [0; LANES],
             event: 0,
             next: NEVER,
@@ -1022,7 +1029,9 @@ impl<'a> Walk<'a> {
             self.read_detectors(t);
         }
         self.discharge(stage, t, job.horizon);
-        self.measure(stage);
+        if self.measures & MEASURE_PER_SECOND != 0 {
+            self.measure(stage);
+        }
         self.advance_signal(job, t);
     }
 

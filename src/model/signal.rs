@@ -2,7 +2,7 @@
 //! the job that runs a plan, and what plans are computed from: an approach's demand, how it
 //! spreads over the lanes, and Webster's cycle.
 
-use crate::engine::layout::{Job, PlantState, MODE_PLAN};
+use crate::engine::layout::{Job, PlantState, MEASURE_ALL, MODE_PLAN};
 use crate::model::intersection::ring_plan::RingPlan;
 use crate::model::intersection::PAPER_THROUGH_PHASES;
 
@@ -33,7 +33,15 @@ pub fn period_job(mut state: PlantState, plan: &RingPlan, table: u32, horizon: u
         state.cycle = plan.cycle;
         state.green = plan.green;
     }
-    Job { table, horizon, next_cycle: plan.cycle, next_green: plan.green, mode: MODE_PLAN, state }
+    Job {
+        table,
+        horizon,
+        next_cycle: plan.cycle,
+        next_green: plan.green,
+        mode: MODE_PLAN,
+        measures: MEASURE_ALL,
+        state,
+    }
 }
 
 /// Demand of one approach over some periods: flow and turning shares.

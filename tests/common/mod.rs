@@ -414,12 +414,22 @@ pub fn random_batch(seed: u64, tables: usize, jobs_per_table: usize, max_horizon
                 next_cycle,
                 next_green,
                 mode: rng.random_range(MODE_PLAN..=MODE_FIELD),
+                measures: MEASURE_ALL,
                 state: state.0,
             });
         }
         all.push(vehicles);
     }
     RandomCase { batch, tables: all, min_green }
+}
+
+/// The parity batches' jobs each taking a random set of measures (`Job::measures`), drawn from
+/// a stream of their own so that the rest of the batch stays as `random_batch` drew it.
+pub fn vary_measures(case: &mut RandomCase, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6d65_6173);
+    for job in &mut case.batch.jobs {
+        job.measures = rng.random_range(0..=MEASURE_ALL);
+    }
 }
 
 /// Half the tables without pedestrians, half with pushes of either phase's button at a
@@ -554,7 +564,7 @@ fn parameters(p: &PlantParams) -> [(&'static str, u32, RangeInclusive<u32>); 27]
 }
 
 /// What else the batches must reach: plans, horizons, tables, lane choices and modes.
-const CASES: [&str; 50] = [
+const CASES: [&str; 52] = [
     "fixed lanes",
     "shortest-queue lanes",
     "a cycle of two minimum greens and change intervals",
@@ -605,6 +615,8 @@ const CASES: [&str; 50] = [
     "a right bay",
     "a bay's entrance covered by the queue beside it",
     "field mode",
+    "a job measuring its delay alone",
+    "a job taking every measure",
 ];
 
 /// Which bounds of the accepted ranges, and which of `CASES`, a batch reached.
@@ -671,6 +683,8 @@ pub fn bounds_reached(case: &RandomCase) -> BTreeSet<String> {
             (CASES[7], job.horizon % s.cycle != 0),
             (CASES[if job.mode == MODE_FIELD { 49 } else { 8 + job.mode as usize }], true),
             (CASES[17], s.entry.iter().any(|&n| n > 0)),
+            (CASES[50], job.measures == 0),
+            (CASES[51], job.measures == MEASURE_ALL),
             (CASES[26], job.mode == MODE_ACTUATED && s.walk & 3 != 0),
             (CASES[27], job.mode == MODE_ACTUATED && s.walk & 12 != 0),
         ]);
@@ -924,7 +938,15 @@ pub fn one_job(
     let plan = two_phase(cycle, green_a, params.clearance[0] + params.clearance[1]);
     let mut state = initial_state(cycle);
     state.green = plan.green;
-    let job = Job { table, horizon, next_cycle: cycle, next_green: plan.green, mode: MODE_PLAN, state };
+    let job = Job {
+        table,
+        horizon,
+        next_cycle: cycle,
+        next_green: plan.green,
+        mode: MODE_PLAN,
+        measures: MEASURE_ALL,
+        state,
+    };
     batch.jobs.push(job);
     (batch, per_approach, job)
 }
