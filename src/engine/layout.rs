@@ -58,16 +58,11 @@ pub const MODE_ACTUATED: u32 = 1;
 pub const MODE_MAX_PRESSURE: u32 = 2;
 pub const MODE_FIELD: u32 = 3;
 
-/// `Job::measures` bit: the job counts its stops (`JobResult::stops`).
+/// `Job::measures` bits (docs/model.md, "What a job measures"; every job measures its delay):
+/// its stops, and what `measure` takes each second (queue maxima, critical and green seconds).
 pub const MEASURE_STOPS: u32 = 1;
-/// `Job::measures` bit: the job takes what `measure` takes each second: the queue maxima (the
-/// job's, its cycles', the intersection's), the critical seconds, the seconds of green shown
-/// and effective.
 pub const MEASURE_PER_SECOND: u32 = 2;
-/// Every measure. Each job measures its delay and what arrived and departed; a candidate of a
-/// decision needs only its cost (its delay, and its stops under a performance index) and one
-/// of the rule base only its delay, and the other measures are about a tenth of their walk
-/// (docs/benchmarks.md). A measure a job does not take stays 0.
+/// What a day's plant jobs take (a decision's candidates what their objective reads).
 pub const MEASURE_ALL: u32 = MEASURE_STOPS | MEASURE_PER_SECOND;
 /// One second of a field timing (`ArrivalTable::signal`, `pack_field_second`): the phases
 /// green in bits 0-7, those discharging as on effective green in bits 8-15, those in the rest
