@@ -63,6 +63,8 @@ run() {
         # 2,000 tables x 103 splits x 900 s = 1.9e8 isec (206,000 jobs, one part);
         # 8,000 tables: 7.4e8 isec, more than one part, so parts overlap.
         .device/sifrc bench --tables 2000 --runs 5 --out "$out/bench-2000"
+        # The same candidates taking every measure (a day's plant jobs), not only their delay.
+        .device/sifrc bench --tables 2000 --runs 5 --all-measures --out "$out/bench-2000-all"
         .device/sifrc bench --tables 8000 --runs 3 --out "$out/bench-8000"
         .device/sifrc bench --backend gpu --runs 5 --out "$out/bench-gpu"
         # The realistic scenario's plant (bounded storage, lost time in parts, per-lane
