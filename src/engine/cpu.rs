@@ -165,9 +165,9 @@ pub fn narrow_fits(params: &PlantParams, table: &ArrivalTable, jobs: &[Job]) -> 
         })
 }
 
-/// Run `jobs` with `kernel`, results into `out` (job order). Consecutive jobs of one table,
-/// horizon and mode walk together, in full vectors; the jobs left over of consecutive tables
-/// (of one horizon and mode, not a field timing's, two or more of a table) share a vector, as
+/// Run `jobs` with `kernel`, results into `out` (job order). Consecutive jobs of one table that
+/// may share a vector (`walks_with`) walk together, in full vectors; the jobs left over of
+/// consecutive tables (alike, not a field timing's, two or more of a table) share a vector, as
 /// many tables as fit it (up to `MAX_SLOTS`): each table's arrivals are then walked for its
 /// own lanes, which costs less than a vector of its own (docs/benchmarks.md).
 pub fn run(
