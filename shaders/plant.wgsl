@@ -532,7 +532,7 @@ fn admit_arrivals(t: u32, horizon: u32) {
     while next <= t {
         let v = event_entry(event);
         let i = vehicle_approach(v);
-        r.stops[i] += measures & MEASURE_STOPS;
+        r.stops[i] += select(0u, 1u, (measures & MEASURE_STOPS) != 0u);
         sqs += 1u;
         if s.entry[i] > 0u || !enter_lane(i, v, t, horizon, true) {
             s.entry[i] += 1u;

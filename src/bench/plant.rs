@@ -50,8 +50,7 @@ pub fn decision_batch(
     for day in &days {
         let table = batch.add_table(&day.windows(0, horizon));
         for plan in plans.iter().take(splits) {
-            let job = period_job(initial_state(scn.cycle), plan, table, horizon);
-            batch.jobs.push(Job { measures, ..job });
+            batch.jobs.push(Job { measures, ..period_job(initial_state(scn.cycle), plan, table, horizon) });
         }
     }
     batch

@@ -6,6 +6,7 @@
 use rayon::prelude::*;
 
 use crate::control::fuzzy::{Levels, RuleRow};
+use crate::control::settings::Objective;
 use crate::engine::batch::{initial_state, Backend, Reused};
 use crate::engine::budget::{Cost, ENTRY_BYTES, JOB_BYTES};
 use crate::engine::layout::*;
@@ -97,8 +98,8 @@ impl<'a> Builder<'a> {
                 let plan = scn.two_phase_plan(scn.cycle, green_a);
                 let start = PlantState { cycle_pos, green: plan.green, ..initial_state(scn.cycle) };
                 // Only the delay picks a rule's green.
-                let job = period_job(start, &plan, table, scn.period_s);
-                batch.jobs.push(Job { measures: 0, ..job });
+                let measures = Objective::Delay.measures();
+                batch.jobs.push(Job { measures, ..period_job(start, &plan, table, scn.period_s) });
             }
         }
     }

@@ -138,8 +138,8 @@ impl Search {
         for rep in &self.reps {
             let table = batch.add_table(rep);
             for plan in &self.plans {
-                let job = period_job(self.start, plan, table, self.horizon);
-                batch.jobs.push(Job { measures: self.objective.measures(), ..job });
+                let measures = self.objective.measures();
+                batch.jobs.push(Job { measures, ..period_job(self.start, plan, table, self.horizon) });
             }
         }
     }

@@ -36,8 +36,8 @@ pub(crate) struct Slot<'a, 'o> {
     pub(crate) out: &'o mut [JobResult],
 }
 
-/// Up to one vector of jobs of one horizon, mode and measures, in slots of one table each (one slot
-/// only for a field timing, whose signal is its table's).
+/// Up to one vector of jobs alike (`cpu::walks_with`: one horizon, mode and measures), in
+/// slots of one table each (one slot only for a field timing, whose signal is its table's).
 pub(crate) struct Candidates<'a, 'o> {
     pub(crate) params: &'a PlantParams,
     pub(crate) tables: &'a [ArrivalTable],

@@ -444,7 +444,7 @@ impl<'a> Walk<'a> {
         while self.next <= t {
             let v = self.event_entry(self.event);
             let i = vehicle_approach(v);
-            self.r.stops[i] += self.measures & MEASURE_STOPS;
+            self.r.stops[i] += (self.measures & MEASURE_STOPS != 0) as u32;
             self.sqs += 1;
             if self.s.entry[i] > 0 || !self.enter_lane(i, v, t, horizon, true) {
                 self.s.entry[i] += 1;
