@@ -93,7 +93,7 @@ const LOCKSTEP_ONLY: &[&str] = &[
     "second",
     "empty_stage",
     "rights",
-    "uniform_lane",
+    "arrival_lanes",
     "lanes_of",
     "discharge_further_lanes",
     "ring_at",

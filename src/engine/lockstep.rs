@@ -722,18 +722,28 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         s.mand(queued, w.eq(w.gather(self.entries, at, queued), w.splat(LEFT)))
     }
 
-    /// The lane vehicle `v` joins in every candidate, unless it is a through vehicle choosing
-    /// by each candidate's queues (`Walk::join_lane`).
+    /// Per lane group of approach `i`, the candidates whose vehicle `v` joins it: the drawn
+    /// lane, else lane L for a left-turner, R for a right-turner and for a through vehicle the
+    /// one of `join_lane` (`Walk::join_lane`). Masks, not a branch on the movement: the
+    /// movements come at random, and a mispredicted branch cost more than the masks (5 % of the
+    /// rule base: docs/benchmarks.md).
     #[inline(always)]
-    fn uniform_lane(&self, v: u32) -> Option<usize> {
+    fn arrival_lanes(&self, i: usize, v: u32) -> [S::M; LANES_PER_APPROACH] {
+        let s = self.s;
         if drawn_lanes(self.params) {
-            return Some(vehicle_lane(v));
+            let mut joins = [s.mask(false); LANES_PER_APPROACH];
+            joins[vehicle_lane(v)] = s.mask(true);
+            return joins;
         }
-        match vehicle_movement(v) {
-            LEFT => Some(LANE_L),
-            RIGHT => Some(LANE_R),
-            _ => None,
-        }
+        let movement = vehicle_movement(v);
+        let (left, right) = (s.mask(movement == LEFT), s.mask(movement == RIGHT));
+        let through = s.mnot(s.mor(left, right));
+        let choice = self.join_lane(i);
+        [
+            s.mor(left, s.mand(through, choice[LANE_L])),
+            s.mand(through, choice[LANE_M]),
+            s.mor(right, s.mand(through, choice[LANE_R])),
+        ]
     }
 
     /// Per lane group of approach `i`, the candidates whose through vehicle joins it
@@ -860,8 +870,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         let waits = w.splat(self.horizon - t);
         let mut entered = joins;
         for (lane, joins) in entered.iter_mut().enumerate() {
-            // A uniform lane's vehicle leaves the other two masks empty.
-            if !s.any(*joins) {
+            // An entry queue's heads often leave a lane's mask empty; an arrival's lanes are
+            // walked without the test, which would branch on its random movement.
+            if !arriving && !s.any(*joins) {
                 continue;
             }
             let l = lane_index(i, lane);
@@ -922,14 +933,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             let v = self.entries[(c.table.events + c.event) as usize];
             let i = vehicle_approach(v);
             c.admitted[i] += 1;
-            let mut joins = match self.uniform_lane(v) {
-                Some(lane) => {
-                    let mut joins = [s.mask(false); LANES_PER_APPROACH];
-                    joins[lane] = lanes;
-                    joins
-                }
-                None => self.join_lane(i).map(|m| s.mand(m, lanes)),
-            };
+            let mut joins = self.arrival_lanes(i, v).map(|m| s.mand(m, lanes));
             if BOUNDED {
                 let waiting = s.nonzero(self.entry[i]);
                 joins = joins.map(|m| s.mandnot(m, waiting));
