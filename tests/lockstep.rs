@@ -12,7 +12,9 @@ use rand_chacha::ChaCha8Rng;
 use sifrc::engine::batch::{Backend, Batch};
 use sifrc::engine::cpu::CpuBackend;
 use sifrc::engine::cpu::Kernel;
+use sifrc::engine::layout::MODE_PLAN;
 use sifrc::model::intersection::plant_lanes::group_headway;
+use sifrc::model::signal::two_phase;
 
 /// The lockstep kernels this CPU runs (printed, so the log says what was compared).
 fn lockstep_kernels() -> Vec<Kernel> {
@@ -113,6 +115,52 @@ fn a_kept_result_vector_gets_every_result_of_the_next_batch() {
             let fresh = backend.run(&batch).unwrap();
             assert_eq!(kept.len(), fresh.len());
             assert!(kept == fresh, "{}: a result of batch {seed} is not its own", kernel.name());
+        }
+    }
+}
+
+#[test]
+fn candidates_of_one_cycle_read_their_stages_back() {
+    // A split search's candidates share one cycle: once every candidate of a vector runs the
+    // plan of its later cycles, the kernel reads each second's stage back from the cycle
+    // before (`repeated_plan_stage`). Here, on the paper's signal, each candidate's later plan
+    // is its own split of its table's cycle, and it begins on that plan at its own place in
+    // the cycle, on another split of the same cycle (which must not be read back as its own),
+    // or on a plan of its own.
+    let kernels = lockstep_kernels();
+    let paper = common::paper_intersection().sequence;
+    let cases = (8_300u64..).map(|seed| (seed, decision_batch(seed, 3, 40, 900)));
+    for (seed, mut case) in cases.filter(|(_, c)| c.batch.params.sequence == paper).take(8) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7e9e);
+        let p = case.batch.params;
+        let intergreens = p.clearance[0] + p.clearance[1];
+        let cycles: Vec<u32> = case
+            .batch
+            .tables
+            .iter()
+            .map(|_| common::random_plan(&mut rng, intergreens, case.min_green).0)
+            .collect();
+        let split = |rng: &mut ChaCha8Rng, cycle: u32| {
+            two_phase(
+                cycle,
+                rng.random_range(case.min_green..=cycle - intergreens - case.min_green),
+                intergreens,
+            )
+            .green
+        };
+        for job in &mut case.batch.jobs {
+            let cycle = cycles[job.table as usize];
+            (job.mode, job.horizon, job.next_cycle, job.next_green) =
+                (MODE_PLAN, 900, cycle, split(&mut rng, cycle));
+            match rng.random_range(0..3) {
+                0 => (job.state.cycle, job.state.green) = (cycle, job.next_green),
+                1 => (job.state.cycle, job.state.green) = (cycle, split(&mut rng, cycle)),
+                _ => continue,
+            }
+            job.state.cycle_pos = rng.random_range(0..cycle);
+        }
+        for &kernel in &kernels {
+            assert_same(&case.batch, kernel, &format!("splits of one cycle a table, seed {seed}"));
         }
     }
 }

@@ -83,14 +83,17 @@ const NOT_IN_LOCKSTEP: &[(&str, &str)] = &[
 
 /// The lockstep kernel's functions that the scalar plant has not: its life around the rules,
 /// the masks of the per-candidate decisions (the phases shown, a stage of none, each
-/// approach's rights of way, a ring at a place, the places of a ring, a call on a side), and
-/// the arrivals of one of the tables whose candidates share a vector.
+/// approach's rights of way, a ring at a place, the places of a ring, a call on a side), the
+/// arrivals of one of the tables whose candidates share a vector, and a repeating plan's stages
+/// read back from the cycle before.
 const LOCKSTEP_ONLY: &[&str] = &[
     "new",
     "each_word",
     "each_wide_word",
     "shown",
     "second",
+    "repeated_plan_stage",
+    "plan_repeats",
     "empty_stage",
     "rights",
     "arrival_lanes",

@@ -3,9 +3,11 @@
 //! together, one per SIMD lane. Every per-candidate decision of `plant.rs` (may this lane
 //! discharge, may this left go, which lane does this through vehicle join, does the green end)
 //! is a mask here; what all candidates of a table share (the table's arrivals of the second,
-//! the opposing streams' next arrivals) is worked out once for them. The candidates left over
-//! from full vectors of several tables share one vector (`Slot`, `TableCursor`): each table's
-//! arrivals then reach only its own lanes.
+//! the opposing streams' next arrivals) is worked out once for them. Once candidates of one
+//! cycle all run the plans of their later cycles, a second's stage is read back from the cycle
+//! before rather than worked out again. The candidates left over from full vectors of several
+//! tables share one vector (`Slot`, `TableCursor`): each table's arrivals then reach only its
+//! own lanes.
 //!
 //! The scalar plant stays the reference (and the mirror of `plant.wgsl`): each candidate starts
 //! as a scalar `Walk` (its `begin`), and goes back into one to record a cycle and to finish, so
@@ -287,6 +289,13 @@ struct WideWalk<'a, S: Simd, const BOUNDED: bool, const LOST: bool> {
     next_cycle: S::V,
     next_green: [S::V; PHASES],
     slot_pos: S::V,
+    /// Under a plan: the cycle of job 0's later cycles, and, once every candidate runs that
+    /// cycle under the plan of its later cycles (`plan_repeats`), the stages of one cycle from
+    /// the second after (`repeated_plan_stage`), with this second's place among them.
+    later_cycle: u32,
+    steady: bool,
+    stages: Vec<Stage<S::M>>,
+    stage_at: u32,
     // JobResult (`cycles` and the cycle records stay in the walks).
     delay: [W<S>; LANES],
     entry_delay: [W<S>; APPROACHES],
@@ -354,6 +363,10 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             next_cycle: zero,
             next_green: [zero; PHASES],
             slot_pos: zero,
+            later_cycle: job(0).next_cycle,
+            steady: false,
+            stages: Vec::new(),
+            stage_at: 0,
             delay: [wide_zero; LANES],
             entry_delay: [wide_zero; APPROACHES],
             max_queue: [zero; APPROACHES],
@@ -384,6 +397,7 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
             let slot = wide.params.pressure_slot;
             wide.slot_pos = per_job(&|j| j.state.side_pos % slot);
         }
+        wide.steady = wide.mode == MODE_PLAN && wide.plan_repeats();
         wide
     }
 
@@ -492,11 +506,42 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
 
     /// `signal_stage`.
     #[inline(always)]
-    fn signal_stage(&self) -> Stage<S::M> {
+    fn signal_stage(&mut self) -> Stage<S::M> {
         if self.mode == MODE_PLAN {
-            return self.plan_stage();
+            return self.repeated_plan_stage();
         }
         self.ring_stage()
+    }
+
+    /// `plan_stage`, read back from the cycle before once the plan repeats (`steady`): the
+    /// stage is then a function of the cycle position alone, which comes round every cycle
+    /// in every candidate at once (as they share the cycle).
+    #[inline(always)]
+    fn repeated_plan_stage(&mut self) -> Stage<S::M> {
+        if !self.steady {
+            return self.plan_stage();
+        }
+        let at = self.stage_at as usize;
+        self.stage_at = if self.stage_at + 1 == self.later_cycle { 0 } else { self.stage_at + 1 };
+        if let Some(&stage) = self.stages.get(at) {
+            return stage;
+        }
+        let stage = self.plan_stage();
+        self.stages.push(stage);
+        stage
+    }
+
+    /// Whether every candidate runs job 0's later cycle under the plan of its later cycles
+    /// (which `advance_plan` then never changes).
+    #[inline(always)]
+    fn plan_repeats(&self) -> bool {
+        let s = self.s;
+        let later = s.splat(self.later_cycle);
+        let mut same = s.mand(s.eq(self.cycle, later), s.eq(self.next_cycle, later));
+        for p in self.shown() {
+            same = s.mand(same, s.eq(self.plan_green[p], self.next_green[p]));
+        }
+        !s.any(s.mnot(same))
     }
 
     /// `plant::ring_stage`: each ring's phase in green or intergreen.
@@ -1527,6 +1572,9 @@ impl<'a, S: Simd, const BOUNDED: bool, const LOST: bool> WideWalk<'a, S, BOUNDED
         self.cycle = s.select(ended, self.next_cycle, self.cycle);
         for p in self.shown() {
             self.plan_green[p] = s.select(ended, self.next_green[p], self.plan_green[p]);
+        }
+        if !self.steady && s.any(ended) {
+            self.steady = self.plan_repeats();
         }
         ended
     }
