@@ -81,7 +81,6 @@ impl<'a> Builder<'a> {
     /// batch.
     fn lay_out(&self, states: &[(u64, [f64; APPROACHES])], reused: &mut Reused) {
         let scn = self.scn;
-        let greens: Vec<u32> = scn.feasible_greens(scn.cycle).collect();
         // Drawing arrivals is serial per stream but independent across streams: do it in parallel.
         let replications: Vec<Vec<Vec<u32>>> = states
             .par_iter()
@@ -90,16 +89,17 @@ impl<'a> Builder<'a> {
                 (0..self.spec.reps).map(move |rep| self.replication(&flows, key, rep))
             })
             .collect();
+        let plans: Vec<_> =
+            scn.feasible_greens(scn.cycle).map(|g| scn.two_phase_plan(scn.cycle, g)).collect();
+        // Only the delay picks a rule's green.
+        let measures = Objective::Delay.measures();
         let batch = reused.start(scn.plant_params());
         for (k, vehicles) in replications.iter().enumerate() {
             let table = batch.add_table(vehicles);
             let cycle_pos = self.start_position(k % self.spec.reps);
-            for &green_a in &greens {
-                let plan = scn.two_phase_plan(scn.cycle, green_a);
+            for plan in &plans {
                 let start = PlantState { cycle_pos, green: plan.green, ..initial_state(scn.cycle) };
-                // Only the delay picks a rule's green.
-                let measures = Objective::Delay.measures();
-                batch.jobs.push(Job { measures, ..period_job(start, &plan, table, scn.period_s) });
+                batch.jobs.push(Job { measures, ..period_job(start, plan, table, scn.period_s) });
             }
         }
     }

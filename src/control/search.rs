@@ -135,10 +135,10 @@ impl Search {
     /// Append the jobs table by table (every candidate on the first replication, then on the
     /// next ...): the order the GPU walks them in, so the batch goes up as it is.
     pub fn push_jobs(&self, batch: &mut Batch) {
+        let measures = self.objective.measures();
         for rep in &self.reps {
             let table = batch.add_table(rep);
             for plan in &self.plans {
-                let measures = self.objective.measures();
                 batch.jobs.push(Job { measures, ..period_job(self.start, plan, table, self.horizon) });
             }
         }
